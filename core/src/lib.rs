@@ -1,0 +1,42 @@
+//! # reprise-core
+//!
+//! The algorithms of *Experience Reuse with Probabilistic Movement Primitives* (Stark, Peters,
+//! Rueckert), in `no_std`, allocation-free, fixed-size form, so that the same code runs in host-side
+//! learning and in a microcontroller's joint controller.
+//!
+//! | module | concept | paper |
+//! |---|---|---|
+//! | [`basis`] | normalised Gaussian basis over the phase | III.A |
+//! | [`promp`] | ProMP evaluation, fitting, conditioning | III.A, eq. for `p(tau_t; theta)` |
+//! | [`gaussian`] | sampling `N(mu, Sigma)` through Cholesky | III.B |
+//! | [`rng`] | the deterministic PCG32 + Box–Muller stream | — |
+//! | [`reps`] | episodic REPS: dual, weights, weighted ML update | III.B |
+//! | [`skill`] | skills and the fixed-capacity library | III |
+//! | [`transfer`] | k-NN selection and the initial search distributions | III.C |
+//!
+//! Shapes are const generics: `J` joints, `B` basis functions per joint, `D = J B` weights (checked at
+//! compile time), `P` descriptor points, `N` library slots. Values live at runtime. The scalar is any
+//! [`Real`] (`f32` on the target, `f64` for learning); transcendental functions always come from libm
+//! and no fused multiply-add is used, so host and target agree bit for bit.
+#![cfg_attr(not(any(test, feature = "std")), no_std)]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod basis;
+pub mod gaussian;
+pub mod linalg;
+pub mod promp;
+pub mod real;
+pub mod reps;
+pub mod rng;
+pub mod skill;
+pub mod transfer;
+
+pub use basis::{Basis, BasisError};
+pub use gaussian::{MvNormal, NotPositiveDefinite};
+pub use promp::{JointState, ProMp, PrompError};
+pub use real::Real;
+pub use reps::{RepsError, RepsUpdate};
+pub use rng::Rng;
+pub use skill::{Library, LibraryError, Skill};
+pub use transfer::{TransferError, TransferInit};

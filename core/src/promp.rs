@@ -1,0 +1,370 @@
+//! Probabilistic Movement Primitives (Paraschos et al. 2013; section III.A of the paper).
+//!
+//! A ProMP over `J` joints with `B` basis functions per joint keeps a Gaussian over the `D = J B`
+//! stacked weights, `w ~ N(mu_w, Sigma_w)`, laid out joint-major: `w[j B + b]` weights basis `b` of
+//! joint `j`. The feature matrix at phase `z` is block-diagonal, `Phi_z = blockdiag(psi(z), …, psi(z))`
+//! (`D x J`), so that
+//!
+//! ```text
+//! tau_z = Phi_z^T w                                           (joint positions)
+//! p(tau_z; theta) = N(tau_z | Phi_z^T mu_w, Phi_z^T Sigma_w Phi_z + Sigma_y),   Sigma_y = sigma_y^2 I
+//! ```
+//!
+//! and the joint velocities are `dPhi_z^T w` with the basis' time derivatives.
+//!
+//! **Fitting one demonstration** (`N` samples at phases `z_n = n / (N - 1)`) is ridge regression, per
+//! joint `j`: `w_j = (Psi^T Psi + lambda I)^-1 Psi^T y_j` with `Psi` the `N x B` basis matrix and the
+//! regulariser `lambda` ([`DEFAULT_RIDGE`] = 1e-6 unless given).
+//!
+//! **Fitting M demonstrations** is maximum likelihood over their weight vectors:
+//! `mu_w = (1/M) sum_m w_m`, `Sigma_w = (1/M) sum_m (w_m - mu_w)(w_m - mu_w)^T + floor I`, the covariance
+//! floor ([`DEFAULT_FLOOR`] = 1e-6 unless given) keeping `Sigma_w` symmetric positive definite even
+//! for M < D or identical demonstrations.
+//!
+//! **Conditioning on a via-point** `y*` at phase `z` with variance `Sigma*` (Paraschos et al. 2013,
+//! eq. 5):
+//!
+//! ```text
+//! K = Sigma_w Phi_z (Sigma* + Phi_z^T Sigma_w Phi_z)^-1
+//! mu_w'    = mu_w + K (y* - Phi_z^T mu_w)
+//! Sigma_w' = Sigma_w - K Phi_z^T Sigma_w          (then symmetrised, plus the floor)
+//! ```
+//!
+//! # Example
+//! ```
+//! use nalgebra::{SMatrix, SVector};
+//! use reprise_core::{Basis, ProMp};
+//! let basis = Basis::<f64, 6>::with_default_width(5.0).unwrap();
+//! let mean = SVector::<f64, 12>::from_element(0.5);
+//! let promp = ProMp::<f64, 2, 6, 12>::new(basis, mean, SMatrix::identity(), 1e-4).unwrap();
+//! let state = promp.mean_at(0.25);
+//! assert!((state.position[0] - 0.5).abs() < 1e-12); // weights all 0.5 and sum(psi) = 1
+//! ```
+
+use crate::linalg::{all_finite, cholesky, cholesky_solve, is_spd, symmetrise_with_floor};
+use crate::{Basis, MvNormal, Real};
+use nalgebra::{SMatrix, SVector};
+
+/// Default ridge regulariser `lambda` for fitting one demonstration.
+pub const DEFAULT_RIDGE: f64 = 1e-6;
+/// Default covariance floor added to the diagonal of every estimated covariance.
+pub const DEFAULT_FLOOR: f64 = 1e-6;
+
+/// Why a ProMP operation failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PrompError {
+    /// A weight, covariance entry or input value is NaN or infinite.
+    NonFinite,
+    /// The covariance is not symmetric positive definite (its Cholesky factorisation failed).
+    NotPositiveDefinite,
+    /// A demonstration has fewer than two samples.
+    TooFewSamples,
+    /// No demonstrations were given.
+    NoDemonstrations,
+    /// The observation variance or regulariser is negative or not finite.
+    BadParameter,
+}
+
+impl core::fmt::Display for PrompError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NonFinite => write!(f, "non-finite value in ProMP input"),
+            Self::NotPositiveDefinite => write!(f, "covariance is not symmetric positive definite"),
+            Self::TooFewSamples => write!(f, "a demonstration needs at least two samples"),
+            Self::NoDemonstrations => write!(f, "no demonstrations given"),
+            Self::BadParameter => {
+                write!(f, "variance or regulariser must be finite and non-negative")
+            }
+        }
+    }
+}
+
+impl core::error::Error for PrompError {}
+
+/// Joint positions (rad) and velocities (rad/s) at one phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointState<T, const J: usize> {
+    /// Joint positions.
+    pub position: SVector<T, J>,
+    /// Joint velocities (per second).
+    pub velocity: SVector<T, J>,
+}
+
+/// Positions and velocities of the trajectory with weights `w` at phase `z`: `Phi_z^T w`, `dPhi_z^T w`.
+pub fn evaluate<T: Real, const J: usize, const B: usize, const D: usize>(
+    basis: &Basis<T, B>,
+    w: &SVector<T, D>,
+    z: T,
+) -> JointState<T, J> {
+    const { assert!(D == J * B, "D must equal J * B") };
+    let (psi, dpsi) = basis.eval(z);
+    let mut position = SVector::<T, J>::zeros();
+    let mut velocity = SVector::<T, J>::zeros();
+    for j in 0..J {
+        let (mut p, mut v) = (T::zero(), T::zero());
+        for b in 0..B {
+            p += psi[b] * w[j * B + b];
+            v += dpsi[b] * w[j * B + b];
+        }
+        position[j] = p;
+        velocity[j] = v;
+    }
+    JointState { position, velocity }
+}
+
+/// The block-diagonal feature matrix `Phi_z` (`D x J`) at phase `z`.
+pub fn features<T: Real, const J: usize, const B: usize, const D: usize>(
+    basis: &Basis<T, B>,
+    z: T,
+) -> SMatrix<T, D, J> {
+    const { assert!(D == J * B, "D must equal J * B") };
+    let (psi, _) = basis.eval(z);
+    let mut phi = SMatrix::<T, D, J>::zeros();
+    for j in 0..J {
+        for b in 0..B {
+            phi[(j * B + b, j)] = psi[b];
+        }
+    }
+    phi
+}
+
+/// Ridge-regression weights (`D = J B`) of one demonstration sampled at evenly spaced phases
+/// `z_n = n / (N - 1)`, see the module docs.
+///
+/// # Errors
+/// [`PrompError::TooFewSamples`] for fewer than two samples, [`PrompError::NonFinite`] for a non-finite
+/// sample, [`PrompError::BadParameter`] for a negative or non-finite `ridge`.
+pub fn fit_weights<T: Real, const J: usize, const B: usize, const D: usize>(
+    basis: &Basis<T, B>,
+    demo: &[SVector<T, J>],
+    ridge: T,
+) -> Result<SVector<T, D>, PrompError> {
+    const { assert!(D == J * B, "D must equal J * B") };
+    if demo.len() < 2 {
+        return Err(PrompError::TooFewSamples);
+    }
+    if !(ridge.finite() && ridge >= T::zero()) {
+        return Err(PrompError::BadParameter);
+    }
+    let last = T::of((demo.len() - 1) as f64);
+    let mut gram = SMatrix::<T, B, B>::zeros();
+    let mut rhs = SMatrix::<T, B, J>::zeros();
+    for (n, y) in demo.iter().enumerate() {
+        if !all_finite(y) {
+            return Err(PrompError::NonFinite);
+        }
+        let (psi, _) = basis.eval(T::of(n as f64) / last);
+        for a in 0..B {
+            for b in 0..B {
+                gram[(a, b)] += psi[a] * psi[b];
+            }
+            for j in 0..J {
+                rhs[(a, j)] += psi[a] * y[j];
+            }
+        }
+    }
+    for a in 0..B {
+        gram[(a, a)] += ridge;
+    }
+    let l = cholesky(&gram).ok_or(PrompError::NotPositiveDefinite)?;
+    let sol = cholesky_solve(&l, &rhs);
+    let mut w = SVector::<T, D>::zeros();
+    for j in 0..J {
+        for b in 0..B {
+            w[j * B + b] = sol[(b, j)];
+        }
+    }
+    if !all_finite(&w) {
+        return Err(PrompError::NonFinite);
+    }
+    Ok(w)
+}
+
+/// Maximum-likelihood mean and floored covariance of weight vectors (see the module docs).
+///
+/// # Errors
+/// [`PrompError::NoDemonstrations`] for an empty slice, [`PrompError::NonFinite`] for a non-finite
+/// weight, [`PrompError::NotPositiveDefinite`] if the floored estimate still fails to factorise (only
+/// possible with a zero floor).
+pub fn weight_statistics<T: Real, const D: usize>(
+    weights: &[SVector<T, D>],
+    floor: T,
+) -> Result<(SVector<T, D>, SMatrix<T, D, D>), PrompError> {
+    if weights.is_empty() {
+        return Err(PrompError::NoDemonstrations);
+    }
+    if !(floor.finite() && floor >= T::zero()) {
+        return Err(PrompError::BadParameter);
+    }
+    let m = T::of(weights.len() as f64);
+    let mut mean = SVector::<T, D>::zeros();
+    for w in weights {
+        if !all_finite(w) {
+            return Err(PrompError::NonFinite);
+        }
+        mean += w;
+    }
+    mean /= m;
+    let mut cov = SMatrix::<T, D, D>::zeros();
+    for w in weights {
+        let d = w - mean;
+        cov += d * d.transpose();
+    }
+    cov /= m;
+    symmetrise_with_floor(&mut cov, floor);
+    if !is_spd(&cov) {
+        return Err(PrompError::NotPositiveDefinite);
+    }
+    Ok((mean, cov))
+}
+
+/// A ProMP: basis, weight mean `mu_w`, weight covariance `Sigma_w` and observation variance `sigma_y^2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProMp<T, const J: usize, const B: usize, const D: usize> {
+    basis: Basis<T, B>,
+    mean: SVector<T, D>,
+    cov: SMatrix<T, D, D>,
+    obs_var: T,
+}
+
+impl<T: Real, const J: usize, const B: usize, const D: usize> ProMp<T, J, B, D> {
+    /// A validated ProMP. `D != J * B` is rejected at compile time.
+    ///
+    /// # Errors
+    /// [`PrompError::NonFinite`] for a non-finite mean or covariance, [`PrompError::NotPositiveDefinite`]
+    /// for a covariance that is not exactly symmetric and positive definite, [`PrompError::BadParameter`]
+    /// for a negative or non-finite `obs_var`.
+    pub fn new(
+        basis: Basis<T, B>,
+        mean: SVector<T, D>,
+        cov: SMatrix<T, D, D>,
+        obs_var: T,
+    ) -> Result<Self, PrompError> {
+        const { assert!(D == J * B, "D must equal J * B") };
+        if !all_finite(&mean) || !all_finite(&cov) {
+            return Err(PrompError::NonFinite);
+        }
+        if !(obs_var.finite() && obs_var >= T::zero()) {
+            return Err(PrompError::BadParameter);
+        }
+        if !is_spd(&cov) {
+            return Err(PrompError::NotPositiveDefinite);
+        }
+        Ok(Self {
+            basis,
+            mean,
+            cov,
+            obs_var,
+        })
+    }
+
+    /// Fit a ProMP to `M` demonstrations by ridge regression per demonstration, then maximum likelihood.
+    ///
+    /// # Errors
+    /// As [`fit_weights`] and [`weight_statistics`].
+    pub fn fit(
+        basis: Basis<T, B>,
+        demos: &[&[SVector<T, J>]],
+        ridge: T,
+        floor: T,
+        obs_var: T,
+    ) -> Result<Self, PrompError> {
+        if demos.is_empty() {
+            return Err(PrompError::NoDemonstrations);
+        }
+        let m = T::of(demos.len() as f64);
+        // Two passes keep the memory fixed: the mean first, then the scatter around it.
+        let mut mean = SVector::<T, D>::zeros();
+        for demo in demos {
+            mean += fit_weights::<T, J, B, D>(&basis, demo, ridge)?;
+        }
+        mean /= m;
+        let mut cov = SMatrix::<T, D, D>::zeros();
+        for demo in demos {
+            let d = fit_weights::<T, J, B, D>(&basis, demo, ridge)? - mean;
+            cov += d * d.transpose();
+        }
+        cov /= m;
+        symmetrise_with_floor(&mut cov, floor);
+        Self::new(basis, mean, cov, obs_var)
+    }
+
+    /// The basis.
+    pub fn basis(&self) -> &Basis<T, B> {
+        &self.basis
+    }
+
+    /// The weight mean `mu_w`.
+    pub fn mean(&self) -> &SVector<T, D> {
+        &self.mean
+    }
+
+    /// The weight covariance `Sigma_w`.
+    pub fn cov(&self) -> &SMatrix<T, D, D> {
+        &self.cov
+    }
+
+    /// The observation variance `sigma_y^2`.
+    pub fn obs_var(&self) -> T {
+        self.obs_var
+    }
+
+    /// Mean joint positions and velocities at phase `z`.
+    pub fn mean_at(&self, z: T) -> JointState<T, J> {
+        evaluate::<T, J, B, D>(&self.basis, &self.mean, z)
+    }
+
+    /// Trajectory covariance at phase `z`: `Phi_z^T Sigma_w Phi_z + sigma_y^2 I` (`J x J`).
+    pub fn variance_at(&self, z: T) -> SMatrix<T, J, J> {
+        let phi = features::<T, J, B, D>(&self.basis, z);
+        let mut v = phi.transpose() * self.cov * phi;
+        for j in 0..J {
+            v[(j, j)] += self.obs_var;
+        }
+        v
+    }
+
+    /// Condition on the via-point `y` (joint positions) at phase `z` with covariance `y_cov`
+    /// (see the module docs); the covariance is floored by `floor` afterwards.
+    ///
+    /// # Errors
+    /// [`PrompError::NonFinite`] for a non-finite input, [`PrompError::NotPositiveDefinite`] when the
+    /// innovation covariance or the result is not positive definite. On error `self` is unchanged.
+    pub fn condition(
+        &mut self,
+        z: T,
+        y: &SVector<T, J>,
+        y_cov: &SMatrix<T, J, J>,
+        floor: T,
+    ) -> Result<(), PrompError> {
+        if !z.finite() || !all_finite(y) || !all_finite(y_cov) || !floor.finite() {
+            return Err(PrompError::NonFinite);
+        }
+        let phi = features::<T, J, B, D>(&self.basis, z);
+        let sigma_phi = self.cov * phi; // D x J
+        let innovation = y_cov + phi.transpose() * sigma_phi; // J x J
+        let mut innovation_sym = innovation;
+        symmetrise_with_floor(&mut innovation_sym, T::zero());
+        let l = cholesky(&innovation_sym).ok_or(PrompError::NotPositiveDefinite)?;
+        // K^T = S^-1 (Sigma Phi)^T  (S symmetric)
+        let gain_t = cholesky_solve(&l, &sigma_phi.transpose()); // J x D
+        let gain = gain_t.transpose();
+        let mean = self.mean + gain * (y - phi.transpose() * self.mean);
+        let mut cov = self.cov - gain * sigma_phi.transpose();
+        symmetrise_with_floor(&mut cov, floor);
+        if !all_finite(&mean) || !is_spd(&cov) {
+            return Err(PrompError::NotPositiveDefinite);
+        }
+        self.mean = mean;
+        self.cov = cov;
+        Ok(())
+    }
+
+    /// The weight distribution as a sampler (its Cholesky factor is computed once).
+    ///
+    /// # Errors
+    /// [`PrompError::NotPositiveDefinite`] when the factorisation fails.
+    pub fn sampler(&self) -> Result<MvNormal<T, D>, PrompError> {
+        MvNormal::new(self.mean, &self.cov).map_err(|_| PrompError::NotPositiveDefinite)
+    }
+}

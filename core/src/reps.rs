@@ -1,0 +1,250 @@
+//! Episodic Relative Entropy Policy Search (Peters et al. 2010; Deisenroth et al. 2013, section 2.4.2;
+//! section III.B of the paper).
+//!
+//! Given `S` parameter samples `theta_i` drawn from the current search distribution `q` and their
+//! returns `R_i` (higher is better), REPS finds the new distribution `pi ∝ q exp(R / eta)` whose KL
+//! divergence to `q` is at most `epsilon`. On the samples, `pi` is the weighting
+//!
+//! ```text
+//! p_i = exp((R_i - R_max) / eta) / sum_k exp((R_k - R_max) / eta)
+//! ```
+//!
+//! with the temperature `eta` minimising the dual (log-sum-exp stabilised by `R_max`)
+//!
+//! ```text
+//! g(eta) = eta epsilon + eta ln( (1/S) sum_i exp((R_i - R_max) / eta) ) + R_max.
+//! ```
+//!
+//! Since `g'(eta) = epsilon - KL(p || u)` with `u` the uniform weighting of the samples and
+//! `KL(p || u) = sum_i p_i ln(S p_i)` decreasing in `eta`, the minimiser solves `KL(eta) = epsilon`. It is
+//! found by bisection on `ln eta` over a fixed bracket, with returns rescaled to `[-1, 0]` first: a
+//! bounded number of iterations ([`MAX_ITERATIONS`]) and the upper end of the final bracket returned, so
+//! that the achieved KL is `<= epsilon` by construction. When even the greediest `eta` in the bracket
+//! stays under the bound (few distinct best samples) the greediest is taken.
+//!
+//! The new mean and covariance are the weighted maximum-likelihood estimates
+//!
+//! ```text
+//! mu'    = sum_i p_i theta_i
+//! Sigma' = sum_i p_i (theta_i - mu')(theta_i - mu')^T + floor I
+//! ```
+//!
+//! All returns equal: uniform weights and `eta = +inf` (nothing to prefer), no division by zero.
+//!
+//! # Example
+//! ```
+//! use nalgebra::SVector;
+//! use reprise_core::reps::update;
+//! let samples = [SVector::<f64, 1>::new(0.0), SVector::new(1.0), SVector::new(2.0)];
+//! let returns = [-4.0, -1.0, 0.0]; // the best sample is at 2
+//! let step = update(&samples, &returns, 0.5, 1e-6).unwrap();
+//! assert!(step.mean[0] > 1.0 && step.kl <= 0.5 + 1e-9);
+//! ```
+
+use crate::Real;
+use crate::linalg::{all_finite, is_spd, symmetrise_with_floor};
+use nalgebra::{SMatrix, SVector};
+
+/// Bisection steps on `ln eta` (the bracket spans `ln(1e-8) .. ln(1e8)`; 200 halvings reach far below
+/// `f64` resolution, so exhausting them means the input was pathological).
+pub const MAX_ITERATIONS: u32 = 200;
+const LN_ETA_MIN: f64 = -18.420_680_743_952_367; // ln 1e-8
+const LN_ETA_MAX: f64 = 18.420_680_743_952_367; // ln 1e8
+const LN_ETA_TOL: f64 = 1e-10;
+
+/// Why a REPS update was refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RepsError {
+    /// No samples.
+    Empty,
+    /// Different numbers of samples and returns.
+    LengthMismatch {
+        /// Number of parameter samples.
+        samples: usize,
+        /// Number of returns.
+        returns: usize,
+    },
+    /// Return `index` is NaN or infinite.
+    NonFiniteReturn {
+        /// Index of the offending return.
+        index: usize,
+    },
+    /// Sample `index` holds a NaN or infinite parameter.
+    NonFiniteSample {
+        /// Index of the offending sample.
+        index: usize,
+    },
+    /// `epsilon` is not finite and positive, or the floor is negative.
+    BadParameter,
+    /// The bisection did not reach its tolerance within [`MAX_ITERATIONS`].
+    NotConverged {
+        /// Iterations used.
+        iterations: u32,
+    },
+    /// The weighted estimate is not positive definite (only possible with a zero floor).
+    NotPositiveDefinite,
+}
+
+impl core::fmt::Display for RepsError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Empty => write!(f, "REPS needs at least one sample"),
+            Self::LengthMismatch { samples, returns } => {
+                write!(f, "{samples} samples but {returns} returns")
+            }
+            Self::NonFiniteReturn { index } => write!(f, "return {index} is not finite"),
+            Self::NonFiniteSample { index } => write!(f, "sample {index} is not finite"),
+            Self::BadParameter => {
+                write!(f, "epsilon must be finite and positive, floor non-negative")
+            }
+            Self::NotConverged { iterations } => {
+                write!(f, "REPS dual did not converge in {iterations} iterations")
+            }
+            Self::NotPositiveDefinite => write!(f, "REPS covariance is not positive definite"),
+        }
+    }
+}
+
+impl core::error::Error for RepsError {}
+
+/// The result of one REPS update.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RepsUpdate<T, const D: usize> {
+    /// New search mean `mu'`.
+    pub mean: SVector<T, D>,
+    /// New search covariance `Sigma'` (symmetric positive definite).
+    pub cov: SMatrix<T, D, D>,
+    /// The temperature `eta`, in the units of the returns (`+inf` when all returns are equal).
+    pub eta: T,
+    /// The achieved `KL(p || u)` of the sample weights against the uniform weighting (`<= epsilon`).
+    pub kl: T,
+    /// Bisection iterations used.
+    pub iterations: u32,
+}
+
+/// Scaled advantages `a_i = (R_i - R_max) / (R_max - R_min)` and the unnormalised weights
+/// `exp(a_i / eta)`; returns `(sum w, sum w a, KL)`.
+fn weights_kl(adv: impl Iterator<Item = f64> + Clone, n: f64, eta: f64) -> (f64, f64, f64) {
+    let mut sw = 0.0;
+    let mut swa = 0.0;
+    for a in adv {
+        let w = libm::exp(a / eta);
+        sw += w;
+        swa += w * a;
+    }
+    // KL = sum p a / eta - ln(sum w / n)
+    let kl = swa / (sw * eta) - libm::log(sw / n);
+    (sw, swa, if kl > 0.0 { kl } else { 0.0 })
+}
+
+/// One episodic REPS update (see the module docs).
+///
+/// # Errors
+/// [`RepsError`]: empty or mismatched input, a non-finite return or sample (naming its index), a bad
+/// `epsilon`/`floor`, or a dual that did not converge.
+pub fn update<T: Real, const D: usize>(
+    samples: &[SVector<T, D>],
+    returns: &[T],
+    epsilon: T,
+    floor: T,
+) -> Result<RepsUpdate<T, D>, RepsError> {
+    if samples.is_empty() {
+        return Err(RepsError::Empty);
+    }
+    if samples.len() != returns.len() {
+        return Err(RepsError::LengthMismatch {
+            samples: samples.len(),
+            returns: returns.len(),
+        });
+    }
+    if !(epsilon.finite() && epsilon > T::zero()) || !(floor.finite() && floor >= T::zero()) {
+        return Err(RepsError::BadParameter);
+    }
+    for (index, r) in returns.iter().enumerate() {
+        if !r.finite() {
+            return Err(RepsError::NonFiniteReturn { index });
+        }
+    }
+    for (index, s) in samples.iter().enumerate() {
+        if !all_finite(s) {
+            return Err(RepsError::NonFiniteSample { index });
+        }
+    }
+    let eps = epsilon.f64();
+    let n = samples.len() as f64;
+    let (mut r_max, mut r_min) = (returns[0].f64(), returns[0].f64());
+    for r in returns {
+        let r = r.f64();
+        if r > r_max {
+            r_max = r;
+        }
+        if r < r_min {
+            r_min = r;
+        }
+    }
+    let range = r_max - r_min;
+    let adv = returns.iter().map(move |r| {
+        if range > 0.0 {
+            (r.f64() - r_max) / range
+        } else {
+            0.0
+        }
+    });
+
+    let (eta_scaled, kl, iterations) = if range > 0.0 {
+        let (_, _, kl_greedy) = weights_kl(adv.clone(), n, libm::exp(LN_ETA_MIN));
+        if kl_greedy <= eps {
+            (libm::exp(LN_ETA_MIN), kl_greedy, 0)
+        } else {
+            // Invariant: KL(exp(lo)) > eps >= KL(exp(hi)).
+            let (mut lo, mut hi) = (LN_ETA_MIN, LN_ETA_MAX);
+            let mut kl_hi = weights_kl(adv.clone(), n, libm::exp(hi)).2;
+            let mut it = 0;
+            while hi - lo > LN_ETA_TOL {
+                if it == MAX_ITERATIONS {
+                    return Err(RepsError::NotConverged { iterations: it });
+                }
+                it += 1;
+                let mid = 0.5 * (lo + hi);
+                let kl_mid = weights_kl(adv.clone(), n, libm::exp(mid)).2;
+                if kl_mid > eps {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                    kl_hi = kl_mid;
+                }
+            }
+            (libm::exp(hi), kl_hi, it)
+        }
+    } else {
+        (f64::INFINITY, 0.0, 0)
+    };
+
+    // Weighted maximum likelihood.
+    let (sw, _, _) = weights_kl(adv.clone(), n, eta_scaled);
+    let p = |a: f64| T::of(libm::exp(a / eta_scaled) / sw);
+    let mut mean = SVector::<T, D>::zeros();
+    for (s, a) in samples.iter().zip(adv.clone()) {
+        mean += s * p(a);
+    }
+    let mut cov = SMatrix::<T, D, D>::zeros();
+    for (s, a) in samples.iter().zip(adv) {
+        let d = s - mean;
+        cov += d * d.transpose() * p(a);
+    }
+    symmetrise_with_floor(&mut cov, floor);
+    if !all_finite(&mean) || !is_spd(&cov) {
+        return Err(RepsError::NotPositiveDefinite);
+    }
+    Ok(RepsUpdate {
+        mean,
+        cov,
+        eta: if range > 0.0 {
+            T::of(eta_scaled * range)
+        } else {
+            T::of(f64::INFINITY)
+        },
+        kl: T::of(kl),
+        iterations,
+    })
+}

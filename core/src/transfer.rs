@@ -1,0 +1,307 @@
+//! Selection and transfer of source knowledge (section III.C of the paper).
+//!
+//! **Selection.** The distance between the new task `T*` and a library skill's descriptor `T_i` is the
+//! Euclidean distance over all descriptor points, `D_{T_i} = ||T* - T_i||_2`. [`knn`] returns the
+//! indices of the `k` nearest skills, nearest first, ties broken by the lower library index.
+//!
+//! **Combining k skills.** The paper does not say how `k` skills become one `(mu_k, Sigma_k)`. Reprise
+//! uses the moment-matched equal-weight mixture of the `k` Gaussians:
+//!
+//! ```text
+//! mu_k    = (1/k) sum_i mu_i
+//! Sigma_k = (1/k) sum_i (Sigma_i + (mu_i - mu_k)(mu_i - mu_k)^T)
+//! ```
+//!
+//! i.e. the mean and covariance of a draw from a skill chosen uniformly at random. It keeps each
+//! skill's shape and adds the spread between skills, which is what makes `k = 9` "wider" knowledge.
+//!
+//! **Initial search distributions**, with the hand-tuned scale `s`:
+//!
+//! ```text
+//! partial transfer  I_p = (mu_k, s I)
+//! full transfer     I_f = (mu_k, s / max(Sigma_k) Sigma_k)       max over all entries of Sigma_k
+//! baseline          I_b = (mu_b, s I),  mu_b = lambda mu_N + (1 - lambda) mu_r   (element-wise)
+//!                   mu_N = (1/N) sum_n mu_n over the whole library,
+//!                   lambda^i = psi_0^i / max(psi_0)   (basis value of weight i at phase 0)
+//! ```
+//!
+//! `mu_r` (the randomly drawn parameters) is an input, drawn by the caller from its own seeded stream.
+
+use crate::linalg::{all_finite, is_spd, max_entry, symmetrise_with_floor};
+use crate::skill::{Descriptor, Library};
+use crate::{Basis, Real};
+use nalgebra::{SMatrix, SVector};
+
+/// Why a transfer could not be made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TransferError {
+    /// `k` is zero or larger than the library.
+    BadK {
+        /// The requested `k`.
+        k: usize,
+        /// Skills in the library.
+        library: usize,
+    },
+    /// The library is empty.
+    EmptyLibrary,
+    /// A selected index is not in the library.
+    BadIndex {
+        /// The offending index.
+        index: usize,
+    },
+    /// The query descriptor, `mu_r` or the scale holds a non-finite or non-positive value.
+    BadInput,
+    /// The combined covariance is not positive definite or its largest entry is not positive.
+    NotPositiveDefinite,
+}
+
+impl core::fmt::Display for TransferError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::BadK { k, library } => {
+                write!(
+                    f,
+                    "k = {k} must be between 1 and the library size {library}"
+                )
+            }
+            Self::EmptyLibrary => write!(f, "the skill library is empty"),
+            Self::BadIndex { index } => write!(f, "skill index {index} is not in the library"),
+            Self::BadInput => write!(f, "non-finite query, scale or random parameters"),
+            Self::NotPositiveDefinite => {
+                write!(f, "transferred covariance is not positive definite")
+            }
+        }
+    }
+}
+
+impl core::error::Error for TransferError {}
+
+/// An initial REPS search distribution `(mean, cov)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransferInit<T, const D: usize> {
+    /// Initial search mean.
+    pub mean: SVector<T, D>,
+    /// Initial search covariance (symmetric positive definite).
+    pub cov: SMatrix<T, D, D>,
+}
+
+/// Euclidean distance `||a - b||_2` between two descriptors.
+pub fn distance<T: Real, const P: usize>(a: &Descriptor<T, P>, b: &Descriptor<T, P>) -> T {
+    let mut s = T::zero();
+    for (p, q) in a.iter().zip(b.iter()) {
+        let dx = p[0] - q[0];
+        let dy = p[1] - q[1];
+        s += dx * dx + dy * dy;
+    }
+    s.sqrt_()
+}
+
+/// The indices of the `k` skills nearest to `query`, nearest first, ties by lower index.
+///
+/// # Errors
+/// [`TransferError::BadK`] unless `1 <= k <= library.len()`; [`TransferError::BadInput`] for a
+/// non-finite query.
+pub fn knn<
+    T: Real,
+    const J: usize,
+    const B: usize,
+    const D: usize,
+    const P: usize,
+    const N: usize,
+>(
+    library: &Library<T, J, B, D, P, N>,
+    query: &Descriptor<T, P>,
+    k: usize,
+) -> Result<heapless::Vec<usize, N>, TransferError> {
+    if k == 0 || k > library.len() {
+        return Err(TransferError::BadK {
+            k,
+            library: library.len(),
+        });
+    }
+    if query.iter().flatten().any(|v| !v.finite()) {
+        return Err(TransferError::BadInput);
+    }
+    // Insertion sort of (distance, index): N is small and this needs no allocation.
+    let mut order: heapless::Vec<(T, usize), N> = heapless::Vec::new();
+    for (i, skill) in library.skills().iter().enumerate() {
+        let d = distance(query, &skill.descriptor);
+        let mut pos = order.len();
+        while pos > 0 && order[pos - 1].0 > d {
+            pos -= 1;
+        }
+        // Cannot fail: order has at most library.len() <= N entries.
+        if order.insert(pos, (d, i)).is_err() {
+            return Err(TransferError::EmptyLibrary);
+        }
+    }
+    let mut out = heapless::Vec::new();
+    for &(_, i) in order.iter().take(k) {
+        if out.push(i).is_err() {
+            return Err(TransferError::EmptyLibrary);
+        }
+    }
+    Ok(out)
+}
+
+/// The moment-matched mixture `(mu_k, Sigma_k)` of the selected skills (see the module docs).
+///
+/// # Errors
+/// [`TransferError::BadK`] for an empty selection, [`TransferError::BadIndex`] for an index outside the
+/// library.
+pub fn combine<
+    T: Real,
+    const J: usize,
+    const B: usize,
+    const D: usize,
+    const P: usize,
+    const N: usize,
+>(
+    library: &Library<T, J, B, D, P, N>,
+    selected: &[usize],
+) -> Result<(SVector<T, D>, SMatrix<T, D, D>), TransferError> {
+    if selected.is_empty() {
+        return Err(TransferError::BadK {
+            k: 0,
+            library: library.len(),
+        });
+    }
+    let skills = library.skills();
+    let k = T::of(selected.len() as f64);
+    let mut mean = SVector::<T, D>::zeros();
+    for &i in selected {
+        let s = skills.get(i).ok_or(TransferError::BadIndex { index: i })?;
+        mean += s.promp.mean();
+    }
+    mean /= k;
+    let mut cov = SMatrix::<T, D, D>::zeros();
+    for &i in selected {
+        let s = &skills[i];
+        let d = s.promp.mean() - mean;
+        cov += s.promp.cov() + d * d.transpose();
+    }
+    cov /= k;
+    symmetrise_with_floor(&mut cov, T::zero());
+    Ok((mean, cov))
+}
+
+fn check_scale<T: Real>(s: T) -> Result<(), TransferError> {
+    if s.finite() && s > T::zero() {
+        Ok(())
+    } else {
+        Err(TransferError::BadInput)
+    }
+}
+
+/// Partial transfer `I_p = (mu_k, s I)`.
+///
+/// # Errors
+/// As [`combine`]; [`TransferError::BadInput`] for a non-positive scale.
+pub fn partial<
+    T: Real,
+    const J: usize,
+    const B: usize,
+    const D: usize,
+    const P: usize,
+    const N: usize,
+>(
+    library: &Library<T, J, B, D, P, N>,
+    selected: &[usize],
+    s: T,
+) -> Result<TransferInit<T, D>, TransferError> {
+    check_scale(s)?;
+    let (mean, _) = combine(library, selected)?;
+    Ok(TransferInit {
+        mean,
+        cov: SMatrix::<T, D, D>::identity() * s,
+    })
+}
+
+/// Full transfer `I_f = (mu_k, s / max(Sigma_k) Sigma_k)`.
+///
+/// # Errors
+/// As [`combine`]; [`TransferError::NotPositiveDefinite`] when the scaled `Sigma_k` is not SPD.
+pub fn full<
+    T: Real,
+    const J: usize,
+    const B: usize,
+    const D: usize,
+    const P: usize,
+    const N: usize,
+>(
+    library: &Library<T, J, B, D, P, N>,
+    selected: &[usize],
+    s: T,
+) -> Result<TransferInit<T, D>, TransferError> {
+    check_scale(s)?;
+    let (mean, cov) = combine(library, selected)?;
+    let m = max_entry(&cov);
+    if !(m.finite() && m > T::zero()) {
+        return Err(TransferError::NotPositiveDefinite);
+    }
+    let cov = cov * (s / m);
+    if !is_spd(&cov) {
+        return Err(TransferError::NotPositiveDefinite);
+    }
+    Ok(TransferInit { mean, cov })
+}
+
+/// The baseline `I_b = (lambda mu_N + (1 - lambda) mu_r, s I)` with `lambda` from the basis at phase 0.
+///
+/// # Errors
+/// [`TransferError::EmptyLibrary`]; [`TransferError::BadInput`] for a non-finite `mu_r` or bad scale.
+pub fn baseline<
+    T: Real,
+    const J: usize,
+    const B: usize,
+    const D: usize,
+    const P: usize,
+    const N: usize,
+>(
+    library: &Library<T, J, B, D, P, N>,
+    basis: &Basis<T, B>,
+    mu_r: &SVector<T, D>,
+    s: T,
+) -> Result<TransferInit<T, D>, TransferError> {
+    const { assert!(D == J * B, "D must equal J * B") };
+    check_scale(s)?;
+    if library.is_empty() {
+        return Err(TransferError::EmptyLibrary);
+    }
+    if !all_finite(mu_r) {
+        return Err(TransferError::BadInput);
+    }
+    let lambda = baseline_lambda(basis);
+    let mut mu_n = SVector::<T, D>::zeros();
+    for skill in library.skills() {
+        mu_n += skill.promp.mean();
+    }
+    mu_n /= T::of(library.len() as f64);
+    let mut mean = SVector::<T, D>::zeros();
+    for j in 0..J {
+        for b in 0..B {
+            let i = j * B + b;
+            mean[i] = lambda[b] * mu_n[i] + (T::one() - lambda[b]) * mu_r[i];
+        }
+    }
+    Ok(TransferInit {
+        mean,
+        cov: SMatrix::<T, D, D>::identity() * s,
+    })
+}
+
+/// `lambda^b = psi_0^b / max(psi_0)`, the same for every joint.
+pub fn baseline_lambda<T: Real, const B: usize>(basis: &Basis<T, B>) -> [T; B] {
+    let (psi0, _) = basis.eval(T::zero());
+    let mut m = psi0[0];
+    for v in psi0 {
+        if v > m {
+            m = v;
+        }
+    }
+    let mut out = [T::zero(); B];
+    for b in 0..B {
+        out[b] = psi0[b] / m;
+    }
+    out
+}

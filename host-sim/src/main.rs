@@ -1,0 +1,5 @@
+//! The `reprise` command-line program.
+
+fn main() {
+    println!("reprise: work in progress");
+}
