@@ -35,7 +35,7 @@
 //! ```
 //! use nalgebra::SVector;
 //! use reprise_core::reps::update;
-//! let samples = [SVector::<f64, 1>::new(0.0), SVector::new(1.0), SVector::new(2.0)];
+//! let samples: [SVector<f64, 1>; 3] = [[0.0].into(), [1.0].into(), [2.0].into()];
 //! let returns = [-4.0, -1.0, 0.0]; // the best sample is at 2
 //! let step = update(&samples, &returns, 0.5, 1e-6).unwrap();
 //! assert!(step.mean[0] > 1.0 && step.kl <= 0.5 + 1e-9);

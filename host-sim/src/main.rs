@@ -1,5 +1,53 @@
-//! The `reprise` command-line program.
+//! The `reprise` command-line program. Each subcommand lives in `reprise_sim::cmd::<name>`.
 
-fn main() {
-    println!("reprise: work in progress");
+use clap::{Parser, Subcommand};
+use reprise_sim::cmd;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "reprise",
+    version,
+    about = "Experience reuse with probabilistic movement primitives"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Learn one dataset-A target with full, partial transfer and the baseline, on built-in defaults.
+    Demo(cmd::demo::Args),
+    /// Learn a new skill with REPS from a transferred initial distribution.
+    Learn(cmd::learn::Args),
+    /// The paper's evaluation protocol (and `sweep merge`).
+    Sweep(cmd::sweep::Args),
+    /// Benchmarks (`bench rollout`).
+    Bench(cmd::bench::Args),
+    /// Figures and tables of the datasets (and the reward calibration).
+    Figures(cmd::figures::Args),
+    /// Export a skill JSON file to the firmware's binary blob.
+    Export(cmd::export::Args),
+    /// Replay a blob on the host with the firmware's code and print its digest.
+    Replay(cmd::replay::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Demo(a) => cmd::demo::run(a),
+        Command::Learn(a) => cmd::learn::run(a),
+        Command::Sweep(a) => cmd::sweep::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
+        Command::Figures(a) => cmd::figures::run(a),
+        Command::Export(a) => cmd::export::run(a),
+        Command::Replay(a) => cmd::replay::run(a),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
 }
