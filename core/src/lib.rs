@@ -21,6 +21,8 @@
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// Index loops mirror the equations (w[j B + b], Sigma[(i, j)]) and read better than iterator chains.
+#![allow(clippy::needless_range_loop)]
 
 pub mod basis;
 pub mod gaussian;

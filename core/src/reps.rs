@@ -157,7 +157,7 @@ pub fn update<T: Real, const D: usize>(
             returns: returns.len(),
         });
     }
-    if !(epsilon.finite() && epsilon > T::zero()) || !(floor.finite() && floor >= T::zero()) {
+    if !(epsilon.finite() && epsilon > T::zero() && floor.finite() && floor >= T::zero()) {
         return Err(RepsError::BadParameter);
     }
     for (index, r) in returns.iter().enumerate() {

@@ -3,6 +3,7 @@
 //! The host side of Reprise: the Rapier planar pusher, datasets, rewards, learning and the `reprise`
 //! program. Learning runs in `f64` on the shapes below; the firmware replays in `f32`.
 
+pub mod atomic;
 pub mod cmd;
 pub mod skill_file;
 
