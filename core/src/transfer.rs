@@ -305,3 +305,99 @@ pub fn baseline_lambda<T: Real, const B: usize>(basis: &Basis<T, B>) -> [T; B] {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ProMp, Skill};
+    use nalgebra::{Matrix2, Vector2};
+
+    type Lib = Library<f64, 1, 2, 2, 1, 4>;
+
+    fn lib() -> Lib {
+        let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        let mut lib = Lib::new();
+        let s1 = ProMp::new(
+            b,
+            Vector2::new(0.0, 2.0),
+            Matrix2::new(1.0, 0.5, 0.5, 1.0),
+            0.0,
+        )
+        .unwrap();
+        let s2 = ProMp::new(
+            b,
+            Vector2::new(2.0, 0.0),
+            Matrix2::new(3.0, 0.0, 0.0, 1.0),
+            0.0,
+        )
+        .unwrap();
+        lib.push(Skill {
+            promp: s1,
+            descriptor: [[0.0, 0.0]],
+        })
+        .unwrap();
+        lib.push(Skill {
+            promp: s2,
+            descriptor: [[1.0, 0.0]],
+        })
+        .unwrap();
+        lib
+    }
+
+    /// Hand-computed mixture: mu_k = (1, 1); the spread term (mu_i - mu_k)(mu_i - mu_k)^T is
+    /// [[1, -1], [-1, 1]] for both skills, so Sigma_k = ([[1, .5], [.5, 1]] + [[3, 0], [0, 1]]) / 2
+    /// + [[1, -1], [-1, 1]] = [[3, -0.75], [-0.75, 2]].
+    #[test]
+    fn moment_matched_mixture_by_hand() {
+        let (m, c) = combine(&lib(), &[0, 1]).unwrap();
+        assert_eq!(m, Vector2::new(1.0, 1.0));
+        assert_eq!(c, Matrix2::new(3.0, -0.75, -0.75, 2.0));
+        let (m1, c1) = combine(&lib(), &[1]).unwrap();
+        assert_eq!(m1, Vector2::new(2.0, 0.0));
+        assert_eq!(c1, Matrix2::new(3.0, 0.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn full_transfer_scales_the_largest_entry_to_s() {
+        let f = full(&lib(), &[0, 1], 0.3).unwrap();
+        assert!((f.cov[(0, 0)] - 0.3).abs() < 1e-15);
+        assert!((f.cov[(0, 1)] + 0.075).abs() < 1e-15);
+        let p = partial(&lib(), &[0, 1], 0.3).unwrap();
+        assert_eq!(p.cov, Matrix2::identity() * 0.3);
+        assert_eq!(p.mean, f.mean);
+    }
+
+    #[test]
+    fn baseline_keeps_the_start_posture() {
+        let l = lib();
+        let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        let lambda = baseline_lambda(&b);
+        assert_eq!(lambda[0], 1.0);
+        // psi_0 = (1, e^-0.5) / (1 + e^-0.5): lambda_1 = e^-0.5
+        assert!((lambda[1] - (-0.5f64).exp()).abs() < 1e-15);
+        let mu_r = Vector2::new(10.0, 10.0);
+        let init = baseline(&l, &b, &mu_r, 0.1).unwrap();
+        // mu_N = (1, 1); weight 0 keeps mu_N exactly, weight 1 mixes in mu_r
+        assert_eq!(init.mean[0], 1.0);
+        let l1 = lambda[1];
+        assert!((init.mean[1] - (l1 + (1.0 - l1) * 10.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_k_and_inputs_are_errors() {
+        let l = lib();
+        assert_eq!(
+            knn(&l, &[[0.0, 0.0]], 3),
+            Err(TransferError::BadK { k: 3, library: 2 })
+        );
+        assert_eq!(
+            knn(&l, &[[0.0, 0.0]], 0),
+            Err(TransferError::BadK { k: 0, library: 2 })
+        );
+        assert_eq!(knn(&l, &[[f64::NAN, 0.0]], 1), Err(TransferError::BadInput));
+        assert_eq!(combine(&l, &[5]), Err(TransferError::BadIndex { index: 5 }));
+        assert_eq!(partial(&l, &[0], -1.0), Err(TransferError::BadInput));
+        // ties: both at distance 0.5 from x = 0.5; the lower index wins
+        assert_eq!(knn(&l, &[[0.5, 0.0]], 1).unwrap().as_slice(), &[0]);
+    }
+}

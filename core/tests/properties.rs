@@ -1,0 +1,319 @@
+//! Property tests of the core's numerical invariants (proptest, fixed per-case seeds).
+#![allow(clippy::unwrap_used)] // test helpers on fixed, valid inputs
+
+use nalgebra::{SMatrix, SVector, Vector1, Vector2};
+use proptest::prelude::*;
+use reprise_core::linalg::is_spd;
+use reprise_core::promp::{evaluate, fit_weights, weight_statistics};
+use reprise_core::{Basis, Library, MvNormal, ProMp, Rng, Skill, reps, transfer};
+
+type P3 = ProMp<f64, 3, 6, 18>;
+
+fn basis() -> Basis<f64, 6> {
+    Basis::with_default_width(5.0).unwrap()
+}
+
+fn random_weights(rng: &mut Rng, scale: f64) -> SVector<f64, 18> {
+    SVector::from_fn(|_, _| scale * rng.gaussian())
+}
+
+fn random_spd(rng: &mut Rng, scale: f64) -> SMatrix<f64, 18, 18> {
+    let a = SMatrix::<f64, 18, 18>::from_fn(|_, _| rng.gaussian());
+    let mut c = a * a.transpose() * (scale / 18.0);
+    reprise_core::linalg::symmetrise_with_floor(&mut c, 1e-6);
+    c
+}
+
+fn demo_of(b: &Basis<f64, 6>, w: &SVector<f64, 18>, n: usize) -> Vec<SVector<f64, 3>> {
+    (0..n)
+        .map(|i| evaluate::<f64, 3, 6, 18>(b, w, i as f64 / (n - 1) as f64).position)
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Trajectories generated from known weights are fitted back to within 1e-6 rad per weight with
+    /// lambda = 1e-10 (the ridge biases the estimate by about lambda |w| / eig_min(Psi^T Psi)); with
+    /// the default lambda = 1e-6 the bound is 1e-3.
+    #[test]
+    fn fit_recovers_known_weights(seed in any::<u64>(), n in 50usize..400) {
+        let mut rng = Rng::from_seed(seed);
+        let w = random_weights(&mut rng, 1.0);
+        let b = basis();
+        let demo = demo_of(&b, &w, n);
+        let fitted = fit_weights::<f64, 3, 6, 18>(&b, &demo, 1e-10).unwrap();
+        prop_assert!((fitted - w).amax() < 1e-6, "max error {}", (fitted - w).amax());
+        let fitted = fit_weights::<f64, 3, 6, 18>(&b, &demo, 1e-6).unwrap();
+        prop_assert!((fitted - w).amax() < 1e-3, "max error {}", (fitted - w).amax());
+    }
+
+    /// Fitting M demonstrations always yields an SPD covariance (even M = 1, M < D).
+    #[test]
+    fn fitted_covariance_is_spd(seed in any::<u64>(), m in 1usize..25) {
+        let mut rng = Rng::from_seed(seed);
+        let b = basis();
+        let base = random_weights(&mut rng, 1.0);
+        let demos: Vec<Vec<SVector<f64, 3>>> = (0..m)
+            .map(|_| demo_of(&b, &(base + random_weights(&mut rng, 0.05)), 60))
+            .collect();
+        let refs: Vec<&[SVector<f64, 3>]> = demos.iter().map(Vec::as_slice).collect();
+        let p = P3::fit(b, &refs, 1e-6, 1e-6, 1e-4).unwrap();
+        prop_assert!(is_spd(p.cov()));
+    }
+
+    /// Conditioning on a via-point keeps Sigma_w SPD, and pulls the mean through the via-point when
+    /// its variance is small.
+    #[test]
+    fn conditioning_keeps_spd_and_hits_via_point(seed in any::<u64>(), z in 0.0f64..=1.0, var in 1e-8f64..1.0) {
+        let mut rng = Rng::from_seed(seed);
+        let mut p = P3::new(basis(), random_weights(&mut rng, 1.0), random_spd(&mut rng, 0.1), 1e-6).unwrap();
+        let y = SVector::<f64, 3>::from_fn(|_, _| rng.gaussian());
+        let before = (p.mean_at(z).position - y).norm();
+        p.condition(z, &y, &(SMatrix::identity() * var), 1e-9).unwrap();
+        prop_assert!(is_spd(p.cov()));
+        let after = (p.mean_at(z).position - y).norm();
+        prop_assert!(after <= before + 1e-9, "before {before} after {after}");
+        if var < 1e-6 {
+            prop_assert!(after < 1e-2 * (1.0 + before), "after {after}");
+        }
+    }
+
+    /// The achieved KL of a REPS update never exceeds epsilon (tolerance 1e-9), and the new
+    /// covariance is SPD, for arbitrary finite returns.
+    #[test]
+    fn reps_kl_bound_and_spd(seed in any::<u64>(), eps in 0.01f64..3.0, n in 2usize..100, spread in -300i32..300) {
+        let mut rng = Rng::from_seed(seed);
+        let scale = 10f64.powi(spread / 30);
+        let samples: Vec<SVector<f64, 18>> = (0..n).map(|_| random_weights(&mut rng, 1.0)).collect();
+        let returns: Vec<f64> = (0..n).map(|_| scale * rng.gaussian()).collect();
+        let step = reps::update(&samples, &returns, eps, 1e-6).unwrap();
+        prop_assert!(step.kl <= eps + 1e-9, "kl {} > eps {eps}", step.kl);
+        prop_assert!(step.kl >= 0.0);
+        prop_assert!(is_spd(&step.cov));
+        prop_assert!(step.eta > 0.0);
+    }
+
+    /// No panic and a finite result for any finite returns, including huge and tied ones.
+    #[test]
+    fn reps_never_panics_on_finite_input(returns in prop::collection::vec(prop::num::f64::NORMAL | prop::num::f64::ZERO, 1..40)) {
+        let samples: Vec<SVector<f64, 2>> = (0..returns.len()).map(|i| Vector2::new(i as f64, 1.0)).collect();
+        let step = reps::update(&samples, &returns, 1.0, 1e-6).unwrap();
+        prop_assert!(step.mean.iter().all(|v| v.is_finite()));
+        prop_assert!(step.kl <= 1.0 + 1e-9);
+    }
+
+    /// On a quadratic, REPS moves its mean towards the optimum: in 18 dimensions (where the
+    /// covariance shrinks before the mean arrives) it must get closer; in 2 dimensions it must get
+    /// within a tenth of the starting distance.
+    #[test]
+    fn reps_mean_moves_toward_best_samples(seed in any::<u64>()) {
+        fn run<const D: usize>(rng: &mut Rng, iters: usize) -> (f64, f64) {
+            let target = SVector::<f64, D>::from_fn(|_, _| rng.gaussian());
+            let mut mean = SVector::<f64, D>::zeros();
+            let mut cov = SMatrix::<f64, D, D>::identity();
+            let start = (mean - target).norm();
+            for _ in 0..iters {
+                let dist = MvNormal::new(mean, &cov).unwrap();
+                let samples: Vec<SVector<f64, D>> = (0..60).map(|_| dist.sample(rng)).collect();
+                let returns: Vec<f64> = samples.iter().map(|s| -(s - target).norm_squared()).collect();
+                let step = reps::update(&samples, &returns, 0.5, 1e-8).unwrap();
+                mean = step.mean;
+                cov = step.cov;
+            }
+            (start, (mean - target).norm())
+        }
+        let mut rng = Rng::from_seed(seed);
+        let (start, end) = run::<18>(&mut rng, 30);
+        prop_assert!(end < start, "18-D: start {start} end {end}");
+        let (start, end) = run::<2>(&mut rng, 30);
+        prop_assert!(end < 0.1 * start, "2-D: start {start} end {end}");
+    }
+
+    /// k-NN returns exactly the first k of a brute-force stable sort by (distance, index).
+    #[test]
+    fn knn_equals_brute_force(seed in any::<u64>(), n in 1usize..=8, k_raw in 1usize..=8, ties in any::<bool>()) {
+        let mut rng = Rng::from_seed(seed);
+        let k = 1 + (k_raw - 1) % n;
+        let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        let p = ProMp::<f64, 1, 2, 2>::new(b, SVector::zeros(), SMatrix::identity(), 0.0).unwrap();
+        let mut lib = Library::<f64, 1, 2, 2, 4, 8>::new();
+        let mut descs = Vec::new();
+        for i in 0..n {
+            // with `ties`, skills come in identical pairs
+            let src = if ties { i / 2 } else { i };
+            let mut r = Rng::from_seed(seed ^ src as u64);
+            let d: [[f64; 2]; 4] = core::array::from_fn(|_| [r.gaussian(), r.gaussian()]);
+            descs.push(d);
+            lib.push(Skill { promp: p.clone(), descriptor: d }).unwrap();
+        }
+        let q: [[f64; 2]; 4] = core::array::from_fn(|_| [rng.gaussian(), rng.gaussian()]);
+        let got = transfer::knn(&lib, &q, k).unwrap();
+        let mut brute: Vec<(f64, usize)> = descs.iter().enumerate().map(|(i, d)| (transfer::distance(&q, d), i)).collect();
+        brute.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let expect: Vec<usize> = brute.iter().take(k).map(|x| x.1).collect();
+        prop_assert_eq!(got.as_slice(), expect.as_slice());
+    }
+
+    /// The sample mean and covariance of N(mu, Sigma) match within a statistical tolerance:
+    /// with n = 20000 draws, mean errors are ~ sqrt(Sigma_ii / n) (bound: 5 standard errors) and
+    /// covariance errors ~ sqrt((Sigma_ii Sigma_jj + Sigma_ij^2) / n) (bound: 6 standard errors).
+    #[test]
+    fn samples_match_the_distribution(seed in any::<u64>()) {
+        let mut rng = Rng::from_seed(seed);
+        let mu = SVector::<f64, 4>::from_fn(|_, _| rng.gaussian());
+        let a = SMatrix::<f64, 4, 4>::from_fn(|_, _| rng.gaussian());
+        let sigma = a * a.transpose() + SMatrix::identity() * 0.1;
+        let dist = MvNormal::new(mu, &sigma).unwrap();
+        let n = 20_000;
+        let xs: Vec<SVector<f64, 4>> = (0..n).map(|_| dist.sample(&mut rng)).collect();
+        let m = xs.iter().fold(SVector::<f64, 4>::zeros(), |acc, x| acc + x) / n as f64;
+        let c = xs.iter().fold(SMatrix::<f64, 4, 4>::zeros(), |acc, x| acc + (x - m) * (x - m).transpose()) / n as f64;
+        for i in 0..4 {
+            let se = (sigma[(i, i)] / n as f64).sqrt();
+            prop_assert!((m[i] - mu[i]).abs() < 5.0 * se, "mean {i}");
+            for j in 0..4 {
+                let se = ((sigma[(i, i)] * sigma[(j, j)] + sigma[(i, j)].powi(2)) / n as f64).sqrt();
+                prop_assert!((c[(i, j)] - sigma[(i, j)]).abs() < 6.0 * se, "cov {i},{j}");
+            }
+        }
+    }
+
+    /// Weight statistics of random finite weights are SPD; non-finite weights are an error.
+    #[test]
+    fn weight_statistics_spd(seed in any::<u64>(), m in 1usize..30) {
+        let mut rng = Rng::from_seed(seed);
+        let ws: Vec<SVector<f64, 18>> = (0..m).map(|_| random_weights(&mut rng, 3.0)).collect();
+        let (_, cov) = weight_statistics(&ws, 1e-6).unwrap();
+        prop_assert!(is_spd(&cov));
+    }
+}
+
+#[test]
+fn non_finite_inputs_are_clear_errors() {
+    let s: Vec<SVector<f64, 2>> = vec![Vector2::new(0.0, 0.0), Vector2::new(1.0, 1.0)];
+    assert_eq!(
+        reps::update(&s, &[0.0, f64::NAN], 0.5, 1e-6),
+        Err(reps::RepsError::NonFiniteReturn { index: 1 })
+    );
+    let bad = vec![Vector2::new(0.0, f64::INFINITY), Vector2::new(1.0, 1.0)];
+    assert_eq!(
+        reps::update(&bad, &[0.0, 1.0], 0.5, 1e-6),
+        Err(reps::RepsError::NonFiniteSample { index: 0 })
+    );
+    assert_eq!(
+        reps::update(&s, &[0.0], 0.5, 1e-6),
+        Err(reps::RepsError::LengthMismatch {
+            samples: 2,
+            returns: 1
+        })
+    );
+    assert_eq!(
+        reps::update::<f64, 2>(&[], &[], 0.5, 1e-6),
+        Err(reps::RepsError::Empty)
+    );
+    let b = basis();
+    let mut w = SVector::<f64, 18>::zeros();
+    w[3] = f64::NAN;
+    assert_eq!(
+        P3::new(b, w, SMatrix::identity(), 0.0),
+        Err(reprise_core::PrompError::NonFinite)
+    );
+    let demo = vec![SVector::<f64, 3>::new(0.0, f64::NAN, 0.0); 10];
+    assert_eq!(
+        fit_weights::<f64, 3, 6, 18>(&b, &demo, 1e-6),
+        Err(reprise_core::PrompError::NonFinite)
+    );
+    let mut not_pd = SMatrix::<f64, 18, 18>::identity();
+    not_pd[(0, 0)] = -1.0;
+    assert!(MvNormal::new(SVector::<f64, 18>::zeros(), &not_pd).is_err());
+}
+
+#[test]
+fn equal_returns_give_uniform_weights() {
+    let s: Vec<SVector<f64, 1>> = (0..4).map(|i| Vector1::new(i as f64)).collect();
+    let step = reps::update(&s, &[2.0f64; 4], 0.5, 0.0).unwrap();
+    assert_eq!(step.mean[0], 1.5);
+    assert_eq!(step.kl, 0.0);
+    assert!(step.eta.is_infinite());
+    // uniform ML variance of 0,1,2,3 is 1.25
+    assert!((step.cov[(0, 0)] - 1.25).abs() < 1e-15);
+}
+
+/// Golden: one REPS update on fixed inputs. If the REPS maths or the random stream change on
+/// purpose, print `step` and update the constants.
+#[test]
+fn golden_reps_update() {
+    let mut rng = Rng::from_seed(2024);
+    let samples: Vec<SVector<f64, 18>> = (0..60).map(|_| random_weights(&mut rng, 1.0)).collect();
+    let returns: Vec<f64> = samples
+        .iter()
+        .map(|s| -(s.add_scalar(-0.5)).norm_squared())
+        .collect();
+    let step = reps::update(&samples, &returns, 0.5, 1e-6).unwrap();
+    let got = [
+        step.mean[0].to_bits(),
+        step.cov[(0, 1)].to_bits(),
+        step.eta.to_bits(),
+        step.kl.to_bits(),
+    ];
+    assert_eq!(
+        got, GOLDEN_REPS,
+        "REPS golden changed: {got:?} (eta {}, kl {})",
+        step.eta, step.kl
+    );
+}
+const GOLDEN_REPS: [u64; 4] = [
+    4599482539780896304,
+    4598078267887187526,
+    4617981410863904215,
+    4602678819172187688,
+];
+
+/// Golden: one ProMP mean evaluation in f32 (the firmware's type) and f64, against a value derived
+/// by hand: with all weights of joint j equal to c_j, the position is c_j at every phase (sum psi = 1)
+/// and the velocity is 0.
+#[test]
+fn golden_promp_evaluation() {
+    let b32 = Basis::<f32, 6>::with_default_width(5.0).unwrap();
+    let w = SVector::<f32, 18>::from_fn(|i, _| [0.25f32, -0.5, 1.0][i / 6]);
+    let s = evaluate::<f32, 3, 6, 18>(&b32, &w, 0.4);
+    for j in 0..3 {
+        assert!((s.position[j] - [0.25f32, -0.5, 1.0][j]).abs() < 1e-6);
+        assert!(s.velocity[j].abs() < 1e-6);
+    }
+    let w = SVector::<f32, 18>::from_fn(|i, _| 0.1 * i as f32);
+    let s = evaluate::<f32, 3, 6, 18>(&b32, &w, 0.4);
+    let got = [
+        s.position[0].to_bits(),
+        s.position[2].to_bits(),
+        s.velocity[1].to_bits(),
+    ];
+    assert_eq!(
+        got, GOLDEN_EVAL,
+        "ProMP evaluation golden changed: {got:?} ({:?})",
+        s
+    );
+}
+// Hand check of these values: joint 0's weights rise linearly 0.0 .. 0.5, so the normalised basis
+// interpolates to about 0.2 at z = 0.4 (0.20134) with a slope of about 0.5 per unit phase, i.e.
+// 0.1 rad/s over T = 5 s (0.09601).
+const GOLDEN_EVAL: [u32; 3] = [1045310203, 1068719865, 1036296324];
+
+#[test]
+fn same_seed_is_bit_identical() {
+    let run = |seed| {
+        let mut rng = Rng::from_seed(seed);
+        let d = MvNormal::new(SVector::<f64, 18>::zeros(), &SMatrix::identity()).unwrap();
+        let xs: Vec<SVector<f64, 18>> = (0..60).map(|_| d.sample(&mut rng)).collect();
+        let r: Vec<f64> = xs.iter().map(|x| -x.norm()).collect();
+        let s = reps::update(&xs, &r, 0.5, 1e-6).unwrap();
+        s.mean
+            .iter()
+            .chain(s.cov.iter())
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(9), run(9));
+    assert_ne!(run(9), run(10));
+}
