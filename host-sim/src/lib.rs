@@ -5,6 +5,7 @@
 
 pub mod atomic;
 pub mod cmd;
+pub mod learn;
 pub mod skill_file;
 
 /// Joints of the planar arm.
