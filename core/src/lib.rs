@@ -12,6 +12,8 @@
 //! | [`rng`] | the deterministic PCG32 + Box–Muller stream | — |
 //! | [`reps`] | episodic REPS: dual, weights, weighted ML update | III.B |
 //! | [`skill`] | skills and the fixed-capacity library | III |
+//! | [`blob`] | the compact binary skill blob for flash (with [`crc32`]) | — |
+//! | [`tick`] | the per-tick replay a joint controller runs, and its digest | — |
 //! | [`transfer`] | k-NN selection and the initial search distributions | III.C |
 //!
 //! Shapes are const generics: `J` joints, `B` basis functions per joint, `D = J B` weights (checked at
@@ -25,6 +27,8 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod basis;
+pub mod blob;
+pub mod crc32;
 pub mod gaussian;
 pub mod linalg;
 pub mod promp;
@@ -32,13 +36,16 @@ pub mod real;
 pub mod reps;
 pub mod rng;
 pub mod skill;
+pub mod tick;
 pub mod transfer;
 
 pub use basis::{Basis, BasisError};
+pub use blob::{BlobError, SkillBlob};
 pub use gaussian::{MvNormal, NotPositiveDefinite};
 pub use promp::{JointState, ProMp, PrompError};
 pub use real::Real;
 pub use reps::{RepsError, RepsUpdate};
 pub use rng::Rng;
 pub use skill::{Library, LibraryError, Skill};
+pub use tick::{Fnv1a64, Replay, Setpoint, SetpointSink};
 pub use transfer::{TransferError, TransferInit};
