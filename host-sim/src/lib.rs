@@ -5,7 +5,12 @@
 
 pub mod atomic;
 pub mod cmd;
+pub mod dataset;
 pub mod learn;
+pub mod plot;
+pub mod reward;
+pub mod rollout;
+pub mod scene;
 pub mod skill_file;
 
 /// Joints of the planar arm.

@@ -1,13 +1,141 @@
-//! `reprise bench` (being built).
+//! `reprise bench rollout`: the speed of the simulation.
+//!
+//! Runs a fixed batch of [`BATCH`] rollouts of a library skill (task 1 of the dataset: its mean and
+//! perturbations `mu + 0.02 xi`, seeded), first one at a time on the calling thread (the
+//! single-thread median is `ms_per_rollout`), then as one parallel batch on a rayon pool of
+//! `--threads` threads (`rollouts_per_s`, best of [`ROUNDS`]). It checks that the parallel results are
+//! bit-identical to the sequential ones and prints, with `--json`, one JSON object as its last line.
+
+use crate::dataset::{self, Dataset};
+use crate::rollout::{Fnv, Scene};
+use anyhow::{Context, Result, bail};
+use reprise_core::Rng;
+use std::time::Instant;
+
+/// Rollouts in the benchmark batch.
+pub const BATCH: usize = 64;
+/// Timed rounds of the parallel batch.
+pub const ROUNDS: usize = 3;
 
 /// Arguments of `reprise bench`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    #[command(subcommand)]
+    what: What,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum What {
+    /// Time 1250-tick rollouts: single-thread median and parallel throughput.
+    Rollout(RolloutArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct RolloutArgs {
+    /// Threads of the parallel batch (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print a JSON object as the last line.
+    #[arg(long)]
+    json: bool,
+    /// Dataset of the benchmarked skill (A or B).
+    #[arg(long, default_value = "A")]
+    dataset: Dataset,
+}
 
 /// Run `reprise bench`.
 ///
 /// # Errors
-/// Always, until the command lands.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("reprise bench is not built yet")
+/// When the library cannot be built, the thread pool cannot be made, or parallel results differ from
+/// sequential ones.
+pub fn run(args: Args) -> Result<()> {
+    match args.what {
+        What::Rollout(a) => rollout(a),
+    }
+}
+
+fn rollout(args: RolloutArgs) -> Result<()> {
+    let threads = match args.threads {
+        Some(0) => bail!("--threads must be at least 1"),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let lib = dataset::library_ref(args.dataset)?;
+    let mean = *lib[0].promp.mean();
+    let mut rng = Rng::from_seed(0xBE9C);
+    let ws: Vec<_> = (0..BATCH)
+        .map(|i| {
+            let mut w = mean;
+            if i > 0 {
+                for x in w.iter_mut() {
+                    *x += 0.02 * rng.gaussian();
+                }
+            }
+            w
+        })
+        .collect();
+    let scene = Scene::new(args.dataset);
+    // Warm-up, then one at a time on this thread.
+    let _ = scene.rollout(&ws[0]);
+    let mut times = Vec::with_capacity(BATCH);
+    let mut sequential = Vec::with_capacity(BATCH);
+    for w in &ws {
+        let t0 = Instant::now();
+        let r = scene.rollout(w);
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+        sequential.push(r);
+    }
+    times.sort_by(f64::total_cmp);
+    let median = times[BATCH / 2];
+    let mean_ms = times.iter().sum::<f64>() / BATCH as f64;
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot build the rayon thread pool")?;
+    let mut best = f64::INFINITY;
+    let mut parallel = Vec::new();
+    for _ in 0..ROUNDS {
+        let t0 = Instant::now();
+        parallel = pool.install(|| scene.rollout_batch(&ws));
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    if parallel != sequential {
+        bail!("parallel rollouts differ from sequential ones: determinism is broken");
+    }
+    let mut digest = Fnv::new();
+    for r in &sequential {
+        digest.add(r.digest());
+    }
+    let failed = sequential.iter().filter(|r| r.failed).count();
+    let tracking = sequential
+        .iter()
+        .filter(|r| !r.failed)
+        .map(|r| r.max_tracking_error)
+        .fold(0.0, f64::max);
+    let per_s = BATCH as f64 / best;
+    println!(
+        "dataset {} skill 1, {BATCH} rollouts of {} ticks: single-thread median {median:.3} ms (mean {mean_ms:.3} ms); \
+         {threads} thread(s): {per_s:.1} rollouts/s ({:.2}x single-thread); max tracking error {tracking:.5} rad; {failed} failed",
+        args.dataset,
+        crate::TICKS,
+        per_s * median / 1e3
+    );
+    if args.json {
+        let j = serde_json::json!({
+            "dataset": args.dataset.to_string(),
+            "rollouts": BATCH,
+            "ticks": crate::TICKS,
+            "threads": threads,
+            "ms_per_rollout": median,
+            "ms_per_rollout_mean": mean_ms,
+            "rollouts_per_s": per_s,
+            "speedup": per_s * median / 1e3,
+            "max_tracking_error_rad": tracking,
+            "failed": failed,
+            "digest": format!("{:016x}", digest.finish()),
+        });
+        println!("{j}");
+    }
+    Ok(())
 }

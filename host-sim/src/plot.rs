@@ -1,0 +1,360 @@
+//! SVG pictures: the arm's workspace with trajectories (the paper's Figures 1 and 5) and line charts
+//! with an optional ±std band (learning curves). Generic: they take data, not datasets.
+//!
+//! Files are rendered to memory and written atomically (a temporary file in the destination folder,
+//! then a rename), so a reader never sees half a picture. Only the SVG backend is used: text is left
+//! to the viewer's fonts, so no font library is needed.
+
+use crate::JOINTS;
+use crate::scene::{self, FINGER_LENGTH, FINGER_THICKNESS, GRIPPER_GAP, OBJECT_RADIUS, REACH};
+use anyhow::{Result, anyhow};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A colour as `[r, g, b]`.
+pub type Rgb = [u8; 3];
+
+/// A 2-D polyline to draw in a workspace panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polyline {
+    /// The points `(x, y)` in metres.
+    pub points: Vec<[f64; 2]>,
+    /// Colour.
+    pub color: Rgb,
+    /// Stroke width in pixels.
+    pub width: u32,
+    /// Dashed instead of solid.
+    pub dashed: bool,
+    /// Opacity in `[0, 1]`.
+    pub opacity: f64,
+}
+
+impl Polyline {
+    /// A solid, opaque polyline of width 2.
+    pub fn new(points: Vec<[f64; 2]>, color: Rgb) -> Self {
+        Self {
+            points,
+            color,
+            width: 2,
+            dashed: false,
+            opacity: 1.0,
+        }
+    }
+
+    /// The same line, dashed.
+    pub fn dashed(mut self) -> Self {
+        self.dashed = true;
+        self
+    }
+
+    /// The same line with another width.
+    pub fn width(mut self, width: u32) -> Self {
+        self.width = width;
+        self
+    }
+
+    /// The same line with another opacity.
+    pub fn opacity(mut self, opacity: f64) -> Self {
+        self.opacity = opacity;
+        self
+    }
+}
+
+/// One workspace panel: the grey half-disc of reach, arms in given poses, polylines, cylinders and
+/// text labels.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Workspace {
+    /// Panel title.
+    pub title: String,
+    /// Arms to draw: joint angles and colour (drawn with the open gripper).
+    pub arms: Vec<([f64; JOINTS], Rgb)>,
+    /// Polylines, drawn in order.
+    pub lines: Vec<Polyline>,
+    /// Cylinders (outline circles of the scene's radius) at these centres.
+    pub cylinders: Vec<([f64; 2], Rgb)>,
+    /// Text labels at positions (m).
+    pub labels: Vec<([f64; 2], String, Rgb)>,
+    /// Visible region `[[x_min, x_max], [y_min, y_max]]` (m); `None` = the reach's bounding box.
+    pub view: Option<[[f64; 2]; 2]>,
+}
+
+fn color(c: Rgb) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
+}
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("drawing failed: {e:?}")
+}
+
+/// Write a set of workspace panels (`cols` per row) as one SVG of `panel_px` pixels per panel.
+///
+/// # Errors
+/// When drawing fails or the file cannot be written (naming the path).
+pub fn workspace_svg(
+    path: &Path,
+    panels: &[Workspace],
+    cols: usize,
+    panel_px: (u32, u32),
+) -> Result<()> {
+    let cols = cols.max(1);
+    let rows = panels.len().div_ceil(cols).max(1);
+    let size = (panel_px.0 * cols as u32, panel_px.1 * rows as u32);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let areas = root.split_evenly((rows, cols));
+        for (panel, area) in panels.iter().zip(areas.iter()) {
+            draw_workspace(area, panel)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    write_atomic(path, svg.as_bytes())
+}
+
+fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
+    let [[x0, x1], [y0, y1]] = ws
+        .view
+        .unwrap_or([[-REACH - 0.05, REACH + 0.05], [-0.15, REACH + 0.05]]);
+    let mut chart = ChartBuilder::on(area)
+        .caption(&ws.title, ("sans-serif", 16))
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(36)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(draw_err)?;
+    // The reach: a grey half-disc (y >= 0) of radius REACH.
+    let disc: Vec<(f64, f64)> = (0..=90)
+        .map(|i| {
+            let a = core::f64::consts::PI * i as f64 / 90.0;
+            (REACH * a.cos(), REACH * a.sin())
+        })
+        .collect();
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            disc,
+            RGBColor(225, 225, 225).filled(),
+        )))
+        .map_err(draw_err)?;
+    for line in &ws.lines {
+        let style = color(line.color).mix(line.opacity).stroke_width(line.width);
+        let pts = line.points.iter().map(|p| (p[0], p[1]));
+        if line.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(pts, 6, 4, style))
+                .map_err(draw_err)?;
+        } else {
+            chart
+                .draw_series(LineSeries::new(pts, style))
+                .map_err(draw_err)?;
+        }
+    }
+    for (c, col) in &ws.cylinders {
+        let ring: Vec<(f64, f64)> = (0..=40)
+            .map(|i| {
+                let a = core::f64::consts::TAU * i as f64 / 40.0;
+                (
+                    c[0] + OBJECT_RADIUS * a.cos(),
+                    c[1] + OBJECT_RADIUS * a.sin(),
+                )
+            })
+            .collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                ring,
+                color(*col).stroke_width(2),
+            )))
+            .map_err(draw_err)?;
+    }
+    for (q, col) in &ws.arms {
+        for seg in arm_segments(q) {
+            let (p, w) = seg;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    p.iter().map(|a| (a[0], a[1])).collect::<Vec<_>>(),
+                    color(*col).stroke_width(w),
+                )))
+                .map_err(draw_err)?;
+        }
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (0.0, 0.0),
+                5,
+                color(*col).filled(),
+            )))
+            .map_err(draw_err)?;
+    }
+    for (p, text, col) in &ws.labels {
+        chart
+            .draw_series(std::iter::once(Text::new(
+                text.clone(),
+                (p[0], p[1]),
+                ("sans-serif", 12).into_font().color(&color(*col)),
+            )))
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// The arm's links and open gripper as polylines with pixel widths.
+fn arm_segments(q: &[f64; JOINTS]) -> Vec<(Vec<[f64; 2]>, u32)> {
+    let pts = scene::forward(q);
+    let th = scene::link_angles(q)[JOINTS - 1];
+    let (s, c) = th.sin_cos();
+    let e = pts[3];
+    let half = GRIPPER_GAP / 2.0 + FINGER_THICKNESS / 2.0;
+    let side = |k: f64, fwd: f64| [e[0] + fwd * c - k * half * s, e[1] + fwd * s + k * half * c];
+    vec![
+        (vec![pts[0], pts[1], pts[2], e], 4),
+        (
+            vec![
+                side(1.0, FINGER_LENGTH),
+                side(1.0, 0.0),
+                side(-1.0, 0.0),
+                side(-1.0, FINGER_LENGTH),
+            ],
+            2,
+        ),
+    ]
+}
+
+/// A series of a line chart: `mean[i]` at `x[i]`, with an optional ±`std[i]` band.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// Colour.
+    pub color: Rgb,
+    /// Abscissae.
+    pub x: Vec<f64>,
+    /// Values.
+    pub mean: Vec<f64>,
+    /// Optional standard deviations (same length), drawn as a translucent band.
+    pub std: Option<Vec<f64>>,
+    /// Dashed line.
+    pub dashed: bool,
+}
+
+/// A line chart of several series with optional ±std bands, written atomically as SVG.
+///
+/// # Errors
+/// When a series has mismatched lengths or non-finite values, drawing fails or the file cannot be
+/// written.
+pub fn line_chart_svg(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    size: (u32, u32),
+) -> Result<()> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    let mut xlo = f64::INFINITY;
+    let mut xhi = f64::NEG_INFINITY;
+    for s in series {
+        if s.x.len() != s.mean.len() || s.std.as_ref().is_some_and(|d| d.len() != s.mean.len()) {
+            anyhow::bail!("series {:?}: x, mean and std lengths differ", s.label);
+        }
+        for (i, (&x, &m)) in s.x.iter().zip(&s.mean).enumerate() {
+            let d = s.std.as_ref().map_or(0.0, |d| d[i]);
+            if !(x.is_finite() && m.is_finite() && d.is_finite()) {
+                anyhow::bail!("series {:?}: non-finite value at index {i}", s.label);
+            }
+            lo = lo.min(m - d);
+            hi = hi.max(m + d);
+            xlo = xlo.min(x);
+            xhi = xhi.max(x);
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi, xlo, xhi) = (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    let xpad = if xhi > xlo { 0.0 } else { 1.0 };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(xlo..(xhi + xpad), (lo - pad)..(hi + pad))
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(draw_err)?;
+        for s in series {
+            let col = color(s.color);
+            if let Some(std) = &s.std {
+                let mut band: Vec<(f64, f64)> =
+                    s.x.iter()
+                        .zip(&s.mean)
+                        .zip(std)
+                        .map(|((&x, &m), &d)| (x, m + d))
+                        .collect();
+                band.extend(
+                    s.x.iter()
+                        .zip(&s.mean)
+                        .zip(std)
+                        .rev()
+                        .map(|((&x, &m), &d)| (x, m - d)),
+                );
+                chart
+                    .draw_series(std::iter::once(Polygon::new(band, col.mix(0.2).filled())))
+                    .map_err(draw_err)?;
+            }
+            let pts: Vec<(f64, f64)> = s.x.iter().copied().zip(s.mean.iter().copied()).collect();
+            let style = col.stroke_width(2);
+            let legend = move |(x, y): (i32, i32)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2))
+            };
+            if s.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(pts, 6, 4, style))
+                    .map_err(draw_err)?
+                    .label(s.label.clone())
+                    .legend(legend);
+            } else {
+                chart
+                    .draw_series(LineSeries::new(pts, style))
+                    .map_err(draw_err)?
+                    .label(s.label.clone())
+                    .legend(legend);
+            }
+        }
+        if series.iter().any(|s| !s.label.is_empty()) {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    write_atomic(path, svg.as_bytes())
+}
+
+/// Write `bytes` to `path` atomically (see [`crate::atomic::write`]).
+///
+/// # Errors
+/// When the folder is missing or not writable, naming the path.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    crate::atomic::write(path, bytes)
+}

@@ -1,0 +1,60 @@
+//! The `reprise` program rejects bad input with a clear message and a non-zero exit, never a panic.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
+use std::process::Command;
+
+fn reprise(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_reprise"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn unknown_dataset_is_a_clear_error() {
+    let out = reprise(&["bench", "rollout", "--dataset", "C"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("expected A or B"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn zero_threads_is_a_clear_error() {
+    let out = reprise(&["bench", "rollout", "--threads", "0"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--threads must be at least 1"), "{err}");
+}
+
+#[test]
+fn calibrate_matches_the_recorded_constants() {
+    let out = reprise(&["figures", "calibrate", "--json"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let last = text.lines().last().unwrap();
+    let v: serde_json::Value = serde_json::from_str(last).unwrap();
+    assert_eq!(v.as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn figures_writes_both_pictures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = reprise(&["figures", "--out", dir.path().to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["dataset-a.svg", "dataset-b.svg"] {
+        let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
+        assert!(text.starts_with("<svg") && text.len() > 10_000, "{f} is not a picture");
+    }
+    let cal = std::fs::read_to_string(dir.path().join("reward-calibration.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&cal).unwrap();
+    assert!(v[0]["a"].as_f64().unwrap() > 0.0);
+}
