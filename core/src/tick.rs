@@ -26,6 +26,8 @@
 //! C(q) = sum_b K_b c_b q^b / S(q)                       (the psi-weighted mean centre)
 //! ```
 //!
+//! (the factor `1 / (T h^2)` is folded into the coefficients of `U_j` and `C S` once).
+//!
 //! At uniformly spaced phases `q` obeys the exact recurrence `q_{n+1} = q_n rho`, `rho = exp(Δ / (N h^2))`:
 //! one multiply per tick instead of `B` exponentials. The recurrence's `f32` rounding drifts by about
 //! one ulp per tick, so every [`RESEED`] ticks `q` is recomputed exactly, `q_n = exp(n Δ / (N h^2))`
@@ -124,27 +126,67 @@ impl<const J: usize> SetpointSink<J> for Fnv1a64 {
     }
 }
 
+/// One power's coefficients of the `2 + 2J` polynomials in `q` (see the module docs), packed densely
+/// into groups of four lanes: lane `0` is `S` (`K_b`), lane `1` is `C S` (`K_b c_b`), lanes `2 + 2j`
+/// and `3 + 2j` are `P_j` (`K_b w_jb`) and `U_j` (`K_b c_b w_jb`). Horner's rule runs over the first
+/// [`GROUPS`]`(J)` groups only; `J` groups always have room (`4J >= 2 + 2J`). Groups of four let the
+/// compiler use 4-wide vector instructions on hosts that have them; on the Cortex-M4F they are plain
+/// scalar code, with no wasted lanes beyond the last group's padding.
+type Lanes<const J: usize> = [[f32; 4]; J];
+
+/// Lane groups in use for `J` joints: `ceil((2 + 2J) / 4)`.
+const fn groups(joints: usize) -> usize {
+    (2 + 2 * joints).div_ceil(4)
+}
+
+/// Horner's rule from the highest power down, all `2 + 2J` polynomials side by side. Not inlined: the
+/// result leaves through memory, which is what lets the compiler see the four-lane groups as vectors.
+#[inline(never)]
+fn horner<const J: usize, const B: usize>(coef: &[Lanes<J>; B], q: f32) -> Lanes<J> {
+    let (top, rest) = coef.split_first().unwrap_or((&[[0.0; 4]; J], &[]));
+    let mut acc = *top;
+    for c in rest {
+        for (ga, gc) in acc.iter_mut().zip(c).take(groups(J)) {
+            for (a, k) in ga.iter_mut().zip(gc) {
+                *a = *a * q + *k;
+            }
+        }
+    }
+    acc
+}
+
+/// Lane `l` of `lanes` (0 beyond the end).
+fn lane<const J: usize>(lanes: &Lanes<J>, l: usize) -> f32 {
+    lanes
+        .get(l / 4)
+        .and_then(|g| g.get(l % 4))
+        .copied()
+        .unwrap_or(0.0)
+}
+
+/// Set lane `l` of `lanes` (ignored beyond the end).
+fn set_lane<const J: usize>(lanes: &mut Lanes<J>, l: usize, x: f32) {
+    if let Some(slot) = lanes.get_mut(l / 4).and_then(|g| g.get_mut(l % 4)) {
+        *slot = x;
+    }
+}
+
 /// The replay state machine of one skill blob: `J` joints, `B` basis functions per joint.
 #[derive(Debug, Clone)]
 pub struct Replay<const J: usize, const B: usize> {
-    /// Polynomial coefficients per power `b`: `K_b`, `K_b c_b`.
-    norm: [[f32; 2]; B],
-    /// Per power `b` and joint `j`: `K_b w_jb`.
-    pos: [[f32; J]; B],
-    /// Per power `b` and joint `j`: `K_b c_b w_jb`.
-    vel: [[f32; J]; B],
+    /// The coefficients of power `b` of the `2 + 2J` polynomials, highest power first.
+    coef: [Lanes<J>; B],
     /// `Δ / (N h^2)`: `q_n = exp(n alpha)`.
     alpha: f32,
     /// `exp(alpha)`.
     rho: f32,
-    /// `1 / (T h^2)`.
-    vel_scale: f32,
     position_limits: [[f32; 2]; J],
     velocity_limits: [f32; J],
     ticks: u16,
     next: u16,
     q: f32,
-    last: Setpoint<J>,
+    /// `q` of the last evaluated tick (1, i.e. `z = 0`, before the first).
+    last_q: f32,
 }
 
 impl<const J: usize, const B: usize> Replay<J, B> {
@@ -154,46 +196,38 @@ impl<const J: usize, const B: usize> Replay<J, B> {
         let inv_h2 = 1.0 / (h * h);
         let last = (B - 1) as f32;
         let spacing = 1.0 / last;
-        let mut norm = [[0.0; 2]; B];
-        let mut pos = [[0.0; J]; B];
-        let mut vel = [[0.0; J]; B];
-        for (b, ((nb, pb), vb)) in norm.iter_mut().zip(&mut pos).zip(&mut vel).enumerate() {
+        // The velocity's factor 1 / (T h^2) is folded into the `C S` and `U_j` coefficients.
+        let vel_scale = inv_h2 / blob.duration_s();
+        let mut coef: [Lanes<J>; B] = [[[0.0; 4]; J]; B];
+        // Highest power first: the order in which Horner's rule consumes them.
+        for (b, lanes) in coef.iter_mut().rev().enumerate() {
             let c = b as f32 / last;
             let k = libm::expf(-(c * c) * inv_h2 * 0.5);
-            *nb = [k, k * c];
-            for (j, (p, v)) in pb.iter_mut().zip(vb.iter_mut()).enumerate() {
+            set_lane(lanes, 0, k);
+            set_lane(lanes, 1, vel_scale * k * c);
+            for j in 0..J {
                 let w = blob
                     .weights()
                     .get(j)
                     .and_then(|row| row.get(b))
                     .copied()
                     .unwrap_or(0.0);
-                *p = k * w;
-                *v = k * c * w;
+                set_lane(lanes, 2 + 2 * j, k * w);
+                set_lane(lanes, 3 + 2 * j, vel_scale * k * c * w);
             }
         }
         let alpha = spacing * inv_h2 / f32::from(blob.ticks());
-        let start = Setpoint {
-            position: [0.0; J],
-            velocity: [0.0; J],
-        };
-        let mut replay = Self {
-            norm,
-            pos,
-            vel,
+        Self {
+            coef,
             alpha,
             rho: libm::expf(alpha),
-            vel_scale: inv_h2 / blob.duration_s(),
             position_limits: *blob.position_limits(),
             velocity_limits: *blob.velocity_limits(),
             ticks: blob.ticks(),
             next: 0,
             q: 1.0,
-            last: start,
-        };
-        // Before the first tick, "hold" means the movement's start (z = 0, q = 1), clamped.
-        replay.last = replay.clamp(replay.evaluate(1.0));
-        replay
+            last_q: 1.0,
+        }
     }
 
     /// Ticks `N` of the movement.
@@ -221,6 +255,7 @@ impl<const J: usize, const B: usize> Replay<J, B> {
         }
         let q = self.q;
         let out = self.evaluate(q);
+        self.last_q = q;
         self.q = q * self.rho;
         self.next += 1;
         Some(out)
@@ -228,34 +263,23 @@ impl<const J: usize, const B: usize> Replay<J, B> {
 
     /// The unclamped setpoint at `q = exp(z Δ / h^2)` (see the module docs).
     fn evaluate(&self, q: f32) -> Setpoint<J> {
-        // Horner's rule from the highest power down.
-        let (mut s, mut gc) = (0.0f32, 0.0f32);
-        let mut p = [0.0f32; J];
-        let mut u = [0.0f32; J];
-        for ((nb, pb), vb) in self.norm.iter().zip(&self.pos).zip(&self.vel).rev() {
-            s = s * q + nb[0];
-            gc = gc * q + nb[1];
-            for (acc, c) in p.iter_mut().zip(pb) {
-                *acc = *acc * q + *c;
-            }
-            for (acc, c) in u.iter_mut().zip(vb) {
-                *acc = *acc * q + *c;
-            }
-        }
-        let inv = 1.0 / s;
-        let centre = gc * inv;
+        // Horner's rule from the highest power down, all 2 + 2J polynomials side by side.
+        let acc = horner(&self.coef, q);
+        let inv = 1.0 / lane(&acc, 0);
+        let centre = lane(&acc, 1) * inv;
         let mut out = Setpoint {
             position: [0.0; J],
             velocity: [0.0; J],
         };
-        for ((pos, vel), (pj, uj)) in out
+        for (j, (pos, vel)) in out
             .position
             .iter_mut()
             .zip(out.velocity.iter_mut())
-            .zip(p.iter().zip(&u))
+            .enumerate()
         {
+            let (pj, uj) = (lane(&acc, 2 + 2 * j), lane(&acc, 3 + 2 * j));
             *pos = pj * inv;
-            *vel = self.vel_scale * (uj * inv - centre * *pos);
+            *vel = uj * inv - centre * *pos;
         }
         out
     }
@@ -267,9 +291,7 @@ impl<const J: usize, const B: usize> Replay<J, B> {
     /// becomes 0; velocities are then clamped to `[-vmax_j, vmax_j]`.
     pub fn tick(&mut self) -> Option<Setpoint<J>> {
         let sp = self.tick_unclamped()?;
-        let sp = self.clamp(sp);
-        self.last = sp;
-        Some(sp)
+        Some(self.clamp(sp))
     }
 
     fn clamp(&self, mut sp: Setpoint<J>) -> Setpoint<J> {
@@ -280,23 +302,31 @@ impl<const J: usize, const B: usize> Replay<J, B> {
             .zip(&self.position_limits)
             .zip(&self.velocity_limits)
         {
+            // Plain comparisons (not f32::max/min, whose NaN rules cost instructions): the replay's
+            // values are finite by construction.
             if *p < lim[0] {
                 *p = lim[0];
-                *v = v.max(0.0);
+                *v = if *v < 0.0 { 0.0 } else { *v };
             } else if *p > lim[1] {
                 *p = lim[1];
-                *v = v.min(0.0);
+                *v = if *v > 0.0 { 0.0 } else { *v };
             }
-            *v = v.max(-*vmax).min(*vmax);
+            *v = if *v > *vmax {
+                *vmax
+            } else if *v < -*vmax {
+                -*vmax
+            } else {
+                *v
+            };
         }
         sp
     }
 
     /// The setpoint to hold when there is no tick to evaluate: the last commanded position (before
-    /// the first tick, the clamped start) with zero velocity.
+    /// the first tick, the clamped start) with zero velocity. Recomputed, so it costs one evaluation.
     pub fn hold(&self) -> Setpoint<J> {
         Setpoint {
-            position: self.last.position,
+            position: self.clamp(self.evaluate(self.last_q)).position,
             velocity: [0.0; J],
         }
     }
