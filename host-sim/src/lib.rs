@@ -6,12 +6,15 @@
 pub mod atomic;
 pub mod cmd;
 pub mod dataset;
+pub mod experiment;
+pub mod figure;
 pub mod learn;
 pub mod plot;
 pub mod reward;
 pub mod rollout;
 pub mod scene;
 pub mod skill_file;
+pub mod sweep;
 
 /// Joints of the planar arm.
 pub const JOINTS: usize = 3;

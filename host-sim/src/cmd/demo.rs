@@ -1,13 +1,102 @@
-//! `reprise demo` (being built).
+//! `reprise demo`: the main job on built-in defaults. On dataset A, learn one target with full
+//! transfer (k = 2), partial transfer (k = 2) and the baseline, print a short table and write the
+//! figures.
+
+use crate::dataset::Dataset;
+use crate::experiment::{self, Defaults, Init, Setup};
+use crate::learn;
+use anyhow::Result;
+use std::path::PathBuf;
 
 /// Arguments of `reprise demo`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Target task of dataset A.
+    #[arg(long, default_value_t = 4)]
+    pub target: usize,
+    /// REPS iterations per run.
+    #[arg(long, default_value_t = 60)]
+    pub iterations: usize,
+    /// Output folder.
+    #[arg(long, default_value = "reprise-demo")]
+    pub out: PathBuf,
+}
 
 /// Run `reprise demo`.
 ///
 /// # Errors
-/// Always, until the command lands.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("reprise demo is not built yet")
+/// An unwritable folder or a learning failure.
+pub fn run(args: Args) -> Result<()> {
+    let dataset = Dataset::A;
+    let d = Defaults::for_dataset(dataset);
+    experiment::prepare_dir(&args.out)?;
+    let library: Vec<usize> = (1..=10).filter(|&t| t != args.target).collect();
+    let mut table = Vec::new();
+    let mut curves = Vec::new();
+    let started = std::time::Instant::now();
+    for init in [Init::Full, Init::Partial, Init::Baseline] {
+        let setup = Setup {
+            dataset,
+            target: args.target,
+            init,
+            k: 2,
+            library: library.clone(),
+            iterations: args.iterations,
+            samples: 60,
+            epsilon: d.epsilon,
+            scale: d.scale,
+            seed: 1,
+        };
+        setup.validate()?;
+        let dir = args.out.join(init.to_string());
+        experiment::prepare_dir(&dir)?;
+        let progress =
+            super::learn::Progress::new(setup.iterations, &format!("A-{} {init}", args.target));
+        let result = experiment::run(&setup, Some(&dir), |s| progress.update(s))?;
+        progress.finish();
+        experiment::write_outputs(&dir, &setup, &result)?;
+        crate::figure::run_figures(&dir, &setup, &result)?;
+        let start = result
+            .state
+            .records
+            .first()
+            .map_or(f64::NAN, |r| r.reward_of_mean);
+        let fin = result.state.final_reward.unwrap_or(f64::NAN);
+        let it95 = learn::iterations_to_95(&result.state.records, fin);
+        table.push((init, result.selected.clone(), start, fin, it95));
+        curves.push((init, result.state.records.clone()));
+    }
+    crate::figure::demo_figure(&args.out, &curves)?;
+    println!(
+        "Reprise demo: dataset A, target {}, {} iterations x 60 samples",
+        args.target, args.iterations
+    );
+    println!(
+        "{:<10} {:<10} {:>12} {:>12} {:>14}",
+        "init", "sources", "start", "final", "iters to 95%"
+    );
+    for (init, sel, start, fin, it) in &table {
+        let sel = sel
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join(",");
+        let sel = if *init == Init::Baseline {
+            "-".to_string()
+        } else {
+            sel
+        };
+        let it = it.map_or("-".to_string(), |i| i.to_string());
+        println!(
+            "{:<10} {:<10} {start:>12.4} {fin:>12.4} {it:>14}",
+            init.to_string(),
+            sel
+        );
+    }
+    println!(
+        "rewards are -cost (higher is better); figures and learned skills in {} ({:.1} s)",
+        args.out.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
 }

@@ -1,13 +1,181 @@
-//! `reprise learn` (being built).
+//! `reprise learn`: learn a new skill with REPS from a transferred initial distribution.
+//!
+//! ```text
+//! reprise learn --dataset A|B --target N --init baseline|partial|full --k K [--library all|SKILLS...]
+//!               [--iterations I] [--samples S] [--epsilon E] [--scale s] [--seed X] --out DIR
+//! ```
+//!
+//! DIR receives `checkpoint.json` after every iteration (atomically; a killed run started again with
+//! the same arguments resumes from it), then `curve.csv`, `skill.json`, `curve.svg` and
+//! `workspace.svg` (the paper's Figure 5 for this run).
+
+use crate::dataset::{self, Dataset};
+use crate::experiment::{self, Defaults, Init, Setup};
+use crate::learn::State;
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
 
 /// Arguments of `reprise learn`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Dataset: A (gripper around the cylinder) or B (start at a distance).
+    #[arg(long)]
+    pub dataset: Dataset,
+    /// Target task, 1-10.
+    #[arg(long)]
+    pub target: usize,
+    /// Initial search distribution.
+    #[arg(long, value_enum)]
+    pub init: Init,
+    /// Number of source skills chosen by k-NN.
+    #[arg(long, default_value_t = 2)]
+    pub k: usize,
+    /// Source library: `all` (every task but the target) or task ids.
+    #[arg(long, num_args = 1.., default_values_t = ["all".to_string()])]
+    pub library: Vec<String>,
+    /// REPS iterations.
+    #[arg(long, default_value_t = 200)]
+    pub iterations: usize,
+    /// Samples per iteration.
+    #[arg(long, default_value_t = 60)]
+    pub samples: usize,
+    /// KL bound epsilon (default: per dataset).
+    #[arg(long)]
+    pub epsilon: Option<f64>,
+    /// Initial covariance scale s (default: per dataset).
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Parse `--library`: `all` or task ids.
+///
+/// # Errors
+/// A value that is neither `all` nor a number.
+pub fn parse_library(values: &[String], dataset: Dataset, target: usize) -> Result<Vec<usize>> {
+    if values.len() == 1 && values[0].eq_ignore_ascii_case("all") {
+        let n = dataset::tasks(dataset).len();
+        return Ok((1..=n).filter(|&t| t != target).collect());
+    }
+    values
+        .iter()
+        .map(|v| {
+            v.parse::<usize>()
+                .with_context(|| format!("--library value {v:?} is neither `all` nor a task id"))
+        })
+        .collect()
+}
+
+impl Args {
+    /// The setup these arguments describe.
+    ///
+    /// # Errors
+    /// Invalid arguments, each named.
+    pub fn setup(&self) -> Result<Setup> {
+        let d = Defaults::for_dataset(self.dataset);
+        let setup = Setup {
+            dataset: self.dataset,
+            target: self.target,
+            init: self.init,
+            k: self.k,
+            library: parse_library(&self.library, self.dataset, self.target)?,
+            iterations: self.iterations,
+            samples: self.samples,
+            epsilon: self.epsilon.unwrap_or(d.epsilon),
+            scale: self.scale.unwrap_or(d.scale),
+            seed: self.seed,
+        };
+        setup.validate()?;
+        Ok(setup)
+    }
+}
+
+/// A progress display: a bar with the current reward and ETA on a terminal, plain lines otherwise.
+pub struct Progress {
+    bar: Option<ProgressBar>,
+    every: usize,
+}
+
+impl Progress {
+    /// For `total` iterations.
+    pub fn new(total: usize, label: &str) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = ProgressBar::new(total as u64);
+            let style = ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} iterations, {msg}, ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar());
+            bar.set_style(style.progress_chars("=> "));
+            bar.set_prefix(label.to_string());
+            bar
+        });
+        Self {
+            bar,
+            every: (total / 10).max(1),
+        }
+    }
+
+    /// Report the state after an iteration.
+    pub fn update(&self, state: &State) {
+        let Some(r) = state.records.last() else {
+            return;
+        };
+        let msg = format!("reward of mean {:.3}", r.reward_of_mean);
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(state.records.len() as u64);
+                bar.set_message(msg);
+            }
+            None if state.records.len().is_multiple_of(self.every) => {
+                eprintln!("iteration {}: {msg}, failed {}", r.iteration, r.failed);
+            }
+            None => {}
+        }
+    }
+
+    /// Remove the bar.
+    pub fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
 
 /// Run `reprise learn`.
 ///
 /// # Errors
-/// Always, until the command lands.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("reprise learn is not built yet")
+/// Bad arguments, an unwritable folder, or a learning failure.
+pub fn run(args: Args) -> Result<()> {
+    let setup = args.setup()?;
+    experiment::prepare_dir(&args.out)?;
+    let progress = Progress::new(
+        setup.iterations,
+        &format!("{}-{} {}", setup.dataset, setup.target, setup.init),
+    );
+    let result = experiment::run(&setup, Some(&args.out), |s| progress.update(s))?;
+    progress.finish();
+    experiment::write_outputs(&args.out, &setup, &result)?;
+    crate::figure::run_figures(&args.out, &setup, &result)?;
+    let first = result
+        .state
+        .records
+        .first()
+        .map_or(f64::NAN, |r| r.reward_of_mean);
+    let last = result.state.final_reward.unwrap_or(f64::NAN);
+    println!(
+        "learned {}-{} with {} (sources {:?}): reward of mean {first:.4} -> {last:.4}; outputs in {}",
+        setup.dataset,
+        setup.target,
+        setup.init,
+        result.selected,
+        args.out.display()
+    );
+    Ok(())
 }

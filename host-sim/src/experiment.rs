@@ -1,0 +1,348 @@
+//! One learning experiment: a target task of a dataset, a source library, an initialisation
+//! (baseline, partial or full transfer, section III.C) and the REPS settings; the simulated objective;
+//! and the files a run writes.
+//!
+//! **Defaults** (per dataset, [`Defaults::for_dataset`]): the paper hand-tuned the scale `s` and does
+//! not give the KL bound `epsilon`. Reprise's values were tuned by short runs of `reprise learn` on
+//! target 5 of each dataset over a grid `s in {0.005, 0.01, 0.02, 0.05, 0.1}`,
+//! `epsilon in {0.25, 0.5, 1.0}`, picking the pair whose partial-transfer run reached the best reward
+//! after 60 iterations without failed rollouts; see `docs/results.md`.
+//!
+//! **Baseline.** `mu_r`, the paper's "randomly drawn parameters", is drawn as
+//! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
+//!
+//! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
+
+use crate::dataset::{self, Dataset};
+use crate::learn::{self, Config, Objective, Outcome, State, Weights};
+use crate::reward::Reward;
+use crate::rollout::Scene;
+use crate::skill_file::SkillFile;
+use crate::{HostDescriptor, HostLibrary, HostSkill, WEIGHTS};
+use anyhow::{Context, Result, bail, ensure};
+use reprise_core::{Rng, TransferInit, transfer};
+use serde::Serialize;
+use std::path::Path;
+
+/// Standard deviation (rad) of the random parameters `mu_r` of the baseline around `mu_N`.
+pub const BASELINE_RANDOM_STD: f64 = 0.5;
+/// Covariance floor of every REPS update.
+pub const REPS_FLOOR: f64 = 1e-8;
+
+/// How the initial search distribution is made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Init {
+    /// `(lambda mu_N + (1 - lambda) mu_r, s I)`.
+    Baseline,
+    /// `(mu_k, s I)`.
+    Partial,
+    /// `(mu_k, s / max(Sigma_k) Sigma_k)`.
+    Full,
+}
+
+impl std::fmt::Display for Init {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Baseline => "baseline",
+            Self::Partial => "partial",
+            Self::Full => "full",
+        })
+    }
+}
+
+/// Per-dataset defaults of the REPS settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Defaults {
+    /// Scale `s` of the initial covariance.
+    pub scale: f64,
+    /// KL bound `epsilon`.
+    pub epsilon: f64,
+}
+
+impl Defaults {
+    /// The tuned defaults of a dataset (see the module docs).
+    pub fn for_dataset(dataset: Dataset) -> Self {
+        match dataset {
+            Dataset::A => Self {
+                scale: 0.01,
+                epsilon: 0.5,
+            },
+            Dataset::B => Self {
+                scale: 0.02,
+                epsilon: 0.5,
+            },
+        }
+    }
+}
+
+fn display<S: serde::Serializer>(d: &Dataset, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(d)
+}
+
+/// Everything that defines one learning run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Setup {
+    /// Dataset.
+    #[serde(serialize_with = "display")]
+    pub dataset: Dataset,
+    /// Target task, 1..=10.
+    pub target: usize,
+    /// Initialisation.
+    pub init: Init,
+    /// Source skills chosen by k-NN (ignored by the baseline).
+    pub k: usize,
+    /// The source library: task ids, never containing the target.
+    pub library: Vec<usize>,
+    /// REPS iterations.
+    pub iterations: usize,
+    /// Samples per iteration.
+    pub samples: usize,
+    /// KL bound.
+    pub epsilon: f64,
+    /// Initial covariance scale `s`.
+    pub scale: f64,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Setup {
+    /// Check the setup against the dataset; every error names the argument.
+    ///
+    /// # Errors
+    /// Target outside 1-10, a library containing the target or unknown tasks, k out of range.
+    pub fn validate(&self) -> Result<()> {
+        let n = dataset::tasks(self.dataset).len();
+        ensure!(
+            (1..=n).contains(&self.target),
+            "--target {} is outside 1-{n}",
+            self.target
+        );
+        ensure!(!self.library.is_empty(), "--library is empty");
+        for &t in &self.library {
+            ensure!(
+                (1..=n).contains(&t),
+                "--library names task {t}, outside 1-{n}"
+            );
+            ensure!(
+                t != self.target,
+                "--library contains the target task {t}: a target is never in its own source library"
+            );
+        }
+        let mut sorted = self.library.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        ensure!(
+            sorted.len() == self.library.len(),
+            "--library names a task twice"
+        );
+        if self.init != Init::Baseline {
+            ensure!(
+                self.k >= 1 && self.k <= self.library.len(),
+                "--k {} must be between 1 and the library size {}",
+                self.k,
+                self.library.len()
+            );
+        }
+        ensure!(self.iterations >= 1, "--iterations must be at least 1");
+        ensure!(
+            self.samples >= 2,
+            "--samples must be at least 2, got {}",
+            self.samples
+        );
+        ensure!(
+            self.epsilon.is_finite() && self.epsilon > 0.0,
+            "--epsilon must be finite and positive, got {}",
+            self.epsilon
+        );
+        ensure!(
+            self.scale.is_finite() && self.scale > 0.0,
+            "--scale must be finite and positive, got {}",
+            self.scale
+        );
+        Ok(())
+    }
+
+    /// The fingerprint stored in checkpoints: the setup as JSON.
+    pub fn fingerprint(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// The REPS configuration.
+    pub fn config(&self) -> Config {
+        Config {
+            iterations: self.iterations,
+            samples: self.samples,
+            epsilon: self.epsilon,
+            floor: REPS_FLOOR,
+            seed: self.seed,
+        }
+    }
+}
+
+/// The simulated objective: cost of the rollout of each weight vector against the target descriptor.
+pub struct SimObjective {
+    scene: Scene,
+    reward: Reward,
+    target: HostDescriptor,
+}
+
+impl SimObjective {
+    /// The objective of learning `target` on `dataset`.
+    pub fn new(dataset: Dataset, target: HostDescriptor) -> Self {
+        Self {
+            scene: Scene::new(dataset),
+            reward: Reward::for_dataset(dataset),
+            target,
+        }
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+}
+
+impl Objective for SimObjective {
+    fn evaluate(&self, ws: &[Weights]) -> Vec<Outcome> {
+        self.scene
+            .rollout_batch(ws)
+            .iter()
+            .map(|r| Outcome {
+                cost: self.reward.cost(&self.target, r),
+                failed: r.failed,
+            })
+            .collect()
+    }
+}
+
+/// The source library of a setup (in the order of `setup.library`) as a core library.
+///
+/// # Errors
+/// When the dataset's library cannot be built.
+pub fn source_library(setup: &Setup, skills: &[HostSkill]) -> Result<HostLibrary> {
+    let mut lib = HostLibrary::new();
+    for &t in &setup.library {
+        let skill = skills
+            .get(t - 1)
+            .with_context(|| format!("task {t} has no library skill"))?;
+        lib.push(skill.clone())
+            .map_err(|e| anyhow::anyhow!("source library: {e}"))?;
+    }
+    Ok(lib)
+}
+
+/// The initial search distribution and the selected source tasks (task ids, nearest first).
+///
+/// # Errors
+/// Transfer errors (k too large, covariance not positive definite), naming the setup.
+pub fn initial(
+    setup: &Setup,
+    skills: &[HostSkill],
+) -> Result<(TransferInit<f64, WEIGHTS>, Vec<usize>)> {
+    setup.validate()?;
+    let lib = source_library(setup, skills)?;
+    let target = &skills[setup.target - 1].descriptor;
+    let basis = crate::rollout::basis();
+    let ctx = || format!("initialising {} for target {}", setup.init, setup.target);
+    match setup.init {
+        Init::Baseline => {
+            let mut rng = Rng::with_stream(setup.seed, u64::MAX);
+            let (mu_n, _) = transfer::combine(&lib, &(0..lib.len()).collect::<Vec<_>>())
+                .map_err(|e| anyhow::anyhow!("{e}"))
+                .with_context(ctx)?;
+            let mu_r = Weights::from_fn(|i, _| mu_n[i] + BASELINE_RANDOM_STD * rng.gaussian());
+            let init = transfer::baseline(&lib, &basis, &mu_r, setup.scale)
+                .map_err(|e| anyhow::anyhow!("{e}"))
+                .with_context(ctx)?;
+            Ok((init, setup.library.clone()))
+        }
+        Init::Partial | Init::Full => {
+            let picked = transfer::knn(&lib, target, setup.k)
+                .map_err(|e| anyhow::anyhow!("{e}"))
+                .with_context(ctx)?;
+            let init = if setup.init == Init::Partial {
+                transfer::partial(&lib, &picked, setup.scale)
+            } else {
+                transfer::full(&lib, &picked, setup.scale)
+            }
+            .map_err(|e| anyhow::anyhow!("{e}"))
+            .with_context(ctx)?;
+            Ok((init, picked.iter().map(|&i| setup.library[i]).collect()))
+        }
+    }
+}
+
+/// A finished (or resumed and finished) run.
+pub struct RunResult {
+    /// The REPS state after the last iteration.
+    pub state: State,
+    /// Source tasks used (nearest first; the whole library for the baseline).
+    pub selected: Vec<usize>,
+}
+
+/// Run a setup, checkpointing into `dir/checkpoint.json` when `dir` is given.
+///
+/// # Errors
+/// Invalid setup, transfer, REPS or checkpoint errors.
+pub fn run(setup: &Setup, dir: Option<&Path>, progress: impl FnMut(&State)) -> Result<RunResult> {
+    let skills = dataset::library(setup.dataset)?;
+    let (init, selected) = initial(setup, &skills)?;
+    let objective = SimObjective::new(setup.dataset, skills[setup.target - 1].descriptor);
+    let ck = dir.map(|d| d.join("checkpoint.json"));
+    let state = learn::run(
+        &objective,
+        &init,
+        &setup.config(),
+        &setup.fingerprint(),
+        ck.as_deref(),
+        progress,
+    )?;
+    Ok(RunResult { state, selected })
+}
+
+/// Make sure `dir` exists and is writable before any work starts.
+///
+/// # Errors
+/// Naming the folder when it cannot be created or written.
+pub fn prepare_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
+    let probe = dir.join(".reprise-write-test");
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("output folder {} is not writable", dir.display()))?;
+    std::fs::remove_file(&probe)
+        .with_context(|| format!("output folder {} is not writable", dir.display()))?;
+    if !dir.is_dir() {
+        bail!("{} is not a folder", dir.display());
+    }
+    Ok(())
+}
+
+/// Write `curve.csv` and the learned skill `skill.json` (mean and covariance of the final search
+/// distribution; descriptor: the object trajectory of the final mean).
+///
+/// # Errors
+/// When a file cannot be written or the learned distribution is not a valid ProMP.
+pub fn write_outputs(dir: &Path, setup: &Setup, result: &RunResult) -> Result<HostSkill> {
+    crate::atomic::write(
+        &dir.join("curve.csv"),
+        learn::curve_csv(&result.state.records).as_bytes(),
+    )?;
+    let mean = result.state.mean()?;
+    let cov = result.state.cov()?;
+    let scene = Scene::new(setup.dataset);
+    let rollout = scene.rollout(&mean);
+    let promp = reprise_core::ProMp::new(crate::rollout::basis(), mean, cov, 0.0)
+        .map_err(|e| anyhow::anyhow!("learned distribution: {e}"))?;
+    let skill = HostSkill {
+        promp,
+        descriptor: rollout.descriptor(),
+    };
+    let name = format!(
+        "learned {}-{} {} k={} seed={}",
+        setup.dataset, setup.target, setup.init, setup.k, setup.seed
+    );
+    SkillFile::from_skill(&name, &skill).save(&dir.join("skill.json"))?;
+    Ok(skill)
+}

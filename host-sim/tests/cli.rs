@@ -1,0 +1,289 @@
+//! End-to-end tests of the `reprise` program: learning improves the reward, a run killed with
+//! SIGKILL resumes bit-identically, sharded sweeps merge bit-identically, bad input fails cleanly.
+#![allow(clippy::unwrap_used)] // test helpers
+
+use std::path::Path;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn reprise() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_reprise"))
+}
+
+fn ok(out: Output) -> String {
+    assert!(
+        out.status.success(),
+        "reprise failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn fails_with(args: &[&str], needle: &str) {
+    let out = reprise().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(
+        err.contains(needle),
+        "{args:?}: error {err:?} should mention {needle:?}"
+    );
+}
+
+fn learn_args<'a>(out: &'a str, iterations: &'a str) -> Vec<&'a str> {
+    vec![
+        "learn",
+        "--dataset",
+        "A",
+        "--target",
+        "3",
+        "--init",
+        "partial",
+        "--k",
+        "2",
+        "--samples",
+        "12",
+        "--iterations",
+        iterations,
+        "--seed",
+        "5",
+        "--out",
+        out,
+    ]
+}
+
+fn curve(dir: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(dir.join("curve.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn learning_improves_the_reward() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    ok(reprise().args(learn_args(d, "12")).output().unwrap());
+    let c = curve(dir.path());
+    assert_eq!(c.len(), 12);
+    let first = c[0][2];
+    let best_late = c[8..]
+        .iter()
+        .map(|r| r[2])
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        best_late > first,
+        "reward of the mean did not improve: {first} -> {best_late}"
+    );
+    for f in [
+        "skill.json",
+        "curve.svg",
+        "workspace.svg",
+        "checkpoint.json",
+    ] {
+        assert!(dir.path().join(f).exists(), "{f} missing");
+    }
+    // nothing half-written is left behind
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let name = e.unwrap().file_name().into_string().unwrap();
+        assert!(!name.ends_with(".tmp"), "temporary file {name} left behind");
+    }
+    // the learned skill is a valid skill file
+    reprise_sim::skill_file::SkillFile::load(&dir.path().join("skill.json")).unwrap();
+}
+
+#[test]
+fn resume_after_kill_is_bit_identical() {
+    let whole = tempfile::tempdir().unwrap();
+    ok(reprise()
+        .args(learn_args(whole.path().to_str().unwrap(), "16"))
+        .output()
+        .unwrap());
+
+    let killed = tempfile::tempdir().unwrap();
+    let kd = killed.path().to_str().unwrap();
+    let mut child = reprise().args(learn_args(kd, "16")).spawn().unwrap();
+    let ck = killed.path().join("checkpoint.json");
+    let start = Instant::now();
+    // kill once a few iterations are checkpointed (and the run is not finished)
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&ck)
+            && text.matches("\"iteration\"").count() >= 3
+        {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    assert!(
+        !status.success(),
+        "the run finished before it could be killed"
+    );
+    assert!(
+        !killed.path().join("curve.csv").exists(),
+        "the killed run already finished"
+    );
+
+    ok(reprise().args(learn_args(kd, "16")).output().unwrap());
+    for f in ["checkpoint.json", "curve.csv", "skill.json"] {
+        assert_eq!(
+            std::fs::read(whole.path().join(f)).unwrap(),
+            std::fs::read(killed.path().join(f)).unwrap(),
+            "{f} differs between the uninterrupted and the resumed run"
+        );
+    }
+}
+
+fn sweep_args(out: &str) -> Vec<&str> {
+    vec![
+        "sweep",
+        "--preset",
+        "quick",
+        "--dataset",
+        "A",
+        "--targets",
+        "2",
+        "--iterations",
+        "2",
+        "--samples",
+        "6",
+        "--out",
+        out,
+    ]
+}
+
+#[test]
+fn sharded_sweep_merges_bit_identically() {
+    let whole = tempfile::tempdir().unwrap();
+    ok(reprise()
+        .args(sweep_args(whole.path().to_str().unwrap()))
+        .output()
+        .unwrap());
+
+    let root = tempfile::tempdir().unwrap();
+    let shards: Vec<String> = (1..=3)
+        .map(|i| {
+            root.path()
+                .join(format!("s{i}"))
+                .to_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    let children: Vec<_> = shards
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let mut a = sweep_args(s);
+            let shard = format!("{}/3", i + 1);
+            a.extend(["--shard", shard.as_str()]);
+            reprise().args(&a).spawn().unwrap()
+        })
+        .collect();
+    for mut c in children {
+        assert!(c.wait().unwrap().success());
+    }
+    let merged = root.path().join("merged");
+    let mut a = vec!["sweep", "merge", "--out", merged.to_str().unwrap()];
+    a.extend(shards.iter().map(String::as_str));
+    ok(reprise().args(&a).output().unwrap());
+    for f in ["runs.csv", "summary.csv", "fig2-large-library-A.svg"] {
+        assert_eq!(
+            std::fs::read(whole.path().join(f)).unwrap(),
+            std::fs::read(merged.join(f)).unwrap(),
+            "{f} differs between the sharded and the unsharded sweep"
+        );
+    }
+    // merging an incomplete set of shards is refused
+    let partial = root.path().join("partial");
+    fails_with(
+        &[
+            "sweep",
+            "merge",
+            "--out",
+            partial.to_str().unwrap(),
+            &shards[0],
+        ],
+        "is in none of the shard folders",
+    );
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("out");
+    let d = d.to_str().unwrap();
+    let base = |target: &str, k: &str| {
+        vec![
+            "learn",
+            "--dataset",
+            "A",
+            "--target",
+            target,
+            "--init",
+            "full",
+            "--k",
+            k,
+            "--iterations",
+            "1",
+            "--out",
+            d,
+        ]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>()
+    };
+    let run = |args: Vec<String>, needle: &str| {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        fails_with(&a, needle);
+    };
+    run(base("11", "2"), "--target 11 is outside 1-10");
+    run(base("0", "2"), "--target 0 is outside 1-10");
+    run(
+        base("3", "10"),
+        "--k 10 must be between 1 and the library size 9",
+    );
+    let mut lib = base("3", "1");
+    lib.extend(["--library".into(), "3".into(), "4".into()]);
+    run(lib, "never in its own source library");
+    fails_with(
+        &[
+            "learn",
+            "--dataset",
+            "C",
+            "--target",
+            "1",
+            "--init",
+            "full",
+            "--out",
+            d,
+        ],
+        "C",
+    );
+    // nothing was written for the failed runs
+    assert!(!Path::new(d).exists() || std::fs::read_dir(d).unwrap().next().is_none());
+    // an unwritable output folder
+    fails_with(
+        &[
+            "learn",
+            "--dataset",
+            "A",
+            "--target",
+            "1",
+            "--init",
+            "full",
+            "--iterations",
+            "1",
+            "--out",
+            "/proc/reprise-out",
+        ],
+        "cannot create output folder /proc/reprise-out",
+    );
+}
