@@ -76,6 +76,36 @@ impl Defaults {
     }
 }
 
+/// A source skill loaded (and validated) from a skill file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LibraryFile {
+    /// Where it was loaded from.
+    pub path: String,
+    /// Its checksum (part of the run's fingerprint, so an edited file is not resumed).
+    pub checksum: String,
+    /// The skill.
+    #[serde(skip)]
+    pub skill: HostSkill,
+}
+
+impl LibraryFile {
+    /// Load and validate a skill file.
+    ///
+    /// # Errors
+    /// Any validation error, naming the file and field.
+    pub fn load(path: &Path) -> Result<Self> {
+        let (file, skill) = SkillFile::load(path).context("--library")?;
+        Ok(Self {
+            path: path.display().to_string(),
+            checksum: file.checksum,
+            skill,
+        })
+    }
+}
+
+/// Id of the first skill loaded from a file in `selected` lists.
+pub const FIRST_FILE_ID: usize = 11;
+
 fn display<S: serde::Serializer>(d: &Dataset, s: S) -> Result<S::Ok, S::Error> {
     s.collect_str(d)
 }
@@ -94,6 +124,9 @@ pub struct Setup {
     pub k: usize,
     /// The source library: task ids, never containing the target.
     pub library: Vec<usize>,
+    /// Further source skills from skill files (numbered 11, 12, … after the ten tasks).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub library_files: Vec<LibraryFile>,
     /// REPS iterations.
     pub iterations: usize,
     /// Samples per iteration.
@@ -118,7 +151,8 @@ impl Setup {
             "--target {} is outside 1-{n}",
             self.target
         );
-        ensure!(!self.library.is_empty(), "--library is empty");
+        let size = self.library.len() + self.library_files.len();
+        ensure!(size > 0, "--library is empty");
         for &t in &self.library {
             ensure!(
                 (1..=n).contains(&t),
@@ -138,10 +172,9 @@ impl Setup {
         );
         if self.init != Init::Baseline {
             ensure!(
-                self.k >= 1 && self.k <= self.library.len(),
-                "--k {} must be between 1 and the library size {}",
-                self.k,
-                self.library.len()
+                self.k >= 1 && self.k <= size,
+                "--k {} must be between 1 and the library size {size}",
+                self.k
             );
         }
         ensure!(self.iterations >= 1, "--iterations must be at least 1");
@@ -229,6 +262,10 @@ pub fn source_library(setup: &Setup, skills: &[HostSkill]) -> Result<HostLibrary
         lib.push(skill.clone())
             .map_err(|e| anyhow::anyhow!("source library: {e}"))?;
     }
+    for f in &setup.library_files {
+        lib.push(f.skill.clone())
+            .map_err(|e| anyhow::anyhow!("source library ({}): {e}", f.path))?;
+    }
     Ok(lib)
 }
 
@@ -255,7 +292,7 @@ pub fn initial(
             let init = transfer::baseline(&lib, &basis, &mu_r, setup.scale)
                 .map_err(|e| anyhow::anyhow!("{e}"))
                 .with_context(ctx)?;
-            Ok((init, setup.library.clone()))
+            Ok((init, (0..lib.len()).map(|i| source_id(setup, i)).collect()))
         }
         Init::Partial | Init::Full => {
             let picked = transfer::knn(&lib, target, setup.k)
@@ -268,9 +305,18 @@ pub fn initial(
             }
             .map_err(|e| anyhow::anyhow!("{e}"))
             .with_context(ctx)?;
-            Ok((init, picked.iter().map(|&i| setup.library[i]).collect()))
+            Ok((init, picked.iter().map(|&i| source_id(setup, i)).collect()))
         }
     }
+}
+
+/// The id of source-library slot `i`: a task id, or [`FIRST_FILE_ID`] + n for the n-th file.
+fn source_id(setup: &Setup, i: usize) -> usize {
+    setup
+        .library
+        .get(i)
+        .copied()
+        .unwrap_or(FIRST_FILE_ID + i - setup.library.len())
 }
 
 /// A finished (or resumed and finished) run.

@@ -124,6 +124,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 init: Init::Partial,
                 k: 1,
                 library: others.clone(),
+                library_files: Vec::new(),
                 iterations: plan.iterations,
                 samples: plan.samples,
                 epsilon: d.epsilon,

@@ -287,3 +287,93 @@ fn bad_inputs_fail_cleanly() {
         "cannot create output folder /proc/reprise-out",
     );
 }
+
+#[test]
+fn bad_library_files_are_named() {
+    use reprise_sim::dataset::{Dataset, library};
+    use reprise_sim::skill_file::SkillFile;
+    let dir = tempfile::tempdir().unwrap();
+    let skills = library(Dataset::A).unwrap();
+    let good = SkillFile::from_skill("A-1", &skills[0]);
+    let write = |name: &str, f: &SkillFile| {
+        let p = dir.path().join(name);
+        f.save(&p).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let mut short = good.clone();
+    short.mean.pop();
+    short.checksum = short.compute_checksum();
+    let mut not_pd = good.clone();
+    not_pd.cov[0][1] = 10.0;
+    not_pd.cov[1][0] = 10.0;
+    not_pd.checksum = not_pd.compute_checksum();
+    let mut edited = good.clone();
+    edited.mean[3] += 1e-3;
+    let inf = dir.path().join("inf.json");
+    let text = serde_json::to_string(&good)
+        .unwrap()
+        .replacen("\"mean\":[", "\"mean\":[1e999,", 1);
+    std::fs::write(&inf, text).unwrap();
+    let out = dir.path().join("out");
+    let cases = [
+        (write("short.json", &short), "`mean` has 17 entries"),
+        (write("notpd.json", &not_pd), "positive definite"),
+        (write("edited.json", &edited), "checksum"),
+        (inf.to_str().unwrap().to_string(), "inf.json"),
+        (
+            "/nonexistent/skill.json".to_string(),
+            "/nonexistent/skill.json",
+        ),
+    ];
+    for (path, needle) in cases {
+        fails_with(
+            &[
+                "learn",
+                "--dataset",
+                "A",
+                "--target",
+                "2",
+                "--init",
+                "full",
+                "--k",
+                "1",
+                "--library",
+                &path,
+                "--iterations",
+                "1",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            needle,
+        );
+        assert!(
+            !out.exists(),
+            "output written for a bad library file {path}"
+        );
+    }
+    // a good file is accepted as a source skill next to task ids
+    let good_path = write("good.json", &good);
+    ok(reprise()
+        .args([
+            "learn",
+            "--dataset",
+            "A",
+            "--target",
+            "2",
+            "--init",
+            "full",
+            "--k",
+            "2",
+            "--library",
+            "3",
+            &good_path,
+            "--iterations",
+            "1",
+            "--samples",
+            "4",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap());
+}

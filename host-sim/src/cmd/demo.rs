@@ -41,6 +41,7 @@ pub fn run(args: Args) -> Result<()> {
             init,
             k: 2,
             library: library.clone(),
+            library_files: Vec::new(),
             iterations: args.iterations,
             samples: 60,
             epsilon: d.epsilon,

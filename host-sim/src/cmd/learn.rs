@@ -10,12 +10,12 @@
 //! `workspace.svg` (the paper's Figure 5 for this run).
 
 use crate::dataset::{self, Dataset};
-use crate::experiment::{self, Defaults, Init, Setup};
+use crate::experiment::{self, Defaults, Init, LibraryFile, Setup};
 use crate::learn::State;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `reprise learn`.
 #[derive(Debug, clap::Args)]
@@ -32,7 +32,7 @@ pub struct Args {
     /// Number of source skills chosen by k-NN.
     #[arg(long, default_value_t = 2)]
     pub k: usize,
-    /// Source library: `all` (every task but the target) or task ids.
+    /// Source library: `all` (every task but the target), task ids, and/or skill JSON files.
     #[arg(long, num_args = 1.., default_values_t = ["all".to_string()])]
     pub library: Vec<String>,
     /// REPS iterations.
@@ -55,22 +55,28 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Parse `--library`: `all` or task ids.
+/// Parse `--library`: `all`, task ids, and paths of skill files (validated on load).
 ///
 /// # Errors
-/// A value that is neither `all` nor a number.
-pub fn parse_library(values: &[String], dataset: Dataset, target: usize) -> Result<Vec<usize>> {
+/// An invalid skill file (naming file and field).
+pub fn parse_library(
+    values: &[String],
+    dataset: Dataset,
+    target: usize,
+) -> Result<(Vec<usize>, Vec<LibraryFile>)> {
     if values.len() == 1 && values[0].eq_ignore_ascii_case("all") {
         let n = dataset::tasks(dataset).len();
-        return Ok((1..=n).filter(|&t| t != target).collect());
+        return Ok(((1..=n).filter(|&t| t != target).collect(), Vec::new()));
     }
-    values
-        .iter()
-        .map(|v| {
-            v.parse::<usize>()
-                .with_context(|| format!("--library value {v:?} is neither `all` nor a task id"))
-        })
-        .collect()
+    let mut tasks = Vec::new();
+    let mut files = Vec::new();
+    for v in values {
+        match v.parse::<usize>() {
+            Ok(t) => tasks.push(t),
+            Err(_) => files.push(LibraryFile::load(Path::new(v))?),
+        }
+    }
+    Ok((tasks, files))
 }
 
 impl Args {
@@ -80,12 +86,14 @@ impl Args {
     /// Invalid arguments, each named.
     pub fn setup(&self) -> Result<Setup> {
         let d = Defaults::for_dataset(self.dataset);
+        let (library, library_files) = parse_library(&self.library, self.dataset, self.target)?;
         let setup = Setup {
             dataset: self.dataset,
             target: self.target,
             init: self.init,
             k: self.k,
-            library: parse_library(&self.library, self.dataset, self.target)?,
+            library,
+            library_files,
             iterations: self.iterations,
             samples: self.samples,
             epsilon: self.epsilon.unwrap_or(d.epsilon),
