@@ -1,13 +1,81 @@
-//! `reprise replay` (being built).
+//! `reprise replay`: evaluate a skill blob on the host with the firmware's code
+//! ([`reprise_core::Replay`], `f32`), and print the digest of its setpoint stream.
+//!
+//! ```text
+//! reprise replay --blob skill.bin [--digest] [--every N]
+//! ```
+//!
+//! The last line is always `digest: <16 hex digits>`: FNV-1a (64 bit) over the bit patterns of every
+//! clamped setpoint, tick by tick ([`reprise_core::Fnv1a64`]). The firmware prints the same line for
+//! the same blob: x86-64 and the Cortex-M4F compute the same bits. With `--digest` nothing else is
+//! printed; otherwise every N-th setpoint and a summary come first.
+
+use crate::{BASIS, JOINTS};
+use anyhow::{Context, Result, anyhow};
+use reprise_core::{Fnv1a64, Replay, SetpointSink, blob};
+use std::path::{Path, PathBuf};
 
 /// Arguments of `reprise replay`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The blob file (from `reprise export`).
+    #[arg(long)]
+    pub blob: PathBuf,
+    /// Print only the digest line.
+    #[arg(long)]
+    pub digest: bool,
+    /// Print every N-th setpoint (without --digest).
+    #[arg(long, default_value_t = 250)]
+    pub every: u32,
+}
+
+/// Read and verify a blob file.
+///
+/// # Errors
+/// When the file cannot be read or the blob is rejected (the decoder's error, naming the file).
+pub fn load(path: &Path) -> Result<blob::SkillBlob<JOINTS, BASIS>> {
+    let bytes =
+        std::fs::read(path).with_context(|| format!("cannot read blob {}", path.display()))?;
+    blob::decode::<JOINTS, BASIS>(&bytes).map_err(|e| {
+        anyhow!(
+            "blob {} rejected: {e} (error code {})",
+            path.display(),
+            e.code()
+        )
+    })
+}
 
 /// Run `reprise replay`.
 ///
 /// # Errors
-/// Always, until the command lands.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("reprise replay is not built yet")
+/// As [`load`].
+pub fn run(args: Args) -> Result<()> {
+    let skill = load(&args.blob)?;
+    let mut replay = Replay::new(&skill);
+    let mut digest = Fnv1a64::new();
+    let mut peak_speed = [0.0f32; JOINTS];
+    let mut n = 0u32;
+    while let Some(sp) = replay.tick() {
+        digest.setpoint(&sp);
+        n += 1;
+        for (peak, v) in peak_speed.iter_mut().zip(&sp.velocity) {
+            *peak = peak.max(v.abs());
+        }
+        if !args.digest && args.every > 0 && n % args.every == 0 {
+            println!(
+                "tick {n}: q = {:.5?} rad, qd = {:.5?} rad/s",
+                sp.position, sp.velocity
+            );
+        }
+    }
+    if !args.digest {
+        println!(
+            "ticks: {n} of {} us, final position {:.5?} rad, peak speeds {:.3?} rad/s",
+            skill.tick_us(),
+            replay.hold().position,
+            peak_speed
+        );
+    }
+    println!("digest: {:016x}", digest.digest());
+    Ok(())
 }
