@@ -63,10 +63,11 @@ impl SetpointSink<JOINTS> for QemuSink {
         SetpointSink::<JOINTS>::setpoint(&mut self.digest, sp);
         self.seen = self.seen.wrapping_add(1);
         if self.seen.is_multiple_of(PRINT_EVERY) {
-            let [p0, p1, p2] = sp.position;
-            let [v0, v1, v2] = sp.velocity;
+            // Integers in micro-units: float formatting would add about 10 KiB of flash.
+            let [p0, p1, p2] = sp.position.map(micro);
+            let [v0, v1, v2] = sp.velocity.map(micro);
             println!(
-                "tick {}: q = [{:.5}, {:.5}, {:.5}] rad, qd = [{:.5}, {:.5}, {:.5}] rad/s",
+                "tick {}: q = [{}, {}, {}] urad, qd = [{}, {}, {}] urad/s",
                 self.seen, p0, p1, p2, v0, v1, v2
             );
         }
@@ -75,6 +76,12 @@ impl SetpointSink<JOINTS> for QemuSink {
     fn safe_hold(&mut self) {
         println!("safe posture: holding every joint at its current position, zero velocity");
     }
+}
+
+/// `x * 1e6`, rounded to an integer (saturating).
+fn micro(x: f32) -> i32 {
+    let m = x * 1e6;
+    (if m < 0.0 { m - 0.5 } else { m + 0.5 }) as i32
 }
 
 /// SysTick reload value for a tick of `tick_us` microseconds, if it fits the 24-bit counter.

@@ -2,10 +2,20 @@
 //!
 //! - `cargo xtask ci`: everything CI checks, installing what it needs first (the thumb target).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
-//!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`.
+//!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
+//!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu` and `size`.
+//! - `cargo xtask qemu`: the firmware under QEMU, digest against the host replay, corrupted blob
+//!   ([`qemu`]).
+//! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).
+//! - `cargo xtask icount`: instructions per control tick under callgrind ([`icount`]).
 
 use anyhow::{Context, Result, bail};
+use std::path::PathBuf;
 use std::process::Command;
+
+mod icount;
+mod qemu;
+mod size;
 
 const THUMB: &str = "thumbv7em-none-eabihf";
 
@@ -13,8 +23,11 @@ fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("ci") => ci(),
+        Some("qemu") => qemu::qemu(),
+        Some("size") => size::size(),
+        Some("icount") => icount::icount(),
         _ => {
-            eprintln!("usage: cargo xtask ci");
+            eprintln!("usage: cargo xtask ci | qemu | size | icount");
             bail!("unknown or missing task {:?}", args.first());
         }
     }
@@ -30,6 +43,12 @@ pub fn run(cmd: &mut Command) -> Result<()> {
         bail!("{cmd:?} failed with {status}");
     }
     Ok(())
+}
+
+/// The repository root (the xtask crate's parent folder).
+pub fn root() -> PathBuf {
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    manifest.parent().map(PathBuf::from).unwrap_or(manifest)
 }
 
 fn cargo() -> Command {
@@ -71,6 +90,9 @@ fn ci() -> Result<()> {
         THUMB,
         "--release",
     ]))?;
+    qemu::check_firmware()?;
+    qemu::qemu()?;
+    size::size()?;
     eprintln!("xtask: ci passed");
     Ok(())
 }

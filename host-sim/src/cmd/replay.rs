@@ -61,7 +61,7 @@ pub fn run(args: Args) -> Result<()> {
         for (peak, v) in peak_speed.iter_mut().zip(&sp.velocity) {
             *peak = peak.max(v.abs());
         }
-        if !args.digest && args.every > 0 && n % args.every == 0 {
+        if !args.digest && args.every > 0 && n.is_multiple_of(args.every) {
             println!(
                 "tick {n}: q = {:.5?} rad, qd = {:.5?} rad/s",
                 sp.position, sp.velocity
