@@ -21,6 +21,7 @@
 #![no_main]
 
 use core::sync::atomic::{AtomicU32, Ordering};
+use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use reprise_core::blob::{self, BlobError};
@@ -152,13 +153,28 @@ fn main() -> ! {
 
     let mut served = 0u32;
     let mut overruns = 0u32;
+    // SysTick counts (one per core clock cycle) spent in `Replay::tick` over the movement.
+    let mut busy_counts = 0u64;
     let mut held = 0u32;
     let mut movement_digest = None;
     loop {
         let raised = wait_for_tick(served);
         served = served.wrapping_add(1);
-        match replay.tick() {
-            Some(sp) => sink.setpoint(&sp),
+        let before = SYST::get_current();
+        let next = replay.tick();
+        let after = SYST::get_current();
+        match next {
+            Some(sp) => {
+                // SysTick counts down from `reload` to 0; at most one wrap, as the work is shorter than a
+                // period.
+                let counts = if before >= after {
+                    before - after
+                } else {
+                    before + (reload + 1) - after
+                };
+                busy_counts += u64::from(counts);
+                sink.setpoint(&sp);
+            }
             None => {
                 if movement_digest.is_none() {
                     movement_digest = Some(sink.digest.digest());
@@ -183,6 +199,10 @@ fn main() -> ! {
         held,
         overruns
     );
+    // Under QEMU with `-icount shift=0` one instruction takes 1 ns, so this is instructions per tick.
+    let ns =
+        busy_counts * 1_000_000_000 / u64::from(CORE_CLOCK_HZ) / u64::from(replay.ticks().max(1));
+    println!("tick work: {ns} ns per tick on average");
     println!(
         "digest: {:016x}",
         movement_digest.unwrap_or(sink.digest.digest())
