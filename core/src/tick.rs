@@ -190,7 +190,7 @@ pub struct Replay<const J: usize, const B: usize> {
 }
 
 impl<const J: usize, const B: usize> Replay<J, B> {
-    /// Precompute the coefficients of `blob` (`2B + 1` `expf` calls, once).
+    /// Precompute the coefficients of `blob` (`B + 1` `expf` calls, once).
     pub fn new(blob: &SkillBlob<J, B>) -> Self {
         let h = blob.width();
         let inv_h2 = 1.0 / (h * h);

@@ -24,7 +24,10 @@ pub fn icount() -> Result<()> {
         "--example",
         "tick_icount",
     ]))?;
-    let bench = root().join("target/release/examples/tick_icount");
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| root().join("target"));
+    let bench = target.join("release/examples/tick_icount");
     let dir = root().join("target/xtask");
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let out_file = dir.join("callgrind.out");

@@ -85,7 +85,11 @@ pub fn firmware_elf() -> PathBuf {
 pub fn build_firmware(blob: Option<&Path>) -> Result<PathBuf> {
     ensure_thumb_target()?;
     let mut cmd = cargo();
-    cmd.current_dir(firmware_dir()).args(["build", "--release"]);
+    // An explicit target folder, so that a CARGO_TARGET_DIR meant for the host workspace does not
+    // move the firmware's ELF away from where `firmware_elf` finds it.
+    cmd.current_dir(firmware_dir())
+        .args(["build", "--release", "--target-dir"])
+        .arg(firmware_dir().join("target"));
     match blob {
         Some(b) => cmd.env("REPRISE_BLOB", b),
         None => cmd.env_remove("REPRISE_BLOB"),
@@ -103,7 +107,9 @@ pub fn check_firmware() -> Result<()> {
     run(cargo()
         .current_dir(firmware_dir())
         .env_remove("REPRISE_BLOB")
-        .args(["clippy", "--release", "--", "-D", "warnings"]))
+        .args(["clippy", "--release", "--target-dir"])
+        .arg(firmware_dir().join("target"))
+        .args(["--", "-D", "warnings"]))
 }
 
 /// The runner of `firmware-example/.cargo/config.toml`, split into words.
