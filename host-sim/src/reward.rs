@@ -41,8 +41,8 @@ pub const TERM_RATIO: f64 = 1.5;
 
 /// The recorded calibration `(a, b)` of datasets A and B (regenerate with `reprise figures calibrate`).
 pub const CALIBRATED: [(f64, f64); 2] = [
-    (0.27986410904191944, 0.7934283853792528),
-    (0.3269971127677778, 0.42786279735731386),
+    (0.27920760189503696, 0.7842447146193724),
+    (0.32571704552333447, 0.4261871504555873),
 ];
 
 /// The weighted reward of one dataset.

@@ -341,6 +341,7 @@ impl Scene {
             dt: TICK_S as f32,
             num_solver_iterations: config.solver_iterations.max(1),
             length_unit: scene::LENGTH_UNIT as f32,
+            num_internal_stabilization_iterations: scene::STABILIZATION_ITERATIONS,
             ..IntegrationParameters::default()
         };
         Self {

@@ -50,6 +50,9 @@ pub const MOTOR_STIFFNESS: f64 = 1.0e5;
 pub const MOTOR_DAMPING: f64 = 632.0;
 /// Rapier solver iterations per step (the main cost knob, see `docs/simulation.md`).
 pub const SOLVER_ITERATIONS: usize = 1;
+/// Rapier internal stabilisation iterations per step: 0 (the default 1 costs ≈ 0.2 ms per rollout and
+/// changed neither tracking nor pushing measurably here).
+pub const STABILIZATION_ITERATIONS: usize = 0;
 /// Rapier length unit (m): contact slop and prediction distances scale with it.
 pub const LENGTH_UNIT: f64 = 0.1;
 /// The table: the cylinder must stay inside `x in [-TABLE_X, TABLE_X]`, `y in [TABLE_Y[0], TABLE_Y[1]]`.

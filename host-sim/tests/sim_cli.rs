@@ -52,7 +52,10 @@ fn figures_writes_both_pictures() {
     );
     for f in ["dataset-a.svg", "dataset-b.svg"] {
         let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
-        assert!(text.starts_with("<svg") && text.len() > 10_000, "{f} is not a picture");
+        assert!(
+            text.starts_with("<svg") && text.len() > 10_000,
+            "{f} is not a picture"
+        );
     }
     let cal = std::fs::read_to_string(dir.path().join("reward-calibration.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&cal).unwrap();

@@ -8,7 +8,7 @@ use reprise_sim::rollout::Scene;
 /// Digest of the rollout of dataset A skill 1's mean ([`reprise_sim::rollout::Rollout::digest`]).
 /// If a deliberate change of the scene, the datasets or rapier alters it, regenerate it by running
 /// this test with `-- --nocapture` and copying the printed value.
-const GOLDEN_A1: u64 = 0xd512_6c14_eed9_43a4;
+const GOLDEN_A1: u64 = 0xc8a6_a0e9_471f_061b;
 
 fn batch() -> Vec<nalgebra::SVector<f64, { reprise_sim::WEIGHTS }>> {
     let lib = dataset::library_ref(Dataset::A).unwrap();

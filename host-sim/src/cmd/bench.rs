@@ -1,9 +1,9 @@
 //! `reprise bench rollout`: the speed of the simulation.
 //!
 //! Runs a fixed batch of [`BATCH`] rollouts of a library skill (task 1 of the dataset: its mean and
-//! perturbations `mu + 0.02 xi`, seeded), first one at a time on the calling thread (the
-//! single-thread median is `ms_per_rollout`), then as one parallel batch on a rayon pool of
-//! `--threads` threads (`rollouts_per_s`, best of [`ROUNDS`]). It checks that the parallel results are
+//! perturbations `mu + 0.02 xi`, seeded), first one at a time on the calling thread ([`ROUNDS`]
+//! times; `ms_per_rollout` is the median over the batch of each rollout's best time), then as one
+//! parallel batch on a rayon pool of `--threads` threads (`rollouts_per_s`, best of [`ROUNDS`]). It checks that the parallel results are
 //! bit-identical to the sequential ones and prints, with `--json`, one JSON object as its last line.
 
 use crate::dataset::{self, Dataset};
@@ -14,7 +14,7 @@ use std::time::Instant;
 
 /// Rollouts in the benchmark batch.
 pub const BATCH: usize = 64;
-/// Timed rounds of the parallel batch.
+/// Timed rounds of the sequential and the parallel batch.
 pub const ROUNDS: usize = 3;
 
 /// Arguments of `reprise bench`.
@@ -75,15 +75,20 @@ fn rollout(args: RolloutArgs) -> Result<()> {
         })
         .collect();
     let scene = Scene::new(args.dataset);
-    // Warm-up, then one at a time on this thread.
+    // Warm-up, then one at a time on this thread, ROUNDS times; each rollout keeps its best time
+    // (the machine is shared: the best of a few runs filters out preemption).
     let _ = scene.rollout(&ws[0]);
-    let mut times = Vec::with_capacity(BATCH);
+    let mut times = vec![f64::INFINITY; BATCH];
     let mut sequential = Vec::with_capacity(BATCH);
-    for w in &ws {
-        let t0 = Instant::now();
-        let r = scene.rollout(w);
-        times.push(t0.elapsed().as_secs_f64() * 1e3);
-        sequential.push(r);
+    for round in 0..ROUNDS {
+        for (i, w) in ws.iter().enumerate() {
+            let t0 = Instant::now();
+            let r = scene.rollout(w);
+            times[i] = times[i].min(t0.elapsed().as_secs_f64() * 1e3);
+            if round == 0 {
+                sequential.push(r);
+            }
+        }
     }
     times.sort_by(f64::total_cmp);
     let median = times[BATCH / 2];
