@@ -12,6 +12,7 @@ use reprise_core::blob::decode;
 use reprise_core::{Replay, promp};
 use reprise_sim::cmd::export::{DEFAULT_VELOCITY_LIMIT, library_blob};
 use reprise_sim::dataset::{self, Dataset};
+use reprise_sim::skill_file::SkillFile;
 use reprise_sim::{BASIS, JOINTS, TICKS, WEIGHTS};
 use std::path::PathBuf;
 use std::process::Command;
@@ -107,4 +108,24 @@ fn export_and_replay_cli() {
     assert!(!replay.status.success());
     let stderr = String::from_utf8(replay.stderr).unwrap();
     assert!(stderr.contains("bad CRC"), "{stderr}");
+}
+
+#[test]
+fn export_from_a_skill_file_equals_the_library_export() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("A-1.json");
+    let library = dataset::library_ref(Dataset::A).unwrap();
+    SkillFile::from_skill("A-1", &library[0])
+        .save(&json)
+        .unwrap();
+    let out = dir.path().join("skill.bin");
+    let status = Command::new(env!("CARGO_BIN_EXE_reprise"))
+        .args(["export", "--skill"])
+        .arg(&json)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_eq!(std::fs::read(&out).unwrap(), committed_blob());
 }
