@@ -196,9 +196,17 @@ impl Setup {
         Ok(())
     }
 
-    /// The fingerprint stored in checkpoints: the setup as JSON.
+    /// The fingerprint stored in checkpoints: the setup as JSON, the program version and the
+    /// reward constants, so that a checkpoint of another build or calibration is not resumed.
     pub fn fingerprint(&self) -> String {
-        serde_json::to_string(self).unwrap_or_default()
+        let r = Reward::for_dataset(self.dataset);
+        format!(
+            "{} v{} a={} b={}",
+            serde_json::to_string(self).unwrap_or_default(),
+            env!("CARGO_PKG_VERSION"),
+            r.a,
+            r.b
+        )
     }
 
     /// The REPS configuration.

@@ -154,6 +154,47 @@ pub struct Path2<'a> {
     pub dashed: bool,
 }
 
+/// The plotted region: the bounding box of the arm and the paths, padded by 0.15 m and widened to the
+/// area's aspect ratio so that metres are square.
+fn view(
+    pixels: (u32, u32),
+    arm: Option<[f64; 3]>,
+    paths: &[Path2<'_>],
+) -> ((f64, f64), (f64, f64)) {
+    let mut pts: Vec<[f64; 2]> = paths
+        .iter()
+        .flat_map(|p| p.points.iter().copied())
+        .collect();
+    if let Some(q) = arm {
+        pts.extend(scene::forward(&q));
+    }
+    pts.push([0.0, 0.0]);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in pts.iter().filter(|p| p[0].is_finite() && p[1].is_finite()) {
+        x0 = x0.min(p[0]);
+        x1 = x1.max(p[0]);
+        y0 = y0.min(p[1]);
+        y1 = y1.max(p[1]);
+    }
+    let pad = 0.15;
+    let (mut w, mut h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    // plotting area minus the label areas, roughly
+    let aspect = f64::from(pixels.0.saturating_sub(80).max(1))
+        / f64::from(pixels.1.saturating_sub(80).max(1));
+    if w / h < aspect {
+        w = h * aspect;
+    } else {
+        h = w / aspect;
+    }
+    ((cx - w / 2.0, cx + w / 2.0), (cy - h / 2.0, cy + h / 2.0))
+}
+
 /// The workspace (reach half-disc), an arm pose and labelled paths.
 fn draw_workspace(
     area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
@@ -162,12 +203,13 @@ fn draw_workspace(
     paths: &[Path2<'_>],
 ) -> Result<()> {
     let r = scene::REACH;
+    let ((x0, x1), (y0, y1)) = view(area.dim_in_pixel(), arm, paths);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 18))
         .margin(12)
         .x_label_area_size(30)
         .y_label_area_size(45)
-        .build_cartesian_2d(-r * 1.05..r * 1.05, -0.1 * r..r * 1.05)
+        .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
     chart
         .configure_mesh()
