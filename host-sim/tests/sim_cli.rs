@@ -61,3 +61,20 @@ fn figures_writes_both_pictures() {
     let v: serde_json::Value = serde_json::from_str(&cal).unwrap();
     assert!(v[0]["a"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn bench_rollout_prints_json_last() {
+    let out = reprise(&["bench", "rollout", "--threads", "2", "--batch", "8", "--json"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    assert_eq!(v["threads"], 2);
+    assert_eq!(v["failed"], 0);
+    assert!(v["ms_per_rollout"].as_f64().unwrap() > 0.0);
+    assert!(v["rollouts_per_s"].as_f64().unwrap() > 0.0);
+    assert!(v["max_tracking_error_rad"].as_f64().unwrap() <= 0.01);
+}

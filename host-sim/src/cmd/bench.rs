@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail};
 use reprise_core::Rng;
 use std::time::Instant;
 
-/// Rollouts in the benchmark batch.
+/// Rollouts in the benchmark batch (default of `--batch`).
 pub const BATCH: usize = 64;
 /// Timed rounds of the sequential and the parallel batch.
 pub const ROUNDS: usize = 3;
@@ -38,6 +38,9 @@ struct RolloutArgs {
     /// Print a JSON object as the last line.
     #[arg(long)]
     json: bool,
+    /// Rollouts in the batch.
+    #[arg(long, default_value_t = BATCH)]
+    batch: usize,
     /// Dataset of the benchmarked skill (A or B).
     #[arg(long, default_value = "A")]
     dataset: Dataset,
@@ -60,10 +63,14 @@ fn rollout(args: RolloutArgs) -> Result<()> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    let batch = args.batch;
+    if batch < 2 {
+        bail!("--batch must be at least 2");
+    }
     let lib = dataset::library_ref(args.dataset)?;
     let mean = *lib[0].promp.mean();
     let mut rng = Rng::from_seed(0xBE9C);
-    let ws: Vec<_> = (0..BATCH)
+    let ws: Vec<_> = (0..batch)
         .map(|i| {
             let mut w = mean;
             if i > 0 {
@@ -78,8 +85,8 @@ fn rollout(args: RolloutArgs) -> Result<()> {
     // Warm-up, then one at a time on this thread, ROUNDS times; each rollout keeps its best time
     // (the machine is shared: the best of a few runs filters out preemption).
     let _ = scene.rollout(&ws[0]);
-    let mut times = vec![f64::INFINITY; BATCH];
-    let mut sequential = Vec::with_capacity(BATCH);
+    let mut times = vec![f64::INFINITY; batch];
+    let mut sequential = Vec::with_capacity(batch);
     for round in 0..ROUNDS {
         for (i, w) in ws.iter().enumerate() {
             let t0 = Instant::now();
@@ -91,8 +98,8 @@ fn rollout(args: RolloutArgs) -> Result<()> {
         }
     }
     times.sort_by(f64::total_cmp);
-    let median = times[BATCH / 2];
-    let mean_ms = times.iter().sum::<f64>() / BATCH as f64;
+    let median = times[batch / 2];
+    let mean_ms = times.iter().sum::<f64>() / batch as f64;
 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -118,9 +125,9 @@ fn rollout(args: RolloutArgs) -> Result<()> {
         .filter(|r| !r.failed)
         .map(|r| r.max_tracking_error)
         .fold(0.0, f64::max);
-    let per_s = BATCH as f64 / best;
+    let per_s = batch as f64 / best;
     println!(
-        "dataset {} skill 1, {BATCH} rollouts of {} ticks: single-thread median {median:.3} ms (mean {mean_ms:.3} ms); \
+        "dataset {} skill 1, {batch} rollouts of {} ticks: single-thread median {median:.3} ms (mean {mean_ms:.3} ms); \
          {threads} thread(s): {per_s:.1} rollouts/s ({:.2}x single-thread); max tracking error {tracking:.5} rad; {failed} failed",
         args.dataset,
         crate::TICKS,
@@ -129,7 +136,7 @@ fn rollout(args: RolloutArgs) -> Result<()> {
     if args.json {
         let j = serde_json::json!({
             "dataset": args.dataset.to_string(),
-            "rollouts": BATCH,
+            "rollouts": batch,
             "ticks": crate::TICKS,
             "threads": threads,
             "ms_per_rollout": median,
@@ -139,8 +146,19 @@ fn rollout(args: RolloutArgs) -> Result<()> {
             "max_tracking_error_rad": tracking,
             "failed": failed,
             "digest": format!("{:016x}", digest.finish()),
+            "load_average_1m": load_average(),
         });
         println!("{j}");
     }
     Ok(())
+}
+
+/// The 1-minute load average (Linux), to judge timings on a shared machine; `None` elsewhere.
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
