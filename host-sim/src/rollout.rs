@@ -374,14 +374,25 @@ impl Scene {
         &self.basis
     }
 
-    /// The joint targets `(q, qdot)` of weights `w` at phase `z`, positions clamped to the limits.
+    /// The joint targets `(q, qdot)` of weights `w` at phase `z`: positions clamped to the joint
+    /// limits, velocities (the feed-forward) to `±MAX_JOINT_SPEED`; a non-finite value (only
+    /// possible for absurd weights, whose sums overflow) becomes 0.
     pub fn targets(&self, w: &SVector<f64, WEIGHTS>, z: f64) -> ([f64; JOINTS], [f64; JOINTS]) {
         let s = reprise_core::promp::evaluate::<f64, JOINTS, BASIS, WEIGHTS>(&self.basis, w, z);
         let mut q = [0.0; JOINTS];
         let mut qd = [0.0; JOINTS];
         for j in 0..JOINTS {
-            q[j] = s.position[j].clamp(JOINT_LIMITS[j][0], JOINT_LIMITS[j][1]);
-            qd[j] = s.velocity[j];
+            let (p, v) = (s.position[j], s.velocity[j]);
+            q[j] = if p.is_nan() {
+                0.0
+            } else {
+                p.clamp(JOINT_LIMITS[j][0], JOINT_LIMITS[j][1])
+            };
+            qd[j] = if v.is_nan() {
+                0.0
+            } else {
+                v.clamp(-scene::MAX_JOINT_SPEED, scene::MAX_JOINT_SPEED)
+            };
         }
         (q, qd)
     }

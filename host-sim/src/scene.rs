@@ -22,6 +22,8 @@ pub const LINK_MASSES: [f64; JOINTS] = [1.2, 0.9, 0.5];
 pub const LINK_WIDTH: f64 = 0.04;
 /// Joint limits `[min, max]` (rad), enforced by Rapier and by clamping the motor targets.
 pub const JOINT_LIMITS: [[f64; 2]; JOINTS] = [[-2.0, 2.0], [-2.7, 2.7], [-2.7, 2.7]];
+/// Largest joint speed fed forward to the motors (rad/s); the library skills stay below 2 rad/s.
+pub const MAX_JOINT_SPEED: f64 = 20.0;
 /// Cylinder (disc) radius (m).
 pub const OBJECT_RADIUS: f64 = 0.04;
 /// Cylinder mass (kg).

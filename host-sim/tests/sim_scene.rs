@@ -172,21 +172,24 @@ fn non_finite_weights_are_rejected() {
 
 #[test]
 fn huge_weights_do_not_panic() {
-    // Targets far outside the limits are clamped; the arm slams into its limits, nothing panics.
+    // Targets far outside the limits are clamped (positions to the limits, feed-forward speeds to
+    // MAX_JOINT_SPEED); the arm slams into its limits, nothing panics, nothing is NaN.
     let scene = Scene::new(Dataset::A);
-    let w = SVector::<f64, WEIGHTS>::from_fn(|i, _| if i % 2 == 0 { 1e6 } else { -1e6 });
-    let r = scene.rollout(&w);
-    assert!(
-        r.ticks
-            .iter()
-            .all(|t| t.object.iter().all(|x| x.is_finite()))
-    );
     let lib = dataset::library_ref(Dataset::A).unwrap();
-    assert!(
-        Reward::for_dataset(Dataset::A)
-            .cost(&lib[0].descriptor, &r)
-            .is_finite()
-    );
+    for big in [1e6, 1e30, f64::MAX] {
+        let w = SVector::<f64, WEIGHTS>::from_fn(|i, _| if i % 2 == 0 { big } else { -big });
+        let r = scene.rollout(&w);
+        let finite = r.ticks.iter().all(|t| {
+            t.object
+                .iter()
+                .chain(&t.effector)
+                .chain(&t.joints)
+                .all(|x| x.is_finite())
+        });
+        assert!(finite && r.max_tracking_error.is_finite(), "{big:e}");
+        let cost = Reward::for_dataset(Dataset::A).cost(&lib[0].descriptor, &r);
+        assert!(cost.is_finite(), "{big:e}");
+    }
 }
 
 #[test]
