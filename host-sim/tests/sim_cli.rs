@@ -64,7 +64,15 @@ fn figures_writes_both_pictures() {
 
 #[test]
 fn bench_rollout_prints_json_last() {
-    let out = reprise(&["bench", "rollout", "--threads", "2", "--batch", "8", "--json"]);
+    let out = reprise(&[
+        "bench",
+        "rollout",
+        "--threads",
+        "2",
+        "--batch",
+        "8",
+        "--json",
+    ]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
