@@ -115,6 +115,21 @@ impl Rollout {
         h.finish()
     }
 
+    /// Measured joint angles at every tick ([`TICKS`] entries).
+    pub fn joints_per_tick(&self) -> Vec<[f64; JOINTS]> {
+        self.ticks.iter().map(|t| t.joints).collect()
+    }
+
+    /// Tool point at every tick.
+    pub fn effector_per_tick(&self) -> Vec<[f64; 2]> {
+        self.ticks.iter().map(|t| t.effector).collect()
+    }
+
+    /// Cylinder centre at every tick.
+    pub fn object_per_tick(&self) -> Vec<[f64; 2]> {
+        self.ticks.iter().map(|t| t.object).collect()
+    }
+
     /// The cylinder trajectory as a task descriptor.
     pub fn descriptor(&self) -> crate::HostDescriptor {
         let mut d = [[0.0; 2]; DESCRIPTOR_POINTS];

@@ -95,7 +95,7 @@ pub fn dataset_figure(dataset: Dataset, path: &Path) -> Result<()> {
     for (i, (task, r)) in dataset::tasks(dataset).iter().zip(&rollouts).enumerate() {
         let col = PALETTE[i % PALETTE.len()];
         let intended: Vec<[f64; 2]> = task.intended_descriptor(dataset).to_vec();
-        let tool: Vec<[f64; 2]> = r.ticks.iter().map(|t| t.effector).collect();
+        let tool = r.effector_per_tick();
         ws.lines
             .push(Polyline::new(tool, col).width(1).opacity(0.45));
         ws.lines
