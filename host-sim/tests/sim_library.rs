@@ -63,6 +63,22 @@ fn every_skill_pushes_along_its_path() {
 }
 
 #[test]
+fn intended_paths_lie_inside_the_workspace() {
+    for d in Dataset::ALL {
+        for task in dataset::tasks(d) {
+            for p in task.intended_descriptor(d) {
+                let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
+                assert!(
+                    p[1] > 0.0 && r < reprise_sim::scene::REACH - 0.1,
+                    "{d}{}: {p:?} outside the workspace",
+                    task.id
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn tasks_are_distinct_and_numbered() {
     for d in Dataset::ALL {
         let ts = dataset::tasks(d);
