@@ -7,7 +7,7 @@ use reprise_sim::dataset::{self, Dataset};
 use reprise_sim::reward::Reward;
 use reprise_sim::rollout::{Failure, RolloutError, Scene, SceneConfig};
 use reprise_sim::scene::{self, FINGER_LENGTH, GRIPPER_GAP, OBJECT_RADIUS};
-use reprise_sim::{BASIS, JOINTS, WEIGHTS};
+use reprise_sim::{BASIS, JOINTS, TICKS, WEIGHTS};
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
@@ -200,4 +200,33 @@ fn bad_dataset_and_task_names_are_clear_errors() {
     assert_eq!(Dataset::A.to_string(), "A");
     let err = dataset::task_by_id(Dataset::A, 11).unwrap_err();
     assert!(format!("{err:#}").contains("unknown task 11"));
+}
+
+#[test]
+fn the_table_damps_a_free_slide() {
+    // Launched at 0.3 m/s and left alone (dataset B's arm holds still 15 cm away), the cylinder slides
+    // v0 / c = 0.1 m (c = OBJECT_LINEAR_DAMPING = 3 /s) and stops.
+    let config = SceneConfig {
+        object_velocity: [0.3, 0.0],
+        ..SceneConfig::for_dataset(Dataset::B)
+    };
+    let r = Scene::with_config(config).rollout(&hold(start_pose(Dataset::B, 0)));
+    assert!(!r.failed);
+    let start = Dataset::B.object_start();
+    let end = r.ticks.last().unwrap().object;
+    let slide = dist(start, end);
+    let expected = 0.3 / scene::OBJECT_LINEAR_DAMPING;
+    assert!(
+        (slide / expected - 1.0).abs() < 0.05,
+        "slid {slide} m, expected {expected} m"
+    );
+    assert!(
+        (end[1] - start[1]).abs() < 1e-4,
+        "drifted sideways: {end:?}"
+    );
+    let late = dist(r.ticks[TICKS - 250].object, end);
+    assert!(
+        late < 1e-4,
+        "still moving after 4 s: {late} m in the last second"
+    );
 }
