@@ -283,3 +283,26 @@ pub fn qemu() -> Result<()> {
     eprintln!("xtask: qemu passed");
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn digest_is_read_from_the_last_line_only() {
+        assert_eq!(
+            last_digest("tick 1\ndigest: 0123abcd\n\n").as_deref(),
+            Some("0123abcd")
+        );
+        assert_eq!(last_digest("digest: 01\novers\n"), None);
+        assert_eq!(last_digest(""), None);
+    }
+
+    #[test]
+    fn the_runner_is_qemu_for_mps2_an386() {
+        let words = runner().unwrap();
+        assert_eq!(words.first().map(String::as_str), Some("qemu-system-arm"));
+        assert!(words.iter().any(|w| w == "mps2-an386"));
+        assert_eq!(words.last().map(String::as_str), Some("-kernel"));
+    }
+}

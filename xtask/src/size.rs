@@ -116,3 +116,38 @@ pub fn size() -> Result<()> {
     ensure!(blob_len <= BLOB_GOAL, "blob {blob_len} exceeds {BLOB_GOAL}");
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sec(name: &str, kind: u32, flags: u32, size: u64) -> Section {
+        Section {
+            name: name.into(),
+            kind,
+            flags,
+            size,
+        }
+    }
+
+    #[test]
+    fn flash_and_ram_by_section_flags() {
+        const PROGBITS: u32 = 1;
+        let secs = [
+            sec(".vector_table", PROGBITS, SHF_ALLOC, 1024),
+            sec(".text", PROGBITS, SHF_ALLOC | 4, 1000),
+            sec(".rodata", PROGBITS, SHF_ALLOC, 200),
+            sec(".data", PROGBITS, SHF_ALLOC | SHF_WRITE, 16),
+            sec(".bss", SHT_NOBITS, SHF_ALLOC | SHF_WRITE, 8),
+            sec(".debug_info", PROGBITS, 0, 99_999),
+        ];
+        assert_eq!(footprint(&secs), (1024 + 1000 + 200 + 16, 16 + 8));
+    }
+
+    #[test]
+    fn rejects_what_is_not_elf32() {
+        assert!(sections(b"not an elf").is_err());
+        assert!(sections(b"\x7fELF\x02\x01").is_err());
+        assert!(sections(b"\x7fELF\x01\x01").is_err(), "truncated header");
+    }
+}
