@@ -3,10 +3,11 @@
 //! and the files a run writes.
 //!
 //! **Defaults** (per dataset, [`Defaults::for_dataset`]): the paper hand-tuned the scale `s` and does
-//! not give the KL bound `epsilon`. Reprise's values were tuned by short runs of `reprise learn` on
-//! target 5 of each dataset over a grid `s in {0.005, 0.01, 0.02, 0.05, 0.1}`,
-//! `epsilon in {0.25, 0.5, 1.0}`, picking the pair whose partial-transfer run reached the best reward
-//! after 60 iterations without failed rollouts; see `docs/results.md`.
+//! not give the KL bound `epsilon`. Reprise's values were tuned by 40-iteration runs of
+//! `reprise learn` (k = 2, seed 1) on targets 3 and 7 of each dataset over the grid
+//! `s in {0.005, 0.01, 0.02, 0.05}` (partial) and `s in {0.01, 0.05, 0.2}` (full), `epsilon in {0.5, 1}`,
+//! taking per dataset and initialisation the `s` with the best mean final reward; `epsilon = 0.5` was
+//! better or equal in 22 of the 28 pairs. The grid and its results are in `docs/results.md`.
 //!
 //! **Baseline.** `mu_r`, the paper's "randomly drawn parameters", is drawn as
 //! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
@@ -54,8 +55,10 @@ impl std::fmt::Display for Init {
 /// Per-dataset defaults of the REPS settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Defaults {
-    /// Scale `s` of the initial covariance.
-    pub scale: f64,
+    /// Scale `s` of `s I` (partial transfer and the baseline, so that both explore alike).
+    pub scale_identity: f64,
+    /// Scale `s` of the full transfer's `s / max(Sigma_k) Sigma_k`.
+    pub scale_full: f64,
     /// KL bound `epsilon`.
     pub epsilon: f64,
 }
@@ -65,13 +68,23 @@ impl Defaults {
     pub fn for_dataset(dataset: Dataset) -> Self {
         match dataset {
             Dataset::A => Self {
-                scale: 0.01,
+                scale_identity: 0.02,
+                scale_full: 0.2,
                 epsilon: 0.5,
             },
             Dataset::B => Self {
-                scale: 0.02,
+                scale_identity: 0.05,
+                scale_full: 0.2,
                 epsilon: 0.5,
             },
+        }
+    }
+
+    /// The default scale of an initialisation.
+    pub fn scale(&self, init: Init) -> f64 {
+        match init {
+            Init::Full => self.scale_full,
+            Init::Partial | Init::Baseline => self.scale_identity,
         }
     }
 }

@@ -28,6 +28,8 @@ pub struct Polyline {
     pub dashed: bool,
     /// Opacity in `[0, 1]`.
     pub opacity: f64,
+    /// Legend entry, if any.
+    pub label: Option<String>,
 }
 
 impl Polyline {
@@ -39,7 +41,14 @@ impl Polyline {
             width: 2,
             dashed: false,
             opacity: 1.0,
+            label: None,
         }
+    }
+
+    /// The same line with a legend entry.
+    pub fn labelled(mut self, label: &str) -> Self {
+        self.label = Some(label.to_string());
+        self
     }
 
     /// The same line, dashed.
@@ -83,7 +92,8 @@ fn color(c: Rgb) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
-type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+/// A drawing area of the SVG backend.
+pub type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 fn draw_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
@@ -115,7 +125,11 @@ pub fn workspace_svg(
     write_atomic(path, svg.as_bytes())
 }
 
-fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
+/// Draw one workspace panel on a drawing area.
+///
+/// # Errors
+/// When drawing fails.
+pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
     let [[x0, x1], [y0, y1]] = ws
         .view
         .unwrap_or([[-REACH - 0.05, REACH + 0.05], [-0.15, REACH + 0.05]]);
@@ -149,14 +163,19 @@ fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
     for line in &ws.lines {
         let style = color(line.color).mix(line.opacity).stroke_width(line.width);
         let pts = line.points.iter().map(|p| (p[0], p[1]));
-        if line.dashed {
+        let drawn = if line.dashed {
             chart
                 .draw_series(DashedLineSeries::new(pts, 6, 4, style))
-                .map_err(draw_err)?;
+                .map_err(draw_err)?
         } else {
             chart
                 .draw_series(LineSeries::new(pts, style))
-                .map_err(draw_err)?;
+                .map_err(draw_err)?
+        };
+        if let Some(label) = &line.label {
+            drawn
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], style));
         }
     }
     for (c, col) in &ws.cylinders {
@@ -192,6 +211,16 @@ fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
                 5,
                 color(*col).filled(),
             )))
+            .map_err(draw_err)?;
+    }
+    if ws.lines.iter().any(|l| l.label.is_some()) {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 11))
+            .draw()
             .map_err(draw_err)?;
     }
     for (p, text, col) in &ws.labels {
@@ -345,6 +374,117 @@ pub fn line_chart_svg(
                 .border_style(BLACK)
                 .draw()
                 .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    write_atomic(path, svg.as_bytes())
+}
+
+/// The visible region of a workspace panel that shows `points` (and the base at the origin): their
+/// bounding box padded by `pad` metres, widened to the pixel aspect ratio `px` so that metres are
+/// square.
+pub fn fit_view(
+    points: impl IntoIterator<Item = [f64; 2]>,
+    pad: f64,
+    px: (u32, u32),
+) -> [[f64; 2]; 2] {
+    let (mut x0, mut x1, mut y0, mut y1) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for p in points
+        .into_iter()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+    {
+        x0 = x0.min(p[0]);
+        x1 = x1.max(p[0]);
+        y0 = y0.min(p[1]);
+        y1 = y1.max(p[1]);
+    }
+    let (mut w, mut h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    // the plotting area is the panel minus its label areas, roughly
+    let aspect =
+        f64::from(px.0.saturating_sub(60).max(1)) / f64::from(px.1.saturating_sub(60).max(1));
+    if w / h < aspect {
+        w = h * aspect;
+    } else {
+        h = w / aspect;
+    }
+    [[cx - w / 2.0, cx + w / 2.0], [cy - h / 2.0, cy + h / 2.0]]
+}
+
+/// A bar chart under a workspace panel: one bar per parameter, optionally a dot per parameter.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Bars {
+    /// Title.
+    pub title: String,
+    /// Bar heights.
+    pub values: Vec<f64>,
+    /// Dots (same length as `values`, or empty).
+    pub marks: Vec<f64>,
+}
+
+fn draw_bars(area: &Area<'_>, bars: &Bars) -> Result<()> {
+    let top = bars
+        .values
+        .iter()
+        .chain(&bars.marks)
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(1e-6, f64::max)
+        * 1.1;
+    let n = bars.values.len().max(1) as f64;
+    let mut chart = ChartBuilder::on(area)
+        .caption(&bars.title, ("sans-serif", 13))
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(44)
+        .build_cartesian_2d(-0.5f64..(n - 0.5), 0f64..top)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("parameter j*6+b")
+        .y_desc("rad")
+        .draw()
+        .map_err(draw_err)?;
+    chart
+        .draw_series(bars.values.iter().enumerate().map(|(i, v)| {
+            Rectangle::new(
+                [(i as f64 - 0.35, 0.0), (i as f64 + 0.35, *v)],
+                RGBColor(240, 200, 60).filled(),
+            )
+        }))
+        .map_err(draw_err)?;
+    chart
+        .draw_series(
+            bars.marks
+                .iter()
+                .enumerate()
+                .map(|(i, m)| Circle::new((i as f64, *m), 4, RED.filled())),
+        )
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+/// Columns of a workspace panel above a bar chart (the paper's Figure 5), written atomically as SVG;
+/// `panel_px` is the size of one column.
+///
+/// # Errors
+/// When drawing fails or the file cannot be written.
+pub fn workspace_bars_svg(
+    path: &Path,
+    columns: &[(Workspace, Bars)],
+    panel_px: (u32, u32),
+) -> Result<()> {
+    let cols = columns.len().max(1);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (panel_px.0 * cols as u32, panel_px.1))
+            .into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        for ((ws, bars), area) in columns.iter().zip(root.split_evenly((1, cols)).iter()) {
+            let (upper, lower) = area.split_vertically(panel_px.1 * 2 / 3);
+            draw_workspace(&upper, ws)?;
+            draw_bars(&lower, bars)?;
         }
         root.present().map_err(draw_err)?;
     }

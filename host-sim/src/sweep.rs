@@ -128,7 +128,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 iterations: plan.iterations,
                 samples: plan.samples,
                 epsilon: d.epsilon,
-                scale: d.scale,
+                scale: d.scale(Init::Partial),
                 seed: 0,
             };
             let nearest = |k: usize| -> Result<Vec<usize>> {
@@ -173,6 +173,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                             init,
                             k: set.len(),
                             library: set.clone(),
+                            scale: d.scale(init),
                             seed: fnv(&id),
                             ..probe.clone()
                         };
@@ -188,6 +189,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                             init: Init::Baseline,
                             k: set.len(),
                             library: set.clone(),
+                            scale: d.scale(Init::Baseline),
                             seed: fnv(&id),
                             ..probe.clone()
                         };

@@ -45,7 +45,7 @@ pub fn run(args: Args) -> Result<()> {
             iterations: args.iterations,
             samples: 60,
             epsilon: d.epsilon,
-            scale: d.scale,
+            scale: d.scale(init),
             seed: 1,
         };
         setup.validate()?;

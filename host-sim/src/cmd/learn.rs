@@ -44,7 +44,7 @@ pub struct Args {
     /// KL bound epsilon (default: per dataset).
     #[arg(long)]
     pub epsilon: Option<f64>,
-    /// Initial covariance scale s (default: per dataset).
+    /// Initial covariance scale s (default: per dataset and initialisation).
     #[arg(long)]
     pub scale: Option<f64>,
     /// Seed.
@@ -97,7 +97,7 @@ impl Args {
             iterations: self.iterations,
             samples: self.samples,
             epsilon: self.epsilon.unwrap_or(d.epsilon),
-            scale: self.scale.unwrap_or(d.scale),
+            scale: self.scale.unwrap_or(d.scale(self.init)),
             seed: self.seed,
         };
         setup.validate()?;
