@@ -22,8 +22,8 @@ fn max_position_gap(dataset: Dataset, promp: &HostProMp) -> f64 {
     for k in 0..TICKS {
         let sp = replay.tick().unwrap();
         let (q, _) = scene.targets(promp.mean(), (k + 1) as f64 / TICKS as f64);
-        for j in 0..JOINTS {
-            worst = worst.max((f64::from(sp.position[j]) - q[j]).abs());
+        for (p, q) in sp.position.iter().zip(q) {
+            worst = worst.max((f64::from(*p) - q).abs());
         }
     }
     assert!(
