@@ -10,7 +10,7 @@
 //!
 //! Presets:
 //! - `quick`: the large library only — per target the k-NN choices for k = 1, 2 and all nine, partial
-//!   and full, plus one baseline on all nine; one repeat, 50 iterations of 60 samples. 70 cells per
+//!   and full, plus one baseline on all nine; one repeat, 40 iterations of 60 samples. 70 cells per
 //!   dataset; measured cost in `docs/results.md` (about 6 minutes per dataset on 2 cores).
 //! - `paper`: everything above, R = 5 repeats, 200 iterations: 6900 cells per dataset, about
 //!   `6900 x 200 x 61` rollouts, 8.4e7 rollouts x 3.5 ms = 82 core-hours per dataset.
@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
-    /// Large library only, one repeat, 50 iterations.
+    /// Large library only, one repeat, 40 iterations.
     Quick,
     /// The whole protocol: R = 5, 200 iterations.
     Paper,
@@ -64,7 +64,7 @@ impl Plan {
         targets: Option<Vec<usize>>,
     ) -> Self {
         let (r, it) = match preset {
-            Preset::Quick => (1, 50),
+            Preset::Quick => (1, 40),
             Preset::Paper => (5, 200),
         };
         Self {
