@@ -7,7 +7,7 @@
 //! `reprise learn` (k = 2, seed 1) on targets 3 and 7 of each dataset over the grid
 //! `s in {0.005, 0.01, 0.02, 0.05}` (partial) and `s in {0.01, 0.05, 0.2}` (full), `epsilon in {0.5, 1}`,
 //! taking per dataset and initialisation the `s` with the best mean final reward; `epsilon = 0.5` was
-//! better or equal in 22 of the 28 pairs. The grid and its results are in `docs/results.md`.
+//! better in 20 of the 28 pairs. The grid and its results are in `docs/results.md`.
 //!
 //! **Baseline.** `mu_r`, the paper's "randomly drawn parameters", is drawn as
 //! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
