@@ -348,6 +348,39 @@ pub struct RunResult {
     pub selected: Vec<usize>,
 }
 
+impl RunResult {
+    /// Reward of the initial search mean (the paper's "start").
+    pub fn start_reward(&self) -> f64 {
+        self.state
+            .records
+            .first()
+            .map_or(f64::NAN, |r| r.reward_of_mean)
+    }
+
+    /// Reward of the final search mean.
+    pub fn final_reward(&self) -> f64 {
+        self.state.final_reward.unwrap_or(f64::NAN)
+    }
+
+    /// Iterations until the reward of the mean closed 95 % of its improvement.
+    pub fn iterations_to_95(&self) -> Option<usize> {
+        learn::iterations_to_95(&self.state.records, self.final_reward())
+    }
+}
+
+/// Run a setup into `dir` — checkpoints, then `curve.csv`, `skill.json`, `curve.svg` and
+/// `workspace.svg` — reporting progress. What `reprise learn` and `reprise demo` do per run.
+///
+/// # Errors
+/// As [`run`], [`write_outputs`] and the figures.
+pub fn run_into(setup: &Setup, dir: &Path, progress: impl FnMut(&State)) -> Result<RunResult> {
+    prepare_dir(dir)?;
+    let result = run(setup, Some(dir), progress)?;
+    write_outputs(dir, setup, &result)?;
+    crate::figure::run_figures(dir, setup, &result)?;
+    Ok(result)
+}
+
 /// Run a setup, checkpointing into `dir/checkpoint.json` when `dir` is given.
 ///
 /// # Errors

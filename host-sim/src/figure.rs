@@ -10,25 +10,13 @@
 
 use crate::experiment::{Init, RunResult, Setup};
 use crate::learn::{IterationRecord, State};
-use crate::plot::{self, Bars, Polyline, Rgb, Series, Workspace};
+use crate::plot::{self, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
 use crate::rollout::{Rollout, Scene};
 use crate::sweep::{CellResult, Plan, SummaryRow};
 use crate::{WEIGHTS, dataset, scene};
 use anyhow::Result;
 use std::path::Path;
 
-const PALETTE: [Rgb; 10] = [
-    [31, 119, 180],
-    [255, 127, 14],
-    [44, 160, 44],
-    [214, 39, 40],
-    [148, 103, 189],
-    [140, 86, 75],
-    [227, 119, 194],
-    [127, 127, 127],
-    [188, 189, 34],
-    [23, 190, 207],
-];
 const DESIRED: Rgb = [214, 39, 40];
 const OBJECT: Rgb = [90, 30, 30];
 const EFFECTOR: Rgb = [31, 119, 180];

@@ -15,6 +15,20 @@ use std::path::Path;
 /// A colour as `[r, g, b]`.
 pub type Rgb = [u8; 3];
 
+/// Ten distinguishable colours (Tableau 10).
+pub const PALETTE: [Rgb; 10] = [
+    [31, 119, 180],
+    [255, 127, 14],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [127, 127, 127],
+    [188, 189, 34],
+    [23, 190, 207],
+];
+
 /// A 2-D polyline to draw in a workspace panel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Polyline {

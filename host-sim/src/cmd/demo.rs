@@ -4,7 +4,6 @@
 
 use crate::dataset::Dataset;
 use crate::experiment::{self, Defaults, Init, Setup};
-use crate::learn;
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -49,21 +48,17 @@ pub fn run(args: Args) -> Result<()> {
             seed: 1,
         };
         setup.validate()?;
-        let dir = args.out.join(init.to_string());
-        experiment::prepare_dir(&dir)?;
         let progress =
             super::learn::Progress::new(setup.iterations, &format!("A-{} {init}", args.target));
-        let result = experiment::run(&setup, Some(&dir), |s| progress.update(s))?;
+        let result = experiment::run_into(&setup, &args.out.join(init.to_string()), |s| {
+            progress.update(s)
+        })?;
         progress.finish();
-        experiment::write_outputs(&dir, &setup, &result)?;
-        crate::figure::run_figures(&dir, &setup, &result)?;
-        let start = result
-            .state
-            .records
-            .first()
-            .map_or(f64::NAN, |r| r.reward_of_mean);
-        let fin = result.state.final_reward.unwrap_or(f64::NAN);
-        let it95 = learn::iterations_to_95(&result.state.records, fin);
+        let (start, fin, it95) = (
+            result.start_reward(),
+            result.final_reward(),
+            result.iterations_to_95(),
+        );
         table.push((init, result.selected.clone(), start, fin, it95));
         curves.push((init, result.state.records.clone()));
     }

@@ -35,20 +35,6 @@ enum What {
     },
 }
 
-/// Ten distinguishable colours (Tableau 10).
-pub const PALETTE: [[u8; 3]; 10] = [
-    [31, 119, 180],
-    [255, 127, 14],
-    [44, 160, 44],
-    [214, 39, 40],
-    [148, 103, 189],
-    [140, 86, 75],
-    [227, 119, 194],
-    [127, 127, 127],
-    [188, 189, 34],
-    [23, 190, 207],
-];
-
 /// Run `reprise figures`.
 ///
 /// # Errors
@@ -93,7 +79,7 @@ pub fn dataset_figure(dataset: Dataset, path: &Path) -> Result<()> {
         ..Workspace::default()
     };
     for (i, (task, r)) in dataset::tasks(dataset).iter().zip(&rollouts).enumerate() {
-        let col = PALETTE[i % PALETTE.len()];
+        let col = plot::PALETTE[i % plot::PALETTE.len()];
         let intended: Vec<[f64; 2]> = task.intended_descriptor(dataset).to_vec();
         let tool = r.effector_per_tick();
         ws.lines

@@ -162,21 +162,13 @@ impl Progress {
 /// Bad arguments, an unwritable folder, or a learning failure.
 pub fn run(args: Args) -> Result<()> {
     let setup = args.setup()?;
-    experiment::prepare_dir(&args.out)?;
     let progress = Progress::new(
         setup.iterations,
         &format!("{}-{} {}", setup.dataset, setup.target, setup.init),
     );
-    let result = experiment::run(&setup, Some(&args.out), |s| progress.update(s))?;
+    let result = experiment::run_into(&setup, &args.out, |s| progress.update(s))?;
     progress.finish();
-    experiment::write_outputs(&args.out, &setup, &result)?;
-    crate::figure::run_figures(&args.out, &setup, &result)?;
-    let first = result
-        .state
-        .records
-        .first()
-        .map_or(f64::NAN, |r| r.reward_of_mean);
-    let last = result.state.final_reward.unwrap_or(f64::NAN);
+    let (first, last) = (result.start_reward(), result.final_reward());
     println!(
         "learned {}-{} with {} (sources {:?}): reward of mean {first:.4} -> {last:.4}; outputs in {}",
         setup.dataset,
