@@ -231,10 +231,20 @@ fn figure5(dir: &Path, ds: &str, results: &[CellResult<'_>]) -> Result<()> {
                 .labelled("desired T*"),
         ];
         let mut std = Vec::new();
-        for r in &runs {
+        for (n, r) in runs.iter().enumerate() {
             let ro: Rollout = scene.rollout(&r.state.mean()?);
-            lines.push(Polyline::new(ro.effector, EFFECTOR_INIT).opacity(0.8));
-            lines.push(Polyline::new(ro.object, OBJECT));
+            let (mut e, mut o) = (
+                Polyline::new(ro.effector, EFFECTOR_INIT).opacity(0.8),
+                Polyline::new(ro.object, OBJECT),
+            );
+            if n == 0 {
+                (e, o) = (
+                    e.labelled("end effector, learned"),
+                    o.labelled("object, learned"),
+                );
+            }
+            lines.push(e);
+            lines.push(o);
             std = stds(&r.state)?;
         }
         all_lines.extend(lines.iter().cloned());

@@ -1,6 +1,7 @@
 //! Reprise's task runner.
 //!
-//! - `cargo xtask ci`: everything CI checks, installing what it needs first (the thumb target).
+//! - `cargo xtask ci`: everything CI checks, installing what it needs first (rustfmt and clippy when
+//!   missing, the thumb target, qemu-system-arm).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
 //!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu` and `size`.
@@ -70,7 +71,22 @@ pub fn ensure_thumb_target() -> Result<()> {
     Ok(())
 }
 
+/// Make sure rustfmt and clippy are installed (a no-op when they are).
+pub fn ensure_components() -> Result<()> {
+    let have = |tool: &str| {
+        cargo()
+            .args([tool, "--version"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if !(have("fmt") && have("clippy")) {
+        run(Command::new("rustup").args(["component", "add", "rustfmt", "clippy"]))?;
+    }
+    Ok(())
+}
+
 fn ci() -> Result<()> {
+    ensure_components()?;
     ensure_thumb_target()?;
     run(cargo().args(["fmt", "--all", "--check"]))?;
     run(cargo().args([
