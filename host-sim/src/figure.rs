@@ -5,8 +5,8 @@
 //!   object path `T*`, the object path achieved by the final mean, and the end-effector paths of the
 //!   initial and the final mean; bottom, the initial search space's standard deviation per parameter
 //!   (bars) and how far learning moved each parameter (dots).
-//! - sweep figures: mean reward per iteration with a ±1 std band per setting (the paper's Figures 2
-//!   and 3), and Figure 5's qualitative picture (every repeat of one target, per initialisation).
+//! - sweep figures: mean reward per iteration with a ±1 std band per setting (the paper's Figures 2,
+//!   3 and 4), and Figure 5's qualitative picture (every repeat of one target, per initialisation).
 
 use crate::experiment::{Init, RunResult, Setup};
 use crate::learn::{IterationRecord, State};
@@ -147,7 +147,7 @@ pub fn demo_figure(out: &Path, runs: &[(Init, Vec<IterationRecord>)]) -> Result<
 }
 
 /// The sweep's figures per dataset: the large-library curves (Figure 2), the small-library curves
-/// (Figure 3, paper preset) and Figure 5.
+/// (Figure 3, paper preset), all source sets by k (Figure 4, paper preset) and Figure 5.
 ///
 /// # Errors
 /// When a figure cannot be written.
@@ -190,6 +190,17 @@ pub fn sweep_figures(
                 "iteration",
                 "reward (-cost)",
                 &small,
+                (1000, 600),
+            )?;
+        }
+        let all = pick("all");
+        if !all.is_empty() {
+            plot::line_chart_svg(
+                &dir.join(format!("fig4-all-source-sets-{ds}.svg")),
+                &mean_over("all source sets (N in {1, 2, 9})"),
+                "iteration",
+                "reward (-cost)",
+                &all,
                 (1000, 600),
             )?;
         }

@@ -15,6 +15,10 @@
 //! - `paper`: everything above, R = 5 repeats, 200 iterations: 6900 cells per dataset, about
 //!   `6900 x 200 x 61` rollouts, 8.4e7 rollouts x 3.5 ms = 82 core-hours per dataset.
 //!
+//! Summary labels: `large k=K INIT` (the k-NN choice from all nine), `small N=K k=K INIT` (every
+//! source set of size K) and, in the paper preset, `all k=K INIT` (every run with K sources, the
+//! paper's Figure 4), with `… baseline` rows alike.
+//!
 //! Every cell's seed is derived from its identity (FNV-1a of its id), so a cell gives the same result
 //! whichever shard, process or thread count runs it; `--shard i/n` runs the cells whose position in
 //! the (fixed) enumeration is `i - 1` modulo `n`, and merging shards gives bit-identical outputs.
@@ -177,7 +181,12 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                             seed: fnv(&id),
                             ..probe.clone()
                         };
-                        let labels = labels.iter().map(|l| format!("{l} {init}")).collect();
+                        let mut labels: Vec<String> =
+                            labels.iter().map(|l| format!("{l} {init}")).collect();
+                        if plan.preset == Preset::Paper {
+                            // Figure 4: every source set of this size, whatever the library
+                            labels.push(format!("all k={} {init}", set.len()));
+                        }
                         out.push(Cell { id, setup, labels });
                     }
                     // The baseline of this source set (quick: only for the large library).
@@ -193,11 +202,14 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                             seed: fnv(&id),
                             ..probe.clone()
                         };
-                        let labels = if is_large {
+                        let mut labels = if is_large {
                             vec!["large baseline".to_string()]
                         } else {
                             vec![format!("small N={} baseline", set.len())]
                         };
+                        if plan.preset == Preset::Paper {
+                            labels.push("all baseline".to_string());
+                        }
                         out.push(Cell { id, setup, labels });
                     }
                 }

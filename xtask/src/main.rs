@@ -1,7 +1,8 @@
 //! Reprise's task runner.
 //!
 //! - `cargo xtask ci`: everything CI checks, installing what it needs first (rustfmt and clippy when
-//!   missing, the thumb target, qemu-system-arm).
+//!   missing, the thumb target, qemu-system-arm), and a scan of `core/src` for `mul_add`, `alloc` and
+//!   std maths ([`check_core_sources`]).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
 //!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu` and `size`.
@@ -27,8 +28,9 @@ fn main() -> Result<()> {
         Some("qemu") => qemu::qemu(),
         Some("size") => size::size(),
         Some("icount") => icount::icount(),
+        Some("lint-core") => check_core_sources(),
         _ => {
-            eprintln!("usage: cargo xtask ci | qemu | size | icount");
+            eprintln!("usage: cargo xtask ci | qemu | size | icount | lint-core");
             bail!("unknown or missing task {:?}", args.first());
         }
     }
@@ -85,8 +87,49 @@ pub fn ensure_components() -> Result<()> {
     Ok(())
 }
 
+/// The core's bit-identical-replay rules that the compiler cannot check: no fused multiply-add
+/// (`mul_add`), no `alloc`, and transcendental functions only through libm (no `f32::exp` & co.).
+pub fn check_core_sources() -> Result<()> {
+    let dir = root().join("core").join("src");
+    let forbidden = [
+        "mul_add",
+        "extern crate alloc",
+        "alloc::",
+        "f32::exp",
+        "f64::exp",
+        "f32::ln",
+        "f64::ln",
+    ];
+    let mut found = Vec::new();
+    for entry in
+        std::fs::read_dir(&dir).with_context(|| format!("cannot read {}", dir.display()))?
+    {
+        let path = entry?.path();
+        if path.extension().is_some_and(|e| e == "rs") {
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            for (n, line) in text.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                for f in forbidden {
+                    if code.contains(f) {
+                        found.push(format!("{}:{}: `{f}`", path.display(), n + 1));
+                    }
+                }
+            }
+        }
+    }
+    if !found.is_empty() {
+        bail!(
+            "core/src breaks the replay rules (libm only, no FMA, no alloc):\n{}",
+            found.join("\n")
+        );
+    }
+    Ok(())
+}
+
 fn ci() -> Result<()> {
     ensure_components()?;
+    check_core_sources()?;
     ensure_thumb_target()?;
     run(cargo().args(["fmt", "--all", "--check"]))?;
     run(cargo().args([
