@@ -172,7 +172,7 @@ pub fn sweep_figures(
                 .collect()
         };
         let mean_over = |what: &str| {
-            format!("dataset {ds}: {what}, mean reward of the mean ± std over targets and repeats")
+            format!("dataset {ds}: {what}, mean reward of the mean ± std over runs")
         };
         plot::line_chart_svg(
             &dir.join(format!("fig2-large-library-{ds}.svg")),
