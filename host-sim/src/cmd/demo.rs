@@ -11,7 +11,7 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Target task of dataset A.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 7)]
     pub target: usize,
     /// REPS iterations per run.
     #[arg(long, default_value_t = 60)]
