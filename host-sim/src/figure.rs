@@ -171,38 +171,28 @@ pub fn sweep_figures(
                 })
                 .collect()
         };
-        let mean_over = |what: &str| {
-            format!("dataset {ds}: {what}, mean reward of the mean ± std over runs")
-        };
-        plot::line_chart_svg(
-            &dir.join(format!("fig2-large-library-{ds}.svg")),
-            &mean_over("large library (N = 9)"),
-            "iteration",
-            "reward (-cost)",
-            &pick("large"),
-            (1000, 600),
-        )?;
-        let small = pick("small");
-        if !small.is_empty() {
-            plot::line_chart_svg(
-                &dir.join(format!("fig3-small-library-{ds}.svg")),
-                &mean_over("small libraries (N = k)"),
-                "iteration",
-                "reward (-cost)",
-                &small,
-                (1000, 600),
-            )?;
-        }
-        let all = pick("all");
-        if !all.is_empty() {
-            plot::line_chart_svg(
-                &dir.join(format!("fig4-all-source-sets-{ds}.svg")),
-                &mean_over("all source sets (N in {1, 2, 9})"),
-                "iteration",
-                "reward (-cost)",
-                &all,
-                (1000, 600),
-            )?;
+        // (file, prefix of the summary labels, what the figure shows); empty groups are skipped
+        let figures = [
+            ("fig2-large-library", "large", "large library (N = 9)"),
+            ("fig3-small-library", "small", "small libraries (N = k)"),
+            (
+                "fig4-all-source-sets",
+                "all",
+                "all source sets (N in {1, 2, 9})",
+            ),
+        ];
+        for (file, prefix, what) in figures {
+            let series = pick(prefix);
+            if !series.is_empty() {
+                plot::line_chart_svg(
+                    &dir.join(format!("{file}-{ds}.svg")),
+                    &format!("dataset {ds}: {what}, mean reward of the mean ± std over runs"),
+                    "iteration",
+                    "reward (-cost)",
+                    &series,
+                    (1000, 600),
+                )?;
+            }
         }
         figure5(dir, ds, results)?;
     }

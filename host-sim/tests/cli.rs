@@ -325,36 +325,10 @@ fn bad_library_files_are_named() {
             "/nonexistent/skill.json",
         ),
     ];
-    for (path, needle) in cases {
-        fails_with(
-            &[
-                "learn",
-                "--dataset",
-                "A",
-                "--target",
-                "2",
-                "--init",
-                "full",
-                "--k",
-                "1",
-                "--library",
-                &path,
-                "--iterations",
-                "1",
-                "--out",
-                out.to_str().unwrap(),
-            ],
-            needle,
-        );
-        assert!(
-            !out.exists(),
-            "output written for a bad library file {path}"
-        );
-    }
-    // a good file is accepted as a source skill next to task ids
-    let good_path = write("good.json", &good);
-    ok(reprise()
-        .args([
+    let out_dir = out.to_str().unwrap();
+    // learn target 2 of A with full transfer from the library `sources`
+    let learn_from = |k: &str, sources: &[&str]| -> Vec<String> {
+        let mut a = vec![
             "learn",
             "--dataset",
             "A",
@@ -363,17 +337,25 @@ fn bad_library_files_are_named() {
             "--init",
             "full",
             "--k",
-            "2",
+            k,
             "--library",
-            "3",
-            &good_path,
-            "--iterations",
-            "1",
-            "--samples",
-            "4",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+        ];
+        a.extend(sources);
+        a.extend(["--iterations", "1", "--samples", "4", "--out", out_dir]);
+        a.into_iter().map(String::from).collect()
+    };
+    for (path, needle) in cases {
+        let args = learn_from("1", &[&path]);
+        fails_with(&args.iter().map(String::as_str).collect::<Vec<_>>(), needle);
+        assert!(
+            !out.exists(),
+            "output written for a bad library file {path}"
+        );
+    }
+    // a good file is accepted as a source skill next to task ids
+    let good_path = write("good.json", &good);
+    ok(reprise()
+        .args(learn_from("2", &["3", &good_path]))
         .output()
         .unwrap());
 }
