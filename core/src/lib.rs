@@ -20,11 +20,15 @@
 //! compile time), `P` descriptor points, `N` library slots. Values live at runtime. The scalar is any
 //! [`Real`] (`f32` on the target, `f64` for learning); transcendental functions always come from libm
 //! and no fused multiply-add is used, so host and target agree bit for bit.
-#![cfg_attr(not(any(test, feature = "std")), no_std)]
+#![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // Index loops mirror the equations (w[j B + b], Sigma[(i, j)]) and read better than iterator chains.
 #![allow(clippy::needless_range_loop)]
+
+// std is linked only for the unit tests and the opt-in `std` feature; the library itself never uses it.
+#[cfg(any(test, feature = "std"))]
+extern crate std;
 
 pub mod basis;
 pub mod blob;

@@ -394,7 +394,7 @@ mod tests {
             [0.0, 0.2, -0.2, 0.5, 0.9, 1.4],
         ];
         let (ep, ev, _) = max_error(&w, 0.2);
-        eprintln!("max |error| vs f64: position {ep:e} rad, velocity {ev:e} rad/s");
+        std::eprintln!("max |error| vs f64: position {ep:e} rad, velocity {ev:e} rad/s");
         assert!(ep < 1e-5, "position error {ep:e}");
         assert!(ev < 1e-5, "velocity error {ev:e}");
     }
