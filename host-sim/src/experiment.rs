@@ -376,8 +376,11 @@ impl RunResult {
 pub fn run_into(setup: &Setup, dir: &Path, progress: impl FnMut(&State)) -> Result<RunResult> {
     prepare_dir(dir)?;
     let result = run(setup, Some(dir), progress)?;
-    write_outputs(dir, setup, &result)?;
-    crate::figure::run_figures(dir, setup, &result)?;
+    // the final mean's rollout serves the skill's descriptor and the figures
+    let scene = Scene::new(setup.dataset);
+    let last = scene.rollout(&result.state.mean()?);
+    write_outputs(dir, setup, &result, &last)?;
+    crate::figure::run_figures(dir, setup, &result, &scene, &last)?;
     Ok(result)
 }
 
@@ -420,24 +423,27 @@ pub fn prepare_dir(dir: &Path) -> Result<()> {
 }
 
 /// Write `curve.csv` and the learned skill `skill.json` (mean and covariance of the final search
-/// distribution; descriptor: the object trajectory of the final mean).
+/// distribution; descriptor: the object trajectory of the final mean, from its rollout `last`).
 ///
 /// # Errors
 /// When a file cannot be written or the learned distribution is not a valid ProMP.
-pub fn write_outputs(dir: &Path, setup: &Setup, result: &RunResult) -> Result<HostSkill> {
+pub fn write_outputs(
+    dir: &Path,
+    setup: &Setup,
+    result: &RunResult,
+    last: &crate::rollout::Rollout,
+) -> Result<HostSkill> {
     crate::atomic::write(
         &dir.join("curve.csv"),
         learn::curve_csv(&result.state.records).as_bytes(),
     )?;
     let mean = result.state.mean()?;
     let cov = result.state.cov()?;
-    let scene = Scene::new(setup.dataset);
-    let rollout = scene.rollout(&mean);
     let promp = reprise_core::ProMp::new(crate::rollout::basis(), mean, cov, 0.0)
         .map_err(|e| anyhow::anyhow!("learned distribution: {e}"))?;
     let skill = HostSkill {
         promp,
-        descriptor: rollout.descriptor(),
+        descriptor: last.descriptor(),
     };
     let name = format!(
         "learned {}-{} {} k={} seed={}",

@@ -70,11 +70,17 @@ fn view_of(lines: &[Polyline], arm: Option<[f64; 3]>) -> [[f64; 2]; 2] {
     plot::fit_view(pts, 0.12, (WORKSPACE_PX.0, WORKSPACE_PX.1 * 2 / 3))
 }
 
-/// `curve.svg` and `workspace.svg` of one run.
+/// `curve.svg` and `workspace.svg` of one run; `last` is the rollout of the final mean in `scene`.
 ///
 /// # Errors
 /// When a figure cannot be drawn or written.
-pub fn run_figures(dir: &Path, setup: &Setup, result: &RunResult) -> Result<()> {
+pub fn run_figures(
+    dir: &Path,
+    setup: &Setup,
+    result: &RunResult,
+    scene: &Scene,
+    last: &Rollout,
+) -> Result<()> {
     let title = format!(
         "{}-{} {} (sources {:?})",
         setup.dataset, setup.target, setup.init, result.selected
@@ -87,9 +93,8 @@ pub fn run_figures(dir: &Path, setup: &Setup, result: &RunResult) -> Result<()> 
         &curve_series(&result.state.records),
         (800, 500),
     )?;
-    let scene = Scene::new(setup.dataset);
     let init = scene.rollout(&result.state.init_mean()?);
-    let fin = scene.rollout(&result.state.mean()?);
+    let fin = last;
     let target = &dataset::library_ref(setup.dataset)?[setup.target - 1].descriptor;
     let lines = vec![
         Polyline::new(target.to_vec(), DESIRED)
