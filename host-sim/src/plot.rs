@@ -136,7 +136,7 @@ pub fn workspace_svg(
         }
         root.present().map_err(draw_err)?;
     }
-    write_atomic(path, svg.as_bytes())
+    crate::atomic::write(path, svg.as_bytes())
 }
 
 /// Draw one workspace panel on a drawing area.
@@ -391,7 +391,7 @@ pub fn line_chart_svg(
         }
         root.present().map_err(draw_err)?;
     }
-    write_atomic(path, svg.as_bytes())
+    crate::atomic::write(path, svg.as_bytes())
 }
 
 /// The visible region of a workspace panel that shows `points` (and the base at the origin): their
@@ -502,13 +502,5 @@ pub fn workspace_bars_svg(
         }
         root.present().map_err(draw_err)?;
     }
-    write_atomic(path, svg.as_bytes())
-}
-
-/// Write `bytes` to `path` atomically (see [`crate::atomic::write`]).
-///
-/// # Errors
-/// When the folder is missing or not writable, naming the path.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    crate::atomic::write(path, bytes)
+    crate::atomic::write(path, svg.as_bytes())
 }
