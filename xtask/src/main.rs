@@ -9,6 +9,8 @@
 //! - `cargo xtask qemu`: the firmware under QEMU, digest against the host replay, corrupted blob
 //!   ([`qemu`]).
 //! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).
+//! - `cargo xtask slurm`: the Slurm job array of `docs/sweep.md` on a private one-node cluster,
+//!   with a requeue, a merge compared byte for byte, and a failing task ([`slurm`]).
 //! - `cargo xtask icount`: instructions per control tick under callgrind ([`icount`]).
 
 use anyhow::{Context, Result, bail};
@@ -18,6 +20,7 @@ use std::process::Command;
 mod icount;
 mod qemu;
 mod size;
+mod slurm;
 
 const THUMB: &str = "thumbv7em-none-eabihf";
 
@@ -28,9 +31,10 @@ fn main() -> Result<()> {
         Some("qemu") => qemu::qemu(),
         Some("size") => size::size(),
         Some("icount") => icount::icount(),
+        Some("slurm") => slurm::slurm(),
         Some("lint-core") => check_core_sources(),
         _ => {
-            eprintln!("usage: cargo xtask ci | qemu | size | icount | lint-core");
+            eprintln!("usage: cargo xtask ci | qemu | size | icount | slurm | lint-core");
             bail!("unknown or missing task {:?}", args.first());
         }
     }
