@@ -42,50 +42,30 @@ fn find_program(name: &str) -> Option<PathBuf> {
 }
 
 fn find_programs() -> std::result::Result<Programs, Vec<&'static str>> {
-    let names = [
-        "munged",
-        "mungekey",
-        "slurmctld",
-        "slurmd",
-        "sbatch",
-        "squeue",
-        "scontrol",
-        "scancel",
-        "sinfo",
-        "setpriv",
-    ];
-    let found: Vec<Option<PathBuf>> = names.iter().map(|n| find_program(n)).collect();
-    let missing: Vec<&'static str> = names
-        .iter()
-        .zip(&found)
-        .filter(|(_, p)| p.is_none())
-        .map(|(n, _)| *n)
-        .collect();
-    let get = |n: &str| {
-        names
-            .iter()
-            .position(|x| *x == n)
-            .and_then(|i| found[i].clone())
+    let mut missing = Vec::new();
+    let mut find = |name: &'static str| {
+        find_program(name).unwrap_or_else(|| {
+            missing.push(name);
+            PathBuf::new()
+        })
     };
-    match (
-        get("munged"),
-        get("mungekey"),
-        get("slurmctld"),
-        get("slurmd"),
-        get("sbatch"),
-    ) {
-        (Some(munged), Some(mungekey), Some(slurmctld), Some(slurmd), Some(sbatch))
-            if missing.is_empty() =>
-        {
-            Ok(Programs {
-                munged,
-                mungekey,
-                slurmctld,
-                slurmd,
-                client_dir: sbatch.parent().map(Path::to_path_buf).unwrap_or_default(),
-            })
-        }
-        _ => Err(missing),
+    let programs = Programs {
+        munged: find("munged"),
+        mungekey: find("mungekey"),
+        slurmctld: find("slurmctld"),
+        slurmd: find("slurmd"),
+        client_dir: find("sbatch")
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default(),
+    };
+    for name in ["squeue", "scontrol", "scancel", "sinfo", "setpriv"] {
+        find(name);
+    }
+    if missing.is_empty() {
+        Ok(programs)
+    } else {
+        Err(missing)
     }
 }
 
@@ -516,10 +496,11 @@ pub fn show(cmd: &Command) -> String {
         .join(" ")
 }
 
-/// Kill a process by PID with `signal` (through `kill`, which needs no unsafe code).
+/// Send `signal` (`TERM`, `KILL`) to a process by PID, through the shell's `kill` builtin (no unsafe
+/// code here, and no dependence on procps, which a minimal Debian lacks).
 fn signal(pid: u32, signal: &str) {
-    let _ = Command::new("kill")
-        .args([signal, &pid.to_string()])
+    let _ = Command::new("sh")
+        .args(["-c", "kill -s \"$0\" \"$1\"", signal, &pid.to_string()])
         .stderr(Stdio::null())
         .status();
 }
@@ -555,7 +536,7 @@ impl Drop for Cluster {
         }
         for d in self.daemons.iter_mut().rev() {
             let pid = d.child.id();
-            signal(pid, "-TERM");
+            signal(pid, "TERM");
             let stopped = wait_until(Duration::from_secs(10), Duration::from_millis(20), || {
                 Ok(d.child.try_wait()?.is_some())
             })
@@ -570,7 +551,7 @@ impl Drop for Cluster {
         let leftovers = processes_with_env(&format!("SLURM_CONF={}", self.conf.display()));
         for &pid in &leftovers {
             eprintln!("xtask: killing leftover job process {pid}");
-            signal(pid, "-KILL");
+            signal(pid, "KILL");
         }
         if let Err(e) = std::fs::remove_dir_all(&self.dir) {
             eprintln!("xtask: could not remove {}: {e}", self.dir.display());

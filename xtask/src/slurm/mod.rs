@@ -22,7 +22,9 @@
 //!    output file (`runs.csv`, `summary.csv`, the figures, `sweep.json`) byte for byte.
 //! 6. Failure mode: a second array ([`FAIL_PLAN`], 2 tasks) in which one cell's output folder cannot
 //!    be created (a regular file stands in its place: unwritable even for root) makes task 2 fail
-//!    partway; `merge` must then refuse, naming exactly that cell, and write no summary.
+//!    partway; `merge` must then refuse, naming exactly that cell, and write no summary. Then what a
+//!    lab would do: the obstacle removed, task 2 is submitted alone (`--array=2` with `SWEEP_SHARDS`)
+//!    and the merge succeeds.
 //! 7. Cancels its jobs, stops every daemon it started by its PID and removes the folder, also when a
 //!    step fails (the [`Cluster`] guard's `Drop`).
 
@@ -43,9 +45,9 @@ use std::time::{Duration, Instant};
 /// The section of `docs/sweep.md` whose first fenced block is the job-array script.
 pub const SCRIPT_HEADING: &str = "### Slurm job array";
 /// REPS iterations per cell of the tiny plan.
-const ITERATIONS: usize = 8;
+const ITERATIONS: usize = 6;
 /// The tiny plan: target 1 of dataset A, the quick preset's 7 cells.
-pub const PLAN: &str = "--preset quick --dataset A --targets 1 --iterations 8";
+pub const PLAN: &str = "--preset quick --dataset A --targets 1 --iterations 6";
 /// Tasks of the array (7 cells: 3, 2 and 2 per task).
 const TASKS: usize = 3;
 /// The failure-mode plan: the same cells, one iteration each.
@@ -82,7 +84,7 @@ pub fn slurm() -> Result<()> {
     eprintln!(
         "xtask: slurm passed in {:.1} s: packages, build and cluster start {:.1} s; the array with \
          one requeue {:.1} s (the requeued task waited {:.1} s to run again); the unsharded run, \
-         merge and comparison {:.1} s; the failing array and refused merge {:.1} s; shutdown {:.1} s",
+         merge and comparison {:.1} s; the failing array, refused merge, re-run and merge {:.1} s; shutdown {:.1} s",
         started.elapsed().as_secs_f64(),
         up.as_secs_f64(),
         run.array.as_secs_f64(),
@@ -122,41 +124,58 @@ fn build_reprise() -> Result<PathBuf> {
         .context("cargo reported no executable for the reprise binary")
 }
 
-/// The first fenced code block after the line `heading`, inside that heading's section.
+/// The fenced code blocks of the section that starts at the line `heading` (up to the next heading
+/// of the same or a higher level), in order.
+///
+/// # Errors
+/// When the heading is missing or a block is not closed.
+pub fn fenced_blocks(markdown: &str, heading: &str) -> Result<Vec<String>> {
+    ensure!(
+        markdown.lines().any(|l| l.trim_end() == heading),
+        "no heading {heading:?}"
+    );
+    let level = heading.chars().take_while(|&c| c == '#').count();
+    let mut blocks = Vec::new();
+    let mut open: Option<String> = None;
+    for line in markdown
+        .lines()
+        .skip_while(|l| l.trim_end() != heading)
+        .skip(1)
+    {
+        match open.take() {
+            Some(block) if line.starts_with("```") => blocks.push(block),
+            Some(mut block) => {
+                block.push_str(line);
+                block.push('\n');
+                open = Some(block);
+            }
+            None => {
+                let hashes = line.chars().take_while(|&c| c == '#').count();
+                if hashes > 0 && hashes <= level && line[hashes..].starts_with(' ') {
+                    break;
+                }
+                if line.starts_with("```") {
+                    open = Some(String::new());
+                }
+            }
+        }
+    }
+    ensure!(
+        open.is_none(),
+        "a code block under {heading:?} is not closed"
+    );
+    Ok(blocks)
+}
+
+/// The first fenced code block of the section that starts at the line `heading`.
 ///
 /// # Errors
 /// When the heading is missing, or its section has no complete fenced block.
 pub fn fenced_block(markdown: &str, heading: &str) -> Result<String> {
-    let level = heading.chars().take_while(|&c| c == '#').count();
-    let mut lines = markdown
-        .lines()
-        .skip_while(|l| l.trim_end() != heading)
-        .skip(1);
-    let mut block: Option<String> = None;
-    for line in lines.by_ref() {
-        if let Some(b) = block.as_mut() {
-            if line.starts_with("```") {
-                return Ok(std::mem::take(b));
-            }
-            b.push_str(line);
-            b.push('\n');
-        } else {
-            let hashes = line.chars().take_while(|&c| c == '#').count();
-            if hashes > 0 && hashes <= level && line[hashes..].starts_with(' ') {
-                break;
-            }
-            if line.starts_with("```") {
-                block = Some(String::new());
-            }
-        }
-    }
-    if !markdown.lines().any(|l| l.trim_end() == heading) {
-        bail!("no heading {heading:?}");
-    }
-    match block {
-        Some(_) => bail!("the code block under {heading:?} is not closed"),
-        None => bail!("no code block under {heading:?}"),
-    }
+    fenced_blocks(markdown, heading)?
+        .into_iter()
+        .next()
+        .with_context(|| format!("no code block under {heading:?}"))
 }
 
 /// What the test relies on in the documented script: a bash batch script that asks to be requeued,
@@ -171,6 +190,7 @@ fn check_script(script: &str) -> Result<()> {
         "#SBATCH --open-mode=append",
         "SWEEP_PLAN",
         "SWEEP_OUT",
+        "SWEEP_SHARDS",
         "$SCRATCH",
         "--shard",
     ] {
@@ -619,6 +639,44 @@ fn failure_mode(cluster: &Cluster, script: &Path, order: &[String]) -> Result<()
             .unwrap_or("")
             .trim()
     );
+
+    // What a lab does next: remove the cause, run the failed task alone (the shard count then
+    // comes from SWEEP_SHARDS, the array being of size 1) and merge again.
+    std::fs::remove_file(cells.join(blocked))
+        .with_context(|| format!("cannot remove {}", cells.join(blocked).display()))?;
+    let rerun = cluster.submit(
+        script,
+        &[
+            "--array=2".into(),
+            "--cpus-per-task=1".into(),
+            format!(
+                "--export=ALL,SWEEP_PLAN={FAIL_PLAN},SWEEP_OUT={},SWEEP_SHARDS={FAIL_TASKS}",
+                out.display()
+            ),
+        ],
+    )?;
+    cluster.wait_for_array(&rerun)?;
+    let tasks = cluster.tasks(&rerun)?;
+    ensure!(
+        tasks.len() == 1 && tasks[0].task == 2 && tasks[0].state == "COMPLETED",
+        "the re-run of task 2 did not complete: {tasks:?}\n{}",
+        tail(&cluster.task_log(&rerun, 2), 15)
+    );
+    let merged = cluster.dir.join("fail-merged-again");
+    let mut args: Vec<String> = vec![
+        "sweep".into(),
+        "merge".into(),
+        "--out".into(),
+        merged.display().to_string(),
+    ];
+    args.extend(shard_dirs(&out)?.iter().map(|p| p.display().to_string()));
+    cluster.reprise(&args)?;
+    let runs = std::fs::read_to_string(merged.join("runs.csv")).context("no merged runs.csv")?;
+    ensure!(
+        cell_order(&runs)? == order,
+        "the merge after the re-run does not hold every cell in order"
+    );
+    eprintln!("xtask: task 2 re-run alone (SWEEP_SHARDS={FAIL_TASKS}); the merge then succeeded");
     Ok(())
 }
 
@@ -669,6 +727,23 @@ mod tests {
         check_script(&script).unwrap();
         assert!(check_script("#!/bin/sh\n").is_err());
         assert!(check_script(&script.replace("#SBATCH --requeue", "")).is_err());
+    }
+
+    #[test]
+    fn the_documented_slurm_conf_is_the_generated_one() {
+        let md = std::fs::read_to_string(root().join("docs/sweep.md")).unwrap();
+        let blocks = fenced_blocks(&md, "### One machine: a laptop or a lab's node").unwrap();
+        let conf = cluster::slurm_conf(&cluster::ConfParams {
+            host: "mylaptop".into(),
+            cpus: 8,
+            dir: PathBuf::from("/var/tmp/reprise-slurm"),
+            ctld_port: 6817,
+            d_port: 6818,
+        });
+        assert!(
+            blocks.contains(&conf),
+            "docs/sweep.md does not show the slurm.conf that the xtask generates; it is:\n{conf}"
+        );
     }
 
     #[test]
