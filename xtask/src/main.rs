@@ -1,11 +1,11 @@
 //! Reprise's task runner.
 //!
 //! - `cargo xtask ci`: everything CI checks, installing what it needs first (rustfmt and clippy when
-//!   missing, the thumb target, qemu-system-arm), and a scan of `core/src` for `mul_add`, `alloc` and
-//!   std maths ([`check_core_sources`]).
+//!   missing, the thumb target, qemu-system-arm, slurm-wlm and munge), and a scan of `core/src` for
+//!   `mul_add`, `alloc` and std maths ([`check_core_sources`]).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
-//!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu` and `size`.
+//!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size` and `slurm`.
 //! - `cargo xtask qemu`: the firmware under QEMU, digest against the host replay, corrupted blob
 //!   ([`qemu`]).
 //! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).
@@ -156,6 +156,7 @@ fn ci() -> Result<()> {
     qemu::check_firmware()?;
     qemu::qemu()?;
     size::size()?;
+    slurm::slurm()?;
     eprintln!("xtask: ci passed");
     Ok(())
 }
