@@ -501,7 +501,7 @@ pub fn cell_order(runs_csv: &str) -> Result<Vec<String>> {
             .split(',')
             .nth(col)
             .with_context(|| format!("runs.csv row {line:?} has no cell"))?;
-        if order.last().is_none_or(|l| l != cell) && !order.iter().any(|c| c == cell) {
+        if !order.iter().any(|c| c == cell) {
             order.push(cell.to_string());
         }
     }

@@ -23,9 +23,13 @@ pub fn restart_would_be_seen(max_gap: Duration, records: usize, iteration: Durat
 /// A checkpoint as the observer last saw it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Seen {
+    /// Finished iterations (`records`).
     pub records: usize,
+    /// Whether the run is done (`final_reward` is set).
     pub finished: bool,
+    /// The file's inode: an atomic rewrite makes a new one.
     pub ino: u64,
+    /// Its modification time, in nanoseconds.
     pub mtime_ns: i64,
 }
 
@@ -102,6 +106,48 @@ pub fn observe(shard: &Path, obs: &Mutex<Observations>) {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+
+    fn checkpoint(dir: &Path, cell: &str, records: usize, finished: bool) {
+        let cdir = dir.join("cells").join(cell);
+        std::fs::create_dir_all(&cdir).unwrap();
+        let recs = vec![serde_json::json!({"iteration": 0}); records];
+        let v = serde_json::json!({"records": recs, "final_reward": finished.then_some(-0.5)});
+        // a new file renamed into place, as the sweep does
+        let tmp = cdir.join(".tmp");
+        std::fs::write(&tmp, v.to_string()).unwrap();
+        std::fs::rename(&tmp, cdir.join("checkpoint.json")).unwrap();
+    }
+
+    #[test]
+    fn rewrites_and_restarts_are_seen() {
+        let dir = std::env::temp_dir().join(format!("xtask-observe-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let obs = Mutex::new(Observations::default());
+        observe(&dir, &obs); // no folder yet: nothing seen
+        checkpoint(&dir, "a", 3, true);
+        checkpoint(&dir, "b", 1, false);
+        observe(&dir, &obs);
+        checkpoint(&dir, "b", 2, false);
+        observe(&dir, &obs);
+        let before = obs.lock().unwrap().latest["a"];
+        checkpoint(&dir, "a", 3, true); // same content, rewritten
+        checkpoint(&dir, "b", 1, false); // started over
+        observe(&dir, &obs);
+        let o = obs.into_inner().unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(o.polls.len(), 4);
+        assert_eq!(o.latest["b"].records, 1);
+        assert!(o.latest["a"].finished && !o.latest["b"].finished);
+        assert_ne!(
+            o.latest["a"], before,
+            "a rewrite with the same content must be seen"
+        );
+        assert_eq!(o.went_back, ["b: 2 -> 1 records"]);
+        assert_eq!(
+            o.reached["b"].iter().map(|r| r.0).collect::<Vec<_>>(),
+            [1, 2]
+        );
+    }
 
     #[test]
     fn a_restart_is_visible_only_to_fine_enough_polling() {
