@@ -1,14 +1,16 @@
 //! Reprise's task runner.
 //!
 //! - `cargo xtask ci`: everything CI checks, installing what it needs first (rustfmt and clippy when
-//!   missing, the thumb target, qemu-system-arm), and a scan of `core/src` for `mul_add`, `alloc` and
-//!   std maths ([`check_core_sources`]).
+//!   missing, the thumb target, qemu-system-arm, slurm-wlm and munge), and a scan of `core/src` for
+//!   `mul_add`, `alloc` and std maths ([`check_core_sources`]).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
-//!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu` and `size`.
+//!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size` and `slurm`.
 //! - `cargo xtask qemu`: the firmware under QEMU, digest against the host replay, corrupted blob
 //!   ([`qemu`]).
 //! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).
+//! - `cargo xtask slurm`: the Slurm job array of `docs/sweep.md` on a private one-node cluster,
+//!   with a requeue, a merge compared byte for byte, and a failing task ([`slurm`]).
 //! - `cargo xtask icount`: instructions per control tick under callgrind ([`icount`]).
 
 use anyhow::{Context, Result, bail};
@@ -18,6 +20,7 @@ use std::process::Command;
 mod icount;
 mod qemu;
 mod size;
+mod slurm;
 
 const THUMB: &str = "thumbv7em-none-eabihf";
 
@@ -28,9 +31,10 @@ fn main() -> Result<()> {
         Some("qemu") => qemu::qemu(),
         Some("size") => size::size(),
         Some("icount") => icount::icount(),
+        Some("slurm") => slurm::slurm(),
         Some("lint-core") => check_core_sources(),
         _ => {
-            eprintln!("usage: cargo xtask ci | qemu | size | icount | lint-core");
+            eprintln!("usage: cargo xtask ci | qemu | size | icount | slurm | lint-core");
             bail!("unknown or missing task {:?}", args.first());
         }
     }
@@ -152,6 +156,7 @@ fn ci() -> Result<()> {
     qemu::check_firmware()?;
     qemu::qemu()?;
     size::size()?;
+    slurm::slurm()?;
     eprintln!("xtask: ci passed");
     Ok(())
 }
