@@ -41,8 +41,8 @@ pub const TERM_RATIO: f64 = 1.5;
 
 /// The recorded calibration `(a, b)` of datasets A and B (regenerate with `reprise figures calibrate`).
 pub const CALIBRATED: [(f64, f64); 2] = [
-    (0.27920760189503696, 0.7842447146193724),
-    (0.32571704552333447, 0.4261871504555873),
+    (0.27346182504830746, 0.6747305895648004),
+    (0.32804369236128067, 0.42748577021769196),
 ];
 
 /// The weighted reward of one dataset.

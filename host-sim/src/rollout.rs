@@ -93,10 +93,11 @@ pub struct Rollout {
     pub failed: bool,
     /// Why it failed, if it did.
     pub failure: Option<Failure>,
-    /// Largest `|q_measured - q_target|` over joints and simulated ticks (rad).
+    /// Largest `|sin(theta_measured - theta_commanded)|` of the links Rapier moved, over the
+    /// simulated ticks: how far Rapier's kinematic links sit from the commanded pose (`f32` rounding).
     pub max_tracking_error: f64,
-    /// Root-mean-square tracking error over joints and simulated ticks (rad).
-    pub rms_tracking_error: f64,
+    /// Ticks that ran a Rapier step (the others had no contact possible and a resting cylinder).
+    pub physics_steps: usize,
 }
 
 impl Rollout {
@@ -179,6 +180,11 @@ pub struct SceneConfig {
     pub object_velocity: [f64; 2],
     /// Solver iterations per step.
     pub solver_iterations: usize,
+    /// Leave out of the physics step what provably cannot touch the cylinder during the tick: links
+    /// farther than their bound, and whole steps while the cylinder rests out of reach
+    /// (`docs/simulation.md`). `false` steps every link every tick (the reference the tests compare
+    /// with).
+    pub skip_free: bool,
 }
 
 impl SceneConfig {
@@ -188,6 +194,7 @@ impl SceneConfig {
             object_start: dataset.object_start(),
             object_velocity: [0.0, 0.0],
             solver_iterations: scene::SOLVER_ITERATIONS,
+            skip_free: true,
         }
     }
 }
@@ -202,7 +209,49 @@ struct Sets {
     islands: IslandManager,
     broad_phase: DefaultBroadPhase,
     narrow_phase: NarrowPhase,
-    soft_bodies: SoftBodySet,
+}
+
+/// Extra clearance (m) on top of Rapier's contact prediction distance before a link may leave the
+/// physics step: covers the `f32` rounding of Rapier's poses and its AABB loosening.
+pub const CONTACT_SAFETY: f64 = 1e-3;
+/// Below this speed (m/s) a cylinder that no part of the arm can touch is put to rest: it would
+/// have slid at most `REST_SPEED / OBJECT_LINEAR_DAMPING` = 0.33 mm further.
+pub const REST_SPEED: f64 = 1e-3;
+/// Below this spin (rad/s) a free cylinder is put to rest (with [`REST_SPEED`]).
+pub const REST_SPIN: f64 = 0.05;
+
+/// The basis rows of every tick, `psi(z_k)` for `z_k = k / TICKS`, `k = 0 … TICKS` (row 0 is the
+/// start pose, row `k + 1` the target of tick `k`): the same for every rollout, computed once.
+struct BasisTable {
+    rows: Vec<[f64; BASIS]>,
+}
+
+impl BasisTable {
+    fn new(basis: &Basis<f64, BASIS>) -> Self {
+        let rows = (0..=TICKS)
+            .map(|k| basis.eval(k as f64 / TICKS as f64).0)
+            .collect();
+        Self { rows }
+    }
+
+    /// `Phi_z^T w` at row `k`, clamped to the joint limits (a NaN becomes 0): bit-identical to
+    /// [`reprise_core::promp::evaluate`] followed by the clamp of [`Scene::targets`].
+    fn position(&self, w: &SVector<f64, WEIGHTS>, k: usize) -> [f64; JOINTS] {
+        let psi = &self.rows[k];
+        let mut q = [0.0; JOINTS];
+        for (j, qj) in q.iter_mut().enumerate() {
+            let mut p = 0.0;
+            for b in 0..BASIS {
+                p += psi[b] * w[j * BASIS + b];
+            }
+            *qj = if p.is_nan() {
+                0.0
+            } else {
+                p.clamp(JOINT_LIMITS[j][0], JOINT_LIMITS[j][1])
+            };
+        }
+        q
+    }
 }
 
 /// A prepared world for a dataset: clone-per-rollout, thread-safe to share.
@@ -210,16 +259,20 @@ struct Sets {
 pub struct Scene {
     sets: Sets,
     links: [RigidBodyHandle; JOINTS],
+    link_colliders: [ColliderHandle; JOINTS],
     object: RigidBodyHandle,
-    joints: [ImpulseJointHandle; JOINTS],
     params: IntegrationParameters,
     basis: Basis<f64, BASIS>,
+    table: std::sync::Arc<BasisTable>,
     config: SceneConfig,
+    levers: [[f64; JOINTS]; JOINTS],
+    /// Rapier's largest penetration-recovery travel in one step (m).
+    recovery: f64,
 }
 
-/// The standard basis of every rollout: `Basis::<f64, 6>::with_default_width(DURATION_S)`.
+/// The standard basis of the host: 6 functions per joint over the 5 s movement, default width.
 pub fn basis() -> Basis<f64, BASIS> {
-    match Basis::<f64, BASIS>::with_default_width(DURATION_S) {
+    match Basis::with_default_width(DURATION_S) {
         Ok(b) => b,
         // DURATION_S = 5 s and BASIS = 6 are valid constants: this branch is unreachable.
         Err(_) => unreachable!("the standard basis is valid"),
@@ -233,6 +286,12 @@ fn v(x: f64, y: f64) -> Vector {
     Vector::new(x as f32, y as f32)
 }
 
+/// The Rapier pose of link `i`: its joint's position and absolute angle.
+fn link_pose(pose: &scene::ArmPose, i: usize) -> Pose {
+    let p = pose.points[i];
+    Pose::new(v(p[0], p[1]), pose.angles[i] as f32)
+}
+
 impl Scene {
     /// The scene of a dataset.
     pub fn new(dataset: Dataset) -> Self {
@@ -243,74 +302,38 @@ impl Scene {
     pub fn with_config(config: SceneConfig) -> Self {
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
-        let mut impulse_joints = ImpulseJointSet::new();
         let arm_groups = InteractionGroups::new(ARM_GROUP, OBJECT_GROUP, InteractionTestMode::And);
         let object_groups =
             InteractionGroups::new(OBJECT_GROUP, ARM_GROUP, InteractionTestMode::And);
 
-        // The base is rotated by pi/2 so that q1 = 0 points along +y and every joint angle stays
-        // inside (-pi, pi], where Rapier measures revolute angles.
-        let base = bodies.insert(RigidBodyBuilder::fixed().rotation(core::f32::consts::FRAC_PI_2));
-        let q0 = [0.0; JOINTS];
-        let pts = scene::forward(&q0);
-        let th = scene::link_angles(&q0);
-        let mut links = [base; JOINTS];
+        // The links are position-controlled: kinematic bodies that Rapier moves exactly to the
+        // commanded pose each step (their velocities follow from the pose change), so the arm
+        // pushes the cylinder like an ideally stiff position servo. Each link is one compound
+        // collider of its parts.
+        let rest = scene::ArmPose::new(&[0.0; JOINTS]);
+        let mut links = [RigidBodyHandle::invalid(); JOINTS];
+        let mut link_colliders = [ColliderHandle::invalid(); JOINTS];
         for i in 0..JOINTS {
-            let body = RigidBodyBuilder::dynamic()
-                .translation(v(pts[i][0], pts[i][1]))
-                .rotation(th[i] as f32)
+            let body = RigidBodyBuilder::kinematic_position_based()
+                .pose(link_pose(&rest, i))
                 .can_sleep(false)
                 .build();
             links[i] = bodies.insert(body);
-        }
-        let l = scene::LINK_LENGTHS;
-        let hw = (scene::LINK_WIDTH / 2.0) as f32;
-        // Links 1 and 2: one bar each, from joint to joint.
-        for i in 0..2 {
-            let c = ColliderBuilder::cuboid((l[i] / 2.0) as f32, hw)
-                .translation(v(l[i] / 2.0, 0.0))
-                .mass(scene::LINK_MASSES[i] as f32)
+            let parts: Vec<(Pose, SharedShape)> = scene::ARM_PARTS
+                .iter()
+                .filter(|p| p.link == i)
+                .map(|p| {
+                    (
+                        Pose::from_translation(v(p.centre[0], p.centre[1])),
+                        SharedShape::cuboid(p.half[0] as f32, p.half[1] as f32),
+                    )
+                })
+                .collect();
+            let c = ColliderBuilder::compound(parts)
                 .collision_groups(arm_groups)
                 .friction(scene::CONTACT_FRICTION as f32)
                 .build();
-            colliders.insert_with_parent(c, links[i], &mut bodies);
-        }
-        // Link 3: bar, palm and two fingers; the masses add up to LINK_MASSES[2].
-        let m3 = scene::LINK_MASSES[2];
-        let bar_len = l[2] - scene::PALM_THICKNESS;
-        let palm_half_w = scene::GRIPPER_GAP / 2.0 + scene::FINGER_THICKNESS;
-        let finger_y = scene::GRIPPER_GAP / 2.0 + scene::FINGER_THICKNESS / 2.0;
-        let parts = [
-            // (half extents, centre, mass share)
-            (
-                [bar_len / 2.0, scene::LINK_WIDTH / 2.0],
-                [bar_len / 2.0, 0.0],
-                0.5,
-            ),
-            (
-                [scene::PALM_THICKNESS / 2.0, palm_half_w],
-                [l[2] - scene::PALM_THICKNESS / 2.0, 0.0],
-                0.2,
-            ),
-            (
-                [scene::FINGER_LENGTH / 2.0, scene::FINGER_THICKNESS / 2.0],
-                [l[2] + scene::FINGER_LENGTH / 2.0, finger_y],
-                0.15,
-            ),
-            (
-                [scene::FINGER_LENGTH / 2.0, scene::FINGER_THICKNESS / 2.0],
-                [l[2] + scene::FINGER_LENGTH / 2.0, -finger_y],
-                0.15,
-            ),
-        ];
-        for (half, centre, share) in parts {
-            let c = ColliderBuilder::cuboid(half[0] as f32, half[1] as f32)
-                .translation(v(centre[0], centre[1]))
-                .mass((m3 * share) as f32)
-                .collision_groups(arm_groups)
-                .friction(scene::CONTACT_FRICTION as f32)
-                .build();
-            colliders.insert_with_parent(c, links[2], &mut bodies);
+            link_colliders[i] = colliders.insert_with_parent(c, links[i], &mut bodies);
         }
         let object = bodies.insert(
             RigidBodyBuilder::dynamic()
@@ -331,27 +354,6 @@ impl Scene {
             &mut bodies,
         );
 
-        let mut joints = [ImpulseJointHandle::invalid(); JOINTS];
-        let mut parent = base;
-        let mut anchor = 0.0;
-        for i in 0..JOINTS {
-            let joint = RevoluteJointBuilder::new()
-                .local_anchor1(v(anchor, 0.0))
-                .local_anchor2(v(0.0, 0.0))
-                .contacts_enabled(false)
-                .limits([JOINT_LIMITS[i][0] as f32, JOINT_LIMITS[i][1] as f32])
-                .motor(
-                    0.0,
-                    0.0,
-                    scene::MOTOR_STIFFNESS as f32,
-                    scene::MOTOR_DAMPING as f32,
-                )
-                .build();
-            joints[i] = impulse_joints.insert(parent, links[i], joint, true);
-            parent = links[i];
-            anchor = l[i];
-        }
-
         let params = IntegrationParameters {
             dt: TICK_S as f32,
             num_solver_iterations: config.solver_iterations.max(1),
@@ -359,23 +361,26 @@ impl Scene {
             num_internal_stabilization_iterations: scene::STABILIZATION_ITERATIONS,
             ..IntegrationParameters::default()
         };
+        let basis = basis();
         Self {
             sets: Sets {
                 bodies,
                 colliders,
-                impulse_joints,
+                impulse_joints: ImpulseJointSet::new(),
                 multibody_joints: MultibodyJointSet::new(),
                 islands: IslandManager::new(),
                 broad_phase: DefaultBroadPhase::default(),
                 narrow_phase: NarrowPhase::new(),
-                soft_bodies: SoftBodySet::new(),
             },
             links,
+            link_colliders,
             object,
-            joints,
             params,
-            basis: basis(),
+            table: std::sync::Arc::new(BasisTable::new(&basis)),
+            basis,
             config,
+            levers: scene::lever_arms(),
+            recovery: f64::from(params.max_corrective_velocity() * params.dt),
         }
     }
 
@@ -389,9 +394,9 @@ impl Scene {
         &self.basis
     }
 
-    /// The joint targets `(q, qdot)` of weights `w` at phase `z`: positions clamped to the joint
-    /// limits, velocities (the feed-forward) to `±MAX_JOINT_SPEED`; a non-finite value (only
-    /// possible for absurd weights, whose sums overflow) becomes 0.
+    /// The ProMP's joint positions and velocities of weights `w` at phase `z`: positions clamped to
+    /// the joint limits, velocities to `±MAX_JOINT_SPEED`; a non-finite value (only possible for
+    /// absurd weights, whose sums overflow) becomes 0.
     pub fn targets(&self, w: &SVector<f64, WEIGHTS>, z: f64) -> ([f64; JOINTS], [f64; JOINTS]) {
         let s = reprise_core::promp::evaluate::<f64, JOINTS, BASIS, WEIGHTS>(&self.basis, w, z);
         let mut q = [0.0; JOINTS];
@@ -410,6 +415,24 @@ impl Scene {
             };
         }
         (q, qd)
+    }
+
+    /// The configuration commanded at tick `k` (phase `(k + 1) / TICKS`) after the configuration
+    /// `previous`: the target clamped to the joint limits, approached by at most
+    /// `MAX_JOINT_SPEED * TICK_S` per joint.
+    pub fn command(
+        &self,
+        w: &SVector<f64, WEIGHTS>,
+        k: usize,
+        previous: &[f64; JOINTS],
+    ) -> [f64; JOINTS] {
+        let target = self.table.position(w, (k + 1).min(TICKS));
+        let step = scene::MAX_JOINT_SPEED * TICK_S;
+        let mut q = [0.0; JOINTS];
+        for j in 0..JOINTS {
+            q[j] = previous[j] + (target[j] - previous[j]).clamp(-step, step);
+        }
+        q
     }
 
     /// Execute `w`, rejecting non-finite weights.
@@ -441,7 +464,7 @@ impl Scene {
                     failed: true,
                     failure: Some(Failure::NonFiniteWeights { index }),
                     max_tracking_error: 0.0,
-                    rms_tracking_error: 0.0,
+                    physics_steps: 0,
                 }
             }
         }
@@ -455,69 +478,105 @@ impl Scene {
 
     fn simulate(&self, w: &SVector<f64, WEIGHTS>) -> Rollout {
         let mut sets = self.sets.clone();
-        let (q0, qd0) = self.targets(w, 0.0);
-        self.place_arm(&mut sets.bodies, &q0, &qd0);
+        let mut q = self.table.position(w, 0);
+        let mut pose = scene::ArmPose::new(&q);
+        for (i, handle) in self.links.iter().enumerate() {
+            if let Some(body) = sets.bodies.get_mut(*handle) {
+                body.set_position(link_pose(&pose, i), false);
+            }
+        }
         let mut pipeline = PhysicsPipeline::new();
         let mut ccd = CCDSolver::new();
         let gravity = Vector::ZERO;
+        let margin = f64::from(self.params.prediction_distance()) + CONTACT_SAFETY;
+        let dt = TICK_S;
 
         let mut ticks = Vec::with_capacity(TICKS);
         let mut object = Vec::with_capacity(DESCRIPTOR_POINTS);
         let mut effector = Vec::with_capacity(DESCRIPTOR_POINTS);
         let mut failure = None;
         let mut max_err = 0.0f64;
-        let mut sum_sq = 0.0f64;
-        let mut simulated = 0usize;
+        let mut steps = 0usize;
+        let mut cylinder = self.config.object_start;
+        let mut speed = f64::hypot(
+            self.config.object_velocity[0],
+            self.config.object_velocity[1],
+        );
+        let mut resting = speed == 0.0;
+        // Which links take part in the physics: their colliders are enabled and Rapier moves them.
+        // The others cannot reach the cylinder within the tick; their Rapier poses lag behind.
+        let mut active = [true; JOINTS];
         let mut last = TickState {
-            joints: q0,
-            effector: scene::tool_point(&q0),
-            object: self.config.object_start,
+            joints: q,
+            effector: pose.tool_point(),
+            object: cylinder,
         };
         for k in 0..TICKS {
             if failure.is_none() {
-                let z = (k + 1) as f64 / TICKS as f64;
-                let (q, qd) = self.targets(w, z);
-                for j in 0..JOINTS {
-                    if let Some(joint) = sets.impulse_joints.get_mut(self.joints[j], false) {
-                        joint.data.set_motor(
-                            JointAxis::AngX,
-                            q[j] as f32,
-                            qd[j] as f32,
-                            scene::MOTOR_STIFFNESS as f32,
-                            scene::MOTOR_DAMPING as f32,
-                        );
-                    }
-                }
-                pipeline.step(
-                    gravity,
-                    &self.params,
-                    &mut sets.islands,
-                    &mut sets.broad_phase,
-                    &mut sets.narrow_phase,
-                    &mut sets.bodies,
-                    &mut sets.colliders,
-                    &mut sets.impulse_joints,
-                    &mut sets.multibody_joints,
-                    &mut sets.soft_bodies,
-                    &mut ccd,
-                    &(),
-                    &(),
-                );
-                match self.read_state(&sets.bodies, &q) {
-                    Some(state) => {
-                        if !scene::on_table(state.object) {
-                            failure = Some(Failure::OffTable { tick: k });
-                        } else {
-                            for (measured, target) in state.joints.iter().zip(&q) {
-                                let e = (measured - target).abs();
-                                max_err = max_err.max(e);
-                                sum_sq += e * e;
-                            }
-                            simulated += 1;
-                            last = state;
+                let next = self.command(w, k, &q);
+                let next_pose = scene::ArmPose::new(&next);
+                let sweep = scene::sweep_bounds(&q, &next, &self.levers);
+                // How far the cylinder can travel during this tick: its own speed, plus what a push
+                // can give it (at most the fastest link's sweep, and Rapier's penetration recovery).
+                let pushed = sweep.iter().copied().fold(0.0, f64::max) + self.recovery;
+                let travel = if resting { 0.0 } else { speed * dt } + pushed;
+                let gaps = pose.gaps(cylinder);
+                let near: [bool; JOINTS] = core::array::from_fn(|i| {
+                    !self.config.skip_free || gaps[i] <= margin + sweep[i] + travel
+                });
+                if near.iter().any(|n| *n) || !resting {
+                    self.activate(&mut sets, &mut active, &near, &pose);
+                    for (i, handle) in self.links.iter().enumerate() {
+                        if let (true, Some(body)) = (active[i], sets.bodies.get_mut(*handle)) {
+                            body.set_next_kinematic_position(link_pose(&next_pose, i));
                         }
                     }
-                    None => failure = Some(Failure::NonFiniteState { tick: k }),
+                    pipeline.step(
+                        gravity,
+                        &self.params,
+                        &mut sets.islands,
+                        &mut sets.broad_phase,
+                        &mut sets.narrow_phase,
+                        &mut sets.bodies,
+                        &mut sets.colliders,
+                        &mut sets.impulse_joints,
+                        &mut sets.multibody_joints,
+                        &mut ccd,
+                        &(),
+                        &(),
+                    );
+                    steps += 1;
+                    match self.read_object(&sets.bodies) {
+                        Some((o, vel, spin)) if scene::on_table(o) => {
+                            for (i, handle) in self.links.iter().enumerate() {
+                                if let (true, Some(b)) = (active[i], sets.bodies.get(*handle)) {
+                                    let (s, c) = next_pose.sin_cos[i];
+                                    let r = b.rotation();
+                                    // |sin(measured - commanded)|: the kinematic link's pose error
+                                    let e = (f64::from(r.sin()) * c - f64::from(r.cos()) * s).abs();
+                                    max_err = max_err.max(e);
+                                }
+                            }
+                            cylinder = o;
+                            speed = vel;
+                            resting = self.config.skip_free
+                                && self.settle(&mut sets.bodies, &next_pose, o, vel, spin, margin);
+                            if resting {
+                                speed = 0.0;
+                            }
+                        }
+                        Some(_) => failure = Some(Failure::OffTable { tick: k }),
+                        None => failure = Some(Failure::NonFiniteState { tick: k }),
+                    }
+                }
+                if failure.is_none() {
+                    q = next;
+                    pose = next_pose;
+                    last = TickState {
+                        joints: q,
+                        effector: pose.tool_point(),
+                        object: cylinder,
+                    };
                 }
             }
             ticks.push(last);
@@ -526,11 +585,6 @@ impl Scene {
                 effector.push(last.effector);
             }
         }
-        let rms = if simulated > 0 {
-            (sum_sq / (simulated * JOINTS) as f64).sqrt()
-        } else {
-            0.0
-        };
         Rollout {
             object,
             effector,
@@ -538,69 +592,66 @@ impl Scene {
             failed: failure.is_some(),
             failure,
             max_tracking_error: max_err,
-            rms_tracking_error: rms,
+            physics_steps: steps,
         }
     }
 
-    /// Put the links at the pose `q` moving with joint velocities `qd`.
-    fn place_arm(&self, bodies: &mut RigidBodySet, q: &[f64; JOINTS], qd: &[f64; JOINTS]) {
-        let pts = scene::forward(q);
-        let th = scene::link_angles(q);
-        let mut omega = 0.0;
-        let mut origin_vel = [0.0f64; 2];
+    /// Bring the links' participation in line with `near`: a link joining the physics is first put
+    /// at its current pose `pose`, then its collider is enabled; a link leaving it has its collider
+    /// disabled (and is no longer moved).
+    fn activate(
+        &self,
+        sets: &mut Sets,
+        active: &mut [bool; JOINTS],
+        near: &[bool; JOINTS],
+        pose: &scene::ArmPose,
+    ) {
         for i in 0..JOINTS {
-            omega += qd[i];
-            if let Some(body) = bodies.get_mut(self.links[i]) {
-                body.set_position(Pose::new(v(pts[i][0], pts[i][1]), th[i] as f32), false);
-                let com = body.local_center_of_mass();
-                let (s, c) = th[i].sin_cos();
-                let r = [
-                    c * com.x as f64 - s * com.y as f64,
-                    s * com.x as f64 + c * com.y as f64,
-                ];
-                let vel = [origin_vel[0] - omega * r[1], origin_vel[1] + omega * r[0]];
-                body.set_linvel(v(vel[0], vel[1]), false);
-                body.set_angvel(omega as f32, false);
+            if active[i] == near[i] {
+                continue;
             }
-            let l = scene::LINK_LENGTHS[i];
-            origin_vel = [
-                origin_vel[0] - omega * l * th[i].sin(),
-                origin_vel[1] + omega * l * th[i].cos(),
-            ];
+            if let (true, Some(body)) = (near[i], sets.bodies.get_mut(self.links[i])) {
+                body.set_position(link_pose(pose, i), false);
+            }
+            if let Some(c) = sets.colliders.get_mut(self.link_colliders[i]) {
+                c.set_enabled(near[i]);
+            }
+            active[i] = near[i];
         }
     }
 
-    /// Joint angles (unwrapped near the targets), tool point and cylinder; `None` if non-finite.
-    fn read_state(&self, bodies: &RigidBodySet, targets: &[f64; JOINTS]) -> Option<TickState> {
-        let mut th = [0.0f64; JOINTS];
-        let mut tip = [0.0f64; 2];
-        for (i, (angle, handle)) in th.iter_mut().zip(&self.links).enumerate() {
-            let b = bodies.get(*handle)?;
-            let a = b.rotation().angle() as f64;
-            *angle = a;
-            if i == JOINTS - 1 {
-                let p = b.translation();
-                let l = scene::LINK_LENGTHS[i];
-                tip = [p.x as f64 + l * a.cos(), p.y as f64 + l * a.sin()];
-            }
+    /// After a step: put a slow cylinder that no part of the arm at `pose` can reach to rest, so
+    /// that the following ticks may skip the physics step. Returns whether it now rests.
+    fn settle(
+        &self,
+        bodies: &mut RigidBodySet,
+        pose: &scene::ArmPose,
+        cylinder: [f64; 2],
+        speed: f64,
+        spin: f64,
+        margin: f64,
+    ) -> bool {
+        if speed >= REST_SPEED || spin.abs() >= REST_SPIN {
+            return false;
         }
-        let mut joints = [0.0; JOINTS];
-        let mut prev = core::f64::consts::FRAC_PI_2;
-        for i in 0..JOINTS {
-            joints[i] = scene::unwrap_near(th[i] - prev, targets[i]);
-            prev = th[i];
+        if pose.gaps(cylinder).iter().any(|g| *g <= margin) {
+            return false;
         }
-        let o = bodies.get(self.object)?.translation();
-        let object = [o.x as f64, o.y as f64];
-        let ok = joints
-            .iter()
-            .chain(tip.iter())
-            .chain(object.iter())
-            .all(|x| x.is_finite());
-        ok.then_some(TickState {
-            joints,
-            effector: tip,
-            object,
-        })
+        if let (true, Some(body)) = (speed != 0.0 || spin != 0.0, bodies.get_mut(self.object)) {
+            body.set_linvel(Vector::ZERO, false);
+            body.set_angvel(0.0, false);
+        }
+        true
+    }
+
+    /// The cylinder's centre, speed and spin after a step; `None` if non-finite.
+    fn read_object(&self, bodies: &RigidBodySet) -> Option<([f64; 2], f64, f64)> {
+        let b = bodies.get(self.object)?;
+        let o = b.translation();
+        let object = [f64::from(o.x), f64::from(o.y)];
+        let speed = f64::from(b.linvel().length());
+        let spin = f64::from(b.angvel());
+        (object.iter().all(|x| x.is_finite()) && speed.is_finite() && spin.is_finite())
+            .then_some((object, speed, spin))
     }
 }

@@ -16,13 +16,12 @@ use crate::JOINTS;
 
 /// Link lengths (m): joint 1 → joint 2, joint 2 → joint 3, joint 3 → tool point (palm face).
 pub const LINK_LENGTHS: [f64; JOINTS] = [0.45, 0.45, 0.20];
-/// Link masses (kg); link 3 includes the gripper (palm and fingers).
-pub const LINK_MASSES: [f64; JOINTS] = [1.2, 0.9, 0.5];
 /// Width of links 1 and 2 and of link 3's bar (m).
 pub const LINK_WIDTH: f64 = 0.04;
-/// Joint limits `[min, max]` (rad), enforced by Rapier and by clamping the motor targets.
+/// Joint limits `[min, max]` (rad): every commanded position is clamped to them.
 pub const JOINT_LIMITS: [[f64; 2]; JOINTS] = [[-2.0, 2.0], [-2.7, 2.7], [-2.7, 2.7]];
-/// Largest joint speed fed forward to the motors (rad/s); the library skills stay below 2 rad/s.
+/// Largest joint speed (rad/s): the commanded position moves at most `MAX_JOINT_SPEED * TICK_S` per
+/// tick (the library skills stay below 2 rad/s).
 pub const MAX_JOINT_SPEED: f64 = 20.0;
 /// Cylinder (disc) radius (m).
 pub const OBJECT_RADIUS: f64 = 0.04;
@@ -46,10 +45,6 @@ pub const GRIPPER_CLEARANCE: f64 = 0.008;
 pub const GRIPPER_GAP: f64 = 2.0 * (OBJECT_RADIUS + GRIPPER_CLEARANCE);
 /// Distance from the tool point to the centre of a cylinder resting against the palm (m), plus 5 mm.
 pub const HOLD_DISTANCE: f64 = OBJECT_RADIUS + 0.005;
-/// Motor stiffness (acceleration-based model, 1/s²): natural frequency `sqrt(K)` = 316 rad/s.
-pub const MOTOR_STIFFNESS: f64 = 1.0e5;
-/// Motor damping (acceleration-based model, 1/s): critical, `2 sqrt(K)`.
-pub const MOTOR_DAMPING: f64 = 632.0;
 /// Rapier solver iterations per step (the main cost knob, see `docs/simulation.md`).
 pub const SOLVER_ITERATIONS: usize = 1;
 /// Rapier internal stabilisation iterations per step: 0 (the default 1 costs ≈ 0.2 ms per rollout and
@@ -82,15 +77,7 @@ pub fn link_angles(q: &[f64; JOINTS]) -> [f64; JOINTS] {
 /// Forward kinematics: the base, the three joints' successors and the tool point, `[p0, p1, p2, e]`,
 /// where `p0` is the base (joint 1), `p1` joint 2, `p2` joint 3 and `e` the tool point.
 pub fn forward(q: &[f64; JOINTS]) -> [[f64; 2]; 4] {
-    let th = link_angles(q);
-    let mut pts = [[0.0; 2]; 4];
-    for i in 0..JOINTS {
-        pts[i + 1] = [
-            pts[i][0] + LINK_LENGTHS[i] * th[i].cos(),
-            pts[i][1] + LINK_LENGTHS[i] * th[i].sin(),
-        ];
-    }
-    pts
+    ArmPose::new(q).points
 }
 
 /// The tool point (end effector) of a joint configuration.
@@ -151,6 +138,163 @@ pub fn within_limits(q: &[f64; JOINTS]) -> bool {
     q.iter()
         .zip(JOINT_LIMITS.iter())
         .all(|(v, [lo, hi])| *v >= *lo && *v <= *hi)
+}
+
+/// One rectangular part of the arm, in the frame of its link (origin at the link's joint, `x`
+/// along the link).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmPart {
+    /// The link carrying the part (0, 1, 2).
+    pub link: usize,
+    /// Half extents along the link's `x` and `y` (m).
+    pub half: [f64; 2],
+    /// Centre in the link's frame (m).
+    pub centre: [f64; 2],
+}
+
+/// The arm's collision shapes: the bars of links 1 and 2 (joint to joint), and link 3's bar, palm
+/// and two fingers. Rapier's colliders (one compound collider per link) and the contact-gap bound
+/// ([`ArmPose::gaps`]) both use this list.
+pub const ARM_PARTS: [ArmPart; 6] = {
+    let l = LINK_LENGTHS;
+    let bar_len = l[2] - PALM_THICKNESS;
+    let palm_half_w = GRIPPER_GAP / 2.0 + FINGER_THICKNESS;
+    let finger_y = GRIPPER_GAP / 2.0 + FINGER_THICKNESS / 2.0;
+    let hw = LINK_WIDTH / 2.0;
+    [
+        ArmPart {
+            link: 0,
+            half: [l[0] / 2.0, hw],
+            centre: [l[0] / 2.0, 0.0],
+        },
+        ArmPart {
+            link: 1,
+            half: [l[1] / 2.0, hw],
+            centre: [l[1] / 2.0, 0.0],
+        },
+        ArmPart {
+            link: 2,
+            half: [bar_len / 2.0, hw],
+            centre: [bar_len / 2.0, 0.0],
+        },
+        ArmPart {
+            link: 2,
+            half: [PALM_THICKNESS / 2.0, palm_half_w],
+            centre: [l[2] - PALM_THICKNESS / 2.0, 0.0],
+        },
+        ArmPart {
+            link: 2,
+            half: [FINGER_LENGTH / 2.0, FINGER_THICKNESS / 2.0],
+            centre: [l[2] + FINGER_LENGTH / 2.0, finger_y],
+        },
+        ArmPart {
+            link: 2,
+            half: [FINGER_LENGTH / 2.0, FINGER_THICKNESS / 2.0],
+            centre: [l[2] + FINGER_LENGTH / 2.0, -finger_y],
+        },
+    ]
+};
+
+/// The arm's pose at one configuration: the joints' positions and the links' absolute angles with
+/// their sines and cosines, computed once and shared by the Rapier poses, the tool point and the
+/// contact-gap bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmPose {
+    /// `[p0, p1, p2, e]`: the base (joint 1), joints 2 and 3, and the tool point (as [`forward`]).
+    pub points: [[f64; 2]; 4],
+    /// Absolute link angles `theta_i` (as [`link_angles`]).
+    pub angles: [f64; JOINTS],
+    /// `(sin theta_i, cos theta_i)`.
+    pub sin_cos: [(f64, f64); JOINTS],
+}
+
+impl ArmPose {
+    /// The pose of configuration `q` (bit-identical to [`forward`] and [`link_angles`]).
+    pub fn new(q: &[f64; JOINTS]) -> Self {
+        let angles = link_angles(q);
+        let sin_cos = angles.map(f64::sin_cos);
+        let mut points = [[0.0; 2]; 4];
+        for i in 0..JOINTS {
+            let (s, c) = sin_cos[i];
+            points[i + 1] = [
+                points[i][0] + LINK_LENGTHS[i] * c,
+                points[i][1] + LINK_LENGTHS[i] * s,
+            ];
+        }
+        Self {
+            points,
+            angles,
+            sin_cos,
+        }
+    }
+
+    /// The tool point (end effector).
+    pub fn tool_point(&self) -> [f64; 2] {
+        self.points[3]
+    }
+
+    /// For each link, the smallest distance (m) between its parts and the surface of the cylinder
+    /// centred at `object`; negative when they overlap. Exact for the boxes of [`ARM_PARTS`].
+    pub fn gaps(&self, object: [f64; 2]) -> [f64; JOINTS] {
+        let mut best = [f64::INFINITY; JOINTS];
+        for part in &ARM_PARTS {
+            let (s, c) = self.sin_cos[part.link];
+            let origin = self.points[part.link];
+            // the cylinder centre in the part's frame
+            let rel = [object[0] - origin[0], object[1] - origin[1]];
+            let local = [
+                c * rel[0] + s * rel[1] - part.centre[0],
+                -s * rel[0] + c * rel[1] - part.centre[1],
+            ];
+            let out = [
+                (local[0].abs() - part.half[0]).max(0.0),
+                (local[1].abs() - part.half[1]).max(0.0),
+            ];
+            let d = if out[0] > 0.0 || out[1] > 0.0 {
+                (out[0] * out[0] + out[1] * out[1]).sqrt()
+            } else {
+                // inside the box: minus the depth to its nearest face
+                -(part.half[0] - local[0].abs()).min(part.half[1] - local[1].abs())
+            };
+            best[part.link] = best[part.link].min(d - OBJECT_RADIUS);
+        }
+        best
+    }
+}
+
+/// `R[i][j]`: the largest distance from joint `j` to any point of link `i`'s parts (m, 0 for
+/// `j > i`): the link lengths from joint `j` to link `i`'s joint plus the part's farthest corner from
+/// that joint, whatever the configuration (triangle inequality).
+pub fn lever_arms() -> [[f64; JOINTS]; JOINTS] {
+    let mut r = [[0.0f64; JOINTS]; JOINTS];
+    for part in &ARM_PARTS {
+        let x = part.centre[0].abs() + part.half[0];
+        let y = part.centre[1].abs() + part.half[1];
+        let corner = (x * x + y * y).sqrt();
+        for j in 0..=part.link {
+            let links: f64 = LINK_LENGTHS[j..part.link].iter().sum();
+            r[part.link][j] = r[part.link][j].max(links + corner);
+        }
+    }
+    r
+}
+
+/// For each link, an upper bound (m) of how far any of its points travels while the joints move
+/// from `from` to `to` along a straight line in joint space: `sum_j |to_j - from_j| R[i][j]` (a point
+/// at distance `rho` from joint `j` moves at most `rho |dq_j|` when joint `j` turns by `dq_j`); `levers`
+/// from [`lever_arms`].
+pub fn sweep_bounds(
+    from: &[f64; JOINTS],
+    to: &[f64; JOINTS],
+    levers: &[[f64; JOINTS]; JOINTS],
+) -> [f64; JOINTS] {
+    let mut out = [0.0; JOINTS];
+    for (i, o) in out.iter_mut().enumerate() {
+        for j in 0..=i {
+            *o += (to[j] - from[j]).abs() * levers[i][j];
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -7,8 +7,14 @@ use reprise_sim::rollout::Scene;
 
 /// Digest of the rollout of dataset A skill 1's mean ([`reprise_sim::rollout::Rollout::digest`]).
 /// If a deliberate change of the scene, the datasets or rapier alters it, regenerate it by running
-/// this test with `-- --nocapture` and copying the printed value.
-const GOLDEN_A1: u64 = 0xc8a6_a0e9_471f_061b;
+/// this test with `-- --nocapture` and copying the printed value. A pure determinism pin: it says that
+/// something changed, not what is right (the behavioural tests in `sim_scene.rs` and `sim_library.rs`
+/// say that).
+///
+/// History: regenerated for the position-controlled (kinematic) arm on rapier2d 0.34 with physics
+/// steps skipped while no contact is possible (issue 9); before: `0xc8a6_a0e9_471f_061b` (motor-driven
+/// revolute joints, rapier2d 0.36).
+const GOLDEN_A1: u64 = 0x223a_3350_d5a9_6d79;
 
 fn batch() -> Vec<nalgebra::SVector<f64, { reprise_sim::WEIGHTS }>> {
     let lib = dataset::library_ref(Dataset::A).unwrap();

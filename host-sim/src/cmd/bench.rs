@@ -1,10 +1,12 @@
 //! `reprise bench rollout`: the speed of the simulation.
 //!
-//! Runs a fixed batch of [`BATCH`] rollouts of a library skill (task 1 of the dataset: its mean and
-//! perturbations `mu + 0.02 xi`, seeded), first one at a time on the calling thread ([`ROUNDS`]
-//! times; `ms_per_rollout` is the median over the batch of each rollout's best time), then as one
-//! parallel batch on a rayon pool of `--threads` threads (`rollouts_per_s`, best of [`ROUNDS`]). It checks that the parallel results are
-//! bit-identical to the sequential ones and prints, with `--json`, one JSON object as its last line.
+//! For each dataset (both, or `--dataset`), runs a fixed batch of [`BATCH`] rollouts of a library
+//! skill (task 1 of the dataset: its mean and perturbations `mu + 0.02 xi`, seeded), first one at a
+//! time on the calling thread ([`ROUNDS`] times; `ms_per_rollout` is the median over the batch of
+//! each rollout's best time), then as one parallel batch on a rayon pool of `--threads` threads
+//! (`rollouts_per_s`, best of [`ROUNDS`]). It checks that the parallel results are bit-identical to
+//! the sequential ones and prints, with `--json`, one JSON object as its last line: the fields of
+//! the first dataset at the top level and every dataset's under `datasets`.
 
 use crate::dataset::{self, Dataset};
 use crate::rollout::{Fnv, Scene};
@@ -41,9 +43,9 @@ struct RolloutArgs {
     /// Rollouts in the batch.
     #[arg(long, default_value_t = BATCH)]
     batch: usize,
-    /// Dataset of the benchmarked skill (A or B).
-    #[arg(long, default_value = "A")]
-    dataset: Dataset,
+    /// Only this dataset (default: A, then B).
+    #[arg(long)]
+    dataset: Option<Dataset>,
 }
 
 /// Run `reprise bench`.
@@ -63,11 +65,54 @@ fn rollout(args: RolloutArgs) -> Result<()> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let batch = args.batch;
-    if batch < 2 {
+    if args.batch < 2 {
         bail!("--batch must be at least 2");
     }
-    let lib = dataset::library_ref(args.dataset)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot build the rayon thread pool")?;
+    let datasets = match args.dataset {
+        Some(d) => vec![d],
+        None => Dataset::ALL.to_vec(),
+    };
+    let mut results = Vec::new();
+    for d in datasets {
+        let r = bench_dataset(d, args.batch, threads, &pool)?;
+        println!(
+            "dataset {d} skill 1, {} rollouts of {} ticks: single-thread median {:.3} ms (mean {:.3} ms); \
+             {threads} thread(s): {:.1} rollouts/s ({:.2}x single-thread); max tracking error {:.2e} rad; \
+             {:.0} of {} ticks stepped the physics; {} failed",
+            args.batch,
+            crate::TICKS,
+            r["ms_per_rollout"].as_f64().unwrap_or(f64::NAN),
+            r["ms_per_rollout_mean"].as_f64().unwrap_or(f64::NAN),
+            r["rollouts_per_s"].as_f64().unwrap_or(f64::NAN),
+            r["speedup"].as_f64().unwrap_or(f64::NAN),
+            r["max_tracking_error_rad"].as_f64().unwrap_or(f64::NAN),
+            r["physics_steps_per_rollout"].as_f64().unwrap_or(f64::NAN),
+            crate::TICKS,
+            r["failed"],
+        );
+        results.push(r);
+    }
+    if args.json {
+        let mut j = results[0].clone();
+        j["datasets"] = serde_json::Value::Array(results);
+        j["load_average_1m"] = serde_json::json!(load_average());
+        println!("{j}");
+    }
+    Ok(())
+}
+
+/// Time the batch of one dataset; returns the JSON fields of its result.
+fn bench_dataset(
+    dataset: Dataset,
+    batch: usize,
+    threads: usize,
+    pool: &rayon::ThreadPool,
+) -> Result<serde_json::Value> {
+    let lib = dataset::library_ref(dataset)?;
     let mean = *lib[0].promp.mean();
     let mut rng = Rng::from_seed(0xBE9C);
     let ws: Vec<_> = (0..batch)
@@ -81,7 +126,7 @@ fn rollout(args: RolloutArgs) -> Result<()> {
             w
         })
         .collect();
-    let scene = Scene::new(args.dataset);
+    let scene = Scene::new(dataset);
     // Warm-up, then one at a time on this thread, ROUNDS times; each rollout keeps its best time
     // (the machine is shared: the best of a few runs filters out preemption).
     let _ = scene.rollout(&ws[0]);
@@ -101,10 +146,6 @@ fn rollout(args: RolloutArgs) -> Result<()> {
     let median = times[batch / 2];
     let mean_ms = times.iter().sum::<f64>() / batch as f64;
 
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot build the rayon thread pool")?;
     let mut best = f64::INFINITY;
     let mut parallel = Vec::new();
     for _ in 0..ROUNDS {
@@ -113,7 +154,9 @@ fn rollout(args: RolloutArgs) -> Result<()> {
         best = best.min(t0.elapsed().as_secs_f64());
     }
     if parallel != sequential {
-        bail!("parallel rollouts differ from sequential ones: determinism is broken");
+        bail!(
+            "dataset {dataset}: parallel rollouts differ from sequential ones: determinism is broken"
+        );
     }
     let mut digest = Fnv::new();
     for r in &sequential {
@@ -125,32 +168,22 @@ fn rollout(args: RolloutArgs) -> Result<()> {
         .filter(|r| !r.failed)
         .map(|r| r.max_tracking_error)
         .fold(0.0, f64::max);
+    let steps = sequential.iter().map(|r| r.physics_steps).sum::<usize>() as f64 / batch as f64;
     let per_s = batch as f64 / best;
-    println!(
-        "dataset {} skill 1, {batch} rollouts of {} ticks: single-thread median {median:.3} ms (mean {mean_ms:.3} ms); \
-         {threads} thread(s): {per_s:.1} rollouts/s ({:.2}x single-thread); max tracking error {tracking:.5} rad; {failed} failed",
-        args.dataset,
-        crate::TICKS,
-        per_s * median / 1e3
-    );
-    if args.json {
-        let j = serde_json::json!({
-            "dataset": args.dataset.to_string(),
-            "rollouts": batch,
-            "ticks": crate::TICKS,
-            "threads": threads,
-            "ms_per_rollout": median,
-            "ms_per_rollout_mean": mean_ms,
-            "rollouts_per_s": per_s,
-            "speedup": per_s * median / 1e3,
-            "max_tracking_error_rad": tracking,
-            "failed": failed,
-            "digest": format!("{:016x}", digest.finish()),
-            "load_average_1m": load_average(),
-        });
-        println!("{j}");
-    }
-    Ok(())
+    Ok(serde_json::json!({
+        "dataset": dataset.to_string(),
+        "rollouts": batch,
+        "ticks": crate::TICKS,
+        "threads": threads,
+        "ms_per_rollout": median,
+        "ms_per_rollout_mean": mean_ms,
+        "rollouts_per_s": per_s,
+        "speedup": per_s * median / 1e3,
+        "max_tracking_error_rad": tracking,
+        "physics_steps_per_rollout": steps,
+        "failed": failed,
+        "digest": format!("{:016x}", digest.finish()),
+    }))
 }
 
 /// The 1-minute load average (Linux), to judge timings on a shared machine; `None` elsewhere.
