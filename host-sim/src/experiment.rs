@@ -15,10 +15,10 @@
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
 
 use crate::dataset::{self, Dataset};
+use crate::io::skill_file::SkillFile;
 use crate::learn::{self, Config, Objective, Outcome, State, Weights};
 use crate::reward::Reward;
 use crate::rollout::Scene;
-use crate::skill_file::SkillFile;
 use crate::{HostDescriptor, HostLibrary, HostSkill, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use reprise_core::{Rng, TransferInit, transfer};
@@ -433,7 +433,7 @@ pub fn write_outputs(
     result: &RunResult,
     last: &crate::rollout::Rollout,
 ) -> Result<HostSkill> {
-    crate::atomic::write(
+    crate::io::atomic::write(
         &dir.join("curve.csv"),
         learn::curve_csv(&result.state.records).as_bytes(),
     )?;

@@ -159,7 +159,7 @@ impl State {
     /// When the file cannot be written.
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = serde_json::to_string(self).context("cannot serialise checkpoint")?;
-        crate::atomic::write(path, text.as_bytes())
+        crate::io::atomic::write(path, text.as_bytes())
     }
 }
 

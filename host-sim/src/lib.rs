@@ -3,17 +3,16 @@
 //! The host side of Reprise: the Rapier planar pusher, datasets, rewards, learning and the `reprise`
 //! program. Learning runs in `f64` on the shapes below; the firmware replays in `f32`.
 
-pub mod atomic;
 pub mod cmd;
 pub mod dataset;
 pub mod experiment;
 pub mod figure;
+pub mod io;
 pub mod learn;
 pub mod plot;
 pub mod reward;
 pub mod rollout;
 pub mod scene;
-pub mod skill_file;
 pub mod sweep;
 
 /// Joints of the planar arm.

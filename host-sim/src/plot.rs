@@ -136,7 +136,7 @@ pub fn workspace_svg(
         }
         root.present().map_err(draw_err)?;
     }
-    crate::atomic::write(path, svg.as_bytes())
+    crate::io::atomic::write(path, svg.as_bytes())
 }
 
 /// Draw one workspace panel on a drawing area.
@@ -391,7 +391,7 @@ pub fn line_chart_svg(
         }
         root.present().map_err(draw_err)?;
     }
-    crate::atomic::write(path, svg.as_bytes())
+    crate::io::atomic::write(path, svg.as_bytes())
 }
 
 /// The visible region of a workspace panel that shows `points` (and the base at the origin): their
@@ -502,5 +502,5 @@ pub fn workspace_bars_svg(
         }
         root.present().map_err(draw_err)?;
     }
-    crate::atomic::write(path, svg.as_bytes())
+    crate::io::atomic::write(path, svg.as_bytes())
 }

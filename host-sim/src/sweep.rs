@@ -277,7 +277,7 @@ fn write_plan(dir: &Path, plan: &Plan) -> Result<()> {
         );
         return Ok(());
     }
-    crate::atomic::write(&path, text.as_bytes())
+    crate::io::atomic::write(&path, text.as_bytes())
 }
 
 fn read_plan(dir: &Path) -> Result<Plan> {
@@ -367,7 +367,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
         let cdir = cell_dir(out, &cell.id);
         std::fs::create_dir_all(&cdir)
             .with_context(|| format!("cannot create {}", cdir.display()))?;
-        crate::atomic::write(&cdir.join("checkpoint.json"), &bytes)?;
+        crate::io::atomic::write(&cdir.join("checkpoint.json"), &bytes)?;
     }
     aggregate(&plan, out)
 }
@@ -480,7 +480,7 @@ pub fn aggregate(plan: &Plan, dir: &Path) -> Result<()> {
             );
         }
     }
-    crate::atomic::write(&dir.join("runs.csv"), runs.as_bytes())?;
+    crate::io::atomic::write(&dir.join("runs.csv"), runs.as_bytes())?;
     let rows = summarise(plan, &results);
     let mut csv = String::from(
         "dataset,setting,runs,start_mean,start_std,final_mean,final_std,it95_mean,it95_std,it_to_baseline_final,samples_saved_vs_baseline\n",
@@ -502,7 +502,7 @@ pub fn aggregate(plan: &Plan, dir: &Path) -> Result<()> {
             row.saved
         );
     }
-    crate::atomic::write(&dir.join("summary.csv"), csv.as_bytes())?;
+    crate::io::atomic::write(&dir.join("summary.csv"), csv.as_bytes())?;
     crate::figure::sweep_figures(dir, plan, &results, &rows)?;
     Ok(())
 }

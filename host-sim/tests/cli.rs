@@ -91,7 +91,7 @@ fn learning_improves_the_reward() {
         assert!(!name.ends_with(".tmp"), "temporary file {name} left behind");
     }
     // the learned skill is a valid skill file
-    reprise_sim::skill_file::SkillFile::load(&dir.path().join("skill.json")).unwrap();
+    reprise_sim::io::skill_file::SkillFile::load(&dir.path().join("skill.json")).unwrap();
 }
 
 #[test]
@@ -291,7 +291,7 @@ fn bad_inputs_fail_cleanly() {
 #[test]
 fn bad_library_files_are_named() {
     use reprise_sim::dataset::{Dataset, library};
-    use reprise_sim::skill_file::SkillFile;
+    use reprise_sim::io::skill_file::SkillFile;
     let dir = tempfile::tempdir().unwrap();
     let skills = library(Dataset::A).unwrap();
     let good = SkillFile::from_skill("A-1", &skills[0]);

@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use reprise_core::linalg::is_spd;
 use reprise_sim::dataset::{Dataset, library};
 use reprise_sim::experiment::{Init, Setup, initial};
-use reprise_sim::skill_file::SkillFile;
+use reprise_sim::io::skill_file::SkillFile;
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]

@@ -11,7 +11,7 @@
 //! It is written atomically (temporary file in the destination folder, then rename).
 
 use crate::dataset::{self, Dataset};
-use crate::skill_file::SkillFile;
+use crate::io::skill_file::SkillFile;
 use crate::{BASIS, HostProMp, JOINTS, TICK_S, scene};
 use anyhow::{Context, Result, anyhow, ensure};
 use reprise_core::blob::{SkillBlob, encoded_len};
@@ -117,7 +117,7 @@ pub fn run(args: Args) -> Result<()> {
         ),
         _ => anyhow::bail!("give --skill FILE, or --dataset D --task N"),
     };
-    crate::atomic::write(&args.out, &bytes)?;
+    crate::io::atomic::write(&args.out, &bytes)?;
     println!(
         "wrote {} ({} bytes) from {source}",
         args.out.display(),

@@ -55,7 +55,7 @@ pub fn run(args: Args) -> Result<()> {
             print_calibrations(&cals);
             let path = args.out.join("reward-calibration.json");
             let text = serde_json::to_string_pretty(&calibration_json(&cals))?;
-            crate::atomic::write(&path, format!("{text}\n").as_bytes())?;
+            crate::io::atomic::write(&path, format!("{text}\n").as_bytes())?;
             println!("wrote {}", path.display());
             Ok(())
         }

@@ -223,7 +223,7 @@ impl SkillFile {
     pub fn save(&self, path: &Path) -> Result<()> {
         let mut text = serde_json::to_string_pretty(self).context("cannot serialise skill")?;
         text.push('\n');
-        crate::atomic::write(path, text.as_bytes())
+        crate::io::atomic::write(path, text.as_bytes())
     }
 }
 

@@ -1,0 +1,12 @@
+//! Files: what Reprise reads and writes, apart from the checkpoints' contents.
+//!
+//! - [`atomic`]: atomic file output (temp file, fsync, rename), used for every output file.
+//! - [`skill_file`]: the skill file, a learned or library skill as validated, checksummed JSON.
+//!
+//! Demonstration files (recorded demonstrations of a user's robot) belong here too.
+//!
+//! **May use:** `reprise_core` and the crate's shapes (`crate::JOINTS`, `crate::HostSkill`, …);
+//! nothing else of this crate. Every other folder may use `io`.
+
+pub mod atomic;
+pub mod skill_file;
