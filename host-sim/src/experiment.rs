@@ -14,11 +14,11 @@
 //!
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
 
-use crate::dataset::{self, Dataset};
 use crate::io::skill_file::SkillFile;
 use crate::learn::{self, Config, Objective, Outcome, State, Weights};
-use crate::reward::Reward;
-use crate::rollout::Scene;
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::reward::Reward;
+use crate::sim::rollout::Scene;
 use crate::{HostDescriptor, HostLibrary, HostSkill, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use reprise_core::{Rng, TransferInit, transfer};
@@ -301,7 +301,7 @@ pub fn initial(
     setup.validate()?;
     let lib = source_library(setup, skills)?;
     let target = &skills[setup.target - 1].descriptor;
-    let basis = crate::rollout::basis();
+    let basis = crate::sim::rollout::basis();
     let ctx = || format!("initialising {} for target {}", setup.init, setup.target);
     match setup.init {
         Init::Baseline => {
@@ -431,7 +431,7 @@ pub fn write_outputs(
     dir: &Path,
     setup: &Setup,
     result: &RunResult,
-    last: &crate::rollout::Rollout,
+    last: &crate::sim::rollout::Rollout,
 ) -> Result<HostSkill> {
     crate::io::atomic::write(
         &dir.join("curve.csv"),
@@ -439,7 +439,7 @@ pub fn write_outputs(
     )?;
     let mean = result.state.mean()?;
     let cov = result.state.cov()?;
-    let promp = reprise_core::ProMp::new(crate::rollout::basis(), mean, cov, 0.0)
+    let promp = reprise_core::ProMp::new(crate::sim::rollout::basis(), mean, cov, 0.0)
         .map_err(|e| anyhow::anyhow!("learned distribution: {e}"))?;
     let skill = HostSkill {
         promp,

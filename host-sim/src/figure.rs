@@ -8,12 +8,13 @@
 //! - sweep figures: mean reward per iteration with a ±1 std band per setting (the paper's Figures 2,
 //!   3 and 4), and Figure 5's qualitative picture (every repeat of one target, per initialisation).
 
+use crate::WEIGHTS;
 use crate::experiment::{Init, RunResult, Setup};
 use crate::learn::{IterationRecord, State};
 use crate::plot::{self, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
-use crate::rollout::{Rollout, Scene};
+use crate::sim::rollout::{Rollout, Scene};
+use crate::sim::{dataset, scene};
 use crate::sweep::{CellResult, Plan, SummaryRow};
-use crate::{WEIGHTS, dataset, scene};
 use anyhow::Result;
 use std::path::Path;
 

@@ -4,15 +4,12 @@
 //! program. Learning runs in `f64` on the shapes below; the firmware replays in `f32`.
 
 pub mod cmd;
-pub mod dataset;
 pub mod experiment;
 pub mod figure;
 pub mod io;
 pub mod learn;
 pub mod plot;
-pub mod reward;
-pub mod rollout;
-pub mod scene;
+pub mod sim;
 pub mod sweep;
 
 /// Joints of the planar arm.

@@ -6,7 +6,7 @@
 //! to the viewer's fonts, so no font library is needed.
 
 use crate::JOINTS;
-use crate::scene::{self, FINGER_LENGTH, FINGER_THICKNESS, GRIPPER_GAP, OBJECT_RADIUS, REACH};
+use crate::sim::scene::{self, FINGER_LENGTH, FINGER_THICKNESS, GRIPPER_GAP, OBJECT_RADIUS, REACH};
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -23,9 +23,9 @@
 //! whichever shard, process or thread count runs it; `--shard i/n` runs the cells whose position in
 //! the (fixed) enumeration is `i - 1` modulo `n`, and merging shards gives bit-identical outputs.
 
-use crate::dataset::{self, Dataset};
 use crate::experiment::{self, Defaults, Init, Setup};
 use crate::learn::{self, State};
+use crate::sim::dataset::{self, Dataset};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;

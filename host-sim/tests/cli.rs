@@ -290,8 +290,8 @@ fn bad_inputs_fail_cleanly() {
 
 #[test]
 fn bad_library_files_are_named() {
-    use reprise_sim::dataset::{Dataset, library};
     use reprise_sim::io::skill_file::SkillFile;
+    use reprise_sim::sim::dataset::{Dataset, library};
     let dir = tempfile::tempdir().unwrap();
     let skills = library(Dataset::A).unwrap();
     let good = SkillFile::from_skill("A-1", &skills[0]);

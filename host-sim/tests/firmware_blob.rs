@@ -11,8 +11,8 @@
 use reprise_core::blob::decode;
 use reprise_core::{Replay, promp};
 use reprise_sim::cmd::export::{DEFAULT_VELOCITY_LIMIT, library_blob};
-use reprise_sim::dataset::{self, Dataset};
 use reprise_sim::io::skill_file::SkillFile;
+use reprise_sim::sim::dataset::{self, Dataset};
 use reprise_sim::{BASIS, JOINTS, TICKS, WEIGHTS};
 use std::path::PathBuf;
 use std::process::Command;

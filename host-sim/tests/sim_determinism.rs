@@ -2,10 +2,10 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use reprise_core::Rng;
-use reprise_sim::dataset::{self, Dataset};
-use reprise_sim::rollout::Scene;
+use reprise_sim::sim::dataset::{self, Dataset};
+use reprise_sim::sim::rollout::Scene;
 
-/// Digest of the rollout of dataset A skill 1's mean ([`reprise_sim::rollout::Rollout::digest`]).
+/// Digest of the rollout of dataset A skill 1's mean ([`reprise_sim::sim::rollout::Rollout::digest`]).
 /// If a deliberate change of the scene, the datasets or rapier alters it, regenerate it by running
 /// this test with `-- --nocapture` and copying the printed value.
 const GOLDEN_A1: u64 = 0xc8a6_a0e9_471f_061b;
@@ -38,8 +38,9 @@ fn bit_identical_across_thread_counts_and_runs() {
     let one = run(1);
     let two = run(2);
     let again = run(2);
-    let digests =
-        |rs: &[reprise_sim::rollout::Rollout]| rs.iter().map(|r| r.digest()).collect::<Vec<_>>();
+    let digests = |rs: &[reprise_sim::sim::rollout::Rollout]| {
+        rs.iter().map(|r| r.digest()).collect::<Vec<_>>()
+    };
     assert_eq!(digests(&one), digests(&two));
     assert_eq!(digests(&two), digests(&again));
     assert_eq!(one, two);

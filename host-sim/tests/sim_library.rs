@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use reprise_sim::DESCRIPTOR_POINTS;
-use reprise_sim::dataset::{self, Dataset};
-use reprise_sim::rollout::Scene;
+use reprise_sim::sim::dataset::{self, Dataset};
+use reprise_sim::sim::rollout::Scene;
 
 /// Tolerances against the scripted (intended) cylinder path at the descriptor samples.
 const MAX_DEVIATION_M: f64 = 0.05;
@@ -69,7 +69,7 @@ fn intended_paths_lie_inside_the_workspace() {
             for p in task.intended_descriptor(d) {
                 let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
                 assert!(
-                    p[1] > 0.0 && r < reprise_sim::scene::REACH - 0.1,
+                    p[1] > 0.0 && r < reprise_sim::sim::scene::REACH - 0.1,
                     "{d}{}: {p:?} outside the workspace",
                     task.id
                 );

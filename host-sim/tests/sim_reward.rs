@@ -3,9 +3,9 @@
 //! run `reprise figures calibrate` and copy the printed a, b into `reward::CALIBRATED`.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use reprise_sim::dataset::{self, Dataset};
-use reprise_sim::reward::{self, Reward};
-use reprise_sim::rollout::Scene;
+use reprise_sim::sim::dataset::{self, Dataset};
+use reprise_sim::sim::reward::{self, Reward};
+use reprise_sim::sim::rollout::Scene;
 
 /// Relative tolerance on the ratio: the batch is deterministic, so only rounding separates them.
 const RATIO_TOLERANCE: f64 = 1e-6;

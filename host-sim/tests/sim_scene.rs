@@ -3,10 +3,10 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nalgebra::SVector;
-use reprise_sim::dataset::{self, Dataset};
-use reprise_sim::reward::Reward;
-use reprise_sim::rollout::{Failure, RolloutError, Scene, SceneConfig};
-use reprise_sim::scene::{self, FINGER_LENGTH, GRIPPER_GAP, OBJECT_RADIUS};
+use reprise_sim::sim::dataset::{self, Dataset};
+use reprise_sim::sim::reward::Reward;
+use reprise_sim::sim::rollout::{Failure, RolloutError, Scene, SceneConfig};
+use reprise_sim::sim::scene::{self, FINGER_LENGTH, GRIPPER_GAP, OBJECT_RADIUS};
 use reprise_sim::{BASIS, JOINTS, TICKS, WEIGHTS};
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {

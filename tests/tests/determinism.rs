@@ -2,8 +2,8 @@
 //! and 2 threads and across runs, and depends on its seed.
 #![allow(clippy::unwrap_used)]
 
-use reprise_sim::dataset::Dataset;
 use reprise_sim::experiment::{self, Init, Setup};
+use reprise_sim::sim::dataset::Dataset;
 
 fn setup(seed: u64) -> Setup {
     Setup {

@@ -4,9 +4,9 @@
 
 use proptest::prelude::*;
 use reprise_core::linalg::is_spd;
-use reprise_sim::dataset::{Dataset, library};
 use reprise_sim::experiment::{Init, Setup, initial};
 use reprise_sim::io::skill_file::SkillFile;
+use reprise_sim::sim::dataset::{Dataset, library};
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]

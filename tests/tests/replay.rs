@@ -7,9 +7,9 @@
 
 use reprise_core::{Replay, blob};
 use reprise_sim::cmd::export;
-use reprise_sim::dataset::{Dataset, library};
 use reprise_sim::experiment::{self, Init, Setup};
-use reprise_sim::rollout::Scene;
+use reprise_sim::sim::dataset::{Dataset, library};
+use reprise_sim::sim::rollout::Scene;
 use reprise_sim::{BASIS, HostProMp, JOINTS, TICKS};
 
 /// Largest |position difference| (rad) over all ticks and joints.
@@ -65,7 +65,7 @@ fn a_learned_skill_replays_as_simulated() {
     let result = experiment::run(&setup, None, |_| {}).unwrap();
     let cov = result.state.cov().unwrap();
     let promp = HostProMp::new(
-        reprise_sim::rollout::basis(),
+        reprise_sim::sim::rollout::basis(),
         result.state.mean().unwrap(),
         cov,
         0.0,

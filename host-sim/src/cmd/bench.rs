@@ -6,8 +6,8 @@
 //! parallel batch on a rayon pool of `--threads` threads (`rollouts_per_s`, best of [`ROUNDS`]). It checks that the parallel results are
 //! bit-identical to the sequential ones and prints, with `--json`, one JSON object as its last line.
 
-use crate::dataset::{self, Dataset};
-use crate::rollout::{Fnv, Scene};
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::rollout::{Fnv, Scene};
 use anyhow::{Context, Result, bail};
 use reprise_core::Rng;
 use std::time::Instant;

@@ -2,8 +2,8 @@
 //! transfer (k = 2), partial transfer (k = 2) and the baseline, print a short table and write the
 //! figures.
 
-use crate::dataset::Dataset;
 use crate::experiment::{self, Defaults, Init, Setup};
+use crate::sim::dataset::Dataset;
 use anyhow::Result;
 use std::path::PathBuf;
 

@@ -7,12 +7,13 @@
 //!
 //! The blob ([`reprise_core::blob`], 128 bytes for 3 joints x 6 basis functions) holds the basis
 //! width, the control tick ([`TICK_S`]) and tick count, the arm's joint limits
-//! ([`crate::scene::JOINT_LIMITS`]), a velocity limit per joint and the mean weights rounded to `f32`.
+//! ([`crate::sim::scene::JOINT_LIMITS`]), a velocity limit per joint and the mean weights rounded to `f32`.
 //! It is written atomically (temporary file in the destination folder, then rename).
 
-use crate::dataset::{self, Dataset};
 use crate::io::skill_file::SkillFile;
-use crate::{BASIS, HostProMp, JOINTS, TICK_S, scene};
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::scene;
+use crate::{BASIS, HostProMp, JOINTS, TICK_S};
 use anyhow::{Context, Result, anyhow, ensure};
 use reprise_core::blob::{SkillBlob, encoded_len};
 use std::path::PathBuf;

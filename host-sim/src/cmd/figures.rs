@@ -6,12 +6,12 @@
 //!   start pose of task 1, over the grey half-disc of reach (like the paper's Figure 1). It then prints
 //!   the reward calibration and writes it to `DIR/reward-calibration.json`.
 //! - `reprise figures calibrate [--json]` only recomputes and prints the calibration, with the
-//!   recorded constants of [`crate::reward::CALIBRATED`] for comparison (non-zero exit if they differ).
+//!   recorded constants of [`crate::sim::reward::CALIBRATED`] for comparison (non-zero exit if they differ).
 
-use crate::dataset::{self, Dataset};
 use crate::plot::{self, Polyline, Workspace};
-use crate::reward::{self, Calibration, Reward};
-use crate::rollout::Scene;
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::reward::{self, Calibration, Reward};
+use crate::sim::rollout::Scene;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 

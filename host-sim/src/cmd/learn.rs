@@ -9,9 +9,9 @@
 //! the same arguments resumes from it), then `curve.csv`, `skill.json`, `curve.svg` and
 //! `workspace.svg` (the paper's Figure 5 for this run).
 
-use crate::dataset::{self, Dataset};
 use crate::experiment::{self, Defaults, Init, LibraryFile, Setup};
 use crate::learn::State;
+use crate::sim::dataset::{self, Dataset};
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;

@@ -6,7 +6,7 @@
 //! reprise sweep merge --out DIR SHARD_DIR...
 //! ```
 
-use crate::dataset::Dataset;
+use crate::sim::dataset::Dataset;
 use crate::sweep::{self, Plan, Preset, Shard};
 use anyhow::{Result, bail};
 use std::path::PathBuf;

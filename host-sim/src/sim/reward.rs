@@ -22,9 +22,9 @@
 //! `(a + b) sqrt(P) D` with `D` the table diagonal, an upper bound of the cost of any rollout that
 //! stays on the table; finite, never NaN.
 
-use crate::dataset::{self, Dataset};
-use crate::rollout::{Rollout, Scene};
-use crate::scene::TABLE_DIAGONAL;
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::rollout::{Rollout, Scene};
+use crate::sim::scene::TABLE_DIAGONAL;
 use crate::{DESCRIPTOR_POINTS, HostDescriptor, WEIGHTS};
 use anyhow::Result;
 use nalgebra::SVector;

@@ -15,9 +15,11 @@
 //! remaining samples repeat the last finite state, so no NaN ever reaches the learner.
 //! [`Scene::rollout_batch`] runs rollouts in parallel with rayon; each one is independent and
 //! deterministic, so results are bit-identical for any thread count and returned in input order.
+//!
+//! This module knows nothing of datasets: the scene of a dataset (`Scene::new`,
+//! `SceneConfig::for_dataset`) is made in [`crate::sim::dataset`].
 
-use crate::dataset::Dataset;
-use crate::scene::{self, JOINT_LIMITS};
+use crate::sim::scene::{self, JOINT_LIMITS};
 use crate::{
     BASIS, DESCRIPTOR_POINTS, DESCRIPTOR_STRIDE, DURATION_S, JOINTS, TICK_S, TICKS, WEIGHTS,
 };
@@ -181,17 +183,6 @@ pub struct SceneConfig {
     pub solver_iterations: usize,
 }
 
-impl SceneConfig {
-    /// The scene of a dataset.
-    pub fn for_dataset(dataset: Dataset) -> Self {
-        Self {
-            object_start: dataset.object_start(),
-            object_velocity: [0.0, 0.0],
-            solver_iterations: scene::SOLVER_ITERATIONS,
-        }
-    }
-}
-
 /// The world's state sets, cloned per rollout (`PhysicsWorld` itself is not `Clone`).
 #[derive(Clone)]
 struct Sets {
@@ -234,11 +225,6 @@ fn v(x: f64, y: f64) -> Vector {
 }
 
 impl Scene {
-    /// The scene of a dataset.
-    pub fn new(dataset: Dataset) -> Self {
-        Self::with_config(SceneConfig::for_dataset(dataset))
-    }
-
     /// A scene with explicit parameters.
     pub fn with_config(config: SceneConfig) -> Self {
         let mut bodies = RigidBodySet::new();

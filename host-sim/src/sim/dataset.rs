@@ -13,7 +13,7 @@
 //! time law `s(t)`. At each sample the tool point is put behind the object, `e = P(s) - d u(phi)`,
 //! with `phi` the path heading, `u(phi) = (cos phi, sin phi)` and `d` the hold distance, link 3
 //! pointing along `phi` (the gripper faces the push direction); the joint angles come from the
-//! closed-form inverse kinematics ([`crate::scene::inverse`], elbow `q2 >= 0`), unwrapped for
+//! closed-form inverse kinematics ([`crate::sim::scene::inverse`], elbow `q2 >= 0`), unwrapped for
 //! continuity. Each skill has [`DEMOS`] demonstrations varied by a seeded [`Rng`]: path length
 //! ±3 %, push duration −0…6 %, lateral contact offset ±3 mm, hold distance ±2 mm, and in B the
 //! standoff ±1 cm and approach time ±0.1 s. Each is fitted with 6 basis functions per joint (ridge
@@ -21,9 +21,12 @@
 //!
 //! **Descriptors.** The skill's task descriptor is the cylinder trajectory obtained by executing its
 //! mean `mu_w` in the simulation ([`Scene::rollout`]), at the [`DESCRIPTOR_POINTS`] descriptor samples.
+//!
+//! **The scene of a dataset** ([`Scene::new`], [`SceneConfig::for_dataset`]): the cylinder at rest at
+//! the dataset's start. It is made here, above [`crate::sim::rollout`], which knows nothing of datasets.
 
-use crate::rollout::{self, Scene};
-use crate::scene::{self, Elbow, HOLD_DISTANCE};
+use crate::sim::rollout::{self, Scene, SceneConfig};
+use crate::sim::scene::{self, Elbow, HOLD_DISTANCE};
 use crate::{
     DESCRIPTOR_POINTS, DESCRIPTOR_STRIDE, DURATION_S, HostDescriptor, HostProMp, HostSkill, JOINTS,
     TICK_S,
@@ -90,6 +93,24 @@ impl core::str::FromStr for Dataset {
             "B" | "b" => Ok(Dataset::B),
             other => Err(UnknownDataset(other.to_string())),
         }
+    }
+}
+
+impl SceneConfig {
+    /// The scene of a dataset.
+    pub fn for_dataset(dataset: Dataset) -> Self {
+        Self {
+            object_start: dataset.object_start(),
+            object_velocity: [0.0, 0.0],
+            solver_iterations: scene::SOLVER_ITERATIONS,
+        }
+    }
+}
+
+impl Scene {
+    /// The scene of a dataset.
+    pub fn new(dataset: Dataset) -> Self {
+        Self::with_config(SceneConfig::for_dataset(dataset))
     }
 }
 
