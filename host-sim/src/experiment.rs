@@ -15,7 +15,7 @@
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
 
 use crate::io::skill_file::SkillFile;
-use crate::learn::{self, Config, Objective, Outcome, State, Weights};
+use crate::learn::episodic::{self, Config, Objective, Outcome, State, Weights};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::reward::Reward;
 use crate::sim::rollout::Scene;
@@ -364,7 +364,7 @@ impl RunResult {
 
     /// Iterations until the reward of the mean closed 95 % of its improvement.
     pub fn iterations_to_95(&self) -> Option<usize> {
-        learn::iterations_to_95(&self.state.records, self.final_reward())
+        episodic::iterations_to_95(&self.state.records, self.final_reward())
     }
 }
 
@@ -393,7 +393,7 @@ pub fn run(setup: &Setup, dir: Option<&Path>, progress: impl FnMut(&State)) -> R
     let (init, selected) = initial(setup, &skills)?;
     let objective = SimObjective::new(setup.dataset, skills[setup.target - 1].descriptor);
     let ck = dir.map(|d| d.join("checkpoint.json"));
-    let state = learn::run(
+    let state = episodic::run(
         &objective,
         &init,
         &setup.config(),
@@ -435,7 +435,7 @@ pub fn write_outputs(
 ) -> Result<HostSkill> {
     crate::io::atomic::write(
         &dir.join("curve.csv"),
-        learn::curve_csv(&result.state.records).as_bytes(),
+        episodic::curve_csv(&result.state.records).as_bytes(),
     )?;
     let mean = result.state.mean()?;
     let cov = result.state.cov()?;

@@ -10,7 +10,7 @@
 
 use crate::WEIGHTS;
 use crate::experiment::{Init, RunResult, Setup};
-use crate::learn::{IterationRecord, State};
+use crate::learn::episodic::{IterationRecord, State};
 use crate::plot::{self, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
 use crate::sim::rollout::{Rollout, Scene};
 use crate::sim::{dataset, scene};

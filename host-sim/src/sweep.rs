@@ -24,7 +24,7 @@
 //! the (fixed) enumeration is `i - 1` modulo `n`, and merging shards gives bit-identical outputs.
 
 use crate::experiment::{self, Defaults, Init, Setup};
-use crate::learn::{self, State};
+use crate::learn::episodic::{self, State};
 use crate::sim::dataset::{self, Dataset};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
@@ -554,7 +554,7 @@ pub fn summarise(plan: &Plan, results: &[CellResult<'_>]) -> Vec<SummaryRow> {
             let it95: Vec<f64> = rs
                 .iter()
                 .map(|r| {
-                    learn::iterations_to_95(
+                    episodic::iterations_to_95(
                         &r.state.records,
                         r.state.final_reward.unwrap_or(f64::NAN),
                     )

@@ -10,7 +10,7 @@
 //! `workspace.svg` (the paper's Figure 5 for this run).
 
 use crate::experiment::{self, Defaults, Init, LibraryFile, Setup};
-use crate::learn::State;
+use crate::learn::episodic::State;
 use crate::sim::dataset::{self, Dataset};
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
