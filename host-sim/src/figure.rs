@@ -8,13 +8,13 @@
 //! - sweep figures: mean reward per iteration with a ±1 std band per setting (the paper's Figures 2,
 //!   3 and 4), and Figure 5's qualitative picture (every repeat of one target, per initialisation).
 
-use crate::WEIGHTS;
 use crate::experiment::{Init, RunResult, Setup};
 use crate::learn::episodic::{IterationRecord, State};
-use crate::plot::{self, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
+use crate::plot::{self, Arm, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
 use crate::sim::rollout::{Rollout, Scene};
 use crate::sim::{dataset, scene};
 use crate::sweep::{CellResult, Plan, SummaryRow};
+use crate::{JOINTS, WEIGHTS};
 use anyhow::Result;
 use std::path::Path;
 
@@ -62,6 +62,33 @@ fn stds(state: &State) -> Result<Vec<f64>> {
     Ok((0..WEIGHTS).map(|i| c[(i, i)].sqrt()).collect())
 }
 
+/// The pusher's arm in pose `q`, for a workspace panel: the links (4 px) and the open gripper (2 px),
+/// the base at the origin.
+pub fn arm(q: &[f64; JOINTS], color: Rgb) -> Arm {
+    let pts = scene::forward(q);
+    let th = scene::link_angles(q)[JOINTS - 1];
+    let (s, c) = th.sin_cos();
+    let e = pts[3];
+    let half = scene::GRIPPER_GAP / 2.0 + scene::FINGER_THICKNESS / 2.0;
+    let side = |k: f64, fwd: f64| [e[0] + fwd * c - k * half * s, e[1] + fwd * s + k * half * c];
+    Arm {
+        strokes: vec![
+            (vec![pts[0], pts[1], pts[2], e], 4),
+            (
+                vec![
+                    side(1.0, scene::FINGER_LENGTH),
+                    side(1.0, 0.0),
+                    side(-1.0, 0.0),
+                    side(-1.0, scene::FINGER_LENGTH),
+                ],
+                2,
+            ),
+        ],
+        base: [0.0, 0.0],
+        color,
+    }
+}
+
 fn view_of(lines: &[Polyline], arm: Option<[f64; 3]>) -> [[f64; 2]; 2] {
     let arm_pts = arm.map(|q| scene::forward(&q).to_vec()).unwrap_or_default();
     let pts = lines
@@ -107,11 +134,12 @@ pub fn run_figures(
             .labelled("end effector, initial mean"),
         Polyline::new(fin.effector.clone(), EFFECTOR).labelled("end effector, final mean"),
     ];
-    let arm = init.ticks.first().map(|t| t.joints);
+    let start = init.ticks.first().map(|t| t.joints);
     let ws = Workspace {
         title,
-        arms: arm.iter().map(|q| (*q, [70, 70, 70])).collect(),
-        view: Some(view_of(&lines, arm)),
+        reach: scene::REACH,
+        arms: start.iter().map(|q| arm(q, [70, 70, 70])).collect(),
+        view: Some(view_of(&lines, start)),
         lines,
         ..Workspace::default()
     };
@@ -263,6 +291,7 @@ fn figure5(dir: &Path, ds: &str, results: &[CellResult<'_>]) -> Result<()> {
         columns.push((
             Workspace {
                 title: format!("{ds}-{target} {name}"),
+                reach: scene::REACH,
                 lines,
                 ..Workspace::default()
             },

@@ -1,12 +1,13 @@
-//! SVG pictures: the arm's workspace with trajectories (the paper's Figures 1 and 5) and line charts
-//! with an optional ±std band (learning curves). Generic: they take data, not datasets.
+//! SVG pictures: workspace panels with trajectories (the paper's Figures 1 and 5) and line charts
+//! with an optional ±std band (learning curves). Generic: they take points in metres, not datasets or
+//! kinematics — the pusher's outline, reach and cylinder come from [`crate::figure`].
 //!
 //! Files are rendered to memory and written atomically (a temporary file in the destination folder,
 //! then a rename), so a reader never sees half a picture. Only the SVG backend is used: text is left
 //! to the viewer's fonts, so no font library is needed.
+//!
+//! **May use:** [`crate::io`] (atomic writes) and nothing else of this crate.
 
-use crate::JOINTS;
-use crate::sim::scene::{self, FINGER_LENGTH, FINGER_THICKNESS, GRIPPER_GAP, OBJECT_RADIUS, REACH};
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -84,18 +85,30 @@ impl Polyline {
     }
 }
 
-/// One workspace panel: the grey half-disc of reach, arms in given poses, polylines, cylinders and
-/// text labels.
+/// An arm drawn in a workspace panel: its outline as strokes, and a dot at its base.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arm {
+    /// Polylines of the outline (links, gripper), points in metres, with their widths in pixels.
+    pub strokes: Vec<(Vec<[f64; 2]>, u32)>,
+    /// The base (m).
+    pub base: [f64; 2],
+    /// Colour.
+    pub color: Rgb,
+}
+
+/// One workspace panel: the grey half-disc of reach, arms, polylines, circles and text labels.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Workspace {
     /// Panel title.
     pub title: String,
-    /// Arms to draw: joint angles and colour (drawn with the open gripper).
-    pub arms: Vec<([f64; JOINTS], Rgb)>,
+    /// Radius (m) of the grey half-disc `y >= 0` around the origin (the arm's reach); none when 0.
+    pub reach: f64,
+    /// Arms to draw.
+    pub arms: Vec<Arm>,
     /// Polylines, drawn in order.
     pub lines: Vec<Polyline>,
-    /// Cylinders (outline circles of the scene's radius) at these centres.
-    pub cylinders: Vec<([f64; 2], Rgb)>,
+    /// Outline circles: centre (m), radius (m) and colour.
+    pub circles: Vec<([f64; 2], f64, Rgb)>,
     /// Text labels at positions (m).
     pub labels: Vec<([f64; 2], String, Rgb)>,
     /// Visible region `[[x_min, x_max], [y_min, y_max]]` (m); `None` = the reach's bounding box.
@@ -144,9 +157,10 @@ pub fn workspace_svg(
 /// # Errors
 /// When drawing fails.
 pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
+    let reach = ws.reach;
     let [[x0, x1], [y0, y1]] = ws
         .view
-        .unwrap_or([[-REACH - 0.05, REACH + 0.05], [-0.15, REACH + 0.05]]);
+        .unwrap_or([[-reach - 0.05, reach + 0.05], [-0.15, reach + 0.05]]);
     let mut chart = ChartBuilder::on(area)
         .caption(&ws.title, ("sans-serif", 16))
         .margin(8)
@@ -161,19 +175,21 @@ pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
         .y_desc("y (m)")
         .draw()
         .map_err(draw_err)?;
-    // The reach: a grey half-disc (y >= 0) of radius REACH.
-    let disc: Vec<(f64, f64)> = (0..=90)
-        .map(|i| {
-            let a = core::f64::consts::PI * i as f64 / 90.0;
-            (REACH * a.cos(), REACH * a.sin())
-        })
-        .collect();
-    chart
-        .draw_series(std::iter::once(Polygon::new(
-            disc,
-            RGBColor(225, 225, 225).filled(),
-        )))
-        .map_err(draw_err)?;
+    // The reach: a grey half-disc (y >= 0) of radius `reach`.
+    if reach > 0.0 {
+        let disc: Vec<(f64, f64)> = (0..=90)
+            .map(|i| {
+                let a = core::f64::consts::PI * i as f64 / 90.0;
+                (reach * a.cos(), reach * a.sin())
+            })
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                disc,
+                RGBColor(225, 225, 225).filled(),
+            )))
+            .map_err(draw_err)?;
+    }
     for line in &ws.lines {
         let style = color(line.color).mix(line.opacity).stroke_width(line.width);
         let pts = line.points.iter().map(|p| (p[0], p[1]));
@@ -192,14 +208,11 @@ pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], style));
         }
     }
-    for (c, col) in &ws.cylinders {
+    for (c, r, col) in &ws.circles {
         let ring: Vec<(f64, f64)> = (0..=40)
             .map(|i| {
                 let a = core::f64::consts::TAU * i as f64 / 40.0;
-                (
-                    c[0] + OBJECT_RADIUS * a.cos(),
-                    c[1] + OBJECT_RADIUS * a.sin(),
-                )
+                (c[0] + r * a.cos(), c[1] + r * a.sin())
             })
             .collect();
         chart
@@ -209,21 +222,20 @@ pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
             )))
             .map_err(draw_err)?;
     }
-    for (q, col) in &ws.arms {
-        for seg in arm_segments(q) {
-            let (p, w) = seg;
+    for arm in &ws.arms {
+        for (p, w) in &arm.strokes {
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     p.iter().map(|a| (a[0], a[1])).collect::<Vec<_>>(),
-                    color(*col).stroke_width(w),
+                    color(arm.color).stroke_width(*w),
                 )))
                 .map_err(draw_err)?;
         }
         chart
             .draw_series(std::iter::once(Circle::new(
-                (0.0, 0.0),
+                (arm.base[0], arm.base[1]),
                 5,
-                color(*col).filled(),
+                color(arm.color).filled(),
             )))
             .map_err(draw_err)?;
     }
@@ -247,28 +259,6 @@ pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
             .map_err(draw_err)?;
     }
     Ok(())
-}
-
-/// The arm's links and open gripper as polylines with pixel widths.
-fn arm_segments(q: &[f64; JOINTS]) -> Vec<(Vec<[f64; 2]>, u32)> {
-    let pts = scene::forward(q);
-    let th = scene::link_angles(q)[JOINTS - 1];
-    let (s, c) = th.sin_cos();
-    let e = pts[3];
-    let half = GRIPPER_GAP / 2.0 + FINGER_THICKNESS / 2.0;
-    let side = |k: f64, fwd: f64| [e[0] + fwd * c - k * half * s, e[1] + fwd * s + k * half * c];
-    vec![
-        (vec![pts[0], pts[1], pts[2], e], 4),
-        (
-            vec![
-                side(1.0, FINGER_LENGTH),
-                side(1.0, 0.0),
-                side(-1.0, 0.0),
-                side(-1.0, FINGER_LENGTH),
-            ],
-            2,
-        ),
-    ]
 }
 
 /// A series of a line chart: `mean[i]` at `x[i]`, with an optional ±`std[i]` band.

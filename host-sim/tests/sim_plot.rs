@@ -2,19 +2,24 @@
 //! atomically; bad series are errors.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
-use reprise_sim::plot::{self, Polyline, Series, Workspace};
+use reprise_sim::plot::{self, Arm, Polyline, Series, Workspace};
 
 #[test]
 fn workspace_and_chart_are_written() {
     let dir = tempfile::tempdir().unwrap();
     let ws = Workspace {
         title: "test".into(),
-        arms: vec![([0.1, 0.5, -0.3], [0, 0, 0])],
+        reach: 1.1,
+        arms: vec![Arm {
+            strokes: vec![(vec![[0.0, 0.0], [0.2, 0.4], [0.1, 0.7]], 4)],
+            base: [0.0, 0.0],
+            color: [0, 0, 0],
+        }],
         lines: vec![
             Polyline::new(vec![[0.0, 0.6], [0.1, 0.7]], [200, 0, 0]),
             Polyline::new(vec![[0.0, 0.6], [-0.1, 0.7]], [0, 0, 200]).dashed(),
         ],
-        cylinders: vec![([0.0, 0.65], [0, 0, 0])],
+        circles: vec![([0.0, 0.65], 0.04, [0, 0, 0])],
         labels: vec![([0.1, 0.7], "1".into(), [0, 0, 0])],
         view: None,
     };

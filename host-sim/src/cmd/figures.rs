@@ -8,10 +8,12 @@
 //! - `reprise figures calibrate [--json]` only recomputes and prints the calibration, with the
 //!   recorded constants of [`crate::sim::reward::CALIBRATED`] for comparison (non-zero exit if they differ).
 
+use crate::figure;
 use crate::plot::{self, Polyline, Workspace};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::reward::{self, Calibration, Reward};
 use crate::sim::rollout::Scene;
+use crate::sim::scene::{OBJECT_RADIUS, REACH};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
@@ -75,6 +77,7 @@ pub fn dataset_figure(dataset: Dataset, path: &Path) -> Result<()> {
         title: format!(
             "Dataset {dataset}: ten pushing tasks (dark: cylinder, dashed: intended, light: end effector)"
         ),
+        reach: REACH,
         view: Some([[-0.75, 0.75], [-0.05, 1.1]]),
         ..Workspace::default()
     };
@@ -94,9 +97,10 @@ pub fn dataset_figure(dataset: Dataset, path: &Path) -> Result<()> {
     }
     if let Some(w) = means.first() {
         let (q0, _) = scene.targets(w, 0.0);
-        ws.arms.push((q0, [40, 40, 40]));
+        ws.arms.push(figure::arm(&q0, [40, 40, 40]));
     }
-    ws.cylinders.push((dataset.object_start(), [0, 0, 0]));
+    ws.circles
+        .push((dataset.object_start(), OBJECT_RADIUS, [0, 0, 0]));
     plot::workspace_svg(path, &[ws], 1, (900, 720))
 }
 
