@@ -4,13 +4,11 @@
 //! program. Learning runs in `f64` on the shapes below; the firmware replays in `f32`.
 
 pub mod cmd;
-pub mod experiment;
-pub mod figure;
+pub mod eval;
 pub mod io;
 pub mod learn;
 pub mod plot;
 pub mod sim;
-pub mod sweep;
 
 /// Joints of the planar arm.
 pub const JOINTS: usize = 3;

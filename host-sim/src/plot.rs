@@ -1,6 +1,6 @@
 //! SVG pictures: workspace panels with trajectories (the paper's Figures 1 and 5) and line charts
 //! with an optional ±std band (learning curves). Generic: they take points in metres, not datasets or
-//! kinematics — the pusher's outline, reach and cylinder come from [`crate::figure`].
+//! kinematics — the pusher's outline, reach and cylinder come from [`crate::eval::figure`].
 //!
 //! Files are rendered to memory and written atomically (a temporary file in the destination folder,
 //! then a rename), so a reader never sees half a picture. Only the SVG backend is used: text is left

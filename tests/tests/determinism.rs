@@ -2,7 +2,7 @@
 //! and 2 threads and across runs, and depends on its seed.
 #![allow(clippy::unwrap_used)]
 
-use reprise_sim::experiment::{self, Init, Setup};
+use reprise_sim::eval::experiment::{self, Init, Setup};
 use reprise_sim::sim::dataset::Dataset;
 
 fn setup(seed: u64) -> Setup {

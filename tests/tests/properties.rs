@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use reprise_core::linalg::is_spd;
-use reprise_sim::experiment::{Init, Setup, initial};
+use reprise_sim::eval::experiment::{Init, Setup, initial};
 use reprise_sim::io::skill_file::SkillFile;
 use reprise_sim::sim::dataset::{Dataset, library};
 

@@ -7,7 +7,7 @@
 
 use reprise_core::{Replay, blob};
 use reprise_sim::cmd::export;
-use reprise_sim::experiment::{self, Init, Setup};
+use reprise_sim::eval::experiment::{self, Init, Setup};
 use reprise_sim::sim::dataset::{Dataset, library};
 use reprise_sim::sim::rollout::Scene;
 use reprise_sim::{BASIS, HostProMp, JOINTS, TICKS};

@@ -2,7 +2,7 @@
 //! transfer (k = 2), partial transfer (k = 2) and the baseline, print a short table and write the
 //! figures.
 
-use crate::experiment::{self, Defaults, Init, Setup};
+use crate::eval::experiment::{self, Defaults, Init, Setup};
 use crate::sim::dataset::Dataset;
 use anyhow::Result;
 use std::path::PathBuf;
@@ -62,7 +62,7 @@ pub fn run(args: Args) -> Result<()> {
         table.push((init, result.selected.clone(), start, fin, it95));
         curves.push((init, result.state.records.clone()));
     }
-    crate::figure::demo_figure(&args.out, &curves)?;
+    crate::eval::figure::demo_figure(&args.out, &curves)?;
     println!(
         "Reprise demo: dataset A, target {}, {} iterations x 60 samples",
         args.target, args.iterations

@@ -8,7 +8,7 @@
 //! - `reprise figures calibrate [--json]` only recomputes and prints the calibration, with the
 //!   recorded constants of [`crate::sim::reward::CALIBRATED`] for comparison (non-zero exit if they differ).
 
-use crate::figure;
+use crate::eval::figure;
 use crate::plot::{self, Polyline, Workspace};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::reward::{self, Calibration, Reward};

@@ -9,7 +9,7 @@
 //! the same arguments resumes from it), then `curve.csv`, `skill.json`, `curve.svg` and
 //! `workspace.svg` (the paper's Figure 5 for this run).
 
-use crate::experiment::{self, Defaults, Init, LibraryFile, Setup};
+use crate::eval::experiment::{self, Defaults, Init, LibraryFile, Setup};
 use crate::learn::episodic::State;
 use crate::sim::dataset::{self, Dataset};
 use anyhow::Result;

@@ -6,8 +6,8 @@
 //! reprise sweep merge --out DIR SHARD_DIR...
 //! ```
 
+use crate::eval::sweep::{self, Plan, Preset, Shard};
 use crate::sim::dataset::Dataset;
-use crate::sweep::{self, Plan, Preset, Shard};
 use anyhow::{Result, bail};
 use std::path::PathBuf;
 

@@ -1,4 +1,7 @@
-//! Figures of learning runs and sweeps, drawn with [`crate::plot`].
+//! Figures of learning runs and sweeps, drawn with [`crate::plot`] from plain data: learning
+//! records and states ([`crate::learn`]), the pusher's rollouts ([`crate::sim`]) and titles. What to
+//! draw is chosen by the caller ([`crate::eval::experiment::run_into`] for a run,
+//! [`crate::eval::sweep::aggregate`] for a sweep), so this module uses neither of them.
 //!
 //! - `curve.svg` of a run: reward of the mean, mean and best sample reward per iteration.
 //! - `workspace.svg` of a run: the paper's Figure 5 for one run — top, the workspace with the desired
@@ -8,14 +11,13 @@
 //! - sweep figures: mean reward per iteration with a ±1 std band per setting (the paper's Figures 2,
 //!   3 and 4), and Figure 5's qualitative picture (every repeat of one target, per initialisation).
 
-use crate::experiment::{Init, RunResult, Setup};
 use crate::learn::episodic::{IterationRecord, State};
 use crate::plot::{self, Arm, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
 use crate::sim::rollout::{Rollout, Scene};
-use crate::sim::{dataset, scene};
-use crate::sweep::{CellResult, Plan, SummaryRow};
-use crate::{JOINTS, WEIGHTS};
+use crate::sim::scene;
+use crate::{HostDescriptor, JOINTS, WEIGHTS};
 use anyhow::Result;
+use std::fmt::Display;
 use std::path::Path;
 
 const DESIRED: Rgb = [214, 39, 40];
@@ -98,32 +100,30 @@ fn view_of(lines: &[Polyline], arm: Option<[f64; 3]>) -> [[f64; 2]; 2] {
     plot::fit_view(pts, 0.12, (WORKSPACE_PX.0, WORKSPACE_PX.1 * 2 / 3))
 }
 
-/// `curve.svg` and `workspace.svg` of one run; `last` is the rollout of the final mean in `scene`.
+/// `curve.svg` and `workspace.svg` of one run, titled `title`: `state` is the run's final state,
+/// `target` the desired object path `T*` and `last` the rollout of the final mean in `scene`.
 ///
 /// # Errors
 /// When a figure cannot be drawn or written.
 pub fn run_figures(
     dir: &Path,
-    setup: &Setup,
-    result: &RunResult,
+    title: &str,
+    target: &HostDescriptor,
+    state: &State,
     scene: &Scene,
     last: &Rollout,
 ) -> Result<()> {
-    let title = format!(
-        "{}-{} {} (sources {:?})",
-        setup.dataset, setup.target, setup.init, result.selected
-    );
+    let title = title.to_string();
     plot::line_chart_svg(
         &dir.join("curve.svg"),
         &title,
         "iteration",
         "reward (-cost)",
-        &curve_series(&result.state.records),
+        &curve_series(&state.records),
         (800, 500),
     )?;
-    let init = scene.rollout(&result.state.init_mean()?);
+    let init = scene.rollout(&state.init_mean()?);
     let fin = last;
-    let target = &dataset::library_ref(setup.dataset)?[setup.target - 1].descriptor;
     let lines = vec![
         Polyline::new(target.to_vec(), DESIRED)
             .dashed()
@@ -144,27 +144,27 @@ pub fn run_figures(
         ..Workspace::default()
     };
     let moved = (0..WEIGHTS)
-        .map(|i| (result.state.mean[i] - result.state.init_mean[i]).abs())
+        .map(|i| (state.mean[i] - state.init_mean[i]).abs())
         .collect();
     let bars = Bars {
         title: "initial search std per parameter (bars), |final - initial mean| (dots)".into(),
-        values: stds(&result.state)?,
+        values: stds(state)?,
         marks: moved,
     };
     plot::workspace_bars_svg(&dir.join("workspace.svg"), &[(ws, bars)], WORKSPACE_PX)
 }
 
-/// The demo's combined learning curve.
+/// The demo's combined learning curve: one labelled run per entry.
 ///
 /// # Errors
 /// When the figure cannot be written.
-pub fn demo_figure(out: &Path, runs: &[(Init, Vec<IterationRecord>)]) -> Result<()> {
+pub fn demo_figure(out: &Path, runs: &[(impl Display, Vec<IterationRecord>)]) -> Result<()> {
     let s: Vec<Series> = runs
         .iter()
         .enumerate()
-        .map(|(i, (init, recs))| {
+        .map(|(i, (label, recs))| {
             series(
-                &init.to_string(),
+                &label.to_string(),
                 PALETTE[i],
                 recs.iter().map(|r| (r.reward_of_mean, 0.0)),
             )
@@ -180,94 +180,51 @@ pub fn demo_figure(out: &Path, runs: &[(Init, Vec<IterationRecord>)]) -> Result<
     )
 }
 
-/// The sweep's figures per dataset: the large-library curves (Figure 2), the small-library curves
-/// (Figure 3, paper preset), all source sets by k (Figure 4, paper preset) and Figure 5.
+/// A figure of learning curves (the sweep's Figures 2, 3 and 4): per labelled curve, the mean reward
+/// of the mean per iteration and its std over runs.
 ///
 /// # Errors
-/// When a figure cannot be written.
-pub fn sweep_figures(
-    dir: &Path,
-    plan: &Plan,
-    results: &[CellResult<'_>],
-    rows: &[SummaryRow],
-) -> Result<()> {
-    for ds in &plan.datasets {
-        let pick = |prefix: &str| -> Vec<Series> {
-            rows.iter()
-                .filter(|r| r.dataset == *ds && r.label.starts_with(prefix))
-                .enumerate()
-                .map(|(i, r)| {
-                    series(
-                        &r.label,
-                        PALETTE[i % PALETTE.len()],
-                        r.curve.iter().copied(),
-                    )
-                })
-                .collect()
-        };
-        // (file, prefix of the summary labels, what the figure shows); empty groups are skipped
-        let figures = [
-            ("fig2-large-library", "large", "large library (N = 9)"),
-            ("fig3-small-library", "small", "small libraries (N = k)"),
-            (
-                "fig4-all-source-sets",
-                "all",
-                "all source sets (N in {1, 2, 9})",
-            ),
-        ];
-        for (file, prefix, what) in figures {
-            let series = pick(prefix);
-            if !series.is_empty() {
-                plot::line_chart_svg(
-                    &dir.join(format!("{file}-{ds}.svg")),
-                    &format!("dataset {ds}: {what}, mean reward of the mean ± std over runs"),
-                    "iteration",
-                    "reward (-cost)",
-                    &series,
-                    (1000, 600),
-                )?;
-            }
-        }
-        figure5(dir, ds, results)?;
-    }
-    Ok(())
+/// When the figure cannot be written.
+pub fn curves_figure(path: &Path, title: &str, curves: &[(&str, &[(f64, f64)])]) -> Result<()> {
+    let series: Vec<Series> = curves
+        .iter()
+        .enumerate()
+        .map(|(i, (label, curve))| series(label, PALETTE[i % PALETTE.len()], curve.iter().copied()))
+        .collect();
+    plot::line_chart_svg(
+        path,
+        title,
+        "iteration",
+        "reward (-cost)",
+        &series,
+        (1000, 600),
+    )
 }
 
-/// Figure 5: for the first target of the sweep, the end-effector (light) and object (dark) paths of
-/// every repeat's final mean, per initialisation (large library, k = 2 for the transfers), above the
-/// initial search std per parameter.
-fn figure5(dir: &Path, ds: &str, results: &[CellResult<'_>]) -> Result<()> {
-    let dataset: dataset::Dataset = ds.parse()?;
-    let Some(first) = results.iter().find(|r| r.cell.setup.dataset == dataset) else {
-        return Ok(());
-    };
-    let target = first.cell.setup.target;
-    let scene = Scene::new(dataset);
-    let desired = &dataset::library_ref(dataset)?[target - 1].descriptor;
-    let groups = [
-        ("large baseline", "baseline"),
-        ("large k=2 partial", "partial k=2"),
-        ("large k=2 full", "full k=2"),
-    ];
+/// Figure 5: one column per group of runs (`(name, final states)`) of target `title` (`A-3`): the
+/// end-effector (light) and object (dark) paths of every run's final mean in `scene`, with the
+/// desired path `desired`, above the initial search std per parameter (of the group's last run).
+///
+/// # Errors
+/// When a state is malformed or the figure cannot be written.
+pub fn figure5(
+    path: &Path,
+    title: &str,
+    scene: &Scene,
+    desired: &HostDescriptor,
+    groups: &[(&str, Vec<&State>)],
+) -> Result<()> {
     let mut columns = Vec::new();
     let mut all_lines = Vec::new();
-    for (label, name) in groups {
-        let runs: Vec<&CellResult<'_>> = results
-            .iter()
-            .filter(|r| {
-                r.cell.setup.dataset == dataset
-                    && r.cell.setup.target == target
-                    && r.cell.labels.iter().any(|l| l == label)
-            })
-            .collect();
+    for (name, runs) in groups {
         let mut lines = vec![
             Polyline::new(desired.to_vec(), DESIRED)
                 .dashed()
                 .labelled("desired T*"),
         ];
         let mut std = Vec::new();
-        for (n, r) in runs.iter().enumerate() {
-            let ro: Rollout = scene.rollout(&r.state.mean()?);
+        for (n, state) in runs.iter().enumerate() {
+            let ro: Rollout = scene.rollout(&state.mean()?);
             let (mut e, mut o) = (
                 Polyline::new(ro.effector, EFFECTOR_INIT).opacity(0.8),
                 Polyline::new(ro.object, OBJECT),
@@ -280,7 +237,7 @@ fn figure5(dir: &Path, ds: &str, results: &[CellResult<'_>]) -> Result<()> {
             }
             lines.push(e);
             lines.push(o);
-            std = stds(&r.state)?;
+            std = stds(state)?;
         }
         all_lines.extend(lines.iter().cloned());
         let bars = Bars {
@@ -290,7 +247,7 @@ fn figure5(dir: &Path, ds: &str, results: &[CellResult<'_>]) -> Result<()> {
         };
         columns.push((
             Workspace {
-                title: format!("{ds}-{target} {name}"),
+                title: format!("{title} {name}"),
                 reach: scene::REACH,
                 lines,
                 ..Workspace::default()
@@ -302,9 +259,5 @@ fn figure5(dir: &Path, ds: &str, results: &[CellResult<'_>]) -> Result<()> {
     for (ws, _) in &mut columns {
         ws.view = Some(view);
     }
-    plot::workspace_bars_svg(
-        &dir.join(format!("fig5-qualitative-{ds}.svg")),
-        &columns,
-        (560, 840),
-    )
+    plot::workspace_bars_svg(path, &columns, (560, 840))
 }

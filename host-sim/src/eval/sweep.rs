@@ -23,9 +23,11 @@
 //! whichever shard, process or thread count runs it; `--shard i/n` runs the cells whose position in
 //! the (fixed) enumeration is `i - 1` modulo `n`, and merging shards gives bit-identical outputs.
 
-use crate::experiment::{self, Defaults, Init, Setup};
+use crate::eval::experiment::{self, Defaults, Init, Setup};
+use crate::eval::figure;
 use crate::learn::episodic::{self, State};
 use crate::sim::dataset::{self, Dataset};
+use crate::sim::rollout::Scene;
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -503,8 +505,79 @@ pub fn aggregate(plan: &Plan, dir: &Path) -> Result<()> {
         );
     }
     crate::io::atomic::write(&dir.join("summary.csv"), csv.as_bytes())?;
-    crate::figure::sweep_figures(dir, plan, &results, &rows)?;
+    figures(dir, plan, &results, &rows)?;
     Ok(())
+}
+
+/// The sweep's figures per dataset: the large-library curves (Figure 2), the small-library curves
+/// (Figure 3, paper preset), all source sets by k (Figure 4, paper preset) and Figure 5.
+fn figures(dir: &Path, plan: &Plan, results: &[CellResult<'_>], rows: &[SummaryRow]) -> Result<()> {
+    for ds in &plan.datasets {
+        // (file, prefix of the summary labels, what the figure shows); empty groups are skipped
+        let curves = [
+            ("fig2-large-library", "large", "large library (N = 9)"),
+            ("fig3-small-library", "small", "small libraries (N = k)"),
+            (
+                "fig4-all-source-sets",
+                "all",
+                "all source sets (N in {1, 2, 9})",
+            ),
+        ];
+        for (file, prefix, what) in curves {
+            let picked: Vec<(&str, &[(f64, f64)])> = rows
+                .iter()
+                .filter(|r| r.dataset == *ds && r.label.starts_with(prefix))
+                .map(|r| (r.label.as_str(), r.curve.as_slice()))
+                .collect();
+            if !picked.is_empty() {
+                figure::curves_figure(
+                    &dir.join(format!("{file}-{ds}.svg")),
+                    &format!("dataset {ds}: {what}, mean reward of the mean ± std over runs"),
+                    &picked,
+                )?;
+            }
+        }
+        figure5(dir, ds, results)?;
+    }
+    Ok(())
+}
+
+/// Figure 5 of a dataset: for the first target of the sweep, every repeat's final mean per
+/// initialisation (large library, k = 2 for the transfers).
+fn figure5(dir: &Path, ds: &str, results: &[CellResult<'_>]) -> Result<()> {
+    let dataset: Dataset = ds.parse()?;
+    let Some(first) = results.iter().find(|r| r.cell.setup.dataset == dataset) else {
+        return Ok(());
+    };
+    let target = first.cell.setup.target;
+    let scene = Scene::new(dataset);
+    let desired = &dataset::library_ref(dataset)?[target - 1].descriptor;
+    let groups: Vec<(&str, Vec<&State>)> = [
+        ("large baseline", "baseline"),
+        ("large k=2 partial", "partial k=2"),
+        ("large k=2 full", "full k=2"),
+    ]
+    .into_iter()
+    .map(|(label, name)| {
+        let runs = results
+            .iter()
+            .filter(|r| {
+                r.cell.setup.dataset == dataset
+                    && r.cell.setup.target == target
+                    && r.cell.labels.iter().any(|l| l == label)
+            })
+            .map(|r| &r.state)
+            .collect();
+        (name, runs)
+    })
+    .collect();
+    figure::figure5(
+        &dir.join(format!("fig5-qualitative-{ds}.svg")),
+        &format!("{ds}-{target}"),
+        &scene,
+        desired,
+        &groups,
+    )
 }
 
 /// The summary rows, per dataset and setting label, in a fixed order.

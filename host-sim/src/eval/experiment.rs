@@ -14,6 +14,7 @@
 //!
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
 
+use crate::eval::figure;
 use crate::io::skill_file::SkillFile;
 use crate::learn::episodic::{self, Config, Objective, Outcome, State, Weights};
 use crate::sim::dataset::{self, Dataset};
@@ -380,7 +381,12 @@ pub fn run_into(setup: &Setup, dir: &Path, progress: impl FnMut(&State)) -> Resu
     let scene = Scene::new(setup.dataset);
     let last = scene.rollout(&result.state.mean()?);
     write_outputs(dir, setup, &result, &last)?;
-    crate::figure::run_figures(dir, setup, &result, &scene, &last)?;
+    let title = format!(
+        "{}-{} {} (sources {:?})",
+        setup.dataset, setup.target, setup.init, result.selected
+    );
+    let target = &dataset::library_ref(setup.dataset)?[setup.target - 1].descriptor;
+    figure::run_figures(dir, &title, target, &result.state, &scene, &last)?;
     Ok(result)
 }
 

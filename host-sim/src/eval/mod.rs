@@ -1,0 +1,20 @@
+//! The paper's experiment: learning the pusher's tasks with the learner, from transferred skills,
+//! and what a run or a sweep of runs writes.
+//!
+//! - [`experiment`]: one run — the setup (dataset, target, source library, initialisation, REPS
+//!   settings and their tuned defaults), the initial search distribution by k-NN transfer (section
+//!   III.C), the simulated objective ([`experiment::SimObjective`], a [`crate::learn`] objective on
+//!   [`crate::sim`] rollouts and rewards), and a run's folder: `checkpoint.json`, `curve.csv`,
+//!   `skill.json` and its figures.
+//! - [`sweep`]: the evaluation protocol (section IV.B) — plan, cells, shards, merge, `runs.csv`,
+//!   `summary.csv` — and the choice of what the sweep's figures show.
+//! - [`figure`]: the figures of runs and sweeps, drawn from plain data (records, states, rollouts).
+//!
+//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`.
+//!
+//! **May use:** [`crate::learn`], [`crate::sim`], [`crate::io`], [`crate::plot`], the crate's shapes
+//! and `reprise_core`; not [`crate::cmd`].
+
+pub mod experiment;
+pub mod figure;
+pub mod sweep;
