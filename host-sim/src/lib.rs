@@ -1,7 +1,34 @@
 //! # reprise-sim
 //!
-//! The host side of Reprise: the Rapier planar pusher, datasets, rewards, learning and the `reprise`
-//! program. Learning runs in `f64` on the shapes below; the firmware replays in `f32`.
+//! The host side of Reprise: the learner, the Rapier planar pusher it learns on, the paper's
+//! experiment and the `reprise` program. Learning runs in `f64` on the shapes below; the firmware
+//! replays in `f32`.
+//!
+//! ## The pipeline, folder by folder
+//!
+//! ```text
+//! demos --fit--> library --k-NN, transfer--> N(mu, Sigma) --REPS--> learned skill --> blob
+//! sim::dataset   sim::dataset  eval::experiment    learn::episodic   io::skill_file   cmd::export
+//!                                                    |       ^
+//!                                            samples v       | costs
+//!                     eval::experiment::SimObjective: sim::rollout, sim::reward
+//! ```
+//!
+//! | folder | holds | may use |
+//! |---|---|---|
+//! | [`learn`] | the reusable learner: episodic REPS, its checkpoint, curve statistics | core, [`io`] |
+//! | [`sim`] | the pusher: scene, kinematics, Rapier rollouts, datasets A/B, reward | core, [`io`] |
+//! | [`eval`] | the paper's experiment: run setup and transfer, the sweep, figures | [`learn`], [`sim`], [`io`], [`plot`] |
+//! | [`io`] | files: atomic writes, skill files | core |
+//! | [`plot`] | generic SVG drawing: workspace panels, line charts, bars | [`io`] |
+//! | [`cmd`] | the subcommands of `reprise`, one module each | everything |
+//!
+//! ("core" is `reprise_core`; every folder but `plot` may use the shapes below.)
+//!
+//! Uses point one way — `cmd → eval → (learn, sim) → reprise_core`, with `io` and `plot` beneath the
+//! folders that use them — and there is no import circle between modules; `cargo xtask lint-imports`
+//! fails on a circle or on an edge the table does not allow. The pusher's shapes below stay at the
+//! crate root, which uses nothing of the crate. `docs/architecture.md` draws the same map.
 
 pub mod cmd;
 pub mod eval;
