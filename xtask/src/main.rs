@@ -1,8 +1,9 @@
 //! Reprise's task runner.
 //!
 //! - `cargo xtask ci`: everything CI checks, installing what it needs first (rustfmt and clippy when
-//!   missing, the thumb target, qemu-system-arm, slurm-wlm and munge), and a scan of `core/src` for
-//!   `mul_add`, `alloc` and std maths ([`check_core_sources`]).
+//!   missing, the thumb target, qemu-system-arm, slurm-wlm and munge), a scan of `core/src` for
+//!   `mul_add`, `alloc` and std maths ([`check_core_sources`]), and the host crate's module graph
+//!   ([`imports`]).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
 //!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size` and `slurm`.
@@ -12,12 +13,15 @@
 //! - `cargo xtask slurm`: the Slurm job array of `docs/sweep.md` on a private one-node cluster,
 //!   with a requeue, a merge compared byte for byte, and a failing task ([`slurm`]).
 //! - `cargo xtask icount`: instructions per control tick under callgrind ([`icount`]).
+//! - `cargo xtask lint-core`, `cargo xtask lint-imports [SRC_DIR | --graph]`: the two source scans
+//!   alone (`--graph` prints the host crate's module edges).
 
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
 use std::process::Command;
 
 mod icount;
+mod imports;
 mod qemu;
 mod size;
 mod slurm;
@@ -33,8 +37,15 @@ fn main() -> Result<()> {
         Some("icount") => icount::icount(),
         Some("slurm") => slurm::slurm(),
         Some("lint-core") => check_core_sources(),
+        Some("lint-imports") => match args.get(1).map(String::as_str) {
+            Some("--graph") => imports::print_graph(&host_src()),
+            Some(dir) => imports::lint(std::path::Path::new(dir)),
+            None => lint_imports(),
+        },
         _ => {
-            eprintln!("usage: cargo xtask ci | qemu | size | icount | slurm | lint-core");
+            eprintln!(
+                "usage: cargo xtask ci | qemu | size | icount | slurm | lint-core | lint-imports"
+            );
             bail!("unknown or missing task {:?}", args.first());
         }
     }
@@ -131,9 +142,20 @@ pub fn check_core_sources() -> Result<()> {
     Ok(())
 }
 
+/// The host crate's module graph: no import circle, only the folder edges of
+/// [`imports::LAYERS`] (see docs/architecture.md).
+pub fn lint_imports() -> Result<()> {
+    imports::lint(&host_src())
+}
+
+fn host_src() -> PathBuf {
+    root().join("host-sim").join("src")
+}
+
 fn ci() -> Result<()> {
     ensure_components()?;
     check_core_sources()?;
+    lint_imports()?;
     ensure_thumb_target()?;
     run(cargo().args(["fmt", "--all", "--check"]))?;
     run(cargo().args([
