@@ -2,7 +2,7 @@
 //! on the host (`reprise replay`) and on the Cortex-M4F firmware alike.
 //!
 //! Tick `k = 0, 1, …, N - 1` commands the mean movement at phase `z = (k + 1) / N`, the state to reach
-//! at the end of that tick (the convention of the host simulation, `reprise_sim::rollout`), clamped to
+//! at the end of that tick (the convention of the host simulation, `reprise_sim::sim::rollout`), clamped to
 //! the blob's limits. After the last tick (`z = 1`) the controller holds the last position with zero
 //! velocity ([`Replay::hold`]); before the first, it holds the clamped start `z = 0`.
 //!
