@@ -8,8 +8,8 @@
 //! ```
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
 
-use reprise_sim::dataset::{self, Dataset};
-use reprise_sim::rollout::Scene;
+use reprise_sim::sim::dataset::{self, Dataset};
+use reprise_sim::sim::rollout::Scene;
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()

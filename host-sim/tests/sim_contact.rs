@@ -7,9 +7,9 @@ use proptest::prelude::*;
 use rapier2d::parry;
 use rapier2d::prelude::*;
 use reprise_core::Rng;
-use reprise_sim::dataset::{self, Dataset};
-use reprise_sim::rollout::{Scene, SceneConfig};
-use reprise_sim::scene::{self, ARM_PARTS, ArmPose, JOINT_LIMITS, OBJECT_RADIUS};
+use reprise_sim::sim::dataset::{self, Dataset};
+use reprise_sim::sim::rollout::{Scene, SceneConfig};
+use reprise_sim::sim::scene::{self, ARM_PARTS, ArmPose, JOINT_LIMITS, OBJECT_RADIUS};
 use reprise_sim::{DESCRIPTOR_POINTS, JOINTS};
 
 fn config(seed: u32) -> ProptestConfig {
@@ -115,7 +115,7 @@ proptest! {
 #[test]
 fn skipping_agrees_with_stepping_everything() {
     let mut rng = Rng::from_seed(0x5C1B);
-    let rest_slide = reprise_sim::rollout::REST_SPEED / scene::OBJECT_LINEAR_DAMPING;
+    let rest_slide = reprise_sim::sim::rollout::REST_SPEED / scene::OBJECT_LINEAR_DAMPING;
     assert!(rest_slide < 0.5e-3);
     for d in Dataset::ALL {
         let lib = dataset::library_ref(d).unwrap();

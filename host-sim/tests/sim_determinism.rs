@@ -2,10 +2,10 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use reprise_core::Rng;
-use reprise_sim::dataset::{self, Dataset};
-use reprise_sim::rollout::Scene;
+use reprise_sim::sim::dataset::{self, Dataset};
+use reprise_sim::sim::rollout::Scene;
 
-/// Digest of the rollout of dataset A skill 1's mean ([`reprise_sim::rollout::Rollout::digest`]).
+/// Digest of the rollout of dataset A skill 1's mean ([`reprise_sim::sim::rollout::Rollout::digest`]).
 /// If a deliberate change of the scene, the datasets or rapier alters it, regenerate it by running
 /// this test with `-- --nocapture` and copying the printed value. A pure determinism pin: it says that
 /// something changed, not what is right (the behavioural tests in `sim_scene.rs` and `sim_library.rs`
@@ -44,8 +44,9 @@ fn bit_identical_across_thread_counts_and_runs() {
     let one = run(1);
     let two = run(2);
     let again = run(2);
-    let digests =
-        |rs: &[reprise_sim::rollout::Rollout]| rs.iter().map(|r| r.digest()).collect::<Vec<_>>();
+    let digests = |rs: &[reprise_sim::sim::rollout::Rollout]| {
+        rs.iter().map(|r| r.digest()).collect::<Vec<_>>()
+    };
     assert_eq!(digests(&one), digests(&two));
     assert_eq!(digests(&two), digests(&again));
     assert_eq!(one, two);

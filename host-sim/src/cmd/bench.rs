@@ -8,8 +8,8 @@
 //! the sequential ones and prints, with `--json`, one JSON object as its last line: the fields of
 //! the first dataset at the top level and every dataset's under `datasets`.
 
-use crate::dataset::{self, Dataset};
-use crate::rollout::{Fnv, Scene};
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::rollout::{Fnv, Scene};
 use anyhow::{Context, Result, bail};
 use reprise_core::Rng;
 use std::time::Instant;

@@ -14,11 +14,12 @@
 //!
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
 
-use crate::dataset::{self, Dataset};
-use crate::learn::{self, Config, Objective, Outcome, State, Weights};
-use crate::reward::Reward;
-use crate::rollout::Scene;
-use crate::skill_file::SkillFile;
+use crate::eval::figure;
+use crate::io::skill_file::SkillFile;
+use crate::learn::episodic::{self, Config, Objective, Outcome, State, Weights};
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::reward::Reward;
+use crate::sim::rollout::Scene;
 use crate::{HostDescriptor, HostLibrary, HostSkill, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use reprise_core::{Rng, TransferInit, transfer};
@@ -301,7 +302,7 @@ pub fn initial(
     setup.validate()?;
     let lib = source_library(setup, skills)?;
     let target = &skills[setup.target - 1].descriptor;
-    let basis = crate::rollout::basis();
+    let basis = crate::sim::rollout::basis();
     let ctx = || format!("initialising {} for target {}", setup.init, setup.target);
     match setup.init {
         Init::Baseline => {
@@ -364,7 +365,7 @@ impl RunResult {
 
     /// Iterations until the reward of the mean closed 95 % of its improvement.
     pub fn iterations_to_95(&self) -> Option<usize> {
-        learn::iterations_to_95(&self.state.records, self.final_reward())
+        episodic::iterations_to_95(&self.state.records, self.final_reward())
     }
 }
 
@@ -380,7 +381,12 @@ pub fn run_into(setup: &Setup, dir: &Path, progress: impl FnMut(&State)) -> Resu
     let scene = Scene::new(setup.dataset);
     let last = scene.rollout(&result.state.mean()?);
     write_outputs(dir, setup, &result, &last)?;
-    crate::figure::run_figures(dir, setup, &result, &scene, &last)?;
+    let title = format!(
+        "{}-{} {} (sources {:?})",
+        setup.dataset, setup.target, setup.init, result.selected
+    );
+    let target = &dataset::library_ref(setup.dataset)?[setup.target - 1].descriptor;
+    figure::run_figures(dir, &title, target, &result.state, &scene, &last)?;
     Ok(result)
 }
 
@@ -393,7 +399,7 @@ pub fn run(setup: &Setup, dir: Option<&Path>, progress: impl FnMut(&State)) -> R
     let (init, selected) = initial(setup, &skills)?;
     let objective = SimObjective::new(setup.dataset, skills[setup.target - 1].descriptor);
     let ck = dir.map(|d| d.join("checkpoint.json"));
-    let state = learn::run(
+    let state = episodic::run(
         &objective,
         &init,
         &setup.config(),
@@ -431,15 +437,15 @@ pub fn write_outputs(
     dir: &Path,
     setup: &Setup,
     result: &RunResult,
-    last: &crate::rollout::Rollout,
+    last: &crate::sim::rollout::Rollout,
 ) -> Result<HostSkill> {
-    crate::atomic::write(
+    crate::io::atomic::write(
         &dir.join("curve.csv"),
-        learn::curve_csv(&result.state.records).as_bytes(),
+        episodic::curve_csv(&result.state.records).as_bytes(),
     )?;
     let mean = result.state.mean()?;
     let cov = result.state.cov()?;
-    let promp = reprise_core::ProMp::new(crate::rollout::basis(), mean, cov, 0.0)
+    let promp = reprise_core::ProMp::new(crate::sim::rollout::basis(), mean, cov, 0.0)
         .map_err(|e| anyhow::anyhow!("learned distribution: {e}"))?;
     let skill = HostSkill {
         promp,
