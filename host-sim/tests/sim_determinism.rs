@@ -14,7 +14,7 @@ use reprise_sim::sim::rollout::Scene;
 /// History: regenerated for the position-controlled (kinematic) arm on rapier2d 0.34 with physics
 /// steps skipped while no contact is possible (issue 9); before: `0xc8a6_a0e9_471f_061b` (motor-driven
 /// revolute joints, rapier2d 0.36).
-const GOLDEN_A1: u64 = 0x223a_3350_d5a9_6d79;
+const GOLDEN_A1: u64 = 0x258d_d983_3e76_728c;
 
 fn batch() -> Vec<nalgebra::SVector<f64, { reprise_sim::WEIGHTS }>> {
     let lib = dataset::library_ref(Dataset::A).unwrap();
