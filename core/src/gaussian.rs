@@ -1,7 +1,7 @@
 //! Multivariate normal sampling through a Cholesky factor: `w = mu + L e`, `e ~ N(0, I)`,
 //! `Sigma = L L^T`. A covariance that does not factorise is an error, never NaN and never a panic.
 
-use crate::linalg::{all_finite, cholesky, lower_mul};
+use crate::linalg::{all_finite, cholesky, is_symmetric, lower_mul};
 use crate::{Real, Rng};
 use nalgebra::{SMatrix, SVector};
 
@@ -25,10 +25,15 @@ pub struct MvNormal<T, const D: usize> {
 }
 
 impl<T: Real, const D: usize> MvNormal<T, D> {
+    /// The covariance must be exactly symmetric, finite and positive definite: the rule of
+    /// [`crate::ProMp::new`] and [`crate::linalg::is_spd`] (the factorisation reads only the lower
+    /// triangle, so a non-symmetric matrix would otherwise be taken for its lower half).
+    ///
     /// # Errors
-    /// [`NotPositiveDefinite`] when the mean or covariance is not finite or the factorisation fails.
+    /// [`NotPositiveDefinite`] when the mean or covariance is not finite, the covariance is not exactly
+    /// symmetric, or the factorisation fails.
     pub fn new(mean: SVector<T, D>, cov: &SMatrix<T, D, D>) -> Result<Self, NotPositiveDefinite> {
-        if !all_finite(&mean) {
+        if !all_finite(&mean) || !is_symmetric(cov) {
             return Err(NotPositiveDefinite);
         }
         let chol = cholesky(cov).ok_or(NotPositiveDefinite)?;
@@ -52,5 +57,30 @@ impl<T: Real, const D: usize> MvNormal<T, D> {
             *v = T::of(rng.gaussian());
         }
         self.mean + lower_mul(&self.chol, &e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::is_spd;
+    use nalgebra::{Matrix2, Vector2};
+
+    /// Issue 10, item 19: `MvNormal::new` read only the lower triangle and accepted a matrix that
+    /// `ProMp::new` (through `is_spd`) refuses; both now apply the exact-symmetry rule.
+    #[test]
+    fn a_non_symmetric_covariance_is_refused_like_promp_new() {
+        let lopsided = Matrix2::new(1.0, 5.0, 0.5, 1.0);
+        assert!(!is_spd(&lopsided));
+        assert_eq!(
+            MvNormal::new(Vector2::zeros(), &lopsided),
+            Err(NotPositiveDefinite)
+        );
+        let basis = crate::Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        assert!(crate::ProMp::<f64, 1, 2, 2>::new(basis, Vector2::zeros(), lopsided, 0.0).is_err());
+        // The symmetric matrix with the same lower triangle is accepted by both.
+        let fine = Matrix2::new(1.0, 0.5, 0.5, 1.0);
+        assert!(MvNormal::new(Vector2::zeros(), &fine).is_ok());
+        assert!(crate::ProMp::<f64, 1, 2, 2>::new(basis, Vector2::zeros(), fine, 0.0).is_ok());
     }
 }

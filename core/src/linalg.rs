@@ -37,8 +37,10 @@ pub fn cholesky<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> Option<SMatrix
     Some(l)
 }
 
-/// `true` when `a` is exactly symmetric, finite and its Cholesky factorisation succeeds.
-pub fn is_spd<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> bool {
+/// `true` when every entry of `a` is finite and `a` is exactly symmetric (`a[(i, j)] == a[(j, i)]`,
+/// bit for bit up to the sign of zero): the one symmetry rule of every covariance in the crate
+/// ([`is_spd`], [`crate::ProMp::new`], [`crate::MvNormal::new`]).
+pub fn is_symmetric<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> bool {
     for i in 0..N {
         for j in 0..N {
             if !a[(i, j)].finite() || a[(i, j)] != a[(j, i)] {
@@ -46,11 +48,52 @@ pub fn is_spd<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> bool {
             }
         }
     }
-    cholesky(a).is_some()
+    true
 }
 
-/// Symmetrise `a` as `(A + A^T) / 2` and add `floor` to its diagonal: the covariance floor used after
-/// every estimate so that a covariance stays symmetric positive definite even when the data are
+/// `true` when `a` is exactly symmetric, finite ([`is_symmetric`]) and its Cholesky factorisation
+/// succeeds.
+pub fn is_spd<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> bool {
+    is_symmetric(a) && cholesky(a).is_some()
+}
+
+/// The floor relative to the data: a floor is raised to at least this many rounding steps
+/// (`epsilon` of the scalar type) of the largest diagonal entry (see [`effective_floor`]).
+///
+/// Measured: a rank-deficient covariance (D = 18 from 5 samples with f64 parameters of scale 1e5, or
+/// from 8 samples of standard deviation 33 in f32) factorised in 2000 of 2000 random cases from 4
+/// steps on (410 and 158 failures at 1 step, 1 at 2); 8 leaves a margin of 2. It is small enough
+/// that ordinary inputs keep the requested floor bit for bit: 8 epsilon times a diagonal of 1 is
+/// 1.8e-15 in f64 (below a floor of 1e-8 up to diagonals of 5.6e6) and 9.5e-7 in f32 (below a floor
+/// of 1e-6 up to diagonals of 1.05).
+pub const FLOOR_ULPS: f64 = 8.0;
+
+/// The floor actually added by [`symmetrise_with_floor`]: `floor` itself, or, when `floor > 0` and
+/// the matrix is so large that `floor` would be lost in the rounding of its diagonal,
+/// `FLOOR_ULPS * epsilon * max_i |a_ii|`. A zero floor stays zero (pure symmetrisation).
+///
+/// On ordinary inputs (covariances of order 1e-4 to 1 with a floor of 1e-8 or 1e-6) this is exactly
+/// `floor`, so results are bit-identical to adding `floor`; without it a floor below the rounding step
+/// of the largest entry (a covariance of 1e10 and a floor of 1e-8 in f64) vanishes, and a
+/// rank-deficient estimate is reported as not positive definite although a floor was asked for.
+pub fn effective_floor<T: Real, const N: usize>(a: &SMatrix<T, N, N>, floor: T) -> T {
+    if !(floor > T::zero()) {
+        return floor;
+    }
+    let mut largest = T::zero();
+    for i in 0..N {
+        let d = a[(i, i)].abs();
+        if d > largest {
+            largest = d;
+        }
+    }
+    let relative = T::of(FLOOR_ULPS) * T::default_epsilon() * largest;
+    if relative > floor { relative } else { floor }
+}
+
+/// Symmetrise `a` as `(A + A^T) / 2` and add the floor ([`effective_floor`]: `floor`, raised relative
+/// to the data only where `floor` would be lost in rounding) to its diagonal: the covariance floor used
+/// after every estimate so that a covariance stays symmetric positive definite even when the data are
 /// degenerate (fewer samples than dimensions, identical samples).
 pub fn symmetrise_with_floor<T: Real, const N: usize>(a: &mut SMatrix<T, N, N>, floor: T) {
     let half = T::of(0.5);
@@ -60,6 +103,9 @@ pub fn symmetrise_with_floor<T: Real, const N: usize>(a: &mut SMatrix<T, N, N>, 
             a[(i, j)] = m;
             a[(j, i)] = m;
         }
+    }
+    let floor = effective_floor(a, floor);
+    for i in 0..N {
         a[(i, i)] += floor;
     }
 }
@@ -151,5 +197,85 @@ mod tests {
         b[(1, 1)] = f64::NAN;
         assert!(cholesky(&b).is_none());
         assert!(!is_spd(&b));
+    }
+
+    /// The floor as it was added before issue 10, item 17: `floor` itself, always.
+    fn old_symmetrise_with_floor<T: Real, const N: usize>(a: &mut SMatrix<T, N, N>, floor: T) {
+        let half = T::of(0.5);
+        for i in 0..N {
+            for j in (i + 1)..N {
+                let m = (a[(i, j)] + a[(j, i)]) * half;
+                a[(i, j)] = m;
+                a[(j, i)] = m;
+            }
+            a[(i, i)] += floor;
+        }
+    }
+
+    /// Random sample covariances (5 to 40 samples of 18 parameters) with the largest diagonal entry
+    /// scaled to `scale`.
+    fn ordinary<T: Real>(rng: &mut crate::Rng, scale: f64) -> SMatrix<T, 18, 18> {
+        let n = 5 + (rng.next_u32() % 36) as usize;
+        let mut c = SMatrix::<f64, 18, 18>::zeros();
+        for _ in 0..n {
+            let v = SVector::<f64, 18>::from_fn(|_, _| rng.gaussian());
+            c += v * v.transpose();
+        }
+        let largest = (0..18).map(|i| c[(i, i)]).fold(0.0, f64::max);
+        c *= scale / largest;
+        c.map(T::of)
+    }
+
+    /// Issue 10, item 17, the other half: on ordinary inputs (largest diagonal entry 1e-4 to 1, floor
+    /// 1e-8 or 1e-6 in f64, 1e-6 in f32) the data-relative floor is the requested floor, so every
+    /// result is bit for bit what it was.
+    #[test]
+    fn the_floor_is_unchanged_on_ordinary_inputs() {
+        let mut rng = crate::Rng::from_seed(17);
+        for case in 0..400 {
+            let scale = 10f64.powf(-4.0 * f64::from(case % 100) / 99.0);
+            for floor in [1e-8, 1e-6] {
+                let c = ordinary::<f64>(&mut rng, scale);
+                let (mut new, mut old) = (c, c);
+                symmetrise_with_floor(&mut new, floor);
+                old_symmetrise_with_floor(&mut old, floor);
+                assert!(
+                    new.iter()
+                        .zip(old.iter())
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "f64 case {case}, scale {scale:e}, floor {floor:e}"
+                );
+            }
+            let c = ordinary::<f32>(&mut rng, scale);
+            let (mut new, mut old) = (c, c);
+            symmetrise_with_floor(&mut new, 1e-6);
+            old_symmetrise_with_floor(&mut old, 1e-6);
+            assert!(
+                new.iter()
+                    .zip(old.iter())
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "f32 case {case}, scale {scale:e}"
+            );
+        }
+    }
+
+    /// Issue 10, item 17: the floor of a maximum-likelihood covariance of 5 samples of 18 parameters
+    /// of scale 1e5 was lost in rounding (1e-8 against entries of 1e10), and the estimate failed.
+    #[test]
+    fn weight_statistics_keep_a_floor_on_large_parameters() {
+        for seed in 0..20 {
+            let mut rng = crate::Rng::from_seed(seed);
+            let ws: [SVector<f64, 18>; 5] =
+                core::array::from_fn(|_| SVector::from_fn(|_, _| 1e5 * rng.gaussian()));
+            let (_, cov) = crate::promp::weight_statistics(&ws, 1e-8)
+                .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+            assert!(is_spd(&cov));
+        }
+        // A zero floor stays zero: the same data are singular.
+        let mut rng = crate::Rng::from_seed(0);
+        let ws: [SVector<f64, 18>; 5] =
+            core::array::from_fn(|_| SVector::from_fn(|_, _| 1e5 * rng.gaussian()));
+        assert!(crate::promp::weight_statistics(&ws, 0.0).is_err());
+        assert_eq!(effective_floor(&SMatrix::<f64, 2, 2>::identity(), 0.0), 0.0);
     }
 }

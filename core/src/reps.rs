@@ -45,6 +45,18 @@ use crate::Real;
 use crate::linalg::{all_finite, is_spd, symmetrise_with_floor};
 use nalgebra::{SMatrix, SVector};
 
+/// The smallest KL bound [`update`] accepts.
+///
+/// The achieved KL is computed as `sum p a / eta - ln(sum w / S)`, two terms of order `|a| / eta`
+/// whose difference is the KL; near the uniform weighting (small `epsilon`, large `eta`) they cancel
+/// and the rounding of `ln(sum w / S)` leaves an absolute error of about 1e-16 (issue 10, item 16).
+/// Measured on 20 random returns, against a centred `expm1`/`log1p` evaluation of the same KL: the
+/// relative error is 3e-10 at `epsilon = 1e-6`, 1e-7 at 1e-9, 1e-3 at 1e-13, 0.3 at 1e-15, and from
+/// 1e-16 on the computed KL rounds to 0 while the true KL of the returned weights exceeds the bound
+/// (1.7e-16 for a bound of 1e-16). At `1e-6` the bound holds to a relative 1e-9, the bisection's own
+/// tolerance. A bound this small is no useful setting anyway (the defaults use 0.5).
+pub const MIN_EPSILON: f64 = 1e-6;
+
 /// Bisection steps on `ln eta` (the bracket spans `ln(1e-8) .. ln(1e8)`; 200 halvings reach far below
 /// `f64` resolution, so exhausting them means the input was pathological).
 pub const MAX_ITERATIONS: u32 = 200;
@@ -76,12 +88,22 @@ pub enum RepsError {
     },
     /// `epsilon` is not finite and positive, or the floor is negative.
     BadParameter,
+    /// `epsilon` is positive but below [`MIN_EPSILON`], where the KL cannot be computed accurately.
+    EpsilonTooSmall {
+        /// The `epsilon` given (as `f64`).
+        epsilon: f64,
+    },
+    /// The returns are finite but so far apart that their range `R_max - R_min` overflows.
+    ReturnRangeOverflow,
+    /// The weighted mean or covariance overflowed (samples too large for the scalar type).
+    EstimateOverflow,
     /// The bisection did not reach its tolerance within [`MAX_ITERATIONS`].
     NotConverged {
         /// Iterations used.
         iterations: u32,
     },
-    /// The weighted estimate is not positive definite (only possible with a zero floor).
+    /// The weighted estimate is not positive definite (only possible with a zero floor: a positive
+    /// floor is raised relative to the covariance's size, see [`crate::linalg::effective_floor`]).
     NotPositiveDefinite,
 }
 
@@ -97,6 +119,17 @@ impl core::fmt::Display for RepsError {
             Self::BadParameter => {
                 write!(f, "epsilon must be finite and positive, floor non-negative")
             }
+            Self::EpsilonTooSmall { epsilon } => write!(
+                f,
+                "epsilon {epsilon:e} is below the smallest KL bound REPS computes accurately, {MIN_EPSILON:e}"
+            ),
+            Self::ReturnRangeOverflow => {
+                write!(f, "the returns are so far apart that their range overflows")
+            }
+            Self::EstimateOverflow => write!(
+                f,
+                "the weighted mean or covariance overflows (samples too large)"
+            ),
             Self::NotConverged { iterations } => {
                 write!(f, "REPS dual did not converge in {iterations} iterations")
             }
@@ -141,7 +174,8 @@ fn weights_kl(adv: impl Iterator<Item = f64> + Clone, n: f64, eta: f64) -> (f64,
 ///
 /// # Errors
 /// [`RepsError`]: empty or mismatched input, a non-finite return or sample (naming its index), a bad
-/// `epsilon`/`floor`, or a dual that did not converge.
+/// `epsilon`/`floor` or an `epsilon` below [`MIN_EPSILON`], returns whose range overflows, an
+/// estimate that overflows, or a dual that did not converge.
 pub fn update<T: Real, const D: usize>(
     samples: &[SVector<T, D>],
     returns: &[T],
@@ -159,6 +193,11 @@ pub fn update<T: Real, const D: usize>(
     }
     if !(epsilon.finite() && epsilon > T::zero() && floor.finite() && floor >= T::zero()) {
         return Err(RepsError::BadParameter);
+    }
+    if epsilon.f64() < MIN_EPSILON {
+        return Err(RepsError::EpsilonTooSmall {
+            epsilon: epsilon.f64(),
+        });
     }
     for (index, r) in returns.iter().enumerate() {
         if !r.finite() {
@@ -183,6 +222,9 @@ pub fn update<T: Real, const D: usize>(
         }
     }
     let range = r_max - r_min;
+    if !range.is_finite() {
+        return Err(RepsError::ReturnRangeOverflow);
+    }
     let adv = returns.iter().map(move |r| {
         if range > 0.0 {
             (r.f64() - r_max) / range
@@ -232,8 +274,14 @@ pub fn update<T: Real, const D: usize>(
         let d = s - mean;
         cov += d * d.transpose() * p(a);
     }
+    if !all_finite(&mean) || !all_finite(&cov) {
+        return Err(RepsError::EstimateOverflow);
+    }
     symmetrise_with_floor(&mut cov, floor);
-    if !all_finite(&mean) || !is_spd(&cov) {
+    if !all_finite(&cov) {
+        return Err(RepsError::EstimateOverflow);
+    }
+    if !is_spd(&cov) {
         return Err(RepsError::NotPositiveDefinite);
     }
     Ok(RepsUpdate {
@@ -247,4 +295,86 @@ pub fn update<T: Real, const D: usize>(
         kl: T::of(kl),
         iterations,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Rng;
+    use crate::linalg::is_spd;
+
+    /// The reproducing input of issue 10, item 16: 20 samples and returns from seed 0.
+    fn seed0() -> ([SVector<f64, 2>; 20], [f64; 20]) {
+        let mut rng = Rng::from_seed(0);
+        let samples = core::array::from_fn(|_| SVector::from_fn(|_, _| rng.gaussian()));
+        let returns = core::array::from_fn(|_| rng.gaussian());
+        (samples, returns)
+    }
+
+    /// Issue 10, item 16: with `epsilon = 1e-16` the update used to report `kl = 0` while the KL of
+    /// its weights was 1.7e-16, above the bound. Bounds below `MIN_EPSILON` are refused; the minimum
+    /// itself works and keeps its bound.
+    #[test]
+    fn an_epsilon_below_the_minimum_is_refused() {
+        let (samples, returns) = seed0();
+        assert_eq!(
+            update(&samples, &returns, 1e-16, 1e-8),
+            Err(RepsError::EpsilonTooSmall { epsilon: 1e-16 })
+        );
+        assert!(matches!(
+            update(&samples, &returns, 1e-7, 1e-8),
+            Err(RepsError::EpsilonTooSmall { .. })
+        ));
+        let step = update(&samples, &returns, MIN_EPSILON, 1e-8).unwrap();
+        assert!(step.kl > 0.0 && step.kl <= MIN_EPSILON, "kl {}", step.kl);
+    }
+
+    /// Issue 10, item 17: returns of +-1e308 overflow their range; this was reported as a covariance
+    /// that is not positive definite.
+    #[test]
+    fn returns_whose_range_overflows_name_the_cause() {
+        let samples = [
+            nalgebra::Vector2::new(0.0, 1.0),
+            nalgebra::Vector2::new(1.0, 0.0),
+        ];
+        assert_eq!(
+            update(&samples, &[1e308, -1e308], 0.5, 1e-8),
+            Err(RepsError::ReturnRangeOverflow)
+        );
+        // Huge returns whose range fits are fine.
+        assert!(update(&samples, &[1e307, -1e307], 0.5, 1e-8).is_ok());
+        // Samples so large that the covariance overflows are named as such.
+        let huge = [
+            nalgebra::Vector2::new(1e200, 0.0),
+            nalgebra::Vector2::new(-1e200, 0.0),
+        ];
+        assert_eq!(
+            update(&huge, &[0.0, 1.0], 0.5, 1e-8),
+            Err(RepsError::EstimateOverflow)
+        );
+    }
+
+    /// Issue 10, item 17: a floor below the rounding step of the covariance's largest entry was lost,
+    /// so few samples of large parameters (f64: D = 18, 5 samples of scale 1e5; f32: D = 18, 8 samples
+    /// of standard deviation 33) gave `NotPositiveDefinite` although a floor was asked for.
+    #[test]
+    fn a_floor_survives_large_parameters() {
+        for seed in 0..20 {
+            let mut rng = Rng::from_seed(seed);
+            let samples: [SVector<f64, 18>; 5] =
+                core::array::from_fn(|_| SVector::from_fn(|_, _| 1e5 * rng.gaussian()));
+            let returns: [f64; 5] = core::array::from_fn(|_| rng.gaussian());
+            let step = update(&samples, &returns, 0.5, 1e-8)
+                .unwrap_or_else(|e| panic!("f64 seed {seed}: {e}"));
+            assert!(is_spd(&step.cov));
+
+            let mut rng = Rng::from_seed(seed);
+            let samples: [SVector<f32, 18>; 8] =
+                core::array::from_fn(|_| SVector::from_fn(|_, _| (33.0 * rng.gaussian()) as f32));
+            let returns: [f32; 8] = core::array::from_fn(|_| rng.gaussian() as f32);
+            let step = update(&samples, &returns, 0.5, 1e-6)
+                .unwrap_or_else(|e| panic!("f32 seed {seed}: {e}"));
+            assert!(is_spd(&step.cov));
+        }
+    }
 }

@@ -53,6 +53,9 @@ pub enum TransferError {
     BadInput,
     /// The combined covariance is not positive definite or its largest entry is not positive.
     NotPositiveDefinite,
+    /// A combined mean or covariance (or the baseline's mean) overflows the scalar type: the
+    /// library's means are too large (or too far apart) to combine.
+    Overflow,
 }
 
 impl core::fmt::Display for TransferError {
@@ -70,6 +73,10 @@ impl core::fmt::Display for TransferError {
             Self::NotPositiveDefinite => {
                 write!(f, "transferred covariance is not positive definite")
             }
+            Self::Overflow => write!(
+                f,
+                "the combined skills overflow: their means are too large or too far apart"
+            ),
         }
     }
 }
@@ -86,14 +93,66 @@ pub struct TransferInit<T, const D: usize> {
 }
 
 /// Euclidean distance `||a - b||_2` between two descriptors.
+///
+/// Computed directly, `sqrt(sum dx^2 + dy^2)`; only when that sum overflows (coordinates beyond
+/// about `1e154` in `f64`, `1e19` in `f32`) is it recomputed from coordinates scaled by a power of two
+/// ([`scaled_distance`]), so ordinary inputs give the same bits as the plain formula and huge ones a
+/// finite distance wherever the distance itself is representable.
 pub fn distance<T: Real, const P: usize>(a: &Descriptor<T, P>, b: &Descriptor<T, P>) -> T {
+    let s = squared_distance(a, b, T::one());
+    if s.finite() {
+        return s.sqrt_();
+    }
+    let c = scale_for(largest_coordinate(a).max(largest_coordinate(b)));
+    scaled_distance(a, b, c) / c
+}
+
+/// `sum ((c p - c q)^2)` over every coordinate of two descriptors.
+fn squared_distance<T: Real, const P: usize>(
+    a: &Descriptor<T, P>,
+    b: &Descriptor<T, P>,
+    c: T,
+) -> T {
     let mut s = T::zero();
     for (p, q) in a.iter().zip(b.iter()) {
-        let dx = p[0] - q[0];
-        let dy = p[1] - q[1];
+        let dx = p[0] * c - q[0] * c;
+        let dy = p[1] * c - q[1] * c;
         s += dx * dx + dy * dy;
     }
-    s.sqrt_()
+    s
+}
+
+/// `||c a - c b||_2`: the distance in units of `1 / c`. With `c` a power of two no larger than
+/// `1 / (4 max |coordinate|)` no term overflows; multiplying by a power of two is exact, so
+/// distances scaled by the same `c` order exactly as the true distances do.
+pub fn scaled_distance<T: Real, const P: usize>(
+    a: &Descriptor<T, P>,
+    b: &Descriptor<T, P>,
+    c: T,
+) -> T {
+    squared_distance(a, b, c).sqrt_()
+}
+
+/// The largest |coordinate| of a descriptor.
+fn largest_coordinate<T: Real, const P: usize>(a: &Descriptor<T, P>) -> T {
+    let mut m = T::zero();
+    for v in a.iter().flatten() {
+        if v.abs() > m {
+            m = v.abs();
+        }
+    }
+    m
+}
+
+/// A power of two `c` with `c m <= 1/4` for `m >= 1/2` (1 below): scaled coordinates are at most
+/// 1/4, their differences at most 1/2, and a sum of `2 P` squares at most `P / 2`.
+fn scale_for<T: Real>(m: T) -> T {
+    let (_, e) = libm::frexp(m.f64());
+    if e <= 0 {
+        T::one()
+    } else {
+        T::of(libm::ldexp(1.0, -e - 2))
+    }
 }
 
 /// The indices of the `k` skills nearest to `query`, nearest first, ties by lower index.
@@ -122,10 +181,26 @@ pub fn knn<
     if query.iter().flatten().any(|v| !v.finite()) {
         return Err(TransferError::BadInput);
     }
+    // Distances as `distance` computes them; when one overflows, all of them in the units of one
+    // common power-of-two scale, so that the order is still exact (issue 10, item 18: infinite
+    // distances tied, and the lower index won even when it was the farther skill).
+    let overflow = library
+        .skills()
+        .iter()
+        .any(|s| !squared_distance(query, &s.descriptor, T::one()).finite());
+    let c = if overflow {
+        let mut m = largest_coordinate(query);
+        for s in library.skills() {
+            m = m.max(largest_coordinate(&s.descriptor));
+        }
+        scale_for(m)
+    } else {
+        T::one()
+    };
     // Insertion sort of (distance, index): N is small and this needs no allocation.
     let mut order: heapless::Vec<(T, usize), N> = heapless::Vec::new();
     for (i, skill) in library.skills().iter().enumerate() {
-        let d = distance(query, &skill.descriptor);
+        let d = scaled_distance(query, &skill.descriptor, c);
         let mut pos = order.len();
         while pos > 0 && order[pos - 1].0 > d {
             pos -= 1;
@@ -148,7 +223,7 @@ pub fn knn<
 ///
 /// # Errors
 /// [`TransferError::BadK`] for an empty selection, [`TransferError::BadIndex`] for an index outside the
-/// library.
+/// library, [`TransferError::Overflow`] when the mean or covariance is not finite.
 pub fn combine<
     T: Real,
     const J: usize,
@@ -182,6 +257,9 @@ pub fn combine<
     }
     cov /= k;
     symmetrise_with_floor(&mut cov, T::zero());
+    if !all_finite(&mean) || !all_finite(&cov) {
+        return Err(TransferError::Overflow);
+    }
     Ok((mean, cov))
 }
 
@@ -249,7 +327,8 @@ pub fn full<
 /// The baseline `I_b = (lambda mu_N + (1 - lambda) mu_r, s I)` with `lambda` from the basis at phase 0.
 ///
 /// # Errors
-/// [`TransferError::EmptyLibrary`]; [`TransferError::BadInput`] for a non-finite `mu_r` or bad scale.
+/// [`TransferError::EmptyLibrary`]; [`TransferError::BadInput`] for a non-finite `mu_r` or bad scale;
+/// [`TransferError::Overflow`] when the mean is not finite.
 pub fn baseline<
     T: Real,
     const J: usize,
@@ -283,6 +362,9 @@ pub fn baseline<
             let i = j * B + b;
             mean[i] = lambda[b] * mu_n[i] + (T::one() - lambda[b]) * mu_r[i];
         }
+    }
+    if !all_finite(&mean) {
+        return Err(TransferError::Overflow);
     }
     Ok(TransferInit {
         mean,
@@ -399,5 +481,69 @@ mod tests {
         assert_eq!(partial(&l, &[0], -1.0), Err(TransferError::BadInput));
         // ties: both at distance 0.5 from x = 0.5; the lower index wins
         assert_eq!(knn(&l, &[[0.5, 0.0]], 1).unwrap().as_slice(), &[0]);
+    }
+
+    fn lib_of(means: [[f64; 2]; 2], descriptors: [[f64; 2]; 2]) -> Lib {
+        let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        let mut lib = Lib::new();
+        for (m, d) in means.iter().zip(descriptors) {
+            let promp = ProMp::new(b, Vector2::new(m[0], m[1]), Matrix2::identity(), 0.0).unwrap();
+            lib.push(Skill {
+                promp,
+                descriptor: [d],
+            })
+            .unwrap();
+        }
+        lib
+    }
+
+    /// Issue 10, item 18: means of +-1e200 combined into `Ok` with an infinite covariance, and the
+    /// baseline of two means of 1e308 had a non-finite mean.
+    #[test]
+    fn overflowing_combinations_are_errors() {
+        let l = lib_of([[1e200, 0.0], [-1e200, 0.0]], [[0.0, 0.0], [1.0, 0.0]]);
+        assert_eq!(combine(&l, &[0, 1]), Err(TransferError::Overflow));
+        assert_eq!(full(&l, &[0, 1], 0.1), Err(TransferError::Overflow));
+        assert_eq!(partial(&l, &[0, 1], 0.1), Err(TransferError::Overflow));
+        let l = lib_of([[1e308, 1e308], [1e308, 1e308]], [[0.0, 0.0], [1.0, 0.0]]);
+        let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        assert_eq!(
+            baseline(&l, &b, &Vector2::zeros(), 0.1),
+            Err(TransferError::Overflow)
+        );
+    }
+
+    /// Issue 10, item 18: distances whose squares overflow were all infinite, so k-NN took the lower
+    /// index although it was the farther skill.
+    #[test]
+    fn huge_descriptors_are_ranked_by_their_true_distance() {
+        let l = lib_of([[0.0, 0.0], [1.0, 1.0]], [[3e200, 0.0], [1e200, 0.0]]);
+        let query = [[0.0, 0.0]];
+        assert_eq!(knn(&l, &query, 1).unwrap().as_slice(), &[1]);
+        assert_eq!(knn(&l, &query, 2).unwrap().as_slice(), &[1, 0]);
+        assert_eq!(distance(&query, &[[1e200, 0.0]]), 1e200);
+        assert_eq!(distance(&[[-1e308, 0.0]], &[[1e308, 0.0]]), f64::INFINITY);
+        let d: f64 = distance(&[[3e200, 4e200]], &[[0.0, 0.0]]);
+        assert!((d / 5e200 - 1.0).abs() < 1e-15, "{d:e}");
+        // f32: the squares overflow from about 1.8e19 on.
+        let d = distance::<f32, 1>(&[[3e20, 4e20]], &[[0.0, 0.0]]);
+        assert!((d / 5e20 - 1.0).abs() < 1e-6, "{d:e}");
+    }
+
+    /// On ordinary descriptors the distance is the plain formula, bit for bit.
+    #[test]
+    fn ordinary_distances_are_the_plain_formula() {
+        let mut rng = crate::Rng::from_seed(18);
+        for _ in 0..200 {
+            let a: [[f64; 2]; 8] = core::array::from_fn(|_| [rng.gaussian(), rng.gaussian()]);
+            let b: [[f64; 2]; 8] = core::array::from_fn(|_| [rng.gaussian(), rng.gaussian()]);
+            let mut s = 0.0;
+            for (p, q) in a.iter().zip(&b) {
+                let dx = p[0] - q[0];
+                let dy = p[1] - q[1];
+                s += dx * dx + dy * dy;
+            }
+            assert_eq!(distance(&a, &b).to_bits(), libm::sqrt(s).to_bits());
+        }
     }
 }

@@ -94,10 +94,16 @@ proptest! {
         prop_assert!(step.eta > 0.0);
     }
 
-    /// No panic and a finite result for any finite returns, including huge and tied ones.
+    /// No panic and a finite result for any finite returns, including huge and tied ones; returns
+    /// whose range overflows `f64` (beyond +-9e307 on both sides) are refused with that cause.
     #[test]
     fn reps_never_panics_on_finite_input(returns in prop::collection::vec(prop::num::f64::NORMAL | prop::num::f64::ZERO, 1..40)) {
         let samples: Vec<SVector<f64, 2>> = (0..returns.len()).map(|i| Vector2::new(i as f64, 1.0)).collect();
+        let (lo, hi) = returns.iter().fold((f64::MAX, f64::MIN), |(l, h), r| (l.min(*r), h.max(*r)));
+        if !(hi - lo).is_finite() {
+            prop_assert_eq!(reps::update(&samples, &returns, 1.0, 1e-6), Err(reps::RepsError::ReturnRangeOverflow));
+            return Ok(());
+        }
         let step = reps::update(&samples, &returns, 1.0, 1e-6).unwrap();
         prop_assert!(step.mean.iter().all(|v| v.is_finite()));
         prop_assert!(step.kl <= 1.0 + 1e-9);
