@@ -1,5 +1,6 @@
-//! The tick-cost benchmark behind `cargo xtask icount`: replays a 3-joint x 6-basis blob through
-//! [`one_tick`], an `#[inline(never)]` function that callgrind collects alone
+//! The tick-cost benchmark behind `cargo xtask icount`: replays a 3-joint x 6-basis blob under the
+//! planar pusher's robot profile through [`one_tick`] (evaluation and limiter), an `#[inline(never)]`
+//! function that callgrind collects alone
 //! (`valgrind --tool=callgrind --toggle-collect='*one_tick*'`). The xtask divides the collected
 //! instructions by the ticks run.
 //!
@@ -7,10 +8,10 @@
 //! the digest, which must equal the firmware's for the same blob.
 
 use reprise_core::blob::{self, SkillBlob};
-use reprise_core::{Fnv1a64, Replay, Setpoint, SetpointSink};
+use reprise_core::{Fnv1a64, PLANAR_PUSHER_F32, Replay, Setpoint, SetpointSink};
 use std::hint::black_box;
 
-/// One tick's work: evaluate, clamp.
+/// One tick's work: evaluate, limit.
 #[inline(never)]
 fn one_tick(replay: &mut Replay<3, 6>) -> Option<Setpoint<3>> {
     black_box(replay).tick()
@@ -32,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ],
         )?,
     };
-    let mut replay = Replay::new(&skill);
+    let mut replay = Replay::checked(&skill, &PLANAR_PUSHER_F32)?;
     let mut sink = Fnv1a64::new();
     let mut ticks = 0u32;
     while let Some(sp) = one_tick(&mut replay) {

@@ -23,8 +23,8 @@
 //! ([`encoded_len`]). A table of waypoints at the tick rate would take 1250 x 3 x 4 = 15 000 bytes.
 //!
 //! [`decode`] never panics, allocates or reads out of bounds, whatever the bytes. It checks, in this
-//! order, and reports each failure with its own [`BlobError`] variant: the length of the fixed
-//! header ([`BlobError::Truncated`]), the magic, the version, the shapes against the decoder's
+//! order, and reports each failure with its own [`BlobError`] variant: the presence of the 8-byte
+//! header (else [`BlobError::Truncated`] with the full length expected, 128 bytes for 3 x 6), the magic, the version, the shapes against the decoder's
 //! `J` and `B`, the exact length (truncated or oversized), the CRC, that every float is finite, and
 //! that every parameter is in range ([`BlobError::InvalidParameter`]). Any one flipped bit of a valid
 //! blob is therefore rejected: in the magic, version or shape bytes by those checks, anywhere else by
@@ -398,6 +398,15 @@ impl Reader<'_> {
 /// # Errors
 /// One [`BlobError`] variant per kind of defect; never panics.
 pub fn decode<const J: usize, const B: usize>(bytes: &[u8]) -> Result<SkillBlob<J, B>, BlobError> {
+    let expected = encoded_len(J, B);
+    // Without the 8 bytes of magic, version and shapes nothing can be checked: the blob is short of
+    // the full length this decoder reads (not merely of the 4 or 8 bytes it was about to read).
+    if bytes.len() < 8 {
+        return Err(BlobError::Truncated {
+            len: bytes.len(),
+            expected,
+        });
+    }
     let mut r = Reader { bytes, at: 0 };
     let magic: [u8; 4] = r.take()?;
     let [version, joints, basis, reserved] = r.take()?;
@@ -415,7 +424,6 @@ pub fn decode<const J: usize, const B: usize>(bytes: &[u8]) -> Result<SkillBlob<
             expected_basis: B,
         });
     }
-    let expected = encoded_len(J, B);
     if bytes.len() < expected {
         return Err(BlobError::Truncated {
             len: bytes.len(),
@@ -549,10 +557,20 @@ mod tests {
                 expected: 128
             })
         );
-        assert!(matches!(
-            decode::<3, 6>(&good[..5]),
-            Err(BlobError::Truncated { len: 5, .. })
-        ));
+        // Issue 10, item 13: a blob shorter than its header said "expected 4" or "expected 8".
+        for len in [0, 3, 5, 7] {
+            assert_eq!(
+                decode::<3, 6>(&good[..len]),
+                Err(BlobError::Truncated { len, expected: 128 })
+            );
+        }
+        assert_eq!(
+            decode::<1, 2>(&good[..5]),
+            Err(BlobError::Truncated {
+                len: 5,
+                expected: encoded_len(1, 2)
+            })
+        );
         let mut long = [0u8; LEN + 1];
         long[..LEN].copy_from_slice(&good);
         assert_eq!(
@@ -614,6 +632,26 @@ mod tests {
             for b in &errors[i + 1..] {
                 assert_ne!(a.code(), b.code());
             }
+        }
+    }
+
+    /// Every one of the 1024 single-bit flips and every truncation of a valid blob is refused.
+    #[test]
+    fn every_single_bit_flip_and_truncation_is_refused() {
+        let good = bytes();
+        for bit in 0..LEN * 8 {
+            let mut b = good;
+            b[bit / 8] ^= 1 << (bit % 8);
+            assert!(decode::<3, 6>(&b).is_err(), "flip of bit {bit} accepted");
+        }
+        for len in 0..LEN {
+            assert!(
+                matches!(
+                    decode::<3, 6>(&good[..len]),
+                    Err(BlobError::Truncated { expected: 128, .. })
+                ),
+                "truncation to {len} bytes"
+            );
         }
     }
 

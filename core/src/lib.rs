@@ -13,7 +13,8 @@
 //! | [`reps`] | episodic REPS: dual, weights, weighted ML update | III.B |
 //! | [`skill`] | skills and the fixed-capacity library | III |
 //! | [`blob`] | the compact binary skill blob for flash (with [`crc32`]) | — |
-//! | [`tick`] | the per-tick replay a joint controller runs, and its digest | — |
+//! | [`profile`] | the robot profile a controller checks blobs against | — |
+//! | [`tick`] | the per-tick replay a joint controller runs (limited to the profile), and its digest | — |
 //! | [`transfer`] | k-NN selection and the initial search distributions | III.C |
 //!
 //! Shapes are const generics: `J` joints, `B` basis functions per joint, `D = J B` weights (checked at
@@ -35,6 +36,7 @@ pub mod blob;
 pub mod crc32;
 pub mod gaussian;
 pub mod linalg;
+pub mod profile;
 pub mod promp;
 pub mod real;
 pub mod reps;
@@ -46,6 +48,7 @@ pub mod transfer;
 pub use basis::{Basis, BasisError};
 pub use blob::{BlobError, SkillBlob};
 pub use gaussian::{MvNormal, NotPositiveDefinite};
+pub use profile::{PLANAR_PUSHER, PLANAR_PUSHER_F32, ProfileError, RobotProfile};
 pub use promp::{JointState, ProMp, PrompError};
 pub use real::Real;
 pub use reps::{RepsError, RepsUpdate};

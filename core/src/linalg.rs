@@ -77,7 +77,7 @@ pub const FLOOR_ULPS: f64 = 8.0;
 /// of the largest entry (a covariance of 1e10 and a floor of 1e-8 in f64) vanishes, and a
 /// rank-deficient estimate is reported as not positive definite although a floor was asked for.
 pub fn effective_floor<T: Real, const N: usize>(a: &SMatrix<T, N, N>, floor: T) -> T {
-    if !(floor > T::zero()) {
+    if floor <= T::zero() {
         return floor;
     }
     let mut largest = T::zero();

@@ -2,9 +2,14 @@
 //! on the host (`reprise replay`) and on the Cortex-M4F firmware alike.
 //!
 //! Tick `k = 0, 1, …, N - 1` commands the mean movement at phase `z = (k + 1) / N`, the state to reach
-//! at the end of that tick (the convention of the host simulation, `reprise_sim::rollout`), clamped to
-//! the blob's limits. After the last tick (`z = 1`) the controller holds the last position with zero
-//! velocity ([`Replay::hold`]); before the first, it holds the clamped start `z = 0`.
+//! at the end of that tick (the convention of the host simulation, `reprise_sim::rollout`), limited to
+//! the robot profile ([`crate::profile`]; see *The limiter* below). After the last tick (`z = 1`) the
+//! controller calls [`Replay::hold`], which brings the commanded position to rest within the
+//! acceleration limit and then holds it; before the first tick, `hold` gives the start `z = 0`.
+//!
+//! [`Replay::checked`] refuses, at load, a blob that exceeds the profile ([`crate::ProfileError`]):
+//! its tick, tick count and limits, then one unclamped pass over the whole movement for the range
+//! (with the profile's tolerance) and the speed.
 //!
 //! # The maths
 //!
@@ -39,12 +44,42 @@
 //! `MIN_WIDTH` in [`crate::blob`] keeps `q^(B-1) <= exp(1/h^2)` and every intermediate inside the
 //! `f32` range, and `S(q) >= K_0 = 1`, so the division never fails.
 //!
+//! # The limiter
+//!
+//! Per joint, with the tick `dt`, the limits `[lo, hi]`, `V = vmax dt` and `A = amax dt^2` (the
+//! intersection of blob and profile for the range and `vmax`, the profile's `amax`), the replay keeps
+//! the last commanded position `p` and step `d` (the position change of the last tick). A tick's
+//! target `x` (the mean at the tick's phase) becomes the step `x - p`, limited in turn to
+//!
+//! 1. the range: `x` clamped to `[lo, hi]`;
+//! 2. rate and acceleration: `max(d - A, -V) <= step <= min(d + A, V)`;
+//! 3. braking: after the step the joint must still be able to stop inside the range with steps that
+//!    shrink by at most `A` per tick. Moving up with step `s`, the shortest stop covers
+//!    `s + (s - A) + (s - 2A) + …`, i.e. `g(s) = A (m + 1)(m / 2 + f)` with `s = (m + f) A`,
+//!    `m = floor(s / A)`; so the step is at most `g^-1(hi - p) = A m / 2 + (hi - p) / (m + 1)` with
+//!    `m` the largest integer such that `m (m + 1) / 2 <= (hi - p) / A` (one `sqrtf`, and only when
+//!    the cheap sufficient test `s (s + 2A) <= 2A (hi - p)` fails). Moving down, the same with `p - lo`.
+//!
+//! If nothing limits it, the command is exactly the mean (`x` and its analytic velocity): a feasible
+//! movement is not altered at all. Otherwise the position is `p + step` (clamped to the range, which
+//! the braking rule keeps from ever cutting in) and the velocity is the step's, `step / dt`, so
+//! position and velocity agree. In both cases a velocity pointing out of the range at a limit becomes
+//! 0 (no velocity command while the position is pinned there) and velocities are clamped to
+//! `[-vmax, vmax]`.
+//!
+//! The limiter starts from the skill's start state, position `p(0)` and step `v(0) dt` (clamped to
+//! the range, to `V` and to what can still brake inside the range), as the simulation places the arm
+//! at `q(0)` with its start velocity: the library skills of dataset B start at up to 0.49 rad/s, which
+//! from rest would be a jump of 120 rad/s² in the first tick. Bringing the arm to the start state is
+//! the controller's approach, not the replay's.
+//!
 //! # Determinism
-//! Only `+ - * /`, comparisons and libm's `expf` (bit-identical between x86-64 and the Cortex-M4F)
-//! are used, never `mul_add`; rustc does not contract `a * b + c` into a fused multiply-add on its own,
+//! Only `+ - * /`, comparisons, float-to-integer casts and libm's `expf` and `sqrtf` (bit-identical
+//! between x86-64 and the Cortex-M4F; `sqrtf` is correctly rounded) are used, never `mul_add`; rustc does not contract `a * b + c` into a fused multiply-add on its own,
 //! so host and firmware produce the same bits. The [`Fnv1a64`] digest of the setpoint stream checks it.
 
 use crate::blob::SkillBlob;
+use crate::profile::{ProfileError, RobotProfile};
 
 /// Ticks between two exact recomputations of the recurrence variable `q` (see the module docs).
 pub const RESEED: u16 = 32;
@@ -171,6 +206,176 @@ fn set_lane<const J: usize>(lanes: &mut Lanes<J>, l: usize, x: f32) {
     }
 }
 
+/// One joint's limits as the limiter uses them (see the module docs).
+#[derive(Debug, Clone, Copy)]
+struct Axis {
+    lo: f32,
+    hi: f32,
+    vmax: f32,
+    /// `V = vmax dt`, the largest step.
+    step: f32,
+    /// `A = amax dt^2`, the largest change of the step.
+    accel: f32,
+    /// The deceleration that braking plans with, `A` less two position roundings (see `room`).
+    brake_accel: f32,
+    /// `2 brake_accel`.
+    two_brake: f32,
+    /// `1 / brake_accel`.
+    inv_brake: f32,
+    /// `1 / dt`.
+    inv_dt: f32,
+    /// A bound on the rounding step of a commanded position, `epsilon max(|lo|, |hi|)`.
+    round: f32,
+}
+
+/// One joint's limiter state: the last commanded position and step.
+#[derive(Debug, Clone, Copy)]
+struct AxisState {
+    p: f32,
+    d: f32,
+}
+
+impl Axis {
+    /// Commanded positions are `f32`: every realised step is the planned one rounded to the
+    /// positions' grid (`round`), so a change of step of exactly `A` may come out up to one grid step
+    /// short, tick after tick. Braking therefore plans with `A - 2 round` (which every tick can realise
+    /// with a grid step to spare for the rounding of the position itself), and keeps `2 round` of room
+    /// from the limit.
+    fn new(lo: f32, hi: f32, vmax: f32, amax: f32, dt: f32) -> Self {
+        let accel = amax * dt * dt;
+        let round = f32::EPSILON * if -lo > hi { -lo } else { hi };
+        let reduced = accel - 2.0 * round;
+        let brake_accel = if reduced > 0.5 * accel {
+            reduced
+        } else {
+            0.5 * accel
+        };
+        Self {
+            lo,
+            hi,
+            vmax,
+            step: vmax * dt,
+            accel,
+            brake_accel,
+            two_brake: brake_accel + brake_accel,
+            inv_brake: 1.0 / brake_accel,
+            inv_dt: 1.0 / dt,
+            round,
+        }
+    }
+
+    /// The braking room: the distance `r` to the limit less two rounding steps.
+    fn room(&self, r: f32) -> f32 {
+        r - 2.0 * self.round
+    }
+
+    /// `x` clamped to the range.
+    fn clamp(&self, x: f32) -> f32 {
+        if x < self.lo {
+            self.lo
+        } else if x > self.hi {
+            self.hi
+        } else {
+            x
+        }
+    }
+
+    /// The largest step `s >= 0` from which the joint can still stop within the distance `r`
+    /// (`g^-1(r)`, see the module docs). `g^-1` is concave and piecewise linear, the minimum of its
+    /// pieces; taking the minimum over the pieces next to the computed `m` makes a rounding error in
+    /// `m` harmless.
+    fn brake(&self, r: f32) -> f32 {
+        if r <= 0.0 {
+            return 0.0;
+        }
+        let rr = r * self.inv_brake;
+        // floor of the non-negative root; `as` saturates (never panics).
+        let m = ((libm::sqrtf(8.0 * rr + 1.0) - 1.0) * 0.5) as u32;
+        let piece = |m: u32| {
+            let m = m as f32;
+            self.brake_accel * m * 0.5 + r / (m + 1.0)
+        };
+        let mut s = piece(m);
+        let above = piece(m.saturating_add(1));
+        if above < s {
+            s = above;
+        }
+        if m > 0 {
+            let below = piece(m - 1);
+            if below < s {
+                s = below;
+            }
+        }
+        s
+    }
+
+    /// One tick of the limiter: target position `x` and velocity `v` in, command out.
+    fn limit(&self, st: &mut AxisState, x: f32, v: f32) -> (f32, f32) {
+        // Plain comparisons (not f32::max/min, whose NaN rules cost instructions): the replay's
+        // values are finite by construction.
+        let xc = self.clamp(x);
+        let mut limited = xc != x;
+        let mut step = xc - st.p;
+        let lo_step = if st.d - self.accel < -self.step {
+            -self.step
+        } else {
+            st.d - self.accel
+        };
+        let hi_step = if st.d + self.accel > self.step {
+            self.step
+        } else {
+            st.d + self.accel
+        };
+        if step < lo_step {
+            step = lo_step;
+            limited = true;
+        } else if step > hi_step {
+            step = hi_step;
+            limited = true;
+        }
+        if step > 0.0 {
+            let r = self.room(self.hi - st.p);
+            if step * (step + self.two_brake) > self.two_brake * r {
+                let b = self.brake(r);
+                let b = if b < lo_step { lo_step } else { b };
+                if step > b {
+                    step = b;
+                    limited = true;
+                }
+            }
+        } else if step < 0.0 {
+            let r = self.room(st.p - self.lo);
+            if step * (step - self.two_brake) > self.two_brake * r {
+                let b = -self.brake(r);
+                let b = if b > hi_step { hi_step } else { b };
+                if step < b {
+                    step = b;
+                    limited = true;
+                }
+            }
+        }
+        let (p, mut vel) = if limited {
+            let p = self.clamp(st.p + step);
+            (p, (p - st.p) * self.inv_dt)
+        } else {
+            (x, v)
+        };
+        if (p >= self.hi && vel > 0.0) || (p <= self.lo && vel < 0.0) {
+            vel = 0.0;
+        }
+        vel = if vel > self.vmax {
+            self.vmax
+        } else if vel < -self.vmax {
+            -self.vmax
+        } else {
+            vel
+        };
+        st.d = p - st.p;
+        st.p = p;
+        (p, vel)
+    }
+}
+
 /// The replay state machine of one skill blob: `J` joints, `B` basis functions per joint.
 #[derive(Debug, Clone)]
 pub struct Replay<const J: usize, const B: usize> {
@@ -180,18 +385,20 @@ pub struct Replay<const J: usize, const B: usize> {
     alpha: f32,
     /// `exp(alpha)`.
     rho: f32,
-    position_limits: [[f32; 2]; J],
-    velocity_limits: [f32; J],
+    axes: [Axis; J],
+    state: [AxisState; J],
+    /// The start position `p(0)`, clamped to the range.
+    start: [f32; J],
     ticks: u16,
     next: u16,
     q: f32,
-    /// `q` of the last evaluated tick (1, i.e. `z = 0`, before the first).
-    last_q: f32,
 }
 
 impl<const J: usize, const B: usize> Replay<J, B> {
-    /// Precompute the coefficients of `blob` (`B + 1` `expf` calls, once).
-    pub fn new(blob: &SkillBlob<J, B>) -> Self {
+    /// Precompute the coefficients of `blob` (`B + 1` `expf` calls, once) and the limiter of
+    /// `profile` (the intersection of the blob's range and velocity limits with the profile's, the
+    /// profile's acceleration and tick). No plausibility check: see [`Replay::checked`].
+    pub fn new(blob: &SkillBlob<J, B>, profile: &RobotProfile<f32, J>) -> Self {
         let h = blob.width();
         let inv_h2 = 1.0 / (h * h);
         let last = (B - 1) as f32;
@@ -217,17 +424,111 @@ impl<const J: usize, const B: usize> Replay<J, B> {
             }
         }
         let alpha = spacing * inv_h2 / f32::from(blob.ticks());
-        Self {
+        let dt = profile.tick_s();
+        let mut axes = [Axis::new(0.0, 0.0, 1.0, 1.0, dt); J];
+        for (j, axis) in axes.iter_mut().enumerate() {
+            let (b, p) = (blob.position_limits()[j], profile.position_limits[j]);
+            let lo = if b[0] > p[0] { b[0] } else { p[0] };
+            let hi = if b[1] < p[1] { b[1] } else { p[1] };
+            let (bv, pv) = (blob.velocity_limits()[j], profile.max_speed[j]);
+            let vmax = if bv < pv { bv } else { pv };
+            *axis = Axis::new(lo, hi, vmax, profile.max_acceleration[j], dt);
+        }
+        let mut replay = Self {
             coef,
             alpha,
             rho: libm::expf(alpha),
-            position_limits: *blob.position_limits(),
-            velocity_limits: *blob.velocity_limits(),
+            axes,
+            state: [AxisState { p: 0.0, d: 0.0 }; J],
+            start: [0.0; J],
             ticks: blob.ticks(),
             next: 0,
             q: 1.0,
-            last_q: 1.0,
+        };
+        // The start state: p(0) and the step v(0) dt, clamped to the range and to what can stop.
+        let s0 = replay.evaluate(1.0);
+        for (j, ((axis, st), start)) in replay
+            .axes
+            .iter()
+            .zip(replay.state.iter_mut())
+            .zip(replay.start.iter_mut())
+            .enumerate()
+        {
+            let p = axis.clamp(s0.position[j]);
+            let mut d = s0.velocity[j] * dt;
+            d = if d > axis.step {
+                axis.step
+            } else if d < -axis.step {
+                -axis.step
+            } else {
+                d
+            };
+            let up = axis.brake(axis.room(axis.hi - p));
+            let down = -axis.brake(axis.room(p - axis.lo));
+            d = if d > up {
+                up
+            } else if d < down {
+                down
+            } else {
+                d
+            };
+            *st = AxisState { p, d };
+            *start = p;
         }
+        replay
+    }
+
+    /// [`Replay::new`] after checking `blob` against `profile`: the header checks
+    /// ([`RobotProfile::check_header`]), then one unclamped pass over the movement, sample `n = 0 … N`
+    /// at phase `z = n / N`: every position within the range widened by the profile's
+    /// `range_tolerance` and every speed at most the profile's `max_speed`. Costs `N + 1` evaluations.
+    ///
+    /// # Errors
+    /// The first [`ProfileError`] found (joints in index order, samples in time order).
+    pub fn checked(
+        blob: &SkillBlob<J, B>,
+        profile: &RobotProfile<f32, J>,
+    ) -> Result<Self, ProfileError> {
+        profile.check_header(blob)?;
+        let mut pass = Self::new(blob, profile);
+        let tol = profile.range_tolerance;
+        let check = |n: u16, sp: &Setpoint<J>| {
+            let time_s = f32::from(n) * profile.tick_s();
+            for (joint, ((p, v), (lim, vmax))) in sp
+                .position
+                .iter()
+                .zip(&sp.velocity)
+                .zip(profile.position_limits.iter().zip(&profile.max_speed))
+                .enumerate()
+            {
+                if !(*p >= lim[0] - tol && *p <= lim[1] + tol) {
+                    return Err(ProfileError::OutOfRange {
+                        joint,
+                        time_s,
+                        position: *p,
+                        min: lim[0],
+                        max: lim[1],
+                        tolerance: tol,
+                    });
+                }
+                if v.abs() > *vmax {
+                    return Err(ProfileError::TooFast {
+                        joint,
+                        time_s,
+                        speed: v.abs(),
+                        max: *vmax,
+                    });
+                }
+            }
+            Ok(())
+        };
+        check(0, &pass.evaluate(1.0))?;
+        let mut n = 0u16;
+        while let Some(sp) = pass.tick_unclamped() {
+            n += 1;
+            check(n, &sp)?;
+        }
+        Ok(Self::new(blob, profile))
     }
 
     /// Ticks `N` of the movement.
@@ -245,7 +546,13 @@ impl<const J: usize, const B: usize> Replay<J, B> {
         self.next >= self.ticks
     }
 
-    /// The unclamped mean setpoint of the next tick, advancing the replay; `None` after the last tick.
+    /// `true` when the last command left every joint at rest (its last step was 0).
+    pub fn at_rest(&self) -> bool {
+        self.state.iter().all(|s| s.d == 0.0)
+    }
+
+    /// The unclamped mean setpoint of the next tick, advancing the replay without the limiter; `None`
+    /// after the last tick. For accuracy tests and the load-time check, not for a controller.
     pub fn tick_unclamped(&mut self) -> Option<Setpoint<J>> {
         if self.next >= self.ticks {
             return None;
@@ -255,7 +562,6 @@ impl<const J: usize, const B: usize> Replay<J, B> {
         }
         let q = self.q;
         let out = self.evaluate(q);
-        self.last_q = q;
         self.q = q * self.rho;
         self.next += 1;
         Some(out)
@@ -284,51 +590,48 @@ impl<const J: usize, const B: usize> Replay<J, B> {
         out
     }
 
-    /// The clamped setpoint of the next tick, advancing the replay; `None` after the last tick
-    /// (then command [`Replay::hold`]).
-    ///
-    /// Positions are clamped to `[min_j, max_j]`; at a clamped limit a velocity pointing further out
-    /// becomes 0; velocities are then clamped to `[-vmax_j, vmax_j]`.
+    /// The limited setpoint of the next tick, advancing the replay; `None` after the last tick
+    /// (then command [`Replay::hold`]). See the module docs for the limiter.
     pub fn tick(&mut self) -> Option<Setpoint<J>> {
         let sp = self.tick_unclamped()?;
-        Some(self.clamp(sp))
+        Some(self.limit(&sp))
     }
 
-    fn clamp(&self, mut sp: Setpoint<J>) -> Setpoint<J> {
-        for (((p, v), lim), vmax) in sp
-            .position
-            .iter_mut()
-            .zip(sp.velocity.iter_mut())
-            .zip(&self.position_limits)
-            .zip(&self.velocity_limits)
+    /// Run the limiter on one target setpoint.
+    fn limit(&mut self, target: &Setpoint<J>) -> Setpoint<J> {
+        let mut out = *target;
+        for (((axis, st), p), v) in self
+            .axes
+            .iter()
+            .zip(self.state.iter_mut())
+            .zip(out.position.iter_mut())
+            .zip(out.velocity.iter_mut())
         {
-            // Plain comparisons (not f32::max/min, whose NaN rules cost instructions): the replay's
-            // values are finite by construction.
-            if *p < lim[0] {
-                *p = lim[0];
-                *v = if *v < 0.0 { 0.0 } else { *v };
-            } else if *p > lim[1] {
-                *p = lim[1];
-                *v = if *v > 0.0 { 0.0 } else { *v };
-            }
-            *v = if *v > *vmax {
-                *vmax
-            } else if *v < -*vmax {
-                -*vmax
-            } else {
-                *v
+            (*p, *v) = axis.limit(st, *p, *v);
+        }
+        out
+    }
+
+    /// The setpoint to command when there is no tick to evaluate. Before the first tick: the start
+    /// position (clamped to the range) with zero velocity. After a tick (at the end of the movement,
+    /// or to stop it early): the limiter with the last position as target and zero velocity, so the
+    /// joints decelerate within the acceleration limit (overshooting the last position by at most
+    /// `v^2 / (2 amax)` plus a step) and then hold still ([`Replay::at_rest`]). Call it once per tick.
+    pub fn hold(&mut self) -> Setpoint<J> {
+        if self.next == 0 {
+            return Setpoint {
+                position: self.start,
+                velocity: [0.0; J],
             };
         }
-        sp
-    }
-
-    /// The setpoint to hold when there is no tick to evaluate: the last commanded position (before
-    /// the first tick, the clamped start) with zero velocity. Recomputed, so it costs one evaluation.
-    pub fn hold(&self) -> Setpoint<J> {
-        Setpoint {
-            position: self.clamp(self.evaluate(self.last_q)).position,
+        let mut target = Setpoint {
+            position: [0.0; J],
             velocity: [0.0; J],
+        };
+        for (x, st) in target.position.iter_mut().zip(&self.state) {
+            *x = st.p;
         }
+        self.limit(&target)
     }
 
     /// Run every remaining tick into `sink`; returns the number of ticks run.
@@ -342,19 +645,53 @@ impl<const J: usize, const B: usize> Replay<J, B> {
     }
 }
 
-/// The digest of a whole replay of `blob` (what `reprise replay --digest` and the firmware print).
-pub fn digest<const J: usize, const B: usize>(blob: &SkillBlob<J, B>) -> u64 {
+/// The digest of a whole replay of `blob` under `profile` (what `reprise replay --digest` and the
+/// firmware print): the movement's ticks only, not the hold.
+pub fn digest<const J: usize, const B: usize>(
+    blob: &SkillBlob<J, B>,
+    profile: &RobotProfile<f32, J>,
+) -> u64 {
     let mut sink = Fnv1a64::new();
-    Replay::new(blob).run(&mut sink);
+    Replay::new(blob, profile).run(&mut sink);
     sink.digest()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::profile::PLANAR_PUSHER_F32;
     use crate::{Basis, promp};
     use nalgebra::SVector;
     use proptest::prelude::*;
+
+    /// A profile so wide that nothing is ever limited (for the accuracy tests of the evaluation).
+    const WIDE: RobotProfile<f32, 3> = RobotProfile {
+        position_limits: [[-1e3, 1e3]; 3],
+        max_speed: [1e3; 3],
+        max_acceleration: [1e6; 3],
+        range_tolerance: 0.0,
+        tick_us: 4000,
+        max_ticks: u16::MAX,
+    };
+
+    /// A typical skill (peak speed 0.58 rad/s, inside the pusher's range).
+    const TYPICAL: [[f32; 6]; 3] = [
+        [0.0, 0.4, 0.9, 1.2, 1.0, 0.8],
+        [0.0, -0.3, -0.8, -1.1, -1.3, -1.2],
+        [0.0, 0.2, -0.2, 0.5, 0.9, 1.4],
+    ];
+
+    fn pusher_blob(width: f32, velocity_limit: f32, weights: [[f32; 6]; 3]) -> SkillBlob<3, 6> {
+        SkillBlob::new(
+            width,
+            4000,
+            1250,
+            PLANAR_PUSHER_F32.position_limits,
+            [velocity_limit; 3],
+            weights,
+        )
+        .unwrap()
+    }
 
     /// Largest |error| of positions and velocities against the f64 direct evaluation, and the peak
     /// speed of the exact movement.
@@ -371,7 +708,7 @@ mod tests {
             SkillBlob::<3, 6>::new(width as f32, 4000, 1250, [[-1e3, 1e3]; 3], [1e3; 3], w32)
                 .unwrap();
         let basis = Basis::<f64, 6>::new(f64::from(width as f32), 5.0).unwrap();
-        let mut r = Replay::new(&blob);
+        let mut r = Replay::new(&blob, &WIDE);
         let (mut ep, mut ev, mut peak) = (0.0f64, 0.0f64, 0.0f64);
         for n in 0..1250 {
             let sp = r.tick_unclamped().unwrap();
@@ -399,24 +736,278 @@ mod tests {
         assert!(ev < 1e-5, "velocity error {ev:e}");
     }
 
-    #[test]
-    fn clamps_and_holds() {
-        let blob =
-            SkillBlob::<1, 2>::new(0.5, 1000, 10, [[-0.5, 0.5]], [0.1], [[0.0, 2.0]]).unwrap();
-        let mut r = Replay::new(&blob);
-        // Start: z = 0, weights 0 and 2 with width 0.5: psi_0 = 1 / (1 + exp(-2)).
-        let start = 2.0 * (-2.0f32).exp() / (1.0 + (-2.0f32).exp());
-        assert!((r.hold().position[0] - start).abs() < 1e-6);
-        assert_eq!(r.hold().velocity, [0.0]);
-        let mut n = 0;
-        while let Some(sp) = r.tick() {
-            assert!(sp.position[0] <= 0.5 && sp.velocity[0].abs() <= 0.1);
+    /// The limited replay's emitted commands, checked tick by tick against the limiter's bounds, for
+    /// the movement and then the hold until the joints are at rest. Differences are taken in `f64`
+    /// from the emitted `f32` positions; `slack` allows their rounding (4 ulps of the largest
+    /// position). Returns the number of ticks whose command differs from the unclamped mean.
+    fn check_bounds(
+        blob: &SkillBlob<3, 6>,
+        profile: &RobotProfile<f32, 3>,
+    ) -> Result<usize, std::string::String> {
+        let mut r = Replay::new(blob, profile);
+        let mut mean = Replay::new(blob, profile);
+        let dt = f64::from(profile.tick_s());
+        let mut prev: [f64; 3] = core::array::from_fn(|j| f64::from(r.state[j].p));
+        let mut step: [f64; 3] = core::array::from_fn(|j| f64::from(r.state[j].d));
+        let slack = 4.0 * f64::from(f32::EPSILON) * 2.7;
+        let mut altered = 0;
+        let mut n = 0u32;
+        loop {
+            let (sp, holding) = match r.tick() {
+                Some(sp) => {
+                    if Some(sp) != mean.tick_unclamped() {
+                        altered += 1;
+                    }
+                    (sp, false)
+                }
+                None => (r.hold(), true),
+            };
+            for j in 0..3 {
+                let a = &r.axes[j];
+                let (p, v) = (f64::from(sp.position[j]), f64::from(sp.velocity[j]));
+                let (lo, hi) = (f64::from(a.lo), f64::from(a.hi));
+                let d = p - prev[j];
+                if !(lo..=hi).contains(&p) {
+                    return Err(std::format!(
+                        "tick {n} joint {j}: position {p} outside [{lo}, {hi}]"
+                    ));
+                }
+                if d.abs() > f64::from(a.step) + slack {
+                    return Err(std::format!(
+                        "tick {n} joint {j}: step {d:e} > {:e}",
+                        a.step
+                    ));
+                }
+                if (d - step[j]).abs() > f64::from(a.accel) + slack {
+                    return Err(std::format!(
+                        "tick {n} joint {j}: step change {:e} > {:e}",
+                        d - step[j],
+                        a.accel
+                    ));
+                }
+                if (p >= hi && v > 0.0) || (p <= lo && v < 0.0) {
+                    return Err(std::format!(
+                        "tick {n} joint {j}: velocity {v} points out at {p}"
+                    ));
+                }
+                if v.abs() > f64::from(a.vmax) {
+                    return Err(std::format!(
+                        "tick {n} joint {j}: velocity {v} > {}",
+                        a.vmax
+                    ));
+                }
+                if holding && v != 0.0 && (v * dt - d).abs() > slack {
+                    return Err(std::format!(
+                        "tick {n} joint {j}: hold velocity {v} != step / dt"
+                    ));
+                }
+                prev[j] = p;
+                step[j] = d;
+            }
             n += 1;
+            if holding && r.at_rest() {
+                return Ok(altered);
+            }
+            if n > u32::from(blob.ticks()) + 5000 {
+                return Err(std::format!("not at rest {n} ticks after the start"));
+            }
         }
-        assert_eq!(n, 10);
-        assert_eq!(r.hold().position, [0.5]);
-        assert_eq!(r.hold().velocity, [0.0]);
+    }
+
+    /// Whether the unclamped movement keeps every bound of `profile` with a margin of 5 %, and can
+    /// brake 1 mrad short of the limits from every tick (in `f64`, from the `f32` stream).
+    fn feasible(blob: &SkillBlob<3, 6>, profile: &RobotProfile<f32, 3>) -> bool {
+        let mut r = Replay::new(blob, profile);
+        let s0 = r.evaluate(1.0);
+        let mut prev: [f64; 3] = core::array::from_fn(|j| f64::from(s0.position[j]));
+        let mut step: [f64; 3] =
+            core::array::from_fn(|j| f64::from(s0.velocity[j] * profile.tick_s()));
+        while let Some(sp) = r.tick_unclamped() {
+            for j in 0..3 {
+                let a = &r.axes[j];
+                let (p, v) = (f64::from(sp.position[j]), f64::from(sp.velocity[j]));
+                let d = p - prev[j];
+                let (big_a, big_v) = (f64::from(a.accel), f64::from(a.step));
+                let stop = |mut s: f64| {
+                    let mut c = 0.0;
+                    while s > 0.0 {
+                        s -= big_a;
+                        c += s.max(0.0);
+                    }
+                    c
+                };
+                let ok = p + stop(d) <= f64::from(a.hi) - 1e-3
+                    && p - stop(-d) >= f64::from(a.lo) + 1e-3
+                    && d.abs() <= 0.95 * big_v
+                    && (d - step[j]).abs() <= 0.95 * big_a
+                    && v.abs() <= 0.95 * f64::from(a.vmax);
+                if !ok {
+                    return false;
+                }
+                prev[j] = p;
+                step[j] = d;
+            }
+        }
+        true
+    }
+
+    /// Issue 10, item 2: with a velocity limit of 0.2 rad/s the positions of this skill (peak speed
+    /// 0.58 rad/s) used to move at up to 0.58 rad/s (only the velocity feed-forward was clamped).
+    #[test]
+    fn position_setpoints_obey_the_velocity_limit() {
+        let blob = pusher_blob(0.2, 0.2, TYPICAL);
+        let mut r = Replay::new(&blob, &PLANAR_PUSHER_F32);
+        let mut prev = r.hold().position;
+        let mut fastest = 0.0f32;
+        while let Some(sp) = r.tick() {
+            for j in 0..3 {
+                fastest = fastest.max((sp.position[j] - prev[j]).abs() / 0.004);
+                assert!(sp.velocity[j].abs() <= 0.2);
+            }
+            prev = sp.position;
+        }
+        assert!(fastest <= 0.2 + 1e-4, "positions moved at {fastest} rad/s");
+        assert!(check_bounds(&blob, &PLANAR_PUSHER_F32).unwrap() > 0);
+    }
+
+    /// Issue 10, item 2: large weights (positions far outside the range, 680 rad/s) stay in the range,
+    /// within the rate and acceleration bounds, and are refused by `checked`.
+    #[test]
+    fn wild_weights_stay_within_every_bound() {
+        let w = [[300.0, -300.0, 300.0, -300.0, 300.0, -300.0]; 3];
+        let blob = pusher_blob(0.15, 3.0, w);
+        assert!(check_bounds(&blob, &PLANAR_PUSHER_F32).unwrap() > 1000);
+        assert!(matches!(
+            Replay::checked(&blob, &PLANAR_PUSHER_F32),
+            Err(ProfileError::OutOfRange { .. })
+        ));
+    }
+
+    #[test]
+    fn the_hold_starts_at_the_start_and_ends_at_rest() {
+        let blob = pusher_blob(0.2, 3.0, TYPICAL);
+        let mut r = Replay::new(&blob, &PLANAR_PUSHER_F32);
+        let start = r.hold();
+        assert_eq!(start.velocity, [0.0; 3]);
+        assert_eq!(
+            r.hold(),
+            start,
+            "hold before the first tick changes nothing"
+        );
+        let s0 = r.evaluate(1.0);
+        for j in 0..3 {
+            assert_eq!(start.position[j], r.axes[j].clamp(s0.position[j]));
+        }
+        let mut last = start;
+        while let Some(sp) = r.tick() {
+            last = sp;
+        }
+        // The typical skill ends moving (0.29 rad/s on joint 2): the hold brakes, then holds still.
+        let mut held = 0;
+        let mut sp = r.hold();
+        while !r.at_rest() {
+            sp = r.hold();
+            held += 1;
+            assert!(held < 200);
+        }
+        assert!(held > 1);
+        assert_eq!(sp.velocity, [0.0; 3]);
+        assert_eq!(r.hold(), sp);
+        for j in 0..3 {
+            assert!((sp.position[j] - last.position[j]).abs() < 0.02);
+        }
         assert!(r.tick().is_none());
+    }
+
+    /// Issue 10, item 1: a CRC-valid blob whose limits, tick, tick count or weights exceed the robot
+    /// profile used to be replayed as given (limits of +-3.4e38 commanded tens of thousands of rad).
+    #[test]
+    fn checked_refuses_blobs_beyond_the_profile() {
+        let p = &PLANAR_PUSHER_F32;
+        let ok = pusher_blob(0.2, 3.0, TYPICAL);
+        assert!(Replay::checked(&ok, p).is_ok());
+        let with = |tick_us, ticks, limits, velocity, weights| {
+            SkillBlob::<3, 6>::new(0.2, tick_us, ticks, limits, velocity, weights).unwrap()
+        };
+        let lim = p.position_limits;
+        let refused = |b: SkillBlob<3, 6>| Replay::checked(&b, p).err().map(|e| e.code());
+        assert_eq!(refused(with(1, 1250, lim, [3.0; 3], TYPICAL)), Some(11));
+        assert_eq!(refused(with(4000, 2501, lim, [3.0; 3], TYPICAL)), Some(12));
+        let huge = [[-3.4e38, 3.4e38]; 3];
+        assert_eq!(refused(with(4000, 1250, huge, [3.0; 3], TYPICAL)), Some(13));
+        assert_eq!(
+            refused(with(4000, 1250, lim, [3.4e38; 3], TYPICAL)),
+            Some(14)
+        );
+        assert_eq!(
+            refused(with(4000, 1250, lim, [3.0; 3], [[100.0; 6]; 3])),
+            Some(15)
+        );
+        // 2.1 rad is just outside joint 0's range plus the tolerance; 2.04 just inside.
+        assert_eq!(
+            refused(with(4000, 1250, lim, [3.0; 3], [[2.1; 6]; 3])),
+            Some(15)
+        );
+        assert_eq!(
+            refused(with(4000, 1250, lim, [3.0; 3], [[2.04; 6]; 3])),
+            None
+        );
+        // The typical skill in 0.5 s instead of 5 s: 5.8 rad/s.
+        assert_eq!(refused(with(4000, 125, lim, [3.0; 3], TYPICAL)), Some(16));
+        // Joint 0 starts at its limit of 2 rad and rises to 2.2 rad in the middle of the movement.
+        let bump = [[2.0, 2.0, 2.3, 2.3, 2.0, 2.0], [0.0; 6], [0.0; 6]];
+        let err = Replay::checked(&with(4000, 1250, lim, [3.0; 3], bump), p).unwrap_err();
+        assert!(
+            matches!(err, ProfileError::OutOfRange { joint: 0, time_s, position, .. }
+                if time_s > 0.2 && time_s < 2.5 && position > 2.05 && position < 2.06),
+            "{err:?}"
+        );
+        assert!(
+            std::format!("{err}").starts_with("joint 0 at t = "),
+            "{err}"
+        );
+        // Whatever the blob's limits, the replay commands the profile's range.
+        let mut r = Replay::new(&with(4000, 1250, huge, [3.4e38; 3], [[100.0; 6]; 3]), p);
+        while let Some(sp) = r.tick() {
+            for j in 0..3 {
+                assert!(sp.position[j] >= lim[j][0] && sp.position[j] <= lim[j][1]);
+                assert!(sp.velocity[j].abs() <= 3.0);
+            }
+        }
+    }
+
+    /// The braking bound `g^-1` against the step-by-step stopping distance it inverts.
+    #[test]
+    fn brake_inverts_the_stopping_distance() {
+        let a = Axis::new(-2.0, 2.0, 3.0, 3.0, 0.004);
+        for i in 0..2000 {
+            let r = 1e-7 * 1.01f32.powi(i);
+            let s = a.brake(r);
+            // Stopping from step s: s, s - A, s - 2A, ... (while positive).
+            let mut covered = 0.0f64;
+            let mut d = f64::from(s);
+            while d > 0.0 {
+                covered += d;
+                d -= f64::from(a.brake_accel);
+            }
+            assert!(
+                covered <= f64::from(r) * (1.0 + 1e-5) + 1e-12,
+                "r {r:e}: {covered:e}"
+            );
+            let d2 = f64::from(s) * 1.001 + 1e-9;
+            let mut covered2 = 0.0f64;
+            let mut d = d2;
+            while d > 0.0 {
+                covered2 += d;
+                d -= f64::from(a.brake_accel);
+            }
+            assert!(
+                covered2 > f64::from(r),
+                "r {r:e}: brake {s:e} is not the largest step"
+            );
+        }
+        assert_eq!(a.brake(0.0), 0.0);
+        assert_eq!(a.brake(-1.0), 0.0);
     }
 
     #[test]
@@ -425,6 +1016,43 @@ mod tests {
         let mut h = Fnv1a64::new();
         h.write(b"a");
         assert_eq!(h.digest(), 0xaf63_dc4c_8601_ec8c);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 512,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(10),
+            ..ProptestConfig::default()
+        })]
+        /// Issue 10, item 2: whatever the weights (here +-5 rad, far outside the range, and speeds
+        /// far above the limit) and the blob's velocity limit, every command stays in the range,
+        /// within the rate and acceleration bounds, with no outward velocity at a limit, through the
+        /// movement and the hold until rest.
+        #[test]
+        fn the_limiter_keeps_every_bound(
+            w in proptest::array::uniform3(proptest::array::uniform6(-5.0f32..5.0)),
+            width in 0.15f32..0.4,
+            velocity_limit in 0.2f32..3.0,
+        ) {
+            let blob = pusher_blob(width, velocity_limit, w);
+            if let Err(e) = check_bounds(&blob, &PLANAR_PUSHER_F32) {
+                prop_assert!(false, "{}", e);
+            }
+        }
+
+        /// Issue 10, item 2: a movement that keeps every bound with a margin of 5 % (and 1 mrad of
+        /// braking room from the limits) is commanded exactly as the unclamped mean, bit for bit.
+        #[test]
+        fn a_feasible_movement_is_not_altered(
+            centre in proptest::array::uniform3(-1.0f32..1.0),
+            offsets in proptest::array::uniform3(proptest::array::uniform6(-0.4f32..0.4)),
+            width in 0.2f32..0.4,
+        ) {
+            let w: [[f32; 6]; 3] = core::array::from_fn(|j| core::array::from_fn(|b| centre[j] + offsets[j][b]));
+            let blob = pusher_blob(width, 3.0, w);
+            prop_assert!(feasible(&blob, &PLANAR_PUSHER_F32), "the generator made an infeasible movement");
+            prop_assert_eq!(check_bounds(&blob, &PLANAR_PUSHER_F32), Ok(0));
+        }
     }
 
     proptest! {
@@ -445,5 +1073,6 @@ mod tests {
             prop_assert!(ep < 1e-5, "position error {:e}", ep);
             prop_assert!(ev < 1e-5 * peak.max(1.0), "velocity error {:e}, peak speed {:e}", ev, peak);
         }
+
     }
 }
