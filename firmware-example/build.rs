@@ -1,8 +1,10 @@
-//! Puts `memory.x` on the linker's search path and copies the skill blob that the firmware embeds
-//! into `OUT_DIR/skill.bin`.
+//! Puts `memory.x` on the linker's search path, copies the skill blob that the firmware embeds into
+//! `OUT_DIR/skill.bin` and writes `OUT_DIR/tick_work.rs` (the watchdog test's injected work).
 //!
 //! The blob is `skill.bin` beside this file, or the file named by the environment variable
-//! `REPRISE_BLOB` at build time (`cargo xtask qemu` uses it for the corrupted-blob run).
+//! `REPRISE_BLOB` at build time (`cargo xtask qemu` uses it for the corrupted and implausible blobs).
+//! `REPRISE_TICK_WORK=<cycles>` makes every tick burn that many extra cycles (default 0; `cargo xtask
+//! qemu` uses it to check that overrunning ticks trip the watchdog).
 
 use std::path::PathBuf;
 use std::{env, fs};
@@ -21,6 +23,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     fs::copy(&blob, out.join("skill.bin"))
         .map_err(|e| format!("cannot copy the skill blob {}: {e}", blob.display()))?;
     println!("cargo:rerun-if-env-changed=REPRISE_BLOB");
+
+    let work: u32 = match env::var("REPRISE_TICK_WORK") {
+        Ok(v) => v
+            .trim()
+            .parse()
+            .map_err(|e| format!("REPRISE_TICK_WORK={v:?} is not a cycle count: {e}"))?,
+        Err(_) => 0,
+    };
+    fs::write(
+        out.join("tick_work.rs"),
+        format!(
+            "/// Busy cycles added to every tick (`REPRISE_TICK_WORK` at build time; 0 normally).\n\
+             pub const INJECTED_TICK_WORK: u32 = {work};\n"
+        ),
+    )?;
+    println!("cargo:rerun-if-env-changed=REPRISE_TICK_WORK");
     println!("cargo:rerun-if-changed={}", blob.display());
     Ok(())
 }

@@ -266,6 +266,19 @@ impl ProfileError {
     }
 }
 
+/// A limit for a message: plain below 1e6 in magnitude (`2.7`), in exponent form beyond (`3.4e38`).
+struct Num(f32);
+
+impl core::fmt::Display for Num {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if self.0.abs() < 1e6 {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 impl core::fmt::Display for ProfileError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
@@ -290,13 +303,16 @@ impl core::fmt::Display for ProfileError {
                 profile_max,
             } => write!(
                 f,
-                "joint {joint}: the blob's limits [{min}, {max}] rad reach beyond the robot's \
-                 [{profile_min}, {profile_max}] rad"
+                "joint {joint}: the blob's limits [{}, {}] rad reach beyond the robot's \
+                 [{profile_min}, {profile_max}] rad",
+                Num(*min),
+                Num(*max)
             ),
             Self::VelocityLimit { joint, limit, max } => write!(
                 f,
-                "joint {joint}: the blob's velocity limit {limit} rad/s exceeds the robot's max \
-                 speed {max} rad/s"
+                "joint {joint}: the blob's velocity limit {} rad/s exceeds the robot's max \
+                 speed {max} rad/s",
+                Num(*limit)
             ),
             Self::OutOfRange {
                 joint,
@@ -307,8 +323,9 @@ impl core::fmt::Display for ProfileError {
                 tolerance,
             } => write!(
                 f,
-                "joint {joint} at t = {time_s:.3} s: the mean trajectory is at {position:.4} rad, \
-                 outside the robot's range [{min}, {max}] rad by more than {tolerance} rad"
+                "joint {joint} at t = {time_s:.3} s: the mean trajectory is at {} rad, outside \
+                 the robot's range [{min}, {max}] rad by more than {tolerance} rad",
+                Num(*position)
             ),
             Self::TooFast {
                 joint,
@@ -317,8 +334,9 @@ impl core::fmt::Display for ProfileError {
                 max,
             } => write!(
                 f,
-                "joint {joint} at t = {time_s:.3} s: the mean trajectory moves at {speed:.4} rad/s, \
-                 above the robot's max speed {max} rad/s"
+                "joint {joint} at t = {time_s:.3} s: the mean trajectory moves at {} rad/s, above \
+                 the robot's max speed {max} rad/s",
+                Num(*speed)
             ),
         }
     }
@@ -344,6 +362,34 @@ mod tests {
         let mut bad = PLANAR_PUSHER_F32;
         bad.max_speed[0] = f32::INFINITY;
         assert!(!bad.is_valid());
+    }
+
+    #[test]
+    fn messages_name_the_joint_the_time_and_the_value() {
+        let e = ProfileError::OutOfRange {
+            joint: 2,
+            time_s: 2.104,
+            position: -2.825,
+            min: -2.7,
+            max: 2.7,
+            tolerance: 0.05,
+        };
+        assert_eq!(
+            std::format!("{e}"),
+            "joint 2 at t = 2.104 s: the mean trajectory is at -2.825 rad, outside the robot's \
+             range [-2.7, 2.7] rad by more than 0.05 rad"
+        );
+        let e = ProfileError::PositionLimits {
+            joint: 0,
+            min: -3.4e38,
+            max: 3.4e38,
+            profile_min: -2.0,
+            profile_max: 2.0,
+        };
+        assert_eq!(
+            std::format!("{e}"),
+            "joint 0: the blob's limits [-3.4e38, 3.4e38] rad reach beyond the robot's [-2, 2] rad"
+        );
     }
 
     #[test]

@@ -224,8 +224,10 @@ struct Axis {
     inv_brake: f32,
     /// `1 / dt`.
     inv_dt: f32,
-    /// A bound on the rounding step of a commanded position, `epsilon max(|lo|, |hi|)`.
-    round: f32,
+    /// `hi - 2 round` and `lo + 2 round`, with `round = epsilon max(|lo|, |hi|)` a bound on the
+    /// rounding step of a commanded position: the braking room is measured to these (see `new`).
+    hi_room: f32,
+    lo_room: f32,
 }
 
 /// One joint's limiter state: the last commanded position and step.
@@ -260,13 +262,9 @@ impl Axis {
             two_brake: brake_accel + brake_accel,
             inv_brake: 1.0 / brake_accel,
             inv_dt: 1.0 / dt,
-            round,
+            hi_room: hi - 2.0 * round,
+            lo_room: lo + 2.0 * round,
         }
-    }
-
-    /// The braking room: the distance `r` to the limit less two rounding steps.
-    fn room(&self, r: f32) -> f32 {
-        r - 2.0 * self.round
     }
 
     /// `x` clamped to the range.
@@ -309,70 +307,105 @@ impl Axis {
         s
     }
 
-    /// One tick of the limiter: target position `x` and velocity `v` in, command out.
-    fn limit(&self, st: &mut AxisState, x: f32, v: f32) -> (f32, f32) {
+    /// The bounds of the next step from the last step `d`: `max(d - A, -V)`, `min(d + A, V)`.
+    fn step_bounds(&self, d: f32) -> (f32, f32) {
         // Plain comparisons (not f32::max/min, whose NaN rules cost instructions): the replay's
         // values are finite by construction.
-        let xc = self.clamp(x);
-        let mut limited = xc != x;
-        let mut step = xc - st.p;
-        let lo_step = if st.d - self.accel < -self.step {
+        let lo = if d - self.accel < -self.step {
             -self.step
         } else {
-            st.d - self.accel
+            d - self.accel
         };
-        let hi_step = if st.d + self.accel > self.step {
+        let hi = if d + self.accel > self.step {
             self.step
         } else {
-            st.d + self.accel
+            d + self.accel
         };
-        if step < lo_step {
-            step = lo_step;
-            limited = true;
-        } else if step > hi_step {
-            step = hi_step;
-            limited = true;
-        }
+        (lo, hi)
+    }
+
+    /// Whether the joint can still stop inside the range after `step` from `p`: the cheap sufficient
+    /// test `s (s + 2A) <= 2A r`, and only when it fails the exact `s <= g^-1(r)`.
+    fn can_stop(&self, p: f32, step: f32) -> bool {
         if step > 0.0 {
-            let r = self.room(self.hi - st.p);
-            if step * (step + self.two_brake) > self.two_brake * r {
-                let b = self.brake(r);
-                let b = if b < lo_step { lo_step } else { b };
-                if step > b {
-                    step = b;
-                    limited = true;
-                }
-            }
-        } else if step < 0.0 {
-            let r = self.room(st.p - self.lo);
-            if step * (step - self.two_brake) > self.two_brake * r {
-                let b = -self.brake(r);
-                let b = if b > hi_step { hi_step } else { b };
-                if step < b {
-                    step = b;
-                    limited = true;
-                }
-            }
-        }
-        let (p, mut vel) = if limited {
-            let p = self.clamp(st.p + step);
-            (p, (p - st.p) * self.inv_dt)
+            let r = self.hi_room - p;
+            step * (step + self.two_brake) <= self.two_brake * r || step <= self.brake(r)
         } else {
-            (x, v)
-        };
-        if (p >= self.hi && vel > 0.0) || (p <= self.lo && vel < 0.0) {
-            vel = 0.0;
+            let r = p - self.lo_room;
+            step * (step - self.two_brake) <= self.two_brake * r || -step <= self.brake(r)
         }
-        vel = if vel > self.vmax {
-            self.vmax
-        } else if vel < -self.vmax {
-            -self.vmax
+    }
+
+    /// One tick of the limiter: target position `x` and velocity `v` in, command out.
+    fn limit(&self, st: &mut AxisState, x: f32, v: f32) -> (f32, f32) {
+        let (lo_step, hi_step) = self.step_bounds(st.d);
+        let step = x - st.p;
+        // The common case: the mean keeps every bound (strictly inside the range, so no velocity
+        // can point out of it) and is commanded exactly as it is.
+        let free = x > self.lo
+            && x < self.hi
+            && step >= lo_step
+            && step <= hi_step
+            && self.can_stop(st.p, step);
+        let (p, vel) = if free {
+            (x, self.clamp_speed(v))
         } else {
-            vel
+            self.constrain(st, x, lo_step, hi_step)
         };
         st.d = p - st.p;
         st.p = p;
         (p, vel)
+    }
+
+    /// `v` clamped to `[-vmax, vmax]`.
+    fn clamp_speed(&self, v: f32) -> f32 {
+        if v > self.vmax {
+            self.vmax
+        } else if v < -self.vmax {
+            -self.vmax
+        } else {
+            v
+        }
+    }
+
+    /// The limited command when the mean breaks a bound (or touches a limit): the target clamped to
+    /// the range, the step to `[lo_step, hi_step]` and to the braking bound (where braking cannot keep
+    /// up, the strongest braking `lo_step` or `hi_step`), the position clamped to the range; the
+    /// velocity is the step's, zero where it would point out of the range at a limit.
+    #[cold]
+    #[inline(never)]
+    fn constrain(&self, st: &AxisState, x: f32, lo_step: f32, hi_step: f32) -> (f32, f32) {
+        let mut step = self.clamp(x) - st.p;
+        step = if step < lo_step {
+            lo_step
+        } else if step > hi_step {
+            hi_step
+        } else {
+            step
+        };
+        if step > 0.0 {
+            let r = self.hi_room - st.p;
+            if step * (step + self.two_brake) > self.two_brake * r {
+                let b = self.brake(r);
+                let b = if b < lo_step { lo_step } else { b };
+                step = if step > b { b } else { step };
+            }
+        } else if step < 0.0 {
+            let r = st.p - self.lo_room;
+            if step * (step - self.two_brake) > self.two_brake * r {
+                let b = -self.brake(r);
+                let b = if b > hi_step { hi_step } else { b };
+                step = if step < b { b } else { step };
+            }
+        }
+        let p = self.clamp(st.p + step);
+        let vel = (p - st.p) * self.inv_dt;
+        let vel = if (p >= self.hi && vel > 0.0) || (p <= self.lo && vel < 0.0) {
+            0.0
+        } else {
+            vel
+        };
+        (p, self.clamp_speed(vel))
     }
 }
 
@@ -463,8 +496,8 @@ impl<const J: usize, const B: usize> Replay<J, B> {
             } else {
                 d
             };
-            let up = axis.brake(axis.room(axis.hi - p));
-            let down = -axis.brake(axis.room(p - axis.lo));
+            let up = axis.brake(axis.hi_room - p);
+            let down = -axis.brake(p - axis.lo_room);
             d = if d > up {
                 up
             } else if d < down {

@@ -3,20 +3,28 @@
 //! Runs on QEMU's `mps2-an386` machine (see `.cargo/config.toml`); `cargo xtask qemu` builds and runs
 //! it and compares its digest with `reprise replay --digest` on the same blob.
 //!
-//! 1. Decode and verify the embedded blob ([`reprise_core::blob::decode`]). On failure: hold the safe
-//!    posture ([`SetpointSink::safe_hold`]: every joint stays where it is, zero velocity, the movement
-//!    never starts), print `blob rejected: <error> (error code <c>)` and exit with status `10 + c`.
-//! 2. Configure SysTick from [`CORE_CLOCK_HZ`] and the blob's tick period: one exception per tick.
-//! 3. Every tick: evaluate the next setpoint ([`Replay::tick`], clamped to the limits) and hand it to the
-//!    output trait; under QEMU the [`QemuSink`] folds it into the FNV-1a digest and prints every
+//! 1. Decode and verify the embedded blob ([`reprise_core::blob::decode`]), then check it against the
+//!    compiled robot profile ([`PROFILE`], [`Replay::checked`]: tick, tick count, limits, and one pass
+//!    over the mean trajectory for range and speed). On failure: hold the safe posture
+//!    ([`SetpointSink::safe_hold`]: every joint stays where it is, zero velocity, the movement never
+//!    starts), print `blob rejected: <error> (error code <c>)` or
+//!    `blob refused by the robot profile: <error> (error code <c>)` and exit with status `10 + c`
+//!    (11-19 for a blob that does not decode, 21-26 for one beyond the profile).
+//! 2. Configure SysTick from [`CORE_CLOCK_HZ`] and the profile's tick: one exception per tick.
+//! 3. Every tick: evaluate the next setpoint ([`Replay::tick`], limited to the profile) and hand it to
+//!    the output trait; under QEMU the [`QemuSink`] folds it into the FNV-1a digest and prints every
 //!    [`PRINT_EVERY`]-th setpoint. A tick that fires while the previous tick's work is still running is
-//!    an overrun: counted, reported at the end.
-//! 4. After the last tick: hold the final setpoint ([`Replay::hold`]) for [`HOLD_TICKS`] more ticks (a
-//!    real controller holds it until told otherwise), then print `digest: <hex>` (the movement's ticks
-//!    only, as the host computes it) as the last line and exit 0.
+//!    an overrun. The tick watchdog allows [`OVERRUN_BUDGET`] overruns per run; the next one ends the
+//!    run: safe hold, `watchdog: …` and exit status [`EXIT_WATCHDOG`].
+//! 4. After the last tick: command [`Replay::hold`] (the joints brake to rest within the acceleration
+//!    limit, then hold still) until at rest and for at least [`HOLD_TICKS`] ticks (a real controller
+//!    holds until told otherwise), then print `digest: <hex>` (the movement's ticks only, as the host
+//!    computes it) as the last line and exit 0.
 //!
 //! The blob is `skill.bin` beside `Cargo.toml`, embedded with `include_bytes!` by way of `build.rs`,
-//! which takes another file when `REPRISE_BLOB` is set at build time.
+//! which takes another file when `REPRISE_BLOB` is set at build time. `REPRISE_TICK_WORK=<cycles>` at
+//! build time adds that much busy work to every tick ([`INJECTED_TICK_WORK`], 0 by default): how
+//! `cargo xtask qemu` checks the watchdog.
 #![no_std]
 #![no_main]
 
@@ -25,7 +33,9 @@ use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use reprise_core::blob::{self, BlobError};
-use reprise_core::{Fnv1a64, Replay, Setpoint, SetpointSink};
+use reprise_core::{
+    Fnv1a64, PLANAR_PUSHER_F32, ProfileError, Replay, RobotProfile, Setpoint, SetpointSink,
+};
 use semihosting::{println, process};
 
 /// The core clock that drives SysTick (`SystClkSource::Core`): QEMU's mps2-an386 models the board's
@@ -39,8 +49,30 @@ pub const BASIS: usize = 6;
 pub const HOLD_TICKS: u32 = 25;
 /// Print every n-th setpoint over semihosting.
 pub const PRINT_EVERY: u32 = 250;
-/// Exit status on a rejected blob: this plus [`BlobError::code`].
+/// Exit status on a rejected blob: this plus [`BlobError::code`] (11-19) or [`ProfileError::code`]
+/// (21-26).
 pub const EXIT_BLOB_REJECTED: i32 = 10;
+/// Exit status when the tick watchdog trips.
+pub const EXIT_WATCHDOG: i32 = 30;
+/// Tick overruns tolerated per run; one more trips the watchdog (safe hold, [`EXIT_WATCHDOG`]). An
+/// overrun is a tick raised while the previous tick's work still runs, i.e. work longer than the
+/// 4 ms period (the replay needs about 0.2 % of it); a few isolated late ticks are a delay of 4 ms
+/// each, more mean the controller cannot keep its rate.
+pub const OVERRUN_BUDGET: u32 = 3;
+/// The robot profile this controller enforces (compiled in; the blob's limits never widen it).
+pub const PROFILE: RobotProfile<f32, JOINTS> = PLANAR_PUSHER_F32;
+/// SysTick reload for the profile's tick: `CORE_CLOCK_HZ * tick - 1` (99 999 for 4 ms at 25 MHz).
+pub const RELOAD: u32 = {
+    let cycles = CORE_CLOCK_HZ as u64 * PROFILE.tick_us as u64 / 1_000_000;
+    assert!(
+        cycles >= 2 && cycles <= 1 << 24,
+        "the tick does not fit SysTick's 24-bit counter"
+    );
+    (cycles - 1) as u32
+};
+
+// `INJECTED_TICK_WORK`: busy cycles added to every tick (build.rs, from `REPRISE_TICK_WORK`).
+include!(concat!(env!("OUT_DIR"), "/tick_work.rs"));
 
 /// The skill blob in flash.
 static BLOB: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/skill.bin"));
@@ -85,16 +117,19 @@ fn micro(x: f32) -> i32 {
     (if m < 0.0 { m - 0.5 } else { m + 0.5 }) as i32
 }
 
-/// SysTick reload value for a tick of `tick_us` microseconds, if it fits the 24-bit counter.
-fn reload_for(tick_us: u16) -> Option<u32> {
-    let cycles = u64::from(CORE_CLOCK_HZ) * u64::from(tick_us) / 1_000_000;
-    let reload = u32::try_from(cycles.checked_sub(1)?).ok()?;
-    (reload > 0 && reload < (1 << 24)).then_some(reload)
-}
-
 fn reject(sink: &mut QemuSink, err: BlobError) -> ! {
     sink.safe_hold();
     println!("blob rejected: {} (error code {})", err, err.code());
+    process::exit(EXIT_BLOB_REJECTED + i32::from(err.code()))
+}
+
+fn refuse(sink: &mut QemuSink, err: ProfileError) -> ! {
+    sink.safe_hold();
+    println!(
+        "blob refused by the robot profile: {} (error code {})",
+        err,
+        err.code()
+    );
     process::exit(EXIT_BLOB_REJECTED + i32::from(err.code()))
 }
 
@@ -126,18 +161,16 @@ fn main() -> ! {
         Ok(s) => s,
         Err(e) => reject(&mut sink, e),
     };
-    let Some(reload) = reload_for(skill.tick_us()) else {
-        println!("tick of {} us does not fit SysTick", skill.tick_us());
-        sink.safe_hold();
-        process::exit(EXIT_BLOB_REJECTED)
+    let mut replay = match Replay::checked(&skill, &PROFILE) {
+        Ok(r) => r,
+        Err(e) => refuse(&mut sink, e),
     };
-    let mut replay = Replay::new(&skill);
     println!(
         "skill blob ok: {} bytes, {} ticks of {} us, SysTick reload {} at {} Hz",
         BLOB.len(),
         replay.ticks(),
-        skill.tick_us(),
-        reload,
+        PROFILE.tick_us,
+        RELOAD,
         CORE_CLOCK_HZ
     );
 
@@ -146,7 +179,7 @@ fn main() -> ! {
         process::exit(2)
     };
     core.SYST.set_clock_source(SystClkSource::Core);
-    core.SYST.set_reload(reload);
+    core.SYST.set_reload(RELOAD);
     core.SYST.clear_current();
     core.SYST.enable_interrupt();
     core.SYST.enable_counter();
@@ -162,15 +195,18 @@ fn main() -> ! {
         served = served.wrapping_add(1);
         let before = SYST::get_current();
         let next = replay.tick();
+        if INJECTED_TICK_WORK > 0 {
+            cortex_m::asm::delay(INJECTED_TICK_WORK);
+        }
         let after = SYST::get_current();
         match next {
             Some(sp) => {
-                // SysTick counts down from `reload` to 0; at most one wrap, as the work is shorter than a
-                // period.
+                // SysTick counts down from `RELOAD` to 0; at most one wrap when the work is shorter
+                // than a period (an overrun makes this figure meaningless, and is reported instead).
                 let counts = if before >= after {
                     before - after
                 } else {
-                    before + (reload + 1) - after
+                    before + (RELOAD + 1) - after
                 };
                 busy_counts += u64::from(counts);
                 sink.setpoint(&sp);
@@ -186,15 +222,25 @@ fn main() -> ! {
         // A tick raised while this tick's work ran is an overrun (it is served late, next).
         if RAISED.load(Ordering::Acquire) != raised {
             overruns += 1;
+            if overruns > OVERRUN_BUDGET {
+                core.SYST.disable_interrupt();
+                core.SYST.disable_counter();
+                sink.safe_hold();
+                println!(
+                    "watchdog: {} tick overruns by tick {} (budget {}): safe hold",
+                    overruns, served, OVERRUN_BUDGET
+                );
+                process::exit(EXIT_WATCHDOG)
+            }
         }
-        if held >= HOLD_TICKS {
+        if held >= HOLD_TICKS && replay.at_rest() {
             break;
         }
     }
     core.SYST.disable_interrupt();
     core.SYST.disable_counter();
     println!(
-        "ticks: {}, held final setpoint for {} ticks, overruns: {}",
+        "ticks: {}, held the final setpoint for {} ticks (braked to rest), overruns: {}",
         replay.ticks(),
         held,
         overruns

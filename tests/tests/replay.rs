@@ -1,11 +1,11 @@
 //! Host vs firmware replay: the setpoints the firmware's per-tick replay (`reprise_core::tick`, f32,
 //! from the exported blob) commands are the joint targets the host simulation tracked during
 //! learning (`Scene::targets`, f64), within 2e-5 rad, for every library skill of both datasets and for
-//! a freshly learned skill — so the movement replayed on the microcontroller is the one that was
-//! evaluated in simulation.
+//! a freshly learned skill — so the movement replayed on the microcontroller, through the robot
+//! profile's limiter, is the one that was evaluated in simulation (the limiter leaves them unaltered).
 #![allow(clippy::unwrap_used)]
 
-use reprise_core::{Replay, blob};
+use reprise_core::{PLANAR_PUSHER_F32, Replay, blob};
 use reprise_sim::cmd::export;
 use reprise_sim::dataset::{Dataset, library};
 use reprise_sim::experiment::{self, Init, Setup};
@@ -14,9 +14,9 @@ use reprise_sim::{BASIS, HostProMp, JOINTS, TICKS};
 
 /// Largest |position difference| (rad) over all ticks and joints.
 fn max_position_gap(dataset: Dataset, promp: &HostProMp) -> f64 {
-    let bytes = export::encode(&export::blob_of(promp, 20.0).unwrap());
+    let bytes = export::encode(&export::blob_of(promp, export::DEFAULT_VELOCITY_LIMIT).unwrap());
     let decoded = blob::decode::<JOINTS, BASIS>(&bytes).unwrap();
-    let mut replay = Replay::new(&decoded);
+    let mut replay = Replay::checked(&decoded, &PLANAR_PUSHER_F32).unwrap();
     let scene = Scene::new(dataset);
     let mut worst = 0.0f64;
     for k in 0..TICKS {

@@ -7,12 +7,22 @@
 //!    `digest: <hex>`; it must exit 0.
 //! 3. Run `reprise replay --blob firmware-example/skill.bin --digest` on the host: the digests must be
 //!    equal, i.e. x86-64 and the Cortex-M4F computed bit-identical setpoints.
-//! 4. Flip one bit of a weight in a copy of the blob (`target/xtask/skill-corrupt.bin`), build the
+//! 4. The same for a blob that the robot profile's limiter reshapes ([`limited_variant`]: velocity
+//!    limit 0.2 rad/s, joint 1 pushed up against its limit): firmware and host digests must agree,
+//!    which pins the limiter's arithmetic (braking included) across x86-64 and the Cortex-M4F.
+//! 5. Flip one bit of a weight in a copy of the blob (`target/xtask/skill-corrupt.bin`), build the
 //!    firmware with it (`REPRISE_BLOB`), run it: it must exit non-zero and report the bad CRC; the host
 //!    replay must reject the same file with the same error.
+//! 6. CRC-valid but implausible blobs ([`implausible_variants`]: limits of +-3.4e38, a 1 µs tick,
+//!    weights driving the positions far out of range, velocity limits of 3.4e38): the firmware must
+//!    hold safely and exit with `10 +` the profile error's code, and the host replay refuse them with
+//!    the same code.
+//! 7. The committed blob with `REPRISE_TICK_WORK` (6 M busy cycles, longer than the 4 ms tick) in every
+//!    tick: the tick watchdog must trip (exit status 30, `watchdog:` on the output).
 
 use crate::{cargo, ensure_thumb_target, root, run};
-use anyhow::{Context, Result, bail, ensure};
+use anyhow::{Context, Result, anyhow, bail, ensure};
+use reprise_core::blob::{SkillBlob, decode, encoded_len};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -21,6 +31,82 @@ use std::time::{Duration, Instant};
 const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
 /// The byte of the blob whose lowest bit the corrupted copy flips (inside the weights).
 const CORRUPT_BYTE: usize = 60;
+/// Busy cycles injected into every tick for the watchdog run. Under `-icount shift=0` one instruction
+/// takes 1 ns of virtual time, so a 4 ms tick is 4 M instructions and `asm::delay` of 6 M cycles
+/// (about 6 M instructions) overruns every tick by half a period.
+const WATCHDOG_TICK_WORK: u32 = 6_000_000;
+/// The firmware's exit status when the tick watchdog trips (`firmware-example/src/main.rs`).
+const EXIT_WATCHDOG: i32 = 30;
+
+/// A blob the firmware accepts but whose replay the limiter reshapes: the committed blob with velocity
+/// limits of 0.2 rad/s (the skill moves at up to 0.27 rad/s) and 0.5 rad added to every weight of
+/// joint 1 (which then reaches 2.709 rad, past its 2.7 rad limit but inside the 0.05 rad tolerance,
+/// so the limiter brakes into the limit). `host-sim/tests/firmware_blob.rs` pins its digest.
+///
+/// # Errors
+/// When `committed` does not decode or the variant cannot be encoded.
+pub fn limited_variant(committed: &[u8]) -> Result<Vec<u8>> {
+    let b = decode::<3, 6>(committed).map_err(|e| anyhow!("the committed blob: {e}"))?;
+    let mut weights = *b.weights();
+    for w in &mut weights[1] {
+        *w += 0.5;
+    }
+    encode(&SkillBlob::new(
+        b.width(),
+        b.tick_us(),
+        b.ticks(),
+        *b.position_limits(),
+        [0.2; 3],
+        weights,
+    ))
+}
+
+/// CRC-valid blobs that exceed the robot profile: (name, bytes, expected profile error code).
+///
+/// # Errors
+/// When `committed` does not decode or a variant cannot be encoded.
+pub fn implausible_variants(committed: &[u8]) -> Result<Vec<(&'static str, Vec<u8>, u8)>> {
+    let b = decode::<3, 6>(committed).map_err(|e| anyhow!("the committed blob: {e}"))?;
+    let with = |tick_us: u16, limits: [[f32; 2]; 3], velocity: [f32; 3], weights: [[f32; 6]; 3]| {
+        encode(&SkillBlob::new(
+            b.width(),
+            tick_us,
+            b.ticks(),
+            limits,
+            velocity,
+            weights,
+        ))
+    };
+    let (lim, vel, w) = (*b.position_limits(), *b.velocity_limits(), *b.weights());
+    Ok(vec![
+        (
+            "limits +-3.4e38",
+            with(b.tick_us(), [[-3.4e38, 3.4e38]; 3], vel, w)?,
+            13,
+        ),
+        ("tick 1 us", with(1, lim, vel, w)?, 11),
+        (
+            "weights of 100 rad",
+            with(b.tick_us(), lim, vel, [[100.0; 6]; 3])?,
+            15,
+        ),
+        (
+            "velocity limits 3.4e38",
+            with(b.tick_us(), lim, [3.4e38; 3], w)?,
+            14,
+        ),
+    ])
+}
+
+fn encode(blob: &Result<SkillBlob<3, 6>, reprise_core::BlobError>) -> Result<Vec<u8>> {
+    let blob = blob
+        .as_ref()
+        .map_err(|e| anyhow!("cannot build the blob: {e}"))?;
+    let mut out = vec![0u8; encoded_len(3, 6)];
+    blob.encode(&mut out)
+        .map_err(|e| anyhow!("cannot encode the blob: {e}"))?;
+    Ok(out)
+}
 
 /// Whether a program runs (`prog --version`).
 pub fn have(prog: &str) -> bool {
@@ -81,8 +167,9 @@ pub fn firmware_elf() -> PathBuf {
     firmware_dir().join("target/thumbv7em-none-eabihf/release/reprise-firmware-example")
 }
 
-/// Build the firmware (release), embedding `blob` (default: the committed `skill.bin`).
-pub fn build_firmware(blob: Option<&Path>) -> Result<PathBuf> {
+/// Build the firmware (release), embedding `blob` (default: the committed `skill.bin`), with
+/// `tick_work` busy cycles injected into every tick (0: none).
+pub fn build_firmware_with(blob: Option<&Path>, tick_work: u32) -> Result<PathBuf> {
     ensure_thumb_target()?;
     let mut cmd = cargo();
     // An explicit target folder, so that a CARGO_TARGET_DIR meant for the host workspace does not
@@ -94,8 +181,18 @@ pub fn build_firmware(blob: Option<&Path>) -> Result<PathBuf> {
         Some(b) => cmd.env("REPRISE_BLOB", b),
         None => cmd.env_remove("REPRISE_BLOB"),
     };
+    if tick_work > 0 {
+        cmd.env("REPRISE_TICK_WORK", tick_work.to_string());
+    } else {
+        cmd.env_remove("REPRISE_TICK_WORK");
+    }
     run(&mut cmd)?;
     Ok(firmware_elf())
+}
+
+/// Build the firmware (release), embedding `blob` (default: the committed `skill.bin`).
+pub fn build_firmware(blob: Option<&Path>) -> Result<PathBuf> {
+    build_firmware_with(blob, 0)
 }
 
 /// `cargo fmt --check` and `cargo clippy -D warnings` of the firmware crate (its own workspace).
@@ -107,6 +204,7 @@ pub fn check_firmware() -> Result<()> {
     run(cargo()
         .current_dir(firmware_dir())
         .env_remove("REPRISE_BLOB")
+        .env_remove("REPRISE_TICK_WORK")
         .args(["clippy", "--release", "--target-dir"])
         .arg(firmware_dir().join("target"))
         .args(["--", "-D", "warnings"]))
@@ -246,22 +344,41 @@ pub fn qemu() -> Result<()> {
         good.elapsed.as_secs_f64()
     );
 
-    // A corrupted copy: one flipped bit must be caught by the CRC, on both sides.
     let dir = root().join("target/xtask");
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let corrupt = dir.join("skill-corrupt.bin");
-    let mut bytes =
+    let committed =
         std::fs::read(&blob).with_context(|| format!("cannot read {}", blob.display()))?;
+
+    // A blob the limiter reshapes (rate and braking into a limit): still bit for bit on both sides.
+    let limited = dir.join("skill-limited.bin");
+    write(&limited, &limited_variant(&committed)?)?;
+    let elf = build_firmware(Some(&limited))?;
+    let lim = run_qemu(&elf)?;
+    ensure!(
+        lim.code == Some(0),
+        "the firmware exited with {:?} on the limited blob",
+        lim.code
+    );
+    let fw = last_digest(&lim.stdout).context("no final `digest:` line on the limited blob")?;
+    let (ok, out, err) = host_replay(&limited)?;
+    ensure!(ok, "reprise replay failed on the limited blob: {err}");
+    let host = last_digest(&out).context("reprise replay printed no `digest:` line")?;
+    ensure!(
+        fw == host,
+        "limited blob: firmware digest {fw}, host {host}: the limiter differs between the targets"
+    );
+    eprintln!("xtask: limited blob: firmware digest {fw} == host digest {host}");
+
+    // A corrupted copy: one flipped bit must be caught by the CRC, on both sides.
+    let corrupt = dir.join("skill-corrupt.bin");
+    let mut bytes = committed.clone();
     let byte = bytes
         .get_mut(CORRUPT_BYTE)
         .with_context(|| format!("{} is too short to corrupt", blob.display()))?;
     *byte ^= 1;
-    std::fs::write(&corrupt, &bytes)
-        .with_context(|| format!("cannot write {}", corrupt.display()))?;
+    write(&corrupt, &bytes)?;
     let elf = build_firmware(Some(&corrupt))?;
     let bad = run_qemu(&elf)?;
-    // Leave the default build in place again for `cargo run` and `cargo xtask size`.
-    build_firmware(None)?;
     ensure!(
         bad.code.is_some_and(|c| c != 0),
         "the firmware exited with {:?} on a corrupted blob, expected a non-zero code",
@@ -280,8 +397,55 @@ pub fn qemu() -> Result<()> {
         "xtask: corrupted blob rejected by firmware (exit code {:?}) and host: bad CRC",
         bad.code
     );
+
+    // CRC-valid but implausible blobs: refused by the robot profile, with its code, on both sides.
+    for (i, (name, bytes, code)) in implausible_variants(&committed)?.into_iter().enumerate() {
+        let path = dir.join(format!("skill-implausible-{i}.bin"));
+        write(&path, &bytes)?;
+        let elf = build_firmware(Some(&path))?;
+        let got = run_qemu(&elf)?;
+        let exit = 10 + i32::from(code);
+        ensure!(
+            got.code == Some(exit),
+            "{name}: the firmware exited with {:?}, expected {exit} (profile error code {code})",
+            got.code
+        );
+        ensure!(
+            got.stdout.contains("safe posture")
+                && got.stdout.contains("refused by the robot profile"),
+            "{name}: the firmware did not hold safely and report the profile refusal"
+        );
+        let (ok, _, err) = host_replay(&path)?;
+        let tag = format!("(error code {code})");
+        ensure!(
+            !ok && err.contains("refused by the robot profile") && err.contains(&tag),
+            "{name}: reprise replay did not refuse it with {tag}: {err}"
+        );
+        eprintln!("xtask: {name}: refused by firmware (exit code {exit}) and host {tag}");
+    }
+
+    // The tick watchdog: every tick overruns, so the run must end in the safe hold, non-zero.
+    let elf = build_firmware_with(None, WATCHDOG_TICK_WORK)?;
+    let wd = run_qemu(&elf)?;
+    // Leave the default build in place again for `cargo run` and `cargo xtask size`.
+    build_firmware(None)?;
+    ensure!(
+        wd.code == Some(EXIT_WATCHDOG),
+        "with {WATCHDOG_TICK_WORK} busy cycles per tick the firmware exited with {:?}, expected the \
+         watchdog's {EXIT_WATCHDOG}",
+        wd.code
+    );
+    ensure!(
+        wd.stdout.contains("watchdog:") && wd.stdout.contains("safe posture"),
+        "the firmware's output does not report the watchdog and the safe hold"
+    );
+    eprintln!("xtask: overrunning ticks tripped the watchdog (exit code {EXIT_WATCHDOG})");
     eprintln!("xtask: qemu passed");
     Ok(())
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
 #[cfg(test)]
@@ -296,6 +460,18 @@ mod tests {
         );
         assert_eq!(last_digest("digest: 01\novers\n"), None);
         assert_eq!(last_digest(""), None);
+    }
+
+    #[test]
+    fn the_variants_are_crc_valid_and_differ_from_the_committed_blob() {
+        let committed = std::fs::read(firmware_dir().join("skill.bin")).unwrap();
+        let limited = limited_variant(&committed).unwrap();
+        assert!(decode::<3, 6>(&limited).is_ok());
+        assert_ne!(limited, committed);
+        for (name, bytes, code) in implausible_variants(&committed).unwrap() {
+            assert!(decode::<3, 6>(&bytes).is_ok(), "{name} must pass the CRC");
+            assert!((11..=16).contains(&code), "{name}");
+        }
     }
 
     #[test]

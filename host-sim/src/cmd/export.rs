@@ -6,19 +6,27 @@
 //! ```
 //!
 //! The blob ([`reprise_core::blob`], 128 bytes for 3 joints x 6 basis functions) holds the basis
-//! width, the control tick ([`TICK_S`]) and tick count, the arm's joint limits
-//! ([`crate::scene::JOINT_LIMITS`]), a velocity limit per joint and the mean weights rounded to `f32`.
-//! It is written atomically (temporary file in the destination folder, then rename).
+//! width, the control tick ([`TICK_S`]) and tick count, the arm's joint limits (the robot profile's,
+//! [`reprise_core::PLANAR_PUSHER`], equal to [`crate::scene::JOINT_LIMITS`]), a velocity limit per
+//! joint and the mean weights rounded to `f32`. It is written atomically (temporary file in the
+//! destination folder, then rename).
+//!
+//! A skill is exported only if the firmware would accept it: the blob is checked against the robot
+//! profile exactly as the firmware checks it at load ([`reprise_core::Replay::checked`]), so a skill
+//! whose mean trajectory leaves a joint's range (beyond the profile's tolerance) or exceeds its max
+//! speed, or a `--velocity-limit` above the robot's max speed, is refused with a message naming the
+//! joint, the time and the value.
 
 use crate::dataset::{self, Dataset};
 use crate::skill_file::SkillFile;
-use crate::{BASIS, HostProMp, JOINTS, TICK_S, scene};
+use crate::{BASIS, HostProMp, JOINTS, TICK_S};
 use anyhow::{Context, Result, anyhow, ensure};
 use reprise_core::blob::{SkillBlob, encoded_len};
+use reprise_core::{PLANAR_PUSHER_F32, Replay};
 use std::path::PathBuf;
 
-/// Default velocity limit (rad/s) of every joint: well above the library's peak joint speeds
-/// (about 1 rad/s) and below what the simulated motors can track.
+/// Default velocity limit (rad/s) of every joint: the robot profile's max speed, about twice the
+/// library's and learned skills' peak joint speeds (1.45 rad/s).
 pub const DEFAULT_VELOCITY_LIMIT: f64 = 3.0;
 
 /// The firmware's blob type: [`JOINTS`] x [`BASIS`].
@@ -39,17 +47,18 @@ pub struct Args {
     /// The blob file to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Velocity limit of every joint (rad/s).
+    /// Velocity limit of every joint (rad/s), at most the robot's max speed (3 rad/s).
     #[arg(long, default_value_t = DEFAULT_VELOCITY_LIMIT)]
     pub velocity_limit: f64,
 }
 
-/// The blob of a ProMP's mean: the arm's joint limits, `velocity_limit` (rad/s) for every joint,
-/// the control tick [`TICK_S`].
+/// The blob of a ProMP's mean: the robot profile's joint limits, `velocity_limit` (rad/s) for every
+/// joint, the control tick [`TICK_S`]; checked against the robot profile as the firmware checks it.
 ///
 /// # Errors
-/// When the ProMP's duration is not a whole number of ticks (at most 65535), or a value does not
-/// fit the blob (non-finite, out of range).
+/// When the ProMP's duration is not a whole number of ticks (at most 65535), a value does not fit
+/// the blob (non-finite, out of range), or the blob exceeds the robot profile (naming the joint, the
+/// time and the value).
 pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
     let basis = promp.basis();
     let ticks = basis.duration() / TICK_S;
@@ -64,16 +73,22 @@ pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
             *w = promp.mean()[j * BASIS + b] as f32;
         }
     }
-    let position_limits = scene::JOINT_LIMITS.map(|[lo, hi]| [lo as f32, hi as f32]);
-    SkillBlob::new(
+    let blob = SkillBlob::new(
         basis.width() as f32,
         (TICK_S * 1e6).round() as u16,
         ticks.round() as u16,
-        position_limits,
+        PLANAR_PUSHER_F32.position_limits,
         [velocity_limit as f32; JOINTS],
         weights,
     )
-    .map_err(|e| anyhow!("the skill does not fit the firmware blob: {e}"))
+    .map_err(|e| anyhow!("the skill does not fit the firmware blob: {e}"))?;
+    Replay::checked(&blob, &PLANAR_PUSHER_F32).map_err(|e| {
+        anyhow!(
+            "the skill exceeds the robot profile (error code {}): {e}",
+            e.code()
+        )
+    })?;
+    Ok(blob)
 }
 
 /// The bytes of `blob`.

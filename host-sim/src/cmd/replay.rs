@@ -1,18 +1,22 @@
 //! `reprise replay`: evaluate a skill blob on the host with the firmware's code
-//! ([`reprise_core::Replay`], `f32`), and print the digest of its setpoint stream.
+//! ([`reprise_core::Replay`], `f32`) under the firmware's robot profile
+//! ([`reprise_core::PLANAR_PUSHER`]), and print the digest of its setpoint stream.
 //!
 //! ```text
 //! reprise replay --blob skill.bin [--digest] [--every N]
 //! ```
 //!
 //! The last line is always `digest: <16 hex digits>`: FNV-1a (64 bit) over the bit patterns of every
-//! clamped setpoint, tick by tick ([`reprise_core::Fnv1a64`]). The firmware prints the same line for
-//! the same blob: x86-64 and the Cortex-M4F compute the same bits. With `--digest` nothing else is
-//! printed; otherwise every N-th setpoint and a summary come first.
+//! limited setpoint of the movement, tick by tick ([`reprise_core::Fnv1a64`]). The firmware prints the
+//! same line for the same blob: x86-64 and the Cortex-M4F compute the same bits. With `--digest`
+//! nothing else is printed; otherwise every N-th setpoint and a summary come first.
+//!
+//! A blob is refused, as by the firmware, when it does not decode (its `BlobError`, codes 1-9) or
+//! exceeds the robot profile (its `ProfileError`, codes 11-16), with the code in the message.
 
 use crate::{BASIS, JOINTS};
 use anyhow::{Context, Result, anyhow};
-use reprise_core::{Fnv1a64, Replay, SetpointSink, blob};
+use reprise_core::{Fnv1a64, PLANAR_PUSHER_F32, Replay, SetpointSink, blob};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `reprise replay`.
@@ -29,20 +33,29 @@ pub struct Args {
     pub every: u32,
 }
 
-/// Read and verify a blob file.
+/// Read and verify a blob file: decoded, then checked against the robot profile.
 ///
 /// # Errors
-/// When the file cannot be read or the blob is rejected (the decoder's error, naming the file).
-pub fn load(path: &Path) -> Result<blob::SkillBlob<JOINTS, BASIS>> {
+/// When the file cannot be read, the blob is rejected or it exceeds the robot profile (the error and
+/// its code, naming the file).
+pub fn load(path: &Path) -> Result<(blob::SkillBlob<JOINTS, BASIS>, Replay<JOINTS, BASIS>)> {
     let bytes =
         std::fs::read(path).with_context(|| format!("cannot read blob {}", path.display()))?;
-    blob::decode::<JOINTS, BASIS>(&bytes).map_err(|e| {
+    let skill = blob::decode::<JOINTS, BASIS>(&bytes).map_err(|e| {
         anyhow!(
             "blob {} rejected: {e} (error code {})",
             path.display(),
             e.code()
         )
-    })
+    })?;
+    let replay = Replay::checked(&skill, &PLANAR_PUSHER_F32).map_err(|e| {
+        anyhow!(
+            "blob {} refused by the robot profile: {e} (error code {})",
+            path.display(),
+            e.code()
+        )
+    })?;
+    Ok((skill, replay))
 }
 
 /// Run `reprise replay`.
@@ -50,14 +63,15 @@ pub fn load(path: &Path) -> Result<blob::SkillBlob<JOINTS, BASIS>> {
 /// # Errors
 /// As [`load`].
 pub fn run(args: Args) -> Result<()> {
-    let skill = load(&args.blob)?;
-    let mut replay = Replay::new(&skill);
+    let (skill, mut replay) = load(&args.blob)?;
     let mut digest = Fnv1a64::new();
     let mut peak_speed = [0.0f32; JOINTS];
+    let mut last = replay.hold().position;
     let mut n = 0u32;
     while let Some(sp) = replay.tick() {
         digest.setpoint(&sp);
         n += 1;
+        last = sp.position;
         for (peak, v) in peak_speed.iter_mut().zip(&sp.velocity) {
             *peak = peak.max(v.abs());
         }
@@ -70,10 +84,8 @@ pub fn run(args: Args) -> Result<()> {
     }
     if !args.digest {
         println!(
-            "ticks: {n} of {} us, final position {:.5?} rad, peak speeds {:.3?} rad/s",
+            "ticks: {n} of {} us, final position {last:.5?} rad, peak speeds {peak_speed:.3?} rad/s",
             skill.tick_us(),
-            replay.hold().position,
-            peak_speed
         );
     }
     println!("digest: {:016x}", digest.digest());
