@@ -24,18 +24,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map_err(|e| format!("cannot copy the skill blob {}: {e}", blob.display()))?;
     println!("cargo:rerun-if-env-changed=REPRISE_BLOB");
 
-    let work: u32 = match env::var("REPRISE_TICK_WORK") {
-        Ok(v) => v
-            .trim()
-            .parse()
-            .map_err(|e| format!("REPRISE_TICK_WORK={v:?} is not a cycle count: {e}"))?,
-        Err(_) => 0,
+    let work = match env::var("REPRISE_TICK_WORK") {
+        Ok(v) if !v.trim().is_empty() => {
+            let n: u32 = v
+                .trim()
+                .parse()
+                .map_err(|e| format!("REPRISE_TICK_WORK={v:?} is not a cycle count: {e}"))?;
+            format!("Some({n})")
+        }
+        _ => "None".to_owned(),
     };
     fs::write(
         out.join("tick_work.rs"),
         format!(
-            "/// Busy cycles added to every tick (`REPRISE_TICK_WORK` at build time; 0 normally).\n\
-             pub const INJECTED_TICK_WORK: u32 = {work};\n"
+            "/// Busy cycles added to every tick (`REPRISE_TICK_WORK` at build time; none normally).\n\
+             pub const INJECTED_TICK_WORK: Option<u32> = {work};\n"
         ),
     )?;
     println!("cargo:rerun-if-env-changed=REPRISE_TICK_WORK");

@@ -23,7 +23,7 @@
 //!
 //! The blob is `skill.bin` beside `Cargo.toml`, embedded with `include_bytes!` by way of `build.rs`,
 //! which takes another file when `REPRISE_BLOB` is set at build time. `REPRISE_TICK_WORK=<cycles>` at
-//! build time adds that much busy work to every tick ([`INJECTED_TICK_WORK`], 0 by default): how
+//! build time adds that much busy work to every tick ([`INJECTED_TICK_WORK`], none by default): how
 //! `cargo xtask qemu` checks the watchdog.
 #![no_std]
 #![no_main]
@@ -111,7 +111,7 @@ impl SetpointSink<JOINTS> for QemuSink {
     }
 }
 
-/// `x * 1e6`, rounded to an integer (saturating).
+/// `x * 1e6`, rounded to an integer (saturating: +-3.4e38 rad prints as +-2147483647 urad).
 fn micro(x: f32) -> i32 {
     let m = x * 1e6;
     (if m < 0.0 { m - 0.5 } else { m + 0.5 }) as i32
@@ -123,14 +123,77 @@ fn reject(sink: &mut QemuSink, err: BlobError) -> ! {
     process::exit(EXIT_BLOB_REJECTED + i32::from(err.code()))
 }
 
+/// Report a profile refusal in integer micro-units (`ProfileError`'s `Display` formats floats, which
+/// would add about 30 KiB of float-formatting code to the flash), hold safely and exit `10 + code`.
 fn refuse(sink: &mut QemuSink, err: ProfileError) -> ! {
     sink.safe_hold();
-    println!(
-        "blob refused by the robot profile: {} (error code {})",
-        err,
-        err.code()
-    );
-    process::exit(EXIT_BLOB_REJECTED + i32::from(err.code()))
+    let code = err.code();
+    match err {
+        ProfileError::TickPeriod {
+            blob_us,
+            profile_us,
+        } => println!(
+            "blob refused by the robot profile: tick {} us, the controller's is {} us (error code {})",
+            blob_us, profile_us, code
+        ),
+        ProfileError::TickCount { ticks, max } => println!(
+            "blob refused by the robot profile: {} ticks, at most {} (error code {})",
+            ticks, max, code
+        ),
+        ProfileError::PositionLimits {
+            joint,
+            min,
+            max,
+            profile_min,
+            profile_max,
+        } => println!(
+            "blob refused by the robot profile: joint {}: limits [{}, {}] urad beyond the robot's [{}, {}] urad (error code {})",
+            joint,
+            micro(min),
+            micro(max),
+            micro(profile_min),
+            micro(profile_max),
+            code
+        ),
+        ProfileError::VelocityLimit { joint, limit, max } => println!(
+            "blob refused by the robot profile: joint {}: velocity limit {} urad/s above the robot's {} urad/s (error code {})",
+            joint,
+            micro(limit),
+            micro(max),
+            code
+        ),
+        ProfileError::OutOfRange {
+            joint,
+            time_s,
+            position,
+            min,
+            max,
+            tolerance,
+        } => println!(
+            "blob refused by the robot profile: joint {} at t = {} ms: mean at {} urad, outside [{}, {}] urad by more than {} urad (error code {})",
+            joint,
+            micro(time_s / 1000.0),
+            micro(position),
+            micro(min),
+            micro(max),
+            micro(tolerance),
+            code
+        ),
+        ProfileError::TooFast {
+            joint,
+            time_s,
+            speed,
+            max,
+        } => println!(
+            "blob refused by the robot profile: joint {} at t = {} ms: mean at {} urad/s, above the robot's {} urad/s (error code {})",
+            joint,
+            micro(time_s / 1000.0),
+            micro(speed),
+            micro(max),
+            code
+        ),
+    }
+    process::exit(EXIT_BLOB_REJECTED + i32::from(code))
 }
 
 /// Wait for the next tick; returns the number of ticks raised so far.
@@ -195,8 +258,8 @@ fn main() -> ! {
         served = served.wrapping_add(1);
         let before = SYST::get_current();
         let next = replay.tick();
-        if INJECTED_TICK_WORK > 0 {
-            cortex_m::asm::delay(INJECTED_TICK_WORK);
+        if let Some(cycles) = INJECTED_TICK_WORK {
+            cortex_m::asm::delay(cycles);
         }
         let after = SYST::get_current();
         match next {

@@ -7,6 +7,7 @@
 //! - every setpoint of the `f32` tick replay is within 1e-5 (rad, rad/s) of the `f64` direct evaluation
 //!   of the skill's mean;
 //! - `reprise export` and `reprise replay --digest` work end to end, and a corrupted blob is rejected.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use reprise_core::blob::{SkillBlob, decode};
 use reprise_core::{PLANAR_PUSHER_F32, Replay, promp};
@@ -166,9 +167,9 @@ fn limited_blob_replays_to_its_golden_digest() {
     let mut prev = replay.hold().position;
     let mut pinned = 0;
     while let Some(sp) = replay.tick() {
-        for j in 0..JOINTS {
-            assert!((sp.position[j] - prev[j]).abs() <= 0.2 * 0.004 + 1e-6);
-            assert!(sp.position[j] <= 2.7f32);
+        for (p, q) in sp.position.iter().zip(&prev) {
+            assert!((p - q).abs() <= 0.2 * 0.004 + 1e-6);
+            assert!(*p <= 2.7f32);
         }
         if sp.position[1] == 2.7f32 {
             assert!(sp.velocity[1] <= 0.0);

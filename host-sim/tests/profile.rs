@@ -1,6 +1,7 @@
 //! The robot profile on the host (issue 10, item 1): the simulation's arm is the profile's robot,
 //! every library skill is admitted and replayed unaltered, and `reprise export` refuses a skill
 //! whose mean trajectory leaves the profile, naming the joint, the time and the value.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use reprise_core::{PLANAR_PUSHER, PLANAR_PUSHER_F32, Replay, blob};
 use reprise_sim::cmd::export::{self, DEFAULT_VELOCITY_LIMIT};

@@ -4,6 +4,7 @@
 //!
 //! `cargo test --release -p reprise-sim --test profile_evidence -- --ignored --nocapture` prints the
 //! table (the learned skills take a few minutes).
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use reprise_core::promp;
 use reprise_sim::dataset::{Dataset, library};

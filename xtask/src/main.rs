@@ -6,8 +6,8 @@
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
 //!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size` and `slurm`.
-//! - `cargo xtask qemu`: the firmware under QEMU, digest against the host replay, corrupted blob
-//!   ([`qemu`]).
+//! - `cargo xtask qemu`: the firmware under QEMU: digests against the host replay (committed and
+//!   limited blob), a corrupted blob, CRC-valid implausible blobs and the tick watchdog ([`qemu`]).
 //! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).
 //! - `cargo xtask slurm`: the Slurm job array of `docs/sweep.md` on a private one-node cluster,
 //!   with a requeue, a merge compared byte for byte, and a failing task ([`slurm`]).
