@@ -18,13 +18,6 @@ fn the_simulated_arm_is_the_profiles_robot() {
     assert_eq!(f64::from(PLANAR_PUSHER.tick_us) * 1e-6, TICK_S);
     assert!(TICKS <= usize::from(PLANAR_PUSHER.max_ticks));
     assert_eq!(PLANAR_PUSHER.max_speed, [DEFAULT_VELOCITY_LIMIT; JOINTS]);
-    // The simulation clamps the motors' velocity feed-forward more loosely than the robot's speed.
-    assert!(
-        PLANAR_PUSHER
-            .max_speed
-            .iter()
-            .all(|v| *v <= scene::MAX_JOINT_SPEED)
-    );
     assert_eq!(PLANAR_PUSHER.to_f32(), PLANAR_PUSHER_F32);
 }
 

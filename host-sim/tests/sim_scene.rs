@@ -172,8 +172,9 @@ fn non_finite_weights_are_rejected() {
 
 #[test]
 fn huge_weights_do_not_panic() {
-    // Targets far outside the limits are clamped (positions to the limits, feed-forward speeds to
-    // MAX_JOINT_SPEED); the arm slams into its limits, nothing panics, nothing is NaN.
+    // Weights of 1e6 rad are within what the controller represents: its limiter keeps the arm in
+    // range at the profile's speed and acceleration. Beyond (1e30, f64::MAX) the controller refuses
+    // the blob: a failed rollout. Nothing panics, nothing is NaN.
     let scene = Scene::new(Dataset::A);
     let lib = dataset::library_ref(Dataset::A).unwrap();
     for big in [1e6, 1e30, f64::MAX] {
@@ -187,6 +188,21 @@ fn huge_weights_do_not_panic() {
                 .all(|x| x.is_finite())
         });
         assert!(finite && r.max_tracking_error.is_finite(), "{big:e}");
+        if big <= 1e6 {
+            assert!(
+                r.failure
+                    .is_none_or(|f| !matches!(f, Failure::Refused { .. }))
+            );
+            for t in &r.ticks {
+                assert!(scene::within_limits(&t.joints), "{big:e}: {:?}", t.joints);
+            }
+        } else {
+            assert!(
+                matches!(r.failure, Some(Failure::Refused { .. })),
+                "{big:e}: {:?}",
+                r.failure
+            );
+        }
         let cost = Reward::for_dataset(Dataset::A).cost(&lib[0].descriptor, &r);
         assert!(cost.is_finite(), "{big:e}");
     }

@@ -41,8 +41,8 @@ pub const TERM_RATIO: f64 = 1.5;
 
 /// The recorded calibration `(a, b)` of datasets A and B (regenerate with `reprise figures calibrate`).
 pub const CALIBRATED: [(f64, f64); 2] = [
-    (0.273461824939834, 0.6747305934456663),
-    (0.3280436919720013, 0.4274857732002755),
+    (0.27346243186272856, 0.674734508510825),
+    (0.32804494748076024, 0.4274854565705164),
 ];
 
 /// The weighted reward of one dataset.

@@ -1,23 +1,34 @@
 //! Rollouts: execute a weight vector in the Rapier scene and record what happened.
 //!
-//! A [`Scene`] holds a prepared Rapier world for one dataset (arm at rest, cylinder at the dataset's
-//! start). Each rollout clones the world's sets (a few microseconds), places the arm at the movement's
-//! start pose `q(0)` with its start velocity, and runs [`TICKS`] control ticks of [`TICK_S`]: at tick
-//! `k` (`k = 0 … TICKS-1`) the joint motors get the ProMP mean position and velocity at phase
-//! `z = (k + 1) / TICKS` — the state to reach at the end of that tick — then the world takes one step of
-//! `TICK_S`. After the step the joint angles, tool point and cylinder centre are read and recorded.
+//! **The arm is the controller's robot.** A rollout commands exactly the setpoints that the joint
+//! controller would: the weights become a skill blob (`f32`, [`reprise_core::blob`]) and the
+//! firmware's own [`reprise_core::Replay`] turns it into one setpoint per tick, limited to the robot
+//! profile [`reprise_core::PLANAR_PUSHER_F32`] (range, speed 3 rad/s, acceleration 3 rad/s²). Tick `k`
+//! (`k = 0 … TICKS-1`) commands the mean movement at phase `z = (k + 1) / TICKS`, the pose to reach
+//! at the end of that tick; the arm starts at the replay's start pose. Weights the controller cannot
+//! represent (beyond `1e6` rad or non-finite in `f32`) are refused like the firmware refuses such a
+//! blob: a failed rollout ([`Failure::Refused`]).
 //!
-//! The descriptor-rate samples [`Rollout::object`] and [`Rollout::effector`] are the states after
-//! ticks `(i + 1) DESCRIPTOR_STRIDE - 1`, `i = 0 … DESCRIPTOR_POINTS-1`, so the last one is the final
-//! state at `t = 5 s`.
+//! **Position control.** The links are kinematic bodies that Rapier moves exactly to the commanded
+//! pose each step (their velocities follow from the pose change): an ideally stiff position servo.
+//! The cylinder is the only dynamic body; Rapier resolves its contacts with the gripper.
+//!
+//! **Leaving the free parts out.** A link whose gap to the cylinder exceeds Rapier's contact
+//! prediction distance plus [`CONTACT_SAFETY`], its own sweep bound for the tick
+//! ([`crate::sim::scene::sweep_bounds`]) and how far the cylinder can travel in the tick has its
+//! collider disabled and is not moved; while the cylinder rests and every link is out of reach, no
+//! physics step runs at all. A free cylinder slower than [`REST_SPEED`] is put to rest. With
+//! [`SceneConfig::skip_free`] off, every link is stepped every tick (the tests' reference).
+//!
+//! After each tick the commanded joint angles, the tool point (forward kinematics) and the cylinder
+//! centre are recorded. The descriptor-rate samples [`Rollout::object`] and [`Rollout::effector`] are
+//! the states after ticks `(i + 1) DESCRIPTOR_STRIDE - 1`, `i = 0 … DESCRIPTOR_POINTS-1`, so the last
+//! one is the final state at `t = 5 s`.
 //!
 //! A non-finite state or a cylinder off the table ends the rollout as failed ([`Failure`]); the
 //! remaining samples repeat the last finite state, so no NaN ever reaches the learner.
 //! [`Scene::rollout_batch`] runs rollouts in parallel with rayon; each one is independent and
 //! deterministic, so results are bit-identical for any thread count and returned in input order.
-//!
-//! This module knows nothing of datasets: the scene of a dataset (`Scene::new`,
-//! `SceneConfig::for_dataset`) is made in [`crate::sim::dataset`].
 
 use crate::sim::scene::{self, JOINT_LIMITS};
 use crate::{
@@ -26,7 +37,8 @@ use crate::{
 use nalgebra::SVector;
 use rapier2d::prelude::*;
 use rayon::prelude::*;
-use reprise_core::Basis;
+use reprise_core::blob::SkillBlob;
+use reprise_core::{Basis, PLANAR_PUSHER_F32, Replay};
 
 /// Why a rollout was cut short.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,6 +58,12 @@ pub enum Failure {
         /// The tick.
         tick: usize,
     },
+    /// The controller cannot represent the weights (a weight beyond `1e6` rad, or non-finite once
+    /// rounded to `f32`): the firmware would refuse such a blob, so nothing was simulated.
+    Refused {
+        /// The blob error's code ([`reprise_core::BlobError::code`]).
+        code: u8,
+    },
 }
 
 impl core::fmt::Display for Failure {
@@ -56,6 +74,10 @@ impl core::fmt::Display for Failure {
                 write!(f, "physics blow-up (non-finite state) at tick {tick}")
             }
             Self::OffTable { tick } => write!(f, "cylinder left the table at tick {tick}"),
+            Self::Refused { code } => write!(
+                f,
+                "the controller refuses these weights (blob error code {code}): not simulated"
+            ),
         }
     }
 }
@@ -210,40 +232,6 @@ pub const REST_SPEED: f64 = 1e-3;
 /// Below this spin (rad/s) a free cylinder is put to rest (with [`REST_SPEED`]).
 pub const REST_SPIN: f64 = 0.05;
 
-/// The basis rows of every tick, `psi(z_k)` for `z_k = k / TICKS`, `k = 0 … TICKS` (row 0 is the
-/// start pose, row `k + 1` the target of tick `k`): the same for every rollout, computed once.
-struct BasisTable {
-    rows: Vec<[f64; BASIS]>,
-}
-
-impl BasisTable {
-    fn new(basis: &Basis<f64, BASIS>) -> Self {
-        let rows = (0..=TICKS)
-            .map(|k| basis.eval(k as f64 / TICKS as f64).0)
-            .collect();
-        Self { rows }
-    }
-
-    /// `Phi_z^T w` at row `k`, clamped to the joint limits (a NaN becomes 0): bit-identical to
-    /// [`reprise_core::promp::evaluate`] followed by the clamp of [`Scene::targets`].
-    fn position(&self, w: &SVector<f64, WEIGHTS>, k: usize) -> [f64; JOINTS] {
-        let psi = &self.rows[k];
-        let mut q = [0.0; JOINTS];
-        for (j, qj) in q.iter_mut().enumerate() {
-            let mut p = 0.0;
-            for b in 0..BASIS {
-                p += psi[b] * w[j * BASIS + b];
-            }
-            *qj = if p.is_nan() {
-                0.0
-            } else {
-                p.clamp(JOINT_LIMITS[j][0], JOINT_LIMITS[j][1])
-            };
-        }
-        q
-    }
-}
-
 /// A prepared world for a dataset: clone-per-rollout, thread-safe to share.
 #[derive(Clone)]
 pub struct Scene {
@@ -253,7 +241,6 @@ pub struct Scene {
     object: RigidBodyHandle,
     params: IntegrationParameters,
     basis: Basis<f64, BASIS>,
-    table: std::sync::Arc<BasisTable>,
     config: SceneConfig,
     levers: [[f64; JOINTS]; JOINTS],
     /// Rapier's largest penetration-recovery travel in one step (m).
@@ -361,7 +348,6 @@ impl Scene {
             link_colliders,
             object,
             params,
-            table: std::sync::Arc::new(BasisTable::new(&basis)),
             basis,
             config,
             levers: scene::lever_arms(),
@@ -379,9 +365,9 @@ impl Scene {
         &self.basis
     }
 
-    /// The ProMP's joint positions and velocities of weights `w` at phase `z`: positions clamped to
-    /// the joint limits, velocities to `±MAX_JOINT_SPEED`; a non-finite value (only possible for
-    /// absurd weights, whose sums overflow) becomes 0.
+    /// The ProMP's joint positions and velocities of weights `w` at phase `z` (`f64`, before the
+    /// controller's limiter): positions clamped to the joint limits; a NaN (only possible for absurd
+    /// weights, whose sums overflow) becomes 0.
     pub fn targets(&self, w: &SVector<f64, WEIGHTS>, z: f64) -> ([f64; JOINTS], [f64; JOINTS]) {
         let s = reprise_core::promp::evaluate::<f64, JOINTS, BASIS, WEIGHTS>(&self.basis, w, z);
         let mut q = [0.0; JOINTS];
@@ -393,31 +379,35 @@ impl Scene {
             } else {
                 p.clamp(JOINT_LIMITS[j][0], JOINT_LIMITS[j][1])
             };
-            qd[j] = if v.is_nan() {
-                0.0
-            } else {
-                v.clamp(-scene::MAX_JOINT_SPEED, scene::MAX_JOINT_SPEED)
-            };
+            qd[j] = if v.is_nan() { 0.0 } else { v };
         }
         (q, qd)
     }
 
-    /// The configuration commanded at tick `k` (phase `(k + 1) / TICKS`) after the configuration
-    /// `previous`: the target clamped to the joint limits, approached by at most
-    /// `MAX_JOINT_SPEED * TICK_S` per joint.
-    pub fn command(
-        &self,
-        w: &SVector<f64, WEIGHTS>,
-        k: usize,
-        previous: &[f64; JOINTS],
-    ) -> [f64; JOINTS] {
-        let target = self.table.position(w, (k + 1).min(TICKS));
-        let step = scene::MAX_JOINT_SPEED * TICK_S;
-        let mut q = [0.0; JOINTS];
-        for j in 0..JOINTS {
-            q[j] = previous[j] + (target[j] - previous[j]).clamp(-step, step);
+    /// The joint controller of weights `w`: the firmware's replay of their blob, limited to the robot
+    /// profile; `Err` with the blob error's code when the controller cannot represent them.
+    ///
+    /// # Errors
+    /// The code of the [`reprise_core::BlobError`] of a weight beyond `1e6` rad or non-finite in `f32`.
+    pub fn controller(&self, w: &SVector<f64, WEIGHTS>) -> Result<Replay<JOINTS, BASIS>, u8> {
+        let profile = &PLANAR_PUSHER_F32;
+        let mut weights = [[0.0f32; BASIS]; JOINTS];
+        for (j, row) in weights.iter_mut().enumerate() {
+            for (b, x) in row.iter_mut().enumerate() {
+                *x = w[j * BASIS + b] as f32;
+            }
         }
-        q
+        let ticks = u16::try_from(TICKS).map_err(|_| 0u8)?;
+        let blob = SkillBlob::new(
+            self.basis.width() as f32,
+            profile.tick_us,
+            ticks,
+            profile.position_limits,
+            profile.max_speed,
+            weights,
+        )
+        .map_err(|e| e.code())?;
+        Ok(Replay::new(&blob, profile))
     }
 
     /// Execute `w`, rejecting non-finite weights.
@@ -437,21 +427,26 @@ impl Scene {
         match self.try_rollout(w) {
             Ok(r) => r,
             Err(RolloutError::NonFiniteWeights { index }) => {
-                let state = TickState {
-                    joints: [0.0; JOINTS],
-                    effector: scene::tool_point(&[0.0; JOINTS]),
-                    object: self.config.object_start,
-                };
-                Rollout {
-                    object: vec![state.object; DESCRIPTOR_POINTS],
-                    effector: vec![state.effector; DESCRIPTOR_POINTS],
-                    ticks: vec![state; TICKS],
-                    failed: true,
-                    failure: Some(Failure::NonFiniteWeights { index }),
-                    max_tracking_error: 0.0,
-                    physics_steps: 0,
-                }
+                self.not_simulated(Failure::NonFiniteWeights { index })
             }
+        }
+    }
+
+    /// The failed rollout of weights that were not simulated: the arm at its rest pose.
+    fn not_simulated(&self, failure: Failure) -> Rollout {
+        let state = TickState {
+            joints: [0.0; JOINTS],
+            effector: scene::tool_point(&[0.0; JOINTS]),
+            object: self.config.object_start,
+        };
+        Rollout {
+            object: vec![state.object; DESCRIPTOR_POINTS],
+            effector: vec![state.effector; DESCRIPTOR_POINTS],
+            ticks: vec![state; TICKS],
+            failed: true,
+            failure: Some(failure),
+            max_tracking_error: 0.0,
+            physics_steps: 0,
         }
     }
 
@@ -462,8 +457,12 @@ impl Scene {
     }
 
     fn simulate(&self, w: &SVector<f64, WEIGHTS>) -> Rollout {
+        let mut controller = match self.controller(w) {
+            Ok(c) => c,
+            Err(code) => return self.not_simulated(Failure::Refused { code }),
+        };
         let mut sets = self.sets.clone();
-        let mut q = self.table.position(w, 0);
+        let mut q = controller.hold().position.map(f64::from);
         let mut pose = scene::ArmPose::new(&q);
         for (i, handle) in self.links.iter().enumerate() {
             if let Some(body) = sets.bodies.get_mut(*handle) {
@@ -498,7 +497,10 @@ impl Scene {
         };
         for k in 0..TICKS {
             if failure.is_none() {
-                let next = self.command(w, k, &q);
+                let next = match controller.tick() {
+                    Some(sp) => sp.position.map(f64::from),
+                    None => q,
+                };
                 let next_pose = scene::ArmPose::new(&next);
                 let sweep = scene::sweep_bounds(&q, &next, &self.levers);
                 // How far the cylinder can travel during this tick: its own speed, plus what a push

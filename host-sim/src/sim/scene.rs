@@ -18,11 +18,10 @@ use crate::JOINTS;
 pub const LINK_LENGTHS: [f64; JOINTS] = [0.45, 0.45, 0.20];
 /// Width of links 1 and 2 and of link 3's bar (m).
 pub const LINK_WIDTH: f64 = 0.04;
-/// Joint limits `[min, max]` (rad): every commanded position is clamped to them.
-pub const JOINT_LIMITS: [[f64; 2]; JOINTS] = [[-2.0, 2.0], [-2.7, 2.7], [-2.7, 2.7]];
-/// Largest joint speed (rad/s): the commanded position moves at most `MAX_JOINT_SPEED * TICK_S` per
-/// tick (the library skills stay below 2 rad/s).
-pub const MAX_JOINT_SPEED: f64 = 20.0;
+/// Joint limits `[min, max]` (rad): the robot profile's ([`reprise_core::PLANAR_PUSHER`]). The
+/// simulated arm is commanded by the controller's own replay, which limits every setpoint to the
+/// profile's range, speed and acceleration ([`crate::sim::rollout`]).
+pub const JOINT_LIMITS: [[f64; 2]; JOINTS] = reprise_core::PLANAR_PUSHER.position_limits;
 /// Cylinder (disc) radius (m).
 pub const OBJECT_RADIUS: f64 = 0.04;
 /// Cylinder mass (kg).
