@@ -267,15 +267,24 @@ mod tests {
             let mut rng = crate::Rng::from_seed(seed);
             let ws: [SVector<f64, 18>; 5] =
                 core::array::from_fn(|_| SVector::from_fn(|_, _| 1e5 * rng.gaussian()));
-            let (_, cov) = crate::promp::weight_statistics(&ws, 1e-8)
-                .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+            let (_, cov) = crate::promp::weight_statistics(
+                &ws,
+                &crate::CovarianceEstimator::MaximumLikelihood { floor: 1e-8 },
+            )
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
             assert!(is_spd(&cov));
         }
         // A zero floor stays zero: the same data are singular.
         let mut rng = crate::Rng::from_seed(0);
         let ws: [SVector<f64, 18>; 5] =
             core::array::from_fn(|_| SVector::from_fn(|_, _| 1e5 * rng.gaussian()));
-        assert!(crate::promp::weight_statistics(&ws, 0.0).is_err());
+        assert!(
+            crate::promp::weight_statistics(
+                &ws,
+                &crate::CovarianceEstimator::MaximumLikelihood { floor: 0.0 }
+            )
+            .is_err()
+        );
         assert_eq!(effective_floor(&SMatrix::<f64, 2, 2>::identity(), 0.0), 0.0);
     }
 }

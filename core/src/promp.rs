@@ -16,10 +16,36 @@
 //! joint `j`: `w_j = (Psi^T Psi + lambda I)^-1 Psi^T y_j` with `Psi` the `N x B` basis matrix and the
 //! regulariser `lambda` ([`DEFAULT_RIDGE`] = 1e-6 unless given).
 //!
-//! **Fitting M demonstrations** is maximum likelihood over their weight vectors:
-//! `mu_w = (1/M) sum_m w_m`, `Sigma_w = (1/M) sum_m (w_m - mu_w)(w_m - mu_w)^T + floor I`, the covariance
-//! floor ([`DEFAULT_FLOOR`] = 1e-6 unless given) keeping `Sigma_w` symmetric positive definite even
-//! for M < D or identical demonstrations.
+//! **Fitting M demonstrations.** The weight mean is the sample mean `mu_w = (1/M) sum_m w_m`; with the
+//! scatter `S = sum_m (w_m - mu_w)(w_m - mu_w)^T` the covariance comes from a [`CovarianceEstimator`]:
+//!
+//! - [`CovarianceEstimator::MaximumLikelihood`]: `Sigma_w = S / M + floor I` (the paper's choice). With
+//!   fewer demonstrations than weights (`M <= D`) `S / M` has rank `M - 1 < D`: the floor
+//!   ([`DEFAULT_FLOOR`]) keeps it positive definite, but every direction the demonstrations did not
+//!   happen to vary gets only the floor's variance.
+//! - [`CovarianceEstimator::InverseWishart`]: the posterior mean of `Sigma_w` under a conjugate
+//!   Normal-inverse-Wishart prior (Gelman et al., *Bayesian Data Analysis*, 3rd ed., section 3.6; used
+//!   for ProMPs from few demonstrations by Gomez-Gonzalez et al., *Adaptation and Robust Learning of
+//!   Probabilistic Movement Primitives*, IEEE T-RO 2020). With a non-informative prior on the mean
+//!   (`kappa_0 -> 0`, so `mu_w` stays the sample mean) and `Sigma_w ~ IW(nu Sigma_0, nu + D + 1)`,
+//!   whose mean is the prior covariance `Sigma_0 = sigma_0^2 I`, the posterior is
+//!   `IW(nu Sigma_0 + S, nu + D + 1 + M)` with mean
+//!
+//!   ```text
+//!   Sigma_w = (nu sigma_0^2 I + S) / (nu + M)
+//!   ```
+//!
+//!   a convex combination of the maximum-likelihood `S / M` (weight `M / (nu + M)`) and the prior
+//!   (weight `nu / (nu + M)`): the same form as linear shrinkage towards a scaled identity (Ledoit and
+//!   Wolf 2004), with the intensity set by `nu`, the prior's strength in demonstrations. It is
+//!   symmetric positive definite for every `M >= 1` (for `M = 1` it is the prior), tends to the
+//!   maximum-likelihood estimate as `nu -> 0`, and keeps the demonstrations' directions while giving
+//!   every other direction the prior's variance. The hyperparameters `nu` (`prior_weight`) and
+//!   `sigma_0^2` (`prior_variance`, rad²) travel with the skill (the host's skill files record them).
+//!
+//! The maximum-likelihood estimate is then symmetrised and floored by
+//! [`crate::linalg::symmetrise_with_floor`]. The inverse-Wishart one needs no floor; only if the prior's
+//! share is lost in the rounding of a huge scatter does it get the floor relative to that rounding.
 //!
 //! **Conditioning on a via-point** `y*` at phase `z` with variance `Sigma*` (Paraschos et al. 2013,
 //! eq. 5):
@@ -47,8 +73,106 @@ use nalgebra::{SMatrix, SVector};
 
 /// Default ridge regulariser `lambda` for fitting one demonstration.
 pub const DEFAULT_RIDGE: f64 = 1e-6;
-/// Default covariance floor added to the diagonal of every estimated covariance.
+/// Default covariance floor of the maximum-likelihood estimator.
 pub const DEFAULT_FLOOR: f64 = 1e-6;
+
+/// How the weight covariance `Sigma_w` is estimated from the weights of `M` demonstrations (see the
+/// module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CovarianceEstimator<T> {
+    /// `S / M + floor I`.
+    MaximumLikelihood {
+        /// Added to the diagonal (finite, `>= 0`).
+        floor: T,
+    },
+    /// The Normal-inverse-Wishart posterior mean `(nu sigma_0^2 I + S) / (nu + M)`.
+    InverseWishart {
+        /// `nu`: the prior's strength in demonstrations (finite, `> 0`).
+        prior_weight: T,
+        /// `sigma_0^2`: the prior's variance of every weight (rad², finite, `> 0`).
+        prior_variance: T,
+    },
+}
+
+impl<T: Real> CovarianceEstimator<T> {
+    /// Maximum likelihood with the [`DEFAULT_FLOOR`].
+    pub fn maximum_likelihood() -> Self {
+        Self::MaximumLikelihood {
+            floor: T::of(DEFAULT_FLOOR),
+        }
+    }
+
+    /// `Err(BadParameter)` unless the hyperparameters are finite and in range.
+    ///
+    /// # Errors
+    /// [`PrompError::BadParameter`].
+    pub fn validate(&self) -> Result<(), PrompError> {
+        let ok = match *self {
+            Self::MaximumLikelihood { floor } => floor.finite() && floor >= T::zero(),
+            Self::InverseWishart {
+                prior_weight,
+                prior_variance,
+            } => {
+                prior_weight.finite()
+                    && prior_weight > T::zero()
+                    && prior_variance.finite()
+                    && prior_variance > T::zero()
+            }
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(PrompError::BadParameter)
+        }
+    }
+
+    /// `Sigma_w` from the scatter `S` of `m >= 1` weight vectors, symmetrised and floored.
+    ///
+    /// # Errors
+    /// [`PrompError::BadParameter`] for bad hyperparameters, [`PrompError::NonFinite`] when the
+    /// estimate overflows, [`PrompError::NotPositiveDefinite`] when it does not factorise (only
+    /// possible for maximum likelihood with a zero floor).
+    pub fn estimate<const D: usize>(
+        &self,
+        scatter: &SMatrix<T, D, D>,
+        m: usize,
+    ) -> Result<SMatrix<T, D, D>, PrompError> {
+        self.validate()?;
+        let m = T::of(m as f64);
+        let mut cov = match *self {
+            Self::MaximumLikelihood { floor } => {
+                let mut c = scatter / m;
+                symmetrise_with_floor(&mut c, floor);
+                c
+            }
+            Self::InverseWishart {
+                prior_weight,
+                prior_variance,
+            } => {
+                let n = prior_weight + m;
+                let mut c = scatter / n;
+                let prior = prior_weight * prior_variance / n;
+                for i in 0..D {
+                    c[(i, i)] += prior;
+                }
+                c
+            }
+        };
+        if !all_finite(&cov) {
+            return Err(PrompError::NonFinite);
+        }
+        if let (Self::InverseWishart { .. }, false) = (self, is_spd(&cov)) {
+            // Positive definite in exact arithmetic; only a prior share below the rounding of the
+            // scatter's largest entries can break the factorisation: then add the floor relative to
+            // that rounding (`linalg::effective_floor`).
+            symmetrise_with_floor(&mut cov, T::default_epsilon());
+        }
+        if !is_spd(&cov) {
+            return Err(PrompError::NotPositiveDefinite);
+        }
+        Ok(cov)
+    }
+}
 
 /// Why a ProMP operation failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -180,22 +304,20 @@ pub fn fit_weights<T: Real, const J: usize, const B: usize, const D: usize>(
     Ok(w)
 }
 
-/// Maximum-likelihood mean and floored covariance of weight vectors (see the module docs).
+/// The sample mean and the estimated covariance ([`CovarianceEstimator`]) of weight vectors (see the
+/// module docs).
 ///
 /// # Errors
 /// [`PrompError::NoDemonstrations`] for an empty slice, [`PrompError::NonFinite`] for a non-finite
-/// weight, [`PrompError::NotPositiveDefinite`] if the floored estimate still fails to factorise (only
-/// possible with a zero floor).
+/// weight or an overflowing estimate, as [`CovarianceEstimator::estimate`] otherwise.
 pub fn weight_statistics<T: Real, const D: usize>(
     weights: &[SVector<T, D>],
-    floor: T,
+    estimator: &CovarianceEstimator<T>,
 ) -> Result<(SVector<T, D>, SMatrix<T, D, D>), PrompError> {
     if weights.is_empty() {
         return Err(PrompError::NoDemonstrations);
     }
-    if !(floor.finite() && floor >= T::zero()) {
-        return Err(PrompError::BadParameter);
-    }
+    estimator.validate()?;
     let m = T::of(weights.len() as f64);
     let mut mean = SVector::<T, D>::zeros();
     for w in weights {
@@ -205,16 +327,15 @@ pub fn weight_statistics<T: Real, const D: usize>(
         mean += w;
     }
     mean /= m;
-    let mut cov = SMatrix::<T, D, D>::zeros();
+    if !all_finite(&mean) {
+        return Err(PrompError::NonFinite);
+    }
+    let mut scatter = SMatrix::<T, D, D>::zeros();
     for w in weights {
         let d = w - mean;
-        cov += d * d.transpose();
+        scatter += d * d.transpose();
     }
-    cov /= m;
-    symmetrise_with_floor(&mut cov, floor);
-    if !is_spd(&cov) {
-        return Err(PrompError::NotPositiveDefinite);
-    }
+    let cov = estimator.estimate(&scatter, weights.len())?;
     Ok((mean, cov))
 }
 
@@ -258,7 +379,8 @@ impl<T: Real, const J: usize, const B: usize, const D: usize> ProMp<T, J, B, D> 
         })
     }
 
-    /// Fit a ProMP to `M` demonstrations by ridge regression per demonstration, then maximum likelihood.
+    /// Fit a ProMP to `M` demonstrations: ridge regression per demonstration, the sample mean of the
+    /// weights and the covariance by `estimator` (see the module docs).
     ///
     /// # Errors
     /// As [`fit_weights`] and [`weight_statistics`].
@@ -266,12 +388,13 @@ impl<T: Real, const J: usize, const B: usize, const D: usize> ProMp<T, J, B, D> 
         basis: Basis<T, B>,
         demos: &[&[SVector<T, J>]],
         ridge: T,
-        floor: T,
+        estimator: &CovarianceEstimator<T>,
         obs_var: T,
     ) -> Result<Self, PrompError> {
         if demos.is_empty() {
             return Err(PrompError::NoDemonstrations);
         }
+        estimator.validate()?;
         let m = T::of(demos.len() as f64);
         // Two passes keep the memory fixed: the mean first, then the scatter around it.
         let mut mean = SVector::<T, D>::zeros();
@@ -279,13 +402,12 @@ impl<T: Real, const J: usize, const B: usize, const D: usize> ProMp<T, J, B, D> 
             mean += fit_weights::<T, J, B, D>(&basis, demo, ridge)?;
         }
         mean /= m;
-        let mut cov = SMatrix::<T, D, D>::zeros();
+        let mut scatter = SMatrix::<T, D, D>::zeros();
         for demo in demos {
             let d = fit_weights::<T, J, B, D>(&basis, demo, ridge)? - mean;
-            cov += d * d.transpose();
+            scatter += d * d.transpose();
         }
-        cov /= m;
-        symmetrise_with_floor(&mut cov, floor);
+        let cov = estimator.estimate(&scatter, demos.len())?;
         Self::new(basis, mean, cov, obs_var)
     }
 

@@ -4,16 +4,18 @@
 //! Euclidean distance over all descriptor points, `D_{T_i} = ||T* - T_i||_2`. [`knn`] returns the
 //! indices of the `k` nearest skills, nearest first, ties broken by the lower library index.
 //!
-//! **Combining k skills.** The paper does not say how `k` skills become one `(mu_k, Sigma_k)`. Reprise
-//! uses the moment-matched equal-weight mixture of the `k` Gaussians:
+//! **Combining k skills.** The paper does not say how `k` skills become one `(mu_k, Sigma_k)`. The mean is
+//! always `mu_k = (1/k) sum_i mu_i`; for the covariance Reprise offers two rules ([`Combine`]):
 //!
 //! ```text
-//! mu_k    = (1/k) sum_i mu_i
-//! Sigma_k = (1/k) sum_i (Sigma_i + (mu_i - mu_k)(mu_i - mu_k)^T)
+//! Combine::Mixture   Sigma_k = (1/k) sum_i (Sigma_i + (mu_i - mu_k)(mu_i - mu_k)^T)
+//! Combine::Average   Sigma_k = (1/k) sum_i Sigma_i
 //! ```
 //!
-//! i.e. the mean and covariance of a draw from a skill chosen uniformly at random. It keeps each
-//! skill's shape and adds the spread between skills, which is what makes `k = 9` "wider" knowledge.
+//! The mixture is the moment-matched equal-weight mixture of the `k` Gaussians (the mean and covariance
+//! of a draw from a skill chosen uniformly at random): it keeps each skill's shape and adds the spread
+//! between skills, which is what makes `k = 9` "wider" knowledge. The average keeps only the skills'
+//! own shapes. Which one the experiments use is a measured choice (`docs/results.md`).
 //!
 //! **Initial search distributions**, with the hand-tuned scale `s`:
 //!
@@ -219,7 +221,17 @@ pub fn knn<
     Ok(out)
 }
 
-/// The moment-matched mixture `(mu_k, Sigma_k)` of the selected skills (see the module docs).
+/// How the covariances of `k` selected skills become one `Sigma_k` (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Combine {
+    /// The moment-matched mixture: the skills' covariances plus the spread of their means.
+    #[default]
+    Mixture,
+    /// The average of the skills' covariances.
+    Average,
+}
+
+/// `(mu_k, Sigma_k)` of the selected skills, combined by `rule` (see the module docs).
 ///
 /// # Errors
 /// [`TransferError::BadK`] for an empty selection, [`TransferError::BadIndex`] for an index outside the
@@ -234,6 +246,7 @@ pub fn combine<
 >(
     library: &Library<T, J, B, D, P, N>,
     selected: &[usize],
+    rule: Combine,
 ) -> Result<(SVector<T, D>, SMatrix<T, D, D>), TransferError> {
     if selected.is_empty() {
         return Err(TransferError::BadK {
@@ -252,8 +265,13 @@ pub fn combine<
     let mut cov = SMatrix::<T, D, D>::zeros();
     for &i in selected {
         let s = &skills[i];
-        let d = s.promp.mean() - mean;
-        cov += s.promp.cov() + d * d.transpose();
+        match rule {
+            Combine::Mixture => {
+                let d = s.promp.mean() - mean;
+                cov += s.promp.cov() + d * d.transpose();
+            }
+            Combine::Average => cov += s.promp.cov(),
+        }
     }
     cov /= k;
     symmetrise_with_floor(&mut cov, T::zero());
@@ -288,14 +306,14 @@ pub fn partial<
     s: T,
 ) -> Result<TransferInit<T, D>, TransferError> {
     check_scale(s)?;
-    let (mean, _) = combine(library, selected)?;
+    let (mean, _) = combine(library, selected, Combine::Average)?;
     Ok(TransferInit {
         mean,
         cov: SMatrix::<T, D, D>::identity() * s,
     })
 }
 
-/// Full transfer `I_f = (mu_k, s / max(Sigma_k) Sigma_k)`.
+/// Full transfer `I_f = (mu_k, s / max(Sigma_k) Sigma_k)`, `Sigma_k` combined by `rule`.
 ///
 /// # Errors
 /// As [`combine`]; [`TransferError::NotPositiveDefinite`] when the scaled `Sigma_k` is not SPD.
@@ -310,9 +328,10 @@ pub fn full<
     library: &Library<T, J, B, D, P, N>,
     selected: &[usize],
     s: T,
+    rule: Combine,
 ) -> Result<TransferInit<T, D>, TransferError> {
     check_scale(s)?;
-    let (mean, cov) = combine(library, selected)?;
+    let (mean, cov) = combine(library, selected, rule)?;
     let m = max_entry(&cov);
     if !(m.finite() && m > T::zero()) {
         return Err(TransferError::NotPositiveDefinite);
@@ -431,17 +450,21 @@ mod tests {
     /// + [[1, -1], [-1, 1]] = [[3, -0.75], [-0.75, 2]].
     #[test]
     fn moment_matched_mixture_by_hand() {
-        let (m, c) = combine(&lib(), &[0, 1]).unwrap();
+        let (m, c) = combine(&lib(), &[0, 1], Combine::Mixture).unwrap();
         assert_eq!(m, Vector2::new(1.0, 1.0));
         assert_eq!(c, Matrix2::new(3.0, -0.75, -0.75, 2.0));
-        let (m1, c1) = combine(&lib(), &[1]).unwrap();
+        // The average leaves out the spread: ([[1, .5], [.5, 1]] + [[3, 0], [0, 1]]) / 2.
+        let (ma, ca) = combine(&lib(), &[0, 1], Combine::Average).unwrap();
+        assert_eq!(ma, Vector2::new(1.0, 1.0));
+        assert_eq!(ca, Matrix2::new(2.0, 0.25, 0.25, 1.0));
+        let (m1, c1) = combine(&lib(), &[1], Combine::Mixture).unwrap();
         assert_eq!(m1, Vector2::new(2.0, 0.0));
         assert_eq!(c1, Matrix2::new(3.0, 0.0, 0.0, 1.0));
     }
 
     #[test]
     fn full_transfer_scales_the_largest_entry_to_s() {
-        let f = full(&lib(), &[0, 1], 0.3).unwrap();
+        let f = full(&lib(), &[0, 1], 0.3, Combine::Mixture).unwrap();
         assert!((f.cov[(0, 0)] - 0.3).abs() < 1e-15);
         assert!((f.cov[(0, 1)] + 0.075).abs() < 1e-15);
         let p = partial(&lib(), &[0, 1], 0.3).unwrap();
@@ -477,7 +500,10 @@ mod tests {
             Err(TransferError::BadK { k: 0, library: 2 })
         );
         assert_eq!(knn(&l, &[[f64::NAN, 0.0]], 1), Err(TransferError::BadInput));
-        assert_eq!(combine(&l, &[5]), Err(TransferError::BadIndex { index: 5 }));
+        assert_eq!(
+            combine(&l, &[5], Combine::Mixture),
+            Err(TransferError::BadIndex { index: 5 })
+        );
         assert_eq!(partial(&l, &[0], -1.0), Err(TransferError::BadInput));
         // ties: both at distance 0.5 from x = 0.5; the lower index wins
         assert_eq!(knn(&l, &[[0.5, 0.0]], 1).unwrap().as_slice(), &[0]);
@@ -502,9 +528,20 @@ mod tests {
     #[test]
     fn overflowing_combinations_are_errors() {
         let l = lib_of([[1e200, 0.0], [-1e200, 0.0]], [[0.0, 0.0], [1.0, 0.0]]);
-        assert_eq!(combine(&l, &[0, 1]), Err(TransferError::Overflow));
-        assert_eq!(full(&l, &[0, 1], 0.1), Err(TransferError::Overflow));
-        assert_eq!(partial(&l, &[0, 1], 0.1), Err(TransferError::Overflow));
+        assert_eq!(
+            combine(&l, &[0, 1], Combine::Mixture),
+            Err(TransferError::Overflow)
+        );
+        assert_eq!(
+            full(&l, &[0, 1], 0.1, Combine::Mixture),
+            Err(TransferError::Overflow)
+        );
+        // Partial transfer needs only the mean, (1e200 - 1e200) / 2 = 0: finite, so it is made.
+        assert_eq!(partial(&l, &[0, 1], 0.1).unwrap().mean, Vector2::zeros());
+        assert_eq!(
+            combine(&l, &[0, 1], Combine::Average).unwrap().0,
+            Vector2::zeros()
+        );
         let l = lib_of([[1e308, 1e308], [1e308, 1e308]], [[0.0, 0.0], [1.0, 0.0]]);
         let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
         assert_eq!(

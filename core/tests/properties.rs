@@ -5,7 +5,9 @@ use nalgebra::{SMatrix, SVector, Vector1, Vector2};
 use proptest::prelude::*;
 use reprise_core::linalg::is_spd;
 use reprise_core::promp::{evaluate, fit_weights, weight_statistics};
-use reprise_core::{Basis, Library, MvNormal, ProMp, Rng, Skill, reps, transfer};
+use reprise_core::{
+    Basis, CovarianceEstimator, Library, MvNormal, ProMp, Rng, Skill, reps, transfer,
+};
 
 type P3 = ProMp<f64, 3, 6, 18>;
 
@@ -58,7 +60,7 @@ proptest! {
             .map(|_| demo_of(&b, &(base + random_weights(&mut rng, 0.05)), 60))
             .collect();
         let refs: Vec<&[SVector<f64, 3>]> = demos.iter().map(Vec::as_slice).collect();
-        let p = P3::fit(b, &refs, 1e-6, 1e-6, 1e-4).unwrap();
+        let p = P3::fit(b, &refs, 1e-6, &CovarianceEstimator::MaximumLikelihood { floor: 1e-6 }, 1e-4).unwrap();
         prop_assert!(is_spd(p.cov()));
     }
 
@@ -190,7 +192,7 @@ proptest! {
     fn weight_statistics_spd(seed in any::<u64>(), m in 1usize..30) {
         let mut rng = Rng::from_seed(seed);
         let ws: Vec<SVector<f64, 18>> = (0..m).map(|_| random_weights(&mut rng, 3.0)).collect();
-        let (_, cov) = weight_statistics(&ws, 1e-6).unwrap();
+        let (_, cov) = weight_statistics(&ws, &CovarianceEstimator::MaximumLikelihood { floor: 1e-6 }).unwrap();
         prop_assert!(is_spd(&cov));
     }
 }

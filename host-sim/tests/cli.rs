@@ -294,7 +294,11 @@ fn bad_library_files_are_named() {
     use reprise_sim::sim::dataset::{Dataset, library};
     let dir = tempfile::tempdir().unwrap();
     let skills = library(Dataset::A).unwrap();
-    let good = SkillFile::from_skill("A-1", &skills[0]);
+    let good = SkillFile::from_skill(
+        "A-1",
+        &skills[0],
+        reprise_sim::eval::experiment::library_estimator(),
+    );
     let write = |name: &str, f: &SkillFile| {
         let p = dir.path().join(name);
         f.save(&p).unwrap();

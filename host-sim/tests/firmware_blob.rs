@@ -120,9 +120,13 @@ fn export_from_a_skill_file_equals_the_library_export() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("A-1.json");
     let library = dataset::library_ref(Dataset::A).unwrap();
-    SkillFile::from_skill("A-1", &library[0])
-        .save(&json)
-        .unwrap();
+    SkillFile::from_skill(
+        "A-1",
+        &library[0],
+        reprise_sim::eval::experiment::library_estimator(),
+    )
+    .save(&json)
+    .unwrap();
     let out = dir.path().join("skill.bin");
     let status = Command::new(env!("CARGO_BIN_EXE_reprise"))
         .args(["export", "--skill"])

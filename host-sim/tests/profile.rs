@@ -62,7 +62,13 @@ fn shifted_a1(joint: usize, by: f64) -> HostSkill {
 fn export_cli(skill: &HostSkill, extra: &[&str]) -> (bool, String) {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("skill.json");
-    SkillFile::from_skill("shifted", skill).save(&json).unwrap();
+    SkillFile::from_skill(
+        "shifted",
+        skill,
+        reprise_sim::eval::experiment::library_estimator(),
+    )
+    .save(&json)
+    .unwrap();
     let out = dir.path().join("skill.bin");
     let run = Command::new(env!("CARGO_BIN_EXE_reprise"))
         .args(["export", "--skill"])

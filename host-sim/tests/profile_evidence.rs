@@ -126,6 +126,8 @@ fn print_the_evidence() {
                     epsilon: d.epsilon,
                     scale: d.scale(init),
                     seed: 1,
+                    estimator: experiment::library_estimator(),
+                    combine: experiment::CombineRule::default(),
                 };
                 let result = experiment::run(&setup, None, |_| {}).unwrap();
                 let promp = HostProMp::new(

@@ -18,6 +18,8 @@ fn setup(seed: u64) -> Setup {
         epsilon: 0.5,
         scale: 0.2,
         seed,
+        estimator: experiment::library_estimator(),
+        combine: experiment::CombineRule::default(),
     }
 }
 

@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use reprise_core::linalg::is_spd;
-use reprise_sim::eval::experiment::{Init, Setup, initial};
+use reprise_sim::eval::experiment::{self, Init, Setup, initial};
 use reprise_sim::io::skill_file::SkillFile;
 use reprise_sim::sim::dataset::{Dataset, library};
 
@@ -26,6 +26,7 @@ proptest! {
             let setup = Setup {
                 dataset, target, init, k, library: lib.clone(), library_files: Vec::new(),
                 iterations: 1, samples: 2, epsilon: 0.5, scale: 0.05, seed,
+                estimator: experiment::library_estimator(), combine: experiment::CombineRule::default(),
             };
             let (dist, picked) = initial(&setup, &skills).unwrap();
             prop_assert!(dist.mean.iter().all(|v| v.is_finite()));
@@ -50,7 +51,7 @@ proptest! {
         skill.promp = reprise_sim::HostProMp::new(*skill.promp.basis(), mean, *skill.promp.cov(), skill.promp.obs_var()).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("s.json");
-        SkillFile::from_skill("x", &skill).save(&p).unwrap();
+        SkillFile::from_skill("x", &skill, experiment::library_estimator()).save(&p).unwrap();
         let (_, back) = SkillFile::load(&p).unwrap();
         prop_assert_eq!(back, skill);
     }

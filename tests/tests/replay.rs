@@ -61,6 +61,8 @@ fn a_learned_skill_replays_as_simulated() {
         epsilon: 0.5,
         scale: 0.05,
         seed: 3,
+        estimator: experiment::library_estimator(),
+        combine: experiment::CombineRule::default(),
     };
     let result = experiment::run(&setup, None, |_| {}).unwrap();
     let cov = result.state.cov().unwrap();

@@ -46,6 +46,8 @@ pub fn run(args: Args) -> Result<()> {
             epsilon: d.epsilon,
             scale: d.scale(init),
             seed: 1,
+            estimator: experiment::library_estimator(),
+            combine: experiment::CombineRule::default(),
         };
         setup.validate()?;
         let progress =

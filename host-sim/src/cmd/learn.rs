@@ -9,7 +9,7 @@
 //! the same arguments resumes from it), then `curve.csv`, `skill.json`, `curve.svg` and
 //! `workspace.svg` (the paper's Figure 5 for this run).
 
-use crate::eval::experiment::{self, Defaults, Init, LibraryFile, Setup};
+use crate::eval::experiment::{self, CombineRule, Defaults, Init, LibraryFile, Setup};
 use crate::learn::episodic::State;
 use crate::sim::dataset::{self, Dataset};
 use anyhow::Result;
@@ -50,6 +50,9 @@ pub struct Args {
     /// Seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// How full transfer combines the k selected covariances.
+    #[arg(long, value_enum, default_value_t = CombineRule::Mixture)]
+    pub combine: CombineRule,
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -99,6 +102,8 @@ impl Args {
             epsilon: self.epsilon.unwrap_or(d.epsilon),
             scale: self.scale.unwrap_or(d.scale(self.init)),
             seed: self.seed,
+            estimator: experiment::library_estimator(),
+            combine: self.combine,
         };
         setup.validate()?;
         Ok(setup)

@@ -15,7 +15,7 @@
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
 
 use crate::eval::figure;
-use crate::io::skill_file::SkillFile;
+use crate::io::skill_file::{Estimator, SkillFile};
 use crate::learn::episodic::{self, Config, Objective, Outcome, State, Weights};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::reward::Reward;
@@ -151,6 +151,47 @@ pub struct Setup {
     pub scale: f64,
     /// Seed.
     pub seed: u64,
+    /// How the library skills' covariances were fitted to their demonstrations (a fitting kind:
+    /// maximum likelihood or inverse-Wishart).
+    pub estimator: Estimator,
+    /// How full transfer combines the `k` selected covariances.
+    pub combine: CombineRule,
+}
+
+/// How full transfer combines the selected skills' covariances ([`transfer::Combine`]).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum CombineRule {
+    /// The moment-matched mixture: the covariances plus the spread of the means.
+    #[default]
+    Mixture,
+    /// The average of the covariances.
+    Average,
+}
+
+impl From<CombineRule> for transfer::Combine {
+    fn from(c: CombineRule) -> Self {
+        match c {
+            CombineRule::Mixture => Self::Mixture,
+            CombineRule::Average => Self::Average,
+        }
+    }
+}
+
+impl std::fmt::Display for CombineRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Mixture => "mixture",
+            Self::Average => "average",
+        })
+    }
+}
+
+/// The estimator of the library skills of the experiments ([`dataset::LIBRARY_ESTIMATOR`]).
+pub fn library_estimator() -> Estimator {
+    Estimator::from(dataset::LIBRARY_ESTIMATOR)
 }
 
 impl Setup {
@@ -159,6 +200,7 @@ impl Setup {
     /// # Errors
     /// Target outside 1-10, a library containing the target or unknown tasks, k out of range.
     pub fn validate(&self) -> Result<()> {
+        self.library_estimator()?;
         let n = dataset::tasks(self.dataset).len();
         ensure!(
             (1..=n).contains(&self.target),
@@ -208,6 +250,30 @@ impl Setup {
             self.scale
         );
         Ok(())
+    }
+
+    /// The core estimator of the library skills.
+    ///
+    /// # Errors
+    /// When the estimator is not a fitting kind or its hyperparameters are out of range.
+    pub fn library_estimator(&self) -> Result<reprise_core::CovarianceEstimator<f64>> {
+        self.estimator
+            .validate()
+            .context("the library's estimator")?;
+        self.estimator.fitting().with_context(|| {
+            format!(
+                "the library's estimator must fit demonstrations, not {}",
+                self.estimator.kind()
+            )
+        })
+    }
+
+    /// The library skills of the setup's dataset, fitted with its estimator.
+    ///
+    /// # Errors
+    /// As [`Setup::library_estimator`] and [`dataset::library_ref_with`].
+    pub fn skills(&self) -> Result<&'static [HostSkill]> {
+        dataset::library_ref_with(self.dataset, &self.library_estimator()?)
     }
 
     /// The fingerprint stored in checkpoints: the setup as JSON, the program version and the
@@ -307,9 +373,13 @@ pub fn initial(
     match setup.init {
         Init::Baseline => {
             let mut rng = Rng::with_stream(setup.seed, u64::MAX);
-            let (mu_n, _) = transfer::combine(&lib, &(0..lib.len()).collect::<Vec<_>>())
-                .map_err(|e| anyhow::anyhow!("{e}"))
-                .with_context(ctx)?;
+            let (mu_n, _) = transfer::combine(
+                &lib,
+                &(0..lib.len()).collect::<Vec<_>>(),
+                transfer::Combine::Average,
+            )
+            .map_err(|e| anyhow::anyhow!("{e}"))
+            .with_context(ctx)?;
             let mu_r = Weights::from_fn(|i, _| mu_n[i] + BASELINE_RANDOM_STD * rng.gaussian());
             let init = transfer::baseline(&lib, &basis, &mu_r, setup.scale)
                 .map_err(|e| anyhow::anyhow!("{e}"))
@@ -323,7 +393,7 @@ pub fn initial(
             let init = if setup.init == Init::Partial {
                 transfer::partial(&lib, &picked, setup.scale)
             } else {
-                transfer::full(&lib, &picked, setup.scale)
+                transfer::full(&lib, &picked, setup.scale, setup.combine.into())
             }
             .map_err(|e| anyhow::anyhow!("{e}"))
             .with_context(ctx)?;
@@ -395,8 +465,8 @@ pub fn run_into(setup: &Setup, dir: &Path, progress: impl FnMut(&State)) -> Resu
 /// # Errors
 /// Invalid setup, transfer, REPS or checkpoint errors.
 pub fn run(setup: &Setup, dir: Option<&Path>, progress: impl FnMut(&State)) -> Result<RunResult> {
-    let skills = dataset::library(setup.dataset)?;
-    let (init, selected) = initial(setup, &skills)?;
+    let skills = setup.skills()?;
+    let (init, selected) = initial(setup, skills)?;
     let objective = SimObjective::new(setup.dataset, skills[setup.target - 1].descriptor);
     let ck = dir.map(|d| d.join("checkpoint.json"));
     let state = episodic::run(
@@ -455,6 +525,6 @@ pub fn write_outputs(
         "learned {}-{} {} k={} seed={}",
         setup.dataset, setup.target, setup.init, setup.k, setup.seed
     );
-    SkillFile::from_skill(&name, &skill).save(&dir.join("skill.json"))?;
+    SkillFile::from_skill(&name, &skill, Estimator::Reps).save(&dir.join("skill.json"))?;
     Ok(skill)
 }

@@ -136,6 +136,8 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 epsilon: d.epsilon,
                 scale: d.scale(Init::Partial),
                 seed: 0,
+                estimator: experiment::library_estimator(),
+                combine: experiment::CombineRule::default(),
             };
             let nearest = |k: usize| -> Result<Vec<usize>> {
                 let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, &skills)?;

@@ -2,9 +2,10 @@
 //!
 //! ```json
 //! {
-//!   "format": "reprise-skill", "version": 1, "name": "A-3",
+//!   "format": "reprise-skill", "version": 2, "name": "A-3",
 //!   "joints": 3, "basis_per_joint": 6, "basis_width": 0.2, "duration_s": 5.0,
 //!   "obs_var": 0.0001,
+//!   "estimator": {"kind": "inverse-wishart", "prior_weight": 2.0, "prior_variance": 0.01},
 //!   "mean": [18 weights, joint-major: w[j * 6 + b], radians],
 //!   "cov":  [18 rows of 18],
 //!   "descriptor": [125 points [x, y] of the object trajectory, metres, every 40 ms],
@@ -12,9 +13,16 @@
 //! }
 //! ```
 //!
+//! `estimator` says where `cov` came from ([`Estimator`]): fitted to demonstrations by
+//! `"maximum-likelihood"` (with its `floor`) or `"inverse-wishart"` (with `prior_weight` and
+//! `prior_variance`; `reprise_core::promp` states the maths), or `{"kind": "reps"}`, the final search
+//! distribution of a learning run. Version 1 files (before the field existed) still load; their
+//! estimator is unknown ([`SkillFile::estimator`] is `None`).
+//!
 //! The checksum is FNV-1a (64 bit) over the name's UTF-8 bytes, then the little-endian bytes of
 //! `joints`, `basis_per_joint` (u32) and the IEEE-754 bit patterns of every number in the order above
-//! (`basis_width`, `duration_s`, `obs_var`, `mean`, `cov` row by row, `descriptor` point by point).
+//! (`basis_width`, `duration_s`, `obs_var`, in version 2 the estimator's kind (UTF-8) and its numbers,
+//! then `mean`, `cov` row by row, `descriptor` point by point).
 //! It is independent of JSON formatting, and `serde_json` writes `f64` so that it reads back
 //! bit-exactly. Loading validates everything: format and version, shapes, finite values, a
 //! symmetric positive-definite covariance, the basis parameters, and the checksum; every error names
@@ -29,8 +37,103 @@ use std::path::Path;
 
 /// The `format` field of every skill file.
 pub const FORMAT: &str = "reprise-skill";
-/// The current (and only) version.
-pub const VERSION: u32 = 1;
+/// The version this program writes.
+pub const VERSION: u32 = 2;
+/// The oldest version this program reads (no `estimator` field).
+pub const OLDEST_VERSION: u32 = 1;
+
+/// How a skill's covariance was obtained (the `estimator` field, see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Estimator {
+    /// Fitted to demonstrations by maximum likelihood, `S / M + floor I`.
+    MaximumLikelihood {
+        /// The floor added to the diagonal.
+        floor: f64,
+    },
+    /// Fitted to demonstrations by the Normal-inverse-Wishart posterior mean.
+    InverseWishart {
+        /// `nu`, the prior's strength in demonstrations.
+        prior_weight: f64,
+        /// `sigma_0^2`, the prior variance of every weight (rad²).
+        prior_variance: f64,
+    },
+    /// The final search distribution of a REPS run.
+    Reps,
+}
+
+impl Estimator {
+    /// The core estimator, for the kinds that fit demonstrations (`None` for [`Estimator::Reps`]).
+    pub fn fitting(&self) -> Option<reprise_core::CovarianceEstimator<f64>> {
+        use reprise_core::CovarianceEstimator as C;
+        match *self {
+            Self::MaximumLikelihood { floor } => Some(C::MaximumLikelihood { floor }),
+            Self::InverseWishart {
+                prior_weight,
+                prior_variance,
+            } => Some(C::InverseWishart {
+                prior_weight,
+                prior_variance,
+            }),
+            Self::Reps => None,
+        }
+    }
+
+    /// The kind's name as written in the file.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::MaximumLikelihood { .. } => "maximum-likelihood",
+            Self::InverseWishart { .. } => "inverse-wishart",
+            Self::Reps => "reps",
+        }
+    }
+
+    /// The numbers of the kind, in the file's order.
+    fn numbers(&self) -> Vec<f64> {
+        match *self {
+            Self::MaximumLikelihood { floor } => vec![floor],
+            Self::InverseWishart {
+                prior_weight,
+                prior_variance,
+            } => vec![prior_weight, prior_variance],
+            Self::Reps => Vec::new(),
+        }
+    }
+
+    /// Finite hyperparameters in range.
+    ///
+    /// # Errors
+    /// Naming the field.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(e) = self.fitting() {
+            e.validate().map_err(|_| {
+                anyhow::anyhow!(
+                    "field `estimator` ({}) has hyperparameters out of range: {:?} (the floor must \
+                     be finite and >= 0, prior_weight and prior_variance finite and > 0)",
+                    self.kind(),
+                    self.numbers()
+                )
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl From<reprise_core::CovarianceEstimator<f64>> for Estimator {
+    fn from(e: reprise_core::CovarianceEstimator<f64>) -> Self {
+        use reprise_core::CovarianceEstimator as C;
+        match e {
+            C::MaximumLikelihood { floor } => Self::MaximumLikelihood { floor },
+            C::InverseWishart {
+                prior_weight,
+                prior_variance,
+            } => Self::InverseWishart {
+                prior_weight,
+                prior_variance,
+            },
+        }
+    }
+}
 
 /// A skill file's contents (see the module docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,6 +155,9 @@ pub struct SkillFile {
     pub duration_s: f64,
     /// Observation variance `sigma_y^2`.
     pub obs_var: f64,
+    /// Where `cov` came from (version 2; absent in version 1 files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<Estimator>,
     /// Weight mean `mu_w`.
     pub mean: Vec<f64>,
     /// Weight covariance `Sigma_w`, row by row.
@@ -70,8 +176,8 @@ fn fnv1a(hash: &mut u64, bytes: &[u8]) {
 }
 
 impl SkillFile {
-    /// The file for a skill.
-    pub fn from_skill(name: &str, skill: &HostSkill) -> Self {
+    /// The file for a skill whose covariance came from `estimator`.
+    pub fn from_skill(name: &str, skill: &HostSkill, estimator: Estimator) -> Self {
         let p = &skill.promp;
         let mut file = Self {
             format: FORMAT.into(),
@@ -82,6 +188,7 @@ impl SkillFile {
             basis_width: p.basis().width(),
             duration_s: p.basis().duration(),
             obs_var: p.obs_var(),
+            estimator: Some(estimator),
             mean: p.mean().iter().copied().collect(),
             cov: (0..WEIGHTS)
                 .map(|r| (0..WEIGHTS).map(|c| p.cov()[(r, c)]).collect())
@@ -99,9 +206,19 @@ impl SkillFile {
         fnv1a(&mut h, self.name.as_bytes());
         fnv1a(&mut h, &self.joints.to_le_bytes());
         fnv1a(&mut h, &self.basis_per_joint.to_le_bytes());
-        let numbers = [self.basis_width, self.duration_s, self.obs_var]
-            .into_iter()
-            .chain(self.mean.iter().copied())
+        for v in [self.basis_width, self.duration_s, self.obs_var] {
+            fnv1a(&mut h, &v.to_bits().to_le_bytes());
+        }
+        if let Some(e) = &self.estimator {
+            fnv1a(&mut h, e.kind().as_bytes());
+            for v in e.numbers() {
+                fnv1a(&mut h, &v.to_bits().to_le_bytes());
+            }
+        }
+        let numbers = self
+            .mean
+            .iter()
+            .copied()
             .chain(self.cov.iter().flatten().copied())
             .chain(self.descriptor.iter().flatten().copied());
         for v in numbers {
@@ -122,10 +239,18 @@ impl SkillFile {
             self.format
         );
         ensure!(
-            self.version == VERSION,
-            "field `version` is {}, this program reads version {VERSION}",
+            (OLDEST_VERSION..=VERSION).contains(&self.version),
+            "field `version` is {}, this program reads versions {OLDEST_VERSION}-{VERSION}",
             self.version
         );
+        match (&self.estimator, self.version) {
+            (Some(_), 1) => bail!("field `estimator` does not exist in version 1 files"),
+            (None, v) if v >= 2 => {
+                bail!("field `estimator` is missing (required from version 2 on)")
+            }
+            (Some(e), _) => e.validate()?,
+            (None, _) => {}
+        }
         ensure!(
             self.joints as usize == JOINTS,
             "field `joints` is {}, expected {JOINTS}",
@@ -247,13 +372,60 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("s.json");
         let skill = example();
-        SkillFile::from_skill("t", &skill).save(&path).unwrap();
-        let (_, back) = SkillFile::load(&path).unwrap();
+        let est = Estimator::InverseWishart {
+            prior_weight: 2.0,
+            prior_variance: 0.01,
+        };
+        SkillFile::from_skill("t", &skill, est).save(&path).unwrap();
+        let (file, back) = SkillFile::load(&path).unwrap();
         assert_eq!(back, skill);
+        assert_eq!(file.estimator, Some(est));
+    }
+
+    /// A version-1 file (no `estimator`, checksum without it) still loads, with an unknown estimator.
+    #[test]
+    fn version_1_files_still_load() {
+        let mut f = SkillFile::from_skill("t", &example(), Estimator::Reps);
+        f.version = 1;
+        f.estimator = None;
+        f.checksum = f.compute_checksum();
+        let text = serde_json::to_string(&f).unwrap();
+        assert!(!text.contains("estimator"));
+        let back: SkillFile = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.to_skill().unwrap(), example());
+        assert_eq!(back.estimator, None);
+    }
+
+    #[test]
+    fn estimator_fields_are_validated() {
+        assert!(
+            err_of(|f| f.estimator = None, true).contains("`estimator` is missing"),
+            "v2 without estimator"
+        );
+        let bad = Estimator::InverseWishart {
+            prior_weight: 0.0,
+            prior_variance: 0.01,
+        };
+        assert!(err_of(|f| f.estimator = Some(bad), true).contains("out of range"));
+        let nan = Estimator::MaximumLikelihood { floor: f64::NAN };
+        assert!(err_of(|f| f.estimator = Some(nan), true).contains("out of range"));
+        // the estimator is covered by the checksum
+        let other = Estimator::MaximumLikelihood { floor: 1e-6 };
+        assert!(err_of(|f| f.estimator = Some(other), false).contains("checksum"));
+        // an unknown kind is refused by the parser, naming the variant
+        let mut f = SkillFile::from_skill("t", &example(), Estimator::Reps);
+        f.checksum = f.compute_checksum();
+        let text = serde_json::to_string(&f)
+            .unwrap()
+            .replace("\"reps\"", "\"magic\"");
+        let e = serde_json::from_str::<SkillFile>(&text)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("magic"), "{e}");
     }
 
     fn err_of(mutate: impl FnOnce(&mut SkillFile), fix_checksum: bool) -> String {
-        let mut f = SkillFile::from_skill("t", &example());
+        let mut f = SkillFile::from_skill("t", &example(), Estimator::Reps);
         mutate(&mut f);
         if fix_checksum {
             f.checksum = f.compute_checksum();

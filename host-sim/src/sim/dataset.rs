@@ -33,9 +33,9 @@ use crate::{
 };
 use anyhow::{Context, Result, anyhow, bail};
 use nalgebra::SVector;
-use reprise_core::promp::{DEFAULT_FLOOR, DEFAULT_RIDGE};
-use reprise_core::{ProMp, Rng, Skill};
-use std::sync::OnceLock;
+use reprise_core::promp::DEFAULT_RIDGE;
+use reprise_core::{CovarianceEstimator, ProMp, Rng, Skill};
+use std::sync::Mutex;
 
 /// One of the paper's two handcrafted datasets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -402,29 +402,35 @@ pub fn demonstrations(dataset: Dataset, task: &Task) -> Result<Vec<Vec<SVector<f
         .collect()
 }
 
-/// Fit a task's ProMP from its demonstrations.
+/// The covariance estimator of the library skills ([`library_ref`]): the Normal-inverse-Wishart
+/// posterior mean (`reprise_core::promp`); its hyperparameters were chosen on the validation tasks,
+/// never on the reported targets (`docs/results.md`).
+pub const LIBRARY_ESTIMATOR: CovarianceEstimator<f64> = CovarianceEstimator::InverseWishart {
+    prior_weight: 2.0,
+    prior_variance: 0.01,
+};
+
+/// Fit a task's ProMP from its demonstrations with `estimator`.
 ///
 /// # Errors
 /// As [`demonstrations`], or when the fit fails.
-pub fn fit_promp(dataset: Dataset, task: &Task) -> Result<HostProMp> {
+pub fn fit_promp(
+    dataset: Dataset,
+    task: &Task,
+    estimator: &CovarianceEstimator<f64>,
+) -> Result<HostProMp> {
     let demos = demonstrations(dataset, task)?;
     let refs: Vec<&[SVector<f64, JOINTS>]> = demos.iter().map(|d| d.as_slice()).collect();
-    ProMp::fit(
-        rollout::basis(),
-        &refs,
-        DEFAULT_RIDGE,
-        DEFAULT_FLOOR,
-        OBS_VAR,
-    )
-    .map_err(|e| anyhow!("{e}"))
-    .with_context(|| format!("fitting the ProMP of task {} of dataset {dataset}", task.id))
+    ProMp::fit(rollout::basis(), &refs, DEFAULT_RIDGE, estimator, OBS_VAR)
+        .map_err(|e| anyhow!("{e}"))
+        .with_context(|| format!("fitting the ProMP of task {} of dataset {dataset}", task.id))
 }
 
-fn build_library(dataset: Dataset) -> Result<Vec<HostSkill>> {
+fn build_library(dataset: Dataset, estimator: &CovarianceEstimator<f64>) -> Result<Vec<HostSkill>> {
     let scene = Scene::new(dataset);
     let promps = tasks(dataset)
         .iter()
-        .map(|t| fit_promp(dataset, t))
+        .map(|t| fit_promp(dataset, t, estimator))
         .collect::<Result<Vec<_>>>()?;
     let means: Vec<_> = promps.iter().map(|p| *p.mean()).collect();
     let rollouts = scene.rollout_batch(&means);
@@ -448,23 +454,49 @@ fn build_library(dataset: Dataset) -> Result<Vec<HostSkill>> {
         .collect()
 }
 
-static LIBRARIES: [OnceLock<Result<Vec<HostSkill>, String>>; 2] =
-    [OnceLock::new(), OnceLock::new()];
+/// Libraries built so far, per dataset and estimator (a handful per process; kept for its lifetime).
+type Built = Vec<(
+    (Dataset, CovarianceEstimator<f64>),
+    Result<&'static [HostSkill], String>,
+)>;
+static LIBRARIES: Mutex<Built> = Mutex::new(Vec::new());
 
-/// The ten library skills of a dataset (index `i` = task `i + 1`), built once and cached.
+/// The ten library skills of a dataset (index `i` = task `i + 1`) fitted with [`LIBRARY_ESTIMATOR`],
+/// built once and cached.
 ///
 /// # Errors
 /// When building the library failed (the message is kept and returned on every call).
 pub fn library_ref(dataset: Dataset) -> Result<&'static [HostSkill]> {
-    let cached = LIBRARIES[dataset.index()]
-        .get_or_init(|| build_library(dataset).map_err(|e| format!("{e:#}")));
-    match cached {
-        Ok(v) => Ok(v.as_slice()),
-        Err(e) => Err(anyhow!("{e}")),
-    }
+    library_ref_with(dataset, &LIBRARY_ESTIMATOR)
 }
 
-/// The ten library skills of a dataset (a copy of the cached library).
+/// The ten library skills of a dataset fitted with `estimator`, built once per process and cached.
+/// Only the covariances depend on the estimator: the means, hence the descriptors, are the same.
+///
+/// # Errors
+/// When building the library failed (the message is kept and returned on every call).
+pub fn library_ref_with(
+    dataset: Dataset,
+    estimator: &CovarianceEstimator<f64>,
+) -> Result<&'static [HostSkill]> {
+    let key = (dataset, *estimator);
+    let mut built = LIBRARIES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let cached = match built.iter().find(|(k, _)| *k == key) {
+        Some((_, r)) => r.clone(),
+        None => {
+            let r = build_library(dataset, estimator)
+                .map(|v| &*Vec::leak(v))
+                .map_err(|e| format!("{e:#}"));
+            built.push((key, r.clone()));
+            r
+        }
+    };
+    cached.map_err(|e| anyhow!("{e}"))
+}
+
+/// The ten library skills of a dataset (a copy of the cached library of [`LIBRARY_ESTIMATOR`]).
 ///
 /// # Errors
 /// As [`library_ref`].
