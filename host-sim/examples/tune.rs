@@ -1,0 +1,237 @@
+//! Tuning of the transfer settings on **validation tasks**: pushing tasks that are not among the ten
+//! tasks of the reported evaluation, so that nothing is tuned on the targets it is reported on.
+//!
+//! Each validation task is made like a library task (five scripted demonstrations, fitted, its
+//! mean executed: the cylinder path is its descriptor `T*`) and learned from the **whole** ten-skill
+//! library of its dataset (k-NN over all ten), for every setting of a grid: the library's covariance
+//! estimator (maximum likelihood or inverse-Wishart with `nu`, `sigma_0^2`), the combination rule, the
+//! scale `s` and the KL bound `epsilon`, for partial and full transfer and the baseline. One CSV row
+//! per run on stdout:
+//!
+//! ```text
+//! cargo run --release -p reprise-sim --example tune -- [grid] [iterations] [seeds]  > tune.csv
+//! ```
+//!
+//! `grid` is `coarse` (default: k = 2 only) or `fine` (k = 1, 2, 9); the chosen values and the table
+//! are in `docs/results.md`.
+#![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
+
+use nalgebra::SVector;
+use reprise_core::{CovarianceEstimator, Rng, TransferInit, transfer};
+use reprise_sim::eval::experiment::{BASELINE_RANDOM_STD, REPS_FLOOR, SimObjective};
+use reprise_sim::learn::episodic::{self, Config, iterations_to_95};
+use reprise_sim::sim::dataset::{self, Dataset, Shape, Task};
+use reprise_sim::sim::rollout::{Scene, basis};
+use reprise_sim::{HostDescriptor, HostLibrary, WEIGHTS};
+
+/// The validation tasks: other headings, lengths and shapes than the ten tasks (ids 11-14 give them
+/// their own demonstration streams).
+const VALIDATION: [Task; 4] = [
+    Task {
+        id: 11,
+        name: "S-curve up",
+        heading_deg: 90.0,
+        length: 0.28,
+        shape: Shape::S {
+            amplitude_deg: 25.0,
+        },
+    },
+    Task {
+        id: 12,
+        name: "straight up-right, steep",
+        heading_deg: 65.0,
+        length: 0.26,
+        shape: Shape::Straight,
+    },
+    Task {
+        id: 13,
+        name: "arc up-left, turning down",
+        heading_deg: 150.0,
+        length: 0.26,
+        shape: Shape::Arc { turn_deg: 50.0 },
+    },
+    Task {
+        id: 14,
+        name: "arc right, turning down",
+        heading_deg: 20.0,
+        length: 0.26,
+        shape: Shape::Arc { turn_deg: -40.0 },
+    },
+];
+
+#[derive(Debug, Clone, Copy)]
+enum Init {
+    Baseline,
+    Partial,
+    Full,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Setting {
+    init: Init,
+    k: usize,
+    estimator: CovarianceEstimator<f64>,
+    combine: transfer::Combine,
+    scale: f64,
+    epsilon: f64,
+}
+
+fn ml() -> CovarianceEstimator<f64> {
+    CovarianceEstimator::MaximumLikelihood {
+        floor: reprise_core::promp::DEFAULT_FLOOR,
+    }
+}
+
+fn niw(prior_weight: f64, prior_variance: f64) -> CovarianceEstimator<f64> {
+    CovarianceEstimator::InverseWishart {
+        prior_weight,
+        prior_variance,
+    }
+}
+
+fn grid(name: &str) -> Vec<Setting> {
+    let mut out = Vec::new();
+    let push = |out: &mut Vec<Setting>, init, k, estimator, combine, scale, epsilon| {
+        out.push(Setting {
+            init,
+            k,
+            estimator,
+            combine,
+            scale,
+            epsilon,
+        })
+    };
+    let estimators: Vec<CovarianceEstimator<f64>> = match name {
+        "fine" => vec![
+            ml(),
+            niw(1.0, 0.01),
+            niw(2.0, 0.01),
+            niw(5.0, 0.01),
+            niw(2.0, 0.003),
+            niw(2.0, 0.03),
+        ],
+        _ => vec![ml(), niw(0.5, 0.01), niw(2.0, 0.001), niw(2.0, 0.01), niw(2.0, 0.1), niw(8.0, 0.01)],
+    };
+    let scales_full: &[f64] = match name {
+        "fine" => &[0.05, 0.1, 0.2, 0.4],
+        _ => &[0.05, 0.2, 0.5],
+    };
+    let ks: &[usize] = match name {
+        "coarse" => &[2],
+        _ => &[1, 2, 9],
+    };
+    let epsilons: &[f64] = match name {
+        "fine" => &[0.5, 1.0],
+        _ => &[0.5],
+    };
+    for &epsilon in epsilons {
+        for &k in ks {
+            for &s in &[0.005, 0.01, 0.02, 0.05] {
+                push(&mut out, Init::Partial, k, ml(), transfer::Combine::Mixture, s, epsilon);
+            }
+            for &e in &estimators {
+                for combine in [transfer::Combine::Mixture, transfer::Combine::Average] {
+                    if k == 1 && combine == transfer::Combine::Average {
+                        continue; // the same as the mixture for one skill
+                    }
+                    for &s in scales_full {
+                        push(&mut out, Init::Full, k, e, combine, s, epsilon);
+                    }
+                }
+            }
+        }
+        for &s in &[0.005, 0.01, 0.02, 0.05] {
+            push(&mut out, Init::Baseline, 10, ml(), transfer::Combine::Mixture, s, epsilon);
+        }
+    }
+    out
+}
+
+/// The descriptor of a validation task: its fitted mean executed in the scene.
+fn validation_target(d: Dataset, task: &Task) -> HostDescriptor {
+    let promp = dataset::fit_promp(d, task, &ml()).unwrap();
+    let r = Scene::new(d).rollout(promp.mean());
+    assert!(!r.failed, "{d} {}: the validation task's mean fails", task.name);
+    r.descriptor()
+}
+
+fn initial(
+    lib: &HostLibrary,
+    target: &HostDescriptor,
+    s: &Setting,
+    seed: u64,
+) -> TransferInit<f64, WEIGHTS> {
+    match s.init {
+        Init::Baseline => {
+            let all: Vec<usize> = (0..lib.len()).collect();
+            let (mu_n, _) = transfer::combine(lib, &all, transfer::Combine::Average).unwrap();
+            let mut rng = Rng::with_stream(seed, u64::MAX);
+            let mu_r = SVector::<f64, WEIGHTS>::from_fn(|i, _| {
+                mu_n[i] + BASELINE_RANDOM_STD * rng.gaussian()
+            });
+            transfer::baseline(lib, &basis(), &mu_r, s.scale).unwrap()
+        }
+        Init::Partial | Init::Full => {
+            let picked = transfer::knn(lib, target, s.k).unwrap();
+            match s.init {
+                Init::Partial => transfer::partial(lib, &picked, s.scale).unwrap(),
+                _ => transfer::full(lib, &picked, s.scale, s.combine).unwrap(),
+            }
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let name = args.first().map_or("coarse", String::as_str);
+    let iterations: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(60);
+    let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    println!(
+        "dataset,task,init,k,estimator,nu,prior_var,combine,scale,epsilon,seed,start,final,mean_curve,it95"
+    );
+    for d in Dataset::ALL {
+        for task in &VALIDATION {
+            let target = validation_target(d, task);
+            for setting in grid(name) {
+                let lib_skills = dataset::library_ref_with(d, &setting.estimator).unwrap();
+                let mut lib = HostLibrary::new();
+                for sk in lib_skills {
+                    lib.push(sk.clone()).unwrap();
+                }
+                for seed in 1..=seeds {
+                    let init = initial(&lib, &target, &setting, seed);
+                    let objective = SimObjective::new(d, target);
+                    let config = Config {
+                        iterations,
+                        samples: 60,
+                        epsilon: setting.epsilon,
+                        floor: REPS_FLOOR,
+                        seed: 1000 * task.id as u64 + seed,
+                    };
+                    let state = episodic::run(&objective, &init, &config, "tune", None, |_| {}).unwrap();
+                    let fin = state.final_reward.unwrap();
+                    let curve: f64 = state.records.iter().map(|r| r.reward_of_mean).sum::<f64>()
+                        / state.records.len() as f64;
+                    let it95 = iterations_to_95(&state.records, fin).unwrap_or(iterations);
+                    let (kind, nu, var) = match setting.estimator {
+                        CovarianceEstimator::MaximumLikelihood { .. } => ("ml", 0.0, 0.0),
+                        CovarianceEstimator::InverseWishart {
+                            prior_weight,
+                            prior_variance,
+                        } => ("niw", prior_weight, prior_variance),
+                    };
+                    println!(
+                        "{d},{},{:?},{},{kind},{nu},{var},{:?},{},{},{seed},{:.5},{fin:.5},{curve:.5},{it95}",
+                        task.id,
+                        setting.init,
+                        setting.k,
+                        setting.combine,
+                        setting.scale,
+                        setting.epsilon,
+                        state.records[0].reward_of_mean,
+                    );
+                }
+            }
+        }
+    }
+}
