@@ -110,7 +110,14 @@ fn grid(name: &str) -> Vec<Setting> {
             niw(2.0, 0.003),
             niw(2.0, 0.03),
         ],
-        _ => vec![ml(), niw(0.5, 0.01), niw(2.0, 0.001), niw(2.0, 0.01), niw(2.0, 0.1), niw(8.0, 0.01)],
+        _ => vec![
+            ml(),
+            niw(0.5, 0.01),
+            niw(2.0, 0.001),
+            niw(2.0, 0.01),
+            niw(2.0, 0.1),
+            niw(8.0, 0.01),
+        ],
     };
     let scales_full: &[f64] = match name {
         "fine" => &[0.05, 0.1, 0.2, 0.4],
@@ -127,7 +134,15 @@ fn grid(name: &str) -> Vec<Setting> {
     for &epsilon in epsilons {
         for &k in ks {
             for &s in &[0.005, 0.01, 0.02, 0.05] {
-                push(&mut out, Init::Partial, k, ml(), transfer::Combine::Mixture, s, epsilon);
+                push(
+                    &mut out,
+                    Init::Partial,
+                    k,
+                    ml(),
+                    transfer::Combine::Mixture,
+                    s,
+                    epsilon,
+                );
             }
             for &e in &estimators {
                 for combine in [transfer::Combine::Mixture, transfer::Combine::Average] {
@@ -141,7 +156,15 @@ fn grid(name: &str) -> Vec<Setting> {
             }
         }
         for &s in &[0.005, 0.01, 0.02, 0.05] {
-            push(&mut out, Init::Baseline, 10, ml(), transfer::Combine::Mixture, s, epsilon);
+            push(
+                &mut out,
+                Init::Baseline,
+                10,
+                ml(),
+                transfer::Combine::Mixture,
+                s,
+                epsilon,
+            );
         }
     }
     out
@@ -151,7 +174,11 @@ fn grid(name: &str) -> Vec<Setting> {
 fn validation_target(d: Dataset, task: &Task) -> HostDescriptor {
     let promp = dataset::fit_promp(d, task, &ml()).unwrap();
     let r = Scene::new(d).rollout(promp.mean());
-    assert!(!r.failed, "{d} {}: the validation task's mean fails", task.name);
+    assert!(
+        !r.failed,
+        "{d} {}: the validation task's mean fails",
+        task.name
+    );
     r.descriptor()
 }
 
@@ -208,7 +235,8 @@ fn main() {
                         floor: REPS_FLOOR,
                         seed: 1000 * task.id as u64 + seed,
                     };
-                    let state = episodic::run(&objective, &init, &config, "tune", None, |_| {}).unwrap();
+                    let state =
+                        episodic::run(&objective, &init, &config, "tune", None, |_| {}).unwrap();
                     let fin = state.final_reward.unwrap();
                     let curve: f64 = state.records.iter().map(|r| r.reward_of_mean).sum::<f64>()
                         / state.records.len() as f64;
