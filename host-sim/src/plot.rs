@@ -2,6 +2,12 @@
 //! with an optional ±std band (learning curves). Generic: they take points in metres, not datasets or
 //! kinematics — the pusher's outline, reach and cylinder come from [`crate::eval::figure`].
 //!
+//! Two families: the single charts of a run ([`line_chart_svg`], [`workspace_bars_svg`], with the
+//! legend inside the plot) and the figures of a sweep, made for a paper ([`panel_chart_svg`],
+//! [`columns_svg`]): a title and a subtitle above, panels on one shared y range, integer ticks on
+//! integer axes, axis labels outside the tick labels, light bands, and the key in a strip of its own
+//! below the panels (never over a curve), dashed series dashed in it.
+//!
 //! Files are rendered to memory and written atomically (a temporary file in the destination folder,
 //! then a rename), so a reader never sees half a picture. Only the SVG backend is used: text is left
 //! to the viewer's fonts, so no font library is needed.
@@ -157,24 +163,73 @@ pub fn workspace_svg(
 /// # Errors
 /// When drawing fails.
 pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
+    draw_workspace_with(area, ws, true)
+}
+
+/// [`draw_workspace`] as in a run's figures (`paper = false`: the legend of the labelled lines
+/// inside the panel), or for a paper's figure (no legend, the caller draws a key; ticks at round
+/// values; axis labels well clear of the tick labels).
+fn draw_workspace_with(area: &Area<'_>, ws: &Workspace, paper: bool) -> Result<()> {
     let reach = ws.reach;
     let [[x0, x1], [y0, y1]] = ws
         .view
         .unwrap_or([[-reach - 0.05, reach + 0.05], [-0.15, reach + 0.05]]);
+    if !paper {
+        let mut chart = ChartBuilder::on(area)
+            .caption(&ws.title, ("sans-serif", 16))
+            .margin(8)
+            .x_label_area_size(28)
+            .y_label_area_size(36)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .draw()
+            .map_err(draw_err)?;
+        return draw_workspace_contents(&mut chart, ws, true);
+    }
+    let (xt, xd) = ticks(x0, x1, 6, false);
+    let (yt, yd) = ticks(y0, y1, 6, false);
+    let x_fmt = move |v: &f64| format!("{v:.xd$}");
+    let y_fmt = move |v: &f64| format!("{v:.yd$}");
     let mut chart = ChartBuilder::on(area)
-        .caption(&ws.title, ("sans-serif", 16))
-        .margin(8)
-        .x_label_area_size(28)
-        .y_label_area_size(36)
-        .build_cartesian_2d(x0..x1, y0..y1)
+        .caption(&ws.title, ("sans-serif", PANEL_TITLE_FONT))
+        .margin_left(8)
+        .margin_right(12)
+        .margin_top(4)
+        .margin_bottom(4)
+        .x_label_area_size(46)
+        .y_label_area_size(60)
+        .build_cartesian_2d(Ticked::new(x0, x1, &xt), Ticked::new(y0, y1, &yt))
         .map_err(draw_err)?;
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc("x (m)")
         .y_desc("y (m)")
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .label_style(("sans-serif", TICK_FONT))
+        .axis_desc_style(("sans-serif", AXIS_FONT))
         .draw()
         .map_err(draw_err)?;
+    draw_workspace_contents(&mut chart, ws, false)
+}
+
+/// The reach, lines, circles, arms and labels of a workspace panel, and its legend if asked.
+fn draw_workspace_contents<'a, X, Y>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>,
+    ws: &Workspace,
+    legend: bool,
+) -> Result<()>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let reach = ws.reach;
     // The reach: a grey half-disc (y >= 0) of radius `reach`.
     if reach > 0.0 {
         let disc: Vec<(f64, f64)> = (0..=90)
@@ -239,7 +294,7 @@ pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
             )))
             .map_err(draw_err)?;
     }
-    if ws.lines.iter().any(|l| l.label.is_some()) {
+    if legend && ws.lines.iter().any(|l| l.label.is_some()) {
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperLeft)
@@ -415,6 +470,44 @@ pub fn fit_view(
     [[cx - w / 2.0, cx + w / 2.0], [cy - h / 2.0, cy + h / 2.0]]
 }
 
+/// The visible region showing `points` only (not the base at the origin): their bounding box
+/// padded by `pad` metres, widened to the pixel aspect ratio `px` of a paper figure's panel (its
+/// label areas taken off) so that metres are square.
+pub fn fit_path_view(
+    points: impl IntoIterator<Item = [f64; 2]>,
+    pad: f64,
+    px: (u32, u32),
+) -> [[f64; 2]; 2] {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in points
+        .into_iter()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+    {
+        x0 = x0.min(p[0]);
+        x1 = x1.max(p[0]);
+        y0 = y0.min(p[1]);
+        y1 = y1.max(p[1]);
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        (x0, x1, y0, y1) = (-0.5, 0.5, 0.0, 1.0);
+    }
+    let (mut w, mut h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let aspect =
+        f64::from(px.0.saturating_sub(88).max(1)) / f64::from(px.1.saturating_sub(80).max(1));
+    if w / h < aspect {
+        w = h * aspect;
+    } else {
+        h = w / aspect;
+    }
+    [[cx - w / 2.0, cx + w / 2.0], [cy - h / 2.0, cy + h / 2.0]]
+}
+
 /// A bar chart under a workspace panel: one bar per parameter, optionally a dot per parameter.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Bars {
@@ -493,4 +586,587 @@ pub fn workspace_bars_svg(
         root.present().map_err(draw_err)?;
     }
     crate::io::atomic::write(path, svg.as_bytes())
+}
+
+/// How an entry of a figure's key is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mark {
+    /// A line segment, solid or dashed (the series' own dash pattern), of a width in pixels.
+    Line {
+        /// Dashed.
+        dashed: bool,
+        /// Width (px).
+        width: u32,
+    },
+    /// A filled square (a band or a bar), with an opacity.
+    Swatch {
+        /// Opacity in `[0, 1]`.
+        opacity: f64,
+    },
+    /// A filled dot.
+    Dot,
+}
+
+/// An entry of a figure's key, drawn in the key strip below the panels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyEntry {
+    /// Text.
+    pub label: String,
+    /// Colour.
+    pub color: Rgb,
+    /// How it is drawn.
+    pub mark: Mark,
+}
+
+impl KeyEntry {
+    /// The key entry of a series: its line (dashed if it is).
+    pub fn of(series: &Series) -> Self {
+        Self {
+            label: series.label.clone(),
+            color: series.color,
+            mark: Mark::Line {
+                dashed: series.dashed,
+                width: 2,
+            },
+        }
+    }
+}
+
+/// One panel of a [`PanelChart`]: a title and its series (their labels go to the key, not here).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    /// Panel title.
+    pub title: String,
+    /// Series; `x` values are drawn at integer ticks when [`PanelChart::integer_x`].
+    pub series: Vec<Series>,
+}
+
+/// A figure of line-chart panels sharing one y range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PanelChart {
+    /// Figure title (first line).
+    pub title: String,
+    /// Second line: what is averaged, over how many runs.
+    pub subtitle: String,
+    /// x axis label.
+    pub x_label: String,
+    /// y axis label.
+    pub y_label: String,
+    /// The panels, row by row.
+    pub panels: Vec<Panel>,
+    /// Panels per row.
+    pub columns: usize,
+    /// Size of one panel (px).
+    pub panel_px: (u32, u32),
+    /// Opacity of the ±std bands.
+    pub band_opacity: f64,
+    /// Ticks of the x axis at integers only (iterations).
+    pub integer_x: bool,
+    /// The key, below the panels.
+    pub key: Vec<KeyEntry>,
+}
+
+const TITLE_FONT: u32 = 24;
+const SUBTITLE_FONT: u32 = 17;
+const PANEL_TITLE_FONT: u32 = 18;
+const TICK_FONT: u32 = 15;
+const AXIS_FONT: u32 = 17;
+const KEY_FONT: u32 = 16;
+/// Width of a key entry's mark and the gap to its text (px).
+const KEY_MARK: i32 = 30;
+const KEY_ROW: i32 = 22;
+
+/// Width (px) of `text` in the SVG's sans-serif font of size `font`: plotters' own estimate (text
+/// is left to the viewer's font), rounded up a little.
+fn text_width(text: &str, font: u32) -> i32 {
+    (f64::from(font) * 0.5 * text.chars().count() as f64).ceil() as i32
+}
+
+/// The rows of key entries that fit in `width` px, as indices.
+fn key_rows(key: &[KeyEntry], width: i32) -> Vec<Vec<usize>> {
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    let mut used = width;
+    for (i, e) in key.iter().enumerate() {
+        let w = KEY_MARK + text_width(&e.label, KEY_FONT) + 24;
+        if used + w > width && rows.last().is_none_or(|r| !r.is_empty()) {
+            rows.push(Vec::new());
+            used = 0;
+        }
+        if let Some(r) = rows.last_mut() {
+            r.push(i);
+        }
+        used += w;
+    }
+    rows
+}
+
+/// Height (px) of the key strip for `key` in a figure `width` px wide.
+fn key_height(key: &[KeyEntry], width: u32) -> u32 {
+    let rows = key_rows(key, width as i32 - 40).len() as u32;
+    if rows == 0 {
+        0
+    } else {
+        rows * KEY_ROW as u32 + 16
+    }
+}
+
+/// Draw the key, each row centred, in `area` (the strip below the panels).
+fn draw_key(area: &Area<'_>, key: &[KeyEntry]) -> Result<()> {
+    let (w, _) = area.dim_in_pixel();
+    let style = ("sans-serif", KEY_FONT).into_font().color(&BLACK).pos(
+        plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Left,
+            plotters::style::text_anchor::VPos::Center,
+        ),
+    );
+    for (row, idx) in key_rows(key, w as i32 - 40).iter().enumerate() {
+        let widths: Vec<i32> = idx
+            .iter()
+            .map(|&i| KEY_MARK + text_width(&key[i].label, KEY_FONT) + 24)
+            .collect();
+        let mut x = (w as i32 - widths.iter().sum::<i32>()) / 2;
+        let y = 8 + KEY_ROW / 2 + row as i32 * KEY_ROW;
+        for (&i, &wi) in idx.iter().zip(&widths) {
+            let e = &key[i];
+            let col = color(e.color);
+            match e.mark {
+                Mark::Line { dashed, width } => {
+                    let style = col.stroke_width(width);
+                    let segments: &[(i32, i32)] = if dashed {
+                        &[(0, 6), (10, 16), (20, 24)]
+                    } else {
+                        &[(0, 24)]
+                    };
+                    for (a, b) in segments {
+                        area.draw(&PathElement::new(vec![(x + a, y), (x + b, y)], style))
+                            .map_err(draw_err)?;
+                    }
+                }
+                Mark::Swatch { opacity } => {
+                    area.draw(&Rectangle::new(
+                        [(x + 4, y - 6), (x + 20, y + 6)],
+                        col.mix(opacity).filled(),
+                    ))
+                    .map_err(draw_err)?;
+                }
+                Mark::Dot => {
+                    area.draw(&Circle::new((x + 12, y), 4, col.filled()))
+                        .map_err(draw_err)?;
+                }
+            }
+            area.draw_text(&e.label, &style, (x + KEY_MARK, y))
+                .map_err(draw_err)?;
+            x += wi;
+        }
+    }
+    Ok(())
+}
+
+/// Draw the title and subtitle centred at the top of `area`; the height they take (px).
+fn draw_titles(area: &Area<'_>, title: &str, subtitle: &str) -> Result<u32> {
+    let (w, _) = area.dim_in_pixel();
+    let centred = |size: u32| {
+        ("sans-serif", size)
+            .into_font()
+            .color(&BLACK)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            ))
+    };
+    let mut y = 10;
+    area.draw_text(title, &centred(TITLE_FONT), (w as i32 / 2, y))
+        .map_err(draw_err)?;
+    y += TITLE_FONT as i32 + 8;
+    if !subtitle.is_empty() {
+        area.draw_text(subtitle, &centred(SUBTITLE_FONT), (w as i32 / 2, y))
+            .map_err(draw_err)?;
+        y += SUBTITLE_FONT as i32 + 8;
+    }
+    Ok(y as u32 + 4)
+}
+
+/// Tick positions for `[lo, hi]`: multiples of a step of 1, 2 or 5 times a power of ten, about
+/// `count` of them; with `integer`, the step is at least 1. Returns the ticks and the decimals
+/// needed to print them.
+pub fn ticks(lo: f64, hi: f64, count: usize, integer: bool) -> (Vec<f64>, usize) {
+    let span = (hi - lo).abs().max(1e-12);
+    let raw = span / count.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let mut step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    if integer {
+        step = step.max(1.0).round();
+    }
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    let ticks = (first..=last).map(|k| k as f64 * step).collect();
+    let decimals = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
+    (ticks, decimals)
+}
+
+/// A linear axis whose ticks are given (plotters' own choice can put ticks between integers).
+#[derive(Debug, Clone)]
+struct Ticked {
+    lo: f64,
+    hi: f64,
+    ticks: Vec<f64>,
+}
+
+impl Ticked {
+    fn new(lo: f64, hi: f64, ticks: &[f64]) -> Self {
+        Self {
+            lo,
+            hi,
+            ticks: ticks.to_vec(),
+        }
+    }
+}
+
+impl Ranged for Ticked {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        plotters::coord::types::RangedCoordf64::from(self.lo..self.hi).map(value, limit)
+    }
+
+    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, _hint: H) -> Vec<f64> {
+        self.ticks.clone()
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.lo..self.hi
+    }
+}
+
+fn series_range(series: &[&Series]) -> Result<(f64, f64, f64, f64)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    let mut xlo = f64::INFINITY;
+    let mut xhi = f64::NEG_INFINITY;
+    for s in series {
+        if s.x.len() != s.mean.len() || s.std.as_ref().is_some_and(|d| d.len() != s.mean.len()) {
+            anyhow::bail!("series {:?}: x, mean and std lengths differ", s.label);
+        }
+        for (i, (&x, &m)) in s.x.iter().zip(&s.mean).enumerate() {
+            let d = s.std.as_ref().map_or(0.0, |d| d[i]);
+            if !(x.is_finite() && m.is_finite() && d.is_finite()) {
+                anyhow::bail!("series {:?}: non-finite value at index {i}", s.label);
+            }
+            lo = lo.min(m - d);
+            hi = hi.max(m + d);
+            xlo = xlo.min(x);
+            xhi = xhi.max(x);
+        }
+    }
+    if !lo.is_finite() {
+        return Ok((0.0, 1.0, 0.0, 1.0));
+    }
+    if xhi <= xlo {
+        xhi = xlo + 1.0;
+    }
+    let pad = ((hi - lo) * 0.04).max(1e-9);
+    Ok((lo - pad, hi + pad, xlo, xhi))
+}
+
+/// Render a [`PanelChart`] as SVG text.
+///
+/// # Errors
+/// When a series has mismatched lengths or non-finite values, or drawing fails.
+pub fn panel_chart_svg(chart: &PanelChart) -> Result<String> {
+    let cols = chart.columns.max(1);
+    let rows = chart.panels.len().div_ceil(cols).max(1);
+    let width = chart.panel_px.0 * cols as u32;
+    let all: Vec<&Series> = chart.panels.iter().flat_map(|p| &p.series).collect();
+    let (lo, hi, xlo, xhi) = series_range(&all)?;
+    let (yticks, ydec) = ticks(lo, hi, 8, false);
+    let (xticks, xdec) = ticks(xlo, xhi, 8, chart.integer_x);
+    let header = 24
+        + TITLE_FONT
+        + if chart.subtitle.is_empty() {
+            0
+        } else {
+            SUBTITLE_FONT + 8
+        };
+    let key_h = key_height(&chart.key, width);
+    let height = header + chart.panel_px.1 * rows as u32 + key_h;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (top, rest) = root.split_vertically(header);
+        draw_titles(&top, &chart.title, &chart.subtitle)?;
+        let (grid, key) = rest.split_vertically(chart.panel_px.1 * rows as u32);
+        let y_fmt = move |v: &f64| format!("{v:.ydec$}");
+        let x_fmt = move |v: &f64| format!("{v:.xdec$}");
+        for (panel, area) in chart
+            .panels
+            .iter()
+            .zip(grid.split_evenly((rows, cols)).iter())
+        {
+            let mut c = ChartBuilder::on(area)
+                .caption(&panel.title, ("sans-serif", PANEL_TITLE_FONT))
+                .margin_left(8)
+                .margin_right(16)
+                .margin_top(4)
+                .margin_bottom(4)
+                .x_label_area_size(48)
+                .y_label_area_size(76)
+                .build_cartesian_2d(Ticked::new(xlo, xhi, &xticks), Ticked::new(lo, hi, &yticks))
+                .map_err(draw_err)?;
+            c.configure_mesh()
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(RGBColor(225, 225, 225))
+                .x_desc(chart.x_label.as_str())
+                .y_desc(chart.y_label.as_str())
+                .x_label_formatter(&x_fmt)
+                .y_label_formatter(&y_fmt)
+                .label_style(("sans-serif", TICK_FONT))
+                .axis_desc_style(("sans-serif", AXIS_FONT))
+                .draw()
+                .map_err(draw_err)?;
+            for s in &panel.series {
+                let col = color(s.color);
+                if let Some(std) = &s.std {
+                    let mut band: Vec<(f64, f64)> =
+                        s.x.iter()
+                            .zip(&s.mean)
+                            .zip(std)
+                            .map(|((&x, &m), &d)| (x, m + d))
+                            .collect();
+                    band.extend(
+                        s.x.iter()
+                            .zip(&s.mean)
+                            .zip(std)
+                            .rev()
+                            .map(|((&x, &m), &d)| (x, m - d)),
+                    );
+                    c.draw_series(std::iter::once(Polygon::new(
+                        band,
+                        col.mix(chart.band_opacity).filled(),
+                    )))
+                    .map_err(draw_err)?;
+                }
+            }
+            // the lines over every band
+            for s in &panel.series {
+                let pts: Vec<(f64, f64)> =
+                    s.x.iter().copied().zip(s.mean.iter().copied()).collect();
+                let style = color(s.color).stroke_width(2);
+                if s.dashed {
+                    c.draw_series(DashedLineSeries::new(pts, 6, 4, style))
+                        .map_err(draw_err)?;
+                } else {
+                    c.draw_series(LineSeries::new(pts, style))
+                        .map_err(draw_err)?;
+                }
+            }
+        }
+        draw_key(&key, &chart.key)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+/// Columns of a workspace panel above a bar chart (the sweep's Figure 5): a title and subtitle
+/// above, the workspaces without a legend (their labelled lines go to `key`), bars on one shared
+/// y range with a tick per parameter, and the key strip below. `panel_px` is one column's size.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Columns {
+    /// Figure title.
+    pub title: String,
+    /// Second line.
+    pub subtitle: String,
+    /// The columns.
+    pub columns: Vec<(Workspace, Bars)>,
+    /// x axis label of the bar charts.
+    pub bars_x_label: String,
+    /// y axis label of the bar charts.
+    pub bars_y_label: String,
+    /// Size of one column (px).
+    pub panel_px: (u32, u32),
+    /// The key.
+    pub key: Vec<KeyEntry>,
+}
+
+/// Render [`Columns`] as SVG text.
+///
+/// # Errors
+/// When drawing fails.
+pub fn columns_svg(fig: &Columns) -> Result<String> {
+    let cols = fig.columns.len().max(1);
+    let width = fig.panel_px.0 * cols as u32;
+    let header = 24
+        + TITLE_FONT
+        + if fig.subtitle.is_empty() {
+            0
+        } else {
+            SUBTITLE_FONT + 8
+        };
+    let key_h = key_height(&fig.key, width);
+    let top_val = fig
+        .columns
+        .iter()
+        .flat_map(|(_, b)| b.values.iter().chain(&b.marks))
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(1e-6, f64::max)
+        * 1.08;
+    let (yticks, ydec) = ticks(0.0, top_val, 5, false);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, header + fig.panel_px.1 + key_h))
+            .into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (top, rest) = root.split_vertically(header);
+        draw_titles(&top, &fig.title, &fig.subtitle)?;
+        let (grid, key) = rest.split_vertically(fig.panel_px.1);
+        let y_fmt = move |v: &f64| format!("{v:.ydec$}");
+        let x_fmt = |v: &f64| format!("{v:.0}");
+        for ((ws, bars), area) in fig.columns.iter().zip(grid.split_evenly((1, cols)).iter()) {
+            let (upper, lower) = area.split_vertically(fig.panel_px.1 * 2 / 3);
+            draw_workspace_with(&upper, ws, false)?;
+            let n = bars.values.len().max(1);
+            let mut c = ChartBuilder::on(&lower)
+                .caption(&bars.title, ("sans-serif", PANEL_TITLE_FONT - 2))
+                .margin_left(8)
+                .margin_right(12)
+                .margin_top(4)
+                .margin_bottom(4)
+                .x_label_area_size(44)
+                .y_label_area_size(64)
+                .build_cartesian_2d(
+                    Ticked::new(
+                        -0.5,
+                        n as f64 - 0.5,
+                        &(0..n).map(|i| i as f64).collect::<Vec<_>>(),
+                    ),
+                    Ticked::new(0.0, top_val, &yticks),
+                )
+                .map_err(draw_err)?;
+            c.configure_mesh()
+                .disable_x_mesh()
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(RGBColor(230, 230, 230))
+                .x_desc(fig.bars_x_label.as_str())
+                .y_desc(fig.bars_y_label.as_str())
+                .x_label_formatter(&x_fmt)
+                .y_label_formatter(&y_fmt)
+                .label_style(("sans-serif", TICK_FONT - 1))
+                .axis_desc_style(("sans-serif", AXIS_FONT - 1))
+                .draw()
+                .map_err(draw_err)?;
+            c.draw_series(bars.values.iter().enumerate().map(|(i, v)| {
+                Rectangle::new(
+                    [(i as f64 - 0.35, 0.0), (i as f64 + 0.35, *v)],
+                    RGBColor(240, 200, 60).filled(),
+                )
+            }))
+            .map_err(draw_err)?;
+            c.draw_series(
+                bars.marks
+                    .iter()
+                    .enumerate()
+                    .map(|(i, m)| Circle::new((i as f64, *m), 4, RED.filled())),
+            )
+            .map_err(draw_err)?;
+        }
+        draw_key(&key, &fig.key)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn ticks_are_nice_and_integer_when_asked() {
+        let (t, d) = ticks(0.0, 200.0, 8, true);
+        assert_eq!(t, [0.0, 50.0, 100.0, 150.0, 200.0]);
+        assert_eq!(d, 0);
+        // a short integer axis never gets fractional ticks
+        let (t, d) = ticks(0.0, 2.0, 8, true);
+        assert_eq!(t, [0.0, 1.0, 2.0]);
+        assert_eq!(d, 0);
+        let (t, d) = ticks(-2.83, -0.21, 8, false);
+        assert_eq!(d, 1);
+        assert!(t.iter().all(|x| (-2.83..=-0.21).contains(x)));
+        assert!(t.len() >= 4 && t.len() <= 10, "{t:?}");
+    }
+
+    #[test]
+    fn the_key_wraps_and_keeps_every_entry() {
+        let e = |l: &str| KeyEntry {
+            label: l.into(),
+            color: [0, 0, 0],
+            mark: Mark::Dot,
+        };
+        let key: Vec<KeyEntry> = (0..9).map(|i| e(&format!("setting number {i}"))).collect();
+        let rows = key_rows(&key, 600);
+        assert!(rows.len() > 1);
+        assert_eq!(rows.iter().flatten().count(), 9);
+        assert_eq!(key_height(&[], 600), 0);
+    }
+
+    #[test]
+    fn a_panel_chart_has_its_key_below_the_panels() {
+        let s = |label: &str, dashed| Series {
+            label: label.into(),
+            color: [10, 20, 30],
+            x: vec![0.0, 1.0, 2.0],
+            mean: vec![-1.0, -0.5, -0.4],
+            std: Some(vec![0.1, 0.1, 0.1]),
+            dashed,
+        };
+        let chart = PanelChart {
+            title: "T".into(),
+            subtitle: "S".into(),
+            x_label: "iteration".into(),
+            y_label: "reward".into(),
+            panels: vec![
+                Panel {
+                    title: "k = 1".into(),
+                    series: vec![s("partial", false), s("full", true)],
+                },
+                Panel {
+                    title: "k = 2".into(),
+                    series: vec![s("partial", false)],
+                },
+            ],
+            columns: 2,
+            panel_px: (300, 250),
+            band_opacity: 0.12,
+            integer_x: true,
+            key: vec![
+                KeyEntry::of(&s("partial", false)),
+                KeyEntry::of(&s("full", true)),
+            ],
+        };
+        let svg = panel_chart_svg(&chart).unwrap();
+        assert!(svg.starts_with("<svg"));
+        // the key's text lies below every panel (y > header + panel height)
+        let y_of = |text: &str| -> f64 {
+            let at = svg.find(&format!(">\n{text}\n</text>")).unwrap();
+            let tag = &svg[svg[..at].rfind("<text").unwrap()..at];
+            let y = tag.split("y=\"").nth(1).unwrap();
+            y[..y.find('"').unwrap()].parse().unwrap()
+        };
+        assert!(y_of("full") > 250.0, "the key is not below the panels");
+        // integer ticks only
+        assert!(!svg.contains(">\n0.5\n<") && svg.contains(">\n1\n<"));
+        let mut bad = chart.clone();
+        bad.panels[0].series[0].mean[1] = f64::NAN;
+        assert!(panel_chart_svg(&bad).is_err());
+    }
 }

@@ -190,16 +190,63 @@ fn sharded_sweep_merges_bit_identically() {
     for mut c in children {
         assert!(c.wait().unwrap().success());
     }
-    let merged = root.path().join("merged");
-    let mut a = vec!["sweep", "merge", "--out", merged.to_str().unwrap()];
-    a.extend(shards.iter().map(String::as_str));
-    ok(reprise().args(&a).output().unwrap());
-    for f in ["runs.csv", "summary.csv", "fig2-large-library-A.svg"] {
-        assert_eq!(
-            std::fs::read(whole.path().join(f)).unwrap(),
-            std::fs::read(merged.join(f)).unwrap(),
-            "{f} differs between the sharded and the unsharded sweep"
-        );
+    // merge the shard folders; then their packs alone (sweep.json and results.jsonl.gz, what is
+    // committed); then one shard as cells and two as packs
+    let merge = |name: &str, dirs: &[String]| -> std::path::PathBuf {
+        let out = root.path().join(name);
+        let mut a = vec!["sweep", "merge", "--out", out.to_str().unwrap()];
+        a.extend(dirs.iter().map(String::as_str));
+        ok(reprise().args(&a).output().unwrap());
+        out
+    };
+    let merged = merge("merged", &shards);
+    let packs: Vec<String> = shards
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            ok(reprise().args(["sweep", "pack", s]).output().unwrap());
+            let p = root.path().join(format!("p{}", i + 1));
+            std::fs::create_dir_all(&p).unwrap();
+            for f in ["sweep.json", "results.jsonl.gz"] {
+                std::fs::copy(Path::new(s).join(f), p.join(f)).unwrap();
+            }
+            p.to_str().unwrap().to_string()
+        })
+        .collect();
+    let from_packs = merge("from-packs", &packs);
+    let mixed = merge(
+        "mixed",
+        &[shards[0].clone(), packs[1].clone(), packs[2].clone()],
+    );
+    let top_files = |d: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap())
+            .filter(|e| e.path().is_file())
+            .map(|e| e.file_name().into_string().unwrap())
+            .collect();
+        v.sort();
+        v
+    };
+    let files = top_files(whole.path());
+    for f in [
+        "runs.csv",
+        "summary.csv",
+        "fig2-large-library-A.svg",
+        "fig5-qualitative-A.svg",
+    ] {
+        assert!(files.iter().any(|g| g == f), "no {f} in {files:?}");
+    }
+    for other in [&merged, &from_packs, &mixed] {
+        assert_eq!(top_files(other), files);
+        for f in &files {
+            assert_eq!(
+                std::fs::read(whole.path().join(f)).unwrap(),
+                std::fs::read(other.join(f)).unwrap(),
+                "{f} differs between the unsharded sweep and {}",
+                other.display()
+            );
+        }
     }
     // merging an incomplete set of shards is refused
     let partial = root.path().join("partial");

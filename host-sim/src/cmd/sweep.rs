@@ -1,12 +1,18 @@
-//! `reprise sweep`: the paper's evaluation protocol, resumable and shardable; and
-//! `reprise sweep merge`.
+//! `reprise sweep`: the paper's evaluation protocol, resumable and shardable; `reprise sweep merge`
+//! and `reprise sweep pack`.
 //!
 //! ```text
-//! reprise sweep --preset quick|paper [--dataset A|B|both] [--shard i/n] --out DIR
+//! reprise sweep --preset quick|large|small|ablation|paper [--dataset A|B|both] [--targets N...]
+//!               [--repeats R] [--iterations I] [--samples S] [--shard i/n] (--out DIR | --dry-run)
 //! reprise sweep merge --out DIR SHARD_DIR...
+//! reprise sweep pack DIR
 //! ```
+//!
+//! Every argument is checked (bounds, duplicate targets, the folder's earlier plan and results)
+//! before anything is written; `--dry-run` prints the plan, its cell and rollout counts and an
+//! estimated wall time from a short calibration, and writes nothing.
 
-use crate::eval::sweep::{self, Plan, Preset, Shard};
+use crate::eval::sweep::{self, Overrides, Plan, Preset, Shard};
 use crate::sim::dataset::Dataset;
 use anyhow::{Result, bail};
 use std::path::PathBuf;
@@ -15,39 +21,45 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct Args {
-    /// `merge`: combine shard folders.
+    /// `merge`: combine shard folders; `pack`: compress a folder's results for committing.
     #[command(subcommand)]
     pub command: Option<Sub>,
-    /// Preset.
+    /// Preset (see docs/sweep.md).
     #[arg(long, value_enum, default_value_t = Preset::Quick)]
     pub preset: Preset,
     /// Dataset: A, B or both.
     #[arg(long, default_value = "both")]
     pub dataset: String,
     /// Run only the i-th of n disjoint parts (1-based), e.g. `--shard 2/8`.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub shard: Option<Shard>,
-    /// Override the preset's repeats.
-    #[arg(long)]
-    pub repeats: Option<usize>,
-    /// Override the preset's iterations.
-    #[arg(long)]
-    pub iterations: Option<usize>,
-    /// Override the samples per iteration (60).
-    #[arg(long)]
-    pub samples: Option<usize>,
-    /// Restrict to these targets (task ids).
-    #[arg(long, num_args = 1..)]
-    pub targets: Option<Vec<usize>>,
+    /// Override the preset's repeats (1-100).
+    #[arg(long, allow_negative_numbers = true)]
+    pub repeats: Option<i64>,
+    /// Override the preset's iterations (1-10000).
+    #[arg(long, allow_negative_numbers = true)]
+    pub iterations: Option<i64>,
+    /// Override the samples per iteration (60; 2-1000).
+    #[arg(long, allow_negative_numbers = true)]
+    pub samples: Option<i64>,
+    /// Override the preset's targets (task ids 1-10, each once).
+    #[arg(long, num_args = 1.., allow_negative_numbers = true)]
+    pub targets: Option<Vec<i64>>,
     /// Output folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Print the plan, its cell and rollout counts and an estimated wall time (from a short
+    /// calibration on this machine); write nothing.
+    #[arg(long)]
+    pub dry_run: bool,
 }
 
-/// `reprise sweep merge`.
+/// `reprise sweep merge` and `reprise sweep pack`.
 #[derive(Debug, clap::Subcommand)]
 pub enum Sub {
-    /// Merge shard folders into one result, bit-identical to an unsharded run.
+    /// Merge shard folders (cell results or packs) into one result, byte-identical to an
+    /// unsharded run; every result is checked against the plan first, and a refused merge writes
+    /// nothing.
     Merge {
         /// Output folder.
         #[arg(long)]
@@ -55,6 +67,12 @@ pub enum Sub {
         /// Shard folders.
         #[arg(required = true)]
         shards: Vec<PathBuf>,
+    },
+    /// Pack a sweep folder's finished cell results into DIR/results.jsonl.gz: with DIR/sweep.json,
+    /// all that `merge` needs of the folder (a few kB per cell).
+    Pack {
+        /// The sweep (or shard) folder.
+        dir: PathBuf,
     },
 }
 
@@ -66,41 +84,190 @@ fn datasets(s: &str) -> Result<Vec<Dataset>> {
     }
 }
 
+/// `8,540,700`.
+pub fn thousands(n: usize) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, ch) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(ch);
+    }
+    out
+}
+
+/// `2 h 05 min`, `12 min 20 s`, `4.2 s`.
+pub fn duration(seconds: f64) -> String {
+    if !seconds.is_finite() {
+        return "unknown".into();
+    }
+    let s = seconds.round() as u64;
+    if seconds < 60.0 {
+        format!("{seconds:.1} s")
+    } else if s < 3600 {
+        format!("{} min {:02} s", s / 60, s % 60)
+    } else {
+        format!("{} h {:02} min", s / 3600, (s % 3600) / 60)
+    }
+}
+
+fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<()> {
+    let all = sweep::cells(plan)?;
+    let mine = sweep::owned(&all, shard);
+    let aggregate = shard.is_none();
+    let c = sweep::cost(plan, &all, mine.len(), aggregate);
+    println!("plan: {plan}");
+    println!("  {}", plan.preset.settings());
+    let per_ds: Vec<String> = plan
+        .datasets
+        .iter()
+        .map(|d| {
+            let n = all
+                .iter()
+                .filter(|c| c.setup.dataset.to_string() == *d)
+                .count();
+            format!("{d}: {}", thousands(n))
+        })
+        .collect();
+    match shard {
+        None => println!("cells: {} ({})", thousands(all.len()), per_ds.join(", ")),
+        Some(s) => println!(
+            "cells: {} of the plan's {} ({}) in shard {s}",
+            thousands(mine.len()),
+            thousands(all.len()),
+            per_ds.join(", ")
+        ),
+    }
+    println!(
+        "rollouts: {} = {} cells x ({} iterations x ({} samples + 1 mean) + 1 final mean){}",
+        thousands(c.rollouts),
+        thousands(c.cells),
+        plan.iterations,
+        plan.samples,
+        if aggregate {
+            format!(" + {} for Figure 5", c.aggregate_rollouts)
+        } else {
+            " (a shard does not aggregate)".into()
+        }
+    );
+    let mut todo = mine.clone();
+    if let Some(dir) = out {
+        let done = sweep::finished_cells(dir, plan, &all)?;
+        if !done.is_empty() {
+            todo.retain(|c| !done.contains(&c.id));
+            println!(
+                "{} holds {} finished cells of the plan: {} of {} still to run",
+                dir.display(),
+                thousands(done.len()),
+                thousands(todo.len()),
+                thousands(mine.len())
+            );
+        }
+    }
+    let cal = sweep::calibrate(plan, &all)?;
+    for k in &cal {
+        println!(
+            "calibration, dataset {}: {} REPS iterations of cell {} from its partial-transfer \
+             initialisation, {} rollouts in {:.2} s on {} threads: {:.2} ms per rollout",
+            k.dataset,
+            sweep::CALIBRATION_ITERATIONS,
+            k.cell,
+            k.rollouts,
+            k.seconds,
+            k.threads,
+            k.per_rollout() * 1e3
+        );
+    }
+    let wall = sweep::estimate(plan, &all, &todo, aggregate, &cal);
+    let threads = cal.first().map_or(1, |k| k.threads);
+    println!(
+        "estimated wall time: {} on this machine ({} threads; {:.1} core-hours); a task of \
+         --shard i/n on one core takes about {:.1} / n hours",
+        duration(wall),
+        threads,
+        wall * threads as f64 / 3600.0,
+        wall * threads as f64 / 3600.0
+    );
+    println!("(dry run: nothing was written)");
+    Ok(())
+}
+
 /// Run `reprise sweep`.
 ///
 /// # Errors
 /// Bad arguments, an unwritable folder, or a failing cell.
 pub fn run(args: Args) -> Result<()> {
-    if let Some(Sub::Merge { out, shards }) = args.command {
-        sweep::merge(&out, &shards)?;
-        println!("merged {} shards into {}", shards.len(), out.display());
-        return Ok(());
-    }
-    let Some(out) = args.out else {
-        bail!("reprise sweep needs --out DIR");
-    };
-    if let Some(t) = &args.targets {
-        for &x in t {
-            anyhow::ensure!((1..=10).contains(&x), "--targets value {x} is outside 1-10");
+    match args.command {
+        Some(Sub::Merge { out, shards }) => {
+            sweep::merge(&out, &shards)?;
+            println!("merged {} shards into {}", shards.len(), out.display());
+            return Ok(());
         }
+        Some(Sub::Pack { dir }) => {
+            let r = sweep::pack(&dir)?;
+            println!(
+                "packed {} of the plan's {} cells into {} ({} bytes, {} bytes per cell; {} \
+                 unpacked); commit it with {}",
+                r.cells,
+                r.of,
+                r.path.display(),
+                thousands(r.bytes),
+                thousands(r.bytes / r.cells.max(1)),
+                thousands(r.unpacked),
+                dir.join("sweep.json").display()
+            );
+            return Ok(());
+        }
+        None => {}
     }
     let plan = Plan::new(
         args.preset,
         &datasets(&args.dataset)?,
-        args.repeats,
-        args.iterations,
-        args.targets,
-    );
+        &Overrides {
+            repeats: args.repeats,
+            iterations: args.iterations,
+            samples: args.samples,
+            targets: args.targets,
+        },
+    )?;
+    if args.dry_run {
+        return dry_run(&plan, args.shard, args.out.as_ref());
+    }
+    let Some(out) = args.out else {
+        bail!("reprise sweep needs --out DIR (or --dry-run)");
+    };
     let started = std::time::Instant::now();
-    sweep::run(&plan, &out, args.shard, |line| eprintln!("{line}"))?;
+    let report = sweep::run(&plan, &out, args.shard, |line| eprintln!("{line}"))?;
     println!(
-        "sweep {:?}{} finished in {:.1} s; outputs in {}",
-        plan.preset,
+        "sweep ({plan}){} finished in {:.1} s: {} cells, {} of them done before; {} in {}",
         args.shard
-            .map(|s| format!(" shard {}/{}", s.index, s.count))
+            .map(|s| format!(", shard {s}"))
             .unwrap_or_default(),
         started.elapsed().as_secs_f64(),
+        report.owned,
+        report.skipped,
+        if report.aggregated {
+            "outputs"
+        } else {
+            "cell results"
+        },
         out.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_words() {
+        assert_eq!(thousands(8_540_700), "8,540,700");
+        assert_eq!(thousands(700), "700");
+        assert_eq!(thousands(1000), "1,000");
+        assert_eq!(duration(4.24), "4.2 s");
+        assert_eq!(duration(740.0), "12 min 20 s");
+        assert_eq!(duration(7500.0), "2 h 05 min");
+    }
 }

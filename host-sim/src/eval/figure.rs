@@ -8,15 +8,17 @@
 //!   object path `T*`, the object path achieved by the final mean, and the end-effector paths of the
 //!   initial and the final mean; bottom, the initial search space's standard deviation per parameter
 //!   (bars) and how far learning moved each parameter (dots).
-//! - sweep figures: mean reward per iteration with a ±1 std band per setting (the paper's Figures 2,
-//!   3 and 4), and Figure 5's qualitative picture (every repeat of one target, per initialisation).
+//! - sweep figures ([`curve_panels`], [`qualitative`]), rendered to SVG text for the sweep to write:
+//!   mean reward per iteration with a light ±1 std band per setting, in panels on one y range with
+//!   the key below them (the paper's Figures 2, 3 and 4), and Figure 5's qualitative picture (every
+//!   repeat of one target, per initialisation, with the initial search space).
 
 use crate::learn::episodic::{IterationRecord, State};
 use crate::plot::{self, Arm, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
 use crate::sim::rollout::{Rollout, Scene};
 use crate::sim::scene;
 use crate::{HostDescriptor, JOINTS, WEIGHTS};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use std::fmt::Display;
 use std::path::Path;
 
@@ -24,7 +26,10 @@ const DESIRED: Rgb = [214, 39, 40];
 const OBJECT: Rgb = [90, 30, 30];
 const EFFECTOR: Rgb = [31, 119, 180];
 const EFFECTOR_INIT: Rgb = [130, 180, 235];
+const EFFECTOR_LEARNED: Rgb = [110, 170, 230];
 const WORKSPACE_PX: (u32, u32) = (700, 900);
+/// One column of the sweep's Figure 5 (px).
+const QUALITATIVE_PX: (u32, u32) = (520, 840);
 
 fn series(label: &str, color: Rgb, values: impl Iterator<Item = (f64, f64)>) -> Series {
     let (mean, std): (Vec<f64>, Vec<f64>) = values.unzip();
@@ -180,84 +185,267 @@ pub fn demo_figure(out: &Path, runs: &[(impl Display, Vec<IterationRecord>)]) ->
     )
 }
 
-/// A figure of learning curves (the sweep's Figures 2, 3 and 4): per labelled curve, the mean reward
-/// of the mean per iteration and its std over runs.
-///
-/// # Errors
-/// When the figure cannot be written.
-pub fn curves_figure(path: &Path, title: &str, curves: &[(&str, &[(f64, f64)])]) -> Result<()> {
-    let series: Vec<Series> = curves
-        .iter()
-        .enumerate()
-        .map(|(i, (label, curve))| series(label, PALETTE[i % PALETTE.len()], curve.iter().copied()))
-        .collect();
-    plot::line_chart_svg(
-        path,
-        title,
-        "iteration",
-        "reward (-cost)",
-        &series,
-        (1000, 600),
-    )
+/// The role of a curve in a sweep figure; it fixes the colour and the dash, the same in every
+/// figure: partial transfer solid blue, full transfer dashed orange, the baseline solid grey.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// Partial transfer.
+    Partial,
+    /// Full transfer.
+    Full,
+    /// The baseline.
+    Baseline,
+    /// One of several variants (the ablation): a palette colour, solid or dashed.
+    Variant {
+        /// Palette index.
+        color: usize,
+        /// Dashed.
+        dashed: bool,
+    },
 }
 
-/// Figure 5: one column per group of runs (`(name, final states)`) of target `title` (`A-3`): the
-/// end-effector (light) and object (dark) paths of every run's final mean in `scene`, with the
-/// desired path `desired`, above the initial search std per parameter (of the group's last run).
+impl Role {
+    fn style(self) -> (Rgb, bool) {
+        match self {
+            Self::Partial => (PALETTE[0], false),
+            Self::Full => (PALETTE[1], true),
+            Self::Baseline => ([100, 100, 100], false),
+            Self::Variant { color, dashed } => (PALETTE[color % PALETTE.len()], dashed),
+        }
+    }
+}
+
+/// A curve of a sweep figure: its key label, role, and mean ± std per iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve<'a> {
+    /// Label in the key (curves of the same label share one key entry).
+    pub label: String,
+    /// Colour and dash.
+    pub role: Role,
+    /// Mean and std per iteration `0..`.
+    pub points: &'a [(f64, f64)],
+}
+
+/// One panel of curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurvePanel<'a> {
+    /// Panel title (`k = 2`).
+    pub title: String,
+    /// Its curves.
+    pub curves: Vec<Curve<'a>>,
+}
+
+/// Opacity of the ±1 std bands of the sweep's curve figures: light enough to see every mean
+/// through three overlapping bands.
+pub const BAND_OPACITY: f64 = 0.12;
+
+/// A figure of learning-curve panels (the sweep's Figures 2, 3 and 4, and the ablation) as SVG
+/// text: `columns` panels per row on one shared y range, integer iteration ticks, the key below.
 ///
 /// # Errors
-/// When a state is malformed or the figure cannot be written.
-pub fn figure5(
-    path: &Path,
+/// When a curve holds non-finite values or drawing fails.
+pub fn curve_panels(
     title: &str,
+    subtitle: &str,
+    panels: &[CurvePanel<'_>],
+    columns: usize,
+) -> Result<String> {
+    let mut key: Vec<plot::KeyEntry> = Vec::new();
+    let panels: Vec<plot::Panel> = panels
+        .iter()
+        .map(|p| plot::Panel {
+            title: p.title.clone(),
+            series: p
+                .curves
+                .iter()
+                .map(|c| {
+                    let (color, dashed) = c.role.style();
+                    let mut s = series(&c.label, color, c.points.iter().copied());
+                    s.dashed = dashed;
+                    if !key.iter().any(|k| k.label == c.label) {
+                        key.push(plot::KeyEntry::of(&s));
+                    }
+                    s
+                })
+                .collect(),
+        })
+        .collect();
+    if !key.is_empty() {
+        key.push(plot::KeyEntry {
+            label: "band: ±1 std over the runs".into(),
+            color: [100, 100, 100],
+            mark: plot::Mark::Swatch {
+                opacity: BAND_OPACITY * 2.0,
+            },
+        });
+    }
+    let width = if columns >= 3 { 430 } else { 520 };
+    plot::panel_chart_svg(&plot::PanelChart {
+        title: title.to_string(),
+        subtitle: subtitle.to_string(),
+        x_label: "iteration".into(),
+        y_label: "reward of the mean (-cost)".into(),
+        panels,
+        columns,
+        panel_px: (width, 380),
+        band_opacity: BAND_OPACITY,
+        integer_x: true,
+        key,
+    })
+}
+
+/// One column of the sweep's Figure 5: the runs of one initialisation of one target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QualitativeGroup {
+    /// Column title (`full k=2`).
+    pub name: String,
+    /// The runs' initial search means.
+    pub init_means: Vec<Vec<f64>>,
+    /// The runs' final search means.
+    pub final_means: Vec<Vec<f64>>,
+    /// The initial search std per parameter (of the first run; the same for every repeat of a
+    /// transfer).
+    pub init_std: Vec<f64>,
+}
+
+fn weights(v: &[f64]) -> Result<nalgebra::SVector<f64, WEIGHTS>> {
+    anyhow::ensure!(
+        v.len() == WEIGHTS,
+        "a mean of {} weights, expected {WEIGHTS}",
+        v.len()
+    );
+    Ok(nalgebra::SVector::from_iterator(v.iter().copied()))
+}
+
+/// The rollouts a [`qualitative`] figure of `groups` makes: every distinct initial mean and every
+/// final mean.
+pub fn qualitative_rollouts(groups: &[QualitativeGroup]) -> usize {
+    groups
+        .iter()
+        .map(|g| distinct(&g.init_means).len() + g.final_means.len())
+        .sum()
+}
+
+fn distinct(means: &[Vec<f64>]) -> Vec<&Vec<f64>> {
+    let mut out: Vec<&Vec<f64>> = Vec::new();
+    for m in means {
+        if !out.contains(&m) {
+            out.push(m);
+        }
+    }
+    out
+}
+
+/// Figure 5 of a sweep as SVG text: one column per group of runs of one target — above, the
+/// desired object path `desired`, the end-effector paths of the initial means (dashed) and the
+/// end-effector (light) and object (dark) paths of every run's final mean in `scene`; below, the
+/// initial search std per parameter (bars) and how far the dataset's own solution `solution` (the
+/// target's library skill mean) lies from the initial mean, per parameter (dots, mean over runs):
+/// a dot above its bar lies more than one std away.
+///
+/// # Errors
+/// When a mean has the wrong length or drawing fails.
+pub fn qualitative(
+    title: &str,
+    subtitle: &str,
     scene: &Scene,
     desired: &HostDescriptor,
-    groups: &[(&str, Vec<&State>)],
-) -> Result<()> {
+    solution: &[f64],
+    groups: &[QualitativeGroup],
+) -> Result<String> {
+    // every rollout in one parallel batch
+    let mut batch = Vec::new();
+    for g in groups {
+        for m in distinct(&g.init_means).into_iter().chain(&g.final_means) {
+            batch.push(weights(m)?);
+        }
+    }
+    let rollouts = scene.rollout_batch(&batch);
+    let mut next = rollouts.into_iter();
     let mut columns = Vec::new();
     let mut all_lines = Vec::new();
-    for (name, runs) in groups {
-        let mut lines = vec![
-            Polyline::new(desired.to_vec(), DESIRED)
-                .dashed()
-                .labelled("desired T*"),
-        ];
-        let mut std = Vec::new();
-        for (n, state) in runs.iter().enumerate() {
-            let ro: Rollout = scene.rollout(&state.mean()?);
-            let (mut e, mut o) = (
-                Polyline::new(ro.effector, EFFECTOR_INIT).opacity(0.8),
-                Polyline::new(ro.object, OBJECT),
-            );
-            if n == 0 {
-                (e, o) = (
-                    e.labelled("end effector, learned"),
-                    o.labelled("object, learned"),
-                );
-            }
-            lines.push(e);
-            lines.push(o);
-            std = stds(state)?;
+    for g in groups {
+        let mut lines = vec![Polyline::new(desired.to_vec(), DESIRED).dashed()];
+        for _ in distinct(&g.init_means) {
+            let ro = next.next().context("missing rollout")?;
+            lines.push(Polyline::new(ro.effector, EFFECTOR_INIT).dashed());
+        }
+        for _ in &g.final_means {
+            let ro = next.next().context("missing rollout")?;
+            lines.push(Polyline::new(ro.effector, EFFECTOR_LEARNED).opacity(0.8));
+            lines.push(Polyline::new(ro.object, OBJECT));
         }
         all_lines.extend(lines.iter().cloned());
-        let bars = Bars {
-            title: format!("{name}: initial search std"),
-            values: std,
-            marks: Vec::new(),
-        };
+        let marks = (0..WEIGHTS)
+            .map(|j| {
+                let n = g.init_means.len().max(1) as f64;
+                g.init_means
+                    .iter()
+                    .map(|m| (solution.get(j).copied().unwrap_or(f64::NAN) - m[j]).abs())
+                    .sum::<f64>()
+                    / n
+            })
+            .collect();
         columns.push((
             Workspace {
-                title: format!("{title} {name}"),
+                title: format!(
+                    "{} ({})",
+                    g.name,
+                    if g.final_means.len() == 1 {
+                        "1 run".to_string()
+                    } else {
+                        format!("{} runs", g.final_means.len())
+                    }
+                ),
                 reach: scene::REACH,
                 lines,
                 ..Workspace::default()
             },
-            bars,
+            Bars {
+                title: format!("{}: initial search space", g.name),
+                values: g.init_std.clone(),
+                marks,
+            },
         ));
     }
-    let view = view_of(&all_lines, None);
+    // zoomed on the paths (the arm would take most of the panel), metres square
+    let pts = all_lines.iter().flat_map(|l| l.points.iter().copied());
+    let view = plot::fit_path_view(pts, 0.04, (QUALITATIVE_PX.0, QUALITATIVE_PX.1 * 2 / 3));
     for (ws, _) in &mut columns {
         ws.view = Some(view);
     }
-    plot::workspace_bars_svg(path, &columns, (560, 840))
+    let line = |label: &str, color: Rgb, dashed: bool| plot::KeyEntry {
+        label: label.into(),
+        color,
+        mark: plot::Mark::Line { dashed, width: 2 },
+    };
+    let key = vec![
+        line("desired object path T*", DESIRED, true),
+        line("end effector, initial mean", EFFECTOR_INIT, true),
+        line(
+            "end effector, learned (one per run)",
+            EFFECTOR_LEARNED,
+            false,
+        ),
+        line("object, learned", OBJECT, false),
+        plot::KeyEntry {
+            label: "initial search std".into(),
+            color: [240, 200, 60],
+            mark: plot::Mark::Swatch { opacity: 1.0 },
+        },
+        plot::KeyEntry {
+            label: "|dataset's solution - initial mean|".into(),
+            color: [255, 0, 0],
+            mark: plot::Mark::Dot,
+        },
+    ];
+    plot::columns_svg(&plot::Columns {
+        title: title.to_string(),
+        subtitle: subtitle.to_string(),
+        columns,
+        bars_x_label: "parameter (joint 1: 0-5, joint 2: 6-11, joint 3: 12-17)".into(),
+        bars_y_label: "rad".into(),
+        panel_px: QUALITATIVE_PX,
+        key,
+    })
 }

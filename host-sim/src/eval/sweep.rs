@@ -1,39 +1,82 @@
-//! The paper's evaluation protocol (section IV.B) as a list of independent cells.
+//! The paper's evaluation protocol (section IV.B) as a list of independent cells, and what a sweep
+//! writes: per-cell checkpoints and compact results, packs, the merge of shards, `runs.csv`,
+//! `summary.csv` and the figures.
 //!
 //! For every target of a dataset, the other nine skills form the library. A *cell* is one learning
-//! run: a target, a source set, an initialisation and a repeat. Transfer cells use the 46 distinct
-//! source sets of the paper: the 9 single skills (small library N = k = 1), the 36 pairs (N = k = 2)
-//! and all nine (k = 9); the large-library settings with k = 1 and k = 2 are the single/pair chosen by
-//! k-NN from all nine, so they are the same runs, labelled twice in the summary. Each source set has
-//! its own baseline run, whose `mu_N` is the mean of that source set. That is `46 x 3` cells per target
-//! and repeat, `460` transfer source sets per dataset, as in the paper.
+//! run: a target, a source set, an initialisation (and, in the ablation, the library's covariance
+//! estimator and the rule combining k covariances) and a repeat. The paper's 46 source sets per
+//! target are the 9 single skills (small library N = k = 1), the 36 pairs (N = k = 2) and all nine
+//! (k = 9); the large-library settings with k = 1 and k = 2 are the single/pair chosen by k-NN from
+//! all nine, so they are the same runs, labelled twice in the summary. Each source set has its own
+//! baseline run, whose `mu_N` is the mean of that source set.
 //!
-//! Presets:
-//! - `quick`: the large library only — per target the k-NN choices for k = 1, 2 and all nine, partial
-//!   and full, plus one baseline on all nine; one repeat, 40 iterations of 60 samples. 70 cells per
-//!   dataset; measured cost in `docs/results.md` (about 6 minutes per dataset on 2 cores).
-//! - `paper`: everything above, R = 5 repeats, 200 iterations: 6900 cells per dataset, about
-//!   `6900 x 200 x 61` rollouts, 8.4e7 rollouts x 3.5 ms = 82 core-hours per dataset.
+//! ## Presets
 //!
-//! Summary labels: `large k=K INIT` (the k-NN choice from all nine), `small N=K k=K INIT` (every
-//! source set of size K) and, in the paper preset, `all k=K INIT` (every run with K sources, the
-//! paper's Figure 4), with `… baseline` rows alike.
+//! | preset | cells per target and repeat | repeats × iterations (× 60 samples) | default targets | cells, both datasets | rollouts |
+//! |---|---|---|---|---|---|
+//! | `quick` | large library: k-NN k = 1, 2, 9 × {partial, full} + the baseline on all nine: 7 | 1 × 40 | 1-10 | 140 | 3.4e5 |
+//! | `large` | as `quick` (the paper's Figure 2) | 5 × 200 | 1-10 | 700 | 8.5e6 |
+//! | `small` | 46 source sets × {partial, full, its baseline}: 138 (Figures 3 and 4) | 1 × 60 | 2, 4, 9 | 828 | 3.0e6 |
+//! | `ablation` | large library, k = 2, full transfer, {ML, inverse-Wishart} × {mixture, average}: 4 | 2 × 200 | 1-10 | 160 | 2.0e6 |
+//! | `paper` | as `small` | 5 × 200 | 1-10 | 13800 | 1.7e8 |
+//!
+//! A cell costs `iterations × (samples + 1) + 1` rollouts (the samples and the mean per iteration,
+//! the final mean); `aggregate` adds the rollouts of Figure 5. `reprise sweep --dry-run` prints a
+//! plan's counts and its wall time on the machine it runs on, from a short calibration
+//! ([`calibrate`]); `docs/sweep.md` lists the measured figures. The small preset's targets (2, a
+//! straight push; 4, a diagonal; 9, an arc) were fixed by the lead before any result was seen. The
+//! ablation's inverse-Wishart, mixture cell is the same run (same id, seed and result) as the large
+//! preset's k = 2 full cell; the other variants' ids end in `-ml`, `-average` or `-ml-average`.
+//!
+//! Summary labels: `large k=K INIT` (the k-NN choice from all nine), `large baseline`, `small N=K k=K
+//! INIT` (every source set of size K) and `small N=K baseline`, in the `small` and `paper` presets
+//! `all k=K INIT` and `all baseline` (every run with K sources, the paper's Figure 4), and in the
+//! ablation `large k=2 full [ESTIMATOR, COMBINE]` (`[ml, average]`, …).
+//!
+//! ## Files
+//!
+//! A sweep folder holds `sweep.json` (the [`Plan`]), per cell `cells/<id>/checkpoint.json` (after
+//! every iteration, to resume) and, once finished, `cells/<id>/result.json` (the compact result,
+//! [`result`]), optionally the pack `results.jsonl.gz` of its results ([`pack`]), and after the last
+//! cell `runs.csv`, `summary.csv` ([`summary`]) and the figures. Every output is computed from the
+//! compact results alone, so that an unsharded run, a merge of shard folders and a merge of packs
+//! give byte-identical files. Every result is checked against the plan's cell of its id (its
+//! fingerprint: setup, seed, program version, reward constants) wherever it is read.
 //!
 //! Every cell's seed is derived from its identity (FNV-1a of its id), so a cell gives the same result
 //! whichever shard, process or thread count runs it; `--shard i/n` runs the cells whose position in
-//! the (fixed) enumeration is `i - 1` modulo `n`, and merging shards gives bit-identical outputs.
+//! the (fixed) enumeration is `i - 1` modulo `n`.
 
-use crate::eval::experiment::{self, Defaults, Init, Setup};
-use crate::eval::figure;
-use crate::learn::episodic::{self, State};
+pub mod result;
+pub mod summary;
+
+use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup};
+use crate::eval::figure::{self, Curve, CurvePanel, QualitativeGroup, Role};
+use crate::eval::sweep::result::{CellResult, PACK_FILE, RESULT_FILE};
+use crate::eval::sweep::summary::{Run, SummaryRow};
+use crate::io::skill_file::Estimator;
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::rollout::Scene;
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// A sweep preset.
+/// The most repeats a plan may ask for.
+pub const MAX_REPEATS: usize = 100;
+/// The most REPS iterations per cell.
+pub const MAX_ITERATIONS: usize = 10_000;
+/// The most samples per iteration (a batch of this many rollouts is held in memory at once).
+pub const MAX_SAMPLES: usize = 1_000;
+/// The fewest samples per iteration REPS can learn from.
+pub const MIN_SAMPLES: usize = 2;
+/// Samples per iteration of every preset (the paper's 60).
+pub const DEFAULT_SAMPLES: usize = 60;
+/// The largest `result.json` this program reads.
+const MAX_RESULT_BYTES: u64 = 64 << 20;
+
+/// A sweep preset (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
@@ -41,10 +84,83 @@ pub enum Preset {
     Quick,
     /// The whole protocol: R = 5, 200 iterations.
     Paper,
+    /// The large library at the paper's scale (Figure 2): R = 5, 200 iterations.
+    Large,
+    /// The small libraries (Figures 3 and 4): all 46 source sets, 1 repeat, 60 iterations, targets
+    /// 2, 4 and 9.
+    Small,
+    /// Full transfer with k = 2 on the large library for each covariance estimator and combination
+    /// rule: R = 2, 200 iterations.
+    Ablation,
+}
+
+impl Preset {
+    /// The preset's name, as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Quick => "quick",
+            Self::Paper => "paper",
+            Self::Large => "large",
+            Self::Small => "small",
+            Self::Ablation => "ablation",
+        }
+    }
+
+    /// Default repeats, iterations and targets.
+    pub fn defaults(self) -> (usize, usize, Vec<usize>) {
+        let all = (1..=10).collect();
+        match self {
+            Self::Quick => (1, 40, all),
+            Self::Large | Self::Paper => (5, 200, all),
+            Self::Small => (1, 60, vec![2, 4, 9]),
+            Self::Ablation => (2, 200, all),
+        }
+    }
+
+    /// What the preset's cells are, in words.
+    pub fn settings(self) -> &'static str {
+        match self {
+            Self::Quick | Self::Large => {
+                "large library: k-NN k = 1, 2, 9 x {partial, full} + the baseline on all nine"
+            }
+            Self::Small | Self::Paper => {
+                "46 source sets (9 single skills, 36 pairs, all nine) x {partial, full, the source set's baseline}"
+            }
+            Self::Ablation => {
+                "large library, k = 2, full transfer, {maximum likelihood, inverse-Wishart} x {mixture, average}"
+            }
+        }
+    }
+
+    /// Whether the preset runs every source set (the small libraries).
+    fn all_source_sets(self) -> bool {
+        matches!(self, Self::Small | Self::Paper)
+    }
+}
+
+impl std::fmt::Display for Preset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Command-line overrides of a preset's defaults, as given (negative values are refused by
+/// [`Plan::new`] with a message, not by the argument parser).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Overrides {
+    /// `--repeats`.
+    pub repeats: Option<i64>,
+    /// `--iterations`.
+    pub iterations: Option<i64>,
+    /// `--samples`.
+    pub samples: Option<i64>,
+    /// `--targets`.
+    pub targets: Option<Vec<i64>>,
 }
 
 /// What a sweep runs: stored as `sweep.json` in its folder; shards must agree on it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Plan {
     /// Preset name.
     pub preset: Preset,
@@ -56,31 +172,145 @@ pub struct Plan {
     pub iterations: usize,
     /// Samples per iteration.
     pub samples: usize,
-    /// Targets (task ids) per dataset.
+    /// Targets (task ids) per dataset, ascending.
     pub targets: Vec<usize>,
 }
 
+fn bounded(flag: &str, value: i64, lo: usize, hi: usize) -> Result<usize> {
+    usize::try_from(value)
+        .ok()
+        .filter(|v| (lo..=hi).contains(v))
+        .with_context(|| format!("{flag} must be between {lo} and {hi}, got {value}"))
+}
+
 impl Plan {
-    /// The plan of a preset, with optional overrides.
-    pub fn new(
-        preset: Preset,
-        datasets: &[Dataset],
-        repeats: Option<usize>,
-        iterations: Option<usize>,
-        targets: Option<Vec<usize>>,
-    ) -> Self {
-        let (r, it) = match preset {
-            Preset::Quick => (1, 40),
-            Preset::Paper => (5, 200),
+    /// The plan of a preset with the given overrides, validated.
+    ///
+    /// # Errors
+    /// A count out of its bounds, a target outside 1-10 or named twice, no dataset or one twice.
+    pub fn new(preset: Preset, datasets: &[Dataset], o: &Overrides) -> Result<Self> {
+        let (r, it, t) = preset.defaults();
+        let targets = match &o.targets {
+            None => t,
+            Some(ts) => {
+                let mut out = Vec::new();
+                for &x in ts {
+                    let n = dataset::TASK_TABLE.len();
+                    let t = usize::try_from(x)
+                        .ok()
+                        .filter(|t| (1..=n).contains(t))
+                        .with_context(|| format!("--targets value {x} is outside 1-{n}"))?;
+                    ensure!(!out.contains(&t), "--targets names task {t} twice");
+                    out.push(t);
+                }
+                out
+            }
         };
-        Self {
+        let plan = Self {
             preset,
             datasets: datasets.iter().map(ToString::to_string).collect(),
-            repeats: repeats.unwrap_or(r),
-            iterations: iterations.unwrap_or(it),
-            samples: 60,
-            targets: targets.unwrap_or_else(|| (1..=10).collect()),
+            repeats: o
+                .repeats
+                .map_or(Ok(r), |v| bounded("--repeats", v, 1, MAX_REPEATS))?,
+            iterations: o
+                .iterations
+                .map_or(Ok(it), |v| bounded("--iterations", v, 1, MAX_ITERATIONS))?,
+            samples: o.samples.map_or(Ok(DEFAULT_SAMPLES), |v| {
+                bounded("--samples", v, MIN_SAMPLES, MAX_SAMPLES)
+            })?,
+            targets: {
+                let mut t = targets;
+                t.sort_unstable();
+                t
+            },
+        };
+        plan.validate()?;
+        Ok(plan)
+    }
+
+    /// Check a plan (also one read from a `sweep.json`): the bounds of [`Plan::new`].
+    ///
+    /// # Errors
+    /// Naming the field.
+    pub fn validate(&self) -> Result<()> {
+        ensure!(!self.datasets.is_empty(), "the plan has no dataset");
+        for (i, d) in self.datasets.iter().enumerate() {
+            let _: Dataset = d.parse()?;
+            ensure!(
+                !self.datasets[..i].contains(d),
+                "the plan names dataset {d} twice"
+            );
         }
+        let check = |what: &str, v: usize, lo: usize, hi: usize| {
+            ensure!(
+                (lo..=hi).contains(&v),
+                "{what} must be between {lo} and {hi}, got {v}"
+            );
+            Ok(())
+        };
+        check("--repeats", self.repeats, 1, MAX_REPEATS)?;
+        check("--iterations", self.iterations, 1, MAX_ITERATIONS)?;
+        check("--samples", self.samples, MIN_SAMPLES, MAX_SAMPLES)?;
+        ensure!(!self.targets.is_empty(), "the plan has no target");
+        let n = dataset::TASK_TABLE.len();
+        for (i, &t) in self.targets.iter().enumerate() {
+            ensure!((1..=n).contains(&t), "--targets value {t} is outside 1-{n}");
+            ensure!(
+                !self.targets[..i].contains(&t),
+                "--targets names task {t} twice"
+            );
+        }
+        Ok(())
+    }
+}
+
+/// `1-10`, `2, 4, 9`, `1-3, 7`.
+fn ranges(xs: &[usize]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < xs.len() {
+        let mut j = i;
+        while j + 1 < xs.len() && xs[j + 1] == xs[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j >= i + 2 {
+            format!("{}-{}", xs[i], xs[j])
+        } else if j == i + 1 {
+            format!("{}, {}", xs[i], xs[j])
+        } else {
+            xs[i].to_string()
+        });
+        i = j + 1;
+    }
+    parts.join(", ")
+}
+
+fn plural(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+impl std::fmt::Display for Plan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "preset {}, {} {}, {} {}, {} x {} x {}",
+            self.preset,
+            if self.datasets.len() == 1 {
+                "dataset"
+            } else {
+                "datasets"
+            },
+            self.datasets.join(" and "),
+            if self.targets.len() == 1 {
+                "target"
+            } else {
+                "targets"
+            },
+            ranges(&self.targets),
+            plural(self.repeats, "repeat", "repeats"),
+            plural(self.iterations, "iteration", "iterations"),
+            plural(self.samples, "sample", "samples"),
+        )
     }
 }
 
@@ -91,8 +321,10 @@ pub struct Cell {
     pub id: String,
     /// The run.
     pub setup: Setup,
-    /// Summary labels this cell contributes to, e.g. `large k=2 full`, `small N=2 full`.
+    /// Summary labels this cell contributes to, e.g. `large k=2 full`, `small N=2 k=2 full`.
     pub labels: Vec<String>,
+    /// The repeat, 0-based.
+    pub repeat: usize,
 }
 
 fn fnv(s: &str) -> u64 {
@@ -111,19 +343,57 @@ fn join(ids: &[usize]) -> String {
         .join(".")
 }
 
-/// Every cell of a plan, in a fixed order.
+/// The short name of an estimator in cell ids and labels: `ml`, `iw`, `reps`.
+pub fn estimator_tag(e: &Estimator) -> &'static str {
+    match e {
+        Estimator::MaximumLikelihood { .. } => "ml",
+        Estimator::InverseWishart { .. } => "iw",
+        Estimator::Reps => "reps",
+    }
+}
+
+/// The ablation's variants: (estimator, combination rule), the defaults first.
+pub fn ablation_variants() -> [(Estimator, CombineRule); 4] {
+    let iw = experiment::library_estimator();
+    let ml = Estimator::MaximumLikelihood {
+        floor: reprise_core::promp::DEFAULT_FLOOR,
+    };
+    [
+        (iw, CombineRule::Mixture),
+        (iw, CombineRule::Average),
+        (ml, CombineRule::Mixture),
+        (ml, CombineRule::Average),
+    ]
+}
+
+/// The id suffix naming a non-default estimator and combination rule (`""`, `-ml`, `-average`,
+/// `-ml-average`).
+fn variant_suffix(estimator: &Estimator, combine: CombineRule) -> String {
+    let mut s = String::new();
+    if *estimator != experiment::library_estimator() {
+        s.push('-');
+        s.push_str(estimator_tag(estimator));
+    }
+    if combine != CombineRule::default() {
+        let _ = write!(s, "-{combine}");
+    }
+    s
+}
+
+/// Every cell of a plan, in a fixed order, each setup validated.
 ///
 /// # Errors
-/// When a dataset's library cannot be built (k-NN needs the descriptors).
+/// An invalid plan, or when a dataset's library cannot be built (k-NN needs the descriptors).
 pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
+    plan.validate()?;
     let mut out = Vec::new();
     for ds in &plan.datasets {
         let dataset: Dataset = ds.parse()?;
-        let skills = dataset::library(dataset)?;
+        let skills = dataset::library_ref(dataset)?;
         let d = Defaults::for_dataset(dataset);
         for &target in &plan.targets {
             let others: Vec<usize> = (1..=skills.len()).filter(|&t| t != target).collect();
-            // k-NN choices from the large library
+            // k-NN choices from the large library (the descriptors do not depend on the estimator)
             let probe = Setup {
                 dataset,
                 target,
@@ -137,23 +407,24 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 scale: d.scale(Init::Partial),
                 seed: 0,
                 estimator: experiment::library_estimator(),
-                combine: experiment::CombineRule::default(),
+                combine: CombineRule::default(),
             };
             let nearest = |k: usize| -> Result<Vec<usize>> {
-                let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, &skills)?;
+                let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
                 sel.sort_unstable();
                 Ok(sel)
             };
             let knn1 = nearest(1)?;
             let knn2 = nearest(2)?;
-            // source sets: (sorted task ids, labels for transfer, is the large library)
+            // source sets: (sorted task ids, labels of the transfer runs)
             let mut sets: Vec<(Vec<usize>, Vec<String>)> = Vec::new();
             match plan.preset {
-                Preset::Quick => {
+                Preset::Quick | Preset::Large => {
                     sets.push((knn1.clone(), vec!["large k=1".into()]));
                     sets.push((knn2.clone(), vec!["large k=2".into()]));
+                    sets.push((others.clone(), vec!["large k=9".into()]));
                 }
-                Preset::Paper => {
+                Preset::Small | Preset::Paper => {
                     for &a in &others {
                         let mut l = vec!["small N=1 k=1".to_string()];
                         if knn1 == [a] {
@@ -170,32 +441,63 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                             sets.push((vec![a, b], l));
                         }
                     }
+                    sets.push((others.clone(), vec!["large k=9".into()]));
                 }
+                Preset::Ablation => sets.push((knn2.clone(), vec!["large k=2".into()])),
             }
-            sets.push((others.clone(), vec!["large k=9".into()]));
+            let (inits, variants): (&[Init], Vec<(Estimator, CombineRule)>) = match plan.preset {
+                Preset::Ablation => (&[Init::Full], ablation_variants().to_vec()),
+                _ => (
+                    &[Init::Partial, Init::Full],
+                    vec![(experiment::library_estimator(), CombineRule::default())],
+                ),
+            };
             for repeat in 0..plan.repeats {
                 for (set, labels) in &sets {
-                    for init in [Init::Partial, Init::Full] {
-                        let id = format!("{dataset}-t{target:02}-{init}-s{}-r{repeat}", join(set));
-                        let setup = Setup {
-                            init,
-                            k: set.len(),
-                            library: set.clone(),
-                            scale: d.scale(init),
-                            seed: fnv(&id),
-                            ..probe.clone()
-                        };
-                        let mut labels: Vec<String> =
-                            labels.iter().map(|l| format!("{l} {init}")).collect();
-                        if plan.preset == Preset::Paper {
-                            // Figure 4: every source set of this size, whatever the library
-                            labels.push(format!("all k={} {init}", set.len()));
+                    for &init in inits {
+                        for &(estimator, combine) in &variants {
+                            let id = format!(
+                                "{dataset}-t{target:02}-{init}-s{}{}-r{repeat}",
+                                join(set),
+                                variant_suffix(&estimator, combine)
+                            );
+                            let setup = Setup {
+                                init,
+                                k: set.len(),
+                                library: set.clone(),
+                                scale: d.scale(init),
+                                seed: fnv(&id),
+                                estimator,
+                                combine,
+                                ..probe.clone()
+                            };
+                            let mut labels: Vec<String> = labels
+                                .iter()
+                                .map(|l| match plan.preset {
+                                    Preset::Ablation => format!(
+                                        "{l} {init} [{}, {combine}]",
+                                        estimator_tag(&estimator)
+                                    ),
+                                    _ => format!("{l} {init}"),
+                                })
+                                .collect();
+                            if plan.preset.all_source_sets() {
+                                // Figure 4: every source set of this size, whatever the library
+                                labels.push(format!("all k={} {init}", set.len()));
+                            }
+                            out.push(Cell {
+                                id,
+                                setup,
+                                labels,
+                                repeat,
+                            });
                         }
-                        out.push(Cell { id, setup, labels });
                     }
-                    // The baseline of this source set (quick: only for the large library).
+                    // The baseline of this source set (large library: only on all nine).
                     let is_large = set.len() == others.len();
-                    if plan.preset == Preset::Paper || is_large {
+                    if plan.preset.all_source_sets()
+                        || (is_large && plan.preset != Preset::Ablation)
+                    {
                         let id =
                             format!("{dataset}-t{target:02}-baseline-s{}-r{repeat}", join(set));
                         let setup = Setup {
@@ -207,18 +509,28 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                             ..probe.clone()
                         };
                         let mut labels = if is_large {
-                            vec!["large baseline".to_string()]
+                            vec![summary::BASELINE_LABEL.to_string()]
                         } else {
                             vec![format!("small N={} baseline", set.len())]
                         };
-                        if plan.preset == Preset::Paper {
+                        if plan.preset.all_source_sets() {
                             labels.push("all baseline".to_string());
                         }
-                        out.push(Cell { id, setup, labels });
+                        out.push(Cell {
+                            id,
+                            setup,
+                            labels,
+                            repeat,
+                        });
                     }
                 }
             }
         }
+    }
+    for c in &out {
+        c.setup
+            .validate()
+            .with_context(|| format!("sweep cell {}", c.id))?;
     }
     Ok(out)
 }
@@ -241,16 +553,22 @@ impl std::str::FromStr for Shard {
         let index: usize = i
             .trim()
             .parse()
-            .with_context(|| format!("--shard {s:?}: bad i"))?;
+            .with_context(|| format!("--shard {s:?}: bad i (need 1 <= i <= n)"))?;
         let count: usize = n
             .trim()
             .parse()
-            .with_context(|| format!("--shard {s:?}: bad n"))?;
+            .with_context(|| format!("--shard {s:?}: bad n (need 1 <= i <= n)"))?;
         ensure!(
             count >= 1 && (1..=count).contains(&index),
             "--shard {s:?}: need 1 <= i <= n"
         );
         Ok(Self { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
     }
 }
 
@@ -261,80 +579,287 @@ impl Shard {
     }
 }
 
+/// The cells of `all` that `shard` runs (all of them without a shard).
+pub fn owned(all: &[Cell], shard: Option<Shard>) -> Vec<&Cell> {
+    all.iter()
+        .enumerate()
+        .filter(|(i, _)| shard.is_none_or(|s| s.owns(*i)))
+        .map(|(_, c)| c)
+        .collect()
+}
+
 fn cell_dir(root: &Path, id: &str) -> PathBuf {
     root.join("cells").join(id)
 }
 
-fn write_plan(dir: &Path, plan: &Plan) -> Result<()> {
+/// Whether `dir` holds `plan` already (`false`: no `sweep.json`); reads only.
+///
+/// # Errors
+/// A `sweep.json` of another plan (both described in words) or a malformed one.
+fn holds_plan(dir: &Path, plan: &Plan) -> Result<bool> {
     let path = dir.join("sweep.json");
-    let text = serde_json::to_string_pretty(plan).context("cannot serialise plan")?;
-    if path.exists() {
-        let old: Plan = serde_json::from_str(
-            &std::fs::read_to_string(&path)
-                .with_context(|| format!("cannot read {}", path.display()))?,
-        )
-        .with_context(|| format!("{} is malformed", path.display()))?;
-        ensure!(
-            old == *plan,
-            "{} holds another sweep ({old:?}); use another output folder",
-            path.display()
-        );
-        return Ok(());
+    if !path.exists() {
+        return Ok(false);
     }
-    crate::io::atomic::write(&path, text.as_bytes())
+    let old = read_plan(dir)?;
+    ensure!(
+        old == *plan,
+        "{} holds another sweep ({old}), not this one ({plan}); use another output folder",
+        path.display()
+    );
+    Ok(true)
 }
 
-fn read_plan(dir: &Path) -> Result<Plan> {
+fn write_plan(dir: &Path, plan: &Plan) -> Result<()> {
+    if holds_plan(dir, plan)? {
+        return Ok(());
+    }
+    let text = serde_json::to_string_pretty(plan).context("cannot serialise plan")?;
+    crate::io::atomic::write(&dir.join("sweep.json"), text.as_bytes())
+}
+
+/// The plan of a sweep folder, validated.
+///
+/// # Errors
+/// No `sweep.json`, or a malformed or invalid one.
+pub fn read_plan(dir: &Path) -> Result<Plan> {
     let path = dir.join("sweep.json");
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("{} is not a sweep folder (no sweep.json)", dir.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{} is malformed", path.display()))
+    let plan: Plan =
+        serde_json::from_str(&text).with_context(|| format!("{} is malformed", path.display()))?;
+    plan.validate()
+        .with_context(|| format!("{} holds an invalid plan", path.display()))?;
+    Ok(plan)
 }
 
-/// Run the cells of `plan` that `shard` owns (all without a shard), resuming finished and
-/// half-finished cells, then aggregate when the folder holds every cell.
+/// A checked result found in a folder: its line, the result, and where it was found (relative to
+/// the folder).
+#[derive(Debug, Clone)]
+struct Found {
+    line: String,
+    result: CellResult,
+    origin: String,
+}
+
+fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>> {
+    let len = std::fs::metadata(path)
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .len();
+    ensure!(
+        len <= cap,
+        "{} is {len} bytes, more than the {cap} this program reads",
+        path.display()
+    );
+    std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// The results `dir` holds, by cell id — every `cells/<id>/result.json` and every line of its pack
+/// — each checked against the plan's cell of that id; one cell found twice must be the same bytes.
 ///
 /// # Errors
-/// Unwritable folder, a folder holding another sweep, or a failing run.
-pub fn run(plan: &Plan, dir: &Path, shard: Option<Shard>, mut log: impl FnMut(&str)) -> Result<()> {
+/// Naming the folder and the file (and line): an unreadable, edited or foreign result, one of a
+/// cell the plan does not have, or one copied into another cell's folder.
+fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String, Found>> {
+    let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
+    let check = |key: &str, text: &str, origin: &str| -> Result<Found> {
+        let here = || format!("{}: {origin}", dir.display());
+        let result = CellResult::parse(text).with_context(here)?;
+        let cell = by_id.get(key).with_context(|| {
+            format!(
+                "{}: holds a result of cell {key}, which is not in the plan ({plan})",
+                here()
+            )
+        })?;
+        result
+            .check_identity(
+                &cell.id,
+                &cell.setup.fingerprint(),
+                plan.iterations,
+                plan.samples,
+            )
+            .with_context(here)?;
+        Ok(Found {
+            line: text.trim_end_matches('\n').to_string(),
+            result,
+            origin: origin.to_string(),
+        })
+    };
+    let mut found: BTreeMap<String, Found> = BTreeMap::new();
+    let mut add = |key: String, f: Found| -> Result<()> {
+        if let Some(prev) = found.get(&key) {
+            ensure!(
+                prev.line == f.line,
+                "{}: cell {key} is held twice with different results ({} and {})",
+                dir.display(),
+                prev.origin,
+                f.origin
+            );
+        } else {
+            found.insert(key, f);
+        }
+        Ok(())
+    };
+    let cells_dir = dir.join("cells");
+    if cells_dir.is_dir() {
+        let mut names: Vec<String> = std::fs::read_dir(&cells_dir)
+            .with_context(|| format!("cannot read {}", cells_dir.display()))?
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        for name in names {
+            let path = cells_dir.join(&name).join(RESULT_FILE);
+            if !path.is_file() {
+                continue; // unfinished, or only a checkpoint
+            }
+            let origin = format!("cells/{name}/{RESULT_FILE}");
+            let bytes = read_capped(&path, MAX_RESULT_BYTES)?;
+            let text = String::from_utf8(bytes)
+                .with_context(|| format!("{}: {origin} is not UTF-8", dir.display()))?;
+            let f = check(&name, &text, &origin)?;
+            add(name, f)?;
+        }
+    }
+    let pack = dir.join(PACK_FILE);
+    if pack.exists() {
+        let bytes = read_capped(&pack, result::MAX_UNPACKED)?;
+        let lines = result::unpack(&bytes).with_context(|| format!("{}", pack.display()))?;
+        let mut seen = BTreeSet::new();
+        for (i, line) in lines.iter().enumerate() {
+            let origin = format!("{PACK_FILE} line {}", i + 1);
+            // the key of a pack line is its own `cell`
+            let key = CellResult::parse(line)
+                .with_context(|| format!("{}: {origin}", dir.display()))?
+                .cell;
+            ensure!(
+                seen.insert(key.clone()),
+                "{}: {origin}: cell {key} is in the pack twice",
+                dir.display()
+            );
+            let f = check(&key, line, &origin)?;
+            add(key, f)?;
+        }
+    }
+    Ok(found)
+}
+
+/// The ids of the finished cells `dir` holds for `plan` (none when `dir` does not exist); reads
+/// only.
+///
+/// # Errors
+/// A folder of another plan, or an invalid result in it.
+pub fn finished_cells(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeSet<String>> {
+    if !dir.is_dir() {
+        return Ok(BTreeSet::new());
+    }
+    holds_plan(dir, plan)?;
+    Ok(load_folder(dir, plan, all)?.into_keys().collect())
+}
+
+/// What [`run`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunReport {
+    /// Cells this shard owns.
+    pub owned: usize,
+    /// Of them, found finished in the folder and skipped.
+    pub skipped: usize,
+    /// Whether the outputs were written (unsharded runs).
+    pub aggregated: bool,
+}
+
+/// Run the cells of `plan` that `shard` owns (all without a shard), skipping finished cells and
+/// resuming half-finished ones, then aggregate when unsharded. Everything is validated (the plan,
+/// every cell, a `sweep.json` and results already in `dir`) before anything is written.
+///
+/// # Errors
+/// Unwritable folder, a folder holding another sweep or a result that is not this plan's, or a
+/// failing run.
+pub fn run(
+    plan: &Plan,
+    dir: &Path,
+    shard: Option<Shard>,
+    mut log: impl FnMut(&str),
+) -> Result<RunReport> {
+    let all = cells(plan)?;
+    holds_plan(dir, plan)?;
+    let done = if dir.is_dir() {
+        load_folder(dir, plan, &all)?
+    } else {
+        BTreeMap::new()
+    };
     experiment::prepare_dir(dir)?;
     write_plan(dir, plan)?;
-    let all = cells(plan)?;
-    let mine: Vec<&Cell> = all
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| shard.is_none_or(|s| s.owns(*i)))
-        .map(|(_, c)| c)
-        .collect();
+    let mine = owned(&all, shard);
+    let mut skipped = 0;
     for (n, cell) in mine.iter().enumerate() {
+        let tag = format!("[{}/{}] {}", n + 1, mine.len(), cell.id);
+        if let Some(f) = done.get(&cell.id) {
+            skipped += 1;
+            log(&format!(
+                "{tag}: done before ({}), reward of mean {:.4} -> {:.4}",
+                f.origin, f.result.reward_of_mean[0], f.result.final_reward
+            ));
+            continue;
+        }
         let cdir = cell_dir(dir, &cell.id);
         std::fs::create_dir_all(&cdir)
             .with_context(|| format!("cannot create {}", cdir.display()))?;
-        let result = experiment::run(&cell.setup, Some(&cdir), |_| {})
+        let run = experiment::run(&cell.setup, Some(&cdir), |_| {})
             .with_context(|| format!("sweep cell {}", cell.id))?;
+        let r = CellResult::from_state(&cell.id, &run.state)?;
+        result::write(&cdir, &r).with_context(|| format!("sweep cell {}", cell.id))?;
         log(&format!(
-            "[{}/{}] {}: reward of mean {:.4} -> {:.4}",
-            n + 1,
-            mine.len(),
-            cell.id,
-            result
-                .state
-                .records
-                .first()
-                .map_or(f64::NAN, |r| r.reward_of_mean),
-            result.state.final_reward.unwrap_or(f64::NAN)
+            "{tag}: reward of mean {:.4} -> {:.4}",
+            r.reward_of_mean[0], r.final_reward
         ));
     }
-    if shard.is_none() {
+    let aggregated = shard.is_none();
+    if aggregated {
         aggregate(plan, dir)?;
     }
-    Ok(())
+    Ok(RunReport {
+        owned: mine.len(),
+        skipped,
+        aggregated,
+    })
 }
 
-/// Merge shard folders into `out` (copying their cell checkpoints) and aggregate.
+/// Every cell's result of `found`, in the plan's order.
 ///
 /// # Errors
-/// Shards of different plans, a missing or conflicting cell, or an unwritable folder.
+/// Naming every cell that none of `sources` holds.
+fn complete<'a>(
+    all: &[Cell],
+    found: &'a BTreeMap<String, Found>,
+    sources: &str,
+) -> Result<Vec<&'a Found>> {
+    let missing: Vec<&str> = all
+        .iter()
+        .filter(|c| !found.contains_key(&c.id))
+        .map(|c| c.id.as_str())
+        .collect();
+    if !missing.is_empty() {
+        let mut msg = format!(
+            "{} of the plan's {} cells are in none of {sources} (unfinished, or a task failed):",
+            missing.len(),
+            all.len()
+        );
+        for id in &missing {
+            let _ = write!(msg, "\n  cell {id} is in none of the shard folders");
+        }
+        bail!(msg);
+    }
+    Ok(all.iter().filter_map(|c| found.get(&c.id)).collect())
+}
+
+/// Merge shard folders (holding cell results, a pack, or both) into `out` and aggregate. Every
+/// result is checked against the plan's cell first; a refused merge writes nothing.
+///
+/// # Errors
+/// Shards of different plans, an invalid result (naming its shard and file), a cell that two shards
+/// hold differently, missing cells (all of them named), `out` holding another sweep, or an
+/// unwritable folder.
 pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
     ensure!(
         !shards.is_empty(),
@@ -345,331 +870,792 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
         let p = read_plan(s)?;
         ensure!(
             p == plan,
-            "shard {} was made with another plan than {}",
+            "shard {} was made with another plan ({p}) than {} ({plan})",
             s.display(),
             shards[0].display()
         );
     }
-    experiment::prepare_dir(out)?;
-    write_plan(out, &plan)?;
-    for cell in cells(&plan)? {
-        let mut found: Option<Vec<u8>> = None;
-        for s in shards {
-            let p = cell_dir(s, &cell.id).join("checkpoint.json");
-            if p.exists() {
-                let bytes =
-                    std::fs::read(&p).with_context(|| format!("cannot read {}", p.display()))?;
-                if let Some(prev) = &found {
-                    ensure!(*prev == bytes, "cell {} differs between shards", cell.id);
-                }
-                found = Some(bytes);
+    let all = cells(&plan)?;
+    holds_plan(out, &plan)?;
+    let mut merged: BTreeMap<String, Found> = BTreeMap::new();
+    let mut from: BTreeMap<String, String> = BTreeMap::new();
+    for s in shards {
+        for (id, mut f) in load_folder(s, &plan, &all)? {
+            f.origin = format!("{}/{}", s.display(), f.origin);
+            if let Some(prev) = merged.get(&id) {
+                ensure!(
+                    prev.line == f.line,
+                    "cell {id} differs between shards: {} and {}",
+                    prev.origin,
+                    f.origin
+                );
+            } else {
+                from.insert(id.clone(), s.display().to_string());
+                merged.insert(id, f);
             }
         }
-        let Some(bytes) = found else {
-            bail!("cell {} is in none of the shard folders", cell.id);
-        };
+    }
+    let results = complete(&all, &merged, "the shard folders")?;
+    let files = outputs(
+        &plan,
+        &all,
+        &results.iter().map(|f| &f.result).collect::<Vec<_>>(),
+    )?;
+    // everything checked and computed: now write
+    experiment::prepare_dir(out)?;
+    write_plan(out, &plan)?;
+    for (cell, f) in all.iter().zip(&results) {
         let cdir = cell_dir(out, &cell.id);
         std::fs::create_dir_all(&cdir)
             .with_context(|| format!("cannot create {}", cdir.display()))?;
-        crate::io::atomic::write(&cdir.join("checkpoint.json"), &bytes)?;
+        crate::io::atomic::write(&cdir.join(RESULT_FILE), format!("{}\n", f.line).as_bytes())?;
     }
-    aggregate(&plan, out)
+    write_outputs(out, &files)
 }
 
-/// A finished cell's result.
-pub struct CellResult<'a> {
-    /// The cell.
-    pub cell: &'a Cell,
-    /// Its final state.
-    pub state: State,
+/// What [`pack`] wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PackReport {
+    /// The pack's path.
+    pub path: PathBuf,
+    /// Cells packed.
+    pub cells: usize,
+    /// Cells of the plan.
+    pub of: usize,
+    /// Size of the pack (bytes).
+    pub bytes: usize,
+    /// Size of its results unpacked (bytes).
+    pub unpacked: usize,
 }
 
-/// Load every finished cell of the plan.
+/// Pack the finished results of the sweep folder `dir` (its `cells/*/result.json` and an earlier
+/// pack) into `dir/results.jsonl.gz`, in the plan's order. The cells' folders are left as they
+/// are; `sweep.json` and the pack are what `merge` needs of the folder.
 ///
 /// # Errors
-/// A missing or unfinished cell.
-pub fn load_results<'a>(cells: &'a [Cell], dir: &Path, plan: &Plan) -> Result<Vec<CellResult<'a>>> {
-    cells
-        .iter()
-        .map(|cell| {
-            let p = cell_dir(dir, &cell.id).join("checkpoint.json");
-            let state = State::load(&p).with_context(|| format!("cell {} has not run", cell.id))?;
-            ensure!(
-                state.records.len() == plan.iterations && state.final_reward.is_some(),
-                "cell {} is unfinished ({} of {} iterations)",
-                cell.id,
-                state.records.len(),
-                plan.iterations
-            );
-            Ok(CellResult { cell, state })
-        })
-        .collect()
-}
-
-/// Mean and (population) standard deviation.
-pub fn mean_std(xs: &[f64]) -> (f64, f64) {
-    if xs.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let v = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n;
-    (m, v.sqrt())
-}
-
-/// First iteration at which the reward of the mean reaches `level` (`None`: never).
-pub fn iterations_to_reach(state: &State, level: f64) -> Option<usize> {
-    state
-        .records
-        .iter()
-        .find(|r| r.reward_of_mean >= level)
-        .map(|r| r.iteration)
-}
-
-/// One summary row.
-#[derive(Debug, Clone)]
-pub struct SummaryRow {
-    /// Dataset.
-    pub dataset: String,
-    /// Setting label.
-    pub label: String,
-    /// Runs aggregated.
-    pub runs: usize,
-    /// Start reward (reward of the initial mean): mean, std.
-    pub start: (f64, f64),
-    /// Final reward: mean, std.
-    pub final_reward: (f64, f64),
-    /// Iterations to 95 % of the run's own improvement: mean, std.
-    pub it95: (f64, f64),
-    /// Mean over targets of the iterations to reach the baseline's final reward (runs that never
-    /// reach it count as the full length).
-    pub it_to_baseline: f64,
-    /// Samples saved against the baseline: `1 - it_to_baseline / baseline's it_to_baseline`.
-    pub saved: f64,
-    /// Mean reward of the mean per iteration (curve), and its std.
-    pub curve: Vec<(f64, f64)>,
-}
-
-/// Aggregate a finished sweep: `runs.csv`, `summary.csv`, and the figures.
-///
-/// # Errors
-/// An unfinished cell, or a file that cannot be written.
-pub fn aggregate(plan: &Plan, dir: &Path) -> Result<()> {
-    let cells = cells(plan)?;
-    let results = load_results(&cells, dir, plan)?;
-    let mut runs = String::from(
-        "dataset,target,cell,init,k,sources,repeat,iteration,mean_reward,reward_of_mean,best_sample,eta,kl,failed\n",
+/// Not a sweep folder, an invalid result, no finished cell, or an unwritable folder.
+pub fn pack(dir: &Path) -> Result<PackReport> {
+    let plan = read_plan(dir)?;
+    let all = cells(&plan)?;
+    let found = load_folder(dir, &plan, &all)?;
+    ensure!(
+        !found.is_empty(),
+        "{} holds no finished cell to pack",
+        dir.display()
     );
-    for r in &results {
-        let s = &r.cell.setup;
-        let repeat = r.cell.id.rsplit("-r").next().unwrap_or("0");
-        for rec in &r.state.records {
+    let lines: Vec<String> = all
+        .iter()
+        .filter_map(|c| found.get(&c.id))
+        .map(|f| f.line.clone())
+        .collect();
+    let bytes = result::pack(&lines)?;
+    let path = dir.join(PACK_FILE);
+    crate::io::atomic::write(&path, &bytes)?;
+    Ok(PackReport {
+        path,
+        cells: lines.len(),
+        of: all.len(),
+        bytes: bytes.len(),
+        unpacked: lines.iter().map(|l| l.len() + 1).sum(),
+    })
+}
+
+/// Aggregate a finished sweep folder from its compact results: `runs.csv`, `summary.csv`, and the
+/// figures.
+///
+/// # Errors
+/// A missing or invalid cell result, or a file that cannot be written.
+pub fn aggregate(plan: &Plan, dir: &Path) -> Result<()> {
+    let all = cells(plan)?;
+    let found = load_folder(dir, plan, &all)?;
+    let results = complete(&all, &found, &format!("{}", dir.display()))?;
+    let files = outputs(
+        plan,
+        &all,
+        &results.iter().map(|f| &f.result).collect::<Vec<_>>(),
+    )?;
+    write_outputs(dir, &files)
+}
+
+fn write_outputs(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<()> {
+    for (name, bytes) in files {
+        crate::io::atomic::write(&dir.join(name), bytes)?;
+    }
+    Ok(())
+}
+
+/// The header of `runs.csv`.
+pub const RUNS_HEADER: &str = "dataset,target,cell,init,k,sources,repeat,iteration,mean_reward,\
+reward_of_mean,failed,estimator,combine";
+
+/// `runs.csv`: one row per cell and iteration.
+fn runs_csv(all: &[Cell], results: &[&CellResult]) -> String {
+    let mut runs = format!("{RUNS_HEADER}\n");
+    for (cell, r) in all.iter().zip(results) {
+        let s = &cell.setup;
+        for i in 0..r.iterations() {
             let _ = writeln!(
                 runs,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 s.dataset,
                 s.target,
-                r.cell.id,
+                cell.id,
                 s.init,
                 s.k,
                 join(&s.library),
-                repeat,
-                rec.iteration,
-                rec.mean_reward,
-                rec.reward_of_mean,
-                rec.best_sample,
-                rec.eta,
-                rec.kl,
-                rec.failed
+                cell.repeat,
+                i,
+                r.mean_reward[i],
+                r.reward_of_mean[i],
+                r.failed[i],
+                estimator_tag(&s.estimator),
+                s.combine
             );
         }
     }
-    crate::io::atomic::write(&dir.join("runs.csv"), runs.as_bytes())?;
-    let rows = summarise(plan, &results);
-    let mut csv = String::from(
-        "dataset,setting,runs,start_mean,start_std,final_mean,final_std,it95_mean,it95_std,it_to_baseline_final,samples_saved_vs_baseline\n",
+    runs
+}
+
+/// The output files of a sweep (name, bytes), all computed from `results` (one per cell of `all`,
+/// in order) before anything is written.
+fn outputs(plan: &Plan, all: &[Cell], results: &[&CellResult]) -> Result<Vec<(String, Vec<u8>)>> {
+    ensure!(
+        all.len() == results.len(),
+        "{} results for {} cells",
+        results.len(),
+        all.len()
     );
-    for row in &rows {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3},{:.3},{:.4}",
-            row.dataset,
-            row.label,
-            row.runs,
-            row.start.0,
-            row.start.1,
-            row.final_reward.0,
-            row.final_reward.1,
-            row.it95.0,
-            row.it95.1,
-            row.it_to_baseline,
-            row.saved
-        );
-    }
-    crate::io::atomic::write(&dir.join("summary.csv"), csv.as_bytes())?;
-    figures(dir, plan, &results, &rows)?;
-    Ok(())
+    let runs: Vec<Run<'_>> = all
+        .iter()
+        .zip(results)
+        .map(|(c, r)| Run {
+            dataset: dataset_name(c.setup.dataset),
+            target: c.setup.target,
+            repeat: c.repeat,
+            labels: &c.labels,
+            result: r,
+        })
+        .collect();
+    let rows = summary::summarise(&plan.datasets, plan.iterations, plan.samples, &runs);
+    let mut files = vec![
+        ("runs.csv".to_string(), runs_csv(all, results).into_bytes()),
+        (
+            "summary.csv".to_string(),
+            summary::summary_csv(&rows).into_bytes(),
+        ),
+    ];
+    files.extend(figures(plan, all, results, &rows)?);
+    Ok(files)
 }
 
-/// The sweep's figures per dataset: the large-library curves (Figure 2), the small-library curves
-/// (Figure 3, paper preset), all source sets by k (Figure 4, paper preset) and Figure 5.
-fn figures(dir: &Path, plan: &Plan, results: &[CellResult<'_>], rows: &[SummaryRow]) -> Result<()> {
-    for ds in &plan.datasets {
-        // (file, prefix of the summary labels, what the figure shows); empty groups are skipped
-        let curves = [
-            ("fig2-large-library", "large", "large library (N = 9)"),
-            ("fig3-small-library", "small", "small libraries (N = k)"),
-            (
-                "fig4-all-source-sets",
-                "all",
-                "all source sets (N in {1, 2, 9})",
-            ),
-        ];
-        for (file, prefix, what) in curves {
-            let picked: Vec<(&str, &[(f64, f64)])> = rows
-                .iter()
-                .filter(|r| r.dataset == *ds && r.label.starts_with(prefix))
-                .map(|r| (r.label.as_str(), r.curve.as_slice()))
-                .collect();
-            if !picked.is_empty() {
-                figure::curves_figure(
-                    &dir.join(format!("{file}-{ds}.svg")),
-                    &format!("dataset {ds}: {what}, mean reward of the mean ± std over runs"),
-                    &picked,
-                )?;
-            }
-        }
-        figure5(dir, ds, results)?;
+fn dataset_name(d: Dataset) -> &'static str {
+    match d {
+        Dataset::A => "A",
+        Dataset::B => "B",
     }
-    Ok(())
 }
 
-/// Figure 5 of a dataset: for the first target of the sweep, every repeat's final mean per
-/// initialisation (large library, k = 2 for the transfers).
-fn figure5(dir: &Path, ds: &str, results: &[CellResult<'_>]) -> Result<()> {
-    let dataset: Dataset = ds.parse()?;
-    let Some(first) = results.iter().find(|r| r.cell.setup.dataset == dataset) else {
-        return Ok(());
+/// "10 targets × 5 repeats", "target 3 (straight right), 5 repeats", with the source sets per
+/// target when there are several.
+fn over_runs(plan: &Plan, row: &SummaryRow) -> String {
+    let sets = row.runs / (row.targets * row.repeats).max(1);
+    let sets = if sets > 1 {
+        format!(" × {sets} source sets")
+    } else {
+        String::new()
     };
-    let target = first.cell.setup.target;
-    let scene = Scene::new(dataset);
-    let desired = &dataset::library_ref(dataset)?[target - 1].descriptor;
-    let groups: Vec<(&str, Vec<&State>)> = [
-        ("large baseline", "baseline"),
-        ("large k=2 partial", "partial k=2"),
-        ("large k=2 full", "full k=2"),
-    ]
-    .into_iter()
-    .map(|(label, name)| {
-        let runs = results
-            .iter()
-            .filter(|r| {
-                r.cell.setup.dataset == dataset
-                    && r.cell.setup.target == target
-                    && r.cell.labels.iter().any(|l| l == label)
-            })
-            .map(|r| &r.state)
-            .collect();
-        (name, runs)
-    })
-    .collect();
-    figure::figure5(
-        &dir.join(format!("fig5-qualitative-{ds}.svg")),
-        &format!("{ds}-{target}"),
-        &scene,
-        desired,
-        &groups,
-    )
+    let repeats = plural(row.repeats, "repeat", "repeats");
+    match plan.targets.as_slice() {
+        [t] => format!(
+            "target {t} ({}){sets}, {repeats}",
+            dataset::TASK_TABLE.get(t - 1).map_or("?", |task| task.name)
+        ),
+        _ => format!(
+            "{}{sets} × {repeats}",
+            plural(row.targets, "target", "targets")
+        ),
+    }
 }
 
-/// The summary rows, per dataset and setting label, in a fixed order.
-pub fn summarise(plan: &Plan, results: &[CellResult<'_>]) -> Vec<SummaryRow> {
-    let mut rows = Vec::new();
+/// The figures of every dataset of the plan, as (file name, SVG).
+fn figures(
+    plan: &Plan,
+    all: &[Cell],
+    results: &[&CellResult],
+    rows: &[SummaryRow],
+) -> Result<Vec<(String, Vec<u8>)>> {
+    let mut files = Vec::new();
     for ds in &plan.datasets {
-        let mut labels: Vec<&str> = results
-            .iter()
-            .filter(|r| r.cell.setup.dataset.to_string() == *ds)
-            .flat_map(|r| r.cell.labels.iter().map(String::as_str))
-            .collect();
-        labels.sort_unstable();
-        labels.dedup();
-        // Baseline final reward per target (mean over its repeats, large-library baseline).
-        let baseline_final = |target: usize| -> Option<f64> {
-            let xs: Vec<f64> = results
-                .iter()
-                .filter(|r| {
-                    r.cell.setup.dataset.to_string() == *ds
-                        && r.cell.setup.target == target
-                        && r.cell.labels.iter().any(|l| l == "large baseline")
-                })
-                .filter_map(|r| r.state.final_reward)
-                .collect();
-            (!xs.is_empty()).then(|| mean_std(&xs).0)
-        };
-        let it_to = |r: &CellResult<'_>| -> f64 {
-            baseline_final(r.cell.setup.target).map_or(f64::NAN, |level| {
-                iterations_to_reach(&r.state, level).unwrap_or(plan.iterations) as f64
+        let row = |label: &str| rows.iter().find(|r| r.dataset == *ds && r.label == label);
+        let curve = |label: &str, key: &str, role: Role| {
+            row(label).map(|r| Curve {
+                label: key.to_string(),
+                role,
+                points: &r.curve,
             })
         };
-        let mut base_it = f64::NAN;
-        let mut tmp = Vec::new();
-        for label in labels {
-            let rs: Vec<&CellResult<'_>> = results
-                .iter()
-                .filter(|r| {
-                    r.cell.setup.dataset.to_string() == *ds
-                        && r.cell.labels.iter().any(|l| l == label)
-                })
-                .collect();
-            let start: Vec<f64> = rs
-                .iter()
-                .map(|r| r.state.records[0].reward_of_mean)
-                .collect();
-            let fin: Vec<f64> = rs.iter().filter_map(|r| r.state.final_reward).collect();
-            let it95: Vec<f64> = rs
-                .iter()
-                .map(|r| {
-                    episodic::iterations_to_95(
-                        &r.state.records,
-                        r.state.final_reward.unwrap_or(f64::NAN),
-                    )
-                    .unwrap_or(plan.iterations) as f64
-                })
-                .collect();
-            let to_base: Vec<f64> = rs.iter().map(|r| it_to(r)).collect();
-            let it_to_baseline = mean_std(&to_base).0;
-            if label == "large baseline" {
-                base_it = it_to_baseline;
-            }
-            let curve = (0..plan.iterations)
-                .map(|i| {
-                    let xs: Vec<f64> = rs
-                        .iter()
-                        .map(|r| r.state.records[i].reward_of_mean)
-                        .collect();
-                    mean_std(&xs)
-                })
-                .collect();
-            tmp.push(SummaryRow {
-                dataset: ds.clone(),
-                label: label.to_string(),
-                runs: rs.len(),
-                start: mean_std(&start),
-                final_reward: mean_std(&fin),
-                it95: mean_std(&it95),
-                it_to_baseline,
-                saved: f64::NAN,
-                curve,
-            });
+        let mean_of = "mean reward of the mean ± 1 std over";
+        // Figure 2: the large library, one panel per k.
+        let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
+            .iter()
+            .map(|k| CurvePanel {
+                title: format!("k = {k}"),
+                curves: [
+                    curve(
+                        &format!("large k={k} partial"),
+                        "partial transfer",
+                        Role::Partial,
+                    ),
+                    curve(&format!("large k={k} full"), "full transfer", Role::Full),
+                    curve(
+                        summary::BASELINE_LABEL,
+                        "baseline (no transfer)",
+                        Role::Baseline,
+                    ),
+                ]
+                .into_iter()
+                .flatten()
+                .collect(),
+            })
+            .filter(|p| p.curves.iter().any(|c| c.role != Role::Baseline))
+            .collect();
+        if let (false, Some(r)) = (panels.is_empty(), row("large k=1 partial")) {
+            files.push(svg(
+                format!("fig2-large-library-{ds}.svg"),
+                figure::curve_panels(
+                    &format!(
+                        "Dataset {ds}, large library (N = 9): k-NN picks k of the nine other skills"
+                    ),
+                    &format!("{mean_of} {}", over_runs(plan, r)),
+                    &panels,
+                    3,
+                )?,
+            ));
         }
-        for mut row in tmp {
-            row.saved = if base_it > 0.0 {
-                1.0 - row.it_to_baseline / base_it
-            } else {
-                f64::NAN
-            };
-            rows.push(row);
+        // Figure 3: the small libraries N = k = 1 and N = k = 2.
+        let panels: Vec<CurvePanel<'_>> = [1, 2]
+            .iter()
+            .filter_map(|k| {
+                let r = row(&format!("small N={k} k={k} partial"))?;
+                Some(CurvePanel {
+                    title: format!("N = k = {k}: {}", over_runs(plan, r)),
+                    curves: [
+                        curve(
+                            &format!("small N={k} k={k} partial"),
+                            "partial transfer",
+                            Role::Partial,
+                        ),
+                        curve(
+                            &format!("small N={k} k={k} full"),
+                            "full transfer",
+                            Role::Full,
+                        ),
+                        curve(
+                            &format!("small N={k} baseline"),
+                            "the source set's baseline",
+                            Role::Baseline,
+                        ),
+                    ]
+                    .into_iter()
+                    .flatten()
+                    .collect(),
+                })
+            })
+            .collect();
+        if !panels.is_empty() {
+            files.push(svg(
+                format!("fig3-small-library-{ds}.svg"),
+                figure::curve_panels(
+                    &format!("Dataset {ds}, small libraries (N = k): no choice of source skills"),
+                    &format!("{mean_of} every source set of the size, per target and repeat"),
+                    &panels,
+                    2,
+                )?,
+            ));
+        }
+        // Figure 4: every source set, by k.
+        let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
+            .iter()
+            .filter_map(|k| {
+                let r = row(&format!("all k={k} partial"))?;
+                Some(CurvePanel {
+                    title: format!("k = {k}: {}", over_runs(plan, r)),
+                    curves: [
+                        curve(
+                            &format!("all k={k} partial"),
+                            "partial transfer",
+                            Role::Partial,
+                        ),
+                        curve(&format!("all k={k} full"), "full transfer", Role::Full),
+                        curve(
+                            "all baseline",
+                            "baseline (every source set's)",
+                            Role::Baseline,
+                        ),
+                    ]
+                    .into_iter()
+                    .flatten()
+                    .collect(),
+                })
+            })
+            .collect();
+        if !panels.is_empty() {
+            files.push(svg(
+                format!("fig4-all-source-sets-{ds}.svg"),
+                figure::curve_panels(
+                    &format!("Dataset {ds}, all source sets (N in {{1, 2, 9}}) by k"),
+                    &format!("{mean_of} the runs with k sources"),
+                    &panels,
+                    3,
+                )?,
+            ));
+        }
+        // The ablation: estimator x combination rule.
+        let variants: Vec<(String, String, Role)> = ablation_variants()
+            .iter()
+            .map(|(e, c)| {
+                let tag = estimator_tag(e);
+                let name = match e {
+                    Estimator::MaximumLikelihood { .. } => "maximum likelihood",
+                    _ => "inverse-Wishart",
+                };
+                (
+                    format!("large k=2 full [{tag}, {c}]"),
+                    format!("{name}, {c}"),
+                    Role::Variant {
+                        color: if tag == "ml" { 3 } else { 0 },
+                        dashed: *c == CombineRule::Average,
+                    },
+                )
+            })
+            .collect();
+        let curves: Vec<Curve<'_>> = variants
+            .iter()
+            .filter_map(|(label, key, role)| curve(label, key, *role))
+            .collect();
+        if let Some(first) = variants.iter().find_map(|(l, _, _)| row(l)) {
+            files.push(svg(
+                format!("fig6-ablation-{ds}.svg"),
+                figure::curve_panels(
+                    &format!(
+                        "Dataset {ds}, ablation: full transfer, k = 2, large library; the library's \
+                         covariance estimator x how k covariances combine"
+                    ),
+                    &format!("{mean_of} {}", over_runs(plan, first)),
+                    &[CurvePanel {
+                        title: String::new(),
+                        curves,
+                    }],
+                    1,
+                )?,
+            ));
+        }
+        if let Some(f) = figure5(plan, all, results, ds)? {
+            files.push(f);
         }
     }
-    rows
+    Ok(files)
+}
+
+fn svg(name: String, text: String) -> (String, Vec<u8>) {
+    (name, text.into_bytes())
+}
+
+/// Figure 5's columns: (column name, summary label) per initialisation.
+fn figure5_groups(plan: &Plan) -> Vec<(String, String)> {
+    match plan.preset {
+        Preset::Ablation => ablation_variants()
+            .iter()
+            .map(|(e, c)| {
+                (
+                    format!("full k=2, {}, {c}", estimator_tag(e)),
+                    format!("large k=2 full [{}, {c}]", estimator_tag(e)),
+                )
+            })
+            .collect(),
+        _ => [
+            ("baseline", summary::BASELINE_LABEL),
+            ("partial k=2", "large k=2 partial"),
+            ("full k=2", "large k=2 full"),
+        ]
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect(),
+    }
+}
+
+/// The cells Figure 5 of dataset `ds` shows, per column: the plan's first target, every repeat.
+fn figure5_cells(plan: &Plan, all: &[Cell], ds: &str) -> Vec<(String, Vec<usize>)> {
+    let Some(&target) = plan.targets.first() else {
+        return Vec::new();
+    };
+    figure5_groups(plan)
+        .into_iter()
+        .map(|(name, label)| {
+            let idx = all
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| {
+                    dataset_name(c.setup.dataset) == ds
+                        && c.setup.target == target
+                        && c.labels.contains(&label)
+                })
+                .map(|(i, _)| i)
+                .collect::<Vec<usize>>();
+            (name, idx)
+        })
+        .filter(|(_, idx)| !idx.is_empty())
+        .collect()
+}
+
+/// The rollouts `aggregate` makes for Figure 5 of every dataset (the distinct initial means and
+/// every final mean of its columns; a baseline's initial mean differs per repeat, a transfer's
+/// does not).
+pub fn aggregate_rollouts(plan: &Plan, all: &[Cell]) -> usize {
+    plan.datasets
+        .iter()
+        .map(|ds| {
+            figure5_cells(plan, all, ds)
+                .iter()
+                .map(|(_, idx)| {
+                    let baselines = idx
+                        .iter()
+                        .filter(|&&i| all[i].setup.init == Init::Baseline)
+                        .count();
+                    idx.len() + if baselines > 0 { baselines } else { 1 }
+                })
+                .sum::<usize>()
+        })
+        .sum()
+}
+
+fn figure5(
+    plan: &Plan,
+    all: &[Cell],
+    results: &[&CellResult],
+    ds: &str,
+) -> Result<Option<(String, Vec<u8>)>> {
+    let columns = figure5_cells(plan, all, ds);
+    let Some(&target) = plan.targets.first() else {
+        return Ok(None);
+    };
+    if columns.is_empty() {
+        return Ok(None);
+    }
+    let dataset: Dataset = ds.parse()?;
+    let groups: Vec<QualitativeGroup> = columns
+        .iter()
+        .map(|(name, idx)| QualitativeGroup {
+            name: name.clone(),
+            init_means: idx.iter().map(|&i| results[i].init_mean.clone()).collect(),
+            final_means: idx.iter().map(|&i| results[i].final_mean.clone()).collect(),
+            init_std: results[idx[0]].init_std.clone(),
+        })
+        .collect();
+    let skills = dataset::library_ref(dataset)?;
+    let skill = skills
+        .get(target - 1)
+        .with_context(|| format!("task {target} has no library skill"))?;
+    let solution: Vec<f64> = skill.promp.mean().iter().copied().collect();
+    let name = dataset::TASK_TABLE.get(target - 1).map_or("?", |t| t.name);
+    let repeats = columns.iter().map(|(_, i)| i.len()).max().unwrap_or(0);
+    let text = figure::qualitative(
+        &format!("Dataset {ds}, target {target} ({name}): what each initialisation learns"),
+        &format!(
+            "the final mean of every run ({}) on the large library; below, the initial search space",
+            plural(repeats, "repeat", "repeats")
+        ),
+        &Scene::new(dataset),
+        &skill.descriptor,
+        &solution,
+        &groups,
+    )?;
+    Ok(Some(svg(format!("fig5-qualitative-{ds}.svg"), text)))
+}
+
+/// A plan's size: cells and rollouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Cost {
+    /// Cells.
+    pub cells: usize,
+    /// Rollouts of one cell: `iterations × (samples + 1) + 1`.
+    pub rollouts_per_cell: usize,
+    /// Rollouts `aggregate` makes (Figure 5); 0 for a shard, which does not aggregate.
+    pub aggregate_rollouts: usize,
+    /// All rollouts.
+    pub rollouts: usize,
+}
+
+/// The size of running `cells` of `plan` (all of them, or a shard's), aggregating or not.
+pub fn cost(plan: &Plan, all: &[Cell], cells: usize, aggregate: bool) -> Cost {
+    let per = plan.iterations * (plan.samples + 1) + 1;
+    let agg = if aggregate {
+        aggregate_rollouts(plan, all)
+    } else {
+        0
+    };
+    Cost {
+        cells,
+        rollouts_per_cell: per,
+        aggregate_rollouts: agg,
+        rollouts: cells * per + agg,
+    }
+}
+
+/// One dataset's calibration: a short learning run of the plan's first cell of that dataset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    /// The dataset.
+    pub dataset: String,
+    /// The cell it was drawn from.
+    pub cell: String,
+    /// Rollouts made.
+    pub rollouts: usize,
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Threads of the rayon pool.
+    pub threads: usize,
+}
+
+impl Calibration {
+    /// Wall seconds per rollout on this pool.
+    pub fn per_rollout(&self) -> f64 {
+        self.seconds / self.rollouts.max(1) as f64
+    }
+}
+
+/// Iterations of each calibration run.
+pub const CALIBRATION_ITERATIONS: usize = 3;
+
+/// Time [`CALIBRATION_ITERATIONS`] REPS iterations (the plan's samples, on the current rayon pool,
+/// without checkpoints) from the partial-transfer initial distribution of the plan's first cell of
+/// each dataset. Writes nothing.
+///
+/// # Errors
+/// When a run fails.
+pub fn calibrate(plan: &Plan, all: &[Cell]) -> Result<Vec<Calibration>> {
+    let mut out = Vec::new();
+    for ds in &plan.datasets {
+        let Some(first) = all.iter().find(|c| dataset_name(c.setup.dataset) == ds) else {
+            continue;
+        };
+        let d = Defaults::for_dataset(first.setup.dataset);
+        let setup = Setup {
+            init: Init::Partial,
+            scale: d.scale(Init::Partial),
+            k: first.setup.k.max(1),
+            iterations: CALIBRATION_ITERATIONS,
+            ..first.setup.clone()
+        };
+        let started = std::time::Instant::now();
+        experiment::run(&setup, None, |_| {})
+            .with_context(|| format!("calibrating on cell {}", first.id))?;
+        out.push(Calibration {
+            dataset: ds.clone(),
+            cell: first.id.clone(),
+            rollouts: CALIBRATION_ITERATIONS * (plan.samples + 1) + 1,
+            seconds: started.elapsed().as_secs_f64(),
+            threads: rayon::current_num_threads(),
+        });
+    }
+    Ok(out)
+}
+
+/// The estimated wall time (s) of running `cells` (and aggregating, when `aggregate`) from the
+/// calibrations of their datasets.
+pub fn estimate(
+    plan: &Plan,
+    all: &[Cell],
+    cells: &[&Cell],
+    aggregate: bool,
+    calibrations: &[Calibration],
+) -> f64 {
+    let per = |ds: &str| {
+        calibrations
+            .iter()
+            .find(|c| c.dataset == ds)
+            .map_or(f64::NAN, Calibration::per_rollout)
+    };
+    let c = cost(plan, all, 1, false);
+    let mut s: f64 = cells
+        .iter()
+        .map(|cell| c.rollouts_per_cell as f64 * per(dataset_name(cell.setup.dataset)))
+        .sum();
+    if aggregate {
+        for ds in &plan.datasets {
+            let one = Plan {
+                datasets: vec![ds.clone()],
+                ..plan.clone()
+            };
+            s += aggregate_rollouts(&one, all) as f64 * per(ds);
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    fn plan(preset: Preset, datasets: &[Dataset]) -> Plan {
+        Plan::new(preset, datasets, &Overrides::default()).unwrap()
+    }
+
+    #[test]
+    fn presets_have_the_documented_cells() {
+        let both = [Dataset::A, Dataset::B];
+        for (preset, cells, per_cell) in [
+            (Preset::Quick, 140, 40 * 61 + 1),
+            (Preset::Large, 700, 200 * 61 + 1),
+            (Preset::Small, 828, 60 * 61 + 1),
+            (Preset::Ablation, 160, 200 * 61 + 1),
+        ] {
+            let p = plan(preset, &both);
+            let all = super::cells(&p).unwrap();
+            assert_eq!(all.len(), cells, "{preset}");
+            let c = cost(&p, &all, all.len(), true);
+            assert_eq!(c.rollouts_per_cell, per_cell);
+            // ids are unique, and every seed is the hash of its id
+            let ids: BTreeSet<&str> = all.iter().map(|c| c.id.as_str()).collect();
+            assert_eq!(ids.len(), all.len());
+            assert!(all.iter().all(|c| c.setup.seed == fnv(&c.id)));
+        }
+        let p = plan(Preset::Paper, &[Dataset::A]);
+        assert_eq!(super::cells(&p).unwrap().len(), 6900);
+    }
+
+    #[test]
+    fn the_ablation_names_its_variants() {
+        let p = Plan::new(
+            Preset::Ablation,
+            &[Dataset::A],
+            &Overrides {
+                targets: Some(vec![3]),
+                repeats: Some(1),
+                ..Overrides::default()
+            },
+        )
+        .unwrap();
+        let all = super::cells(&p).unwrap();
+        let ids: Vec<&str> = all.iter().map(|c| c.id.as_str()).collect();
+        let large = Plan::new(
+            Preset::Large,
+            &[Dataset::A],
+            &Overrides {
+                targets: Some(vec![3]),
+                repeats: Some(1),
+                ..Overrides::default()
+            },
+        )
+        .unwrap();
+        let large = super::cells(&large).unwrap();
+        let base = &large
+            .iter()
+            .find(|c| c.labels.contains(&"large k=2 full".to_string()))
+            .unwrap();
+        assert_eq!(ids.len(), 4);
+        assert_eq!(
+            ids[0], base.id,
+            "the default variant is the large preset's cell"
+        );
+        assert_eq!(all[0].setup, base.setup);
+        assert_eq!(
+            ids[1],
+            format!("{}-average-r0", base.id.trim_end_matches("-r0"))
+        );
+        assert_eq!(ids[2], format!("{}-ml-r0", base.id.trim_end_matches("-r0")));
+        assert_eq!(
+            ids[3],
+            format!("{}-ml-average-r0", base.id.trim_end_matches("-r0"))
+        );
+        assert_eq!(all[3].labels, ["large k=2 full [ml, average]".to_string()]);
+        assert_eq!(
+            all[3].setup.estimator,
+            Estimator::MaximumLikelihood {
+                floor: reprise_core::promp::DEFAULT_FLOOR
+            }
+        );
+        assert_eq!(all[3].setup.combine, CombineRule::Average);
+        assert!(all.iter().all(|c| c.setup.init == Init::Full));
+    }
+
+    #[test]
+    fn overrides_are_validated_and_honoured() {
+        let o = |repeats, iterations, samples, targets: Option<Vec<i64>>| Overrides {
+            repeats,
+            iterations,
+            samples,
+            targets,
+        };
+        let err = |o: Overrides| {
+            Plan::new(Preset::Quick, &[Dataset::A], &o)
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            err(o(Some(0), None, None, None)),
+            "--repeats must be between 1 and 100, got 0"
+        );
+        assert_eq!(
+            err(o(Some(-1), None, None, None)),
+            "--repeats must be between 1 and 100, got -1"
+        );
+        assert_eq!(
+            err(o(None, Some(0), None, None)),
+            "--iterations must be between 1 and 10000, got 0"
+        );
+        assert_eq!(
+            err(o(None, None, Some(100_000_000), None)),
+            "--samples must be between 2 and 1000, got 100000000"
+        );
+        assert_eq!(
+            err(o(None, None, None, Some(vec![1, 1]))),
+            "--targets names task 1 twice"
+        );
+        assert_eq!(
+            err(o(None, None, None, Some(vec![-3]))),
+            "--targets value -3 is outside 1-10"
+        );
+        let p = Plan::new(
+            Preset::Small,
+            &[Dataset::B],
+            &o(Some(2), Some(7), Some(12), Some(vec![9, 2])),
+        )
+        .unwrap();
+        assert_eq!((p.repeats, p.iterations, p.samples), (2, 7, 12));
+        assert_eq!(p.targets, [2, 9]);
+        assert!(
+            super::cells(&p)
+                .unwrap()
+                .iter()
+                .all(|c| c.setup.samples == 12)
+        );
+        assert_eq!(
+            p.to_string(),
+            "preset small, dataset B, targets 2, 9, 2 repeats x 7 iterations x 12 samples"
+        );
+        assert_eq!(
+            plan(Preset::Large, &[Dataset::A, Dataset::B]).to_string(),
+            "preset large, datasets A and B, targets 1-10, 5 repeats x 200 iterations x 60 samples"
+        );
+        assert_eq!(ranges(&[1, 2, 3, 7, 9, 10]), "1-3, 7, 9, 10");
+    }
+
+    #[test]
+    fn shards_partition_the_enumeration() {
+        let all = super::cells(&plan(Preset::Quick, &[Dataset::A])).unwrap();
+        let mut seen = Vec::new();
+        for i in 1..=3 {
+            let s: Shard = format!("{i}/3").parse().unwrap();
+            seen.extend(owned(&all, Some(s)).iter().map(|c| c.id.clone()));
+        }
+        seen.sort();
+        let mut ids: Vec<String> = all.iter().map(|c| c.id.clone()).collect();
+        ids.sort();
+        assert_eq!(seen, ids);
+        for bad in ["0/3", "4/3", "3", "-1/3", "a/b"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
 }

@@ -1,0 +1,378 @@
+//! The summary statistics of a sweep, per dataset and setting label, computed from the compact cell
+//! results only ([`crate::eval::sweep::result`]), and `summary.csv`.
+//!
+//! For a setting (a summary label such as `large k=2 full`) and its runs (every cell carrying the
+//! label: targets × repeats, and source sets for the small-library labels):
+//!
+//! - `start`, `final`: mean ± std (population) over the runs of the reward of the initial mean
+//!   (`reward_of_mean[0]`) and of the final mean (`final_reward`);
+//! - `it95`: per run, the first iteration whose reward of the mean closes 95 % of the run's own
+//!   improvement from start to final (0 when the run got worse; what
+//!   [`crate::learn::episodic::iterations_to_95`] computes); mean ± std;
+//! - `it_to_baseline`: per run, the first iteration whose reward of the mean reaches the *baseline
+//!   level* of its target, the mean final reward (after the last iteration) of the
+//!   [`BASELINE_LABEL`] runs of that target, i.e. over the baseline's repeats; a run that never does
+//!   counts as the run's length. Mean ± std, and the share of runs that reached it;
+//! - `baseline_it_to_baseline`: the same for the baseline runs themselves, the baseline's own
+//!   iterations to its level; `it_to_baseline_ratio` = `it_to_baseline / baseline_it_to_baseline`
+//!   (ratio of the means) and `samples_saved_vs_baseline` = `1 - ratio`;
+//! - `curve_it95`: the iteration at which the mean curve (mean over runs of the reward of the mean
+//!   per iteration, its last point the mean final reward) closes 95 % of its own improvement;
+//! - `failed_share`: failed rollouts over all rollouts of the runs' iterations.
+//!
+//! **Uses:** [`crate::eval::sweep::result`]; nothing of [`crate::eval::sweep`] itself.
+
+use crate::eval::sweep::result::CellResult;
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+/// The label of the runs that define each target's baseline level: the baseline on the large
+/// library.
+pub const BASELINE_LABEL: &str = "large baseline";
+
+/// One finished cell as the summary sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct Run<'a> {
+    /// Dataset name.
+    pub dataset: &'a str,
+    /// Target task.
+    pub target: usize,
+    /// Repeat, 0-based.
+    pub repeat: usize,
+    /// Summary labels of the cell.
+    pub labels: &'a [String],
+    /// Its compact result.
+    pub result: &'a CellResult,
+}
+
+/// Mean and (population) standard deviation; `NaN`s for no values.
+pub fn mean_std(xs: &[f64]) -> (f64, f64) {
+    if xs.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    let v = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n;
+    (m, v.sqrt())
+}
+
+/// The first index of `curve` at or above `level`.
+pub fn first_reaching(curve: &[f64], level: f64) -> Option<usize> {
+    curve.iter().position(|&r| r >= level)
+}
+
+/// The first index of `curve` (its point 0 the start) that closes 95 % of the improvement from
+/// `curve[0]` to `final_reward`; 0 when there is no improvement, `curve.len()` when no point
+/// reaches it (the final point, after the last iteration, always does).
+pub fn it95(curve: &[f64], final_reward: f64) -> usize {
+    let Some(&start) = curve.first() else {
+        return 0;
+    };
+    if final_reward <= start {
+        return 0;
+    }
+    first_reaching(curve, start + 0.95 * (final_reward - start)).unwrap_or(curve.len())
+}
+
+/// One row of `summary.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryRow {
+    /// Dataset.
+    pub dataset: String,
+    /// Setting label.
+    pub label: String,
+    /// Runs aggregated.
+    pub runs: usize,
+    /// Distinct targets among them.
+    pub targets: usize,
+    /// Distinct repeats among them.
+    pub repeats: usize,
+    /// Start reward (reward of the initial mean): mean, std.
+    pub start: (f64, f64),
+    /// Final reward: mean, std.
+    pub final_reward: (f64, f64),
+    /// Iterations to 95 % of the run's own improvement: mean, std.
+    pub it95: (f64, f64),
+    /// Iterations to reach the target's baseline level: mean, std.
+    pub it_to_baseline: (f64, f64),
+    /// Share of the runs that reached the baseline level.
+    pub reached_baseline: f64,
+    /// The baseline runs' own mean iterations to reach their level.
+    pub baseline_it: f64,
+    /// `it_to_baseline.0 / baseline_it`.
+    pub ratio: f64,
+    /// `1 - ratio`: the samples saved against the baseline.
+    pub saved: f64,
+    /// Iteration at which the mean curve closes 95 % of its improvement.
+    pub curve_it95: usize,
+    /// Failed rollouts over all rollouts.
+    pub failed_share: f64,
+    /// Mean reward of the mean per iteration `0..=iterations` (the last point: the final reward)
+    /// and its std over the runs.
+    pub curve: Vec<(f64, f64)>,
+}
+
+/// The summary rows, per dataset (in the order given) and setting label (sorted).
+/// `iterations` and `samples` are the plan's.
+pub fn summarise(
+    datasets: &[String],
+    iterations: usize,
+    samples: usize,
+    runs: &[Run<'_>],
+) -> Vec<SummaryRow> {
+    let mut rows = Vec::new();
+    for ds in datasets {
+        let of_ds: Vec<&Run<'_>> = runs.iter().filter(|r| r.dataset == ds).collect();
+        let labels: BTreeSet<&str> = of_ds
+            .iter()
+            .flat_map(|r| r.labels.iter().map(String::as_str))
+            .collect();
+        let level = |target: usize| -> f64 {
+            let xs: Vec<f64> = of_ds
+                .iter()
+                .filter(|r| r.target == target && r.labels.iter().any(|l| l == BASELINE_LABEL))
+                .map(|r| r.result.final_reward)
+                .collect();
+            mean_std(&xs).0
+        };
+        // per run: iterations to the baseline level (None: no level for its target)
+        let to_level = |r: &Run<'_>| -> Option<(f64, bool)> {
+            let level = level(r.target);
+            (!level.is_nan()).then(|| match first_reaching(&r.result.reward_of_mean, level) {
+                Some(i) => (i as f64, true),
+                None => (iterations as f64, false),
+            })
+        };
+        let with = |label: &str| -> Vec<&Run<'_>> {
+            of_ds
+                .iter()
+                .copied()
+                .filter(|r| r.labels.iter().any(|l| l == label))
+                .collect()
+        };
+        let baseline_it = {
+            let xs: Vec<f64> = with(BASELINE_LABEL)
+                .iter()
+                .filter_map(|r| to_level(r))
+                .map(|(i, _)| i)
+                .collect();
+            mean_std(&xs).0
+        };
+        for label in labels {
+            let rs = with(label);
+            let n = rs.len();
+            let start: Vec<f64> = rs.iter().map(|r| r.result.reward_of_mean[0]).collect();
+            let fin: Vec<f64> = rs.iter().map(|r| r.result.final_reward).collect();
+            let it95s: Vec<f64> = rs
+                .iter()
+                .map(|r| it95(&r.result.reward_of_mean, r.result.final_reward) as f64)
+                .collect();
+            let reach: Vec<(f64, bool)> = rs.iter().filter_map(|r| to_level(r)).collect();
+            let its: Vec<f64> = reach.iter().map(|(i, _)| *i).collect();
+            let it_to_baseline = mean_std(&its);
+            let reached_baseline = if reach.is_empty() {
+                f64::NAN
+            } else {
+                reach.iter().filter(|(_, ok)| *ok).count() as f64 / reach.len() as f64
+            };
+            let ratio = if baseline_it > 0.0 {
+                it_to_baseline.0 / baseline_it
+            } else {
+                f64::NAN
+            };
+            let curve: Vec<(f64, f64)> = (0..=iterations)
+                .map(|i| {
+                    let xs: Vec<f64> = rs
+                        .iter()
+                        .map(|r| {
+                            r.result
+                                .reward_of_mean
+                                .get(i)
+                                .copied()
+                                .unwrap_or(r.result.final_reward)
+                        })
+                        .collect();
+                    mean_std(&xs)
+                })
+                .collect();
+            let means: Vec<f64> = curve.iter().map(|c| c.0).collect();
+            let curve_it95 = match means.split_last() {
+                Some((last, head)) => it95(head, *last),
+                None => 0,
+            };
+            let failed: usize = rs
+                .iter()
+                .map(|r| r.result.failed.iter().sum::<usize>())
+                .sum();
+            let rollouts = n * iterations * (samples + 1);
+            rows.push(SummaryRow {
+                dataset: ds.clone(),
+                label: label.to_string(),
+                runs: n,
+                targets: rs.iter().map(|r| r.target).collect::<BTreeSet<_>>().len(),
+                repeats: rs.iter().map(|r| r.repeat).collect::<BTreeSet<_>>().len(),
+                start: mean_std(&start),
+                final_reward: mean_std(&fin),
+                it95: mean_std(&it95s),
+                it_to_baseline,
+                reached_baseline,
+                baseline_it,
+                ratio,
+                saved: 1.0 - ratio,
+                curve_it95,
+                failed_share: if rollouts > 0 {
+                    failed as f64 / rollouts as f64
+                } else {
+                    f64::NAN
+                },
+                curve,
+            });
+        }
+    }
+    rows
+}
+
+/// The header of `summary.csv`: the columns of earlier versions first, the newer ones appended.
+pub const SUMMARY_HEADER: &str = "dataset,setting,runs,start_mean,start_std,final_mean,final_std,\
+it95_mean,it95_std,it_to_baseline_final,samples_saved_vs_baseline,targets,repeats,\
+it_to_baseline_std,reached_baseline,baseline_it_to_baseline,it_to_baseline_ratio,curve_it95,\
+failed_share";
+
+/// `summary.csv`.
+pub fn summary_csv(rows: &[SummaryRow]) -> String {
+    let mut csv = format!("{SUMMARY_HEADER}\n");
+    for r in rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3},{:.3},{:.4},{},{},{:.3},{:.4},{:.3},{:.4},{},{:.6}",
+            r.dataset,
+            r.label,
+            r.runs,
+            r.start.0,
+            r.start.1,
+            r.final_reward.0,
+            r.final_reward.1,
+            r.it95.0,
+            r.it95.1,
+            r.it_to_baseline.0,
+            r.saved,
+            r.targets,
+            r.repeats,
+            r.it_to_baseline.1,
+            r.reached_baseline,
+            r.baseline_it,
+            r.ratio,
+            r.curve_it95,
+            r.failed_share
+        );
+    }
+    csv
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::WEIGHTS;
+    use crate::learn::episodic::{self, IterationRecord};
+
+    fn result(curve: &[f64], final_reward: f64, failed: usize) -> CellResult {
+        CellResult {
+            format: String::new(),
+            version: 1,
+            cell: String::new(),
+            fingerprint: String::new(),
+            reward_of_mean: curve.to_vec(),
+            mean_reward: curve.to_vec(),
+            failed: vec![failed; curve.len()],
+            final_reward,
+            init_mean: vec![0.0; WEIGHTS],
+            init_std: vec![0.0; WEIGHTS],
+            final_mean: vec![0.0; WEIGHTS],
+            checksum: String::new(),
+        }
+    }
+
+    #[test]
+    fn it95_is_the_learners() {
+        let cases: [(&[f64], f64); 5] = [
+            (&[-10.0, -5.0, -1.4, -1.0], -1.0),
+            (&[-1.0, -2.0], -3.0),
+            (&[-3.0, -2.9, -2.8], -1.0),
+            (&[-2.0], -2.0),
+            (&[-2.0, -1.0, -1.5], -1.2),
+        ];
+        for (curve, fin) in cases {
+            let records: Vec<IterationRecord> = curve
+                .iter()
+                .enumerate()
+                .map(|(i, &r)| IterationRecord {
+                    iteration: i,
+                    mean_reward: r,
+                    reward_of_mean: r,
+                    best_sample: r,
+                    eta: 1.0,
+                    kl: 0.1,
+                    failed: 0,
+                })
+                .collect();
+            assert_eq!(
+                Some(it95(curve, fin)),
+                episodic::iterations_to_95(&records, fin),
+                "{curve:?} -> {fin}"
+            );
+        }
+        assert_eq!(it95(&[-10.0, -5.0, -1.4, -1.0], -1.0), 2);
+    }
+
+    #[test]
+    fn statistics_by_hand() {
+        let lb = vec![BASELINE_LABEL.to_string()];
+        let lp = vec!["large k=1 partial".to_string()];
+        // baseline of target 1: finals -1.0 and -2.0 -> level -1.5
+        let b0 = result(&[-3.0, -2.0, -1.6, -1.4], -1.0, 1);
+        let b1 = result(&[-3.0, -2.5, -2.2, -2.1], -2.0, 0);
+        // partial: reaches -1.5 at iteration 1, the other never (counts 4)
+        let p0 = result(&[-1.6, -1.5, -1.2, -1.1], -1.0, 0);
+        let p1 = result(&[-1.9, -1.8, -1.7, -1.6], -1.6, 2);
+        let run = |labels, repeat, result| Run {
+            dataset: "A",
+            target: 1,
+            repeat,
+            labels,
+            result,
+        };
+        let runs = [
+            run(&lb, 0, &b0),
+            run(&lb, 1, &b1),
+            run(&lp, 0, &p0),
+            run(&lp, 1, &p1),
+        ];
+        let rows = summarise(&["A".to_string()], 4, 3, &runs);
+        assert_eq!(rows.len(), 2);
+        let (base, part) = (&rows[0], &rows[1]);
+        assert_eq!(base.label, BASELINE_LABEL);
+        // baseline runs: -1.4 >= -1.5 at iteration 3; the other never -> 4
+        assert_eq!(base.it_to_baseline, (3.5, 0.5));
+        assert_eq!(base.baseline_it, 3.5);
+        assert_eq!(base.reached_baseline, 0.5);
+        assert_eq!(part.it_to_baseline, (2.5, 1.5));
+        assert_eq!(part.ratio, 2.5 / 3.5);
+        assert!((part.saved - (1.0 - 2.5 / 3.5)).abs() < 1e-15);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(part.start.0, -1.75) && close(part.start.1, 0.15));
+        assert!(close(part.final_reward.0, -1.3));
+        assert_eq!((part.runs, part.targets, part.repeats), (2, 1, 2));
+        // the mean curve: -1.75, -1.65, -1.45, -1.35, final -1.3: 95 % of 0.45 -> -1.3225 at 4
+        assert_eq!(part.curve.len(), 5);
+        assert_eq!(part.curve_it95, 4);
+        assert_eq!(part.failed_share, 8.0 / (2.0 * 4.0 * 4.0));
+        let csv = summary_csv(&rows);
+        assert!(csv.starts_with(SUMMARY_HEADER));
+        assert_eq!(csv.lines().count(), 3);
+        assert_eq!(
+            csv.lines().nth(1).unwrap().split(',').count(),
+            SUMMARY_HEADER.split(',').count()
+        );
+    }
+}
