@@ -163,7 +163,7 @@ pub fn workspace_svg(
 /// # Errors
 /// When drawing fails.
 pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
-    draw_workspace_with(area, ws, true)
+    draw_workspace_with(area, ws, false)
 }
 
 /// [`draw_workspace`] as in a run's figures (`paper = false`: the legend of the labelled lines
@@ -193,8 +193,8 @@ fn draw_workspace_with(area: &Area<'_>, ws: &Workspace, paper: bool) -> Result<(
     }
     let (xt, xd) = ticks(x0, x1, 6, false);
     let (yt, yd) = ticks(y0, y1, 6, false);
-    let x_fmt = move |v: &f64| format!("{v:.xd$}");
-    let y_fmt = move |v: &f64| format!("{v:.yd$}");
+    let x_fmt = move |v: &f64| tick_label(*v, xd);
+    let y_fmt = move |v: &f64| tick_label(*v, yd);
     let mut chart = ChartBuilder::on(area)
         .caption(&ws.title, ("sans-serif", PANEL_TITLE_FONT))
         .margin_left(8)
@@ -762,8 +762,39 @@ fn draw_key(area: &Area<'_>, key: &[KeyEntry]) -> Result<()> {
     Ok(())
 }
 
-/// Draw the title and subtitle centred at the top of `area`; the height they take (px).
-fn draw_titles(area: &Area<'_>, title: &str, subtitle: &str) -> Result<u32> {
+/// `text` broken at spaces into lines of at most `width` px in the font of size `font`.
+fn wrap(text: &str, width: u32, font: u32) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split(' ') {
+        match lines.last_mut() {
+            Some(l) if text_width(&format!("{l} {word}"), font) <= width as i32 => {
+                l.push(' ');
+                l.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines.retain(|l| !l.is_empty());
+    lines
+}
+
+/// The title and subtitle lines of a figure `width` px wide.
+fn title_lines(title: &str, subtitle: &str, width: u32) -> (Vec<String>, Vec<String>) {
+    let room = width.saturating_sub(40);
+    (
+        wrap(title, room, TITLE_FONT),
+        wrap(subtitle, room, SUBTITLE_FONT),
+    )
+}
+
+/// Height (px) of the title and subtitle block of a figure `width` px wide.
+fn header_height(title: &str, subtitle: &str, width: u32) -> u32 {
+    let (t, s) = title_lines(title, subtitle, width);
+    16 + t.len() as u32 * (TITLE_FONT + 8) + s.len() as u32 * (SUBTITLE_FONT + 8)
+}
+
+/// Draw the title and subtitle centred at the top of `area`, broken into lines that fit.
+fn draw_titles(area: &Area<'_>, title: &str, subtitle: &str) -> Result<()> {
     let (w, _) = area.dim_in_pixel();
     let centred = |size: u32| {
         ("sans-serif", size)
@@ -774,16 +805,16 @@ fn draw_titles(area: &Area<'_>, title: &str, subtitle: &str) -> Result<u32> {
                 plotters::style::text_anchor::VPos::Top,
             ))
     };
+    let (t, s) = title_lines(title, subtitle, w);
     let mut y = 10;
-    area.draw_text(title, &centred(TITLE_FONT), (w as i32 / 2, y))
-        .map_err(draw_err)?;
-    y += TITLE_FONT as i32 + 8;
-    if !subtitle.is_empty() {
-        area.draw_text(subtitle, &centred(SUBTITLE_FONT), (w as i32 / 2, y))
-            .map_err(draw_err)?;
-        y += SUBTITLE_FONT as i32 + 8;
+    for (lines, font) in [(t, TITLE_FONT), (s, SUBTITLE_FONT)] {
+        for line in lines {
+            area.draw_text(&line, &centred(font), (w as i32 / 2, y))
+                .map_err(draw_err)?;
+            y += font as i32 + 8;
+        }
     }
-    Ok(y as u32 + 4)
+    Ok(())
 }
 
 /// Tick positions for `[lo, hi]`: multiples of a step of 1, 2 or 5 times a power of ten, about
@@ -847,6 +878,16 @@ impl Ranged for Ticked {
     }
 }
 
+/// A tick's label with `decimals` decimals, never `-0.0`.
+fn tick_label(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
 fn series_range(series: &[&Series]) -> Result<(f64, f64, f64, f64)> {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
@@ -887,15 +928,9 @@ pub fn panel_chart_svg(chart: &PanelChart) -> Result<String> {
     let width = chart.panel_px.0 * cols as u32;
     let all: Vec<&Series> = chart.panels.iter().flat_map(|p| &p.series).collect();
     let (lo, hi, xlo, xhi) = series_range(&all)?;
-    let (yticks, ydec) = ticks(lo, hi, 8, false);
+    let (yticks, ydec) = ticks(lo, hi, 10, false);
     let (xticks, xdec) = ticks(xlo, xhi, 8, chart.integer_x);
-    let header = 24
-        + TITLE_FONT
-        + if chart.subtitle.is_empty() {
-            0
-        } else {
-            SUBTITLE_FONT + 8
-        };
+    let header = header_height(&chart.title, &chart.subtitle, width);
     let key_h = key_height(&chart.key, width);
     let height = header + chart.panel_px.1 * rows as u32 + key_h;
     let mut svg = String::new();
@@ -905,8 +940,8 @@ pub fn panel_chart_svg(chart: &PanelChart) -> Result<String> {
         let (top, rest) = root.split_vertically(header);
         draw_titles(&top, &chart.title, &chart.subtitle)?;
         let (grid, key) = rest.split_vertically(chart.panel_px.1 * rows as u32);
-        let y_fmt = move |v: &f64| format!("{v:.ydec$}");
-        let x_fmt = move |v: &f64| format!("{v:.xdec$}");
+        let y_fmt = move |v: &f64| tick_label(*v, ydec);
+        let x_fmt = move |v: &f64| tick_label(*v, xdec);
         for (panel, area) in chart
             .panels
             .iter()
@@ -1004,13 +1039,7 @@ pub struct Columns {
 pub fn columns_svg(fig: &Columns) -> Result<String> {
     let cols = fig.columns.len().max(1);
     let width = fig.panel_px.0 * cols as u32;
-    let header = 24
-        + TITLE_FONT
-        + if fig.subtitle.is_empty() {
-            0
-        } else {
-            SUBTITLE_FONT + 8
-        };
+    let header = header_height(&fig.title, &fig.subtitle, width);
     let key_h = key_height(&fig.key, width);
     let top_val = fig
         .columns
@@ -1029,11 +1058,11 @@ pub fn columns_svg(fig: &Columns) -> Result<String> {
         let (top, rest) = root.split_vertically(header);
         draw_titles(&top, &fig.title, &fig.subtitle)?;
         let (grid, key) = rest.split_vertically(fig.panel_px.1);
-        let y_fmt = move |v: &f64| format!("{v:.ydec$}");
-        let x_fmt = |v: &f64| format!("{v:.0}");
+        let y_fmt = move |v: &f64| tick_label(*v, ydec);
+        let x_fmt = |v: &f64| tick_label(*v, 0);
         for ((ws, bars), area) in fig.columns.iter().zip(grid.split_evenly((1, cols)).iter()) {
             let (upper, lower) = area.split_vertically(fig.panel_px.1 * 2 / 3);
-            draw_workspace_with(&upper, ws, false)?;
+            draw_workspace_with(&upper, ws, true)?;
             let n = bars.values.len().max(1);
             let mut c = ChartBuilder::on(&lower)
                 .caption(&bars.title, ("sans-serif", PANEL_TITLE_FONT - 2))
@@ -1092,6 +1121,8 @@ mod tests {
 
     #[test]
     fn ticks_are_nice_and_integer_when_asked() {
+        assert_eq!(tick_label(-0.0001, 2), "0.00");
+        assert_eq!(tick_label(-0.5, 1), "-0.5");
         let (t, d) = ticks(0.0, 200.0, 8, true);
         assert_eq!(t, [0.0, 50.0, 100.0, 150.0, 200.0]);
         assert_eq!(d, 0);
@@ -1103,6 +1134,50 @@ mod tests {
         assert_eq!(d, 1);
         assert!(t.iter().all(|x| (-2.83..=-0.21).contains(x)));
         assert!(t.len() >= 4 && t.len() <= 10, "{t:?}");
+    }
+
+    #[test]
+    fn a_runs_workspace_keeps_its_legend_and_a_papers_has_none() {
+        let ws = Workspace {
+            title: "w".into(),
+            reach: 1.0,
+            lines: vec![
+                Polyline::new(vec![[0.0, 0.5], [0.1, 0.6]], [200, 0, 0]).labelled("inside"),
+            ],
+            ..Workspace::default()
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("run.svg");
+        workspace_bars_svg(&p, &[(ws.clone(), Bars::default())], (400, 600)).unwrap();
+        assert!(std::fs::read_to_string(&p).unwrap().contains("inside"));
+        let paper = columns_svg(&Columns {
+            title: "t".into(),
+            subtitle: String::new(),
+            columns: vec![(ws, Bars::default())],
+            bars_x_label: "parameter".into(),
+            bars_y_label: "rad".into(),
+            panel_px: (400, 600),
+            key: vec![KeyEntry {
+                label: "in the key".into(),
+                color: [0, 0, 0],
+                mark: Mark::Line {
+                    dashed: true,
+                    width: 2,
+                },
+            }],
+        })
+        .unwrap();
+        assert!(!paper.contains("inside") && paper.contains("in the key"));
+    }
+
+    #[test]
+    fn long_titles_wrap_at_spaces() {
+        let t = "the library's covariance estimator x how the two covariances combine; mean reward";
+        let lines = wrap(t, 300, SUBTITLE_FONT);
+        assert!(lines.len() > 1);
+        assert_eq!(lines.join(" "), t);
+        assert!(lines.iter().all(|l| text_width(l, SUBTITLE_FONT) <= 300));
+        assert!(header_height("T", t, 300) > header_height("T", "short", 300));
     }
 
     #[test]

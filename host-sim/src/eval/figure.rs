@@ -279,7 +279,11 @@ pub fn curve_panels(
             },
         });
     }
-    let width = if columns >= 3 { 430 } else { 520 };
+    let width = match columns {
+        0 | 1 => 820,
+        2 => 560,
+        _ => 440,
+    };
     plot::panel_chart_svg(&plot::PanelChart {
         title: title.to_string(),
         subtitle: subtitle.to_string(),
@@ -388,6 +392,8 @@ pub fn qualitative(
             .collect();
         columns.push((
             Workspace {
+                // no grey reach: the view is zoomed on the paths, far inside it
+                reach: 0.0,
                 title: format!(
                     "{} ({})",
                     g.name,
@@ -397,7 +403,6 @@ pub fn qualitative(
                         format!("{} runs", g.final_means.len())
                     }
                 ),
-                reach: scene::REACH,
                 lines,
                 ..Workspace::default()
             },

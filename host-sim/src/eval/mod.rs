@@ -6,11 +6,14 @@
 //!   III.C), the simulated objective ([`experiment::SimObjective`], a [`crate::learn`] objective on
 //!   [`crate::sim`] rollouts and rewards), and a run's folder: `checkpoint.json`, `curve.csv`,
 //!   `skill.json` and its figures.
-//! - [`sweep`]: the evaluation protocol (section IV.B) — plan, cells, shards, merge, `runs.csv`,
-//!   `summary.csv` — and the choice of what the sweep's figures show.
+//! - [`sweep`]: the evaluation protocol (section IV.B) — presets, plan, cells, shards, merge, packs,
+//!   a plan's cost, `runs.csv` — and the choice of what the sweep's figures show;
+//!   [`sweep::result`], a finished cell's compact result, and [`sweep::summary`], the summary
+//!   statistics and `summary.csv`.
 //! - [`figure`]: the figures of runs and sweeps, drawn from plain data (records, states, rollouts).
 //!
-//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`.
+//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`, and `sweep` →
+//! `sweep::summary` → `sweep::result`.
 //!
 //! **May use:** [`crate::learn`], [`crate::sim`], [`crate::io`], [`crate::plot`], the crate's shapes
 //! and `reprise_core`; not [`crate::cmd`].

@@ -1055,25 +1055,23 @@ fn dataset_name(d: Dataset) -> &'static str {
     }
 }
 
-/// "10 targets × 5 repeats", "target 3 (straight right), 5 repeats", with the source sets per
-/// target when there are several.
+/// "10 targets × 5 repeats", "target 3 (straight right), 5 repeats".
 fn over_runs(plan: &Plan, row: &SummaryRow) -> String {
-    let sets = row.runs / (row.targets * row.repeats).max(1);
-    let sets = if sets > 1 {
-        format!(" × {sets} source sets")
-    } else {
-        String::new()
-    };
     let repeats = plural(row.repeats, "repeat", "repeats");
     match plan.targets.as_slice() {
         [t] => format!(
-            "target {t} ({}){sets}, {repeats}",
+            "target {t} ({}), {repeats}",
             dataset::TASK_TABLE.get(t - 1).map_or("?", |task| task.name)
         ),
-        _ => format!(
-            "{}{sets} × {repeats}",
-            plural(row.targets, "target", "targets")
-        ),
+        _ => format!("{} × {repeats}", plural(row.targets, "target", "targets")),
+    }
+}
+
+/// The source sets per target and repeat of a row: "9 source sets", "the set of all nine".
+fn sets_of(row: &SummaryRow) -> String {
+    match row.runs / (row.targets * row.repeats).max(1) {
+        1 => "1 source set".to_string(),
+        n => format!("{n} source sets"),
     }
 }
 
@@ -1138,7 +1136,7 @@ fn figures(
             .filter_map(|k| {
                 let r = row(&format!("small N={k} k={k} partial"))?;
                 Some(CurvePanel {
-                    title: format!("N = k = {k}: {}", over_runs(plan, r)),
+                    title: format!("N = k = {k}: {} per target", sets_of(r)),
                     curves: [
                         curve(
                             &format!("small N={k} k={k} partial"),
@@ -1162,12 +1160,15 @@ fn figures(
                 })
             })
             .collect();
-        if !panels.is_empty() {
+        if let (false, Some(r)) = (panels.is_empty(), row("small N=1 k=1 partial")) {
             files.push(svg(
                 format!("fig3-small-library-{ds}.svg"),
                 figure::curve_panels(
                     &format!("Dataset {ds}, small libraries (N = k): no choice of source skills"),
-                    &format!("{mean_of} every source set of the size, per target and repeat"),
+                    &format!(
+                        "{mean_of} {} and every source set of the size",
+                        over_runs(plan, r)
+                    ),
                     &panels,
                     2,
                 )?,
@@ -1179,7 +1180,7 @@ fn figures(
             .filter_map(|k| {
                 let r = row(&format!("all k={k} partial"))?;
                 Some(CurvePanel {
-                    title: format!("k = {k}: {}", over_runs(plan, r)),
+                    title: format!("k = {k}: {} per target", sets_of(r)),
                     curves: [
                         curve(
                             &format!("all k={k} partial"),
@@ -1199,12 +1200,15 @@ fn figures(
                 })
             })
             .collect();
-        if !panels.is_empty() {
+        if let (false, Some(r)) = (panels.is_empty(), row("all k=1 partial")) {
             files.push(svg(
                 format!("fig4-all-source-sets-{ds}.svg"),
                 figure::curve_panels(
                     &format!("Dataset {ds}, all source sets (N in {{1, 2, 9}}) by k"),
-                    &format!("{mean_of} the runs with k sources"),
+                    &format!(
+                        "{mean_of} {} and every source set of k skills",
+                        over_runs(plan, r)
+                    ),
                     &panels,
                     3,
                 )?,
@@ -1237,11 +1241,12 @@ fn figures(
             files.push(svg(
                 format!("fig6-ablation-{ds}.svg"),
                 figure::curve_panels(
+                    &format!("Dataset {ds}, ablation: full transfer with k = 2, large library"),
                     &format!(
-                        "Dataset {ds}, ablation: full transfer, k = 2, large library; the library's \
-                         covariance estimator x how k covariances combine"
+                        "the library's covariance estimator x how the two covariances combine; \
+                         {mean_of} {}",
+                        over_runs(plan, first)
                     ),
-                    &format!("{mean_of} {}", over_runs(plan, first)),
                     &[CurvePanel {
                         title: String::new(),
                         curves,
