@@ -179,3 +179,39 @@ fn a_dry_run_prints_the_plan_and_its_cost_and_writes_nothing() {
         "{text}"
     );
 }
+
+#[test]
+fn a_run_refuses_a_folder_with_an_edited_result_and_rebuilds_a_removed_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let o = tiny(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cell = std::fs::read_dir(out.join("cells"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let result = cell.join("result.json");
+    let original = std::fs::read_to_string(&result).unwrap();
+    std::fs::write(
+        &result,
+        original.replacen("\"final_reward\":-", "\"final_reward\":-9", 1),
+    )
+    .unwrap();
+    let summary = std::fs::read(out.join("summary.csv")).unwrap();
+    let o = tiny(&out, &[]);
+    assert!(!o.status.success(), "an edited result was accepted");
+    let err = stderr(&o);
+    assert!(
+        err.contains("remove the file named below") && err.contains("checksum mismatch"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(out.join("summary.csv")).unwrap(), summary);
+    // removed, it is made again from the finished checkpoint, byte for byte
+    std::fs::remove_file(&result).unwrap();
+    let o = tiny(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&result).unwrap(), original);
+    assert_eq!(std::fs::read(out.join("summary.csv")).unwrap(), summary);
+}

@@ -784,7 +784,13 @@ pub fn run(
     let all = cells(plan)?;
     holds_plan(dir, plan)?;
     let done = if dir.is_dir() {
-        load_folder(dir, plan, &all)?
+        load_folder(dir, plan, &all).with_context(|| {
+            format!(
+                "{} holds a cell result that is not this plan's; remove the file named below (or \
+                 the pack) to run its cell again",
+                dir.display()
+            )
+        })?
     } else {
         BTreeMap::new()
     };
@@ -878,7 +884,6 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
     let all = cells(&plan)?;
     holds_plan(out, &plan)?;
     let mut merged: BTreeMap<String, Found> = BTreeMap::new();
-    let mut from: BTreeMap<String, String> = BTreeMap::new();
     for s in shards {
         for (id, mut f) in load_folder(s, &plan, &all)? {
             f.origin = format!("{}/{}", s.display(), f.origin);
@@ -890,7 +895,6 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
                     f.origin
                 );
             } else {
-                from.insert(id.clone(), s.display().to_string());
                 merged.insert(id, f);
             }
         }
