@@ -3,11 +3,12 @@
 //! and the files a run writes.
 //!
 //! **Defaults** (per dataset, [`Defaults::for_dataset`]): the paper hand-tuned the scale `s` and does
-//! not give the KL bound `epsilon`. Reprise's values were tuned by 40-iteration runs of
-//! `reprise learn` (k = 2, seed 1) on targets 3 and 7 of each dataset over the grid
-//! `s in {0.005, 0.01, 0.02, 0.05}` (partial) and `s in {0.01, 0.05, 0.2}` (full), `epsilon in {0.5, 1}`,
-//! taking per dataset and initialisation the `s` with the best mean final reward; `epsilon = 0.5` was
-//! better in 20 of the 28 pairs. The grid and its results are in `docs/results.md`.
+//! not give the KL bound `epsilon`. Reprise's values were tuned with `examples/tune.rs` (60 iterations,
+//! k = 2, seed 1, `epsilon = 0.5`) on four *validation* tasks per dataset (ids 11-14, built like the
+//! ten tasks but none of them), never on the reported targets: per dataset and initialisation the
+//! `s` of `{0.005, 0.01, 0.02, 0.05}` (partial, baseline) and `{0.05, 0.2, 0.5}` (full) with the best
+//! mean final reward. Full transfer's library estimator and combination rule were chosen in the same
+//! grid ([`dataset::LIBRARY_ESTIMATOR`]). The grid and its results are in `docs/results.md`.
 //!
 //! **Baseline.** `mu_r`, the paper's "randomly drawn parameters", is drawn as
 //! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
@@ -56,8 +57,10 @@ impl std::fmt::Display for Init {
 /// Per-dataset defaults of the REPS settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Defaults {
-    /// Scale `s` of `s I` (partial transfer and the baseline, so that both explore alike).
-    pub scale_identity: f64,
+    /// Scale `s` of partial transfer's `s I`.
+    pub scale_partial: f64,
+    /// Scale `s` of the baseline's `s I`.
+    pub scale_baseline: f64,
     /// Scale `s` of the full transfer's `s / max(Sigma_k) Sigma_k`.
     pub scale_full: f64,
     /// KL bound `epsilon`.
@@ -69,13 +72,15 @@ impl Defaults {
     pub fn for_dataset(dataset: Dataset) -> Self {
         match dataset {
             Dataset::A => Self {
-                scale_identity: 0.02,
-                scale_full: 0.2,
+                scale_partial: 0.005,
+                scale_baseline: 0.05,
+                scale_full: 0.5,
                 epsilon: 0.5,
             },
             Dataset::B => Self {
-                scale_identity: 0.05,
-                scale_full: 0.2,
+                scale_partial: 0.05,
+                scale_baseline: 0.05,
+                scale_full: 0.5,
                 epsilon: 0.5,
             },
         }
@@ -85,7 +90,8 @@ impl Defaults {
     pub fn scale(&self, init: Init) -> f64 {
         match init {
             Init::Full => self.scale_full,
-            Init::Partial | Init::Baseline => self.scale_identity,
+            Init::Partial => self.scale_partial,
+            Init::Baseline => self.scale_baseline,
         }
     }
 }

@@ -406,7 +406,7 @@ pub fn demonstrations(dataset: Dataset, task: &Task) -> Result<Vec<Vec<SVector<f
 /// posterior mean (`reprise_core::promp`); its hyperparameters were chosen on the validation tasks,
 /// never on the reported targets (`docs/results.md`).
 pub const LIBRARY_ESTIMATOR: CovarianceEstimator<f64> = CovarianceEstimator::InverseWishart {
-    prior_weight: 2.0,
+    prior_weight: 8.0,
     prior_variance: 0.01,
 };
 
