@@ -8,22 +8,23 @@
 //!
 //! ```text
 //! demos --fit--> library --k-NN, transfer--> N(mu, Sigma) --REPS--> learned skill --> blob
-//! sim::dataset   sim::dataset  eval::experiment    learn::episodic   io::skill_file   cmd::export
+//! sim::dataset   sim::dataset  eval::experiment    learn::Learner    io::skill_file   cmd::export
 //!                                                    |       ^
 //!                                            samples v       | costs
-//!                     eval::experiment::SimObjective: sim::rollout, sim::reward
+//!        learn::episodic::run asks, eval::experiment::SimObjective (sim::rollout, sim::reward) tells
 //! ```
 //!
 //! | folder | holds | may use |
 //! |---|---|---|
-//! | [`learn`] | the reusable learner: episodic REPS, its checkpoint, curve statistics | core, [`io`] |
+//! | [`learn`] | the reusable learner: ask/tell REPS over any number of weights, its checkpoint, the in-process loop, curve statistics | core, [`io`] |
 //! | [`sim`] | the pusher: scene, kinematics, Rapier rollouts, datasets A/B, reward | core, [`io`] |
 //! | [`eval`] | the paper's experiment: run setup and transfer, the sweep, figures | [`learn`], [`sim`], [`io`], [`plot`] |
 //! | [`io`] | files: atomic writes, skill files | core |
 //! | [`plot`] | generic SVG drawing: workspace panels, line charts, bars | [`io`] |
 //! | [`cmd`] | the subcommands of `reprise`, one module each | everything |
 //!
-//! ("core" is `reprise_core`; every folder but `plot` may use the shapes below.)
+//! ("core" is `reprise_core`; every folder but `plot` and `learn` may use the shapes below: the
+//! learner takes its shape as a const generic.)
 //!
 //! Uses point one way — `cmd → eval → (learn, sim) → reprise_core`, with `io` and `plot` beneath the
 //! folders that use them — and there is no import circle between modules; `cargo xtask lint-imports`
@@ -56,6 +57,8 @@ pub const DESCRIPTOR_STRIDE: usize = TICKS / DESCRIPTOR_POINTS;
 /// Skill slots of a host library (ten tasks per dataset, with room to spare).
 pub const LIBRARY_CAPACITY: usize = 16;
 
+/// A weight vector of the host ProMP (`WEIGHTS` entries, joint-major).
+pub type HostWeights = nalgebra::SVector<f64, WEIGHTS>;
 /// The host ProMP type.
 pub type HostProMp = reprise_core::ProMp<f64, JOINTS, BASIS, WEIGHTS>;
 /// The host skill type.

@@ -25,7 +25,8 @@ pub const LAYERS: &[(&str, &[&str])] = &[
     ("", &[]),
     ("io", &[""]),
     ("plot", &["io"]),
-    ("learn", &["", "io"]),
+    // the learner is generic over shapes: not even the pusher's constants of the crate root
+    ("learn", &["io"]),
     ("sim", &["", "io"]),
     ("eval", &["", "io", "plot", "learn", "sim"]),
     ("cmd", &["", "io", "plot", "learn", "sim", "eval"]),
@@ -865,7 +866,7 @@ mod tests {
     fn one_way_uses_pass() {
         let fs = files(&[
             ("lib.rs", "pub const N: usize = 3;"),
-            ("learn/mod.rs", "use crate::N; use crate::io::atomic;"),
+            ("learn/mod.rs", "use crate::io::atomic;"),
             ("io/mod.rs", "pub mod atomic;"),
             ("io/atomic.rs", "use crate::N;"),
             ("sim/mod.rs", ""),
@@ -889,6 +890,21 @@ mod tests {
         assert!(
             findings[0]
                 .starts_with("learn/episodic.rs:2: `learn::episodic` may not use `sim::rollout`"),
+            "{}",
+            findings[0]
+        );
+    }
+
+    #[test]
+    fn learn_knows_no_shapes_of_the_pusher() {
+        let fs = files(&[
+            ("lib.rs", "pub const WEIGHTS: usize = 18;"),
+            ("learn/mod.rs", "use crate::WEIGHTS;"),
+        ]);
+        let findings = check(&fs);
+        assert_eq!(findings.len(), 1, "{findings:?}");
+        assert!(
+            findings[0].contains("`learn` may not use `crate root`"),
             "{}",
             findings[0]
         );

@@ -16,11 +16,11 @@
 
 use crate::eval::figure;
 use crate::io::skill_file::SkillFile;
-use crate::learn::episodic::{self, Config, Objective, Outcome, State, Weights};
+use crate::learn::episodic::{self, Config, Objective, Outcome, State};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::reward::Reward;
 use crate::sim::rollout::Scene;
-use crate::{HostDescriptor, HostLibrary, HostSkill, WEIGHTS};
+use crate::{HostDescriptor, HostLibrary, HostSkill, HostWeights, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use reprise_core::{Rng, TransferInit, transfer};
 use serde::Serialize;
@@ -258,8 +258,8 @@ impl SimObjective {
     }
 }
 
-impl Objective for SimObjective {
-    fn evaluate(&self, ws: &[Weights]) -> Vec<Outcome> {
+impl Objective<WEIGHTS> for SimObjective {
+    fn evaluate(&self, ws: &[HostWeights]) -> Vec<Outcome> {
         self.scene
             .rollout_batch(ws)
             .iter()
@@ -310,7 +310,7 @@ pub fn initial(
             let (mu_n, _) = transfer::combine(&lib, &(0..lib.len()).collect::<Vec<_>>())
                 .map_err(|e| anyhow::anyhow!("{e}"))
                 .with_context(ctx)?;
-            let mu_r = Weights::from_fn(|i, _| mu_n[i] + BASELINE_RANDOM_STD * rng.gaussian());
+            let mu_r = HostWeights::from_fn(|i, _| mu_n[i] + BASELINE_RANDOM_STD * rng.gaussian());
             let init = transfer::baseline(&lib, &basis, &mu_r, setup.scale)
                 .map_err(|e| anyhow::anyhow!("{e}"))
                 .with_context(ctx)?;

@@ -60,7 +60,7 @@ fn curve_series(records: &[IterationRecord]) -> Vec<Series> {
 }
 
 fn stds(state: &State) -> Result<Vec<f64>> {
-    let c = state.init_cov()?;
+    let c = state.init_cov::<WEIGHTS>()?;
     Ok((0..WEIGHTS).map(|i| c[(i, i)].sqrt()).collect())
 }
 

@@ -1,18 +1,24 @@
 //! The learner: episodic REPS over ProMP weights (section III.B of the paper), reusable for any
-//! objective — the pusher is one.
+//! objective and any number of weights — the pusher is one objective.
 //!
-//! - [`episodic`]: the learning loop. An [`episodic::Objective`] evaluates a batch of weight vectors
-//!   (a simulation, a robot); [`episodic::run`] samples from the search distribution, asks the
-//!   objective, updates with [`reprise_core::reps::update`] and checkpoints its
-//!   [`episodic::State`] after every iteration (bit-identical resume); learning curves and the
-//!   iterations to 95 % of the improvement.
+//! - [`learner`]: the ask/tell [`Learner`]: [`Learner::ask`] hands out an iteration's samples and
+//!   their mean, [`Learner::tell`] takes their returns and performs the REPS update
+//!   ([`reprise_core::reps::update`]); the shape is a const generic `D`.
+//! - [`checkpoint`]: the learner's [`State`], which is its checkpoint (bit-identical resume).
+//! - [`episodic`]: the loop for an objective in the same process ([`episodic::Objective`],
+//!   [`episodic::run`]: a thin loop over the learner that checkpoints after every tell); learning
+//!   curves and the iterations to 95 % of the improvement.
 //!
-//! The learner's other parts belong here too: an ask/tell form of the loop, for evaluations that
-//! happen elsewhere, and learning driven by another process.
+//! Learning driven by another process belongs here too.
 //!
-//! **May use:** `reprise_core`, `nalgebra`, `serde`, `anyhow`, the crate's shapes (`crate::WEIGHTS`) and
-//! [`crate::io`] (atomic writes of the checkpoint). It knows nothing of Rapier, the pusher
+//! **May use:** `reprise_core`, `nalgebra`, `serde`, `anyhow` and [`crate::io`] (atomic writes of the
+//! checkpoint). It knows nothing of the pusher's shapes (`crate::WEIGHTS`), Rapier, the pusher
 //! ([`crate::sim`]), datasets, experiments ([`crate::eval`]) or the command line ([`crate::cmd`]);
 //! `cargo xtask lint-imports` keeps it so.
 
+pub mod checkpoint;
 pub mod episodic;
+pub mod learner;
+
+pub use checkpoint::{IterationRecord, State};
+pub use learner::{Ask, Config, Learner, Tell};

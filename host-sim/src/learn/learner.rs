@@ -1,0 +1,529 @@
+//! The ask/tell learner: episodic REPS (section III.B of the paper) with the evaluations done by the
+//! caller — a simulation in the same process, a robot, another program — one iteration at a time.
+//!
+//! ```text
+//! ask()  -> Ask { iteration i, S samples ~ N(mu_i, Sigma_i), the mean mu_i }
+//! tell(Tell { iteration i, S returns, the return of mu_i })  -> REPS update -> N(mu_i+1, Sigma_i+1)
+//! ...after `iterations` iterations:
+//! ask()  -> Ask { iteration I, no samples, the learned mean mu_I, is_final }   (evaluate it once)
+//! tell(Tell { iteration I, no returns, the return of mu_I })  -> finished; ask() -> None
+//! ```
+//!
+//! Iteration `i` draws its samples with the PRNG stream `(seed, i)`
+//! ([`reprise_core::Rng::with_stream`]) from the distribution it starts from, so asking again — after
+//! a restart, from a [`State`] loaded from a checkpoint — gives the same samples bit for bit, and a run
+//! resumed at any iteration equals an uninterrupted one. Returns are rewards (higher is better; the
+//! pusher's return is `-cost`).
+//!
+//! The learner knows nothing of files beyond its [`State`], which the caller saves when it likes
+//! ([`Learner::save`] after every tell keeps today's guarantee) and loads with [`Learner::open`].
+//!
+//! # Example
+//! ```
+//! use nalgebra::{SMatrix, SVector};
+//! use reprise_core::TransferInit;
+//! use reprise_sim::learn::{Config, Learner, Tell};
+//!
+//! // maximise -||w - (1, 2)||^2 from N(0, I)
+//! let f = |w: &SVector<f64, 2>| -(w - SVector::<f64, 2>::new(1.0, 2.0)).norm_squared();
+//! let init = TransferInit { mean: SVector::zeros(), cov: SMatrix::<f64, 2, 2>::identity() };
+//! let config = Config { iterations: 30, samples: 20, epsilon: 0.5, floor: 1e-8, seed: 7 };
+//! let mut learner = Learner::new(&init, config, "doc example")?;
+//! while let Some(ask) = learner.ask()? {
+//!     learner.tell(&Tell {
+//!         iteration: ask.iteration,
+//!         returns: ask.samples.iter().map(f).collect(),
+//!         mean_return: f(&ask.mean),
+//!         failed: 0,
+//!     })?;
+//! }
+//! let state = learner.state();
+//! assert!(state.final_reward.unwrap() > 10.0 * state.records[0].reward_of_mean);
+//! # Ok::<(), anyhow::Error>(())
+//! ```
+
+use crate::learn::checkpoint::{IterationRecord, State, to_rows};
+use anyhow::{Context, Result, bail, ensure};
+use nalgebra::{SMatrix, SVector};
+use reprise_core::{MvNormal, Rng, TransferInit, reps};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// REPS settings of one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// REPS iterations.
+    pub iterations: usize,
+    /// Samples per iteration `S`.
+    pub samples: usize,
+    /// KL bound `epsilon`.
+    pub epsilon: f64,
+    /// Covariance floor added after every update.
+    pub floor: f64,
+    /// Seed of the run.
+    pub seed: u64,
+}
+
+impl Config {
+    /// Check the settings.
+    ///
+    /// # Errors
+    /// Fewer than two samples, an `epsilon` that is not finite and positive, a `floor` that is not
+    /// finite and non-negative.
+    pub fn validate(&self) -> Result<()> {
+        ensure!(
+            self.samples >= 2,
+            "--samples must be at least 2, got {}",
+            self.samples
+        );
+        ensure!(
+            self.epsilon.is_finite() && self.epsilon > 0.0,
+            "--epsilon must be finite and positive, got {}",
+            self.epsilon
+        );
+        ensure!(
+            self.floor.is_finite() && self.floor >= 0.0,
+            "the covariance floor must be finite and non-negative, got {}",
+            self.floor
+        );
+        Ok(())
+    }
+}
+
+/// What the learner wants evaluated next.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ask<const D: usize> {
+    /// The iteration, 0-based; `config.iterations` for the final evaluation.
+    pub iteration: usize,
+    /// `S` samples of the search distribution (PRNG stream `(seed, iteration)`); empty when
+    /// [`Ask::is_final`].
+    pub samples: Vec<SVector<f64, D>>,
+    /// The search mean the samples were drawn from; for the final evaluation the learned mean.
+    pub mean: SVector<f64, D>,
+    /// All iterations are told: only the learned mean is to be evaluated, once.
+    pub is_final: bool,
+}
+
+/// The evaluation of an [`Ask`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tell {
+    /// The iteration of the ask this answers.
+    pub iteration: usize,
+    /// One return per sample, in the ask's order (none for the final evaluation).
+    pub returns: Vec<f64>,
+    /// The return of the ask's mean.
+    pub mean_return: f64,
+    /// Failed evaluations among the samples and the mean (recorded, not used by the update).
+    pub failed: usize,
+}
+
+/// The ask/tell learner over `D` parameters (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Learner<const D: usize> {
+    config: Config,
+    state: State,
+    mean: SVector<f64, D>,
+    cov: SMatrix<f64, D, D>,
+    pending: Option<Ask<D>>,
+}
+
+impl<const D: usize> Learner<D> {
+    /// A learner at iteration 0, searching from `init`. The `fingerprint` names the run (its
+    /// arguments); [`Learner::open`] refuses a checkpoint of another fingerprint.
+    ///
+    /// # Errors
+    /// An invalid configuration ([`Config::validate`]).
+    pub fn new(init: &TransferInit<f64, D>, config: Config, fingerprint: &str) -> Result<Self> {
+        Self::from_state(State::new(fingerprint, init), config)
+    }
+
+    /// A learner continuing from `state` (a loaded checkpoint).
+    ///
+    /// # Errors
+    /// An invalid configuration, a state of another shape than `D`, non-finite values, or more
+    /// records than `config.iterations`.
+    pub fn from_state(mut state: State, config: Config) -> Result<Self> {
+        config.validate()?;
+        let mean = state.mean()?;
+        let cov = state.cov()?;
+        ensure!(
+            state.records.len() <= config.iterations,
+            "the state has {} iterations, more than the run's {}",
+            state.records.len(),
+            config.iterations
+        );
+        if state.records.len() < config.iterations {
+            // the final reward of a shorter run does not belong to this one
+            state.final_reward = None;
+        }
+        Ok(Self {
+            config,
+            state,
+            mean,
+            cov,
+            pending: None,
+        })
+    }
+
+    /// Resume the checkpoint at `path` when it exists, else start from `init`.
+    ///
+    /// # Errors
+    /// An unreadable or malformed checkpoint, one of another fingerprint (naming the file), or as
+    /// [`Learner::from_state`].
+    pub fn open(
+        path: &Path,
+        init: &TransferInit<f64, D>,
+        config: Config,
+        fingerprint: &str,
+    ) -> Result<Self> {
+        if !path.exists() {
+            return Self::new(init, config, fingerprint);
+        }
+        let state = State::load(path)?;
+        if state.fingerprint != fingerprint {
+            bail!(
+                "checkpoint {} belongs to a run with other arguments ({}); use another output folder",
+                path.display(),
+                state.fingerprint
+            );
+        }
+        Self::from_state(state, config)
+            .with_context(|| format!("checkpoint {} cannot be resumed", path.display()))
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The state (the checkpoint's contents).
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The state, consuming the learner.
+    pub fn into_state(self) -> State {
+        self.state
+    }
+
+    /// The current search mean.
+    pub fn mean(&self) -> &SVector<f64, D> {
+        &self.mean
+    }
+
+    /// The current search covariance.
+    pub fn cov(&self) -> &SMatrix<f64, D, D> {
+        &self.cov
+    }
+
+    /// Iterations told so far.
+    pub fn iterations_done(&self) -> usize {
+        self.state.records.len()
+    }
+
+    /// Every iteration and the final mean are told.
+    pub fn is_finished(&self) -> bool {
+        self.state.records.len() == self.config.iterations && self.state.final_reward.is_some()
+    }
+
+    /// What to evaluate next, or `None` when finished. Asking again before telling returns the same
+    /// ask.
+    ///
+    /// # Errors
+    /// When the search distribution is not positive definite (naming the iteration).
+    pub fn ask(&mut self) -> Result<Option<Ask<D>>> {
+        if self.pending.is_none() {
+            self.pending = self.make_ask()?;
+        }
+        Ok(self.pending.clone())
+    }
+
+    fn make_ask(&self) -> Result<Option<Ask<D>>> {
+        let it = self.state.records.len();
+        if it < self.config.iterations {
+            let dist = MvNormal::new(self.mean, &self.cov)
+                .map_err(|e| anyhow::anyhow!("iteration {it}: search distribution: {e}"))?;
+            let mut rng = Rng::with_stream(self.config.seed, it as u64);
+            let samples = (0..self.config.samples)
+                .map(|_| dist.sample(&mut rng))
+                .collect();
+            Ok(Some(Ask {
+                iteration: it,
+                samples,
+                mean: self.mean,
+                is_final: false,
+            }))
+        } else if self.state.final_reward.is_none() {
+            Ok(Some(Ask {
+                iteration: it,
+                samples: Vec::new(),
+                mean: self.mean,
+                is_final: true,
+            }))
+        } else {
+            Ok(None)
+        }
+    }
+
+    /// Tell the evaluation of the pending ask (asking first is not required: the pending iteration's
+    /// samples are the same either way). An iteration's tell performs the REPS update; the final tell
+    /// records the reward of the learned mean.
+    ///
+    /// # Errors
+    /// Nothing changes on error: a finished run, a tell for another iteration than the pending one, a
+    /// wrong number of returns, a non-finite return (naming its index) or return of the mean, more
+    /// failures than evaluations, or a failing REPS update.
+    pub fn tell(&mut self, tell: &Tell) -> Result<()> {
+        let Some(ask) = self.ask()? else {
+            bail!(
+                "returns for iteration {}, but the run is finished (all {} iterations and the final mean are told)",
+                tell.iteration,
+                self.config.iterations
+            );
+        };
+        let it = ask.iteration;
+        ensure!(
+            tell.iteration == it,
+            "returns for iteration {}, but iteration {it} is pending",
+            tell.iteration
+        );
+        ensure!(
+            tell.returns.len() == ask.samples.len(),
+            "iteration {it}: {} returns for {} samples{}",
+            tell.returns.len(),
+            ask.samples.len(),
+            if ask.is_final {
+                " (the final evaluation takes only the return of the mean)"
+            } else {
+                ""
+            }
+        );
+        if let Some(i) = tell.returns.iter().position(|r| !r.is_finite()) {
+            bail!("iteration {it}: returns[{i}] is {}", tell.returns[i]);
+        }
+        ensure!(
+            tell.mean_return.is_finite(),
+            "iteration {it}: the return of the mean is {}",
+            tell.mean_return
+        );
+        ensure!(
+            tell.failed <= ask.samples.len() + 1,
+            "iteration {it}: {} failed evaluations of {}",
+            tell.failed,
+            ask.samples.len() + 1
+        );
+        if ask.is_final {
+            self.state.final_reward = Some(tell.mean_return);
+            self.pending = None;
+            return Ok(());
+        }
+        let step = reps::update(
+            &ask.samples,
+            &tell.returns,
+            self.config.epsilon,
+            self.config.floor,
+        )
+        .map_err(|e| anyhow::anyhow!("iteration {it}: REPS update: {e}"))?;
+        let returns = &tell.returns;
+        let best = returns.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        self.state.records.push(IterationRecord {
+            iteration: it,
+            mean_reward: returns.iter().sum::<f64>() / returns.len() as f64,
+            reward_of_mean: tell.mean_return,
+            best_sample: best,
+            eta: step.eta,
+            kl: step.kl,
+            failed: tell.failed,
+        });
+        self.state.mean = step.mean.iter().copied().collect();
+        self.state.cov = to_rows(&step.cov);
+        self.mean = step.mean;
+        self.cov = step.cov;
+        self.pending = None;
+        Ok(())
+    }
+
+    /// Save the state atomically to `path` (the checkpoint).
+    ///
+    /// # Errors
+    /// When the file cannot be written.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        self.state.save(path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const D: usize = 3;
+    type W = SVector<f64, D>;
+
+    fn reward(w: &W) -> f64 {
+        -(w - W::new(0.5, -0.25, 1.0)).norm_squared()
+    }
+
+    fn config(iterations: usize) -> Config {
+        Config {
+            iterations,
+            samples: 8,
+            epsilon: 0.5,
+            floor: 1e-9,
+            seed: 3,
+        }
+    }
+
+    fn learner(iterations: usize) -> Learner<D> {
+        let init = TransferInit {
+            mean: W::zeros(),
+            cov: SMatrix::<f64, D, D>::identity() * 0.3,
+        };
+        Learner::new(&init, config(iterations), "test").unwrap()
+    }
+
+    fn answer(ask: &Ask<D>) -> Tell {
+        Tell {
+            iteration: ask.iteration,
+            returns: ask.samples.iter().map(reward).collect(),
+            mean_return: reward(&ask.mean),
+            failed: 0,
+        }
+    }
+
+    fn finish(l: &mut Learner<D>) {
+        while let Some(ask) = l.ask().unwrap() {
+            l.tell(&answer(&ask)).unwrap();
+        }
+    }
+
+    #[test]
+    fn asking_twice_gives_the_same_samples() {
+        let mut l = learner(4);
+        let a = l.ask().unwrap().unwrap();
+        let b = l.ask().unwrap().unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.samples.len(), 8);
+        // and a learner made afresh from the same state draws them again
+        let mut again = Learner::<D>::from_state(l.state().clone(), config(4)).unwrap();
+        assert_eq!(again.ask().unwrap().unwrap(), a);
+    }
+
+    #[test]
+    fn runs_to_the_final_evaluation_and_improves() {
+        let mut l = learner(10);
+        let mut n = 0;
+        while let Some(ask) = l.ask().unwrap() {
+            assert_eq!(ask.is_final, n == 10);
+            assert_eq!(ask.samples.is_empty(), ask.is_final);
+            l.tell(&answer(&ask)).unwrap();
+            n += 1;
+        }
+        assert_eq!(n, 11);
+        assert!(l.is_finished());
+        let s = l.state();
+        assert_eq!(s.records.len(), 10);
+        assert_eq!(s.final_reward, Some(reward(l.mean())));
+        assert!(s.final_reward.unwrap() > s.records[0].reward_of_mean);
+    }
+
+    #[test]
+    fn resuming_from_any_iteration_is_bit_identical() {
+        let mut full = learner(6);
+        finish(&mut full);
+        for stop in 0..=6 {
+            let mut l = learner(6);
+            for _ in 0..stop {
+                let ask = l.ask().unwrap().unwrap();
+                l.tell(&answer(&ask)).unwrap();
+            }
+            let text = serde_json::to_string(l.state()).unwrap();
+            let state: State = serde_json::from_str(&text).unwrap();
+            let mut resumed = Learner::<D>::from_state(state, config(6)).unwrap();
+            finish(&mut resumed);
+            assert_eq!(resumed.state(), full.state(), "resumed at {stop}");
+        }
+    }
+
+    #[test]
+    fn a_bad_tell_is_refused_and_changes_nothing() {
+        let mut l = learner(3);
+        let ask = l.ask().unwrap().unwrap();
+        let before = l.state().clone();
+        let good = answer(&ask);
+        let err = |l: &mut Learner<D>, t: Tell| format!("{:#}", l.tell(&t).unwrap_err());
+
+        let mut t = good.clone();
+        t.returns.pop();
+        assert!(err(&mut l, t).contains("7 returns for 8 samples"));
+        let mut t = good.clone();
+        t.returns[5] = f64::NAN;
+        assert!(err(&mut l, t).contains("returns[5] is NaN"));
+        let mut t = good.clone();
+        t.returns[2] = f64::NEG_INFINITY;
+        assert!(err(&mut l, t).contains("returns[2] is -inf"));
+        let mut t = good.clone();
+        t.mean_return = f64::INFINITY;
+        assert!(err(&mut l, t).contains("return of the mean is inf"));
+        let mut t = good.clone();
+        t.iteration = 1;
+        assert!(err(&mut l, t).contains("returns for iteration 1, but iteration 0 is pending"));
+        let mut t = good.clone();
+        t.failed = 10;
+        assert!(err(&mut l, t).contains("10 failed evaluations of 9"));
+
+        assert_eq!(l.state(), &before);
+        assert_eq!(l.ask().unwrap().unwrap(), ask);
+        l.tell(&good).unwrap();
+        assert_eq!(l.iterations_done(), 1);
+    }
+
+    #[test]
+    fn the_final_tell_takes_no_sample_returns_and_nothing_after_it() {
+        let mut l = learner(1);
+        let ask = l.ask().unwrap().unwrap();
+        l.tell(&answer(&ask)).unwrap();
+        let last = l.ask().unwrap().unwrap();
+        assert!(last.is_final);
+        let mut t = answer(&last);
+        t.returns = vec![0.0];
+        assert!(format!("{:#}", l.tell(&t).unwrap_err()).contains("only the return of the mean"));
+        l.tell(&answer(&last)).unwrap();
+        assert!(l.ask().unwrap().is_none());
+        let e = l.tell(&answer(&last)).unwrap_err();
+        assert!(format!("{e:#}").contains("the run is finished"), "{e:#}");
+    }
+
+    #[test]
+    fn a_bad_configuration_or_state_is_refused() {
+        let init = TransferInit {
+            mean: W::zeros(),
+            cov: SMatrix::<f64, D, D>::identity(),
+        };
+        let bad = Config {
+            samples: 1,
+            ..config(2)
+        };
+        let e = Learner::new(&init, bad, "x").unwrap_err();
+        assert!(format!("{e:#}").contains("at least 2"));
+        let mut l = learner(2);
+        finish(&mut l);
+        // a state of another shape
+        let e = Learner::<4>::from_state(l.state().clone(), config(2)).unwrap_err();
+        assert!(format!("{e:#}").contains("expected 4"), "{e:#}");
+        // more iterations than the run has
+        let e = Learner::<D>::from_state(l.state().clone(), config(1)).unwrap_err();
+        assert!(format!("{e:#}").contains("more than the run's 1"), "{e:#}");
+    }
+
+    #[test]
+    fn a_longer_run_continues_a_finished_one() {
+        let mut short = learner(2);
+        finish(&mut short);
+        let mut long = Learner::<D>::from_state(short.state().clone(), config(4)).unwrap();
+        assert!(!long.is_finished());
+        finish(&mut long);
+        let mut direct = learner(4);
+        finish(&mut direct);
+        assert_eq!(long.state(), direct.state());
+    }
+}
