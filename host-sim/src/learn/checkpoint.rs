@@ -4,9 +4,19 @@
 //! The state holds no shape: vectors and matrices are stored as `Vec`s and read back as
 //! `SVector<f64, D>` / `SMatrix<f64, D, D>` of the caller's `D`, which checks their size. A
 //! checkpoint is JSON (`serde_json` with `float_roundtrip`, so every f64 reloads bit-exactly),
-//! written atomically ([`crate::io::atomic`]).
+//! written atomically ([`crate::io::atomic`]): the state's fields, then
+//! `"checksum": "fnv1a64:<16 hex digits>"`, FNV-1a (64 bit) over the state's compact JSON without
+//! the checksum (so it does not depend on how the file is formatted).
+//!
+//! **Integrity.** [`State::load`] trusts nothing: the checksum must be there and match, and the
+//! contents must be consistent — one record per iteration numbered `0, 1, …`, matching shapes,
+//! finite values (a temperature `eta` may be `+inf`, written `null`, when all returns of an
+//! iteration were equal), exactly symmetric covariances, and without records the initial
+//! distribution as the current one. [`crate::learn::Learner::from_state`] adds what needs the
+//! shape and the run's settings (positive-definite covariances, no more records than iterations, KL
+//! within the bound). Every error names the defect; loading names the file.
 
-use anyhow::{Context, Result, ensure};
+use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::TransferInit;
 use serde::{Deserialize, Serialize};
@@ -23,7 +33,8 @@ pub struct IterationRecord {
     pub reward_of_mean: f64,
     /// Best sample reward.
     pub best_sample: f64,
-    /// REPS temperature of the update.
+    /// REPS temperature of the update (`+inf` when all returns were equal; JSON `null`).
+    #[serde(deserialize_with = "null_is_infinite")]
     pub eta: f64,
     /// Achieved KL of the update.
     pub kl: f64,
@@ -48,6 +59,26 @@ pub struct State {
     pub records: Vec<IterationRecord>,
     /// Reward of the final mean, once all iterations are done.
     pub final_reward: Option<f64>,
+}
+
+/// `serde_json` writes a non-finite f64 as `null`; the only one a record holds is an infinite `eta`.
+fn null_is_infinite<'de, De: serde::Deserializer<'de>>(d: De) -> Result<f64, De::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+}
+
+/// The checksum field of a checkpoint file (the rest is the state).
+#[derive(Deserialize)]
+struct Seal {
+    checksum: Option<String>,
+}
+
+fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h = 0xcbf2_9ce4_8422_2325_u64;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("fnv1a64:{h:016x}")
 }
 
 /// A matrix as rows.
@@ -103,24 +134,127 @@ impl State {
         matrix(&self.init_cov, "init_cov")
     }
 
-    /// Load a checkpoint.
+    /// The checksum of the state (see the module docs).
     ///
     /// # Errors
-    /// Unreadable or malformed file.
+    /// When the state cannot be serialised.
+    pub fn checksum(&self) -> Result<String> {
+        let text = serde_json::to_string(self).context("cannot serialise checkpoint")?;
+        Ok(fnv1a64(text.as_bytes()))
+    }
+
+    /// Load a checkpoint, verifying its checksum and consistency ([`State::check`]).
+    ///
+    /// # Errors
+    /// An unreadable or malformed file, a missing or wrong checksum, or an inconsistent state; each
+    /// names the file and the defect.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read checkpoint {}", path.display()))?;
-        serde_json::from_str(&text)
-            .with_context(|| format!("checkpoint {} is malformed", path.display()))
+        let state: Self = serde_json::from_str(&text)
+            .with_context(|| format!("checkpoint {} is malformed", path.display()))?;
+        let seal: Seal = serde_json::from_str(&text)
+            .with_context(|| format!("checkpoint {} is malformed", path.display()))?;
+        let Some(stored) = seal.checksum else {
+            bail!(
+                "checkpoint {} has no field `checksum` (edited, or written by an older Reprise); it is not resumed",
+                path.display()
+            );
+        };
+        let computed = state.checksum()?;
+        ensure!(
+            stored == computed,
+            "checkpoint {}: field `checksum` is {stored:?} but the contents hash to {computed:?} (file corrupted or edited); it is not resumed",
+            path.display()
+        );
+        state
+            .check()
+            .with_context(|| format!("checkpoint {} is inconsistent", path.display()))?;
+        Ok(state)
     }
 
-    /// Write the checkpoint atomically.
+    /// Write the checkpoint atomically, with its checksum.
     ///
     /// # Errors
     /// When the file cannot be written.
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = serde_json::to_string(self).context("cannot serialise checkpoint")?;
-        crate::io::atomic::write(path, text.as_bytes())
+        let checksum = fnv1a64(text.as_bytes());
+        // the state serialises as an object: put the checksum in as its last field
+        let body = text
+            .strip_suffix('}')
+            .context("the checkpoint did not serialise as a JSON object")?;
+        let sealed = format!("{body},\"checksum\":\"{checksum}\"}}");
+        crate::io::atomic::write(path, sealed.as_bytes())
+    }
+
+    /// The consistency checks that need neither the shape nor the settings (see the module docs).
+    ///
+    /// # Errors
+    /// The first defect found, named.
+    pub fn check(&self) -> Result<()> {
+        let n = self.init_mean.len();
+        ensure!(n > 0, "field `init_mean` is empty");
+        for (what, v) in [("init_mean", &self.init_mean), ("mean", &self.mean)] {
+            ensure!(
+                v.len() == n,
+                "field `{what}` has {} entries, `init_mean` {n}",
+                v.len()
+            );
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                bail!("field `{what}[{i}]` is not finite");
+            }
+        }
+        for (what, m) in [("init_cov", &self.init_cov), ("cov", &self.cov)] {
+            ensure!(
+                m.len() == n && m.iter().all(|r| r.len() == n),
+                "field `{what}` is not {n} x {n}"
+            );
+            for (r, row) in m.iter().enumerate() {
+                if let Some(c) = row.iter().position(|x| !x.is_finite()) {
+                    bail!("field `{what}[{r}][{c}]` is not finite");
+                }
+                for (c, other) in m.iter().enumerate().take(r) {
+                    ensure!(
+                        row[c] == other[r],
+                        "field `{what}` is not symmetric: {what}[{c}][{r}] = {} but {what}[{r}][{c}] = {}",
+                        other[r],
+                        row[c]
+                    );
+                }
+            }
+        }
+        for (i, rec) in self.records.iter().enumerate() {
+            ensure!(
+                rec.iteration == i,
+                "record {i} is of iteration {} (records must be 0, 1, 2, ...)",
+                rec.iteration
+            );
+            for (what, x) in [
+                ("mean_reward", rec.mean_reward),
+                ("reward_of_mean", rec.reward_of_mean),
+                ("best_sample", rec.best_sample),
+                ("kl", rec.kl),
+            ] {
+                ensure!(x.is_finite(), "record {i}: `{what}` is not finite");
+            }
+            ensure!(rec.kl >= 0.0, "record {i}: KL {} is negative", rec.kl);
+            ensure!(
+                rec.eta > 0.0,
+                "record {i}: temperature `eta` {} is not positive",
+                rec.eta
+            );
+        }
+        if self.records.is_empty() {
+            ensure!(
+                self.mean == self.init_mean && self.cov == self.init_cov,
+                "no records but a search distribution other than the initial one"
+            );
+        }
+        if let Some(r) = self.final_reward {
+            ensure!(r.is_finite(), "field `final_reward` is not finite");
+        }
+        Ok(())
     }
 }
 
@@ -147,4 +281,71 @@ fn matrix<const D: usize>(rows: &[Vec<f64>], what: &str) -> Result<SMatrix<f64, 
         "checkpoint `{what}` is not finite"
     );
     Ok(SMatrix::from_fn(|r, c| rows[r][c]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state() -> State {
+        let init = TransferInit {
+            mean: SVector::<f64, 2>::new(0.1, -0.2),
+            cov: SMatrix::<f64, 2, 2>::new(0.5, 0.1, 0.1, 0.3),
+        };
+        let mut s = State::new("f", &init);
+        s.records.push(IterationRecord {
+            iteration: 0,
+            mean_reward: -1.0,
+            reward_of_mean: -0.9,
+            best_sample: -0.5,
+            eta: f64::INFINITY,
+            kl: 0.0,
+            failed: 0,
+        });
+        s.mean[0] = 0.15;
+        s
+    }
+
+    #[test]
+    fn an_infinite_temperature_round_trips() {
+        // all returns of an iteration equal: eta = +inf, which JSON writes as null
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.json");
+        state().save(&p).unwrap();
+        assert!(
+            std::fs::read_to_string(&p)
+                .unwrap()
+                .contains("\"eta\":null")
+        );
+        assert_eq!(State::load(&p).unwrap(), state());
+    }
+
+    #[test]
+    fn the_checksum_does_not_depend_on_formatting() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.json");
+        state().save(&p).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+        assert_eq!(State::load(&p).unwrap(), state());
+    }
+
+    #[test]
+    fn check_names_each_defect() {
+        let err = |f: fn(&mut State)| {
+            let mut s = state();
+            f(&mut s);
+            format!("{:#}", s.check().unwrap_err())
+        };
+        assert!(err(|s| s.mean.push(0.0)).contains("`mean` has 3 entries"));
+        assert!(err(|s| s.cov[1].pop().map_or((), drop)).contains("`cov` is not 2 x 2"));
+        assert!(err(|s| s.init_mean[1] = f64::NAN).contains("`init_mean[1]` is not finite"));
+        assert!(err(|s| s.init_cov[1][0] = 0.2).contains("`init_cov` is not symmetric"));
+        assert!(err(|s| s.records[0].kl = -1.0).contains("KL -1 is negative"));
+        assert!(err(|s| s.records[0].eta = 0.0).contains("`eta` 0 is not positive"));
+        assert!(err(|s| s.records[0].best_sample = f64::NAN).contains("`best_sample`"));
+        assert!(err(|s| s.final_reward = Some(f64::INFINITY)).contains("`final_reward`"));
+        assert!(err(|s| s.init_mean.clear()).contains("`init_mean` is empty"));
+    }
 }

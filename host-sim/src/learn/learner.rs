@@ -45,6 +45,7 @@
 use crate::learn::checkpoint::{IterationRecord, State, to_rows};
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
+use reprise_core::linalg::is_spd;
 use reprise_core::{MvNormal, Rng, TransferInit, reps};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -132,26 +133,50 @@ impl<const D: usize> Learner<D> {
     /// arguments); [`Learner::open`] refuses a checkpoint of another fingerprint.
     ///
     /// # Errors
-    /// An invalid configuration ([`Config::validate`]).
+    /// An invalid configuration ([`Config::validate`]), or an initial distribution with a
+    /// non-finite value or a covariance that is not exactly symmetric and positive definite.
     pub fn new(init: &TransferInit<f64, D>, config: Config, fingerprint: &str) -> Result<Self> {
         Self::from_state(State::new(fingerprint, init), config)
+            .context("the initial search distribution")
     }
 
-    /// A learner continuing from `state` (a loaded checkpoint).
+    /// A learner continuing from `state` (a loaded checkpoint), after checking it: the checks of
+    /// [`State::check`], then those that need `D` and the settings.
     ///
     /// # Errors
-    /// An invalid configuration, a state of another shape than `D`, non-finite values, or more
-    /// records than `config.iterations`.
+    /// An invalid configuration, an inconsistent state, a state of another shape than `D`, a
+    /// covariance that is not positive definite, more records than `config.iterations`, a record's
+    /// KL above `epsilon` or more failures than evaluations.
     pub fn from_state(mut state: State, config: Config) -> Result<Self> {
         config.validate()?;
+        state.check()?;
         let mean = state.mean()?;
         let cov = state.cov()?;
+        let init_cov = state.init_cov::<D>()?;
+        for (what, c) in [("init_cov", &init_cov), ("cov", &cov)] {
+            ensure!(is_spd(c), "field `{what}` is not positive definite");
+        }
         ensure!(
             state.records.len() <= config.iterations,
             "the state has {} iterations, more than the run's {}",
             state.records.len(),
             config.iterations
         );
+        for (i, r) in state.records.iter().enumerate() {
+            // REPS never exceeds its bound (the bisection keeps the side with KL <= epsilon)
+            ensure!(
+                r.kl <= config.epsilon,
+                "record {i}: KL {} exceeds the bound {}",
+                r.kl,
+                config.epsilon
+            );
+            ensure!(
+                r.failed <= config.samples + 1,
+                "record {i}: {} failed evaluations of {}",
+                r.failed,
+                config.samples + 1
+            );
+        }
         if state.records.len() < config.iterations {
             // the final reward of a shorter run does not belong to this one
             state.final_reward = None;
