@@ -2,6 +2,8 @@
 //!
 //! - [`atomic`]: atomic file output (temp file, fsync, rename), used for every output file.
 //! - [`skill_file`]: the skill file, a learned or library skill as validated, checksummed JSON.
+//! - [`skill_shapes`]: the same format for skills of any shape (typed `J`, `B`, `P`, or known only at
+//!   run time).
 //!
 //! Demonstration files (recorded demonstrations of a user's robot) belong here too.
 //!
@@ -10,3 +12,4 @@
 
 pub mod atomic;
 pub mod skill_file;
+pub mod skill_shapes;

@@ -1,0 +1,364 @@
+//! Skill files of any shape: the format of [`crate::io::skill_file`] (same fields, checksum and
+//! validation) for `J` joints, `B` basis functions per joint and `P` descriptor points of the
+//! caller's choosing, where [`SkillFile::load`] reads the pusher's 3, 6 and 125 only.
+//!
+//! - [`from_skill`] / [`load`]: a typed skill `Skill<f64, J, B, D, P>` to a file and back;
+//! - [`Shape`] and [`file`]: a file from a shape known only at run time (what `reprise serve` writes
+//!   for a client's own robot), validated as far as the values go.
+//!
+//! # Example
+//! ```
+//! use nalgebra::{SMatrix, SVector};
+//! use reprise_core::{Basis, ProMp, Skill};
+//! use reprise_sim::io::skill_shapes;
+//!
+//! let basis = Basis::<f64, 4>::with_default_width(1.0)?;
+//! let promp = ProMp::<f64, 2, 4, 8>::new(basis, SVector::zeros(), SMatrix::identity(), 0.0)?;
+//! let skill = Skill { promp, descriptor: [[0.0, 0.0], [0.1, 0.2]] };
+//! let dir = tempfile::tempdir()?;
+//! let path = dir.path().join("skill.json");
+//! skill_shapes::from_skill("two joints", &skill).save(&path)?;
+//! let (_file, back) = skill_shapes::load::<2, 4, 8, 2>(&path)?;
+//! assert_eq!(back, skill);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::io::skill_file::{FORMAT, SkillFile, VERSION};
+use anyhow::{Context, Result, bail, ensure};
+use nalgebra::{SMatrix, SVector};
+use reprise_core::{Basis, ProMp, Skill};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The ProMP shape and basis of a skill file, known at run time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Shape {
+    /// Joints `J`.
+    pub joints: usize,
+    /// Basis functions per joint `B` (at least 2).
+    pub basis_per_joint: usize,
+    /// Basis width `h` in phase units.
+    pub basis_width: f64,
+    /// Movement duration in seconds.
+    pub duration_s: f64,
+    /// Observation variance `sigma_y^2`.
+    pub obs_var: f64,
+}
+
+impl Shape {
+    /// A shape with the default basis width `1 / (B - 1)` (as [`Basis::with_default_width`]).
+    pub fn with_default_width(
+        joints: usize,
+        basis_per_joint: usize,
+        duration_s: f64,
+        obs_var: f64,
+    ) -> Self {
+        Self {
+            joints,
+            basis_per_joint,
+            basis_width: 1.0 / (basis_per_joint.max(2) - 1) as f64,
+            duration_s,
+            obs_var,
+        }
+    }
+
+    /// The number of weights, `J B`.
+    pub fn weights(&self) -> usize {
+        self.joints * self.basis_per_joint
+    }
+
+    /// Check the shape against `weights` parameters.
+    ///
+    /// # Errors
+    /// Naming the field: no joints, fewer than two basis functions, `J B != weights`, a width or
+    /// duration that is not finite and positive, a negative or non-finite observation variance.
+    pub fn validate(&self, weights: usize) -> Result<()> {
+        ensure!(self.joints >= 1, "field `joints` must be at least 1");
+        ensure!(
+            self.basis_per_joint >= 2,
+            "field `basis_per_joint` must be at least 2, got {}",
+            self.basis_per_joint
+        );
+        ensure!(
+            self.weights() == weights,
+            "`joints` x `basis_per_joint` = {} x {} = {} but there are {weights} weights",
+            self.joints,
+            self.basis_per_joint,
+            self.weights()
+        );
+        ensure!(
+            self.basis_width.is_finite() && self.basis_width > 0.0,
+            "field `basis_width` must be finite and positive, got {}",
+            self.basis_width
+        );
+        ensure!(
+            self.duration_s.is_finite() && self.duration_s > 0.0,
+            "field `duration_s` must be finite and positive, got {}",
+            self.duration_s
+        );
+        ensure!(
+            self.obs_var.is_finite() && self.obs_var >= 0.0,
+            "field `obs_var` must be finite and non-negative, got {}",
+            self.obs_var
+        );
+        Ok(())
+    }
+}
+
+/// The skill file of a typed skill.
+pub fn from_skill<const J: usize, const B: usize, const D: usize, const P: usize>(
+    name: &str,
+    skill: &Skill<f64, J, B, D, P>,
+) -> SkillFile {
+    let p = &skill.promp;
+    let mut file = SkillFile {
+        format: FORMAT.into(),
+        version: VERSION,
+        name: name.into(),
+        joints: J as u32,
+        basis_per_joint: B as u32,
+        basis_width: p.basis().width(),
+        duration_s: p.basis().duration(),
+        obs_var: p.obs_var(),
+        mean: p.mean().iter().copied().collect(),
+        cov: (0..D)
+            .map(|r| (0..D).map(|c| p.cov()[(r, c)]).collect())
+            .collect(),
+        descriptor: skill.descriptor.to_vec(),
+        checksum: String::new(),
+    };
+    file.checksum = file.compute_checksum();
+    file
+}
+
+/// A skill file from run-time values: the shape, the weight mean and covariance (row by row) and a
+/// descriptor of any number of points (possibly none).
+///
+/// # Errors
+/// An invalid shape, sizes that disagree with it, non-finite values (with their index), or a
+/// covariance that is not exactly symmetric.
+pub fn file(
+    name: &str,
+    shape: &Shape,
+    mean: &[f64],
+    cov: &[Vec<f64>],
+    descriptor: &[[f64; 2]],
+) -> Result<SkillFile> {
+    shape.validate(mean.len())?;
+    let file = SkillFile {
+        format: FORMAT.into(),
+        version: VERSION,
+        name: name.into(),
+        joints: u32::try_from(shape.joints).context("field `joints` is too large")?,
+        basis_per_joint: u32::try_from(shape.basis_per_joint)
+            .context("field `basis_per_joint` is too large")?,
+        basis_width: shape.basis_width,
+        duration_s: shape.duration_s,
+        obs_var: shape.obs_var,
+        mean: mean.to_vec(),
+        cov: cov.to_vec(),
+        descriptor: descriptor.to_vec(),
+        checksum: String::new(),
+    };
+    check_values(&file, mean.len(), descriptor.len())?;
+    Ok(SkillFile {
+        checksum: file.compute_checksum(),
+        ..file
+    })
+}
+
+/// Sizes, finiteness and symmetry of a file of `d` weights and `p` descriptor points.
+fn check_values(f: &SkillFile, d: usize, p: usize) -> Result<()> {
+    ensure!(
+        f.mean.len() == d,
+        "field `mean` has {} entries, expected {d}",
+        f.mean.len()
+    );
+    ensure!(
+        f.cov.len() == d,
+        "field `cov` has {} rows, expected {d}",
+        f.cov.len()
+    );
+    for (r, row) in f.cov.iter().enumerate() {
+        ensure!(
+            row.len() == d,
+            "field `cov` row {r} has {} entries, expected {d}",
+            row.len()
+        );
+    }
+    ensure!(
+        f.descriptor.len() == p,
+        "field `descriptor` has {} points, expected {p}",
+        f.descriptor.len()
+    );
+    if let Some(i) = f.mean.iter().position(|v| !v.is_finite()) {
+        bail!("field `mean[{i}]` is not finite");
+    }
+    for (r, row) in f.cov.iter().enumerate() {
+        if let Some(c) = row.iter().position(|v| !v.is_finite()) {
+            bail!("field `cov[{r}][{c}]` is not finite");
+        }
+    }
+    if let Some(i) = f
+        .descriptor
+        .iter()
+        .position(|p| !p.iter().all(|v| v.is_finite()))
+    {
+        bail!("field `descriptor[{i}]` is not finite");
+    }
+    for r in 0..d {
+        for c in 0..r {
+            ensure!(
+                f.cov[r][c] == f.cov[c][r],
+                "field `cov` is not symmetric: cov[{r}][{c}] = {} but cov[{c}][{r}] = {}",
+                f.cov[r][c],
+                f.cov[c][r]
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Validate a file as a skill of `J` joints, `B` basis functions, `D = J B` weights and `P`
+/// descriptor points.
+///
+/// # Errors
+/// As [`SkillFile::to_skill`]: the field that is wrong (format, version, shape, a non-finite value,
+/// an asymmetric or indefinite covariance, bad basis parameters, a wrong checksum).
+pub fn to_skill<const J: usize, const B: usize, const D: usize, const P: usize>(
+    f: &SkillFile,
+) -> Result<Skill<f64, J, B, D, P>> {
+    ensure!(
+        f.format == FORMAT,
+        "field `format` is {:?}, expected {FORMAT:?}",
+        f.format
+    );
+    ensure!(
+        f.version == VERSION,
+        "field `version` is {}, this program reads version {VERSION}",
+        f.version
+    );
+    ensure!(
+        f.joints as usize == J,
+        "field `joints` is {}, expected {J}",
+        f.joints
+    );
+    ensure!(
+        f.basis_per_joint as usize == B,
+        "field `basis_per_joint` is {}, expected {B}",
+        f.basis_per_joint
+    );
+    check_values(f, D, P)?;
+    let checksum = f.compute_checksum();
+    ensure!(
+        f.checksum == checksum,
+        "field `checksum` is {:?} but the contents hash to {checksum:?} (file corrupted or edited)",
+        f.checksum
+    );
+    let basis = Basis::<f64, B>::new(f.basis_width, f.duration_s)
+        .map_err(|e| anyhow::anyhow!("fields `basis_width`/`duration_s`: {e}"))?;
+    let mean = SVector::<f64, D>::from_iterator(f.mean.iter().copied());
+    let cov = SMatrix::<f64, D, D>::from_fn(|r, c| f.cov[r][c]);
+    let promp = ProMp::<f64, J, B, D>::new(basis, mean, cov, f.obs_var)
+        .map_err(|e| anyhow::anyhow!("fields `mean`/`cov`/`obs_var`: {e}"))?;
+    let mut descriptor = [[0.0; 2]; P];
+    descriptor.copy_from_slice(&f.descriptor);
+    Ok(Skill { promp, descriptor })
+}
+
+/// Load and validate a skill file of the given shape.
+///
+/// # Errors
+/// Unreadable file, malformed JSON, or any error of [`to_skill`], naming the file.
+pub fn load<const J: usize, const B: usize, const D: usize, const P: usize>(
+    path: &Path,
+) -> Result<(SkillFile, Skill<f64, J, B, D, P>)> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read skill file {}", path.display()))?;
+    let file: SkillFile = serde_json::from_str(&text)
+        .with_context(|| format!("skill file {} is not a valid skill JSON", path.display()))?;
+    let skill =
+        to_skill(&file).with_context(|| format!("skill file {} is invalid", path.display()))?;
+    Ok((file, skill))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn example() -> Skill<f64, 2, 3, 6, 4> {
+        let basis = Basis::<f64, 3>::with_default_width(1.5).unwrap();
+        let mean = SVector::<f64, 6>::from_fn(|i, _| 0.1 * i as f64);
+        let mut cov = SMatrix::<f64, 6, 6>::identity() * 0.02;
+        cov[(0, 3)] = 0.005;
+        cov[(3, 0)] = 0.005;
+        let promp = ProMp::new(basis, mean, cov, 1e-4).unwrap();
+        Skill {
+            promp,
+            descriptor: [[0.0, 0.1], [0.2, 0.3], [0.4, 0.5], [0.6, 0.7]],
+        }
+    }
+
+    #[test]
+    fn a_typed_skill_round_trips_bit_exactly() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.json");
+        from_skill("t", &example()).save(&p).unwrap();
+        let (_, back) = load::<2, 3, 6, 4>(&p).unwrap();
+        assert_eq!(back, example());
+    }
+
+    #[test]
+    fn a_run_time_file_equals_the_typed_one() {
+        let s = example();
+        let typed = from_skill("t", &s);
+        let shape = Shape {
+            joints: 2,
+            basis_per_joint: 3,
+            basis_width: s.promp.basis().width(),
+            duration_s: 1.5,
+            obs_var: 1e-4,
+        };
+        let made = file("t", &shape, &typed.mean, &typed.cov, &typed.descriptor).unwrap();
+        assert_eq!(made, typed);
+        assert_eq!(
+            Shape::with_default_width(2, 3, 1.5, 1e-4).basis_width,
+            s.promp.basis().width()
+        );
+    }
+
+    #[test]
+    fn each_defect_is_named() {
+        let typed = from_skill("t", &example());
+        let shape = Shape::with_default_width(2, 3, 1.5, 0.0);
+        let err = |shape: Shape, f: fn(&mut SkillFile)| {
+            let mut g = typed.clone();
+            f(&mut g);
+            format!(
+                "{:#}",
+                file("t", &shape, &g.mean, &g.cov, &g.descriptor).unwrap_err()
+            )
+        };
+        assert!(err(Shape { joints: 3, ..shape }, |_| {}).contains("3 x 3 = 9 but there are 6"));
+        assert!(
+            err(
+                Shape {
+                    basis_per_joint: 1,
+                    ..shape
+                },
+                |_| {}
+            )
+            .contains("`basis_per_joint` must be at least 2")
+        );
+        assert!(err(shape, |g| g.cov[2][1] = 0.5).contains("not symmetric"));
+        assert!(err(shape, |g| g.mean[4] = f64::NAN).contains("`mean[4]`"));
+        assert!(err(shape, |g| g.cov[1].push(0.0)).contains("row 1 has 7"));
+        // the typed reader: shape and checksum
+        let e = format!("{:#}", to_skill::<3, 2, 6, 4>(&typed).unwrap_err());
+        assert!(e.contains("`joints` is 2, expected 3"), "{e}");
+        let mut g = typed.clone();
+        g.mean[0] = 5.0;
+        let e = format!("{:#}", to_skill::<2, 3, 6, 4>(&g).unwrap_err());
+        assert!(e.contains("checksum"), "{e}");
+    }
+}
