@@ -20,6 +20,8 @@ enum Command {
     Demo(cmd::demo::Args),
     /// Learn a new skill with REPS from a transferred initial distribution.
     Learn(cmd::learn::Args),
+    /// Learning driven by another process: samples out, returns in, JSON lines on stdin/stdout.
+    Serve(cmd::serve::Args),
     /// The paper's evaluation protocol (and `sweep merge`).
     Sweep(cmd::sweep::Args),
     /// Benchmarks (`bench rollout`).
@@ -37,6 +39,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Learn(a) => cmd::learn::run(a),
+        Command::Serve(a) => cmd::serve::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Figures(a) => cmd::figures::run(a),

@@ -10,4 +10,5 @@ pub mod export;
 pub mod figures;
 pub mod learn;
 pub mod replay;
+pub mod serve;
 pub mod sweep;

@@ -91,6 +91,16 @@ impl Config {
     }
 }
 
+impl std::fmt::Display for Config {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} iterations of {} samples, epsilon {}, floor {}, seed {}",
+            self.iterations, self.samples, self.epsilon, self.floor, self.seed
+        )
+    }
+}
+
 /// What the learner wants evaluated next.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ask<const D: usize> {
@@ -204,6 +214,15 @@ impl<const D: usize> Learner<D> {
         if !path.exists() {
             return Self::new(init, config, fingerprint);
         }
+        Self::resume(path, config, fingerprint)
+    }
+
+    /// Resume the checkpoint at `path`, which must exist and carry `fingerprint`.
+    ///
+    /// # Errors
+    /// An unreadable, malformed or edited checkpoint ([`State::load`]), one of another fingerprint
+    /// (naming the file), or as [`Learner::from_state`].
+    pub fn resume(path: &Path, config: Config, fingerprint: &str) -> Result<Self> {
         let state = State::load(path)?;
         if state.fingerprint != fingerprint {
             bail!(

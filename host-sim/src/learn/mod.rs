@@ -9,16 +9,18 @@
 //!   [`episodic::run`]: a thin loop over the learner that checkpoints after every tell); learning
 //!   curves and the iterations to 95 % of the improvement.
 //!
-//! Learning driven by another process belongs here too.
+//! - [`protocol`]: learning driven by another process — the JSON-lines ask/tell protocol of
+//!   `reprise serve`, resumable after either side restarts, every message validated.
 //!
-//! **May use:** `reprise_core`, `nalgebra`, `serde`, `anyhow` and [`crate::io`] (atomic writes of the
-//! checkpoint). It knows nothing of the pusher's shapes (`crate::WEIGHTS`), Rapier, the pusher
+//! **May use:** `reprise_core`, `nalgebra`, `serde`, `serde_json`, `anyhow` and [`crate::io`] (atomic
+//! writes of the checkpoint, skill files of any shape). It knows nothing of the pusher's shapes (`crate::WEIGHTS`), Rapier, the pusher
 //! ([`crate::sim`]), datasets, experiments ([`crate::eval`]) or the command line ([`crate::cmd`]);
 //! `cargo xtask lint-imports` keeps it so.
 
 pub mod checkpoint;
 pub mod episodic;
 pub mod learner;
+pub mod protocol;
 
 pub use checkpoint::{IterationRecord, State};
 pub use learner::{Ask, Config, Learner, Tell};

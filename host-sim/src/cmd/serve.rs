@@ -1,0 +1,241 @@
+//! `reprise serve`: learning driven by another process, over the ask/tell protocol of
+//! [`crate::learn::protocol`] on stdin/stdout (JSON lines; `docs/api.md` has the reference and a
+//! transcript).
+//!
+//! ```text
+//! reprise serve --out DIR [--iterations I] [--samples S] [--epsilon E] [--seed X]
+//!               ( --skill SKILL.json [--scale s]
+//!               | --dataset A|B --target N --init baseline|partial|full [--k K] [--library ...] [--scale s]
+//!               | --client-init )
+//! ```
+//!
+//! The initial search distribution comes from a skill file (its mean and covariance, or with
+//! `--scale` its full transfer `s / max(Sigma) Sigma`), from a dataset target's k-NN transfer exactly
+//! as `reprise learn` makes it, or from the client's `init` message (any ProMP shape up to
+//! [`crate::learn::protocol::MAX_DIMENSION`] weights). DIR receives `serve.json` (what the run is),
+//! `checkpoint.json` after every tell, and at the end `skill.json` and `curve.csv`. Started again on
+//! the same DIR with the same arguments, it resumes. Nothing but protocol messages is written to
+//! stdout; stderr says what the server does.
+
+use crate::eval::experiment::{self, Defaults, Init, REPS_FLOOR, Setup};
+use crate::io::skill_file::SkillFile;
+use crate::io::skill_shapes::Shape;
+use crate::learn::Config;
+use crate::learn::protocol::{self, Outcome, PROTOCOL, RunSpec, VERSION};
+use crate::sim::dataset::{self, Dataset};
+use crate::{BASIS, DESCRIPTOR_POINTS, HostLibrary, HostSkill, JOINTS, WEIGHTS};
+use anyhow::{Context, Result, ensure};
+use reprise_core::{TransferInit, transfer};
+use std::path::PathBuf;
+
+/// Arguments of `reprise serve`.
+#[derive(Debug, clap::Args)]
+#[command(group(
+    clap::ArgGroup::new("source")
+        .required(true)
+        .args(["skill", "dataset", "client_init"])
+))]
+pub struct Args {
+    /// Output folder (and the run's identity: a restart on it resumes).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// REPS iterations.
+    #[arg(long, default_value_t = 200)]
+    pub iterations: usize,
+    /// Samples per iteration.
+    #[arg(long, default_value_t = 60)]
+    pub samples: usize,
+    /// KL bound epsilon (default: the dataset's, else 0.5).
+    #[arg(long, allow_negative_numbers = true)]
+    pub epsilon: Option<f64>,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Start from this skill file (the pusher's shape): its mean and covariance.
+    #[arg(long)]
+    pub skill: Option<PathBuf>,
+    /// Start from a transfer for a target task of this dataset, as `reprise learn` does.
+    #[arg(long, requires_all = ["target", "init"])]
+    pub dataset: Option<Dataset>,
+    /// Target task, 1-10 (with --dataset).
+    #[arg(long, requires = "dataset")]
+    pub target: Option<usize>,
+    /// Initial search distribution (with --dataset).
+    #[arg(long, value_enum, requires = "dataset")]
+    pub init: Option<Init>,
+    /// Source skills chosen by k-NN (with --dataset).
+    #[arg(long, default_value_t = 2, requires = "dataset")]
+    pub k: usize,
+    /// Source library (with --dataset): `all`, task ids, and/or skill JSON files.
+    #[arg(long, num_args = 1.., default_values_t = ["all".to_string()], requires = "dataset")]
+    pub library: Vec<String>,
+    /// Covariance scale s: of the transfer (with --dataset; default per dataset), or with --skill
+    /// the skill's covariance rescaled to `s / max(Sigma) Sigma`.
+    #[arg(long, allow_negative_numbers = true)]
+    pub scale: Option<f64>,
+    /// The client sends the initial distribution and the skill's shape (`init` message).
+    #[arg(long)]
+    pub client_init: bool,
+}
+
+fn spec(config: Config, source: String, name: String) -> RunSpec {
+    RunSpec {
+        protocol: PROTOCOL.into(),
+        version: VERSION,
+        program: env!("CARGO_PKG_VERSION").into(),
+        config,
+        source,
+        name,
+        shape: None,
+        dimension: None,
+        descriptor_points: None,
+        default_descriptor: Vec::new(),
+    }
+}
+
+/// The pusher's skill shape, with the basis of `skill`. The learned skill's observation variance
+/// is 0, as `reprise learn` writes it.
+fn host_shape(skill: &HostSkill) -> Shape {
+    let b = skill.promp.basis();
+    Shape {
+        joints: JOINTS,
+        basis_per_joint: BASIS,
+        basis_width: b.width(),
+        duration_s: b.duration(),
+        obs_var: 0.0,
+    }
+}
+
+fn host_spec(mut s: RunSpec, shape: Shape, descriptor: &[[f64; 2]]) -> RunSpec {
+    s.shape = Some(shape);
+    s.dimension = Some(WEIGHTS);
+    s.descriptor_points = Some(DESCRIPTOR_POINTS);
+    s.default_descriptor = descriptor.to_vec();
+    s
+}
+
+impl Args {
+    fn config(&self, epsilon: f64) -> Result<Config> {
+        ensure!(self.iterations >= 1, "--iterations must be at least 1");
+        let c = Config {
+            iterations: self.iterations,
+            samples: self.samples,
+            epsilon,
+            floor: REPS_FLOOR,
+            seed: self.seed,
+        };
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// A run from a skill file.
+    fn run_of_skill(
+        &self,
+        path: &std::path::Path,
+    ) -> Result<(RunSpec, TransferInit<f64, WEIGHTS>)> {
+        let (file, skill) = SkillFile::load(path).context("--skill")?;
+        let config = self.config(self.epsilon.unwrap_or(0.5))?;
+        let (init, how) = match self.scale {
+            None => (
+                TransferInit {
+                    mean: *skill.promp.mean(),
+                    cov: *skill.promp.cov(),
+                },
+                "its mean and covariance".to_string(),
+            ),
+            Some(s) => {
+                let mut lib = HostLibrary::new();
+                lib.push(skill.clone())
+                    .map_err(|e| anyhow::anyhow!("--skill: {e}"))?;
+                let init = transfer::full(&lib, &[0], s)
+                    .map_err(|e| anyhow::anyhow!("--skill with --scale {s}: {e}"))?;
+                (init, format!("full transfer s = {s}"))
+            }
+        };
+        let source = format!("skill file {} ({}), {how}", path.display(), file.checksum);
+        let name = format!("served from {} seed={}", file.name, self.seed);
+        let s = host_spec(
+            spec(config, source, name),
+            host_shape(&skill),
+            &skill.descriptor,
+        );
+        Ok((s, init))
+    }
+
+    /// A run from a dataset target's transfer.
+    fn run_of_dataset(&self, dataset: Dataset) -> Result<(RunSpec, TransferInit<f64, WEIGHTS>)> {
+        let (Some(target), Some(init)) = (self.target, self.init) else {
+            anyhow::bail!("--dataset needs --target and --init");
+        };
+        let d = Defaults::for_dataset(dataset);
+        let (library, library_files) = super::learn::parse_library(&self.library, dataset, target)?;
+        let setup = Setup {
+            dataset,
+            target,
+            init,
+            k: self.k,
+            library,
+            library_files,
+            iterations: self.iterations,
+            samples: self.samples,
+            epsilon: self.epsilon.unwrap_or(d.epsilon),
+            scale: self.scale.unwrap_or(d.scale(init)),
+            seed: self.seed,
+        };
+        setup.validate()?;
+        let skills = dataset::library(dataset)?;
+        let (start, selected) = experiment::initial(&setup, &skills)?;
+        let target_skill = &skills[target - 1];
+        let source = format!("{} (sources {selected:?})", setup.fingerprint());
+        let name = format!(
+            "served {dataset}-{target} {init} k={} seed={}",
+            setup.k, setup.seed
+        );
+        // the learned skill's descriptor, unless the client sends one: the target's
+        let s = host_spec(
+            spec(setup.config(), source, name),
+            host_shape(target_skill),
+            &target_skill.descriptor,
+        );
+        Ok((s, start))
+    }
+}
+
+/// Run `reprise serve`.
+///
+/// # Errors
+/// Bad arguments, an unwritable folder, a folder of another run, an edited checkpoint, or a broken
+/// stdin/stdout.
+pub fn run(args: Args) -> Result<()> {
+    let stdin = std::io::stdin();
+    let mut input = stdin.lock();
+    let stdout = std::io::stdout();
+    let mut output = std::io::BufWriter::new(stdout.lock());
+    let mut log = |line: &str| eprintln!("{line}");
+    let outcome = if args.client_init {
+        let config = args.config(args.epsilon.unwrap_or(0.5))?;
+        let s = spec(config, "client".into(), "served (client init)".into());
+        experiment::prepare_dir(&args.out)?;
+        protocol::serve_client_init(&args.out, s, &mut input, &mut output, &mut log)?
+    } else {
+        let (s, init) = match (&args.skill, args.dataset) {
+            (Some(path), _) => args.run_of_skill(path)?,
+            (None, Some(d)) => args.run_of_dataset(d)?,
+            (None, None) => anyhow::bail!("give --skill, --dataset or --client-init"),
+        };
+        experiment::prepare_dir(&args.out)?;
+        protocol::serve(&args.out, s, &init, &mut input, &mut output, &mut log)?
+    };
+    match outcome {
+        Outcome::Done {
+            skill,
+            final_return,
+        } => eprintln!(
+            "reprise serve: done; reward of the final mean {final_return:.6}, skill in {}",
+            skill.display()
+        ),
+        Outcome::Stopped => eprintln!("reprise serve: stopped by the client; resumable"),
+        Outcome::EndOfInput => eprintln!("reprise serve: the client went away; resumable"),
+    }
+    Ok(())
+}

@@ -1,0 +1,1002 @@
+//! Learning driven by another process: the ask/tell protocol of `reprise serve`, JSON lines over a
+//! byte stream (the server's stdin and stdout). Reprise sends samples; the client — a robot's
+//! driver, a simulator in Python — evaluates them and answers their returns. `docs/api.md` is the
+//! client's reference, with a transcript.
+//!
+//! ```text
+//! server                                   client
+//! hello {needs_init, dimension, ...}  -->
+//!                                     <--  init {mean, cov, joints, ...}   (only if needs_init)
+//!                                     <--  ask {}                          (otherwise)
+//! ask {iteration, final, samples, mean} -->
+//!                                     <--  tell {iteration, returns, mean_return}
+//! ask {iteration + 1, ...}            -->  ... and after the final tell:
+//! done {final_return, skill, ...}     -->  (the server exits)
+//! ```
+//!
+//! Every client message gets exactly one reply: `init` → `ask` (or `done`), `ask` → `ask` (the
+//! pending one, the same samples however often asked) or `done`, `tell` → the next `ask` or
+//! `done`, `stop` → `stopped`; a message that is refused gets `error` naming what is wrong and
+//! changes nothing. End of input ends the server, as `stop` does.
+//!
+//! **Resumable from either side.** The learner's state is checkpointed (`DIR/checkpoint.json`) after
+//! every accepted tell, before the reply. A restarted client sends `ask` (or its `init` again, which
+//! is accepted when it is the run's own) and gets the pending iteration's samples, bit for bit the
+//! ones sent before; a restarted server with the same arguments and folder resumes from the
+//! checkpoint. What a run is — its settings, where its initial distribution came from, the skill's
+//! shape — is `DIR/serve.json`, written at its start; a server started on a folder of another run
+//! refuses it.
+//!
+//! **Shapes.** The learner is `Learner<D>`; a server whose initial distribution is known at start
+//! (a skill file, a dataset target) has its `D`, and one that takes the client's `init` picks `D`
+//! from it among `1..=`[`MAX_DIMENSION`].
+//!
+//! **May use:** [`crate::learn`] (the learner, its state), [`crate::io`] (atomic writes, skill files of
+//! any shape), `serde_json`.
+
+use crate::io::skill_shapes::{self, Shape};
+use crate::learn::checkpoint::State;
+use crate::learn::episodic::curve_csv;
+use crate::learn::learner::{Ask, Config, Learner, Tell};
+use anyhow::{Context, Result, anyhow, bail, ensure};
+use nalgebra::{SMatrix, SVector};
+use reprise_core::TransferInit;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+/// The `protocol` field of `hello` and `serve.json`.
+pub const PROTOCOL: &str = "reprise-asktell";
+/// The protocol version.
+pub const VERSION: u32 = 1;
+/// The largest number of weights a client's `init` may have.
+pub const MAX_DIMENSION: usize = 64;
+/// The longest line read; a longer one is refused (and skipped).
+pub const MAX_LINE_BYTES: usize = 16 << 20;
+
+/// What a served run is: `DIR/serve.json`. A restart must agree with it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Always [`PROTOCOL`].
+    pub protocol: String,
+    /// Always [`VERSION`].
+    pub version: u32,
+    /// The program that serves it (`CARGO_PKG_VERSION`): a checkpoint of another build is refused.
+    pub program: String,
+    /// REPS settings.
+    pub config: Config,
+    /// Where the initial distribution comes from, in words: a skill file and its checksum, a
+    /// dataset target and transfer, or `client`.
+    pub source: String,
+    /// The name written into `skill.json`.
+    pub name: String,
+    /// The ProMP shape of the learned skill (from the client's `init` when `source` is `client`).
+    pub shape: Option<Shape>,
+    /// The number of weights (from the client's `init` when `source` is `client`).
+    pub dimension: Option<usize>,
+    /// The number of descriptor points a client's final descriptor must have (`None`: any).
+    pub descriptor_points: Option<usize>,
+    /// The descriptor written into `skill.json` when the client sends none.
+    pub default_descriptor: Vec<[f64; 2]>,
+}
+
+impl RunSpec {
+    /// The initial distribution comes from the client.
+    pub fn client_init(&self) -> bool {
+        self.source == "client"
+    }
+
+    fn fingerprint(&self) -> Result<String> {
+        serde_json::to_string(self).context("cannot serialise serve.json")
+    }
+
+    /// The spec without what the client's `init` completes (to compare a restart's arguments).
+    fn arguments(&self) -> Self {
+        let mut s = self.clone();
+        if s.client_init() {
+            s.shape = None;
+            s.dimension = None;
+        }
+        s
+    }
+}
+
+/// How a served run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Finished: `skill.json` written.
+    Done {
+        /// The learned skill.
+        skill: PathBuf,
+        /// The reward of the final mean.
+        final_return: f64,
+    },
+    /// The client sent `stop`.
+    Stopped,
+    /// The input ended (the client went away); the checkpoint holds everything told.
+    EndOfInput,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Messages
+
+/// Messages of the server.
+#[derive(Debug, Serialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+enum ServerMsg<'a> {
+    Hello {
+        protocol: &'static str,
+        version: u32,
+        needs_init: bool,
+        dimension: Option<usize>,
+        samples: usize,
+        iterations: usize,
+        iterations_done: usize,
+        finished: bool,
+    },
+    Ask {
+        iteration: usize,
+        #[serde(rename = "final")]
+        is_final: bool,
+        samples: Vec<&'a [f64]>,
+        mean: &'a [f64],
+    },
+    Done {
+        iterations: usize,
+        start_return: Option<f64>,
+        final_return: Option<f64>,
+        skill: String,
+        checkpoint: String,
+    },
+    Stopped {
+        pending: Option<usize>,
+    },
+    Error {
+        message: String,
+        pending: Option<usize>,
+    },
+}
+
+/// A client's initial distribution and skill shape.
+#[derive(Debug, Clone, PartialEq)]
+struct InitMsg {
+    mean: Vec<f64>,
+    cov: Vec<Vec<f64>>,
+    shape: Shape,
+}
+
+/// Messages of the client.
+#[derive(Debug, Clone, PartialEq)]
+enum ClientMsg {
+    Init(InitMsg),
+    Ask,
+    Tell {
+        tell: Tell,
+        descriptor: Option<Vec<[f64; 2]>>,
+    },
+    Stop,
+}
+
+/// Bare `NaN`, `Infinity` and `-Infinity` (which Python's `json` writes) outside strings become the
+/// strings `"NaN"`, … so that the line parses and the value is refused by name, not as bad JSON.
+fn quote_non_finite(line: &str) -> std::borrow::Cow<'_, str> {
+    if !(line.contains("NaN") || line.contains("Infinity")) {
+        return std::borrow::Cow::Borrowed(line);
+    }
+    let mut out = String::with_capacity(line.len() + 16);
+    let (mut in_string, mut escaped) = (false, false);
+    let mut rest = line;
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            if escaped {
+                escaped = false;
+            } else if c == '\\' {
+                escaped = true;
+            } else if c == '"' {
+                in_string = false;
+            }
+        } else if c == '"' {
+            in_string = true;
+        } else if let Some(token) = ["-Infinity", "Infinity", "NaN"]
+            .into_iter()
+            .find(|t| rest.starts_with(t))
+        {
+            out.push('"');
+            out.push_str(token);
+            out.push('"');
+            rest = &rest[token.len()..];
+            continue;
+        }
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+fn number(v: &Value, what: &str) -> Result<f64> {
+    match v {
+        Value::Number(n) => n
+            .as_f64()
+            .with_context(|| format!("`{what}` is not a number")),
+        Value::String(s) if s == "NaN" => Ok(f64::NAN),
+        Value::String(s) if s == "Infinity" => Ok(f64::INFINITY),
+        Value::String(s) if s == "-Infinity" => Ok(f64::NEG_INFINITY),
+        _ => bail!("`{what}` is not a number"),
+    }
+}
+
+fn finite(v: &Value, what: &str) -> Result<f64> {
+    let x = number(v, what)?;
+    ensure!(x.is_finite(), "`{what}` is {x}");
+    Ok(x)
+}
+
+fn count(v: &Value, what: &str) -> Result<usize> {
+    v.as_u64()
+        .and_then(|n| usize::try_from(n).ok())
+        .with_context(|| format!("`{what}` is not a non-negative integer"))
+}
+
+fn array<'a>(v: &'a Value, what: &str) -> Result<&'a Vec<Value>> {
+    v.as_array()
+        .with_context(|| format!("`{what}` is not an array"))
+}
+
+fn field<'a>(m: &'a Map<String, Value>, kind: &str, name: &str) -> Result<&'a Value> {
+    m.get(name)
+        .with_context(|| format!("{kind} has no field `{name}`"))
+}
+
+fn only_fields(m: &Map<String, Value>, kind: &str, allowed: &[&str]) -> Result<()> {
+    for k in m.keys() {
+        ensure!(
+            k == "type" || allowed.contains(&k.as_str()),
+            "{kind} has an unknown field `{k}` (it takes {})",
+            if allowed.is_empty() {
+                "none".to_string()
+            } else {
+                allowed.join(", ")
+            }
+        );
+    }
+    Ok(())
+}
+
+fn points(v: &Value, what: &str) -> Result<Vec<[f64; 2]>> {
+    array(v, what)?
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let xy = array(p, &format!("{what}[{i}]"))?;
+            ensure!(xy.len() == 2, "`{what}[{i}]` is not a point [x, y]");
+            Ok([
+                finite(&xy[0], &format!("{what}[{i}][0]"))?,
+                finite(&xy[1], &format!("{what}[{i}][1]"))?,
+            ])
+        })
+        .collect()
+}
+
+/// Parse one line of the client.
+fn parse(line: &str) -> Result<ClientMsg> {
+    let text = quote_non_finite(line);
+    let v: Value = serde_json::from_str(&text).context("the line is not valid JSON")?;
+    let m = v
+        .as_object()
+        .context("the line is not a JSON object {\"type\": ...}")?;
+    let kind = m
+        .get("type")
+        .context("the message has no field `type`")?
+        .as_str()
+        .context("field `type` is not a string")?;
+    match kind {
+        "ask" => {
+            only_fields(m, "ask", &[])?;
+            Ok(ClientMsg::Ask)
+        }
+        "stop" => {
+            only_fields(m, "stop", &[])?;
+            Ok(ClientMsg::Stop)
+        }
+        "tell" => {
+            only_fields(
+                m,
+                "tell",
+                &[
+                    "iteration",
+                    "returns",
+                    "mean_return",
+                    "failed",
+                    "descriptor",
+                ],
+            )?;
+            let returns = array(field(m, "tell", "returns")?, "returns")?
+                .iter()
+                .enumerate()
+                .map(|(i, r)| number(r, &format!("returns[{i}]")))
+                .collect::<Result<Vec<f64>>>()?;
+            let tell = Tell {
+                iteration: count(field(m, "tell", "iteration")?, "iteration")?,
+                returns,
+                mean_return: number(field(m, "tell", "mean_return")?, "mean_return")?,
+                failed: m.get("failed").map_or(Ok(0), |f| count(f, "failed"))?,
+            };
+            let descriptor = m
+                .get("descriptor")
+                .map(|d| points(d, "descriptor"))
+                .transpose()?;
+            Ok(ClientMsg::Tell { tell, descriptor })
+        }
+        "init" => {
+            only_fields(
+                m,
+                "init",
+                &[
+                    "mean",
+                    "cov",
+                    "joints",
+                    "basis_per_joint",
+                    "duration_s",
+                    "basis_width",
+                    "obs_var",
+                ],
+            )?;
+            let mean = array(field(m, "init", "mean")?, "mean")?
+                .iter()
+                .enumerate()
+                .map(|(i, x)| finite(x, &format!("mean[{i}]")))
+                .collect::<Result<Vec<f64>>>()?;
+            let cov = array(field(m, "init", "cov")?, "cov")?
+                .iter()
+                .enumerate()
+                .map(|(r, row)| {
+                    array(row, &format!("cov[{r}]"))?
+                        .iter()
+                        .enumerate()
+                        .map(|(c, x)| finite(x, &format!("cov[{r}][{c}]")))
+                        .collect::<Result<Vec<f64>>>()
+                })
+                .collect::<Result<Vec<Vec<f64>>>>()?;
+            let joints = count(field(m, "init", "joints")?, "joints")?;
+            let basis = count(field(m, "init", "basis_per_joint")?, "basis_per_joint")?;
+            let duration = number(field(m, "init", "duration_s")?, "duration_s")?;
+            let obs_var = m.get("obs_var").map_or(Ok(0.0), |v| number(v, "obs_var"))?;
+            let mut shape = Shape::with_default_width(joints, basis, duration, obs_var);
+            if let Some(w) = m.get("basis_width") {
+                shape.basis_width = number(w, "basis_width")?;
+            }
+            Ok(ClientMsg::Init(InitMsg { mean, cov, shape }))
+        }
+        other => bail!("unknown message type {other:?} (a client sends init, ask, tell or stop)"),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Transport
+
+/// One line of input: `Ok(None)` at the end, `Err` for a line that cannot be a message (too long,
+/// not UTF-8), which is skipped.
+fn read_line(input: &mut dyn BufRead, buf: &mut Vec<u8>) -> Result<Option<Result<String>>> {
+    buf.clear();
+    let n = std::io::Read::take(&mut *input, MAX_LINE_BYTES as u64 + 1)
+        .read_until(b'\n', buf)
+        .context("cannot read the client's input")?;
+    if n == 0 {
+        return Ok(None);
+    }
+    if buf.last() != Some(&b'\n') && buf.len() > MAX_LINE_BYTES {
+        // skip the rest of the line
+        let mut rest = Vec::new();
+        input
+            .read_until(b'\n', &mut rest)
+            .context("cannot read the client's input")?;
+        return Ok(Some(Err(anyhow!(
+            "the line is longer than {MAX_LINE_BYTES} bytes"
+        ))));
+    }
+    Ok(Some(
+        String::from_utf8(std::mem::take(buf)).map_err(|_| anyhow!("the line is not UTF-8")),
+    ))
+}
+
+fn send(output: &mut dyn Write, msg: &ServerMsg<'_>) -> Result<()> {
+    serde_json::to_writer(&mut *output, msg).context("cannot write to the client")?;
+    output
+        .write_all(b"\n")
+        .and_then(|()| output.flush())
+        .context("cannot write to the client")
+}
+
+/// What one message asks of the loop.
+enum Next {
+    Continue,
+    Finish(Outcome),
+}
+
+/// The wire form of an ask.
+fn ask_msg<const D: usize>(ask: &Ask<D>) -> ServerMsg<'_> {
+    ServerMsg::Ask {
+        iteration: ask.iteration,
+        is_final: ask.is_final,
+        samples: ask.samples.iter().map(|s| s.as_slice()).collect(),
+        mean: ask.mean.as_slice(),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The session of a known shape
+
+/// A served run of `D` weights.
+struct Session<const D: usize> {
+    dir: PathBuf,
+    spec: RunSpec,
+    learner: Learner<D>,
+}
+
+impl<const D: usize> Session<D> {
+    fn checkpoint(&self) -> PathBuf {
+        self.dir.join("checkpoint.json")
+    }
+
+    /// Resume the checkpoint of `spec` in `dir`, or start from `init`, saving the state at once (so
+    /// that a restart needs no `init`).
+    fn open(dir: &Path, spec: RunSpec, init: Option<&TransferInit<f64, D>>) -> Result<Self> {
+        let ck = dir.join("checkpoint.json");
+        let fingerprint = spec.fingerprint()?;
+        let learner = match init {
+            Some(init) if !ck.exists() => {
+                let l = Learner::new(init, spec.config, &fingerprint)?;
+                l.save(&ck)?;
+                l
+            }
+            _ => Learner::resume(&ck, spec.config, &fingerprint)?,
+        };
+        write_spec(dir, &spec)?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            spec,
+            learner,
+        })
+    }
+
+    fn pending(&self) -> Option<usize> {
+        (!self.learner.is_finished()).then(|| self.learner.iterations_done())
+    }
+
+    fn done_msg(&self) -> ServerMsg<'static> {
+        let s = self.learner.state();
+        ServerMsg::Done {
+            iterations: s.records.len(),
+            start_return: s.records.first().map(|r| r.reward_of_mean),
+            final_return: s.final_reward,
+            skill: self.dir.join("skill.json").display().to_string(),
+            checkpoint: self.checkpoint().display().to_string(),
+        }
+    }
+
+    fn done_outcome(&self) -> Outcome {
+        Outcome::Done {
+            skill: self.dir.join("skill.json"),
+            final_return: self.learner.state().final_reward.unwrap_or(f64::NAN),
+        }
+    }
+
+    /// The reply to `ask` (and to an accepted `init`): the pending ask, or `done`.
+    fn reply_ask(&mut self, output: &mut dyn Write) -> Result<Next> {
+        match self.learner.ask()? {
+            Some(ask) => {
+                send(output, &ask_msg(&ask))?;
+                Ok(Next::Continue)
+            }
+            None => {
+                send(output, &self.done_msg())?;
+                Ok(Next::Finish(self.done_outcome()))
+            }
+        }
+    }
+
+    /// Handle one message; an `Err` is refused (sent as `error`) and changed nothing.
+    fn handle(&mut self, msg: ClientMsg, output: &mut dyn Write) -> Result<Next> {
+        match msg {
+            ClientMsg::Ask => self.reply_ask(output),
+            ClientMsg::Stop => {
+                send(
+                    output,
+                    &ServerMsg::Stopped {
+                        pending: self.pending(),
+                    },
+                )?;
+                Ok(Next::Finish(Outcome::Stopped))
+            }
+            ClientMsg::Init(init) => {
+                ensure!(
+                    self.spec.client_init(),
+                    "this server's initial distribution is {}: it takes no init",
+                    self.spec.source
+                );
+                let s = self.learner.state();
+                ensure!(
+                    init.mean == s.init_mean
+                        && init.cov == s.init_cov
+                        && Some(init.shape) == self.spec.shape,
+                    "{} holds a run started from another initial distribution or shape; use another --out",
+                    self.dir.display()
+                );
+                self.reply_ask(output)
+            }
+            ClientMsg::Tell { tell, descriptor } => self.tell(&tell, descriptor, output),
+        }
+    }
+
+    fn tell(
+        &mut self,
+        tell: &Tell,
+        descriptor: Option<Vec<[f64; 2]>>,
+        output: &mut dyn Write,
+    ) -> Result<Next> {
+        let mut next = self.learner.clone();
+        let is_final = next.ask()?.is_some_and(|a| a.is_final);
+        if let Some(d) = &descriptor {
+            ensure!(
+                is_final && tell.iteration == next.iterations_done(),
+                "a descriptor belongs to the final tell (iteration {}) only",
+                self.spec.config.iterations
+            );
+            if let Some(n) = self.spec.descriptor_points {
+                ensure!(
+                    d.len() == n,
+                    "the descriptor has {} points, this skill's has {n}",
+                    d.len()
+                );
+            }
+        }
+        next.tell(tell)?;
+        if next.is_finished() {
+            self.write_skill(&next, descriptor.as_deref())?;
+        }
+        next.save(&self.checkpoint())?;
+        self.learner = next;
+        self.reply_ask(output)
+    }
+
+    /// `skill.json` (the final search distribution) and `curve.csv`.
+    fn write_skill(&self, learner: &Learner<D>, descriptor: Option<&[[f64; 2]]>) -> Result<()> {
+        let shape = self
+            .spec
+            .shape
+            .context("the run has no skill shape (serve.json is incomplete)")?;
+        let s = learner.state();
+        let file = skill_shapes::file(
+            &self.spec.name,
+            &shape,
+            &s.mean,
+            &s.cov,
+            descriptor.unwrap_or(&self.spec.default_descriptor),
+        )
+        .context("the learned skill")?;
+        file.save(&self.dir.join("skill.json"))?;
+        crate::io::atomic::write(
+            &self.dir.join("curve.csv"),
+            curve_csv(&s.records).as_bytes(),
+        )
+    }
+
+    /// Answer messages until the run is done, stopped or the input ends.
+    fn run(
+        &mut self,
+        input: &mut dyn BufRead,
+        output: &mut dyn Write,
+        log: &mut dyn FnMut(&str),
+    ) -> Result<Outcome> {
+        let mut buf = Vec::new();
+        loop {
+            let Some(line) = read_line(input, &mut buf)? else {
+                return Ok(Outcome::EndOfInput);
+            };
+            let result = line.and_then(|l| {
+                if l.trim().is_empty() {
+                    return Ok(Next::Continue);
+                }
+                let msg = parse(&l)?;
+                self.handle(msg, output)
+            });
+            match result {
+                Ok(Next::Continue) => {}
+                Ok(Next::Finish(o)) => return Ok(o),
+                Err(e) => refuse(output, log, &e, self.pending())?,
+            }
+        }
+    }
+}
+
+fn refuse(
+    output: &mut dyn Write,
+    log: &mut dyn FnMut(&str),
+    e: &anyhow::Error,
+    pending: Option<usize>,
+) -> Result<()> {
+    let message = format!("{e:#}");
+    log(&format!("refused: {message}"));
+    send(output, &ServerMsg::Error { message, pending })
+}
+
+fn spec_path(dir: &Path) -> PathBuf {
+    dir.join("serve.json")
+}
+
+fn read_spec(dir: &Path) -> Result<Option<RunSpec>> {
+    let p = spec_path(dir);
+    if !p.exists() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
+    serde_json::from_str(&text)
+        .map(Some)
+        .with_context(|| format!("{} is malformed", p.display()))
+}
+
+fn write_spec(dir: &Path, spec: &RunSpec) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(spec).context("cannot serialise serve.json")?;
+    text.push('\n');
+    let p = spec_path(dir);
+    if std::fs::read_to_string(&p).is_ok_and(|old| old == text) {
+        return Ok(());
+    }
+    crate::io::atomic::write(&p, text.as_bytes())
+}
+
+/// The fields of two specs' arguments that differ, by name.
+fn differences(a: &RunSpec, b: &RunSpec) -> Vec<&'static str> {
+    let (a, b) = (a.arguments(), b.arguments());
+    [
+        (
+            "protocol",
+            a.protocol != b.protocol || a.version != b.version,
+        ),
+        ("program version", a.program != b.program),
+        (
+            "settings (iterations, samples, epsilon, floor, seed)",
+            a.config != b.config,
+        ),
+        ("initial distribution", a.source != b.source),
+        ("skill name", a.name != b.name),
+        (
+            "skill shape",
+            a.shape != b.shape || a.dimension != b.dimension,
+        ),
+        (
+            "descriptor",
+            a.descriptor_points != b.descriptor_points
+                || a.default_descriptor != b.default_descriptor,
+        ),
+    ]
+    .into_iter()
+    .filter(|(_, differs)| *differs)
+    .map(|(name, _)| name)
+    .collect()
+}
+
+/// Refuse a folder that holds another run than `spec` describes.
+fn check_folder(dir: &Path, spec: &RunSpec) -> Result<Option<RunSpec>> {
+    let Some(old) = read_spec(dir)? else {
+        return Ok(None);
+    };
+    let diff = differences(&old, spec);
+    ensure!(
+        diff.is_empty(),
+        "{} holds a served run whose {} differ from these arguments (it was served by reprise {}: {}, from {}); use another --out",
+        dir.display(),
+        diff.join(", "),
+        old.program,
+        old.config,
+        old.source
+    );
+    Ok(Some(old))
+}
+
+fn hello(
+    output: &mut dyn Write,
+    spec: &RunSpec,
+    state: Option<&State>,
+    finished: bool,
+) -> Result<()> {
+    send(
+        output,
+        &ServerMsg::Hello {
+            protocol: PROTOCOL,
+            version: VERSION,
+            needs_init: state.is_none(),
+            dimension: spec.dimension,
+            samples: spec.config.samples,
+            iterations: spec.config.iterations,
+            iterations_done: state.map_or(0, |s| s.records.len()),
+            finished,
+        },
+    )
+}
+
+fn start<const D: usize>(
+    dir: &Path,
+    spec: RunSpec,
+    init: Option<&TransferInit<f64, D>>,
+    input: &mut dyn BufRead,
+    output: &mut dyn Write,
+    log: &mut dyn FnMut(&str),
+) -> Result<Outcome> {
+    let mut session = Session::<D>::open(dir, spec, init)?;
+    let finished = session.learner.is_finished();
+    let done = session.learner.iterations_done();
+    log(&format!(
+        "reprise serve: {} in {}{}",
+        session.spec.config,
+        dir.display(),
+        if finished {
+            ", finished".to_string()
+        } else if done > 0 {
+            format!(", resuming at iteration {done}")
+        } else {
+            String::new()
+        }
+    ));
+    hello(
+        output,
+        &session.spec,
+        Some(session.learner.state()),
+        finished,
+    )?;
+    session.run(input, output, log)
+}
+
+/// Serve a run whose initial distribution `init` is known (a skill file, a transfer): `spec.shape`
+/// and `spec.dimension = D` must be set. Resumes the checkpoint in `dir` when there is one.
+///
+/// # Errors
+/// A folder of another run, an unreadable or edited checkpoint, an unwritable folder, or a broken
+/// output stream. Refused messages are not errors: they are answered and the server goes on.
+pub fn serve<const D: usize>(
+    dir: &Path,
+    spec: RunSpec,
+    init: &TransferInit<f64, D>,
+    input: &mut dyn BufRead,
+    output: &mut dyn Write,
+    log: &mut dyn FnMut(&str),
+) -> Result<Outcome> {
+    ensure!(
+        spec.dimension == Some(D) && spec.shape.is_some_and(|s| s.weights() == D),
+        "serve: the run's shape does not have {D} weights"
+    );
+    check_folder(dir, &spec)?;
+    start(dir, spec, Some(init), input, output, log)
+}
+
+/// Serve a run whose initial distribution the client sends (`init`), with `spec.source` =
+/// `client`. A folder that already holds the run resumes without `init`.
+///
+/// # Errors
+/// As [`serve`].
+pub fn serve_client_init(
+    dir: &Path,
+    spec: RunSpec,
+    input: &mut dyn BufRead,
+    output: &mut dyn Write,
+    log: &mut dyn FnMut(&str),
+) -> Result<Outcome> {
+    ensure!(
+        spec.client_init(),
+        "serve: the run's source is not `client`"
+    );
+    if let Some(old) = check_folder(dir, &spec)?
+        && let Some(d) = old.dimension
+        && dir.join("checkpoint.json").exists()
+    {
+        return match dispatch(d, dir, old, None, input, output, log)? {
+            Started::Ran(o) => Ok(o),
+            Started::Refused(e) => Err(e),
+        };
+    }
+    log(&format!(
+        "reprise serve: {} in {}, waiting for the client's init",
+        spec.config,
+        dir.display()
+    ));
+    hello(output, &spec, None, false)?;
+    let mut buf = Vec::new();
+    loop {
+        let Some(line) = read_line(input, &mut buf)? else {
+            return Ok(Outcome::EndOfInput);
+        };
+        let msg = match line.and_then(|l| {
+            if l.trim().is_empty() {
+                Ok(None)
+            } else {
+                parse(&l).map(Some)
+            }
+        }) {
+            Ok(Some(m)) => m,
+            Ok(None) => continue,
+            Err(e) => {
+                refuse(output, log, &e, None)?;
+                continue;
+            }
+        };
+        match msg {
+            ClientMsg::Init(init) => {
+                let full = match complete(&spec, &init) {
+                    Ok(full) => full,
+                    Err(e) => {
+                        refuse(output, log, &e, None)?;
+                        continue;
+                    }
+                };
+                match dispatch(init.mean.len(), dir, full, Some(&init), input, output, log)? {
+                    Started::Ran(o) => return Ok(o),
+                    Started::Refused(e) => refuse(output, log, &e, None)?,
+                }
+            }
+            ClientMsg::Stop => {
+                send(output, &ServerMsg::Stopped { pending: None })?;
+                return Ok(Outcome::Stopped);
+            }
+            ClientMsg::Ask | ClientMsg::Tell { .. } => refuse(
+                output,
+                log,
+                &anyhow!("no initial distribution yet: send init first"),
+                None,
+            )?,
+        }
+    }
+}
+
+/// The spec completed by the client's `init`, after checking the init's shapes.
+fn complete(spec: &RunSpec, init: &InitMsg) -> Result<RunSpec> {
+    let d = init.mean.len();
+    ensure!(
+        (1..=MAX_DIMENSION).contains(&d),
+        "init: `mean` has {d} entries; this server takes 1 to {MAX_DIMENSION} weights"
+    );
+    ensure!(
+        init.cov.len() == d,
+        "init: `cov` has {} rows, expected {d}",
+        init.cov.len()
+    );
+    for (r, row) in init.cov.iter().enumerate() {
+        ensure!(
+            row.len() == d,
+            "init: `cov[{r}]` has {} entries, expected {d}",
+            row.len()
+        );
+    }
+    init.shape.validate(d).context("init")?;
+    Ok(RunSpec {
+        shape: Some(init.shape),
+        dimension: Some(d),
+        ..spec.clone()
+    })
+}
+
+/// A client's init, after the pre-init loop handed it over.
+enum Started {
+    /// The learner refuses the init (asymmetric, not positive definite): answer it, wait for another.
+    Refused(anyhow::Error),
+    /// The run ran.
+    Ran(Outcome),
+}
+
+fn start_from_client<const D: usize>(
+    dir: &Path,
+    spec: RunSpec,
+    init: Option<&InitMsg>,
+    input: &mut dyn BufRead,
+    output: &mut dyn Write,
+    log: &mut dyn FnMut(&str),
+) -> Result<Started> {
+    let Some(init) = init else {
+        return start::<D>(dir, spec, None, input, output, log).map(Started::Ran);
+    };
+    let typed = TransferInit {
+        mean: SVector::<f64, D>::from_iterator(init.mean.iter().copied()),
+        cov: SMatrix::<f64, D, D>::from_fn(|r, c| init.cov[r][c]),
+    };
+    if let Err(e) = Learner::new(&typed, spec.config, "") {
+        return Ok(Started::Refused(e.context("init")));
+    }
+    let mut session = Session::<D>::open(dir, spec, Some(&typed))?;
+    log(&format!(
+        "reprise serve: init of {D} weights accepted; {} in {}",
+        session.spec.config,
+        dir.display()
+    ));
+    // the reply to init: the pending ask
+    match session.handle(ClientMsg::Init(init.clone()), output) {
+        Ok(Next::Finish(o)) => return Ok(Started::Ran(o)),
+        Ok(Next::Continue) => {}
+        Err(e) => refuse(output, log, &e, session.pending())?,
+    }
+    session.run(input, output, log).map(Started::Ran)
+}
+
+macro_rules! dimensions {
+    ($d:expr, $f:ident, $args:tt, [$($n:literal)*]) => {
+        match $d {
+            $($n => $f::<$n> $args,)*
+            d => Err(anyhow!("{d} weights: this server takes 1 to {MAX_DIMENSION}")),
+        }
+    };
+}
+
+fn dispatch(
+    d: usize,
+    dir: &Path,
+    spec: RunSpec,
+    init: Option<&InitMsg>,
+    input: &mut dyn BufRead,
+    output: &mut dyn Write,
+    log: &mut dyn FnMut(&str),
+) -> Result<Started> {
+    dimensions!(
+        d,
+        start_from_client,
+        (dir, spec, init, input, output, log),
+        [1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32
+         33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62
+         63 64]
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_tokens_are_quoted_outside_strings_only() {
+        assert_eq!(
+            quote_non_finite(r#"{"a":[NaN,-Infinity,Infinity],"b":"NaN \"Infinity\""}"#),
+            r#"{"a":["NaN","-Infinity","Infinity"],"b":"NaN \"Infinity\""}"#
+        );
+        assert!(matches!(
+            quote_non_finite("[1]"),
+            std::borrow::Cow::Borrowed(_)
+        ));
+    }
+
+    #[test]
+    fn a_tell_parses_bit_exactly() {
+        let x = 0.1f64 + 0.2;
+        let line = format!(
+            r#"{{"type":"tell","iteration":3,"returns":[{x},-1e-300],"mean_return":-2,"failed":1}}"#
+        );
+        let ClientMsg::Tell { tell, descriptor } = parse(&line).unwrap() else {
+            panic!("not a tell");
+        };
+        assert_eq!(tell.returns, vec![x, -1e-300]);
+        assert_eq!(
+            (tell.iteration, tell.mean_return, tell.failed),
+            (3, -2.0, 1)
+        );
+        assert!(descriptor.is_none());
+    }
+
+    #[test]
+    fn each_malformed_message_is_named() {
+        let err = |l: &str| format!("{:#}", parse(l).unwrap_err());
+        assert!(err("{").contains("not valid JSON"));
+        assert!(err("3").contains("not a JSON object"));
+        assert!(err(r#"{"type":7}"#).contains("`type` is not a string"));
+        assert!(err(r#"{"type":"tel"}"#).contains("unknown message type \"tel\""));
+        assert!(err(r#"{"type":"ask","x":1}"#).contains("unknown field `x`"));
+        assert!(err(r#"{"type":"tell","returns":[]}"#).contains("no field `iteration`"));
+        assert!(
+            err(
+                r#"{"type":"tell","iteration":0,"returns":[1],"mean_return":0,"descriptor":[[0]]}"#
+            )
+            .contains("`descriptor[0]` is not a point")
+        );
+        assert!(
+            err(r#"{"type":"init","mean":[0],"cov":[[Infinity]],"joints":1,"basis_per_joint":2,"duration_s":1}"#)
+                .contains("`cov[0][0]` is inf")
+        );
+    }
+}

@@ -1,0 +1,509 @@
+//! `reprise serve`, the ask/tell protocol, end to end: the Python client with its toy objective,
+//! resuming after either side went away (with the same samples, to the same result), every kind of
+//! bad message refused by name without losing anything, and a pusher run driven from outside that
+//! equals `reprise learn` bit for bit.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
+use reprise_sim::HostWeights;
+use reprise_sim::eval::experiment::SimObjective;
+use reprise_sim::io::skill_shapes;
+use reprise_sim::learn::episodic::Objective;
+use reprise_sim::sim::dataset::{self, Dataset};
+use serde_json::{Value, json};
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+
+fn reprise() -> &'static str {
+    env!("CARGO_BIN_EXE_reprise")
+}
+
+fn client_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../clients/python")
+}
+
+/// `python3`, or a failure that says what is missing.
+fn python3() -> Command {
+    let ok = Command::new("python3")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        ok,
+        "python3 is needed to test the Python client (clients/python): install it (Debian: apt-get install python3)"
+    );
+    Command::new("python3")
+}
+
+fn toy(out: &Path, extra: &[&str]) -> String {
+    let o = python3()
+        .arg(client_dir().join("toy_via_point.py"))
+        .args(["--reprise", reprise(), "--out", out.to_str().unwrap()])
+        .args(extra)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "toy_via_point.py failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    stdout
+}
+
+fn returns_of(stdout: &str) -> (f64, f64) {
+    // "return of the initial mean X, of the learned mean Y; skill in ..."
+    let num = |after: &str| -> f64 {
+        let rest = &stdout[stdout.find(after).unwrap() + after.len()..];
+        rest.split([',', ';'])
+            .next()
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap()
+    };
+    (num("initial mean "), num("learned mean "))
+}
+
+#[test]
+fn the_python_client_learns_the_toy_via_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let (start, learned) = returns_of(&toy(dir.path(), &[]));
+    assert!(
+        learned > 0.5 * start,
+        "the toy did not improve: {start} -> {learned}"
+    );
+    // the skill file of the client's shape, with the client's descriptor (5 hand points)
+    let (_, skill) = skill_shapes::load::<2, 4, 8, 5>(&dir.path().join("skill.json")).unwrap();
+    assert!(skill.descriptor.iter().flatten().all(|v| v.is_finite()));
+    let curve = std::fs::read_to_string(dir.path().join("curve.csv")).unwrap();
+    assert_eq!(curve.lines().count(), 41);
+}
+
+#[test]
+fn the_python_client_resumes_where_it_stopped() {
+    let whole = tempfile::tempdir().unwrap();
+    toy(whole.path(), &["--iterations", "12"]);
+    let parts = tempfile::tempdir().unwrap();
+    let out = toy(parts.path(), &["--iterations", "12", "--stop-after", "5"]);
+    assert!(out.contains("stopped after 5 tells"), "{out}");
+    assert!(!parts.path().join("skill.json").exists());
+    toy(parts.path(), &["--iterations", "12", "--stop-after", "0"]);
+    toy(parts.path(), &["--iterations", "12"]);
+    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
+        assert_eq!(
+            std::fs::read(whole.path().join(f)).unwrap(),
+            std::fs::read(parts.path().join(f)).unwrap(),
+            "{f} differs between the whole and the resumed run"
+        );
+    }
+}
+
+/// A `reprise serve` driven line by line.
+struct Driver {
+    child: Child,
+    stdin: ChildStdin,
+    stdout: BufReader<ChildStdout>,
+    hello: Value,
+}
+
+impl Driver {
+    fn start(args: &[&str]) -> Self {
+        let mut child = Command::new(reprise())
+            .arg("serve")
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let stdin = child.stdin.take().unwrap();
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let hello = read(&mut stdout);
+        assert_eq!(hello["type"], "hello", "{hello}");
+        Self {
+            child,
+            stdin,
+            stdout,
+            hello,
+        }
+    }
+
+    fn send(&mut self, line: &str) -> Value {
+        writeln!(self.stdin, "{line}").unwrap();
+        self.stdin.flush().unwrap();
+        read(&mut self.stdout)
+    }
+
+    fn refused(&mut self, line: &str, needle: &str) {
+        let r = self.send(line);
+        assert_eq!(r["type"], "error", "{line} was not refused: {r}");
+        let m = r["message"].as_str().unwrap();
+        assert!(m.contains(needle), "{line}: {m:?} does not say {needle:?}");
+    }
+
+    fn kill(mut self) {
+        self.child.kill().unwrap();
+        self.child.wait().unwrap();
+    }
+
+    fn finish(mut self) {
+        drop(self.stdin);
+        assert!(self.child.wait().unwrap().success());
+    }
+}
+
+fn read(stdout: &mut BufReader<ChildStdout>) -> Value {
+    let mut line = String::new();
+    stdout.read_line(&mut line).unwrap();
+    serde_json::from_str(&line).unwrap_or_else(|e| panic!("{e}: {line:?}"))
+}
+
+fn f(w: &[f64]) -> f64 {
+    -w.iter()
+        .enumerate()
+        .map(|(i, x)| (x - 0.1 * i as f64).powi(2))
+        .sum::<f64>()
+}
+
+/// The tell of an ask under `f`.
+fn answer(ask: &Value) -> String {
+    let returns: Vec<f64> = ask["samples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let w: Vec<f64> = serde_json::from_value(s.clone()).unwrap();
+            f(&w)
+        })
+        .collect();
+    let mean: Vec<f64> = serde_json::from_value(ask["mean"].clone()).unwrap();
+    json!({"type": "tell", "iteration": ask["iteration"], "returns": returns, "mean_return": f(&mean)})
+        .to_string()
+}
+
+const INIT: &str = r#"{"type":"init","mean":[0,0,0],"cov":[[0.5,0,0],[0,0.5,0],[0,0,0.5]],"joints":1,"basis_per_joint":3,"duration_s":2}"#;
+
+fn args(out: &Path) -> Vec<String> {
+    [
+        "--out",
+        out.to_str().unwrap(),
+        "--client-init",
+        "--iterations",
+        "6",
+        "--samples",
+        "5",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+fn start(out: &Path) -> Driver {
+    let a = args(out);
+    Driver::start(&a.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+/// Tell until done; returns the done message.
+fn run_to_done(d: &mut Driver, mut msg: Value) -> Value {
+    while msg["type"] == "ask" {
+        msg = d.send(&answer(&msg));
+    }
+    assert_eq!(msg["type"], "done", "{msg}");
+    msg
+}
+
+fn uninterrupted() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let mut d = start(dir.path());
+    let first = d.send(INIT);
+    run_to_done(&mut d, first);
+    d.finish();
+    dir
+}
+
+#[test]
+fn every_bad_message_is_refused_by_name_and_nothing_is_lost() {
+    let whole = uninterrupted();
+    let dir = tempfile::tempdir().unwrap();
+    let mut d = start(dir.path());
+    assert_eq!(d.hello["needs_init"], true);
+    d.refused(r#"{"type":"ask"}"#, "send init first");
+    d.refused(r#"{"type":"init","mean":[0,0],"cov":[[1,0],[0,1]],"joints":1,"basis_per_joint":3,"duration_s":2}"#, "1 x 3 = 3 but there are 2 weights");
+    d.refused(r#"{"type":"init","mean":[0,0,0],"cov":[[1,2,0],[2,1,0],[0,0,1]],"joints":1,"basis_per_joint":3,"duration_s":2}"#, "not positive definite");
+    d.refused(r#"{"type":"init","mean":[0,0,0],"cov":[[1,0,0],[0.5,1,0],[0,0,1]],"joints":1,"basis_per_joint":3,"duration_s":2}"#, "not symmetric");
+    d.refused(r#"{"type":"init","mean":[0,NaN,0],"cov":[[1,0,0],[0,1,0],[0,0,1]],"joints":1,"basis_per_joint":3,"duration_s":2}"#, "`mean[1]` is NaN");
+    let ask = d.send(INIT);
+    assert_eq!(ask["type"], "ask");
+    assert_eq!(ask["iteration"], 0);
+    let good = answer(&ask);
+    let mut v: Value = serde_json::from_str(&good).unwrap();
+    let with = |f: &dyn Fn(&mut Value)| {
+        let mut w = v.clone();
+        f(&mut w);
+        w.to_string()
+    };
+    d.refused("{\"type\":\"tell\",", "not valid JSON");
+    d.refused("[1, 2]", "not a JSON object");
+    d.refused(r#"{"iteration":0}"#, "no field `type`");
+    d.refused(r#"{"type":"returns"}"#, "unknown message type \"returns\"");
+    d.refused(
+        &with(&|w| w["returns"].as_array_mut().unwrap().truncate(4)),
+        "4 returns for 5 samples",
+    );
+    d.refused(
+        &with(&|w| w["returns"].as_array_mut().unwrap().push(json!(0.0))),
+        "6 returns for 5 samples",
+    );
+    d.refused(
+        &with(&|w| w["returns"][0] = json!("__NAN__")).replace("\"__NAN__\"", "NaN"),
+        "returns[0] is NaN",
+    );
+    // Python writes Infinity / -Infinity for non-finite floats
+    let inf = with(&|w| w["returns"][3] = json!("__INF__")).replace("\"__INF__\"", "-Infinity");
+    d.refused(&inf, "returns[3] is -inf");
+    d.refused(
+        &with(&|w| w["mean_return"] = json!("__X__")).replace("\"__X__\"", "Infinity"),
+        "the return of the mean is inf",
+    );
+    d.refused(
+        &with(&|w| w["returns"][2] = json!("high")),
+        "`returns[2]` is not a number",
+    );
+    d.refused(
+        &with(&|w| w["iteration"] = json!(1)),
+        "returns for iteration 1, but iteration 0 is pending",
+    );
+    d.refused(
+        &with(&|w| w["iteration"] = json!(-1)),
+        "`iteration` is not a non-negative integer",
+    );
+    d.refused(
+        &with(&|w| w["mean_retrun"] = json!(0)),
+        "unknown field `mean_retrun`",
+    );
+    d.refused(
+        &with(&|w| w["descriptor"] = json!([[0, 0]])),
+        "a descriptor belongs to the final tell",
+    );
+    d.refused(
+        &with(&|w| w["failed"] = json!(7)),
+        "7 failed evaluations of 6",
+    );
+    d.refused(
+        r#"{"type":"init","mean":[1,0,0],"cov":[[0.5,0,0],[0,0.5,0],[0,0,0.5]],"joints":1,"basis_per_joint":3,"duration_s":2}"#,
+        "another initial distribution",
+    );
+    // blank lines are skipped; the pending ask is unchanged by all of the above
+    assert_eq!(d.send(&format!("\n{}", r#"{"type":"ask"}"#)), ask);
+    v["failed"] = json!(1);
+    let next = d.send(&v.to_string());
+    assert_eq!(next["iteration"], 1);
+    // the run goes on to the very result of a run without bad messages (but the failure count)
+    let done = run_to_done(&mut d, next);
+    d.finish();
+    let done_whole: Value = serde_json::from_str(
+        &std::fs::read_to_string(whole.path().join("checkpoint.json")).unwrap(),
+    )
+    .unwrap();
+    let mine: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("checkpoint.json")).unwrap())
+            .unwrap();
+    assert_eq!(mine["records"][0]["failed"], 1);
+    assert_eq!(mine["mean"], done_whole["mean"]);
+    assert_eq!(mine["cov"], done_whole["cov"]);
+    assert_eq!(done["final_return"], json!(mine["final_reward"]));
+}
+
+#[test]
+fn a_restarted_server_resumes_and_asks_the_same_samples() {
+    let whole = uninterrupted();
+    let dir = tempfile::tempdir().unwrap();
+    let mut d = start(dir.path());
+    let mut msg = d.send(INIT);
+    for _ in 0..2 {
+        msg = d.send(&answer(&msg));
+    }
+    assert_eq!(msg["iteration"], 2);
+    // the server dies (SIGKILL) while the client evaluates iteration 2
+    d.kill();
+    let mut d = start(dir.path());
+    assert_eq!(d.hello["needs_init"], false);
+    assert_eq!(d.hello["iterations_done"], 2);
+    // the client, restarted too, re-asks: the same samples, bit for bit
+    assert_eq!(d.send(r#"{"type":"ask"}"#), msg);
+    // a client that always sends its init first gets the pending ask as well
+    assert_eq!(d.send(INIT), msg);
+    // ... and one that kept its returns tells them straight away
+    let next = d.send(&answer(&msg));
+    d.kill();
+    let mut d = start(dir.path());
+    assert_eq!(d.send(r#"{"type":"ask"}"#), next);
+    run_to_done(&mut d, next);
+    d.finish();
+    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
+        assert_eq!(
+            std::fs::read(whole.path().join(f)).unwrap(),
+            std::fs::read(dir.path().join(f)).unwrap(),
+            "{f} differs between the whole and the restarted run"
+        );
+    }
+    // a finished run answers done; other arguments on its folder are refused
+    let mut d = start(dir.path());
+    assert_eq!(d.hello["finished"], true);
+    assert_eq!(d.send(r#"{"type":"ask"}"#)["type"], "done");
+    d.finish();
+    let o = Command::new(reprise())
+        .args([
+            "serve",
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--client-init",
+            "--iterations",
+            "7",
+            "--samples",
+            "5",
+        ])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("differ from these arguments"));
+}
+
+/// The pusher objective, evaluated by an outside client (this test) on the samples it is sent.
+fn pusher_client(out: &Path, init_args: &[&str]) -> Value {
+    let mut a = vec![
+        "--out",
+        out.to_str().unwrap(),
+        "--iterations",
+        "2",
+        "--samples",
+        "6",
+    ];
+    a.extend_from_slice(init_args);
+    let mut d = Driver::start(&a);
+    assert_eq!(d.hello["needs_init"], false);
+    assert_eq!(d.hello["dimension"], 18);
+    let objective = SimObjective::new(
+        Dataset::A,
+        dataset::library_ref(Dataset::A).unwrap()[2].descriptor,
+    );
+    let mut msg = d.send(r#"{"type":"ask"}"#);
+    while msg["type"] == "ask" {
+        let ws: Vec<HostWeights> = msg["samples"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .chain([&msg["mean"]])
+            .map(|s| {
+                let v: Vec<f64> = serde_json::from_value(s.clone()).unwrap();
+                HostWeights::from_iterator(v)
+            })
+            .collect();
+        let outcomes = objective.evaluate(&ws);
+        let (mean, samples) = outcomes.split_last().unwrap();
+        let mut tell = json!({
+            "type": "tell",
+            "iteration": msg["iteration"],
+            "returns": samples.iter().map(|o| -o.cost).collect::<Vec<_>>(),
+            "mean_return": -mean.cost,
+            "failed": outcomes.iter().filter(|o| o.failed).count(),
+        });
+        if msg["final"] == true {
+            let last = objective.scene().rollout(ws.last().unwrap());
+            tell["descriptor"] = json!(last.descriptor().to_vec());
+        }
+        msg = d.send(&tell.to_string());
+    }
+    d.finish();
+    msg
+}
+
+#[test]
+fn a_pusher_run_driven_from_outside_equals_reprise_learn() {
+    let learned = tempfile::tempdir().unwrap();
+    let o = Command::new(reprise())
+        .args([
+            "learn",
+            "--dataset",
+            "A",
+            "--target",
+            "3",
+            "--init",
+            "full",
+            "--k",
+            "2",
+        ])
+        .args([
+            "--iterations",
+            "2",
+            "--samples",
+            "6",
+            "--out",
+            learned.path().to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let served = tempfile::tempdir().unwrap();
+    let done = pusher_client(
+        served.path(),
+        &[
+            "--dataset",
+            "A",
+            "--target",
+            "3",
+            "--init",
+            "full",
+            "--k",
+            "2",
+        ],
+    );
+    assert_eq!(done["type"], "done");
+    // the same samples, returns and updates: curve.csv byte for byte
+    assert_eq!(
+        std::fs::read(learned.path().join("curve.csv")).unwrap(),
+        std::fs::read(served.path().join("curve.csv")).unwrap()
+    );
+    // the same skill but for its name
+    let skill = |d: &Path| -> Value {
+        let mut v: Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("skill.json")).unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("name");
+        v.as_object_mut().unwrap().remove("checksum");
+        v
+    };
+    assert!(
+        skill(learned.path()) == skill(served.path()),
+        "skill.json of learn and serve differ beyond the name"
+    );
+    // and the skill loads as a pusher skill, so `reprise export` takes it
+    let (_, s) =
+        reprise_sim::io::skill_file::SkillFile::load(&served.path().join("skill.json")).unwrap();
+    assert!(s.promp.mean().iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn a_skill_file_starts_a_served_run() {
+    let lib = tempfile::tempdir().unwrap();
+    let path = lib.path().join("a5.json");
+    let skill = &dataset::library_ref(Dataset::A).unwrap()[4];
+    reprise_sim::io::skill_file::SkillFile::from_skill("A-5", skill)
+        .save(&path)
+        .unwrap();
+    let served = tempfile::tempdir().unwrap();
+    let done = pusher_client(
+        served.path(),
+        &["--skill", path.to_str().unwrap(), "--scale", "0.2"],
+    );
+    assert_eq!(done["type"], "done");
+    let spec = std::fs::read_to_string(served.path().join("serve.json")).unwrap();
+    assert!(spec.contains("full transfer s = 0.2"), "{spec}");
+    // the learned skill started from A-5's mean
+    let ck: Value = serde_json::from_str(
+        &std::fs::read_to_string(served.path().join("checkpoint.json")).unwrap(),
+    )
+    .unwrap();
+    let init: Vec<f64> = serde_json::from_value(ck["init_mean"].clone()).unwrap();
+    assert_eq!(init, skill.promp.mean().iter().copied().collect::<Vec<_>>());
+}
