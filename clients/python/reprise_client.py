@@ -13,17 +13,52 @@ every message answered by exactly one reply (see docs/api.md for the reference a
 
 ``learn`` is resumable: run it again with the same command after either side stopped, and it
 continues at the pending iteration with the same samples. Floats travel as JSON numbers, which
-Python and Reprise both read back bit-exactly.
+Python and Reprise both read back bit-exactly, or, with ``reprise serve --encoding base64``, as
+base64 of their little-endian bytes (exact too, and much faster to decode in Python).
 """
 
 from __future__ import annotations
 
+import base64
+import binascii
 import json
 import subprocess
+import sys
+from array import array
 from typing import Callable, Optional, Sequence
 
 PROTOCOL = "reprise-asktell"
 VERSION = 1
+
+
+def decode_f64(text: str) -> array:
+    """The base64 of little-endian f64 values (``reprise serve --encoding base64``) as an array."""
+    a = array("d")
+    a.frombytes(binascii.a2b_base64(text, strict_mode=True))
+    if sys.byteorder != "little":
+        a.byteswap()
+    return a
+
+
+def encode_f64(values: Sequence[float]) -> str:
+    """Little-endian f64 values as base64 (what ``tell`` takes as ``returns``, too)."""
+    a = array("d", values)
+    if sys.byteorder != "little":
+        a.byteswap()
+    return base64.b64encode(a.tobytes()).decode("ascii")
+
+
+def vectors(ask: dict) -> tuple:
+    """An ask's samples (a list of sequences of floats) and mean (a sequence), whatever the
+    encoding: lists for numbers, ``array('d')`` for base64."""
+    mean = ask["mean"]
+    samples = ask["samples"]
+    if isinstance(mean, str):
+        mean = decode_f64(mean)
+        flat = decode_f64(samples)
+        d = len(mean)
+        samples = [flat[i:i + d] for i in range(0, len(flat), d)]
+    return samples, mean
 
 
 class ProtocolError(RuntimeError):
@@ -96,12 +131,13 @@ class Server:
         mean_return: float,
         failed: int = 0,
         descriptor: Optional[Sequence[Sequence[float]]] = None,
+        binary: bool = False,
     ) -> dict:
-        """Tell an ask's returns; the reply is the next ask or ``done``."""
+        """Tell an ask's returns (as base64 with ``binary``); the reply is the next ask or ``done``."""
         msg = {
             "type": "tell",
             "iteration": iteration,
-            "returns": list(returns),
+            "returns": encode_f64(returns) if binary else list(returns),
             "mean_return": mean_return,
         }
         if failed:
@@ -135,7 +171,8 @@ def learn(
 ) -> Optional[dict]:
     """Run the learning loop against a ``reprise serve`` started with ``command``.
 
-    ``objective(weights) -> float`` is the return of one weight vector (higher is better).
+    ``objective(weights) -> float`` is the return of one weight vector (a sequence of floats;
+    higher is better).
     ``init`` (the fields of an ``init`` message) is sent when the server needs one.
     ``descriptor(mean)`` gives the task descriptor sent with the final tell, if any.
     ``max_tells`` stops after that many tells (as a client that goes away would); then ``None``
@@ -155,11 +192,12 @@ def learn(
                 return None
             if on_ask is not None:
                 on_ask(msg)
-            returns = [objective(x) for x in msg["samples"]]
-            mean_return = objective(msg["mean"])
-            final = msg["final"]
-            d = descriptor(msg["mean"]) if final and descriptor is not None else None
-            msg = server.tell(msg["iteration"], returns, mean_return, descriptor=d)
+            samples, mean = vectors(msg)
+            returns = [objective(x) for x in samples]
+            mean_return = objective(mean)
+            d = descriptor(mean) if msg["final"] and descriptor is not None else None
+            binary = server.hello.get("encoding") == "base64"
+            msg = server.tell(msg["iteration"], returns, mean_return, descriptor=d, binary=binary)
             tells += 1
         if msg["type"] != "done":
             raise ProtocolError(f"expected ask or done, got {msg!r}")

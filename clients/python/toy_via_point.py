@@ -76,12 +76,13 @@ def main() -> int:
     ap.add_argument("--iterations", type=int, default=40)
     ap.add_argument("--samples", type=int, default=20)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--encoding", default="numbers", choices=["numbers", "base64"])
     ap.add_argument("--stop-after", type=int, default=None,
                     help="go away after this many tells (run again to resume)")
     a = ap.parse_args()
     command = [a.reprise, "serve", "--out", a.out, "--client-init",
                "--iterations", str(a.iterations), "--samples", str(a.samples),
-               "--seed", str(a.seed)]
+               "--seed", str(a.seed), "--encoding", a.encoding]
     done = learn(command, objective, init=init(), descriptor=hand_path, max_tells=a.stop_after)
     if done is None:
         print(f"stopped after {a.stop_after} tells; run again to resume")

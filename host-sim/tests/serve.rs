@@ -99,6 +99,21 @@ fn the_python_client_resumes_where_it_stopped() {
     }
 }
 
+#[test]
+fn base64_vectors_give_the_very_same_run() {
+    let numbers = tempfile::tempdir().unwrap();
+    toy(numbers.path(), &["--iterations", "8"]);
+    let b64 = tempfile::tempdir().unwrap();
+    toy(b64.path(), &["--iterations", "8", "--encoding", "base64"]);
+    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
+        assert_eq!(
+            std::fs::read(numbers.path().join(f)).unwrap(),
+            std::fs::read(b64.path().join(f)).unwrap(),
+            "{f} differs between the encodings"
+        );
+    }
+}
+
 /// A `reprise serve` driven line by line.
 struct Driver {
     child: Child,
@@ -288,6 +303,22 @@ fn every_bad_message_is_refused_by_name_and_nothing_is_lost() {
     d.refused(
         &with(&|w| w["failed"] = json!(7)),
         "7 failed evaluations of 6",
+    );
+    // returns as base64 of little-endian f64: a NaN is named by its index, bad base64 refused
+    let b64 = |xs: &[f64]| reprise_sim::io::base64::encode_f64(xs.iter().copied());
+    let mut rs: Vec<f64> = serde_json::from_value(v["returns"].clone()).unwrap();
+    rs[4] = f64::NAN;
+    d.refused(
+        &with(&|w| w["returns"] = json!(b64(&rs))),
+        "returns[4] is NaN",
+    );
+    d.refused(
+        &with(&|w| w["returns"] = json!(b64(&rs[..3]))),
+        "3 returns for 5 samples",
+    );
+    d.refused(
+        &with(&|w| w["returns"] = json!("AAAA*AAA")),
+        "`returns`: base64",
     );
     d.refused(
         r#"{"type":"init","mean":[1,0,0],"cov":[[0.5,0,0],[0,0.5,0],[0,0,0.5]],"joints":1,"basis_per_joint":3,"duration_s":2}"#,

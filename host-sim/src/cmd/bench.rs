@@ -1,4 +1,5 @@
-//! `reprise bench rollout`: the speed of the simulation.
+//! `reprise bench rollout`: the speed of the simulation; `reprise bench learner`: the learner's own
+//! cost per sample.
 //!
 //! For each dataset (both, or `--dataset`), runs a fixed batch of [`BATCH`] rollouts of a library
 //! skill (task 1 of the dataset: its mean and perturbations `mu + 0.02 xi`, seeded), first one at a
@@ -8,6 +9,8 @@
 //! the sequential ones and prints, with `--json`, one JSON object as its last line: the fields of
 //! the first dataset at the top level and every dataset's under `datasets`.
 
+use crate::HostWeights;
+use crate::learn::{Config, Learner, Tell};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::rollout::{Fnv, Scene};
 use anyhow::{Context, Result, bail};
@@ -30,6 +33,22 @@ pub struct Args {
 enum What {
     /// Time 1250-tick rollouts: single-thread median and parallel throughput.
     Rollout(RolloutArgs),
+    /// Time the learner alone (ask, tell, checkpoint) on the pusher's 18 weights, with an objective
+    /// that returns at once: the in-process baseline of the protocol's overhead.
+    Learner(LearnerArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct LearnerArgs {
+    /// Iterations.
+    #[arg(long, default_value_t = 100)]
+    iterations: usize,
+    /// Samples per iteration.
+    #[arg(long, default_value_t = 60)]
+    samples: usize,
+    /// Print a JSON object as the last line.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -56,7 +75,77 @@ struct RolloutArgs {
 pub fn run(args: Args) -> Result<()> {
     match args.what {
         What::Rollout(a) => rollout(a),
+        What::Learner(a) => learner(&a),
     }
+}
+
+/// Microseconds per evaluated weight vector (the `S` samples and the mean of each iteration) of the
+/// ask/tell loop with the return `-w_0^2`, with a checkpoint after every tell when `checkpoint` is
+/// given (as `reprise learn` and `reprise serve` do).
+fn learner_loop(args: &LearnerArgs, checkpoint: Option<&std::path::Path>) -> Result<f64> {
+    let init = reprise_core::TransferInit {
+        mean: HostWeights::zeros(),
+        cov: nalgebra::SMatrix::identity() * 0.25,
+    };
+    let config = Config {
+        iterations: args.iterations,
+        samples: args.samples,
+        epsilon: 0.5,
+        floor: 1e-8,
+        seed: 1,
+    };
+    let f = |w: &HostWeights| -w[0] * w[0];
+    let t0 = Instant::now();
+    let mut learner = Learner::new(&init, config, "bench")?;
+    while let Some(ask) = learner.ask()? {
+        learner.tell(&Tell {
+            iteration: ask.iteration,
+            returns: ask.samples.iter().map(f).collect(),
+            mean_return: f(&ask.mean),
+            failed: 0,
+        })?;
+        if let Some(p) = checkpoint {
+            learner.save(p)?;
+        }
+    }
+    let evaluations = args.iterations * (args.samples + 1) + 1;
+    Ok(t0.elapsed().as_secs_f64() * 1e6 / evaluations as f64)
+}
+
+fn learner(args: &LearnerArgs) -> Result<()> {
+    if args.iterations == 0 || args.samples < 2 {
+        bail!("bench learner needs --iterations >= 1 and --samples >= 2");
+    }
+    let dir = tempfile::tempdir().context("cannot make a temporary folder")?;
+    let ck = dir.path().join("checkpoint.json");
+    // best of ROUNDS: the machine is shared
+    let mut with = f64::INFINITY;
+    let mut without = f64::INFINITY;
+    for _ in 0..ROUNDS {
+        without = without.min(learner_loop(args, None)?);
+        with = with.min(learner_loop(args, Some(&ck))?);
+    }
+    println!(
+        "learner on {} weights, {} iterations of {} samples: {without:.2} us per sample, \
+         {with:.2} us with a checkpoint after every tell",
+        crate::WEIGHTS,
+        args.iterations,
+        args.samples
+    );
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "weights": crate::WEIGHTS,
+                "iterations": args.iterations,
+                "samples": args.samples,
+                "us_per_sample": without,
+                "us_per_sample_checkpointed": with,
+                "load_average_1m": load_average(),
+            })
+        );
+    }
+    Ok(())
 }
 
 fn rollout(args: RolloutArgs) -> Result<()> {

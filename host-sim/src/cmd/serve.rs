@@ -3,7 +3,7 @@
 //! transcript).
 //!
 //! ```text
-//! reprise serve --out DIR [--iterations I] [--samples S] [--epsilon E] [--seed X]
+//! reprise serve --out DIR [--iterations I] [--samples S] [--epsilon E] [--seed X] [--encoding numbers|base64]
 //!               ( --skill SKILL.json [--scale s]
 //!               | --dataset A|B --target N --init baseline|partial|full [--k K] [--library ...] [--scale s]
 //!               | --client-init )
@@ -21,7 +21,7 @@ use crate::eval::experiment::{self, Defaults, Init, REPS_FLOOR, Setup};
 use crate::io::skill_file::SkillFile;
 use crate::io::skill_shapes::Shape;
 use crate::learn::Config;
-use crate::learn::protocol::{self, Outcome, PROTOCOL, RunSpec, VERSION};
+use crate::learn::protocol::{self, Encoding, Outcome, PROTOCOL, RunSpec, VERSION, Wire};
 use crate::sim::dataset::{self, Dataset};
 use crate::{BASIS, DESCRIPTOR_POINTS, HostLibrary, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, ensure};
@@ -76,6 +76,10 @@ pub struct Args {
     /// The client sends the initial distribution and the skill's shape (`init` message).
     #[arg(long)]
     pub client_init: bool,
+    /// How `ask` carries samples and mean: JSON numbers, or base64 of little-endian f64 (faster
+    /// for a Python client to decode).
+    #[arg(long, default_value = "numbers")]
+    pub encoding: Encoding,
 }
 
 fn spec(config: Config, source: String, name: String) -> RunSpec {
@@ -212,11 +216,17 @@ pub fn run(args: Args) -> Result<()> {
     let stdout = std::io::stdout();
     let mut output = std::io::BufWriter::new(stdout.lock());
     let mut log = |line: &str| eprintln!("{line}");
+    let mut wire = Wire {
+        input: &mut input,
+        output: &mut output,
+        log: &mut log,
+        encoding: args.encoding,
+    };
     let outcome = if args.client_init {
         let config = args.config(args.epsilon.unwrap_or(0.5))?;
         let s = spec(config, "client".into(), "served (client init)".into());
         experiment::prepare_dir(&args.out)?;
-        protocol::serve_client_init(&args.out, s, &mut input, &mut output, &mut log)?
+        protocol::serve_client_init(&args.out, s, &mut wire)?
     } else {
         let (s, init) = match (&args.skill, args.dataset) {
             (Some(path), _) => args.run_of_skill(path)?,
@@ -224,7 +234,7 @@ pub fn run(args: Args) -> Result<()> {
             (None, None) => anyhow::bail!("give --skill, --dataset or --client-init"),
         };
         experiment::prepare_dir(&args.out)?;
-        protocol::serve(&args.out, s, &init, &mut input, &mut output, &mut log)?
+        protocol::serve(&args.out, s, &init, &mut wire)?
     };
     match outcome {
         Outcome::Done {

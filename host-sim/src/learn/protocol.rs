@@ -34,6 +34,7 @@
 //! **May use:** [`crate::learn`] (the learner, its state), [`crate::io`] (atomic writes, skill files of
 //! any shape), `serde_json`.
 
+use crate::io::base64;
 use crate::io::skill_shapes::{self, Shape};
 use crate::learn::checkpoint::State;
 use crate::learn::episodic::curve_csv;
@@ -45,6 +46,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// The `protocol` field of `hello` and `serve.json`.
 pub const PROTOCOL: &str = "reprise-asktell";
@@ -135,13 +137,14 @@ enum ServerMsg<'a> {
         iterations: usize,
         iterations_done: usize,
         finished: bool,
+        encoding: Encoding,
     },
     Ask {
         iteration: usize,
         #[serde(rename = "final")]
         is_final: bool,
-        samples: Vec<&'a [f64]>,
-        mean: &'a [f64],
+        samples: Vectors<'a>,
+        mean: Vectors<'a>,
     },
     Done {
         iterations: usize,
@@ -149,6 +152,7 @@ enum ServerMsg<'a> {
         final_return: Option<f64>,
         skill: String,
         checkpoint: String,
+        timing: TimingMsg,
     },
     Stopped {
         pending: Option<usize>,
@@ -312,11 +316,14 @@ fn parse(line: &str) -> Result<ClientMsg> {
                     "descriptor",
                 ],
             )?;
-            let returns = array(field(m, "tell", "returns")?, "returns")?
-                .iter()
-                .enumerate()
-                .map(|(i, r)| number(r, &format!("returns[{i}]")))
-                .collect::<Result<Vec<f64>>>()?;
+            let returns = match field(m, "tell", "returns")? {
+                Value::String(b) => base64::decode_f64(b).context("`returns`")?,
+                r => array(r, "returns")?
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| number(r, &format!("returns[{i}]")))
+                    .collect::<Result<Vec<f64>>>()?,
+            };
             let tell = Tell {
                 iteration: count(field(m, "tell", "iteration")?, "iteration")?,
                 returns,
@@ -376,37 +383,79 @@ fn parse(line: &str) -> Result<ClientMsg> {
 // ---------------------------------------------------------------------------------------------
 // Transport
 
-/// One line of input: `Ok(None)` at the end, `Err` for a line that cannot be a message (too long,
-/// not UTF-8), which is skipped.
-fn read_line(input: &mut dyn BufRead, buf: &mut Vec<u8>) -> Result<Option<Result<String>>> {
-    buf.clear();
-    let n = std::io::Read::take(&mut *input, MAX_LINE_BYTES as u64 + 1)
-        .read_until(b'\n', buf)
-        .context("cannot read the client's input")?;
-    if n == 0 {
-        return Ok(None);
-    }
-    if buf.last() != Some(&b'\n') && buf.len() > MAX_LINE_BYTES {
-        // skip the rest of the line
-        let mut rest = Vec::new();
-        input
-            .read_until(b'\n', &mut rest)
-            .context("cannot read the client's input")?;
-        return Ok(Some(Err(anyhow!(
-            "the line is longer than {MAX_LINE_BYTES} bytes"
-        ))));
-    }
-    Ok(Some(
-        String::from_utf8(std::mem::take(buf)).map_err(|_| anyhow!("the line is not UTF-8")),
-    ))
+/// How vectors travel in `ask` messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Encoding {
+    /// JSON arrays of numbers (read back bit-exactly).
+    #[default]
+    Numbers,
+    /// Base64 of the little-endian f64 bytes, samples row by row ([`crate::io::base64`]): about
+    /// 30 times faster for a Python client to decode.
+    Base64,
 }
 
-fn send(output: &mut dyn Write, msg: &ServerMsg<'_>) -> Result<()> {
-    serde_json::to_writer(&mut *output, msg).context("cannot write to the client")?;
-    output
-        .write_all(b"\n")
-        .and_then(|()| output.flush())
-        .context("cannot write to the client")
+impl std::str::FromStr for Encoding {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "numbers" => Ok(Self::Numbers),
+            "base64" => Ok(Self::Base64),
+            other => Err(format!("encoding {other:?} is neither numbers nor base64")),
+        }
+    }
+}
+
+/// The server's side of the byte stream: where messages come from and go to, the log, and the
+/// encoding of vectors.
+pub struct Wire<'a> {
+    /// The client's messages, one per line.
+    pub input: &'a mut dyn BufRead,
+    /// The server's messages, one per line (flushed after each).
+    pub output: &'a mut dyn Write,
+    /// What the server does, for a human (stderr).
+    pub log: &'a mut dyn FnMut(&str),
+    /// How `ask` carries its vectors.
+    pub encoding: Encoding,
+}
+
+impl Wire<'_> {
+    /// One line of input: `Ok(None)` at the end, `Err` for a line that cannot be a message (too
+    /// long, not UTF-8), which is skipped.
+    fn read_line(&mut self, buf: &mut Vec<u8>) -> Result<Option<Result<String>>> {
+        buf.clear();
+        let n = std::io::Read::take(&mut *self.input, MAX_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', buf)
+            .context("cannot read the client's input")?;
+        if n == 0 {
+            return Ok(None);
+        }
+        if buf.last() != Some(&b'\n') && buf.len() > MAX_LINE_BYTES {
+            // skip the rest of the line
+            let mut rest = Vec::new();
+            self.input
+                .read_until(b'\n', &mut rest)
+                .context("cannot read the client's input")?;
+            return Ok(Some(Err(anyhow!(
+                "the line is longer than {MAX_LINE_BYTES} bytes"
+            ))));
+        }
+        Ok(Some(
+            String::from_utf8(std::mem::take(buf)).map_err(|_| anyhow!("the line is not UTF-8")),
+        ))
+    }
+
+    fn send(&mut self, msg: &ServerMsg<'_>) -> Result<()> {
+        serde_json::to_writer(&mut *self.output, msg).context("cannot write to the client")?;
+        self.output
+            .write_all(b"\n")
+            .and_then(|()| self.output.flush())
+            .context("cannot write to the client")
+    }
+
+    fn log(&mut self, line: &str) {
+        (self.log)(line);
+    }
 }
 
 /// What one message asks of the loop.
@@ -415,13 +464,34 @@ enum Next {
     Finish(Outcome),
 }
 
+/// Vectors of an `ask`: numbers, or one base64 string.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+enum Vectors<'a> {
+    Numbers(Vec<&'a [f64]>),
+    One(&'a [f64]),
+    Base64(String),
+}
+
 /// The wire form of an ask.
-fn ask_msg<const D: usize>(ask: &Ask<D>) -> ServerMsg<'_> {
+fn ask_msg<const D: usize>(ask: &Ask<D>, encoding: Encoding) -> ServerMsg<'_> {
+    let (samples, mean) = match encoding {
+        Encoding::Numbers => (
+            Vectors::Numbers(ask.samples.iter().map(|s| s.as_slice()).collect()),
+            Vectors::One(ask.mean.as_slice()),
+        ),
+        Encoding::Base64 => (
+            Vectors::Base64(base64::encode_f64(
+                ask.samples.iter().flat_map(|s| s.iter().copied()),
+            )),
+            Vectors::Base64(base64::encode_f64(ask.mean.iter().copied())),
+        ),
+    };
     ServerMsg::Ask {
         iteration: ask.iteration,
         is_final: ask.is_final,
-        samples: ask.samples.iter().map(|s| s.as_slice()).collect(),
-        mean: ask.mean.as_slice(),
+        samples,
+        mean,
     }
 }
 
@@ -433,6 +503,61 @@ struct Session<const D: usize> {
     dir: PathBuf,
     spec: RunSpec,
     learner: Learner<D>,
+    timing: Timing,
+}
+
+/// Where this server process spent its time (the `timing` of `done`).
+#[derive(Debug, Clone, Copy)]
+struct Timing {
+    started: Instant,
+    /// Sampling and REPS updates.
+    learner: Duration,
+    /// Checkpoints (and the final skill file), written and flushed to disk.
+    files: Duration,
+    /// Weight vectors told (samples and means).
+    evaluations: usize,
+}
+
+impl Timing {
+    fn new() -> Self {
+        Self {
+            started: Instant::now(),
+            learner: Duration::ZERO,
+            files: Duration::ZERO,
+            evaluations: 0,
+        }
+    }
+
+    fn timed<T>(slot: &mut Duration, f: impl FnOnce() -> T) -> T {
+        let t0 = Instant::now();
+        let r = f();
+        *slot += t0.elapsed();
+        r
+    }
+
+    fn json(&self) -> TimingMsg {
+        let total = self.started.elapsed();
+        TimingMsg {
+            evaluations: self.evaluations,
+            total_s: total.as_secs_f64(),
+            learner_s: self.learner.as_secs_f64(),
+            files_s: self.files.as_secs_f64(),
+            protocol_s: total
+                .saturating_sub(self.learner + self.files)
+                .as_secs_f64(),
+        }
+    }
+}
+
+/// The `timing` field of `done`: this server process's wall time since it started, split.
+#[derive(Debug, Serialize)]
+struct TimingMsg {
+    evaluations: usize,
+    total_s: f64,
+    learner_s: f64,
+    files_s: f64,
+    /// Everything else: reading, parsing and writing messages, and waiting for the client.
+    protocol_s: f64,
 }
 
 impl<const D: usize> Session<D> {
@@ -458,6 +583,7 @@ impl<const D: usize> Session<D> {
             dir: dir.to_path_buf(),
             spec,
             learner,
+            timing: Timing::new(),
         })
     }
 
@@ -473,6 +599,7 @@ impl<const D: usize> Session<D> {
             final_return: s.final_reward,
             skill: self.dir.join("skill.json").display().to_string(),
             checkpoint: self.checkpoint().display().to_string(),
+            timing: self.timing.json(),
         }
     }
 
@@ -484,30 +611,28 @@ impl<const D: usize> Session<D> {
     }
 
     /// The reply to `ask` (and to an accepted `init`): the pending ask, or `done`.
-    fn reply_ask(&mut self, output: &mut dyn Write) -> Result<Next> {
-        match self.learner.ask()? {
+    fn reply_ask(&mut self, wire: &mut Wire<'_>) -> Result<Next> {
+        let learner = &mut self.learner;
+        match Timing::timed(&mut self.timing.learner, || learner.ask())? {
             Some(ask) => {
-                send(output, &ask_msg(&ask))?;
+                wire.send(&ask_msg(&ask, wire.encoding))?;
                 Ok(Next::Continue)
             }
             None => {
-                send(output, &self.done_msg())?;
+                wire.send(&self.done_msg())?;
                 Ok(Next::Finish(self.done_outcome()))
             }
         }
     }
 
     /// Handle one message; an `Err` is refused (sent as `error`) and changed nothing.
-    fn handle(&mut self, msg: ClientMsg, output: &mut dyn Write) -> Result<Next> {
+    fn handle(&mut self, msg: ClientMsg, wire: &mut Wire<'_>) -> Result<Next> {
         match msg {
-            ClientMsg::Ask => self.reply_ask(output),
+            ClientMsg::Ask => self.reply_ask(wire),
             ClientMsg::Stop => {
-                send(
-                    output,
-                    &ServerMsg::Stopped {
-                        pending: self.pending(),
-                    },
-                )?;
+                wire.send(&ServerMsg::Stopped {
+                    pending: self.pending(),
+                })?;
                 Ok(Next::Finish(Outcome::Stopped))
             }
             ClientMsg::Init(init) => {
@@ -524,9 +649,9 @@ impl<const D: usize> Session<D> {
                     "{} holds a run started from another initial distribution or shape; use another --out",
                     self.dir.display()
                 );
-                self.reply_ask(output)
+                self.reply_ask(wire)
             }
-            ClientMsg::Tell { tell, descriptor } => self.tell(&tell, descriptor, output),
+            ClientMsg::Tell { tell, descriptor } => self.tell(&tell, descriptor, wire),
         }
     }
 
@@ -534,7 +659,7 @@ impl<const D: usize> Session<D> {
         &mut self,
         tell: &Tell,
         descriptor: Option<Vec<[f64; 2]>>,
-        output: &mut dyn Write,
+        wire: &mut Wire<'_>,
     ) -> Result<Next> {
         let mut next = self.learner.clone();
         let is_final = next.ask()?.is_some_and(|a| a.is_final);
@@ -552,13 +677,18 @@ impl<const D: usize> Session<D> {
                 );
             }
         }
-        next.tell(tell)?;
-        if next.is_finished() {
-            self.write_skill(&next, descriptor.as_deref())?;
-        }
-        next.save(&self.checkpoint())?;
+        Timing::timed(&mut self.timing.learner, || next.tell(tell))?;
+        let mut files = self.timing.files;
+        Timing::timed(&mut files, || -> Result<()> {
+            if next.is_finished() {
+                self.write_skill(&next, descriptor.as_deref())?;
+            }
+            next.save(&self.checkpoint())
+        })?;
+        self.timing.files = files;
+        self.timing.evaluations += tell.returns.len() + 1;
         self.learner = next;
-        self.reply_ask(output)
+        self.reply_ask(wire)
     }
 
     /// `skill.json` (the final search distribution) and `curve.csv`.
@@ -584,15 +714,10 @@ impl<const D: usize> Session<D> {
     }
 
     /// Answer messages until the run is done, stopped or the input ends.
-    fn run(
-        &mut self,
-        input: &mut dyn BufRead,
-        output: &mut dyn Write,
-        log: &mut dyn FnMut(&str),
-    ) -> Result<Outcome> {
+    fn run(&mut self, wire: &mut Wire<'_>) -> Result<Outcome> {
         let mut buf = Vec::new();
         loop {
-            let Some(line) = read_line(input, &mut buf)? else {
+            let Some(line) = wire.read_line(&mut buf)? else {
                 return Ok(Outcome::EndOfInput);
             };
             let result = line.and_then(|l| {
@@ -600,26 +725,21 @@ impl<const D: usize> Session<D> {
                     return Ok(Next::Continue);
                 }
                 let msg = parse(&l)?;
-                self.handle(msg, output)
+                self.handle(msg, wire)
             });
             match result {
                 Ok(Next::Continue) => {}
                 Ok(Next::Finish(o)) => return Ok(o),
-                Err(e) => refuse(output, log, &e, self.pending())?,
+                Err(e) => refuse(wire, &e, self.pending())?,
             }
         }
     }
 }
 
-fn refuse(
-    output: &mut dyn Write,
-    log: &mut dyn FnMut(&str),
-    e: &anyhow::Error,
-    pending: Option<usize>,
-) -> Result<()> {
+fn refuse(wire: &mut Wire<'_>, e: &anyhow::Error, pending: Option<usize>) -> Result<()> {
     let message = format!("{e:#}");
-    log(&format!("refused: {message}"));
-    send(output, &ServerMsg::Error { message, pending })
+    wire.log(&format!("refused: {message}"));
+    wire.send(&ServerMsg::Error { message, pending })
 }
 
 fn spec_path(dir: &Path) -> PathBuf {
@@ -697,39 +817,31 @@ fn check_folder(dir: &Path, spec: &RunSpec) -> Result<Option<RunSpec>> {
     Ok(Some(old))
 }
 
-fn hello(
-    output: &mut dyn Write,
-    spec: &RunSpec,
-    state: Option<&State>,
-    finished: bool,
-) -> Result<()> {
-    send(
-        output,
-        &ServerMsg::Hello {
-            protocol: PROTOCOL,
-            version: VERSION,
-            needs_init: state.is_none(),
-            dimension: spec.dimension,
-            samples: spec.config.samples,
-            iterations: spec.config.iterations,
-            iterations_done: state.map_or(0, |s| s.records.len()),
-            finished,
-        },
-    )
+fn hello(wire: &mut Wire<'_>, spec: &RunSpec, state: Option<&State>, finished: bool) -> Result<()> {
+    let encoding = wire.encoding;
+    wire.send(&ServerMsg::Hello {
+        protocol: PROTOCOL,
+        version: VERSION,
+        needs_init: state.is_none(),
+        dimension: spec.dimension,
+        samples: spec.config.samples,
+        iterations: spec.config.iterations,
+        iterations_done: state.map_or(0, |s| s.records.len()),
+        finished,
+        encoding,
+    })
 }
 
 fn start<const D: usize>(
     dir: &Path,
     spec: RunSpec,
     init: Option<&TransferInit<f64, D>>,
-    input: &mut dyn BufRead,
-    output: &mut dyn Write,
-    log: &mut dyn FnMut(&str),
+    wire: &mut Wire<'_>,
 ) -> Result<Outcome> {
     let mut session = Session::<D>::open(dir, spec, init)?;
     let finished = session.learner.is_finished();
     let done = session.learner.iterations_done();
-    log(&format!(
+    wire.log(&format!(
         "reprise serve: {} in {}{}",
         session.spec.config,
         dir.display(),
@@ -741,13 +853,8 @@ fn start<const D: usize>(
             String::new()
         }
     ));
-    hello(
-        output,
-        &session.spec,
-        Some(session.learner.state()),
-        finished,
-    )?;
-    session.run(input, output, log)
+    hello(wire, &session.spec, Some(session.learner.state()), finished)?;
+    session.run(wire)
 }
 
 /// Serve a run whose initial distribution `init` is known (a skill file, a transfer): `spec.shape`
@@ -760,16 +867,14 @@ pub fn serve<const D: usize>(
     dir: &Path,
     spec: RunSpec,
     init: &TransferInit<f64, D>,
-    input: &mut dyn BufRead,
-    output: &mut dyn Write,
-    log: &mut dyn FnMut(&str),
+    wire: &mut Wire<'_>,
 ) -> Result<Outcome> {
     ensure!(
         spec.dimension == Some(D) && spec.shape.is_some_and(|s| s.weights() == D),
         "serve: the run's shape does not have {D} weights"
     );
     check_folder(dir, &spec)?;
-    start(dir, spec, Some(init), input, output, log)
+    start(dir, spec, Some(init), wire)
 }
 
 /// Serve a run whose initial distribution the client sends (`init`), with `spec.source` =
@@ -777,13 +882,7 @@ pub fn serve<const D: usize>(
 ///
 /// # Errors
 /// As [`serve`].
-pub fn serve_client_init(
-    dir: &Path,
-    spec: RunSpec,
-    input: &mut dyn BufRead,
-    output: &mut dyn Write,
-    log: &mut dyn FnMut(&str),
-) -> Result<Outcome> {
+pub fn serve_client_init(dir: &Path, spec: RunSpec, wire: &mut Wire<'_>) -> Result<Outcome> {
     ensure!(
         spec.client_init(),
         "serve: the run's source is not `client`"
@@ -792,20 +891,20 @@ pub fn serve_client_init(
         && let Some(d) = old.dimension
         && dir.join("checkpoint.json").exists()
     {
-        return match dispatch(d, dir, old, None, input, output, log)? {
+        return match dispatch(d, dir, old, None, wire)? {
             Started::Ran(o) => Ok(o),
             Started::Refused(e) => Err(e),
         };
     }
-    log(&format!(
+    wire.log(&format!(
         "reprise serve: {} in {}, waiting for the client's init",
         spec.config,
         dir.display()
     ));
-    hello(output, &spec, None, false)?;
+    hello(wire, &spec, None, false)?;
     let mut buf = Vec::new();
     loop {
-        let Some(line) = read_line(input, &mut buf)? else {
+        let Some(line) = wire.read_line(&mut buf)? else {
             return Ok(Outcome::EndOfInput);
         };
         let msg = match line.and_then(|l| {
@@ -818,7 +917,7 @@ pub fn serve_client_init(
             Ok(Some(m)) => m,
             Ok(None) => continue,
             Err(e) => {
-                refuse(output, log, &e, None)?;
+                refuse(wire, &e, None)?;
                 continue;
             }
         };
@@ -827,22 +926,21 @@ pub fn serve_client_init(
                 let full = match complete(&spec, &init) {
                     Ok(full) => full,
                     Err(e) => {
-                        refuse(output, log, &e, None)?;
+                        refuse(wire, &e, None)?;
                         continue;
                     }
                 };
-                match dispatch(init.mean.len(), dir, full, Some(&init), input, output, log)? {
+                match dispatch(init.mean.len(), dir, full, Some(&init), wire)? {
                     Started::Ran(o) => return Ok(o),
-                    Started::Refused(e) => refuse(output, log, &e, None)?,
+                    Started::Refused(e) => refuse(wire, &e, None)?,
                 }
             }
             ClientMsg::Stop => {
-                send(output, &ServerMsg::Stopped { pending: None })?;
+                wire.send(&ServerMsg::Stopped { pending: None })?;
                 return Ok(Outcome::Stopped);
             }
             ClientMsg::Ask | ClientMsg::Tell { .. } => refuse(
-                output,
-                log,
+                wire,
                 &anyhow!("no initial distribution yet: send init first"),
                 None,
             )?,
@@ -889,12 +987,10 @@ fn start_from_client<const D: usize>(
     dir: &Path,
     spec: RunSpec,
     init: Option<&InitMsg>,
-    input: &mut dyn BufRead,
-    output: &mut dyn Write,
-    log: &mut dyn FnMut(&str),
+    wire: &mut Wire<'_>,
 ) -> Result<Started> {
     let Some(init) = init else {
-        return start::<D>(dir, spec, None, input, output, log).map(Started::Ran);
+        return start::<D>(dir, spec, None, wire).map(Started::Ran);
     };
     let typed = TransferInit {
         mean: SVector::<f64, D>::from_iterator(init.mean.iter().copied()),
@@ -904,18 +1000,18 @@ fn start_from_client<const D: usize>(
         return Ok(Started::Refused(e.context("init")));
     }
     let mut session = Session::<D>::open(dir, spec, Some(&typed))?;
-    log(&format!(
+    wire.log(&format!(
         "reprise serve: init of {D} weights accepted; {} in {}",
         session.spec.config,
         dir.display()
     ));
     // the reply to init: the pending ask
-    match session.handle(ClientMsg::Init(init.clone()), output) {
+    match session.handle(ClientMsg::Init(init.clone()), wire) {
         Ok(Next::Finish(o)) => return Ok(Started::Ran(o)),
         Ok(Next::Continue) => {}
-        Err(e) => refuse(output, log, &e, session.pending())?,
+        Err(e) => refuse(wire, &e, session.pending())?,
     }
-    session.run(input, output, log).map(Started::Ran)
+    session.run(wire).map(Started::Ran)
 }
 
 macro_rules! dimensions {
@@ -932,14 +1028,12 @@ fn dispatch(
     dir: &Path,
     spec: RunSpec,
     init: Option<&InitMsg>,
-    input: &mut dyn BufRead,
-    output: &mut dyn Write,
-    log: &mut dyn FnMut(&str),
+    wire: &mut Wire<'_>,
 ) -> Result<Started> {
     dimensions!(
         d,
         start_from_client,
-        (dir, spec, init, input, output, log),
+        (dir, spec, init, wire),
         [1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32
          33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62
          63 64]
