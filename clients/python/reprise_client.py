@@ -34,7 +34,7 @@ VERSION = 1
 def decode_f64(text: str) -> array:
     """The base64 of little-endian f64 values (``reprise serve --encoding base64``) as an array."""
     a = array("d")
-    a.frombytes(binascii.a2b_base64(text, strict_mode=True))
+    a.frombytes(binascii.a2b_base64(text))
     if sys.byteorder != "little":
         a.byteswap()
     return a

@@ -16,7 +16,7 @@
 //!
 //! | folder | holds | may use |
 //! |---|---|---|
-//! | [`learn`] | the reusable learner: ask/tell REPS over any number of weights, its checkpoint, the in-process loop, curve statistics | core, [`io`] |
+//! | [`learn`] | the reusable learner: ask/tell REPS over any number of weights, its checkpoint, the in-process loop, the protocol of `reprise serve`, curve statistics | core, [`io`] |
 //! | [`sim`] | the pusher: scene, kinematics, Rapier rollouts, datasets A/B, reward | core, [`io`] |
 //! | [`eval`] | the paper's experiment: run setup and transfer, the sweep, figures | [`learn`], [`sim`], [`io`], [`plot`] |
 //! | [`io`] | files: atomic writes, skill files | core |
@@ -29,7 +29,13 @@
 //! Uses point one way — `cmd → eval → (learn, sim) → reprise_core`, with `io` and `plot` beneath the
 //! folders that use them — and there is no import circle between modules; `cargo xtask lint-imports`
 //! fails on a circle or on an edge the table does not allow. The pusher's shapes below stay at the
-//! crate root, which uses nothing of the crate. `docs/architecture.md` draws the same map.
+//! crate root, which uses nothing of the crate. `docs/architecture.md` draws the same map;
+//! `docs/api.md` is the learner's API and protocol for users.
+
+// docs/api.md's `rust` blocks are doc tests of this crate
+#[cfg(doctest)]
+#[doc = include_str!("../../docs/api.md")]
+pub struct ApiDoc;
 
 pub mod cmd;
 pub mod eval;
