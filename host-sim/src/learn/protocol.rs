@@ -29,7 +29,8 @@
 //!
 //! **Shapes.** The learner is `Learner<D>`; a server whose initial distribution is known at start
 //! (a skill file, a dataset target) has its `D`, and one that takes the client's `init` picks `D`
-//! from it among `1..=`[`MAX_DIMENSION`].
+//! from it among `1..=`[`MAX_DIMENSION`]. The session itself sees the learner through a trait
+//! object with the shape erased, so only the learner is compiled once per `D`.
 //!
 //! **May use:** [`crate::learn`] (the learner, its state), [`crate::io`] (atomic writes, skill files of
 //! any shape), `serde_json`.
@@ -473,17 +474,36 @@ enum Vectors<'a> {
     Base64(String),
 }
 
+/// An ask with its shape erased: samples row by row.
+#[derive(Debug, Clone, PartialEq)]
+struct FlatAsk {
+    iteration: usize,
+    is_final: bool,
+    samples: Vec<f64>,
+    mean: Vec<f64>,
+}
+
+impl<const D: usize> From<Ask<D>> for FlatAsk {
+    fn from(a: Ask<D>) -> Self {
+        Self {
+            iteration: a.iteration,
+            is_final: a.is_final,
+            samples: a.samples.iter().flat_map(|s| s.iter().copied()).collect(),
+            mean: a.mean.iter().copied().collect(),
+        }
+    }
+}
+
 /// The wire form of an ask.
-fn ask_msg<const D: usize>(ask: &Ask<D>, encoding: Encoding) -> ServerMsg<'_> {
+fn ask_msg(ask: &FlatAsk, encoding: Encoding) -> ServerMsg<'_> {
+    let d = ask.mean.len().max(1);
     let (samples, mean) = match encoding {
         Encoding::Numbers => (
-            Vectors::Numbers(ask.samples.iter().map(|s| s.as_slice()).collect()),
-            Vectors::One(ask.mean.as_slice()),
+            Vectors::Numbers(ask.samples.chunks(d).collect()),
+            Vectors::One(&ask.mean),
         ),
         Encoding::Base64 => (
-            Vectors::Base64(base64::encode_f64(
-                ask.samples.iter().flat_map(|s| s.iter().copied()),
-            )),
+            Vectors::Base64(base64::encode_f64(ask.samples.iter().copied())),
             Vectors::Base64(base64::encode_f64(ask.mean.iter().copied())),
         ),
     };
@@ -495,14 +515,70 @@ fn ask_msg<const D: usize>(ask: &Ask<D>, encoding: Encoding) -> ServerMsg<'_> {
     }
 }
 
+/// The learner of a served run with its shape `D` erased, so that the session is compiled once
+/// and only the learner (and core's numerics) once per supported `D`.
+trait Engine {
+    fn ask(&mut self) -> Result<Option<FlatAsk>>;
+    fn tell(&mut self, tell: &Tell) -> Result<()>;
+    fn is_finished(&self) -> bool;
+    fn iterations_done(&self) -> usize;
+    fn state(&self) -> &State;
+    fn save(&self, path: &Path) -> Result<()>;
+    fn boxed(&self) -> Box<dyn Engine>;
+}
+
+impl<const D: usize> Engine for Learner<D> {
+    fn ask(&mut self) -> Result<Option<FlatAsk>> {
+        Ok(Learner::ask(self)?.map(FlatAsk::from))
+    }
+    fn tell(&mut self, tell: &Tell) -> Result<()> {
+        Learner::tell(self, tell)
+    }
+    fn is_finished(&self) -> bool {
+        Learner::is_finished(self)
+    }
+    fn iterations_done(&self) -> usize {
+        Learner::iterations_done(self)
+    }
+    fn state(&self) -> &State {
+        Learner::state(self)
+    }
+    fn save(&self, path: &Path) -> Result<()> {
+        Learner::save(self, path)
+    }
+    fn boxed(&self) -> Box<dyn Engine> {
+        Box::new(self.clone())
+    }
+}
+
+/// The learner of `spec` in `dir`: its checkpoint resumed, or started from `init` and saved at once
+/// (so that a restart needs no `init`).
+fn engine<const D: usize>(
+    dir: &Path,
+    spec: &RunSpec,
+    init: Option<&TransferInit<f64, D>>,
+) -> Result<Box<dyn Engine>> {
+    let ck = dir.join("checkpoint.json");
+    let fingerprint = spec.fingerprint()?;
+    let learner = match init {
+        Some(init) if !ck.exists() => {
+            let l = Learner::new(init, spec.config, &fingerprint)?;
+            l.save(&ck)?;
+            l
+        }
+        _ => Learner::<D>::resume(&ck, spec.config, &fingerprint)?,
+    };
+    Ok(Box::new(learner))
+}
+
 // ---------------------------------------------------------------------------------------------
 // The session of a known shape
 
 /// A served run of `D` weights.
-struct Session<const D: usize> {
+struct Session {
     dir: PathBuf,
     spec: RunSpec,
-    learner: Learner<D>,
+    learner: Box<dyn Engine>,
     timing: Timing,
 }
 
@@ -560,24 +636,12 @@ struct TimingMsg {
     protocol_s: f64,
 }
 
-impl<const D: usize> Session<D> {
+impl Session {
     fn checkpoint(&self) -> PathBuf {
         self.dir.join("checkpoint.json")
     }
 
-    /// Resume the checkpoint of `spec` in `dir`, or start from `init`, saving the state at once (so
-    /// that a restart needs no `init`).
-    fn open(dir: &Path, spec: RunSpec, init: Option<&TransferInit<f64, D>>) -> Result<Self> {
-        let ck = dir.join("checkpoint.json");
-        let fingerprint = spec.fingerprint()?;
-        let learner = match init {
-            Some(init) if !ck.exists() => {
-                let l = Learner::new(init, spec.config, &fingerprint)?;
-                l.save(&ck)?;
-                l
-            }
-            _ => Learner::resume(&ck, spec.config, &fingerprint)?,
-        };
+    fn open(dir: &Path, spec: RunSpec, learner: Box<dyn Engine>) -> Result<Self> {
         write_spec(dir, &spec)?;
         Ok(Self {
             dir: dir.to_path_buf(),
@@ -661,7 +725,7 @@ impl<const D: usize> Session<D> {
         descriptor: Option<Vec<[f64; 2]>>,
         wire: &mut Wire<'_>,
     ) -> Result<Next> {
-        let mut next = self.learner.clone();
+        let mut next = self.learner.boxed();
         let is_final = next.ask()?.is_some_and(|a| a.is_final);
         if let Some(d) = &descriptor {
             ensure!(
@@ -681,7 +745,7 @@ impl<const D: usize> Session<D> {
         let mut files = self.timing.files;
         Timing::timed(&mut files, || -> Result<()> {
             if next.is_finished() {
-                self.write_skill(&next, descriptor.as_deref())?;
+                self.write_skill(next.state(), descriptor.as_deref())?;
             }
             next.save(&self.checkpoint())
         })?;
@@ -692,12 +756,11 @@ impl<const D: usize> Session<D> {
     }
 
     /// `skill.json` (the final search distribution) and `curve.csv`.
-    fn write_skill(&self, learner: &Learner<D>, descriptor: Option<&[[f64; 2]]>) -> Result<()> {
+    fn write_skill(&self, s: &State, descriptor: Option<&[[f64; 2]]>) -> Result<()> {
         let shape = self
             .spec
             .shape
             .context("the run has no skill shape (serve.json is incomplete)")?;
-        let s = learner.state();
         let file = skill_shapes::file(
             &self.spec.name,
             &shape,
@@ -832,13 +895,13 @@ fn hello(wire: &mut Wire<'_>, spec: &RunSpec, state: Option<&State>, finished: b
     })
 }
 
-fn start<const D: usize>(
+fn start(
     dir: &Path,
     spec: RunSpec,
-    init: Option<&TransferInit<f64, D>>,
+    learner: Box<dyn Engine>,
     wire: &mut Wire<'_>,
 ) -> Result<Outcome> {
-    let mut session = Session::<D>::open(dir, spec, init)?;
+    let mut session = Session::open(dir, spec, learner)?;
     let finished = session.learner.is_finished();
     let done = session.learner.iterations_done();
     wire.log(&format!(
@@ -874,7 +937,8 @@ pub fn serve<const D: usize>(
         "serve: the run's shape does not have {D} weights"
     );
     check_folder(dir, &spec)?;
-    start(dir, spec, Some(init), wire)
+    let learner = engine::<D>(dir, &spec, Some(init))?;
+    start(dir, spec, learner, wire)
 }
 
 /// Serve a run whose initial distribution the client sends (`init`), with `spec.source` =
@@ -888,13 +952,10 @@ pub fn serve_client_init(dir: &Path, spec: RunSpec, wire: &mut Wire<'_>) -> Resu
         "serve: the run's source is not `client`"
     );
     if let Some(old) = check_folder(dir, &spec)?
-        && let Some(d) = old.dimension
+        && old.dimension.is_some()
         && dir.join("checkpoint.json").exists()
     {
-        return match dispatch(d, dir, old, None, wire)? {
-            Started::Ran(o) => Ok(o),
-            Started::Refused(e) => Err(e),
-        };
+        return start_from_client(dir, old, None, wire)?;
     }
     wire.log(&format!(
         "reprise serve: {} in {}, waiting for the client's init",
@@ -930,9 +991,9 @@ pub fn serve_client_init(dir: &Path, spec: RunSpec, wire: &mut Wire<'_>) -> Resu
                         continue;
                     }
                 };
-                match dispatch(init.mean.len(), dir, full, Some(&init), wire)? {
-                    Started::Ran(o) => return Ok(o),
-                    Started::Refused(e) => refuse(wire, &e, None)?,
+                match start_from_client(dir, full, Some(&init), wire)? {
+                    Ok(o) => return Ok(o),
+                    Err(e) => refuse(wire, &e, None)?,
                 }
             }
             ClientMsg::Stop => {
@@ -975,22 +1036,21 @@ fn complete(spec: &RunSpec, init: &InitMsg) -> Result<RunSpec> {
     })
 }
 
-/// A client's init, after the pre-init loop handed it over.
+/// The learner for a client's init (or the checkpoint), or why the init is refused.
 enum Started {
     /// The learner refuses the init (asymmetric, not positive definite): answer it, wait for another.
     Refused(anyhow::Error),
-    /// The run ran.
-    Ran(Outcome),
+    /// The learner of the run.
+    Engine(Box<dyn Engine>),
 }
 
-fn start_from_client<const D: usize>(
+fn client_engine<const D: usize>(
     dir: &Path,
-    spec: RunSpec,
+    spec: &RunSpec,
     init: Option<&InitMsg>,
-    wire: &mut Wire<'_>,
 ) -> Result<Started> {
     let Some(init) = init else {
-        return start::<D>(dir, spec, None, wire).map(Started::Ran);
+        return engine::<D>(dir, spec, None).map(Started::Engine);
     };
     let typed = TransferInit {
         mean: SVector::<f64, D>::from_iterator(init.mean.iter().copied()),
@@ -999,19 +1059,37 @@ fn start_from_client<const D: usize>(
     if let Err(e) = Learner::new(&typed, spec.config, "") {
         return Ok(Started::Refused(e.context("init")));
     }
-    let mut session = Session::<D>::open(dir, spec, Some(&typed))?;
+    engine::<D>(dir, spec, Some(&typed)).map(Started::Engine)
+}
+
+/// Serve the run of a client's `init` (or resume it, without one).
+fn start_from_client(
+    dir: &Path,
+    spec: RunSpec,
+    init: Option<&InitMsg>,
+    wire: &mut Wire<'_>,
+) -> Result<Result<Outcome, anyhow::Error>> {
+    let d = spec.dimension.unwrap_or(0);
+    let learner = match dispatch(d, dir, &spec, init)? {
+        Started::Engine(l) => l,
+        Started::Refused(e) => return Ok(Err(e)),
+    };
+    let Some(init) = init else {
+        return start(dir, spec, learner, wire).map(Ok);
+    };
+    let mut session = Session::open(dir, spec, learner)?;
     wire.log(&format!(
-        "reprise serve: init of {D} weights accepted; {} in {}",
+        "reprise serve: init of {d} weights accepted; {} in {}",
         session.spec.config,
         dir.display()
     ));
     // the reply to init: the pending ask
     match session.handle(ClientMsg::Init(init.clone()), wire) {
-        Ok(Next::Finish(o)) => return Ok(Started::Ran(o)),
+        Ok(Next::Finish(o)) => return Ok(Ok(o)),
         Ok(Next::Continue) => {}
         Err(e) => refuse(wire, &e, session.pending())?,
     }
-    session.run(wire).map(Started::Ran)
+    session.run(wire).map(Ok)
 }
 
 macro_rules! dimensions {
@@ -1023,17 +1101,12 @@ macro_rules! dimensions {
     };
 }
 
-fn dispatch(
-    d: usize,
-    dir: &Path,
-    spec: RunSpec,
-    init: Option<&InitMsg>,
-    wire: &mut Wire<'_>,
-) -> Result<Started> {
+/// The learner of `d` weights: one instance of `Learner<D>` per supported `D`.
+fn dispatch(d: usize, dir: &Path, spec: &RunSpec, init: Option<&InitMsg>) -> Result<Started> {
     dimensions!(
         d,
-        start_from_client,
-        (dir, spec, init, wire),
+        client_engine,
+        (dir, spec, init),
         [1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32
          33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62
          63 64]
