@@ -5,7 +5,7 @@
 //!   "format": "reprise-skill", "version": 2, "name": "A-3",
 //!   "joints": 3, "basis_per_joint": 6, "basis_width": 0.2, "duration_s": 5.0,
 //!   "obs_var": 0.0001,
-//!   "estimator": {"kind": "inverse-wishart", "prior_weight": 2.0, "prior_variance": 0.01},
+//!   "estimator": {"kind": "inverse-wishart", "prior_weight": 8.0, "prior_variance": 0.01},
 //!   "mean": [18 weights, joint-major: w[j * 6 + b], radians],
 //!   "cov":  [18 rows of 18],
 //!   "descriptor": [125 points [x, y] of the object trajectory, metres, every 40 ms],
