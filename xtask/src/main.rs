@@ -16,7 +16,7 @@
 //! - `cargo xtask lint-core`, `cargo xtask lint-imports [SRC_DIR | --graph]`: the two source scans
 //!   alone (`--graph` prints the host crate's module edges).
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, bail, ensure};
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -152,11 +152,26 @@ fn host_src() -> PathBuf {
     root().join("host-sim").join("src")
 }
 
+/// `python3`, which the end-to-end test of `reprise serve`'s Python client runs: Debian's package
+/// when it is missing.
+fn ensure_python() -> Result<()> {
+    if !qemu::have("python3") {
+        eprintln!("xtask: python3 is missing, installing it");
+        qemu::apt_install(&["python3"])?;
+        ensure!(
+            qemu::have("python3"),
+            "python3 still does not run after installing it"
+        );
+    }
+    Ok(())
+}
+
 fn ci() -> Result<()> {
     ensure_components()?;
     check_core_sources()?;
     lint_imports()?;
     ensure_thumb_target()?;
+    ensure_python()?;
     run(cargo().args(["fmt", "--all", "--check"]))?;
     run(cargo().args([
         "clippy",
