@@ -117,6 +117,7 @@ fn print_the_evidence() {
                 let setup = Setup {
                     dataset,
                     target,
+                    target_path: None,
                     init,
                     k: 2,
                     library: (1..=10).filter(|&t| t != target).collect(),

@@ -9,6 +9,7 @@ fn setup(seed: u64) -> Setup {
     Setup {
         dataset: Dataset::A,
         target: 5,
+        target_path: None,
         init: Init::Full,
         k: 2,
         library: (1..=10).filter(|&t| t != 5).collect(),

@@ -24,7 +24,7 @@ proptest! {
         let k = 1 + (k_raw - 1) % lib.len();
         for init in [Init::Partial, Init::Full, Init::Baseline] {
             let setup = Setup {
-                dataset, target, init, k, library: lib.clone(), library_files: Vec::new(),
+                dataset, target, target_path: None, init, k, library: lib.clone(), library_files: Vec::new(),
                 iterations: 1, samples: 2, epsilon: 0.5, scale: 0.05, seed,
                 estimator: experiment::library_estimator(), combine: experiment::CombineRule::default(),
             };

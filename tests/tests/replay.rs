@@ -52,6 +52,7 @@ fn a_learned_skill_replays_as_simulated() {
     let setup = Setup {
         dataset: Dataset::B,
         target: 6,
+        target_path: None,
         init: Init::Partial,
         k: 2,
         library: (1..=10).filter(|&t| t != 6).collect(),

@@ -1,19 +1,27 @@
 //! `reprise demo`: the main job on built-in defaults. On dataset A, learn one target with full
 //! transfer (k = 2), partial transfer (k = 2) and the baseline, print a short table and write the
 //! figures.
+//!
+//! The table compares the three runs at one reward level: the lowest of their final rewards, which
+//! each run reaches; "iters to R >= L" is the number of updates after which its search mean first
+//! reached it (0: the initial mean already did; [`crate::eval::level`]). Where the outputs go is
+//! printed first; the folder is locked while the demo runs.
 
 use crate::eval::experiment::{self, Defaults, Init, Setup};
+use crate::eval::level;
+use crate::io::lock::OutputLock;
 use crate::sim::dataset::Dataset;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use std::path::PathBuf;
 
 /// Arguments of `reprise demo`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Target task of dataset A.
     #[arg(long, default_value_t = 7)]
     pub target: usize,
-    /// REPS iterations per run.
+    /// REPS iterations per run (1-20000).
     #[arg(long, default_value_t = 60)]
     pub iterations: usize,
     /// Output folder.
@@ -21,79 +29,104 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// Samples per iteration of the demo's runs.
+pub const SAMPLES: usize = 60;
+
 /// Run `reprise demo`.
 ///
 /// # Errors
-/// An unwritable folder or a learning failure.
+/// Bad arguments, an unwritable or locked folder, or a learning failure.
 pub fn run(args: Args) -> Result<()> {
     let dataset = Dataset::A;
     let d = Defaults::for_dataset(dataset);
-    experiment::prepare_dir(&args.out)?;
     let library: Vec<usize> = (1..=10).filter(|&t| t != args.target).collect();
-    let mut table = Vec::new();
+    let setups = [Init::Full, Init::Partial, Init::Baseline].map(|init| Setup {
+        dataset,
+        target: args.target,
+        target_path: None,
+        init,
+        k: 2,
+        library: library.clone(),
+        library_files: Vec::new(),
+        iterations: args.iterations,
+        samples: SAMPLES,
+        epsilon: d.epsilon,
+        scale: d.scale(init),
+        seed: 1,
+        estimator: experiment::library_estimator(),
+        combine: experiment::CombineRule::default(),
+    });
+    for s in &setups {
+        s.validate()?;
+    }
+    experiment::prepare_dir(&args.out)?;
+    let shown = std::fs::canonicalize(&args.out)
+        .with_context(|| format!("cannot resolve {}", args.out.display()))?;
+    println!(
+        "Reprise demo: dataset A, target {}, {} iterations x {SAMPLES} samples; outputs go to {}",
+        args.target,
+        args.iterations,
+        shown.display()
+    );
+    let _lock = OutputLock::acquire(&args.out, "reprise demo")?;
+    let mut results = Vec::new();
     let mut curves = Vec::new();
     let started = std::time::Instant::now();
-    for init in [Init::Full, Init::Partial, Init::Baseline] {
-        let setup = Setup {
-            dataset,
-            target: args.target,
-            init,
-            k: 2,
-            library: library.clone(),
-            library_files: Vec::new(),
-            iterations: args.iterations,
-            samples: 60,
-            epsilon: d.epsilon,
-            scale: d.scale(init),
-            seed: 1,
-            estimator: experiment::library_estimator(),
-            combine: experiment::CombineRule::default(),
-        };
-        setup.validate()?;
+    for setup in &setups {
+        let init = setup.init;
         let progress =
             super::learn::Progress::new(setup.iterations, &format!("A-{} {init}", args.target));
-        let result = experiment::run_into(&setup, &args.out.join(init.to_string()), |s| {
-            progress.update(s)
-        })?;
+        let result = experiment::run_into(
+            setup,
+            &args.out.join(init.to_string()),
+            |n| progress.resuming(n),
+            |s| progress.update(s),
+        )?;
         progress.finish();
-        let (start, fin, it95) = (
-            result.start_reward(),
-            result.final_reward(),
-            result.iterations_to_95(),
-        );
-        table.push((init, result.selected.clone(), start, fin, it95));
         curves.push((init, result.state.records.clone()));
+        results.push((init, result));
     }
     crate::eval::figure::demo_figure(&args.out, &curves)?;
+    let common = results
+        .iter()
+        .map(|(_, r)| r.final_reward())
+        .fold(f64::INFINITY, f64::min);
+    let column = format!("iters to R >= {common:.4}");
     println!(
-        "Reprise demo: dataset A, target {}, {} iterations x 60 samples",
-        args.target, args.iterations
+        "{:<10} {:<10} {:>12} {:>12} {:>w$}",
+        "init",
+        "sources",
+        "start",
+        "final",
+        column,
+        w = column.len()
     );
-    println!(
-        "{:<10} {:<10} {:>12} {:>12} {:>14}",
-        "init", "sources", "start", "final", "iters to 95%"
-    );
-    for (init, sel, start, fin, it) in &table {
-        let sel = sel
-            .iter()
-            .map(ToString::to_string)
-            .collect::<Vec<_>>()
-            .join(",");
+    for (init, result) in &results {
         let sel = if *init == Init::Baseline {
             "-".to_string()
         } else {
-            sel
+            result
+                .selected
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join(",")
         };
-        let it = it.map_or("-".to_string(), |i| i.to_string());
+        let it = level::updates_to_level(&result.state.records, result.final_reward(), common)
+            .map_or("-".to_string(), |i| i.to_string());
         println!(
-            "{:<10} {:<10} {start:>12.4} {fin:>12.4} {it:>14}",
+            "{:<10} {:<10} {:>12.4} {:>12.4} {it:>w$}",
             init.to_string(),
-            sel
+            sel,
+            result.start_reward(),
+            result.final_reward(),
+            w = column.len()
         );
     }
     println!(
-        "rewards are -cost (higher is better); figures and learned skills in {} ({:.1} s)",
-        args.out.display(),
+        "rewards are -cost (higher is better); start: the initial mean, final: the learned mean; \
+         R >= {common:.4}: the lowest final reward, reached by every run, after that many updates \
+         ({:.1} s)",
         started.elapsed().as_secs_f64()
     );
     Ok(())

@@ -19,18 +19,10 @@
 
 use crate::io::skill_file::SkillFile;
 use crate::sim::dataset::{self, Dataset};
-use crate::{BASIS, HostProMp, JOINTS, TICK_S};
-use anyhow::{Context, Result, anyhow, ensure};
-use reprise_core::blob::{SkillBlob, encoded_len};
-use reprise_core::{PLANAR_PUSHER_F32, Replay};
+use anyhow::{Context, Result};
 use std::path::PathBuf;
 
-/// Default velocity limit (rad/s) of every joint: the robot profile's max speed, about twice the
-/// library's and learned skills' peak joint speeds (1.45 rad/s).
-pub const DEFAULT_VELOCITY_LIMIT: f64 = 3.0;
-
-/// The firmware's blob type: [`JOINTS`] x [`BASIS`].
-pub type HostBlob = SkillBlob<JOINTS, BASIS>;
+pub use crate::io::blob::{DEFAULT_VELOCITY_LIMIT, HostBlob, blob_of, encode};
 
 /// Arguments of `reprise export`.
 #[derive(Debug, clap::Args)]
@@ -50,54 +42,6 @@ pub struct Args {
     /// Velocity limit of every joint (rad/s), at most the robot's max speed (3 rad/s).
     #[arg(long, default_value_t = DEFAULT_VELOCITY_LIMIT)]
     pub velocity_limit: f64,
-}
-
-/// The blob of a ProMP's mean: the robot profile's joint limits, `velocity_limit` (rad/s) for every
-/// joint, the control tick [`TICK_S`]; checked against the robot profile as the firmware checks it.
-///
-/// # Errors
-/// When the ProMP's duration is not a whole number of ticks (at most 65535), a value does not fit
-/// the blob (non-finite, out of range), or the blob exceeds the robot profile (naming the joint, the
-/// time and the value).
-pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
-    let basis = promp.basis();
-    let ticks = basis.duration() / TICK_S;
-    ensure!(
-        (ticks - ticks.round()).abs() < 1e-9 && (1.0..=65535.0).contains(&ticks.round()),
-        "the movement lasts {} s, not a whole number (1-65535) of {TICK_S} s ticks",
-        basis.duration()
-    );
-    let mut weights = [[0.0f32; BASIS]; JOINTS];
-    for (j, row) in weights.iter_mut().enumerate() {
-        for (b, w) in row.iter_mut().enumerate() {
-            *w = promp.mean()[j * BASIS + b] as f32;
-        }
-    }
-    let blob = SkillBlob::new(
-        basis.width() as f32,
-        (TICK_S * 1e6).round() as u16,
-        ticks.round() as u16,
-        PLANAR_PUSHER_F32.position_limits,
-        [velocity_limit as f32; JOINTS],
-        weights,
-    )
-    .map_err(|e| anyhow!("the skill does not fit the firmware blob: {e}"))?;
-    Replay::checked(&blob, &PLANAR_PUSHER_F32).map_err(|e| {
-        anyhow!(
-            "the skill exceeds the robot profile (error code {}): {e}",
-            e.code()
-        )
-    })?;
-    Ok(blob)
-}
-
-/// The bytes of `blob`.
-pub fn encode(blob: &HostBlob) -> Vec<u8> {
-    let mut bytes = vec![0u8; encoded_len(JOINTS, BASIS)];
-    // The buffer has exactly the blob's length, so encoding cannot fail.
-    let n = blob.encode(&mut bytes).unwrap_or(0);
-    bytes.truncate(n);
-    bytes
 }
 
 /// The blob bytes of library task `task` of `dataset` with the default velocity limit (what the

@@ -1,44 +1,60 @@
 //! `reprise learn`: learn a new skill with REPS from a transferred initial distribution.
 //!
 //! ```text
-//! reprise learn --dataset A|B --target N --init baseline|partial|full --k K [--library all|SKILLS...]
+//! reprise learn --dataset A|B (--target N | --target-path PATH.csv) --init baseline|partial|full
+//!               --k K [--library all|TASKS|SKILL.json|LIBRARY_DIR ...]
 //!               [--iterations I] [--samples S] [--epsilon E] [--scale s] [--seed X] --out DIR
 //! ```
 //!
 //! DIR receives `checkpoint.json` after every iteration (atomically; a killed run started again with
-//! the same arguments resumes from it), then `curve.csv`, `skill.json`, `curve.svg` and
-//! `workspace.svg` (the paper's Figure 5 for this run).
+//! the same arguments resumes from it, saying so), then `curve.csv`, `skill.json`, `curve.svg` and
+//! `workspace.svg` (the paper's Figure 5 for this run). The folder is locked while the run lasts:
+//! a second process on the same `--out` fails at once, naming the first.
+//!
+//! `--target-path` takes an object path (`x,y` or `t,x,y` CSV, `docs/formats.md`) instead of a
+//! task: it is resampled to the descriptor's 125 points and the reward compares the cylinder's path
+//! with it exactly as with a task's descriptor; every task can then be a source (`--library all`).
+//! Skill files and library folders given to `--library` are admitted by `sim::plausible` (the
+//! robot profile, the dataset, the basis, the table).
 
-use crate::eval::experiment::{self, CombineRule, Defaults, Init, LibraryFile, Setup};
+use crate::eval::experiment::{
+    self, CombineRule, Defaults, Init, LibraryFile, MAX_ITERATIONS, MAX_SAMPLES, Setup, TargetPath,
+};
 use crate::learn::episodic::State;
 use crate::sim::dataset::{self, Dataset};
-use anyhow::Result;
+use crate::sim::plausible;
+use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `reprise learn`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Dataset: A (gripper around the cylinder) or B (start at a distance).
     #[arg(long)]
     pub dataset: Dataset,
     /// Target task, 1-10.
+    #[arg(long, required_unless_present = "target_path", conflicts_with = "target_path")]
+    pub target: Option<usize>,
+    /// Target object path instead of a task: CSV `x,y` or `t,x,y` (see docs/formats.md).
     #[arg(long)]
-    pub target: usize,
+    pub target_path: Option<PathBuf>,
     /// Initial search distribution.
     #[arg(long, value_enum)]
     pub init: Init,
     /// Number of source skills chosen by k-NN.
     #[arg(long, default_value_t = 2)]
     pub k: usize,
-    /// Source library: `all` (every task but the target), task ids, and/or skill JSON files.
+    /// Source library: `all` (every task but the target), task ids, skill JSON files and/or
+    /// library folders, in any mix (`all skill.json`).
     #[arg(long, num_args = 1.., default_values_t = ["all".to_string()])]
     pub library: Vec<String>,
-    /// REPS iterations.
+    /// REPS iterations (1-20000).
     #[arg(long, default_value_t = 200)]
     pub iterations: usize,
-    /// Samples per iteration.
+    /// Samples per iteration (2-10000).
     #[arg(long, default_value_t = 60)]
     pub samples: usize,
     /// KL bound epsilon (default: per dataset).
@@ -58,28 +74,66 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Parse `--library`: `all`, task ids, and paths of skill files (validated on load).
+/// Parse `--library`: `all` (every task but `target`), task ids, skill files and library folders
+/// (every skill file in them), in any mix; every file is admitted for `dataset`.
 ///
 /// # Errors
-/// An invalid skill file (naming file and field).
+/// An invalid skill file or library folder (naming file and field).
 pub fn parse_library(
     values: &[String],
     dataset: Dataset,
     target: usize,
 ) -> Result<(Vec<usize>, Vec<LibraryFile>)> {
-    if values.len() == 1 && values[0].eq_ignore_ascii_case("all") {
-        let n = dataset::tasks(dataset).len();
-        return Ok(((1..=n).filter(|&t| t != target).collect(), Vec::new()));
-    }
     let mut tasks = Vec::new();
     let mut files = Vec::new();
     for v in values {
-        match v.parse::<usize>() {
-            Ok(t) => tasks.push(t),
-            Err(_) => files.push(LibraryFile::load(Path::new(v))?),
+        if v.eq_ignore_ascii_case("all") {
+            let n = dataset::tasks(dataset).len();
+            for t in (1..=n).filter(|&t| t != target) {
+                if !tasks.contains(&t) {
+                    tasks.push(t);
+                }
+            }
+        } else if let Ok(t) = v.parse::<usize>() {
+            tasks.push(t);
+        } else if Path::new(v).is_dir() {
+            files.extend(load_library_dir(Path::new(v), dataset)?);
+        } else {
+            files.push(LibraryFile::load(Path::new(v), dataset)?);
         }
     }
     Ok((tasks, files))
+}
+
+/// Every skill of the library folder `dir`, admitted for `dataset`.
+///
+/// # Errors
+/// As [`crate::io::library::list`] and [`plausible::admit`], naming the file.
+pub fn load_library_dir(dir: &Path, dataset: Dataset) -> Result<Vec<LibraryFile>> {
+    anyhow::ensure!(dir.is_dir(), "--library {} is not a folder", dir.display());
+    crate::io::library::list(dir)
+        .with_context(|| format!("--library {}", dir.display()))?
+        .into_iter()
+        .map(|e| {
+            let admitted = plausible::admit(e.file, &e.skill, Some(dataset))
+                .with_context(|| format!("--library: skill file {}", e.path.display()))?;
+            Ok(LibraryFile::admitted(&e.path.display().to_string(), admitted))
+        })
+        .collect()
+}
+
+/// Read `--target-path`: validated, on the table, resampled to the descriptor.
+///
+/// # Errors
+/// Naming the file, row and column, or the point off the table.
+pub fn read_target_path(path: &Path) -> Result<TargetPath> {
+    let p = crate::io::csv::read_path(path).context("--target-path")?;
+    plausible::check_path(&p).context("--target-path")?;
+    Ok(TargetPath {
+        path: p.path.clone(),
+        checksum: p.checksum(),
+        descriptor: p.descriptor(),
+    })
 }
 
 impl Args {
@@ -88,11 +142,29 @@ impl Args {
     /// # Errors
     /// Invalid arguments, each named.
     pub fn setup(&self) -> Result<Setup> {
+        // bounds first: nothing is read or allocated for arguments that cannot run
+        anyhow::ensure!(
+            (1..=MAX_ITERATIONS).contains(&self.iterations),
+            "--iterations must be between 1 and {MAX_ITERATIONS}, got {}",
+            self.iterations
+        );
+        anyhow::ensure!(
+            (2..=MAX_SAMPLES).contains(&self.samples),
+            "--samples must be between 2 and {MAX_SAMPLES}, got {}",
+            self.samples
+        );
         let d = Defaults::for_dataset(self.dataset);
-        let (library, library_files) = parse_library(&self.library, self.dataset, self.target)?;
+        let target_path = self
+            .target_path
+            .as_deref()
+            .map(read_target_path)
+            .transpose()?;
+        let target = self.target.unwrap_or(0);
+        let (library, library_files) = parse_library(&self.library, self.dataset, target)?;
         let setup = Setup {
             dataset: self.dataset,
-            target: self.target,
+            target,
+            target_path,
             init: self.init,
             k: self.k,
             library,
@@ -114,6 +186,8 @@ impl Args {
 pub struct Progress {
     bar: Option<ProgressBar>,
     every: usize,
+    label: String,
+    total: usize,
 }
 
 impl Progress {
@@ -132,10 +206,13 @@ impl Progress {
         Self {
             bar,
             every: (total / 10).max(1),
+            label: label.to_string(),
+            total,
         }
     }
 
-    /// Report the state after an iteration.
+    /// Report the state after an iteration: on a terminal the bar, otherwise a line naming the
+    /// run every tenth of the way (`A-7 full: iteration 5 of 60: …`).
     pub fn update(&self, state: &State) {
         let Some(r) = state.records.last() else {
             return;
@@ -147,9 +224,27 @@ impl Progress {
                 bar.set_message(msg);
             }
             None if state.records.len().is_multiple_of(self.every) => {
-                eprintln!("iteration {}: {msg}, failed {}", r.iteration, r.failed);
+                eprintln!(
+                    "{}: iteration {} of {}: {msg}, failed {}",
+                    self.label,
+                    r.iteration + 1,
+                    self.total,
+                    r.failed
+                );
             }
             None => {}
+        }
+    }
+
+    /// Say that the run resumes after `done` iterations (on the bar's line or as a line).
+    pub fn resuming(&self, done: usize) {
+        let msg = format!(
+            "{}: resuming from iteration {done} of {} (checkpoint.json)",
+            self.label, self.total
+        );
+        match &self.bar {
+            Some(bar) => bar.println(msg),
+            None => eprintln!("{msg}"),
         }
     }
 
@@ -164,22 +259,33 @@ impl Progress {
 /// Run `reprise learn`.
 ///
 /// # Errors
-/// Bad arguments, an unwritable folder, or a learning failure.
+/// Bad arguments, an unwritable or locked folder, or a learning failure.
 pub fn run(args: Args) -> Result<()> {
     let setup = args.setup()?;
     let progress = Progress::new(
         setup.iterations,
-        &format!("{}-{} {}", setup.dataset, setup.target, setup.init),
+        &format!("{} {}", setup.target_label(), setup.init),
     );
-    let result = experiment::run_into(&setup, &args.out, |s| progress.update(s))?;
+    let result = experiment::run_into(
+        &setup,
+        &args.out,
+        |n| progress.resuming(n),
+        |s| progress.update(s),
+    )?;
     progress.finish();
-    let (first, last) = (result.start_reward(), result.final_reward());
+    let last_row = result
+        .state
+        .records
+        .last()
+        .map_or(f64::NAN, |r| r.reward_of_mean);
     println!(
-        "learned {}-{} with {} (sources {:?}): reward of mean {first:.4} -> {last:.4}; outputs in {}",
-        setup.dataset,
-        setup.target,
+        "learned {} with {} (sources {:?}): reward of the initial mean {:.4}, of the learned mean          {:.4} (after the last update; curve.csv's last row, iteration {}, is the mean before it:          {last_row:.4}); outputs in {}",
+        setup.target_label(),
         setup.init,
         result.selected,
+        result.start_reward(),
+        result.final_reward(),
+        result.state.records.len().saturating_sub(1),
         args.out.display()
     );
     Ok(())

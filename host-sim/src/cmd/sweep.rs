@@ -72,6 +72,7 @@ fn datasets(s: &str) -> Result<Vec<Dataset>> {
 /// Bad arguments, an unwritable folder, or a failing cell.
 pub fn run(args: Args) -> Result<()> {
     if let Some(Sub::Merge { out, shards }) = args.command {
+        let _lock = crate::io::lock::OutputLock::create(&out, "reprise sweep merge")?;
         sweep::merge(&out, &shards)?;
         println!("merged {} shards into {}", shards.len(), out.display());
         return Ok(());
@@ -92,6 +93,7 @@ pub fn run(args: Args) -> Result<()> {
         args.targets,
     );
     let started = std::time::Instant::now();
+    let _lock = crate::io::lock::OutputLock::create(&out, "reprise sweep")?;
     sweep::run(&plan, &out, args.shard, |line| eprintln!("{line}"))?;
     println!(
         "sweep {:?}{} finished in {:.1} s; outputs in {}",

@@ -15,16 +15,26 @@
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
 
 use crate::eval::figure;
-use crate::io::skill_file::{Estimator, SkillFile};
+use crate::io::lock::OutputLock;
+use crate::io::skill_file::{Estimator, Provenance, SkillFile, Source};
 use crate::learn::episodic::{self, Config, Objective, Outcome, State, Weights};
 use crate::sim::dataset::{self, Dataset};
+use crate::sim::plausible;
 use crate::sim::reward::Reward;
 use crate::sim::rollout::Scene;
-use crate::{HostDescriptor, HostLibrary, HostSkill, WEIGHTS};
+use crate::{HostDescriptor, HostLibrary, HostSkill, LIBRARY_CAPACITY, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use reprise_core::{Rng, TransferInit, transfer};
 use serde::Serialize;
 use std::path::Path;
+
+/// The most REPS iterations of one run: 100 times the paper's 200 (a checkpoint keeps one record
+/// per iteration, about 150 bytes each).
+pub const MAX_ITERATIONS: usize = 20_000;
+/// The most samples per iteration: a batch holds every sample's rollout at once (about 30 KiB
+/// each, so 10 000 samples take about 300 MiB), and REPS needs far fewer than the 18 x 18
+/// covariance's 171 parameters times 10.
+pub const MAX_SAMPLES: usize = 10_000;
 
 /// Standard deviation (rad) of the random parameters `mu_r` of the baseline around `mu_N`.
 pub const BASELINE_RANDOM_STD: f64 = 0.5;
@@ -90,31 +100,57 @@ impl Defaults {
     }
 }
 
-/// A source skill loaded (and validated) from a skill file.
+/// A source skill loaded from a skill file and admitted for the pusher ([`plausible::admit`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LibraryFile {
     /// Where it was loaded from.
     pub path: String,
     /// Its checksum (part of the run's fingerprint, so an edited file is not resumed).
     pub checksum: String,
+    /// Its name (for the provenance of what is learned from it).
+    #[serde(skip)]
+    pub name: String,
     /// The skill.
     #[serde(skip)]
     pub skill: HostSkill,
 }
 
 impl LibraryFile {
-    /// Load and validate a skill file.
+    /// Load a skill file and admit it as a source for `dataset` (robot profile, scene, basis;
+    /// [`plausible::admit`]); a re-projection onto the host's basis is reported on stderr.
     ///
     /// # Errors
     /// Any validation error, naming the file and field.
-    pub fn load(path: &Path) -> Result<Self> {
-        let (file, skill) = SkillFile::load(path).context("--library")?;
-        Ok(Self {
-            path: path.display().to_string(),
-            checksum: file.checksum,
-            skill,
-        })
+    pub fn load(path: &Path, dataset: Dataset) -> Result<Self> {
+        let admitted = plausible::load(path, Some(dataset)).context("--library")?;
+        if let Some(note) = &admitted.note {
+            eprintln!("note: skill file {}: {note}", path.display());
+        }
+        Ok(Self::admitted(&path.display().to_string(), admitted))
     }
+
+    /// A source made of an admitted skill, known as `path`.
+    pub fn admitted(path: &str, admitted: plausible::Admitted) -> Self {
+        Self {
+            path: path.to_string(),
+            checksum: admitted.file.checksum,
+            name: admitted.file.name,
+            skill: admitted.skill,
+        }
+    }
+}
+
+/// A target given as an object path read from a file (`reprise learn --target-path FILE.csv`),
+/// resampled to the descriptor's points ([`crate::io::csv::read_path`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TargetPath {
+    /// Where it was read from.
+    pub path: String,
+    /// FNV-1a of the resampled points (part of the run's fingerprint).
+    pub checksum: String,
+    /// The resampled path: the target descriptor `T*`.
+    #[serde(skip)]
+    pub descriptor: HostDescriptor,
 }
 
 /// Id of the first skill loaded from a file in `selected` lists.
@@ -130,8 +166,11 @@ pub struct Setup {
     /// Dataset.
     #[serde(serialize_with = "display")]
     pub dataset: Dataset,
-    /// Target task, 1..=10.
+    /// Target task, 1..=10; 0 when the target is [`Setup::target_path`].
     pub target: usize,
+    /// A target given as an object path instead of a task (`reprise learn --target-path`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_path: Option<TargetPath>,
     /// Initialisation.
     pub init: Init,
     /// Source skills chosen by k-NN (ignored by the baseline).
@@ -202,13 +241,25 @@ impl Setup {
     pub fn validate(&self) -> Result<()> {
         self.library_estimator()?;
         let n = dataset::tasks(self.dataset).len();
-        ensure!(
-            (1..=n).contains(&self.target),
-            "--target {} is outside 1-{n}",
-            self.target
-        );
+        match &self.target_path {
+            None => ensure!(
+                (1..=n).contains(&self.target),
+                "--target {} is outside 1-{n}",
+                self.target
+            ),
+            Some(p) => ensure!(
+                self.target == 0,
+                "--target {} and --target-path {} name two targets: give one",
+                self.target,
+                p.path
+            ),
+        }
         let size = self.library.len() + self.library_files.len();
         ensure!(size > 0, "--library is empty");
+        ensure!(
+            size <= LIBRARY_CAPACITY,
+            "--library has {size} skills, more than the {LIBRARY_CAPACITY} a run can use"
+        );
         for &t in &self.library {
             ensure!(
                 (1..=n).contains(&t),
@@ -233,10 +284,14 @@ impl Setup {
                 self.k
             );
         }
-        ensure!(self.iterations >= 1, "--iterations must be at least 1");
         ensure!(
-            self.samples >= 2,
-            "--samples must be at least 2, got {}",
+            (1..=MAX_ITERATIONS).contains(&self.iterations),
+            "--iterations must be between 1 and {MAX_ITERATIONS}, got {}",
+            self.iterations
+        );
+        ensure!(
+            (2..=MAX_SAMPLES).contains(&self.samples),
+            "--samples must be between 2 and {MAX_SAMPLES}, got {}",
             self.samples
         );
         ensure!(
@@ -250,6 +305,31 @@ impl Setup {
             self.scale
         );
         Ok(())
+    }
+
+    /// The target descriptor `T*`: the path of [`Setup::target_path`], or the descriptor of the
+    /// target task's library skill.
+    ///
+    /// # Errors
+    /// When the target task has no library skill.
+    pub fn target_descriptor(&self, skills: &[HostSkill]) -> Result<HostDescriptor> {
+        match &self.target_path {
+            Some(p) => Ok(p.descriptor),
+            None => self
+                .target
+                .checked_sub(1)
+                .and_then(|i| skills.get(i))
+                .map(|s| s.descriptor)
+                .with_context(|| format!("task {} has no library skill", self.target)),
+        }
+    }
+
+    /// The target in words: `A-3`, or `A path FILE`.
+    pub fn target_label(&self) -> String {
+        match &self.target_path {
+            Some(p) => format!("{} path {}", self.dataset, p.path),
+            None => format!("{}-{}", self.dataset, self.target),
+        }
     }
 
     /// The core estimator of the library skills.
@@ -367,9 +447,9 @@ pub fn initial(
 ) -> Result<(TransferInit<f64, WEIGHTS>, Vec<usize>)> {
     setup.validate()?;
     let lib = source_library(setup, skills)?;
-    let target = &skills[setup.target - 1].descriptor;
+    let target = &setup.target_descriptor(skills)?;
     let basis = crate::sim::rollout::basis();
-    let ctx = || format!("initialising {} for target {}", setup.init, setup.target);
+    let ctx = || format!("initialising {} for {}", setup.init, setup.target_label());
     match setup.init {
         Init::Baseline => {
             let mut rng = Rng::with_stream(setup.seed, u64::MAX);
@@ -440,24 +520,49 @@ impl RunResult {
 }
 
 /// Run a setup into `dir` — checkpoints, then `curve.csv`, `skill.json`, `curve.svg` and
-/// `workspace.svg` — reporting progress. What `reprise learn` and `reprise demo` do per run.
+/// `workspace.svg` — reporting progress, holding the folder's lock ([`OutputLock`]) throughout.
+/// `resuming(n)` is called first when `dir` holds a checkpoint of this setup after `n` iterations.
+/// What `reprise learn`, `reprise demo` and `reprise lifelong` do per run.
 ///
 /// # Errors
-/// As [`run`], [`write_outputs`] and the figures.
-pub fn run_into(setup: &Setup, dir: &Path, progress: impl FnMut(&State)) -> Result<RunResult> {
+/// As [`run`], [`write_outputs`] and the figures; a folder another process holds.
+pub fn run_into(
+    setup: &Setup,
+    dir: &Path,
+    resuming: impl FnOnce(usize),
+    progress: impl FnMut(&State),
+) -> Result<RunResult> {
     prepare_dir(dir)?;
+    let _lock = OutputLock::acquire(dir, &format!("reprise learn {}", setup.target_label()))?;
+    if let Some(n) = resume_point(setup, dir) {
+        resuming(n);
+    }
     let result = run(setup, Some(dir), progress)?;
     // the final mean's rollout serves the skill's descriptor and the figures
     let scene = Scene::new(setup.dataset);
     let last = scene.rollout(&result.state.mean()?);
     write_outputs(dir, setup, &result, &last)?;
     let title = format!(
-        "{}-{} {} (sources {:?})",
-        setup.dataset, setup.target, setup.init, result.selected
+        "{} {} (sources {:?})",
+        setup.target_label(),
+        setup.init,
+        result.selected
     );
-    let target = &dataset::library_ref(setup.dataset)?[setup.target - 1].descriptor;
-    figure::run_figures(dir, &title, target, &result.state, &scene, &last)?;
+    let target = setup.target_descriptor(dataset::library_ref(setup.dataset)?)?;
+    figure::run_figures(dir, &title, &target, &result.state, &scene, &last)?;
     Ok(result)
+}
+
+/// The iterations a run of `setup` in `dir` would resume after: `Some(n)` when `dir` holds a
+/// checkpoint of this setup with `n >= 1` finished iterations.
+pub fn resume_point(setup: &Setup, dir: &Path) -> Option<usize> {
+    let path = dir.join("checkpoint.json");
+    if !path.exists() {
+        return None;
+    }
+    let state = State::load(&path).ok()?;
+    (state.fingerprint == setup.fingerprint() && !state.records.is_empty())
+        .then_some(state.records.len())
 }
 
 /// Run a setup, checkpointing into `dir/checkpoint.json` when `dir` is given.
@@ -467,7 +572,7 @@ pub fn run_into(setup: &Setup, dir: &Path, progress: impl FnMut(&State)) -> Resu
 pub fn run(setup: &Setup, dir: Option<&Path>, progress: impl FnMut(&State)) -> Result<RunResult> {
     let skills = setup.skills()?;
     let (init, selected) = initial(setup, skills)?;
-    let objective = SimObjective::new(setup.dataset, skills[setup.target - 1].descriptor);
+    let objective = SimObjective::new(setup.dataset, setup.target_descriptor(skills)?);
     let ck = dir.map(|d| d.join("checkpoint.json"));
     let state = episodic::run(
         &objective,
@@ -521,10 +626,67 @@ pub fn write_outputs(
         promp,
         descriptor: last.descriptor(),
     };
-    let name = format!(
-        "learned {}-{} {} k={} seed={}",
-        setup.dataset, setup.target, setup.init, setup.k, setup.seed
-    );
-    SkillFile::from_skill(&name, &skill, Estimator::Reps).save(&dir.join("skill.json"))?;
+    learned_file(setup, result, &skill)?.save(&dir.join("skill.json"))?;
     Ok(skill)
+}
+
+/// The skill file of a skill learned by `setup`: named after it, in its dataset, with its
+/// provenance (target, initialisation, sources, iterations, samples, seed, final reward).
+///
+/// # Errors
+/// When a source's file cannot be made (a built-in task that does not exist).
+pub fn learned_file(setup: &Setup, result: &RunResult, skill: &HostSkill) -> Result<SkillFile> {
+    let (target, short) = match &setup.target_path {
+        Some(p) => {
+            let stem = Path::new(&p.path)
+                .file_stem()
+                .map_or_else(|| p.path.clone(), |s| s.to_string_lossy().into_owned());
+            (format!("path {} ({})", p.path, p.checksum), format!("{}-{stem}", setup.dataset))
+        }
+        None => (format!("task {}", setup.target), setup.target_label()),
+    };
+    let name = format!(
+        "learned {short} {} k={} seed={}",
+        setup.init, setup.k, setup.seed
+    );
+    let provenance = Provenance::Learned {
+        target,
+        init: setup.init.to_string(),
+        k: setup.k,
+        sources: sources(setup, &result.selected)?,
+        iterations: setup.iterations,
+        samples: setup.samples,
+        epsilon: setup.epsilon,
+        scale: setup.scale,
+        seed: setup.seed,
+        final_reward: result.final_reward(),
+    };
+    Ok(SkillFile::from_skill(&name, skill, Estimator::Reps)
+        .in_dataset(&setup.dataset.to_string())
+        .with_provenance(provenance))
+}
+
+/// The source skills of `selected` ids (task ids, or [`FIRST_FILE_ID`] + n for the n-th file) as
+/// names and checksums.
+///
+/// # Errors
+/// When a built-in task's skill file cannot be made, or an id names no source.
+pub fn sources(setup: &Setup, selected: &[usize]) -> Result<Vec<Source>> {
+    selected
+        .iter()
+        .map(|&id| {
+            if id < FIRST_FILE_ID {
+                Ok(dataset::skill_file(setup.dataset, id)?.source())
+            } else {
+                let f = setup
+                    .library_files
+                    .get(id - FIRST_FILE_ID)
+                    .with_context(|| format!("source {id} is not in the library"))?;
+                Ok(Source {
+                    name: f.name.clone(),
+                    checksum: f.checksum.clone(),
+                })
+            }
+        })
+        .collect()
 }

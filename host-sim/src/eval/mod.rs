@@ -9,12 +9,18 @@
 //! - [`sweep`]: the evaluation protocol (section IV.B) — plan, cells, shards, merge, `runs.csv`,
 //!   `summary.csv` — and the choice of what the sweep's figures show.
 //! - [`figure`]: the figures of runs and sweeps, drawn from plain data (records, states, rollouts).
+//! - [`level`]: iterations and rollouts until a run's mean reaches a reward level.
+//! - [`lifelong`]: lifelong learning, measured — a library that grows with every learned task,
+//!   against learning each task from the baseline.
 //!
-//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`.
+//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`, and
+//! `lifelong` → (`experiment`, `level`).
 //!
 //! **May use:** [`crate::learn`], [`crate::sim`], [`crate::io`], [`crate::plot`], the crate's shapes
 //! and `reprise_core`; not [`crate::cmd`].
 
 pub mod experiment;
 pub mod figure;
+pub mod level;
+pub mod lifelong;
 pub mod sweep;

@@ -127,6 +127,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
             let probe = Setup {
                 dataset,
                 target,
+                target_path: None,
                 init: Init::Partial,
                 k: 1,
                 library: others.clone(),

@@ -11,6 +11,18 @@ use std::path::Path;
 /// # Errors
 /// When the folder does not exist or is not writable, naming the path.
 pub fn write(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_with(path, bytes, false)
+}
+
+/// Write `bytes` to the new file `path` atomically, refusing to replace an existing file.
+///
+/// # Errors
+/// As [`write`], and when `path` exists.
+pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_with(path, bytes, true)
+}
+
+fn write_with(path: &Path, bytes: &[u8], new: bool) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -33,8 +45,14 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<()> {
     tmp.as_file()
         .sync_all()
         .with_context(|| format!("cannot flush {}", path.display()))?;
-    tmp.persist(path)
-        .with_context(|| format!("cannot move the new file into place at {}", path.display()))?;
+    if new {
+        tmp.persist_noclobber(path)
+            .with_context(|| format!("cannot create {} (does it exist already?)", path.display()))?;
+    } else {
+        tmp.persist(path).with_context(|| {
+            format!("cannot move the new file into place at {}", path.display())
+        })?;
+    }
     Ok(())
 }
 
@@ -50,6 +68,16 @@ mod tests {
         write(&p, b"two").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"two");
         // no temporary file left behind
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn write_new_never_replaces() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.txt");
+        write_new(&p, b"one").unwrap();
+        assert!(write_new(&p, b"two").is_err());
+        assert_eq!(std::fs::read(&p).unwrap(), b"one");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 

@@ -1,12 +1,57 @@
 //! Files: what Reprise reads and writes, apart from the checkpoints' contents.
 //!
 //! - [`atomic`]: atomic file output (temp file, fsync, rename), used for every output file.
-//! - [`skill_file`]: the skill file, a learned or library skill as validated, checksummed JSON.
+//! - [`skill_file`]: the skill file, a learned or library skill as validated, checksummed JSON, with
+//!   its dataset and provenance.
+//! - [`csv`]: demonstrations (`t, q1, …, qJ`) and object paths (`x, y` or `t, x, y`) as CSV,
+//!   validated row by row and resampled to phase (`docs/formats.md`).
+//! - [`library`]: a library folder of skill files: listing, adding atomically.
+//! - [`blob`]: the firmware blob of a skill's mean, checked against the robot profile as the
+//!   firmware checks it.
+//! - [`lock`]: an exclusive lock on an output folder, naming its holder.
 //!
-//! Demonstration files (recorded demonstrations of a user's robot) belong here too.
+//! What a file must satisfy to be used by the pusher (its scene, table, basis) is `sim::plausible`'s:
+//! `io` knows the robot profile of `reprise_core`, not the scene.
 //!
 //! **May use:** `reprise_core` and the crate's shapes (`crate::JOINTS`, `crate::HostSkill`, …);
 //! nothing else of this crate. Every other folder may use `io`.
 
 pub mod atomic;
+pub mod blob;
+pub mod csv;
+pub mod library;
+pub mod lock;
 pub mod skill_file;
+
+use anyhow::{Context, Result, ensure};
+use std::io::Read;
+use std::path::Path;
+
+/// Read the text file `path`, refusing one longer than `cap` bytes before reading it (`what` names
+/// the kind of file in messages).
+///
+/// # Errors
+/// Unreadable, too long, or not UTF-8, naming the file.
+pub fn read_capped(path: &Path, cap: u64, what: &str) -> Result<String> {
+    let file =
+        std::fs::File::open(path).with_context(|| format!("cannot read {what} {}", path.display()))?;
+    let len = file
+        .metadata()
+        .with_context(|| format!("cannot read {what} {}", path.display()))?
+        .len();
+    ensure!(
+        len <= cap,
+        "{what} {} is {len} bytes, more than the {cap} bytes this program reads",
+        path.display()
+    );
+    let mut text = String::new();
+    file.take(cap + 1)
+        .read_to_string(&mut text)
+        .with_context(|| format!("cannot read {what} {} (as UTF-8 text)", path.display()))?;
+    ensure!(
+        text.len() as u64 <= cap,
+        "{what} {} grew past {cap} bytes while it was read",
+        path.display()
+    );
+    Ok(text)
+}

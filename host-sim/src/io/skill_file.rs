@@ -6,6 +6,8 @@
 //!   "joints": 3, "basis_per_joint": 6, "basis_width": 0.2, "duration_s": 5.0,
 //!   "obs_var": 0.0001,
 //!   "estimator": {"kind": "inverse-wishart", "prior_weight": 2.0, "prior_variance": 0.01},
+//!   "dataset": "A",
+//!   "provenance": {"kind": "demonstrations", "demos": ["demo-1.csv", ...], "descriptor": "..."},
 //!   "mean": [18 weights, joint-major: w[j * 6 + b], radians],
 //!   "cov":  [18 rows of 18],
 //!   "descriptor": [125 points [x, y] of the object trajectory, metres, every 40 ms],
@@ -19,9 +21,22 @@
 //! distribution of a learning run. Version 1 files (before the field existed) still load; their
 //! estimator is unknown ([`SkillFile::estimator`] is `None`).
 //!
+//! `dataset` (version 2) names the scene the skill was made in (`"A"` or `"B"`: where the
+//! movement starts and where the cylinder is), so that a skill is not used in another dataset's
+//! library; `provenance` ([`Provenance`]) says where the skill came from — demonstrations (which
+//! files, how the descriptor was obtained), learning (target, initialisation, sources with their
+//! checksums, iterations, samples, seed, final reward) or a re-projection onto the host's basis —
+//! so that a library keeps its history. Both are optional in the file format; what a skill must
+//! carry to be used by the pusher is checked by `sim::plausible`, which refuses a skill without
+//! a `dataset` (all version-1 files) with a message saying how to refit it.
+//!
+//! Files are at most [`MAX_FILE_BYTES`] long (a skill with a long provenance is about 30 KiB);
+//! a longer file is refused before it is read.
+//!
 //! The checksum is FNV-1a (64 bit) over the name's UTF-8 bytes, then the little-endian bytes of
 //! `joints`, `basis_per_joint` (u32) and the IEEE-754 bit patterns of every number in the order above
 //! (`basis_width`, `duration_s`, `obs_var`, in version 2 the estimator's kind (UTF-8) and its numbers,
+//! the dataset's name and the provenance as compact JSON (UTF-8) when present,
 //! then `mean`, `cov` row by row, `descriptor` point by point).
 //! It is independent of JSON formatting, and `serde_json` writes `f64` so that it reads back
 //! bit-exactly. Loading validates everything: format and version, shapes, finite values, a
@@ -41,6 +56,65 @@ pub const FORMAT: &str = "reprise-skill";
 pub const VERSION: u32 = 2;
 /// The oldest version this program reads (no `estimator` field).
 pub const OLDEST_VERSION: u32 = 1;
+/// The longest skill file this program reads (bytes).
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// A skill that another skill was made from: its name and checksum (the `checksum` field of its
+/// file, or of the built-in skill's file, `reprise skill builtin`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Source {
+    /// The skill's name, e.g. `A-5` or `learned A-3 partial k=2 seed=1`.
+    pub name: String,
+    /// Its checksum, `fnv1a64:…`.
+    pub checksum: String,
+}
+
+/// Where a skill came from (the `provenance` field, version 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Provenance {
+    /// Fitted to demonstrations (`reprise skill fit`, or the built-in scripted demonstrations).
+    Demonstrations {
+        /// The demonstrations: file names, or `built-in A-3 (5 scripted)`.
+        demos: Vec<String>,
+        /// How the descriptor was obtained: `executed mean` or the path file it was read from.
+        descriptor: String,
+    },
+    /// Learned with REPS (`reprise learn`, `reprise lifelong`).
+    Learned {
+        /// The target: `task 3`, or `path FILE (fnv1a64:…)`.
+        target: String,
+        /// The initialisation: `baseline`, `partial` or `full`.
+        init: String,
+        /// The `k` of k-NN.
+        k: usize,
+        /// The source skills the initial distribution was made from (nearest first; the whole
+        /// library for the baseline).
+        sources: Vec<Source>,
+        /// REPS iterations.
+        iterations: usize,
+        /// Samples per iteration.
+        samples: usize,
+        /// KL bound.
+        epsilon: f64,
+        /// Initial covariance scale `s`.
+        scale: f64,
+        /// Seed.
+        seed: u64,
+        /// Reward (`-cost`) of the learned mean on its target.
+        final_reward: f64,
+    },
+    /// Re-projected onto the host's basis from a skill of another basis width.
+    Reprojected {
+        /// The original skill.
+        from: Source,
+        /// The original's basis width.
+        basis_width: f64,
+        /// The largest change of the mean trajectory (rad) the re-projection made.
+        max_change_rad: f64,
+    },
+}
 
 /// How a skill's covariance was obtained (the `estimator` field, see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -135,6 +209,40 @@ impl From<reprise_core::CovarianceEstimator<f64>> for Estimator {
     }
 }
 
+impl Provenance {
+    /// Finite numbers (JSON cannot hold others, and the checksum covers them).
+    ///
+    /// # Errors
+    /// Naming the field.
+    pub fn validate(&self) -> Result<()> {
+        let numbers: &[(&str, f64)] = match self {
+            Self::Demonstrations { .. } => &[],
+            Self::Learned {
+                epsilon,
+                scale,
+                final_reward,
+                ..
+            } => &[
+                ("epsilon", *epsilon),
+                ("scale", *scale),
+                ("final_reward", *final_reward),
+            ],
+            Self::Reprojected {
+                basis_width,
+                max_change_rad,
+                ..
+            } => &[
+                ("basis_width", *basis_width),
+                ("max_change_rad", *max_change_rad),
+            ],
+        };
+        for (name, v) in numbers {
+            ensure!(v.is_finite(), "field `provenance.{name}` is not finite");
+        }
+        Ok(())
+    }
+}
+
 /// A skill file's contents (see the module docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -158,6 +266,12 @@ pub struct SkillFile {
     /// Where `cov` came from (version 2; absent in version 1 files).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub estimator: Option<Estimator>,
+    /// The dataset whose scene the skill was made in, `A` or `B` (version 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dataset: Option<String>,
+    /// Where the skill came from (version 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
     /// Weight mean `mu_w`.
     pub mean: Vec<f64>,
     /// Weight covariance `Sigma_w`, row by row.
@@ -189,6 +303,8 @@ impl SkillFile {
             duration_s: p.basis().duration(),
             obs_var: p.obs_var(),
             estimator: Some(estimator),
+            dataset: None,
+            provenance: None,
             mean: p.mean().iter().copied().collect(),
             cov: (0..WEIGHTS)
                 .map(|r| (0..WEIGHTS).map(|c| p.cov()[(r, c)]).collect())
@@ -198,6 +314,30 @@ impl SkillFile {
         };
         file.checksum = file.compute_checksum();
         file
+    }
+
+    /// The same file, made in `dataset`'s scene (checksum updated).
+    #[must_use]
+    pub fn in_dataset(mut self, dataset: &str) -> Self {
+        self.dataset = Some(dataset.to_string());
+        self.checksum = self.compute_checksum();
+        self
+    }
+
+    /// The same file with `provenance` (checksum updated).
+    #[must_use]
+    pub fn with_provenance(mut self, provenance: Provenance) -> Self {
+        self.provenance = Some(provenance);
+        self.checksum = self.compute_checksum();
+        self
+    }
+
+    /// This file as the source of another skill.
+    pub fn source(&self) -> Source {
+        Source {
+            name: self.name.clone(),
+            checksum: self.checksum.clone(),
+        }
     }
 
     /// The checksum of the contents (see the module docs).
@@ -214,6 +354,12 @@ impl SkillFile {
             for v in e.numbers() {
                 fnv1a(&mut h, &v.to_bits().to_le_bytes());
             }
+        }
+        if let Some(d) = &self.dataset {
+            fnv1a(&mut h, d.as_bytes());
+        }
+        if let Some(p) = &self.provenance {
+            fnv1a(&mut h, serde_json::to_string(p).unwrap_or_default().as_bytes());
         }
         let numbers = self
             .mean
@@ -243,6 +389,25 @@ impl SkillFile {
             "field `version` is {}, this program reads versions {OLDEST_VERSION}-{VERSION}",
             self.version
         );
+        if self.version == 1 {
+            ensure!(
+                self.dataset.is_none(),
+                "field `dataset` does not exist in version 1 files"
+            );
+            ensure!(
+                self.provenance.is_none(),
+                "field `provenance` does not exist in version 1 files"
+            );
+        }
+        if let Some(d) = &self.dataset {
+            ensure!(
+                !d.is_empty() && d.len() <= 16,
+                "field `dataset` is {d:?}: a dataset's name of 1-16 characters"
+            );
+        }
+        if let Some(p) = &self.provenance {
+            p.validate()?;
+        }
         match (&self.estimator, self.version) {
             (Some(_), 1) => bail!("field `estimator` does not exist in version 1 files"),
             (None, v) if v >= 2 => {
@@ -331,8 +496,7 @@ impl SkillFile {
     /// Unreadable file, malformed JSON, or any validation error of [`SkillFile::to_skill`], each
     /// naming the file.
     pub fn load(path: &Path) -> Result<(Self, HostSkill)> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read skill file {}", path.display()))?;
+        let text = crate::io::read_capped(path, MAX_FILE_BYTES, "skill file")?;
         let file: Self = serde_json::from_str(&text)
             .with_context(|| format!("skill file {} is not a valid skill JSON", path.display()))?;
         let skill = file

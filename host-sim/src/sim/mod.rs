@@ -8,14 +8,18 @@
 //! - [`dataset`]: datasets A and B — ten tasks, scripted demonstrations, the fitted library skills — and
 //!   the scene of a dataset.
 //! - [`reward`]: the paper's reward `R = a r_T + b r_p` as a cost, with its calibration.
+//! - [`plausible`]: what the pusher accepts from a file — a skill's dataset, duration, basis,
+//!   mean trajectory (the robot profile) and descriptor (the table); a target path on the table.
 //!
-//! Inside the folder, uses point one way: `reward` → `dataset` → `rollout` → `scene`.
+//! Inside the folder, uses point one way: `reward` → `dataset` → `rollout` → `scene`, and
+//! `plausible` → (`dataset`, `rollout`, `scene`).
 //!
 //! **May use:** `reprise_core`, the crate's shapes (`crate::JOINTS`, `crate::HostSkill`, …) and
 //! [`crate::io`]. Nothing here knows of learning ([`crate::learn`]), experiments ([`crate::eval`]) or
 //! the command line ([`crate::cmd`]).
 
 pub mod dataset;
+pub mod plausible;
 pub mod reward;
 pub mod rollout;
 pub mod scene;

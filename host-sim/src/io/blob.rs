@@ -1,0 +1,67 @@
+//! The firmware blob of a skill's mean movement ([`reprise_core::blob`], 128 bytes for 3 joints x 6
+//! basis functions), built and checked against the robot profile exactly as the firmware checks it
+//! at load ([`reprise_core::Replay::checked`]). `reprise export` writes it; the checks of skill
+//! files (`sim::plausible`) use the same check, so a skill the firmware would refuse is refused
+//! when it is read, not only when it is exported.
+//!
+//! **May use:** `reprise_core` and the crate's shapes.
+
+use crate::{BASIS, HostProMp, JOINTS, TICK_S};
+use anyhow::{Result, anyhow, ensure};
+use reprise_core::blob::{SkillBlob, encoded_len};
+use reprise_core::{PLANAR_PUSHER_F32, Replay};
+
+/// Default velocity limit (rad/s) of every joint: the robot profile's max speed, about twice the
+/// library's and learned skills' peak joint speeds (1.45 rad/s).
+pub const DEFAULT_VELOCITY_LIMIT: f64 = 3.0;
+
+/// The firmware's blob type: [`JOINTS`] x [`BASIS`].
+pub type HostBlob = SkillBlob<JOINTS, BASIS>;
+
+/// The blob of a ProMP's mean: the robot profile's joint limits, `velocity_limit` (rad/s) for every
+/// joint, the control tick [`TICK_S`]; checked against the robot profile as the firmware checks it.
+///
+/// # Errors
+/// When the ProMP's duration is not a whole number of ticks (at most 65535), a value does not fit
+/// the blob (non-finite, out of range), or the blob exceeds the robot profile (naming the joint, the
+/// time and the value).
+pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
+    let basis = promp.basis();
+    let ticks = basis.duration() / TICK_S;
+    ensure!(
+        (ticks - ticks.round()).abs() < 1e-9 && (1.0..=65535.0).contains(&ticks.round()),
+        "the movement lasts {} s, not a whole number (1-65535) of {TICK_S} s ticks",
+        basis.duration()
+    );
+    let mut weights = [[0.0f32; BASIS]; JOINTS];
+    for (j, row) in weights.iter_mut().enumerate() {
+        for (b, w) in row.iter_mut().enumerate() {
+            *w = promp.mean()[j * BASIS + b] as f32;
+        }
+    }
+    let blob = SkillBlob::new(
+        basis.width() as f32,
+        (TICK_S * 1e6).round() as u16,
+        ticks.round() as u16,
+        PLANAR_PUSHER_F32.position_limits,
+        [velocity_limit as f32; JOINTS],
+        weights,
+    )
+    .map_err(|e| anyhow!("the skill does not fit the firmware blob: {e}"))?;
+    Replay::checked(&blob, &PLANAR_PUSHER_F32).map_err(|e| {
+        anyhow!(
+            "the skill exceeds the robot profile (error code {}): {e}",
+            e.code()
+        )
+    })?;
+    Ok(blob)
+}
+
+/// The bytes of `blob`.
+pub fn encode(blob: &HostBlob) -> Vec<u8> {
+    let mut bytes = vec![0u8; encoded_len(JOINTS, BASIS)];
+    // The buffer has exactly the blob's length, so encoding cannot fail.
+    let n = blob.encode(&mut bytes).unwrap_or(0);
+    bytes.truncate(n);
+    bytes
+}
