@@ -261,7 +261,8 @@ pub fn draw_workspace(area: &Area<'_>, ws: &Workspace) -> Result<()> {
     Ok(())
 }
 
-/// A series of a line chart: `mean[i]` at `x[i]`, with an optional ±`std[i]` band.
+/// A series of a line chart: `mean[i]` at `x[i]`, with an optional ±`std[i]` band; an empty
+/// `label` draws the series without a legend entry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
     /// Legend label.
@@ -357,18 +358,18 @@ pub fn line_chart_svg(
             let legend = move |(x, y): (i32, i32)| {
                 PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2))
             };
-            if s.dashed {
+            // a series with an empty label gets no legend entry
+            let drawn = if s.dashed {
                 chart
                     .draw_series(DashedLineSeries::new(pts, 6, 4, style))
                     .map_err(draw_err)?
-                    .label(s.label.clone())
-                    .legend(legend);
             } else {
                 chart
                     .draw_series(LineSeries::new(pts, style))
                     .map_err(draw_err)?
-                    .label(s.label.clone())
-                    .legend(legend);
+            };
+            if !s.label.is_empty() {
+                drawn.label(s.label.clone()).legend(legend);
             }
         }
         if series.iter().any(|s| !s.label.is_empty()) {
