@@ -20,6 +20,12 @@ enum Command {
     Demo(cmd::demo::Args),
     /// Learn a new skill with REPS from a transferred initial distribution.
     Learn(cmd::learn::Args),
+    /// Skills from demonstrations (`skill fit`), what a skill file holds (`skill show`).
+    Skill(cmd::skill::Args),
+    /// A library folder that grows (`library add`, `library list`).
+    Library(cmd::library::Args),
+    /// Lifelong learning, measured: a growing library against the baseline.
+    Lifelong(cmd::lifelong::Args),
     /// The paper's evaluation protocol (and `sweep merge`).
     Sweep(cmd::sweep::Args),
     /// Benchmarks (`bench rollout`).
@@ -37,6 +43,9 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Learn(a) => cmd::learn::run(a),
+        Command::Skill(a) => cmd::skill::run(a),
+        Command::Library(a) => cmd::library::run(a),
+        Command::Lifelong(a) => cmd::lifelong::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Figures(a) => cmd::figures::run(a),

@@ -9,5 +9,8 @@ pub mod demo;
 pub mod export;
 pub mod figures;
 pub mod learn;
+pub mod library;
+pub mod lifelong;
 pub mod replay;
+pub mod skill;
 pub mod sweep;

@@ -35,8 +35,9 @@ pub struct Entry {
     pub skill: HostSkill,
 }
 
-/// The file name of skill `id` named `name`: `003-learned-A-3-partial-k-2.json`.
-pub fn file_name(id: usize, name: &str) -> String {
+/// `name` made safe for a file name: ASCII letters, digits and `_` kept, every other run of
+/// characters one `-`, at most 48 characters (`skill` when nothing is left).
+pub fn slug(name: &str) -> String {
     let mut slug = String::new();
     for c in name.chars() {
         let c = if c.is_ascii_alphanumeric() || c == '_' {
@@ -52,7 +53,16 @@ pub fn file_name(id: usize, name: &str) -> String {
         }
     }
     let slug = slug.trim_end_matches('-');
-    format!("{id:03}-{}.json", if slug.is_empty() { "skill" } else { slug })
+    if slug.is_empty() {
+        "skill".into()
+    } else {
+        slug.into()
+    }
+}
+
+/// The file name of skill `id` named `name`: `003-learned-A-3-partial-k-2.json`.
+pub fn file_name(id: usize, name: &str) -> String {
+    format!("{id:03}-{}.json", slug(name))
 }
 
 /// The skills of the library folder `dir`, by id (a missing folder is an empty library).
