@@ -641,7 +641,10 @@ pub fn learned_file(setup: &Setup, result: &RunResult, skill: &HostSkill) -> Res
             let stem = Path::new(&p.path)
                 .file_stem()
                 .map_or_else(|| p.path.clone(), |s| s.to_string_lossy().into_owned());
-            (format!("path {} ({})", p.path, p.checksum), format!("{}-{stem}", setup.dataset))
+            (
+                format!("path {} ({})", p.path, p.checksum),
+                format!("{}-{stem}", setup.dataset),
+            )
         }
         None => (format!("task {}", setup.target), setup.target_label()),
     };

@@ -22,7 +22,11 @@ pub fn mean_rewards(records: &[IterationRecord], final_reward: f64) -> Vec<f64> 
 
 /// The updates after which the search mean first reached `level` (0: the initial mean already
 /// did), or `None` when no mean of the run did.
-pub fn updates_to_level(records: &[IterationRecord], final_reward: f64, level: f64) -> Option<usize> {
+pub fn updates_to_level(
+    records: &[IterationRecord],
+    final_reward: f64,
+    level: f64,
+) -> Option<usize> {
     mean_rewards(records, final_reward)
         .iter()
         .position(|&r| r >= level)

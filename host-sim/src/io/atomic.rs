@@ -46,8 +46,9 @@ fn write_with(path: &Path, bytes: &[u8], new: bool) -> Result<()> {
         .sync_all()
         .with_context(|| format!("cannot flush {}", path.display()))?;
     if new {
-        tmp.persist_noclobber(path)
-            .with_context(|| format!("cannot create {} (does it exist already?)", path.display()))?;
+        tmp.persist_noclobber(path).with_context(|| {
+            format!("cannot create {} (does it exist already?)", path.display())
+        })?;
     } else {
         tmp.persist(path).with_context(|| {
             format!("cannot move the new file into place at {}", path.display())

@@ -348,7 +348,11 @@ pub fn read_path(path: &Path) -> Result<ObjectPath> {
     Ok(ObjectPath {
         path: path.display().to_string(),
         times,
-        points: table.rows.iter().map(|(_, v)| [v[off], v[off + 1]]).collect(),
+        points: table
+            .rows
+            .iter()
+            .map(|(_, v)| [v[off], v[off + 1]])
+            .collect(),
     })
 }
 
@@ -395,13 +399,25 @@ mod tests {
         let read = |name: &str, text: &str| read_demo(&write(d, name, text), &PLANAR_PUSHER);
         assert!(read("ok.csv", &demo_text(20)).is_ok());
         // ragged: row 4 (line 4) has two columns
-        let e = err(read("ragged.csv", &demo_text(20).replacen("1, 0.1, 0.02, -0.2", "1, 0.1", 1)));
+        let e = err(read(
+            "ragged.csv",
+            &demo_text(20).replacen("1, 0.1, 0.02, -0.2", "1, 0.1", 1),
+        ));
         assert!(e.contains("ragged.csv row 4: 2 columns"), "{e}");
         let e = err(read("nan.csv", &demo_text(20).replacen("0.03", "NaN", 1)));
-        assert!(e.contains("row 5 column 3 (`q2`): NaN is not finite"), "{e}");
+        assert!(
+            e.contains("row 5 column 3 (`q2`): NaN is not finite"),
+            "{e}"
+        );
         let e = err(read("word.csv", &demo_text(20).replacen("0.03", "abc", 1)));
-        assert!(e.contains("row 5 column 3 (`q2`): \"abc\" is not a number"), "{e}");
-        let e = err(read("time.csv", &demo_text(20).replacen("\n1.5,", "\n0.5,", 1)));
+        assert!(
+            e.contains("row 5 column 3 (`q2`): \"abc\" is not a number"),
+            "{e}"
+        );
+        let e = err(read(
+            "time.csv",
+            &demo_text(20).replacen("\n1.5,", "\n0.5,", 1),
+        ));
         assert!(e.contains("time.csv row 5 column 1 (`t`)"), "{e}");
         let e = err(read("few.csv", &demo_text(5)));
         assert!(e.contains("5 samples, at least 12"), "{e}");
@@ -455,8 +471,15 @@ mod tests {
         let line = read_path(&two).unwrap().descriptor();
         assert!((line[124][0] - 0.5).abs() < 1e-15);
         assert!((line[61][0] - 0.5 * descriptor_time(61) / DURATION_S).abs() < 1e-12);
-        let e = err(read_path(&write(dir.path(), "late.csv", "t,x,y\n0,0,0\n6,1,1\n")));
-        assert!(e.contains("late.csv row 3 column 1 (`t`): 6 s is outside"), "{e}");
+        let e = err(read_path(&write(
+            dir.path(),
+            "late.csv",
+            "t,x,y\n0,0,0\n6,1,1\n",
+        )));
+        assert!(
+            e.contains("late.csv row 3 column 1 (`t`): 6 s is outside"),
+            "{e}"
+        );
         let e = err(read_path(&write(dir.path(), "one.csv", "x,y\n0,0\n")));
         assert!(e.contains("1 points, at least 2"), "{e}");
     }

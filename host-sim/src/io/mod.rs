@@ -33,8 +33,8 @@ use std::path::Path;
 /// # Errors
 /// Unreadable, too long, or not UTF-8, naming the file.
 pub fn read_capped(path: &Path, cap: u64, what: &str) -> Result<String> {
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot read {what} {}", path.display()))?;
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot read {what} {}", path.display()))?;
     let len = file
         .metadata()
         .with_context(|| format!("cannot read {what} {}", path.display()))?

@@ -359,7 +359,10 @@ impl SkillFile {
             fnv1a(&mut h, d.as_bytes());
         }
         if let Some(p) = &self.provenance {
-            fnv1a(&mut h, serde_json::to_string(p).unwrap_or_default().as_bytes());
+            fnv1a(
+                &mut h,
+                serde_json::to_string(p).unwrap_or_default().as_bytes(),
+            );
         }
         let numbers = self
             .mean
