@@ -10,7 +10,7 @@
 //! `fit` reads demonstrations (`t,q1,q2,q3` CSV, `docs/formats.md`), refusing ragged rows,
 //! non-monotonic time, NaN, too few samples and joint angles outside the robot profile (naming file,
 //! row and column), fits the ProMP as the library skills are fitted
-//! ([`crate::sim::dataset::fit_demonstrations`]) and computes the descriptor by executing the mean
+//! ([`crate::sim::fit::fit_demonstrations`]) and computes the descriptor by executing the mean
 //! in the dataset's scene (or reads `--descriptor`); the skill must pass `sim::plausible`. `show`
 //! prints a summary and writes `NAME-q1.svg`, `NAME-q2.svg`, `NAME-q3.svg`: each joint's mean ±2σ
 //! over time with the demonstrations (those named in the skill's provenance, or `--demos`) on top.
@@ -18,7 +18,8 @@
 use crate::io::csv::{self, Demonstration};
 use crate::io::skill_file::{Estimator, Provenance, SkillFile};
 use crate::plot::{self, PALETTE, Series};
-use crate::sim::dataset::{self, Dataset, DescriptorSource};
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::fit::{self, DescriptorSource};
 use crate::sim::plausible;
 use crate::{DURATION_S, HostSkill, JOINTS};
 use anyhow::{Context, Result, ensure};
@@ -140,7 +141,7 @@ fn fit(
         None => DescriptorSource::ExecuteMean,
     };
     let name = name.unwrap_or_else(|| stem(out));
-    let (file, _) = dataset::fit_demonstrations(dataset, &name, &demos, how)?;
+    let (file, _) = fit::fit_demonstrations(dataset, &name, &demos, how)?;
     file.save(out)?;
     let durations: Vec<String> = demos
         .iter()
@@ -233,8 +234,12 @@ fn describe(file: &SkillFile) -> Vec<String> {
     lines
 }
 
-/// The mean position (rad) and ±2σ of every joint at `n` phases, and the peak speed per joint.
-fn trajectory(skill: &HostSkill, n: usize) -> (Vec<f64>, Vec<[(f64, f64); JOINTS]>, [f64; JOINTS]) {
+/// Per joint at one time: the mean position (rad) and two standard deviations.
+type MeanBand = [(f64, f64); JOINTS];
+
+/// The times, the mean position (rad) and ±2σ of every joint at `n` phases, and the peak speed
+/// per joint.
+fn trajectory(skill: &HostSkill, n: usize) -> (Vec<f64>, Vec<MeanBand>, [f64; JOINTS]) {
     let p = &skill.promp;
     let mut speed = [0.0f64; JOINTS];
     let mut rows = Vec::with_capacity(n);
@@ -276,9 +281,11 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
     );
     let (times, rows, speed) = trajectory(&skill, 501);
     for j in 0..JOINTS {
-        let (lo, hi) = rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), r| {
-            (a.min(r[j].0), c.max(r[j].0))
-        });
+        let (lo, hi) = rows
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), r| {
+                (a.min(r[j].0), c.max(r[j].0))
+            });
         let sd = rows.iter().map(|r| r[j].1 / 2.0).fold(0.0, f64::max);
         let [pl, ph] = PLANAR_PUSHER.position_limits[j];
         println!(
@@ -304,7 +311,10 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
         d[d.len() - 1][0],
         d[d.len() - 1][1]
     );
-    let dataset = file.dataset.as_deref().and_then(|s| s.parse::<Dataset>().ok());
+    let dataset = file
+        .dataset
+        .as_deref()
+        .and_then(|s| s.parse::<Dataset>().ok());
     match plausible::admit(file.clone(), &skill, dataset) {
         Ok(a) => println!(
             "  admitted for the pusher (robot profile, dataset scene, basis, table){}",

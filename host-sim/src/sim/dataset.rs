@@ -537,76 +537,15 @@ pub fn skill_file(dataset: Dataset, task: usize) -> Result<SkillFile> {
     }))
 }
 
-/// How a fitted skill's descriptor is obtained.
-#[derive(Debug, Clone, PartialEq)]
-pub enum DescriptorSource {
-    /// Execute the fitted mean in the dataset's scene and record the cylinder's path.
-    ExecuteMean,
-    /// An object path read from a file (`reprise skill fit --descriptor FILE`).
-    Path(crate::io::csv::ObjectPath),
-}
-
-/// A skill of `dataset` named `name`, fitted to recorded demonstrations (`reprise skill fit`)
-/// exactly as the library skills are to their scripted ones: each demonstration resampled to
-/// [`DEMO_SAMPLES`] phases, ridge weights on the host's basis ([`DEFAULT_RIDGE`]), the covariance by
-/// [`LIBRARY_ESTIMATOR`], observation variance [`OBS_VAR`]; the descriptor from `descriptor`. The
-/// result is checked against the robot profile and the table (`sim::plausible`).
-///
-/// # Errors
-/// No demonstrations, a failed fit, a mean that fails in the simulation, or a skill the pusher
-/// refuses (naming the field).
-pub fn fit_demonstrations(
-    dataset: Dataset,
-    name: &str,
-    demos: &[crate::io::csv::Demonstration],
-    descriptor: DescriptorSource,
-) -> Result<(SkillFile, HostSkill)> {
-    if demos.is_empty() {
-        bail!("no demonstrations given");
-    }
-    let resampled: Vec<Vec<SVector<f64, JOINTS>>> =
-        demos.iter().map(|d| d.resampled(DEMO_SAMPLES)).collect();
-    let refs: Vec<&[SVector<f64, JOINTS>]> = resampled.iter().map(Vec::as_slice).collect();
-    let promp: HostProMp = ProMp::fit(
-        rollout::basis(),
-        &refs,
-        DEFAULT_RIDGE,
-        &LIBRARY_ESTIMATOR,
-        OBS_VAR,
-    )
-    .map_err(|e| anyhow!("fitting the ProMP to {} demonstrations: {e}", demos.len()))?;
-    let (descriptor, how) = match descriptor {
-        DescriptorSource::ExecuteMean => {
-            let r = Scene::new(dataset).rollout(promp.mean());
-            if r.failed {
-                bail!(
-                    "the fitted mean fails in dataset {dataset}'s scene: {}; give the object path \
-                     with --descriptor FILE",
-                    r.failure.map(|f| f.to_string()).unwrap_or_default()
-                );
-            }
-            (r.descriptor(), "executed mean".to_string())
-        }
-        DescriptorSource::Path(p) => (p.descriptor(), p.path.clone()),
-    };
-    let skill = Skill { promp, descriptor };
-    let file = SkillFile::from_skill(name, &skill, Estimator::from(LIBRARY_ESTIMATOR))
-        .in_dataset(&dataset.to_string())
-        .with_provenance(Provenance::Demonstrations {
-            demos: demos.iter().map(|d| d.path.clone()).collect(),
-            descriptor: how,
-        });
-    let admitted = crate::sim::plausible::admit(file, &skill, Some(dataset))
-        .context("the fitted skill")?;
-    Ok((admitted.file, admitted.skill))
-}
+/// One demonstration as a table: the sample times (s) and the joint angles (rad) at each.
+pub type DemoTable = (Vec<f64>, Vec<[f64; JOINTS]>);
 
 /// The scripted demonstrations of `task` as (times, joint angles) at [`DEMO_SAMPLES`] evenly
 /// spaced times over the movement (what `reprise skill demos` writes as CSV).
 ///
 /// # Errors
 /// As [`demonstrations`].
-pub fn demonstration_tables(dataset: Dataset, task: usize) -> Result<Vec<(Vec<f64>, Vec<[f64; JOINTS]>)>> {
+pub fn demonstration_tables(dataset: Dataset, task: usize) -> Result<Vec<DemoTable>> {
     let t = task_by_id(dataset, task)?;
     let times: Vec<f64> = (0..DEMO_SAMPLES)
         .map(|n| DURATION_S * n as f64 / (DEMO_SAMPLES - 1) as f64)

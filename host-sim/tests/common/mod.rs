@@ -1,0 +1,72 @@
+//! Helpers shared by the CLI regression tests: run `reprise`, check success or a failure message,
+//! snapshot a folder.
+#![allow(clippy::unwrap_used, dead_code)] // test helpers; not every test file uses every helper
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// The `reprise` binary under test.
+pub fn reprise() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_reprise"))
+}
+
+/// Run `reprise args`.
+pub fn run(args: &[&str]) -> Output {
+    reprise().args(args).output().unwrap()
+}
+
+/// Stdout of a run that must succeed.
+pub fn ok(args: &[&str]) -> (String, String) {
+    let out = run(args);
+    let (o, e) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    assert!(out.status.success(), "{args:?} failed:\n{o}\n{e}");
+    (o, e)
+}
+
+/// Stderr of a run that must fail mentioning `needle`.
+pub fn fails_with(args: &[&str], needle: &str) -> String {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(
+        err.contains(needle),
+        "{args:?}: error {err:?} should mention {needle:?}"
+    );
+    err
+}
+
+/// Every file under `dir` (relative path -> bytes); an empty map for a missing folder.
+pub fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<String, Vec<u8>>) {
+        let Ok(rd) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in rd {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                out.insert(
+                    format!("{}/", p.strip_prefix(root).unwrap().display()),
+                    Vec::new(),
+                );
+                walk(root, &p, out);
+            } else {
+                out.insert(
+                    p.strip_prefix(root).unwrap().display().to_string(),
+                    std::fs::read(&p).unwrap(),
+                );
+            }
+        }
+    }
+    walk(dir, dir, &mut out);
+    out
+}
+
+/// `path` as a `&str`.
+pub fn s(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
