@@ -298,7 +298,8 @@ fn bad_library_files_are_named() {
         "A-1",
         &skills[0],
         reprise_sim::eval::experiment::library_estimator(),
-    );
+    )
+    .in_dataset("A");
     let write = |name: &str, f: &SkillFile| {
         let p = dir.path().join(name);
         f.save(&p).unwrap();

@@ -100,9 +100,10 @@ fn origin(file_provenance: Option<&Provenance>, entries: &[Entry]) -> String {
             .map_or_else(|| s.name.clone(), |e| e.id.to_string())
     };
     match file_provenance {
-        Some(Provenance::Demonstrations { demos, .. }) => {
-            format!("{} demonstrations", demos.len())
-        }
+        Some(Provenance::Demonstrations { demos, .. }) => match demos.as_slice() {
+            [one] => one.clone(),
+            many => format!("{} demonstrations", many.len()),
+        },
         Some(Provenance::Learned {
             target,
             init,

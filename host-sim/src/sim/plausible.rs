@@ -71,9 +71,7 @@ pub fn admit(file: SkillFile, skill: &HostSkill, dataset: Option<Dataset>) -> Re
             file.version
         );
     };
-    let own: Dataset = name
-        .parse()
-        .map_err(|e| anyhow!("field `dataset`: {e}"))?;
+    let own: Dataset = name.parse().map_err(|e| anyhow!("field `dataset`: {e}"))?;
     if let Some(d) = dataset {
         ensure!(
             own == d,
@@ -100,7 +98,9 @@ pub fn admit(file: SkillFile, skill: &HostSkill, dataset: Option<Dataset>) -> Re
             promp,
             descriptor: skill.descriptor,
         };
-        let estimator = file.estimator.unwrap_or(crate::io::skill_file::Estimator::Reps);
+        let estimator = file
+            .estimator
+            .unwrap_or(crate::io::skill_file::Estimator::Reps);
         let new = SkillFile::from_skill(&file.name, &reprojected, estimator)
             .in_dataset(name)
             .with_provenance(Provenance::Reprojected {
@@ -116,7 +116,7 @@ pub fn admit(file: SkillFile, skill: &HostSkill, dataset: Option<Dataset>) -> Re
         (new, reprojected, Some(note))
     };
     blob::blob_of(&skill.promp, DEFAULT_VELOCITY_LIMIT).context("field `mean`")?;
-    check_descriptor(&skill.descriptor, "field `descriptor`")?;
+    check_descriptor(&skill.descriptor, "descriptor")?;
     Ok(Admitted {
         file,
         skill,
@@ -125,14 +125,14 @@ pub fn admit(file: SkillFile, skill: &HostSkill, dataset: Option<Dataset>) -> Re
     })
 }
 
-/// Every point of `d` on the table; `what` names the field or file in the message.
+/// Every point of `d` on the table; `field` names it in the message.
 ///
 /// # Errors
 /// Naming the first point off the table.
-pub fn check_descriptor(d: &HostDescriptor, what: &str) -> Result<()> {
+pub fn check_descriptor(d: &HostDescriptor, field: &str) -> Result<()> {
     if let Some(i) = d.iter().position(|p| !scene::on_table(*p)) {
         bail!(
-            "{what}[{i}] is ({}, {}) m, off the table (x in [-{x}, {x}], y in [{}, {}] m)",
+            "field `{field}[{i}]` is ({}, {}) m, off the table (x in [-{x}, {x}], y in [{}, {}] m)",
             d[i][0],
             d[i][1],
             scene::TABLE_Y[0],

@@ -1,0 +1,92 @@
+//! Issue 10, item 6: two `reprise learn` (or `sweep`) processes on the same `--out` both ran, the
+//! last writer winning. Now `learn`, `sweep`, `demo`, `lifelong` and `library add` take an
+//! exclusive lock on their output folder; a second process fails at once, naming the holder.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
+mod common;
+use common::{fails_with, s, snapshot};
+use reprise_sim::io::lock::OutputLock;
+use std::time::{Duration, Instant};
+
+#[test]
+fn a_second_process_on_a_locked_folder_fails_at_once_naming_the_holder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let skill = dir.path().join("a1.json");
+    common::ok(&[
+        "skill",
+        "builtin",
+        "--dataset",
+        "A",
+        "--task",
+        "1",
+        "--out",
+        s(&skill),
+    ]);
+    let lock = OutputLock::acquire(&out, "the test's own run").unwrap();
+    let holder = format!("held by pid {}: the test's own run", std::process::id());
+    let commands: Vec<Vec<&str>> = vec![
+        vec![
+            "learn",
+            "--dataset",
+            "A",
+            "--target",
+            "3",
+            "--init",
+            "partial",
+            "--iterations",
+            "50",
+            "--out",
+            s(&out),
+        ],
+        vec![
+            "sweep",
+            "--preset",
+            "quick",
+            "--dataset",
+            "A",
+            "--targets",
+            "2",
+            "--iterations",
+            "2",
+            "--out",
+            s(&out),
+        ],
+        vec!["sweep", "merge", "--out", s(&out), s(dir.path())],
+        vec!["demo", "--iterations", "50", "--out", s(&out)],
+        vec![
+            "lifelong",
+            "--dataset",
+            "A",
+            "--start",
+            "1,2",
+            "--order",
+            "3",
+            "--iterations",
+            "50",
+            "--out",
+            s(&out),
+        ],
+        vec!["library", "add", s(&out), s(&skill)],
+    ];
+    let before = snapshot(&out);
+    for args in &commands {
+        let started = Instant::now();
+        let err = fails_with(args, "is in use by another reprise process");
+        assert!(err.contains(&holder), "{args:?}: {err}");
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "{args:?} did not fail at once"
+        );
+        assert_eq!(
+            snapshot(&out),
+            before,
+            "{args:?} wrote into the locked folder"
+        );
+    }
+    drop(lock);
+    // released: the holder file is gone and the folder can be used
+    assert!(!out.join(reprise_sim::io::lock::HOLDER_FILE).exists());
+    common::ok(&["library", "add", s(&out), s(&skill)]);
+}
