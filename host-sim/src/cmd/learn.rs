@@ -36,7 +36,11 @@ pub struct Args {
     #[arg(long)]
     pub dataset: Dataset,
     /// Target task, 1-10.
-    #[arg(long, required_unless_present = "target_path", conflicts_with = "target_path")]
+    #[arg(
+        long,
+        required_unless_present = "target_path",
+        conflicts_with = "target_path"
+    )]
     pub target: Option<usize>,
     /// Target object path instead of a task: CSV `x,y` or `t,x,y` (see docs/formats.md).
     #[arg(long)]
@@ -117,7 +121,10 @@ pub fn load_library_dir(dir: &Path, dataset: Dataset) -> Result<Vec<LibraryFile>
         .map(|e| {
             let admitted = plausible::admit(e.file, &e.skill, Some(dataset))
                 .with_context(|| format!("--library: skill file {}", e.path.display()))?;
-            Ok(LibraryFile::admitted(&e.path.display().to_string(), admitted))
+            Ok(LibraryFile::admitted(
+                &e.path.display().to_string(),
+                admitted,
+            ))
         })
         .collect()
 }
@@ -279,7 +286,9 @@ pub fn run(args: Args) -> Result<()> {
         .last()
         .map_or(f64::NAN, |r| r.reward_of_mean);
     println!(
-        "learned {} with {} (sources {:?}): reward of the initial mean {:.4}, of the learned mean          {:.4} (after the last update; curve.csv's last row, iteration {}, is the mean before it:          {last_row:.4}); outputs in {}",
+        "learned {} with {} (sources {:?}): reward of the initial mean {:.4}, of the learned mean \
+         {:.4} (after the last update; curve.csv's last row, iteration {}, is the mean before it: \
+         {last_row:.4}); outputs in {}",
         setup.target_label(),
         setup.init,
         result.selected,

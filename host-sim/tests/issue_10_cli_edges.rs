@@ -1,0 +1,206 @@
+//! Issue 10, items 10, 11, 12, 14 and 15: the rough edges a new user hit with `reprise learn`,
+//! `demo` and `lifelong`. `--library all skill.json` failed; `--epsilon -1` was taken for a flag;
+//! `--samples 100000000` tried to allocate 14 GB; a resumed run did not say so, the printed "final"
+//! reward was not `curve.csv`'s last row, the demo's "iters to 95 %" was relative to each run, its
+//! progress lines did not name their run, and its outputs landed unannounced.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
+mod common;
+use common::{fails_with, ok, s};
+use std::time::{Duration, Instant};
+
+fn learn<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "learn",
+        "--dataset",
+        "A",
+        "--target",
+        "3",
+        "--init",
+        "partial",
+        "--out",
+        out,
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
+/// Item 10: `--library all skill.json` is every task but the target plus the file.
+#[test]
+fn item_10_library_all_and_a_skill_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let skill = dir.path().join("b.json");
+    let learned = dir.path().join("first");
+    ok(&learn(
+        s(&learned),
+        &["--iterations", "1", "--samples", "2", "--library", "1", "2"],
+    ));
+    std::fs::copy(learned.join("skill.json"), &skill).unwrap();
+    let out = dir.path().join("out");
+    ok(&learn(
+        s(&out),
+        &[
+            "--iterations",
+            "1",
+            "--samples",
+            "2",
+            "--k",
+            "10",
+            "--library",
+            "all",
+            s(&skill),
+        ],
+    ));
+    // k = 10 of a library of 9 tasks and the file: both were taken
+    let ck = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
+    assert!(ck.contains("1,2,4,5,6,7,8,9,10"), "{ck}");
+    assert!(ck.contains("b.json"), "{ck}");
+}
+
+/// Item 11: negative numbers reach validation.
+#[test]
+fn item_11_negative_numbers_reach_validation() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    fails_with(
+        &learn(s(&out), &["--epsilon", "-1"]),
+        "--epsilon must be finite and positive, got -1",
+    );
+    fails_with(
+        &learn(s(&out), &["--scale", "-0.5"]),
+        "--scale must be finite and positive, got -0.5",
+    );
+    assert!(!out.exists());
+}
+
+/// Item 12: samples, iterations and k are bounded, with messages that state the bound, before
+/// anything is allocated.
+#[test]
+fn item_12_upper_bounds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = s(&out);
+    let started = Instant::now();
+    fails_with(
+        &learn(o, &["--samples", "100000000"]),
+        "--samples must be between 2 and 10000, got 100000000",
+    );
+    fails_with(
+        &learn(o, &["--iterations", "1000000000"]),
+        "--iterations must be between 1 and 20000, got 1000000000",
+    );
+    fails_with(
+        &learn(o, &["--k", "1000"]),
+        "--k 1000 must be between 1 and the library size 9",
+    );
+    fails_with(
+        &["demo", "--iterations", "1000000000", "--out", o],
+        "--iterations must be between 1 and 20000",
+    );
+    let life = [
+        "lifelong",
+        "--dataset",
+        "A",
+        "--start",
+        "1,2",
+        "--order",
+        "3",
+        "--out",
+        o,
+    ];
+    let with = |extra: &[&'static str]| {
+        let mut v: Vec<&str> = life.to_vec();
+        v.extend_from_slice(extra);
+        v
+    };
+    fails_with(
+        &with(&["--samples", "100000000"]),
+        "--samples must be between 2 and 10000",
+    );
+    fails_with(
+        &with(&["--iterations", "100000"]),
+        "--iterations must be between 1 and 20000",
+    );
+    fails_with(
+        &with(&["--k", "3"]),
+        "--k 3 is larger than the smallest start library (2 skills)",
+    );
+    fails_with(&with(&["--k", "1000"]), "--k 1000 must be between 1 and 16");
+    fails_with(
+        &["lifelong", "--orders", "1000", "--out", o],
+        "--orders must be between 1 and 100",
+    );
+    assert!(
+        started.elapsed() < Duration::from_secs(30),
+        "refusing bounds took {:?}",
+        started.elapsed()
+    );
+    assert!(!out.exists());
+}
+
+/// Item 14: a resumed run says so; the printed rewards are named for what they are and the last
+/// row of `curve.csv` is among them; progress lines name their run when not on a terminal.
+#[test]
+fn item_14_resume_final_reward_and_progress() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = s(&out);
+    let (_, stderr) = ok(&learn(o, &["--iterations", "2", "--samples", "4"]));
+    assert!(!stderr.contains("resuming"), "{stderr}");
+    assert!(stderr.contains("A-3 partial: iteration 2 of 2"), "{stderr}");
+    // a killed run resumes: a 4-iteration checkpoint cut to 2 records
+    let out2 = dir.path().join("out2");
+    let o2 = s(&out2);
+    ok(&learn(o2, &["--iterations", "4", "--samples", "4"]));
+    let ck = out2.join("checkpoint.json");
+    let mut state: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
+    state["records"].as_array_mut().unwrap().truncate(2);
+    state["final_reward"] = serde_json::Value::Null;
+    std::fs::write(&ck, serde_json::to_string(&state).unwrap()).unwrap();
+    let (stdout, stderr) = ok(&learn(o2, &["--iterations", "4", "--samples", "4"]));
+    assert!(
+        stderr.contains("A-3 partial: resuming from iteration 2 of 4"),
+        "{stderr}"
+    );
+    let curve = std::fs::read_to_string(out2.join("curve.csv")).unwrap();
+    let last: f64 = curve
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(2)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(stdout.contains("of the learned mean"), "{stdout}");
+    assert!(
+        stdout.contains(&format!(
+            "curve.csv's last row, iteration 3, is the mean before it: {last:.4}"
+        )),
+        "{stdout}"
+    );
+}
+
+/// Items 14 and 15: the demo says where its outputs go first, compares the runs at a common reward
+/// level, and names the run on every progress line.
+#[test]
+fn item_14_15_demo_outputs_level_and_progress() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("demo");
+    let (stdout, stderr) = ok(&["demo", "--iterations", "2", "--out", s(&out)]);
+    let first = stdout.lines().next().unwrap();
+    let abs = std::fs::canonicalize(&out).unwrap();
+    assert!(
+        first.contains(&format!("outputs go to {}", abs.display())),
+        "{stdout}"
+    );
+    assert!(stdout.contains("iters to R >= "), "{stdout}");
+    assert!(!stdout.contains("95%"), "{stdout}");
+    for run in ["A-7 full", "A-7 partial", "A-7 baseline"] {
+        assert!(
+            stderr.contains(&format!("{run}: iteration 2 of 2")),
+            "{run} missing from {stderr}"
+        );
+    }
+}
