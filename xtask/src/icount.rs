@@ -24,11 +24,8 @@ pub fn icount() -> Result<()> {
         "--example",
         "tick_icount",
     ]))?;
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| root().join("target"));
-    let bench = target.join("release/examples/tick_icount");
-    let dir = root().join("target/xtask");
+    let bench = crate::target_dir().join("release/examples/tick_icount");
+    let dir = crate::scratch_dir();
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let out_file = dir.join("callgrind.out");
     let mut cmd = Command::new("valgrind");

@@ -69,6 +69,38 @@ pub fn root() -> PathBuf {
     manifest.parent().map(PathBuf::from).unwrap_or(manifest)
 }
 
+/// Cargo's target folder as cargo itself chooses it: `CARGO_TARGET_DIR` (relative to the current
+/// folder, as cargo reads it) when set and not empty, otherwise `target/` in the repository. Every
+/// file `cargo xtask` builds or leaves behind goes under it: the firmware's build
+/// (`firmware-example/`), scratch files (`xtask/`), the benchmarks' binaries.
+pub fn target_dir() -> PathBuf {
+    target_dir_from(
+        std::env::var_os("CARGO_TARGET_DIR").as_deref(),
+        &root(),
+        &std::env::current_dir().unwrap_or_else(|_| root()),
+    )
+}
+
+/// [`target_dir`] for the given value of `CARGO_TARGET_DIR`, repository root and current folder.
+pub fn target_dir_from(
+    env: Option<&std::ffi::OsStr>,
+    root: &std::path::Path,
+    cwd: &std::path::Path,
+) -> PathBuf {
+    match env {
+        Some(v) if !v.is_empty() => {
+            let p = PathBuf::from(v);
+            if p.is_absolute() { p } else { cwd.join(p) }
+        }
+        _ => root.join("target"),
+    }
+}
+
+/// The folder of `cargo xtask`'s scratch files (copies of blobs, callgrind output).
+pub fn scratch_dir() -> PathBuf {
+    target_dir().join("xtask")
+}
+
 fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
@@ -181,4 +213,34 @@ fn ci() -> Result<()> {
     slurm::slurm()?;
     eprintln!("xtask: ci passed");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::ffi::OsStr;
+    use std::path::Path;
+
+    /// Issue 10, item 15: `cargo xtask` ignored `CARGO_TARGET_DIR` (the firmware and the scratch
+    /// files always went to the repository's `target/` folders).
+    #[test]
+    fn the_target_folder_follows_cargo_target_dir() {
+        let (root, cwd) = (Path::new("/repo"), Path::new("/work"));
+        assert_eq!(target_dir_from(None, root, cwd), Path::new("/repo/target"));
+        assert_eq!(
+            target_dir_from(Some(OsStr::new("")), root, cwd),
+            Path::new("/repo/target")
+        );
+        assert_eq!(
+            target_dir_from(Some(OsStr::new("/t/x")), root, cwd),
+            Path::new("/t/x")
+        );
+        assert_eq!(
+            target_dir_from(Some(OsStr::new("rel")), root, cwd),
+            Path::new("/work/rel")
+        );
+        // the firmware's ELF and the scratch files live under it
+        assert!(qemu::firmware_elf().starts_with(target_dir()));
+        assert!(scratch_dir().starts_with(target_dir()));
+    }
 }

@@ -10,7 +10,7 @@
 //! 4. The same for a blob that the robot profile's limiter reshapes ([`limited_variant`]: velocity
 //!    limit 0.2 rad/s, joint 1 pushed up against its limit): firmware and host digests must agree,
 //!    which pins the limiter's arithmetic (braking included) across x86-64 and the Cortex-M4F.
-//! 5. Flip one bit of a weight in a copy of the blob (`target/xtask/skill-corrupt.bin`), build the
+//! 5. Flip one bit of a weight in a copy of the blob (`<target>/xtask/skill-corrupt.bin`), build the
 //!    firmware with it (`REPRISE_BLOB`), run it: it must exit non-zero and report the bad CRC; the host
 //!    replay must reject the same file with the same error.
 //! 6. CRC-valid but implausible blobs ([`implausible_variants`]: limits of +-3.4e38, a 1 µs tick,
@@ -20,7 +20,7 @@
 //! 7. The committed blob with `REPRISE_TICK_WORK` (6 M busy cycles, longer than the 4 ms tick) in every
 //!    tick: the tick watchdog must trip (exit status 30, `watchdog:` on the output).
 
-use crate::{cargo, ensure_thumb_target, root, run};
+use crate::{cargo, ensure_thumb_target, root, run, scratch_dir, target_dir};
 use anyhow::{Context, Result, anyhow, bail, ensure};
 use reprise_core::blob::{SkillBlob, decode, encoded_len};
 use std::path::{Path, PathBuf};
@@ -162,9 +162,15 @@ pub fn firmware_dir() -> PathBuf {
     root().join("firmware-example")
 }
 
+/// The firmware's own target folder: `firmware-example/` under [`target_dir`] (so that the thumb
+/// build follows `CARGO_TARGET_DIR` without mixing with the host workspace's build).
+pub fn firmware_target_dir() -> PathBuf {
+    target_dir().join("firmware-example")
+}
+
 /// The firmware ELF of a release build.
 pub fn firmware_elf() -> PathBuf {
-    firmware_dir().join("target/thumbv7em-none-eabihf/release/reprise-firmware-example")
+    firmware_target_dir().join("thumbv7em-none-eabihf/release/reprise-firmware-example")
 }
 
 /// Build the firmware (release), embedding `blob` (default: the committed `skill.bin`), with
@@ -172,11 +178,11 @@ pub fn firmware_elf() -> PathBuf {
 pub fn build_firmware_with(blob: Option<&Path>, tick_work: u32) -> Result<PathBuf> {
     ensure_thumb_target()?;
     let mut cmd = cargo();
-    // An explicit target folder, so that a CARGO_TARGET_DIR meant for the host workspace does not
-    // move the firmware's ELF away from where `firmware_elf` finds it.
+    // An explicit target folder under CARGO_TARGET_DIR (or target/), where `firmware_elf` finds
+    // the ELF; the firmware is its own workspace and keeps its own build folder.
     cmd.current_dir(firmware_dir())
         .args(["build", "--release", "--target-dir"])
-        .arg(firmware_dir().join("target"));
+        .arg(firmware_target_dir());
     match blob {
         Some(b) => cmd.env("REPRISE_BLOB", b),
         None => cmd.env_remove("REPRISE_BLOB"),
@@ -206,7 +212,7 @@ pub fn check_firmware() -> Result<()> {
         .env_remove("REPRISE_BLOB")
         .env_remove("REPRISE_TICK_WORK")
         .args(["clippy", "--release", "--target-dir"])
-        .arg(firmware_dir().join("target"))
+        .arg(firmware_target_dir())
         .args(["--", "-D", "warnings"]))
 }
 
@@ -344,7 +350,7 @@ pub fn qemu() -> Result<()> {
         good.elapsed.as_secs_f64()
     );
 
-    let dir = root().join("target/xtask");
+    let dir = scratch_dir();
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let committed =
         std::fs::read(&blob).with_context(|| format!("cannot read {}", blob.display()))?;
