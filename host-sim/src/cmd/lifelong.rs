@@ -127,28 +127,59 @@ pub fn run(args: Args) -> Result<()> {
     );
     let _lock = OutputLock::acquire(&args.out, "reprise lifelong")?;
     let started = std::time::Instant::now();
-    let (_, summaries) = lifelong::run(
-        &plan,
-        &args.out,
-        |line| eprintln!("{line}"),
-        |_, _, _| {},
-    )?;
+    let (_, summaries) = lifelong::run(&plan, &args.out, |line| eprintln!("{line}"), |_, _, _| {})?;
     println!(
-        "{:<8} {:>6} {:>18} {:>18} {:>8} {:>14} {:>14}",
-        "dataset", "order", "lifelong rollouts", "baseline rollouts", "ratio", "lifelong final", "baseline final"
+        "{:<8} {:>6} {:>12} {:>12} {:>7} {:>12} {:>12} {:>7} {:>10} {:>10}",
+        "dataset",
+        "order",
+        "lifelong",
+        "baseline",
+        "ratio",
+        "lifelong@2x",
+        "baseline@2x",
+        "ratio",
+        "final (L)",
+        "final (B)"
     );
     for s in &summaries {
         println!(
-            "{:<8} {:>6} {:>18} {:>18} {:>8.3} {:>14.4} {:>14.4}",
-            s.dataset, s.order, s.lifelong, s.baseline, s.ratio, s.lifelong_final, s.baseline_final
+            "{:<8} {:>6} {:>12} {:>12} {:>7.3} {:>12} {:>12} {:>7.3} {:>10.4} {:>10.4}",
+            s.dataset,
+            s.order,
+            s.lifelong,
+            s.baseline,
+            s.ratio,
+            format!(
+                "{}{}",
+                s.lifelong_fixed,
+                if s.lifelong_unreached > 0 { "*" } else { "" }
+            ),
+            format!(
+                "{}{}",
+                s.baseline_fixed,
+                if s.baseline_unreached > 0 { "*" } else { "" }
+            ),
+            s.fixed_ratio,
+            s.lifelong_final,
+            s.baseline_final
         );
     }
+    println!(
+        "rollouts until each task's mean reached the common level (the lower of the two final \
+         rewards), summed over the order; @2x: until it reached a cost twice that of the task's \
+         demonstrated skill (* some runs never did and count as their whole budget)"
+    );
     for ds in &plan.datasets {
-        if let Some(r) = lifelong::mean_ratio(&summaries, ds) {
+        if let (Some(r), Some(f)) = (
+            lifelong::mean_ratio(&summaries, ds, |s| s.ratio),
+            lifelong::mean_ratio(&summaries, ds, |s| s.fixed_ratio),
+        ) {
             println!(
-                "dataset {ds}: the lifelong loop needed {:.1} % of the baseline's rollouts to reach \
-                 each task's common reward level (mean over {} orders; goal <= 40 %)",
+                "dataset {ds}: the lifelong loop needed {:.1} % of the baseline's rollouts to \
+                 reach each task's common reward level, {:.1} % to reach twice the demonstrated \
+                 cost (mean over {} orders; goal <= 40 %)",
                 100.0 * r,
+                100.0 * f,
                 plan.orders.len()
             );
         }

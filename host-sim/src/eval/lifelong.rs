@@ -15,7 +15,8 @@
 //!
 //! **Orders.** An order is a start set (the delivered skills: built-in library skills fitted to the
 //! tasks' scripted demonstrations) and the sequence of the other tasks. Orders are given, or drawn
-//! from a seeded PCG32 stream ([`seeded_orders`]).
+//! from a seeded PCG32 stream ([`seeded_orders`]). The lifelong run of task `t` at order `n` has
+//! seed `100 n + t`; a baseline run a seed hashed from its start set and task.
 //!
 //! **Folders.** `OUT/lifelong.json` (the plan; another plan in the same folder is refused),
 //! per dataset and order `OUT/<ds>/order-<n>/library/` (the library as it grew: `NNN-NAME.json`
@@ -148,7 +149,10 @@ impl Order {
     fn start_label(&self) -> String {
         let mut s = self.start.clone();
         s.sort_unstable();
-        s.iter().map(ToString::to_string).collect::<Vec<_>>().join("-")
+        s.iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join("-")
     }
 }
 
@@ -232,7 +236,18 @@ pub struct TaskResult {
     pub baseline_start: f64,
     /// Reward of its learned mean.
     pub baseline_final: f64,
-    /// Whether the learned skill joined the library (not when it duplicates one there).
+    /// Reward of the task's demonstrated skill on the task.
+    pub demo_reward: f64,
+    /// The fixed level ([`fixed_level`]).
+    pub fixed_level: f64,
+    /// Rollouts of the lifelong run until its mean reached the fixed level (`None`: never).
+    pub lifelong_fixed: Option<usize>,
+    /// The same for the baseline run.
+    pub baseline_fixed: Option<usize>,
+    /// Rollouts of a whole run (what a run that never reached a level is counted as).
+    pub budget: usize,
+    /// Whether the learned skill joined the library (not when the pusher refuses it or it
+    /// duplicates a skill there).
     pub added: bool,
 }
 
@@ -253,6 +268,17 @@ pub struct OrderSummary {
     pub lifelong_final: f64,
     /// Mean final reward of the baseline runs.
     pub baseline_final: f64,
+    /// Total rollouts of the lifelong runs until each reached its task's fixed level, a run that
+    /// never did counted as its whole budget.
+    pub lifelong_fixed: usize,
+    /// The same for the baseline runs.
+    pub baseline_fixed: usize,
+    /// `lifelong_fixed / baseline_fixed` (an upper bound when baseline runs never reached it).
+    pub fixed_ratio: f64,
+    /// Lifelong runs that never reached the fixed level.
+    pub lifelong_unreached: usize,
+    /// Baseline runs that never reached the fixed level.
+    pub baseline_unreached: usize,
 }
 
 fn fnv(s: &str) -> u64 {
@@ -284,11 +310,12 @@ fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup
     }
 }
 
-/// The library folder `dir` as sources for `dataset`, with their library ids.
-fn sources_of(dir: &Path, dataset: Dataset) -> Result<(Vec<usize>, Vec<LibraryFile>)> {
+/// The first `size` skills of the library folder `dir` (the library as it stood when a task was
+/// learned) as sources for `dataset`, with their library ids.
+fn sources_of(dir: &Path, dataset: Dataset, size: usize) -> Result<(Vec<usize>, Vec<LibraryFile>)> {
     let mut ids = Vec::new();
     let mut files = Vec::new();
-    for e in library::list(dir)? {
+    for e in library::list(dir)?.into_iter().take(size) {
         let admitted = plausible::admit(e.file, &e.skill, Some(dataset))
             .with_context(|| format!("skill file {}", e.path.display()))?;
         let rel = e
@@ -298,28 +325,46 @@ fn sources_of(dir: &Path, dataset: Dataset) -> Result<(Vec<usize>, Vec<LibraryFi
         ids.push(e.id);
         files.push(LibraryFile::admitted(&format!("library/{rel}"), admitted));
     }
+    ensure!(
+        ids.len() == size,
+        "library {} holds {} skills, expected {size} at this point of the order",
+        dir.display(),
+        ids.len()
+    );
     Ok((ids, files))
 }
 
-/// Add `file` to the library `dir` unless a skill with its checksum is there already (a resumed
-/// measurement); `Ok(false)` when the library refuses it as a duplicate descriptor.
+/// What became of a learned skill.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Joined {
+    /// It joined the library (or was there already: a resumed measurement).
+    Added,
+    /// It was not added: the reason (it exceeds the robot profile, or duplicates a skill there).
+    Refused(String),
+}
+
+/// Add a learned skill to the library `dir` of `dataset` if the pusher admits it
+/// ([`plausible::admit`]: a skill beyond the robot profile is never a source) and the library
+/// takes it; a skill with its checksum already there (a resumed measurement) counts as added.
 fn join_library(
     dir: &Path,
-    file: &crate::io::skill_file::SkillFile,
+    dataset: Dataset,
+    file: crate::io::skill_file::SkillFile,
     skill: &crate::HostSkill,
-) -> Result<bool> {
+) -> Result<Joined> {
     let entries = library::list(dir)?;
     if entries.iter().any(|e| e.file.checksum == file.checksum) {
-        return Ok(true);
+        return Ok(Joined::Added);
     }
-    if let Err(e) = library::check_addition(&entries, file, skill) {
-        if format!("{e}").contains("duplicates") {
-            return Ok(false);
-        }
-        return Err(e);
+    let admitted = match plausible::admit(file, skill, Some(dataset)) {
+        Ok(a) => a,
+        Err(e) => return Ok(Joined::Refused(format!("{e:#}"))),
+    };
+    if let Err(e) = library::check_addition(&entries, &admitted.file, &admitted.skill) {
+        return Ok(Joined::Refused(format!("{e:#}")));
     }
-    library::add(dir, file, skill)?;
-    Ok(true)
+    library::add(dir, &admitted.file, &admitted.skill)?;
+    Ok(Joined::Added)
 }
 
 /// Run a plan into `out` (which the caller has locked), reporting one line per finished run.
@@ -338,6 +383,7 @@ pub fn run(
     let mut results = Vec::new();
     for ds in &plan.datasets {
         let dataset: Dataset = ds.parse()?;
+        let demo_rewards = demonstrated_rewards(dataset)?;
         for (o, order) in plan.orders.iter().enumerate() {
             let odir = out.join(ds).join(format!("order-{}", o + 1));
             let lib = odir.join("library");
@@ -346,25 +392,40 @@ pub fn run(
             for &t in &order.start {
                 let f = dataset::skill_file(dataset, t)?;
                 let skill = f.to_skill()?;
-                join_library(&lib, &f, &skill)?;
+                if let Joined::Refused(why) = join_library(&lib, dataset, f, &skill)? {
+                    bail!("the delivered skill of task {t} cannot start the library: {why}");
+                }
             }
+            let mut size = order.start.len();
             for (p, &task) in order.tasks.iter().enumerate() {
                 // the lifelong run, from the library as it stands
-                let (ids, files) = sources_of(&lib, dataset)?;
+                let (ids, files) = sources_of(&lib, dataset, size)?;
                 let mut setup = base_setup(plan, dataset, task, init);
                 setup.library_files = files;
-                setup.seed = fnv(&format!("lifelong {ds} order {} task {task}", o + 1));
-                let label = format!("{ds} order {} [{}/{}] task {task}", o + 1, p + 1, order.tasks.len());
+                setup.seed = (100 * (o + 1) + task) as u64;
+                let label = format!(
+                    "{ds} order {} [{}/{}] task {task}",
+                    o + 1,
+                    p + 1,
+                    order.tasks.len()
+                );
                 let run_dir = odir.join(format!("{:02}-t{task:02}", p + 1));
                 let life = run_one(&setup, &run_dir, &label, &mut progress)?;
-                let learned = crate::io::skill_file::SkillFile::load(&run_dir.join("skill.json"))?;
-                let added = join_library(&lib, &learned.0, &learned.1)?;
+                let (file, skill) =
+                    crate::io::skill_file::SkillFile::load(&run_dir.join("skill.json"))?;
+                let joined = join_library(&lib, dataset, file, &skill)?;
+                if joined == Joined::Added {
+                    size += 1;
+                }
                 // the baseline run, from the delivered skills
                 let (_, start_files) = sources_of_start(dataset, &order.start)?;
                 let mut base = base_setup(plan, dataset, task, Init::Baseline);
                 base.k = order.start.len();
                 base.library_files = start_files;
-                base.seed = fnv(&format!("baseline {ds} start {} task {task}", order.start_label()));
+                base.seed = fnv(&format!(
+                    "baseline {ds} start {} task {task}",
+                    order.start_label()
+                )) % 1_000_000;
                 let base_dir = out
                     .join(ds)
                     .join("baseline")
@@ -372,7 +433,15 @@ pub fn run(
                     .join(format!("t{task:02}"));
                 let blabel = format!("{ds} baseline start {} task {task}", order.start_label());
                 let baseline = run_one(&base, &base_dir, &blabel, &mut progress)?;
-                let r = compare(ds, o + 1, p + 1, task, &ids, &life, &baseline, plan.samples, added);
+                let r = compare(
+                    ds,
+                    (o + 1, p + 1, task),
+                    &ids,
+                    (&life, &baseline),
+                    demo_rewards[task - 1],
+                    plan.samples,
+                    &joined,
+                );
                 log(&format!(
                     "{label}: sources {:?} of {}; level {:.4}: lifelong {} rollouts (start {:.4}, \
                      final {:.4}), baseline {} (start {:.4}, final {:.4}){}",
@@ -385,7 +454,10 @@ pub fn run(
                     r.baseline_rollouts,
                     r.baseline_start,
                     r.baseline_final,
-                    if added { "" } else { "; not added: duplicate descriptor" }
+                    match &joined {
+                        Joined::Added => String::new(),
+                        Joined::Refused(why) => format!("; not added to the library: {why}"),
+                    }
                 ));
                 results.push(r);
             }
@@ -427,22 +499,47 @@ fn run_one(
     .with_context(|| label.to_string())
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The reward of each task's delivered (demonstrated) skill on the task itself: what the
+/// demonstrations achieve, by task.
+fn demonstrated_rewards(dataset: Dataset) -> Result<Vec<f64>> {
+    let skills = dataset::library_ref(dataset)?;
+    let scene = crate::sim::rollout::Scene::new(dataset);
+    let reward = crate::sim::reward::Reward::for_dataset(dataset);
+    let means: Vec<_> = skills.iter().map(|s| *s.promp.mean()).collect();
+    Ok(scene
+        .rollout_batch(&means)
+        .iter()
+        .zip(skills)
+        .map(|(r, s)| -reward.cost(&s.descriptor, r))
+        .collect())
+}
+
+/// The fixed level of a task: a cost [`FIXED_LEVEL_FACTOR`] times that of its demonstrated skill.
+pub fn fixed_level(demo_reward: f64) -> f64 {
+    FIXED_LEVEL_FACTOR * demo_reward
+}
+
+/// The fixed reward level of a task is this many times the demonstrated skill's reward (rewards
+/// are negative costs: a cost twice the demonstration's).
+pub const FIXED_LEVEL_FACTOR: f64 = 2.0;
+
 fn compare(
     ds: &str,
-    order: usize,
-    position: usize,
-    task: usize,
+    (order, position, task): (usize, usize, usize),
     ids: &[usize],
-    life: &RunResult,
-    baseline: &RunResult,
+    (life, baseline): (&RunResult, &RunResult),
+    demo_reward: f64,
     samples: usize,
-    added: bool,
+    joined: &Joined,
 ) -> TaskResult {
     let level = life.final_reward().min(baseline.final_reward());
     let count = |r: &RunResult| {
         level::rollouts_to_level(&r.state.records, r.final_reward(), level, samples)
             .unwrap_or_else(|| level::budget(r.state.records.len(), samples))
+    };
+    let fixed = fixed_level(demo_reward);
+    let to_fixed = |r: &RunResult| {
+        level::rollouts_to_level(&r.state.records, r.final_reward(), fixed, samples)
     };
     TaskResult {
         dataset: ds.to_string(),
@@ -453,11 +550,7 @@ fn compare(
         sources: life
             .selected
             .iter()
-            .map(|&s| {
-                ids.get(s - experiment::FIRST_FILE_ID)
-                    .copied()
-                    .unwrap_or(s)
-            })
+            .map(|&s| ids.get(s - experiment::FIRST_FILE_ID).copied().unwrap_or(s))
             .collect(),
         level,
         lifelong_rollouts: count(life),
@@ -466,7 +559,12 @@ fn compare(
         lifelong_final: life.final_reward(),
         baseline_start: baseline.start_reward(),
         baseline_final: baseline.final_reward(),
-        added,
+        demo_reward,
+        fixed_level: fixed,
+        lifelong_fixed: to_fixed(life),
+        baseline_fixed: to_fixed(baseline),
+        budget: level::budget(life.state.records.len(), samples),
+        added: *joined == Joined::Added,
     }
 }
 
@@ -486,6 +584,14 @@ pub fn summarise(results: &[TaskResult]) -> Vec<OrderSummary> {
             let n = rs.len().max(1) as f64;
             let lifelong = rs.iter().map(|r| r.lifelong_rollouts).sum::<usize>();
             let baseline = rs.iter().map(|r| r.baseline_rollouts).sum::<usize>();
+            let fixed = |f: &dyn Fn(&TaskResult) -> Option<usize>| -> (usize, usize) {
+                rs.iter().fold((0, 0), |(sum, missed), r| match f(r) {
+                    Some(n) => (sum + n, missed),
+                    None => (sum + r.budget, missed + 1),
+                })
+            };
+            let (lifelong_fixed, lifelong_unreached) = fixed(&|r| r.lifelong_fixed);
+            let (baseline_fixed, baseline_unreached) = fixed(&|r| r.baseline_fixed);
             OrderSummary {
                 dataset,
                 order,
@@ -494,17 +600,26 @@ pub fn summarise(results: &[TaskResult]) -> Vec<OrderSummary> {
                 ratio: lifelong as f64 / baseline.max(1) as f64,
                 lifelong_final: rs.iter().map(|r| r.lifelong_final).sum::<f64>() / n,
                 baseline_final: rs.iter().map(|r| r.baseline_final).sum::<f64>() / n,
+                lifelong_fixed,
+                baseline_fixed,
+                fixed_ratio: lifelong_fixed as f64 / baseline_fixed.max(1) as f64,
+                lifelong_unreached,
+                baseline_unreached,
             }
         })
         .collect()
 }
 
-/// Mean of the ratios of a dataset's orders.
-pub fn mean_ratio(summaries: &[OrderSummary], dataset: &str) -> Option<f64> {
+/// Mean over a dataset's orders of `ratio` (e.g. [`OrderSummary::ratio`]).
+pub fn mean_ratio(
+    summaries: &[OrderSummary],
+    dataset: &str,
+    ratio: impl Fn(&OrderSummary) -> f64,
+) -> Option<f64> {
     let rs: Vec<f64> = summaries
         .iter()
         .filter(|s| s.dataset == dataset)
-        .map(|s| s.ratio)
+        .map(ratio)
         .collect();
     (!rs.is_empty()).then(|| rs.iter().sum::<f64>() / rs.len() as f64)
 }
@@ -552,14 +667,16 @@ fn write_outputs(
     results: &[TaskResult],
     summaries: &[OrderSummary],
 ) -> Result<()> {
+    let opt = |v: Option<usize>| v.map_or_else(|| "never".to_string(), |n| n.to_string());
     let mut csv = String::from(
         "dataset,order,position,task,library,sources,level,lifelong_rollouts,baseline_rollouts,\
-         lifelong_start,lifelong_final,baseline_start,baseline_final,added\n",
+         lifelong_start,lifelong_final,baseline_start,baseline_final,demo_reward,fixed_level,\
+         lifelong_fixed_rollouts,baseline_fixed_rollouts,budget,added\n",
     );
     for r in results {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.dataset,
             r.order,
             r.position,
@@ -577,18 +694,36 @@ fn write_outputs(
             r.lifelong_final,
             r.baseline_start,
             r.baseline_final,
+            r.demo_reward,
+            r.fixed_level,
+            opt(r.lifelong_fixed),
+            opt(r.baseline_fixed),
+            r.budget,
             r.added
         );
     }
     crate::io::atomic::write(&out.join("lifelong.csv"), csv.as_bytes())?;
     let mut summary = String::from(
-        "dataset,order,lifelong_rollouts,baseline_rollouts,ratio,lifelong_final,baseline_final\n",
+        "dataset,order,lifelong_rollouts,baseline_rollouts,ratio,lifelong_final,baseline_final,\
+         lifelong_fixed_rollouts,baseline_fixed_rollouts,fixed_ratio,lifelong_unreached,\
+         baseline_unreached\n",
     );
     for s in summaries {
         let _ = writeln!(
             summary,
-            "{},{},{},{},{},{},{}",
-            s.dataset, s.order, s.lifelong, s.baseline, s.ratio, s.lifelong_final, s.baseline_final
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            s.dataset,
+            s.order,
+            s.lifelong,
+            s.baseline,
+            s.ratio,
+            s.lifelong_final,
+            s.baseline_final,
+            s.lifelong_fixed,
+            s.baseline_fixed,
+            s.fixed_ratio,
+            s.lifelong_unreached,
+            s.baseline_unreached
         );
     }
     crate::io::atomic::write(&out.join("summary.csv"), summary.as_bytes())?;
@@ -641,7 +776,10 @@ fn figure(out: &Path, ds: &str, plan: &Plan, results: &[TaskResult]) -> Result<P
         "cumulative rollouts",
         &[
             Series {
-                label: format!("lifelong ({} transfer, k = {}, growing library)", plan.init, plan.k),
+                label: format!(
+                    "lifelong ({} transfer, k = {}, growing library)",
+                    plan.init, plan.k
+                ),
                 color: PALETTE[0],
                 x: x.clone(),
                 mean: lm,
@@ -678,7 +816,11 @@ mod tests {
             assert_eq!(all, (1..=10).collect::<Vec<_>>());
         }
         let fixed = seeded_orders(2, 2, Some(&[3, 7]), 1).unwrap();
-        assert!(fixed.iter().all(|o| o.start == [3, 7] && o.tasks.len() == 8));
+        assert!(
+            fixed
+                .iter()
+                .all(|o| o.start == [3, 7] && o.tasks.len() == 8)
+        );
         assert!(seeded_orders(1, 2, Some(&[3, 3]), 1).is_err());
         assert!(seeded_orders(1, 2, Some(&[11]), 1).is_err());
     }
