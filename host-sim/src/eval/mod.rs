@@ -6,15 +6,17 @@
 //!   III.C), the simulated objective ([`experiment::SimObjective`], a [`crate::learn`] objective on
 //!   [`crate::sim`] rollouts and rewards), and a run's folder: `checkpoint.json`, `curve.csv`,
 //!   `skill.json` and its figures.
-//! - [`sweep`]: the evaluation protocol (section IV.B) — plan, cells, shards, merge, `runs.csv`,
-//!   `summary.csv` — and the choice of what the sweep's figures show.
+//! - [`sweep`]: the evaluation protocol (section IV.B) — presets, plan, cells, shards, merge, packs,
+//!   a plan's cost, `runs.csv` — and the choice of what the sweep's figures show;
+//!   [`sweep::result`], a finished cell's compact result, and [`sweep::summary`], the summary
+//!   statistics and `summary.csv`.
 //! - [`figure`]: the figures of runs and sweeps, drawn from plain data (records, states, rollouts).
 //! - [`level`]: iterations and rollouts until a run's mean reaches a reward level.
 //! - [`lifelong`]: lifelong learning, measured — a library that grows with every learned task,
 //!   against learning each task from the baseline.
 //!
-//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`, and
-//! `lifelong` → (`experiment`, `level`).
+//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`, `sweep` →
+//! `sweep::summary` → `sweep::result`, and `lifelong` → (`experiment`, `level`).
 //!
 //! **May use:** [`crate::learn`], [`crate::sim`], [`crate::io`], [`crate::plot`], the crate's shapes
 //! and `reprise_core`; not [`crate::cmd`].
