@@ -273,7 +273,8 @@ pub struct OrderSummary {
     pub lifelong_fixed: usize,
     /// The same for the baseline runs.
     pub baseline_fixed: usize,
-    /// `lifelong_fixed / baseline_fixed` (an upper bound when baseline runs never reached it).
+    /// `lifelong_fixed / baseline_fixed`. Runs that never reached the level count as their whole
+    /// budget, so with such runs on both sides this is neither an upper nor a lower bound.
     pub fixed_ratio: f64,
     /// Lifelong runs that never reached the fixed level.
     pub lifelong_unreached: usize,
