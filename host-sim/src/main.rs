@@ -26,6 +26,8 @@ enum Command {
     Library(cmd::library::Args),
     /// Lifelong learning, measured: a growing library against the baseline.
     Lifelong(cmd::lifelong::Args),
+    /// Learning driven by another process: samples out, returns in, JSON lines on stdin/stdout.
+    Serve(cmd::serve::Args),
     /// The paper's evaluation protocol (and `sweep merge`).
     Sweep(cmd::sweep::Args),
     /// Benchmarks (`bench rollout`).
@@ -46,6 +48,7 @@ fn main() -> std::process::ExitCode {
         Command::Skill(a) => cmd::skill::run(a),
         Command::Library(a) => cmd::library::run(a),
         Command::Lifelong(a) => cmd::lifelong::run(a),
+        Command::Serve(a) => cmd::serve::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Figures(a) => cmd::figures::run(a),

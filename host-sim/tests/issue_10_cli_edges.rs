@@ -148,19 +148,43 @@ fn item_14_resume_final_reward_and_progress() {
     let (_, stderr) = ok(&learn(o, &["--iterations", "2", "--samples", "4"]));
     assert!(!stderr.contains("resuming"), "{stderr}");
     assert!(stderr.contains("A-3 partial: iteration 2 of 2"), "{stderr}");
-    // a killed run resumes: a 4-iteration checkpoint cut to 2 records
+    // a run killed (SIGKILL) after a few checkpointed iterations says that it resumes, and from where
     let out2 = dir.path().join("out2");
     let o2 = s(&out2);
-    ok(&learn(o2, &["--iterations", "4", "--samples", "4"]));
+    let args = learn(o2, &["--iterations", "100", "--samples", "4"]);
     let ck = out2.join("checkpoint.json");
-    let mut state: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
-    state["records"].as_array_mut().unwrap().truncate(2);
-    state["final_reward"] = serde_json::Value::Null;
-    std::fs::write(&ck, serde_json::to_string(&state).unwrap()).unwrap();
-    let (stdout, stderr) = ok(&learn(o2, &["--iterations", "4", "--samples", "4"]));
+    let mut child = common::reprise()
+        .args(&args)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&ck)
+            && text.matches("\"iteration\"").count() >= 2
+        {
+            break;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    assert!(!child.wait().unwrap().success(), "the run finished first");
+    assert!(!out2.join("curve.csv").exists(), "the killed run finished");
+    let done = std::fs::read_to_string(&ck)
+        .unwrap()
+        .matches("\"iteration\"")
+        .count();
+    assert!((2..100).contains(&done), "{done} records");
+    let (stdout, stderr) = ok(&args);
     assert!(
-        stderr.contains("A-3 partial: resuming from iteration 2 of 4"),
+        stderr.contains(&format!(
+            "A-3 partial: resuming from iteration {done} of 100"
+        )),
         "{stderr}"
     );
     let curve = std::fs::read_to_string(out2.join("curve.csv")).unwrap();
@@ -176,7 +200,7 @@ fn item_14_resume_final_reward_and_progress() {
     assert!(stdout.contains("of the learned mean"), "{stdout}");
     assert!(
         stdout.contains(&format!(
-            "curve.csv's last row, iteration 3, is the mean before it: {last:.4}"
+            "curve.csv's last row, iteration 99, is the mean before it: {last:.4}"
         )),
         "{stdout}"
     );

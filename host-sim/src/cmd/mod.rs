@@ -12,5 +12,6 @@ pub mod learn;
 pub mod library;
 pub mod lifelong;
 pub mod replay;
+pub mod serve;
 pub mod skill;
 pub mod sweep;

@@ -1,8 +1,12 @@
 //! Files: what Reprise reads and writes, apart from the checkpoints' contents.
 //!
 //! - [`atomic`]: atomic file output (temp file, fsync, rename), used for every output file.
+//! - [`base64`]: f64 arrays as base64 of their little-endian bytes (the serve protocol's compact
+//!   encoding).
 //! - [`skill_file`]: the skill file, a learned or library skill as validated, checksummed JSON, with
 //!   its dataset and provenance.
+//! - [`skill_shapes`]: the same format for skills of any shape (typed `J`, `B`, `P`, or known only at
+//!   run time).
 //! - [`csv`]: demonstrations (`t, q1, …, qJ`) and object paths (`x, y` or `t, x, y`) as CSV,
 //!   validated row by row and resampled to phase (`docs/formats.md`).
 //! - [`library`]: a library folder of skill files: listing, adding atomically.
@@ -17,11 +21,13 @@
 //! nothing else of this crate. Every other folder may use `io`.
 
 pub mod atomic;
+pub mod base64;
 pub mod blob;
 pub mod csv;
 pub mod library;
 pub mod lock;
 pub mod skill_file;
+pub mod skill_shapes;
 
 use anyhow::{Context, Result, ensure};
 use std::io::Read;
