@@ -18,7 +18,7 @@
 //! stdout; stderr says what the server does.
 
 use crate::eval::experiment::{self, Defaults, Init, REPS_FLOOR, Setup};
-use crate::io::skill_file::SkillFile;
+use crate::io::skill_file::{Provenance, SkillFile};
 use crate::io::skill_shapes::Shape;
 use crate::learn::Config;
 use crate::learn::protocol::{self, Encoding, Outcome, PROTOCOL, RunSpec, VERSION, Wire};
@@ -94,6 +94,8 @@ fn spec(config: Config, source: String, name: String) -> RunSpec {
         dimension: None,
         descriptor_points: None,
         default_descriptor: Vec::new(),
+        dataset: None,
+        provenance: None,
     }
 }
 
@@ -199,11 +201,26 @@ impl Args {
             setup.k, setup.seed
         );
         // the learned skill's descriptor, unless the client sends one: the target's
-        let s = host_spec(
+        let mut s = host_spec(
             spec(setup.config(), source, name),
             host_shape(target_skill),
             &target_skill.descriptor,
         );
+        // and its dataset and provenance, as `reprise learn` records them
+        s.dataset = Some(dataset.to_string());
+        s.provenance = Some(Provenance::Learned {
+            target: format!("task {target}"),
+            init: setup.init.to_string(),
+            k: setup.k,
+            sources: experiment::sources(&setup, &selected)?,
+            iterations: setup.iterations,
+            samples: setup.samples,
+            epsilon: setup.epsilon,
+            scale: setup.scale,
+            seed: setup.seed,
+            // filled in with the run's final return when skill.json is written
+            final_reward: 0.0,
+        });
         Ok((s, start))
     }
 }

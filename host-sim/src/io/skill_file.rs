@@ -116,6 +116,39 @@ pub enum Provenance {
     },
 }
 
+impl Provenance {
+    /// The same provenance with `final_reward` (of a `learned` one) set to `reward`.
+    #[must_use]
+    pub fn with_final_reward(self, reward: f64) -> Self {
+        match self {
+            Provenance::Learned {
+                target,
+                init,
+                k,
+                sources,
+                iterations,
+                samples,
+                epsilon,
+                scale,
+                seed,
+                ..
+            } => Provenance::Learned {
+                target,
+                init,
+                k,
+                sources,
+                iterations,
+                samples,
+                epsilon,
+                scale,
+                seed,
+                final_reward: reward,
+            },
+            other => other,
+        }
+    }
+}
+
 /// How a skill's covariance was obtained (the `estimator` field, see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]

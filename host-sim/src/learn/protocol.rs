@@ -36,6 +36,7 @@
 //! any shape), `serde_json`.
 
 use crate::io::base64;
+use crate::io::skill_file::Provenance;
 use crate::io::skill_shapes::{self, Shape};
 use crate::learn::checkpoint::State;
 use crate::learn::episodic::curve_csv;
@@ -83,6 +84,14 @@ pub struct RunSpec {
     pub descriptor_points: Option<usize>,
     /// The descriptor written into `skill.json` when the client sends none.
     pub default_descriptor: Vec<[f64; 2]>,
+    /// The dataset whose scene the learned skill belongs to, written into `skill.json` (a
+    /// dataset target's run; `None` otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dataset: Option<String>,
+    /// Where the learned skill comes from, written into `skill.json`; a `learned` provenance gets
+    /// the run's final return as its `final_reward`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
 }
 
 impl RunSpec {
@@ -761,7 +770,7 @@ impl Session {
             .spec
             .shape
             .context("the run has no skill shape (serve.json is incomplete)")?;
-        let file = skill_shapes::file(
+        let mut file = skill_shapes::file(
             &self.spec.name,
             &shape,
             &s.mean,
@@ -770,6 +779,16 @@ impl Session {
             crate::io::skill_file::Estimator::Reps,
         )
         .context("the learned skill")?;
+        if self.spec.dataset.is_some() || self.spec.provenance.is_some() {
+            file.dataset.clone_from(&self.spec.dataset);
+            file.provenance = self.spec.provenance.clone().map(|p| match p {
+                Provenance::Learned { .. } => {
+                    p.with_final_reward(s.final_reward.unwrap_or(f64::NAN))
+                }
+                other => other,
+            });
+            file.checksum = file.compute_checksum();
+        }
         file.save(&self.dir.join("skill.json"))?;
         crate::io::atomic::write(
             &self.dir.join("curve.csv"),
