@@ -11,13 +11,18 @@
 //!   [`sweep::result`], a finished cell's compact result, and [`sweep::summary`], the summary
 //!   statistics and `summary.csv`.
 //! - [`figure`]: the figures of runs and sweeps, drawn from plain data (records, states, rollouts).
+//! - [`level`]: iterations and rollouts until a run's mean reaches a reward level.
+//! - [`lifelong`]: lifelong learning, measured — a library that grows with every learned task,
+//!   against learning each task from the baseline.
 //!
-//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`, and `sweep` →
-//! `sweep::summary` → `sweep::result`.
+//! Inside the folder, uses point one way: `sweep` → `experiment` → `figure`, `sweep` →
+//! `sweep::summary` → `sweep::result`, and `lifelong` → (`experiment`, `level`).
 //!
 //! **May use:** [`crate::learn`], [`crate::sim`], [`crate::io`], [`crate::plot`], the crate's shapes
 //! and `reprise_core`; not [`crate::cmd`].
 
 pub mod experiment;
 pub mod figure;
+pub mod level;
+pub mod lifelong;
 pub mod sweep;

@@ -54,6 +54,7 @@ use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup};
 use crate::eval::figure::{self, Curve, CurvePanel, QualitativeGroup, Role};
 use crate::eval::sweep::result::{CellResult, PACK_FILE, RESULT_FILE};
 use crate::eval::sweep::summary::{Run, SummaryRow};
+use crate::io::lock::OutputLock;
 use crate::io::skill_file::Estimator;
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::rollout::Scene;
@@ -397,6 +398,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
             let probe = Setup {
                 dataset,
                 target,
+                target_path: None,
                 init: Init::Partial,
                 k: 1,
                 library: others.clone(),
@@ -768,6 +770,21 @@ pub struct RunReport {
     pub aggregated: bool,
 }
 
+/// The output folder's lock (issue 10, item 6), taken at once when `dir` exists, so that a second
+/// process fails before reading or writing anything; `None` for a folder that does not exist yet,
+/// which its writer creates, then locks, only after everything was checked (a refused sweep or merge
+/// leaves no folder behind).
+///
+/// # Errors
+/// Another process holds the folder, naming it.
+fn lock_existing(dir: &Path, what: &str) -> Result<Option<OutputLock>> {
+    if dir.is_dir() {
+        OutputLock::acquire(dir, what).map(Some)
+    } else {
+        Ok(None)
+    }
+}
+
 /// Run the cells of `plan` that `shard` owns (all without a shard), skipping finished cells and
 /// resuming half-finished ones, then aggregate when unsharded. Everything is validated (the plan,
 /// every cell, a `sweep.json` and results already in `dir`) before anything is written.
@@ -782,6 +799,7 @@ pub fn run(
     mut log: impl FnMut(&str),
 ) -> Result<RunReport> {
     let all = cells(plan)?;
+    let early_lock = lock_existing(dir, "reprise sweep")?;
     holds_plan(dir, plan)?;
     let done = if dir.is_dir() {
         load_folder(dir, plan, &all).with_context(|| {
@@ -795,6 +813,10 @@ pub fn run(
         BTreeMap::new()
     };
     experiment::prepare_dir(dir)?;
+    let _lock = match early_lock {
+        Some(l) => l,
+        None => OutputLock::acquire(dir, "reprise sweep")?,
+    };
     write_plan(dir, plan)?;
     let mine = owned(&all, shard);
     let mut skipped = 0;
@@ -867,6 +889,7 @@ fn complete<'a>(
 /// hold differently, missing cells (all of them named), `out` holding another sweep, or an
 /// unwritable folder.
 pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
+    let early_lock = lock_existing(out, "reprise sweep merge")?;
     ensure!(
         !shards.is_empty(),
         "sweep merge needs at least one shard folder"
@@ -907,6 +930,10 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
     )?;
     // everything checked and computed: now write
     experiment::prepare_dir(out)?;
+    let _lock = match early_lock {
+        Some(l) => l,
+        None => OutputLock::acquire(out, "reprise sweep merge")?,
+    };
     write_plan(out, &plan)?;
     for (cell, f) in all.iter().zip(&results) {
         let cdir = cell_dir(out, &cell.id);

@@ -127,6 +127,8 @@ pub fn from_skill<const J: usize, const B: usize, const D: usize, const P: usize
         duration_s: p.basis().duration(),
         obs_var: p.obs_var(),
         estimator: Some(estimator),
+        dataset: None,
+        provenance: None,
         mean: p.mean().iter().copied().collect(),
         cov: (0..D)
             .map(|r| (0..D).map(|c| p.cov()[(r, c)]).collect())
@@ -164,6 +166,8 @@ pub fn file(
         duration_s: shape.duration_s,
         obs_var: shape.obs_var,
         estimator: Some(estimator),
+        dataset: None,
+        provenance: None,
         mean: mean.to_vec(),
         cov: cov.to_vec(),
         descriptor: descriptor.to_vec(),

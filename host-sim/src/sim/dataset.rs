@@ -25,6 +25,7 @@
 //! **The scene of a dataset** ([`Scene::new`], [`SceneConfig::for_dataset`]): the cylinder at rest at
 //! the dataset's start. It is made here, above [`crate::sim::rollout`], which knows nothing of datasets.
 
+use crate::io::skill_file::{Estimator, Provenance, SkillFile};
 use crate::sim::rollout::{self, Scene, SceneConfig};
 use crate::sim::scene::{self, Elbow, HOLD_DISTANCE};
 use crate::{
@@ -502,4 +503,58 @@ pub fn library_ref_with(
 /// As [`library_ref`].
 pub fn library(dataset: Dataset) -> Result<Vec<HostSkill>> {
     library_ref(dataset).map(|s| s.to_vec())
+}
+
+/// The name of library skill `task` of `dataset` in files and provenance: `A-3`.
+pub fn skill_name(dataset: Dataset, task: usize) -> String {
+    format!("{dataset}-{task}")
+}
+
+/// Library skill `task` of `dataset` as a skill file (`reprise skill builtin`): fitted with
+/// [`LIBRARY_ESTIMATOR`] to the task's [`DEMOS`] scripted demonstrations, its descriptor the
+/// executed mean. Its checksum names the skill as a source in the provenance of learned skills.
+///
+/// # Errors
+/// When the task does not exist or the library cannot be built.
+pub fn skill_file(dataset: Dataset, task: usize) -> Result<SkillFile> {
+    let library = library_ref(dataset)?;
+    let skill = task
+        .checked_sub(1)
+        .and_then(|i| library.get(i))
+        .with_context(|| format!("dataset {dataset} has no task {task} (1-{})", library.len()))?;
+    Ok(SkillFile::from_skill(
+        &skill_name(dataset, task),
+        skill,
+        Estimator::from(LIBRARY_ESTIMATOR),
+    )
+    .in_dataset(&dataset.to_string())
+    .with_provenance(Provenance::Demonstrations {
+        demos: vec![format!(
+            "built-in {} ({DEMOS} scripted demonstrations)",
+            skill_name(dataset, task)
+        )],
+        descriptor: "executed mean".into(),
+    }))
+}
+
+/// One demonstration as a table: the sample times (s) and the joint angles (rad) at each.
+pub type DemoTable = (Vec<f64>, Vec<[f64; JOINTS]>);
+
+/// The scripted demonstrations of `task` as (times, joint angles) at [`DEMO_SAMPLES`] evenly
+/// spaced times over the movement (what `reprise skill demos` writes as CSV).
+///
+/// # Errors
+/// As [`demonstrations`].
+pub fn demonstration_tables(dataset: Dataset, task: usize) -> Result<Vec<DemoTable>> {
+    let t = task_by_id(dataset, task)?;
+    let times: Vec<f64> = (0..DEMO_SAMPLES)
+        .map(|n| DURATION_S * n as f64 / (DEMO_SAMPLES - 1) as f64)
+        .collect();
+    Ok(demonstrations(dataset, t)?
+        .into_iter()
+        .map(|d| {
+            let q = d.iter().map(|v| core::array::from_fn(|j| v[j])).collect();
+            (times.clone(), q)
+        })
+        .collect())
 }
