@@ -462,53 +462,7 @@ impl SkillFile {
             "field `basis_per_joint` is {}, expected {BASIS}",
             self.basis_per_joint
         );
-        ensure!(
-            self.mean.len() == WEIGHTS,
-            "field `mean` has {} entries, expected {WEIGHTS}",
-            self.mean.len()
-        );
-        ensure!(
-            self.cov.len() == WEIGHTS,
-            "field `cov` has {} rows, expected {WEIGHTS}",
-            self.cov.len()
-        );
-        for (r, row) in self.cov.iter().enumerate() {
-            ensure!(
-                row.len() == WEIGHTS,
-                "field `cov` row {r} has {} entries, expected {WEIGHTS}",
-                row.len()
-            );
-        }
-        ensure!(
-            self.descriptor.len() == DESCRIPTOR_POINTS,
-            "field `descriptor` has {} points, expected {DESCRIPTOR_POINTS}",
-            self.descriptor.len()
-        );
-        if let Some(i) = self.mean.iter().position(|v| !v.is_finite()) {
-            bail!("field `mean[{i}]` is not finite");
-        }
-        for (r, row) in self.cov.iter().enumerate() {
-            if let Some(c) = row.iter().position(|v| !v.is_finite()) {
-                bail!("field `cov[{r}][{c}]` is not finite");
-            }
-        }
-        if let Some(i) = self
-            .descriptor
-            .iter()
-            .position(|p| !p.iter().all(|v| v.is_finite()))
-        {
-            bail!("field `descriptor[{i}]` is not finite");
-        }
-        for r in 0..WEIGHTS {
-            for c in 0..r {
-                ensure!(
-                    self.cov[r][c] == self.cov[c][r],
-                    "field `cov` is not symmetric: cov[{r}][{c}] = {} but cov[{c}][{r}] = {}",
-                    self.cov[r][c],
-                    self.cov[c][r]
-                );
-            }
-        }
+        check_values(self, WEIGHTS, DESCRIPTOR_POINTS)?;
         let checksum = self.compute_checksum();
         ensure!(
             self.checksum == checksum,
@@ -550,6 +504,59 @@ impl SkillFile {
         text.push('\n');
         crate::io::atomic::write(path, text.as_bytes())
     }
+}
+
+/// Sizes, finiteness and symmetry of a file of `d` weights and `p` descriptor points (this file
+/// format for any shape, `crate::io::skill_shapes` included).
+pub(crate) fn check_values(f: &SkillFile, d: usize, p: usize) -> Result<()> {
+    ensure!(
+        f.mean.len() == d,
+        "field `mean` has {} entries, expected {d}",
+        f.mean.len()
+    );
+    ensure!(
+        f.cov.len() == d,
+        "field `cov` has {} rows, expected {d}",
+        f.cov.len()
+    );
+    for (r, row) in f.cov.iter().enumerate() {
+        ensure!(
+            row.len() == d,
+            "field `cov` row {r} has {} entries, expected {d}",
+            row.len()
+        );
+    }
+    ensure!(
+        f.descriptor.len() == p,
+        "field `descriptor` has {} points, expected {p}",
+        f.descriptor.len()
+    );
+    if let Some(i) = f.mean.iter().position(|v| !v.is_finite()) {
+        bail!("field `mean[{i}]` is not finite");
+    }
+    for (r, row) in f.cov.iter().enumerate() {
+        if let Some(c) = row.iter().position(|v| !v.is_finite()) {
+            bail!("field `cov[{r}][{c}]` is not finite");
+        }
+    }
+    if let Some(i) = f
+        .descriptor
+        .iter()
+        .position(|p| !p.iter().all(|v| v.is_finite()))
+    {
+        bail!("field `descriptor[{i}]` is not finite");
+    }
+    for r in 0..d {
+        for c in 0..r {
+            ensure!(
+                f.cov[r][c] == f.cov[c][r],
+                "field `cov` is not symmetric: cov[{r}][{c}] = {} but cov[{c}][{r}] = {}",
+                f.cov[r][c],
+                f.cov[c][r]
+            );
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

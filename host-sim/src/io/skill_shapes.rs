@@ -28,8 +28,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::io::skill_file::{Estimator, FORMAT, SkillFile, VERSION};
-use anyhow::{Context, Result, bail, ensure};
+use crate::io::skill_file::{self, Estimator, FORMAT, SkillFile, VERSION};
+use anyhow::{Context, Result, ensure};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::{Basis, ProMp, Skill};
 use serde::{Deserialize, Serialize};
@@ -173,63 +173,11 @@ pub fn file(
         descriptor: descriptor.to_vec(),
         checksum: String::new(),
     };
-    check_values(&file, mean.len(), descriptor.len())?;
+    skill_file::check_values(&file, mean.len(), descriptor.len())?;
     Ok(SkillFile {
         checksum: file.compute_checksum(),
         ..file
     })
-}
-
-/// Sizes, finiteness and symmetry of a file of `d` weights and `p` descriptor points.
-fn check_values(f: &SkillFile, d: usize, p: usize) -> Result<()> {
-    ensure!(
-        f.mean.len() == d,
-        "field `mean` has {} entries, expected {d}",
-        f.mean.len()
-    );
-    ensure!(
-        f.cov.len() == d,
-        "field `cov` has {} rows, expected {d}",
-        f.cov.len()
-    );
-    for (r, row) in f.cov.iter().enumerate() {
-        ensure!(
-            row.len() == d,
-            "field `cov` row {r} has {} entries, expected {d}",
-            row.len()
-        );
-    }
-    ensure!(
-        f.descriptor.len() == p,
-        "field `descriptor` has {} points, expected {p}",
-        f.descriptor.len()
-    );
-    if let Some(i) = f.mean.iter().position(|v| !v.is_finite()) {
-        bail!("field `mean[{i}]` is not finite");
-    }
-    for (r, row) in f.cov.iter().enumerate() {
-        if let Some(c) = row.iter().position(|v| !v.is_finite()) {
-            bail!("field `cov[{r}][{c}]` is not finite");
-        }
-    }
-    if let Some(i) = f
-        .descriptor
-        .iter()
-        .position(|p| !p.iter().all(|v| v.is_finite()))
-    {
-        bail!("field `descriptor[{i}]` is not finite");
-    }
-    for r in 0..d {
-        for c in 0..r {
-            ensure!(
-                f.cov[r][c] == f.cov[c][r],
-                "field `cov` is not symmetric: cov[{r}][{c}] = {} but cov[{c}][{r}] = {}",
-                f.cov[r][c],
-                f.cov[c][r]
-            );
-        }
-    }
-    Ok(())
 }
 
 /// Validate a file as a skill of `J` joints, `B` basis functions, `D = J B` weights and `P`
@@ -261,7 +209,7 @@ pub fn to_skill<const J: usize, const B: usize, const D: usize, const P: usize>(
         "field `basis_per_joint` is {}, expected {B}",
         f.basis_per_joint
     );
-    check_values(f, D, P)?;
+    skill_file::check_values(f, D, P)?;
     let checksum = f.compute_checksum();
     ensure!(
         f.checksum == checksum,
