@@ -10,7 +10,7 @@
 //! random sequence of the other tasks. The folder is locked while the measurement runs and every
 //! run in it resumes after a kill.
 
-use crate::eval::experiment::{MAX_ITERATIONS, MAX_SAMPLES};
+use crate::eval::experiment;
 use crate::eval::lifelong::{self, Order, Plan};
 use crate::io::lock::OutputLock;
 use anyhow::{Context, Result, ensure};
@@ -64,16 +64,7 @@ impl Args {
     /// # Errors
     /// Invalid arguments, each named.
     pub fn plan(&self) -> Result<Plan> {
-        ensure!(
-            (1..=MAX_ITERATIONS).contains(&self.iterations),
-            "--iterations must be between 1 and {MAX_ITERATIONS}, got {}",
-            self.iterations
-        );
-        ensure!(
-            (2..=MAX_SAMPLES).contains(&self.samples),
-            "--samples must be between 2 and {MAX_SAMPLES}, got {}",
-            self.samples
-        );
+        experiment::check_run_size(self.iterations, self.samples)?;
         ensure!(
             (1..=MAX_ORDERS).contains(&self.orders),
             "--orders must be between 1 and {MAX_ORDERS}, got {}",

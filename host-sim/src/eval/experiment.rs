@@ -106,6 +106,22 @@ impl Defaults {
     }
 }
 
+/// `--iterations` in `1..=MAX_ITERATIONS` and `--samples` in `2..=MAX_SAMPLES`.
+///
+/// # Errors
+/// The argument out of range, named.
+pub fn check_run_size(iterations: usize, samples: usize) -> Result<()> {
+    ensure!(
+        (1..=MAX_ITERATIONS).contains(&iterations),
+        "--iterations must be between 1 and {MAX_ITERATIONS}, got {iterations}"
+    );
+    ensure!(
+        (2..=MAX_SAMPLES).contains(&samples),
+        "--samples must be between 2 and {MAX_SAMPLES}, got {samples}"
+    );
+    Ok(())
+}
+
 /// A source skill loaded from a skill file and admitted for the pusher ([`plausible::admit`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LibraryFile {
@@ -290,16 +306,7 @@ impl Setup {
                 self.k
             );
         }
-        ensure!(
-            (1..=MAX_ITERATIONS).contains(&self.iterations),
-            "--iterations must be between 1 and {MAX_ITERATIONS}, got {}",
-            self.iterations
-        );
-        ensure!(
-            (2..=MAX_SAMPLES).contains(&self.samples),
-            "--samples must be between 2 and {MAX_SAMPLES}, got {}",
-            self.samples
-        );
+        check_run_size(self.iterations, self.samples)?;
         ensure!(
             self.epsilon.is_finite() && self.epsilon > 0.0,
             "--epsilon must be finite and positive, got {}",
