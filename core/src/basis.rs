@@ -209,6 +209,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(crate::testing::seeded(256, 1))]
+
         #[test]
         fn sums_to_one_and_derivative_sums_to_zero(z in -0.5f64..1.5, width in 0.02f64..2.0, t in 0.1f64..20.0) {
             let basis = Basis::<f64, 6>::new(width, t).unwrap();

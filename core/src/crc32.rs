@@ -81,6 +81,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(crate::testing::seeded(256, 32))]
+
         #[test]
         fn matches_the_bitwise_definition(data in proptest::collection::vec(any::<u8>(), 0..200)) {
             prop_assert_eq!(crc32(&data), reference(&data));

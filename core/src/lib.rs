@@ -45,6 +45,9 @@ pub mod skill;
 pub mod tick;
 pub mod transfer;
 
+#[cfg(test)]
+mod testing;
+
 pub use basis::{Basis, BasisError};
 pub use blob::{BlobError, SkillBlob};
 pub use gaussian::{MvNormal, NotPositiveDefinite};

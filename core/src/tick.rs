@@ -1052,11 +1052,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 512,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(10),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(crate::testing::seeded(512, 10))]
         /// Issue 10, item 2: whatever the weights (here +-5 rad, far outside the range, and speeds
         /// far above the limit) and the blob's velocity limit, every command stays in the range,
         /// within the rate and acceleration bounds, with no outward velocity at a limit, through the
@@ -1089,11 +1085,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 64,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(5),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(crate::testing::seeded(64, 5))]
         /// Positions within 1e-5 rad whatever the weights; velocities within 1e-5 relative to the
         /// movement's peak speed (at least 1 rad/s): for wild random weights (neighbouring weights
         /// 4 rad apart, peak speeds of several rad/s) the `U / S - C p` difference loses a few bits.

@@ -1,6 +1,6 @@
 //! The covariance estimators of `reprise_core::promp` (issue 8): maximum likelihood and the
 //! Normal-inverse-Wishart posterior mean. Reference values derived by hand; property tests with a
-//! fixed seed (`SEED`; change it to explore other cases).
+//! fixed seed (`SEED`; `REPRISE_PROPTEST_SEED` explores other cases).
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
@@ -11,12 +11,11 @@ use reprise_core::{CovarianceEstimator, PrompError, Rng};
 
 const SEED: u64 = 0xE571;
 
+#[path = "../src/testing.rs"]
+mod testing;
+
 fn config() -> ProptestConfig {
-    ProptestConfig {
-        cases: 128,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(SEED),
-        ..ProptestConfig::default()
-    }
+    testing::seeded(128, SEED)
 }
 
 fn niw(prior_weight: f64, prior_variance: f64) -> CovarianceEstimator<f64> {

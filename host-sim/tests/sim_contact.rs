@@ -12,12 +12,12 @@ use reprise_sim::sim::rollout::{Scene, SceneConfig};
 use reprise_sim::sim::scene::{self, ARM_PARTS, ArmPose, JOINT_LIMITS, OBJECT_RADIUS};
 use reprise_sim::{DESCRIPTOR_POINTS, JOINTS};
 
+#[path = "../../core/src/testing.rs"]
+mod testing;
+
+/// 256 cases from a fixed seed (`REPRISE_PROPTEST_SEED` runs fresh ones).
 fn config(seed: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases: 256,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(u64::from(seed)),
-        ..ProptestConfig::default()
-    }
+    testing::seeded(256, u64::from(seed))
 }
 
 fn q_strategy() -> impl Strategy<Value = [f64; JOINTS]> {

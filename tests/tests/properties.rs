@@ -3,13 +3,16 @@
 #![allow(clippy::unwrap_used)]
 
 use proptest::prelude::*;
+
+#[path = "../../core/src/testing.rs"]
+mod testing;
 use reprise_core::linalg::is_spd;
 use reprise_sim::eval::experiment::{self, Init, Setup, initial};
 use reprise_sim::io::skill_file::SkillFile;
 use reprise_sim::sim::dataset::{Dataset, library};
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(testing::seeded(48, 0x7E57))]
 
     /// For any target, any non-empty source set without it and any k, partial, full and baseline
     /// initialisations are finite and SPD, and k-NN picks k distinct sources from the set.
