@@ -507,6 +507,23 @@ mod tests {
     }
 
     /// Re-seal `buf` with a correct CRC after editing it.
+    /// `decode` either refuses `data` with a numbered error (codes 1-9) or accepts a blob that
+    /// re-encodes to `data` byte for byte.
+    fn decodes_faithfully<const J: usize, const B: usize>(
+        data: &[u8],
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        match decode::<J, B>(data) {
+            Ok(blob) => {
+                let mut out = [0u8; 512];
+                let n = blob.encode(&mut out);
+                prop_assert_eq!(n, Ok(data.len()));
+                prop_assert_eq!(&out[..data.len()], data);
+            }
+            Err(e) => prop_assert!((1..=9).contains(&e.code()), "{:?}", e),
+        }
+        Ok(())
+    }
+
     fn reseal(buf: &mut [u8]) {
         let n = buf.len();
         let crc = crc32(&buf[..n - 4]);
@@ -656,21 +673,24 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 2000,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(5),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(crate::testing::seeded(2000, 5))]
 
+        /// Arbitrary bytes never panic the decoder, and what it returns holds: a refusal has one of
+        /// the numbered codes, an accepted blob re-encodes to exactly the bytes it came from.
         #[test]
         fn arbitrary_bytes_never_panic(data in proptest::collection::vec(any::<u8>(), 0..300)) {
-            let _ = decode::<3, 6>(&data);
-            let _ = decode::<1, 2>(&data);
+            decodes_faithfully::<3, 6>(&data)?;
+            decodes_faithfully::<1, 2>(&data)?;
         }
 
+        /// As above behind a valid header, at the exact length half of the time and resealed (a
+        /// valid CRC) half of the time, so that the later checks and the accepting path are reached.
         #[test]
         fn arbitrary_bytes_behind_a_valid_header_never_panic(
-            tail in proptest::collection::vec(any::<u8>(), 0..200),
+            tail in prop_oneof![
+                proptest::collection::vec(any::<u8>(), LEN - 8),
+                proptest::collection::vec(any::<u8>(), 0..200),
+            ],
             seal in any::<bool>(),
         ) {
             let mut data = b"RPRS\x01\x03\x06\x00".to_vec();
@@ -678,7 +698,7 @@ mod tests {
             if seal && data.len() >= 4 {
                 reseal(&mut data);
             }
-            let _ = decode::<3, 6>(&data);
+            decodes_faithfully::<3, 6>(&data)?;
         }
 
         #[test]

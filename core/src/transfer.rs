@@ -472,6 +472,34 @@ mod tests {
         assert_eq!(p.mean, f.mean);
     }
 
+    /// The largest entry of `Sigma_k` need not be its first: one skill with `Sigma = [[1, .5], [.5, 4]]`
+    /// and `s = 0.2` gives `0.2 / 4 Sigma = [[0.05, 0.025], [0.025, 0.2]]`.
+    #[test]
+    fn full_transfer_scales_by_the_largest_entry_wherever_it_is() {
+        let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        let mut l = Lib::new();
+        let promp = ProMp::new(b, Vector2::zeros(), Matrix2::new(1.0, 0.5, 0.5, 4.0), 0.0).unwrap();
+        l.push(Skill {
+            promp,
+            descriptor: [[0.0, 0.0]],
+        })
+        .unwrap();
+        let f = full(&l, &[0], 0.2, Combine::Average).unwrap();
+        let want = Matrix2::new(0.05, 0.025, 0.025, 0.2);
+        assert!((f.cov - want).amax() < 1e-16, "{}", f.cov);
+    }
+
+    /// `distance` is the Euclidean distance over both coordinates: a 3-4-5 triangle in each point.
+    #[test]
+    fn distance_uses_both_coordinates() {
+        assert_eq!(distance(&[[0.0, 0.0]], &[[3.0, 4.0]]), 5.0);
+        assert_eq!(distance(&[[0.0, 1.0]], &[[0.0, -1.0]]), 2.0);
+        assert_eq!(
+            distance(&[[1.0, 0.0], [0.0, 0.0]], &[[1.0, 0.0], [0.0, 2.0]]),
+            2.0
+        );
+    }
+
     #[test]
     fn baseline_keeps_the_start_posture() {
         let l = lib();

@@ -1,8 +1,12 @@
-//! Property tests of the core's numerical invariants (proptest, fixed per-case seeds).
+//! Property tests of the core's numerical invariants (proptest from fixed seeds; `REPRISE_PROPTEST_SEED` runs
+//! fresh ones, see `core/src/testing.rs`).
 #![allow(clippy::unwrap_used)] // test helpers on fixed, valid inputs
 
 use nalgebra::{SMatrix, SVector, Vector1, Vector2};
 use proptest::prelude::*;
+
+#[path = "../src/testing.rs"]
+mod testing;
 use reprise_core::linalg::is_spd;
 use reprise_core::promp::{evaluate, fit_weights, weight_statistics};
 use reprise_core::{
@@ -33,7 +37,7 @@ fn demo_of(b: &Basis<f64, 6>, w: &SVector<f64, 18>, n: usize) -> Vec<SVector<f64
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(testing::seeded(64, 0x5EED))]
 
     /// Trajectories generated from known weights are fitted back to within 1e-6 rad per weight with
     /// lambda = 1e-10 (the ridge biases the estimate by about lambda |w| / eig_min(Psi^T Psi)); with
@@ -81,19 +85,70 @@ proptest! {
         }
     }
 
-    /// The achieved KL of a REPS update never exceeds epsilon (tolerance 1e-9), and the new
-    /// covariance is SPD, for arbitrary finite returns.
+    /// REPS against an independent reference: the weights recomputed from the returns and the
+    /// reported `eta` alone, `p_i = exp((R_i - R_max) / eta) / sum_k exp((R_k - R_max) / eta)`, give
+    /// the reported mean (`sum p_i theta_i`) and covariance (`sum p_i (theta_i - mu')(theta_i - mu')^T`
+    /// plus the floor), and their KL to the uniform weighting equals the reported KL, never exceeds
+    /// epsilon and, when the bound is active (the bisection ran), equals epsilon. Returns span 20
+    /// orders of magnitude, so an `eta` reported in the wrong units cannot pass.
     #[test]
-    fn reps_kl_bound_and_spd(seed in any::<u64>(), eps in 0.01f64..3.0, n in 2usize..100, spread in -300i32..300) {
+    fn reps_matches_the_weights_recomputed_from_eta(seed in any::<u64>(), eps in 0.01f64..3.0, n in 2usize..100, spread in -300i32..300) {
         let mut rng = Rng::from_seed(seed);
         let scale = 10f64.powi(spread / 30);
         let samples: Vec<SVector<f64, 18>> = (0..n).map(|_| random_weights(&mut rng, 1.0)).collect();
         let returns: Vec<f64> = (0..n).map(|_| scale * rng.gaussian()).collect();
-        let step = reps::update(&samples, &returns, eps, 1e-6).unwrap();
-        prop_assert!(step.kl <= eps + 1e-9, "kl {} > eps {eps}", step.kl);
-        prop_assert!(step.kl >= 0.0);
+        let floor = 1e-6;
+        let step = reps::update(&samples, &returns, eps, floor).unwrap();
+        prop_assert!(step.eta > 0.0 && step.eta.is_finite());
+        let r_max = returns.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let w: Vec<f64> = returns.iter().map(|r| ((r - r_max) / step.eta).exp()).collect();
+        let total: f64 = w.iter().sum();
+        let p: Vec<f64> = w.iter().map(|w| w / total).collect();
+        let kl: f64 = p.iter().filter(|p| **p > 0.0).map(|p| p * (n as f64 * p).ln()).sum();
+        prop_assert!((kl - step.kl).abs() <= 1e-9 * (1.0 + kl), "recomputed KL {kl} != reported {}", step.kl);
+        prop_assert!(kl <= eps + 1e-9, "kl {kl} > eps {eps}");
+        if step.iterations > 0 {
+            prop_assert!((kl - eps).abs() <= 1e-6 * eps, "active bound: kl {kl}, eps {eps}");
+        }
+        let mean = samples.iter().zip(&p).fold(SVector::<f64, 18>::zeros(), |m, (s, p)| m + s * *p);
+        prop_assert!((mean - step.mean).amax() <= 1e-12, "mean off by {:e}", (mean - step.mean).amax());
+        let cov = samples.iter().zip(&p).fold(SMatrix::<f64, 18, 18>::zeros(), |c, (s, p)| c + (s - mean) * (s - mean).transpose() * *p);
+        let diff = step.cov - cov - SMatrix::<f64, 18, 18>::identity() * floor;
+        prop_assert!(diff.amax() <= 1e-12, "covariance off by {:e}", diff.amax());
         prop_assert!(is_spd(&step.cov));
-        prop_assert!(step.eta > 0.0);
+    }
+
+    /// Full transfer against the paper's formula written out: `Sigma_k` of the moment-matched
+    /// mixture computed here from the selected skills, and the result `s / max(Sigma_k) Sigma_k`:
+    /// its largest entry is `s` and it is proportional to `Sigma_k`, wherever the largest entry
+    /// sits (random covariances put it anywhere on the diagonal).
+    #[test]
+    fn full_transfer_is_sigma_k_scaled_to_s(seed in any::<u64>(), n in 1usize..=6, k_raw in 1usize..=6, s in 1e-3f64..10.0) {
+        let mut rng = Rng::from_seed(seed);
+        let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        let mut lib = Library::<f64, 2, 2, 4, 1, 6>::new();
+        let mut skills = Vec::new();
+        for _ in 0..n {
+            let mu = SVector::<f64, 4>::from_fn(|_, _| rng.gaussian());
+            let a = SMatrix::<f64, 4, 4>::from_fn(|_, _| rng.gaussian() * (1.0 + rng.gaussian().abs()));
+            let sigma = a * a.transpose() + SMatrix::identity() * 0.01;
+            lib.push(Skill { promp: ProMp::new(b, mu, sigma, 0.0).unwrap(), descriptor: [[0.0, 0.0]] }).unwrap();
+            skills.push((mu, sigma));
+        }
+        let selected: Vec<usize> = (0..1 + (k_raw - 1) % n).collect();
+        let k = selected.len() as f64;
+        let mu_k = selected.iter().fold(SVector::<f64, 4>::zeros(), |m, &i| m + skills[i].0) / k;
+        let sigma_k = selected.iter().fold(SMatrix::<f64, 4, 4>::zeros(), |c, &i| {
+            let d = skills[i].0 - mu_k;
+            c + skills[i].1 + d * d.transpose()
+        }) / k;
+        let largest = sigma_k.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let got = transfer::full(&lib, &selected, s, transfer::Combine::Mixture).unwrap();
+        let top = got.cov.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        prop_assert!((top / s - 1.0).abs() < 1e-12, "largest entry {top}, s {s}");
+        let want = sigma_k * (s / largest);
+        prop_assert!((got.cov - want).amax() <= 1e-12 * s, "not s / max(Sigma_k) Sigma_k: {:e}", (got.cov - want).amax());
+        prop_assert!((got.mean - mu_k).amax() <= 1e-12);
     }
 
     /// No panic and a finite result for any finite returns, including huge and tied ones; returns
@@ -138,7 +193,8 @@ proptest! {
         prop_assert!(end < 0.1 * start, "2-D: start {start} end {end}");
     }
 
-    /// k-NN returns exactly the first k of a brute-force stable sort by (distance, index).
+    /// k-NN returns exactly the first k of a brute-force stable sort by (Euclidean distance over
+    /// both coordinates of every point, index).
     #[test]
     fn knn_equals_brute_force(seed in any::<u64>(), n in 1usize..=8, k_raw in 1usize..=8, ties in any::<bool>()) {
         let mut rng = Rng::from_seed(seed);
@@ -157,7 +213,9 @@ proptest! {
         }
         let q: [[f64; 2]; 4] = core::array::from_fn(|_| [rng.gaussian(), rng.gaussian()]);
         let got = transfer::knn(&lib, &q, k).unwrap();
-        let mut brute: Vec<(f64, usize)> = descs.iter().enumerate().map(|(i, d)| (transfer::distance(&q, d), i)).collect();
+        // The Euclidean distance written out, not `transfer::distance`.
+        let euclid = |d: &[[f64; 2]; 4]| d.iter().zip(&q).map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sum::<f64>().sqrt();
+        let mut brute: Vec<(f64, usize)> = descs.iter().enumerate().map(|(i, d)| (euclid(d), i)).collect();
         brute.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let expect: Vec<usize> = brute.iter().take(k).map(|x| x.1).collect();
         prop_assert_eq!(got.as_slice(), expect.as_slice());
@@ -248,8 +306,10 @@ fn equal_returns_give_uniform_weights() {
     assert!((step.cov[(0, 0)] - 1.25).abs() < 1e-15);
 }
 
-/// Golden: one REPS update on fixed inputs. If the REPS maths or the random stream change on
-/// purpose, print `step` and update the constants.
+/// Golden: one REPS update on fixed inputs, a pure determinism pin: it says that the bits changed,
+/// not what is right (that is `reps_matches_the_weights_recomputed_from_eta`). Produced by running
+/// this update and printing the bit patterns (the failure message prints them); if the REPS maths or
+/// the random stream change on purpose, check the behavioural tests first, then copy the new bits.
 #[test]
 fn golden_reps_update() {
     let mut rng = Rng::from_seed(2024);
@@ -308,8 +368,11 @@ fn golden_promp_evaluation() {
 // 0.1 rad/s over T = 5 s (0.09601).
 const GOLDEN_EVAL: [u32; 3] = [1045310203, 1068719865, 1036296324];
 
+/// The seed reaches the update: two seeds give different samples, hence different updates. (That one
+/// seed gives one result is what the goldens pin; comparing a pure function's result with itself
+/// proves nothing and is not done.)
 #[test]
-fn same_seed_is_bit_identical() {
+fn the_seed_reaches_the_update() {
     let run = |seed| {
         let mut rng = Rng::from_seed(seed);
         let d = MvNormal::new(SVector::<f64, 18>::zeros(), &SMatrix::identity()).unwrap();
@@ -322,6 +385,5 @@ fn same_seed_is_bit_identical() {
             .map(|v| v.to_bits())
             .collect::<Vec<_>>()
     };
-    assert_eq!(run(9), run(9));
     assert_ne!(run(9), run(10));
 }
