@@ -166,33 +166,6 @@ proptest! {
         prop_assert!(step.kl <= 1.0 + 1e-9);
     }
 
-    /// On a quadratic, REPS moves its mean towards the optimum: in 18 dimensions (where the
-    /// covariance shrinks before the mean arrives) it must get closer; in 2 dimensions it must get
-    /// within a tenth of the starting distance.
-    #[test]
-    fn reps_mean_moves_toward_best_samples(seed in any::<u64>()) {
-        fn run<const D: usize>(rng: &mut Rng, iters: usize) -> (f64, f64) {
-            let target = SVector::<f64, D>::from_fn(|_, _| rng.gaussian());
-            let mut mean = SVector::<f64, D>::zeros();
-            let mut cov = SMatrix::<f64, D, D>::identity();
-            let start = (mean - target).norm();
-            for _ in 0..iters {
-                let dist = MvNormal::new(mean, &cov).unwrap();
-                let samples: Vec<SVector<f64, D>> = (0..60).map(|_| dist.sample(rng)).collect();
-                let returns: Vec<f64> = samples.iter().map(|s| -(s - target).norm_squared()).collect();
-                let step = reps::update(&samples, &returns, 0.5, 1e-8).unwrap();
-                mean = step.mean;
-                cov = step.cov;
-            }
-            (start, (mean - target).norm())
-        }
-        let mut rng = Rng::from_seed(seed);
-        let (start, end) = run::<18>(&mut rng, 30);
-        prop_assert!(end < start, "18-D: start {start} end {end}");
-        let (start, end) = run::<2>(&mut rng, 30);
-        prop_assert!(end < 0.1 * start, "2-D: start {start} end {end}");
-    }
-
     /// k-NN returns exactly the first k of a brute-force stable sort by (Euclidean distance over
     /// both coordinates of every point, index).
     #[test]
@@ -253,6 +226,48 @@ proptest! {
         let (_, cov) = weight_statistics(&ws, &CovarianceEstimator::MaximumLikelihood { floor: 1e-6 }).unwrap();
         prop_assert!(is_spd(&cov));
     }
+}
+
+/// On a quadratic, REPS moves its mean towards the optimum (30 iterations of 60 samples from
+/// `N(0, I)`, the optimum drawn from `N(0, I)`), measured as `end / start` distance over 64 fixed
+/// seeds. Over 3,000 other seeds the worst 18-D ratio was 0.72 (median 0.46; the covariance shrinks
+/// before the mean arrives) and the 2-D median 1e-5 with a heavy tail (99.9th percentile 0.02, worst
+/// 0.34: a run whose covariance collapsed early). So each run must get closer (18-D: below 0.9, 2-D:
+/// below 0.5), and the medians must stay near what is measured: 18-D below 0.6, 2-D below 1e-4.
+#[test]
+fn reps_mean_moves_toward_best_samples() {
+    fn run<const D: usize>(rng: &mut Rng, iters: usize) -> f64 {
+        let target = SVector::<f64, D>::from_fn(|_, _| rng.gaussian());
+        let mut mean = SVector::<f64, D>::zeros();
+        let mut cov = SMatrix::<f64, D, D>::identity();
+        let start = (mean - target).norm();
+        for _ in 0..iters {
+            let dist = MvNormal::new(mean, &cov).unwrap();
+            let samples: Vec<SVector<f64, D>> = (0..60).map(|_| dist.sample(rng)).collect();
+            let returns: Vec<f64> = samples
+                .iter()
+                .map(|s| -(s - target).norm_squared())
+                .collect();
+            let step = reps::update(&samples, &returns, 0.5, 1e-8).unwrap();
+            mean = step.mean;
+            cov = step.cov;
+        }
+        (mean - target).norm() / start
+    }
+    let (mut r18, mut r2) = (Vec::new(), Vec::new());
+    for seed in 0..64u64 {
+        let mut rng = Rng::from_seed(0x5EED_0000 + seed);
+        r18.push(run::<18>(&mut rng, 30));
+        r2.push(run::<2>(&mut rng, 30));
+    }
+    assert!(r18.iter().all(|r| *r < 0.9), "18-D ratios {r18:?}");
+    assert!(r2.iter().all(|r| *r < 0.5), "2-D ratios {r2:?}");
+    r18.sort_by(f64::total_cmp);
+    r2.sort_by(f64::total_cmp);
+    let (m18, m2) = (r18[32], r2[32]);
+    println!("median end / start: 18-D {m18}, 2-D {m2}");
+    assert!(m18 < 0.6, "18-D median ratio {m18}");
+    assert!(m2 < 1e-4, "2-D median ratio {m2}");
 }
 
 #[test]
