@@ -4,7 +4,6 @@
 
 use std::path::Path;
 use std::process::{Command, Output};
-use std::time::{Duration, Instant};
 
 fn reprise() -> Command {
     Command::new(env!("CARGO_BIN_EXE_reprise"))
@@ -68,15 +67,17 @@ fn learning_improves_the_reward() {
     ok(reprise().args(learn_args(d, "12")).output().unwrap());
     let c = curve(dir.path());
     assert_eq!(c.len(), 12);
+    // Seeds 5-8 of this run improve the reward of the mean by 0.16, 0.45, 0.15 and 0.15 (from
+    // -0.84) by iteration 12, and hold it over the last four iterations: demand half the smallest.
     let first = c[0][2];
-    let best_late = c[8..]
-        .iter()
-        .map(|r| r[2])
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(
-        best_late > first,
-        "reward of the mean did not improve: {first} -> {best_late}"
-    );
+    for r in &c[8..] {
+        assert!(
+            r[2] > first + 0.075,
+            "reward of the mean did not improve enough: {first} -> {} at iteration {}",
+            r[2],
+            r[0]
+        );
+    }
     for f in [
         "skill.json",
         "curve.svg",
@@ -94,8 +95,13 @@ fn learning_improves_the_reward() {
     reprise_sim::io::skill_file::SkillFile::load(&dir.path().join("skill.json")).unwrap();
 }
 
+/// Killed with SIGKILL right after the checkpoint of iteration 3 (the run pauses there through the
+/// test hook `REPRISE_TEST_PAUSE_AFTER` and says so), then resumed: the outputs equal those of an
+/// uninterrupted run byte for byte. No polling, no clock: the kill point is fixed.
 #[test]
 fn resume_after_kill_is_bit_identical() {
+    use std::io::BufRead;
+    use std::os::unix::process::ExitStatusExt;
     let whole = tempfile::tempdir().unwrap();
     ok(reprise()
         .args(learn_args(whole.path().to_str().unwrap(), "16"))
@@ -104,27 +110,27 @@ fn resume_after_kill_is_bit_identical() {
 
     let killed = tempfile::tempdir().unwrap();
     let kd = killed.path().to_str().unwrap();
-    let mut child = reprise().args(learn_args(kd, "16")).spawn().unwrap();
-    let ck = killed.path().join("checkpoint.json");
-    let start = Instant::now();
-    // kill once a few iterations are checkpointed (and the run is not finished)
-    loop {
-        if let Ok(text) = std::fs::read_to_string(&ck)
-            && text.matches("\"iteration\"").count() >= 3
-        {
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(300),
-            "no checkpoint appeared"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let mut child = reprise()
+        .args(learn_args(kd, "16"))
+        .env("REPRISE_TEST_PAUSE_AFTER", "3")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let paused = stderr
+        .lines()
+        .map_while(Result::ok)
+        .any(|l| l.contains("paused after iteration 3"));
+    assert!(paused, "the run ended without pausing after iteration 3");
     child.kill().unwrap(); // SIGKILL
     let status = child.wait().unwrap();
-    assert!(
-        !status.success(),
-        "the run finished before it could be killed"
+    assert_eq!(status.signal(), Some(9), "not killed: {status}");
+    let ck =
+        reprise_sim::learn::episodic::State::load(&killed.path().join("checkpoint.json")).unwrap();
+    assert_eq!(
+        ck.records.len(),
+        3,
+        "the checkpoint is not that of iteration 3"
     );
     assert!(
         !killed.path().join("curve.csv").exists(),

@@ -8,6 +8,10 @@
 //! DIR receives `checkpoint.json` after every iteration (atomically; a killed run started again with
 //! the same arguments resumes from it), then `curve.csv`, `skill.json`, `curve.svg` and
 //! `workspace.svg` (the paper's Figure 5 for this run).
+//!
+//! A test hook, not an option: with the environment variable [`PAUSE_AFTER_VAR`] set to `N`, the run
+//! stops after the checkpoint of iteration `N`, says so on stderr and waits to be killed, so that the
+//! kill-and-resume test kills it at a known point instead of racing a polling loop (docs/testing.md).
 
 use crate::eval::experiment::{self, CombineRule, Defaults, Init, LibraryFile, Setup};
 use crate::learn::episodic::State;
@@ -161,6 +165,18 @@ impl Progress {
     }
 }
 
+/// The test hook's environment variable (see the module docs): stop after this many iterations are
+/// checkpointed and wait to be killed.
+pub const PAUSE_AFTER_VAR: &str = "REPRISE_TEST_PAUSE_AFTER";
+
+/// The test hook: the checkpoint of iteration `n` is on disk; announce it and wait forever.
+fn pause(n: usize) -> ! {
+    eprintln!("{PAUSE_AFTER_VAR}: paused after iteration {n}, waiting to be killed");
+    loop {
+        std::thread::park();
+    }
+}
+
 /// Run `reprise learn`.
 ///
 /// # Errors
@@ -171,7 +187,15 @@ pub fn run(args: Args) -> Result<()> {
         setup.iterations,
         &format!("{}-{} {}", setup.dataset, setup.target, setup.init),
     );
-    let result = experiment::run_into(&setup, &args.out, |s| progress.update(s))?;
+    let pause_after = std::env::var(PAUSE_AFTER_VAR)
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok());
+    let result = experiment::run_into(&setup, &args.out, |s| {
+        progress.update(s);
+        if pause_after == Some(s.records.len()) {
+            pause(s.records.len());
+        }
+    })?;
     progress.finish();
     let (first, last) = (result.start_reward(), result.final_reward());
     println!(
