@@ -36,9 +36,18 @@ fn calibrate_matches_the_recorded_constants() {
         "{text}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // Success means the recomputed a, b equal the recorded ones (else `calibrate` fails). Each a and
+    // b is tied to its own term: mean a r_T = 1.5 mean b r_p, and the mean cost is 1.
     let last = text.lines().last().unwrap();
     let v: serde_json::Value = serde_json::from_str(last).unwrap();
-    assert_eq!(v.as_array().unwrap().len(), 2);
+    let cals = v.as_array().unwrap();
+    assert_eq!(cals.len(), 2);
+    for c in cals {
+        let f = |k: &str| c[k].as_f64().unwrap();
+        let (task, push) = (f("a") * f("mean_task_term"), f("b") * f("mean_push_term"));
+        assert!((task / push / 1.5 - 1.0).abs() < 1e-9, "{c}");
+        assert!((task + push - 1.0).abs() < 1e-9, "{c}");
+    }
 }
 
 #[test]
@@ -82,7 +91,9 @@ fn bench_rollout_prints_json_last() {
     let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
     assert_eq!(v["threads"], 2);
     assert_eq!(v["failed"], 0);
-    assert!(v["ms_per_rollout"].as_f64().unwrap() > 0.0);
-    assert!(v["rollouts_per_s"].as_f64().unwrap() > 0.0);
+    // Timings are reported, not judged: only their presence is a property of the program.
+    for k in ["ms_per_rollout", "rollouts_per_s"] {
+        assert!(v[k].as_f64().is_some_and(f64::is_finite), "{k}: {}", v[k]);
+    }
     assert!(v["max_tracking_error_rad"].as_f64().unwrap() <= 0.01);
 }

@@ -1,5 +1,6 @@
 //! Every library skill of datasets A and B pushes the cylinder along its intended path, tracks its
-//! joint targets within 0.01 rad, and its descriptor is its mean's executed cylinder trajectory.
+//! joint targets within 0.01 rad; the library is rebuilt bit-identically. (That a descriptor is the
+//! rollout's cylinder at the sample ticks is `sim_rollout.rs`.)
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use reprise_sim::DESCRIPTOR_POINTS;
@@ -30,12 +31,6 @@ fn every_skill_pushes_along_its_path() {
                 "{d}{}: tracking error {} rad",
                 task.id,
                 r.max_tracking_error
-            );
-            assert_eq!(
-                r.descriptor(),
-                skill.descriptor,
-                "{d}{}: descriptor is not the mean's rollout",
-                task.id
             );
             let want = task.intended_descriptor(d);
             let devs: Vec<f64> = want
@@ -108,10 +103,14 @@ fn tasks_are_distinct_and_numbered() {
 
 #[test]
 fn library_is_deterministic_and_each_skill_has_spread() {
-    let lib = dataset::library(Dataset::A).unwrap();
-    let again = dataset::library(Dataset::A).unwrap();
-    assert_eq!(lib, again);
-    for s in &lib {
+    // The cached library against ProMPs fitted afresh from freshly generated demonstrations (the
+    // cache is built once per process, so comparing two reads of it would compare it with itself).
+    let lib = dataset::library_ref(Dataset::A).unwrap();
+    for (s, task) in lib.iter().zip(dataset::tasks(Dataset::A)) {
+        let fresh = dataset::fit_promp(Dataset::A, task, &dataset::LIBRARY_ESTIMATOR).unwrap();
+        assert_eq!(fresh, s.promp, "task {}", task.id);
+    }
+    for s in lib {
         // five varied demonstrations: the covariance is more than the floor
         let trace: f64 = (0..reprise_sim::WEIGHTS)
             .map(|i| s.promp.cov()[(i, i)])

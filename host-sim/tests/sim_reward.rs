@@ -5,10 +5,56 @@
 
 use reprise_sim::sim::dataset::{self, Dataset};
 use reprise_sim::sim::reward::{self, Reward};
-use reprise_sim::sim::rollout::Scene;
+use reprise_sim::sim::rollout::{Rollout, Scene};
+use reprise_sim::{DESCRIPTOR_POINTS, HostDescriptor};
 
 /// Relative tolerance on the ratio: the batch is deterministic, so only rounding separates them.
 const RATIO_TOLERANCE: f64 = 1e-6;
+
+/// A rollout that recorded only its descriptor samples.
+fn recorded(object: [f64; 2], effector: [f64; 2]) -> Rollout {
+    Rollout {
+        object: vec![object; DESCRIPTOR_POINTS],
+        effector: vec![effector; DESCRIPTOR_POINTS],
+        ticks: Vec::new(),
+        failed: false,
+        failure: None,
+        max_tracking_error: 0.0,
+        physics_steps: 0,
+    }
+}
+
+/// `a` weighs the task term and `b` the pushing term: with the tool on the cylinder (`r_p = 0`) the
+/// cost is `a r_T`, with the cylinder on its path (`r_T = 0`) it is `b r_p`. Each point is 0.5 m off
+/// (a 0.3-0.4-0.5 triangle), so the stacked distance is `0.5 sqrt(P)`.
+#[test]
+fn a_and_b_weigh_their_own_terms() {
+    let target: HostDescriptor = [[0.1, 0.6]; DESCRIPTOR_POINTS];
+    let off = [0.4, 1.0];
+    let stacked = 0.5 * (DESCRIPTOR_POINTS as f64).sqrt();
+    for d in Dataset::ALL {
+        let reward = Reward::for_dataset(d);
+        assert!(
+            (reward.a - reward.b).abs() > 0.05,
+            "{d}: a and b too close to tell apart"
+        );
+        let task_only = reward.cost(&target, &recorded(off, off));
+        assert!(
+            (task_only - reward.a * stacked).abs() < 1e-12,
+            "{d}: cost {task_only} with r_p = 0, expected a r_T = {}",
+            reward.a * stacked
+        );
+        let push_only = reward.cost(&target, &recorded(target[0], off));
+        assert!(
+            (push_only - reward.b * stacked).abs() < 1e-12,
+            "{d}: cost {push_only} with r_T = 0, expected b r_p = {}",
+            reward.b * stacked
+        );
+        let mut failed = recorded(off, off);
+        failed.failed = true;
+        assert_eq!(reward.cost(&target, &failed), reward.worst());
+    }
+}
 
 #[test]
 fn calibration_ratio_holds_on_the_calibration_batch() {
