@@ -31,15 +31,13 @@ fn zero_threads_is_a_clear_error() {
 fn calibrate_matches_the_recorded_constants() {
     let out = reprise(&["figures", "calibrate", "--json"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    // Success means the recomputed a, b equal the recorded ones (else `calibrate` fails). Each a and
-    // b is tied to its own term: mean a r_T = 1.5 mean b r_p, and the mean cost is 1.
-    let last = text.lines().last().unwrap();
-    let v: serde_json::Value = serde_json::from_str(last).unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    // First the rule itself, from the recomputed values (printed before the comparison with the
+    // recorded constants): each of a and b is tied to its own term, mean a r_T = 1.5 mean b r_p,
+    // and the mean cost is 1.
+    let last = text.lines().last().unwrap_or_default();
+    let v: serde_json::Value =
+        serde_json::from_str(last).unwrap_or_else(|e| panic!("{e}: {text}\n{err}"));
     let cals = v.as_array().unwrap();
     assert_eq!(cals.len(), 2);
     for c in cals {
@@ -48,6 +46,8 @@ fn calibrate_matches_the_recorded_constants() {
         assert!((task / push / 1.5 - 1.0).abs() < 1e-9, "{c}");
         assert!((task + push - 1.0).abs() < 1e-9, "{c}");
     }
+    // Then the recorded constants: `calibrate` fails when they differ from the recomputed ones.
+    assert!(out.status.success(), "{text}\n{err}");
 }
 
 #[test]
