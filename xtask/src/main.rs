@@ -13,6 +13,8 @@
 //! - `cargo xtask slurm`: the Slurm job array of `docs/sweep.md` on a private one-node cluster,
 //!   with a requeue, a merge compared byte for byte, and a failing task ([`slurm`]).
 //! - `cargo xtask icount`: instructions per control tick under callgrind ([`icount`]).
+//! - `cargo xtask mutants [core | host | all]`: mutation testing with cargo-mutants, a benchmark of
+//!   the tests, not part of `ci` ([`mutants`], docs/testing.md).
 //! - `cargo xtask lint-core`, `cargo xtask lint-imports [SRC_DIR | --graph]`: the two source scans
 //!   alone (`--graph` prints the host crate's module edges).
 
@@ -22,6 +24,7 @@ use std::process::Command;
 
 mod icount;
 mod imports;
+mod mutants;
 mod qemu;
 mod size;
 mod slurm;
@@ -36,6 +39,7 @@ fn main() -> Result<()> {
         Some("size") => size::size(),
         Some("icount") => icount::icount(),
         Some("slurm") => slurm::slurm(),
+        Some("mutants") => mutants::mutants(&args[1..]),
         Some("lint-core") => check_core_sources(),
         Some("lint-imports") => match args.get(1).map(String::as_str) {
             Some("--graph") => imports::print_graph(&host_src()),
@@ -44,7 +48,7 @@ fn main() -> Result<()> {
         },
         _ => {
             eprintln!(
-                "usage: cargo xtask ci | qemu | size | icount | slurm | lint-core | lint-imports"
+                "usage: cargo xtask ci | qemu | size | icount | slurm | mutants | lint-core | lint-imports"
             );
             bail!("unknown or missing task {:?}", args.first());
         }
