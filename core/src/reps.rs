@@ -329,6 +329,57 @@ mod tests {
         assert!(step.kl > 0.0 && step.kl <= MIN_EPSILON, "kl {}", step.kl);
     }
 
+    /// Mutation testing (issue 14): a negative or infinite floor and a bad epsilon are refused, each
+    /// alone (a mutant joining the checks with `||` accepted a floor of -1).
+    #[test]
+    fn each_bad_parameter_is_refused_alone() {
+        let (samples, returns) = seed0();
+        for (eps, floor) in [
+            (0.5, -1.0),
+            (0.5, f64::INFINITY),
+            (0.5, f64::NAN),
+            (0.0, 1e-8),
+            (-0.5, 1e-8),
+            (f64::INFINITY, 1e-8),
+            (f64::NAN, 1e-8),
+        ] {
+            assert_eq!(
+                update(&samples, &returns, eps, floor),
+                Err(RepsError::BadParameter),
+                "epsilon {eps}, floor {floor}"
+            );
+        }
+        assert!(update(&samples, &returns, 0.5, 0.0).is_ok());
+    }
+
+    /// Every refusal says what is wrong, with its values.
+    #[test]
+    fn errors_name_their_cause() {
+        use std::string::ToString;
+        let cases = [
+            (RepsError::Empty, "at least one sample"),
+            (
+                RepsError::LengthMismatch {
+                    samples: 3,
+                    returns: 2,
+                },
+                "3 samples but 2 returns",
+            ),
+            (RepsError::NonFiniteReturn { index: 4 }, "return 4"),
+            (RepsError::NonFiniteSample { index: 5 }, "sample 5"),
+            (RepsError::BadParameter, "epsilon must be"),
+            (RepsError::EpsilonTooSmall { epsilon: 1e-9 }, "1e-9"),
+            (RepsError::ReturnRangeOverflow, "range overflows"),
+            (RepsError::EstimateOverflow, "overflows"),
+            (RepsError::NotConverged { iterations: 7 }, "7 iterations"),
+            (RepsError::NotPositiveDefinite, "not positive definite"),
+        ];
+        for (e, want) in cases {
+            let text = e.to_string();
+            assert!(text.contains(want), "{e:?}: {text:?}");
+        }
+    }
+
     /// Issue 10, item 17: returns of +-1e308 overflow their range; this was reported as a covariance
     /// that is not positive definite.
     #[test]

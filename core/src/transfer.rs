@@ -516,6 +516,24 @@ mod tests {
         assert!((init.mean[1] - (l1 + (1.0 - l1) * 10.0)).abs() < 1e-12);
     }
 
+    /// Every refusal says what is wrong, with its values.
+    #[test]
+    fn errors_name_their_cause() {
+        use std::string::ToString;
+        let cases = [
+            (TransferError::BadK { k: 3, library: 2 }, "k = 3"),
+            (TransferError::EmptyLibrary, "empty"),
+            (TransferError::BadIndex { index: 9 }, "index 9"),
+            (TransferError::BadInput, "non-finite"),
+            (TransferError::NotPositiveDefinite, "not positive definite"),
+            (TransferError::Overflow, "overflow"),
+        ];
+        for (e, want) in cases {
+            let text = e.to_string();
+            assert!(text.contains(want), "{e:?}: {text:?}");
+        }
+    }
+
     #[test]
     fn bad_k_and_inputs_are_errors() {
         let l = lib();
