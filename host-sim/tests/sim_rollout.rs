@@ -97,7 +97,8 @@ fn worst_against_profile(r: &Rollout, start: [f64; JOINTS]) -> (f64, f64) {
 
 #[test]
 fn the_arm_is_where_the_limited_commands_put_it() {
-    let scene = Scene::new(Dataset::A);
+    // Dataset B: the cylinder starts 15 cm from the arm.
+    let scene = Scene::new(Dataset::B);
     // A library skill, and weights swinging +-20 rad between neighbouring basis functions: a ProMP
     // far outside the range and faster than the profile allows (checked below), which the controller
     // must keep in range and slow down.
@@ -115,11 +116,7 @@ fn the_arm_is_where_the_limited_commands_put_it() {
         raw_speed > 1.5,
         "the wild ProMP is not too fast: {raw_speed}"
     );
-    for (name, w, d) in [
-        ("feasible", feasible, Dataset::B),
-        ("wild", wild, Dataset::B),
-    ] {
-        let scene = Scene::new(d);
+    for (name, w) in [("feasible", feasible), ("wild", wild)] {
         let mut r = scene.rollout(&w);
         // A wild movement may throw the cylinder off the table: check the ticks before that (the
         // rest repeat the last state).
@@ -150,7 +147,7 @@ fn the_arm_is_where_the_limited_commands_put_it() {
     }
     // The feasible skill is not altered by the limiter: tick k commands the ProMP's mean at phase
     // (k + 1) / TICKS (f32 arithmetic: 1e-5 rad; one tick off would be up to 0.01 rad).
-    let r = Scene::new(Dataset::B).rollout(&feasible);
+    let r = scene.rollout(&feasible);
     let mut off_by_one = 0.0f64;
     for (k, t) in r.ticks.iter().enumerate() {
         let (q, _) = scene.targets(&feasible, (k + 1) as f64 / TICKS as f64);
