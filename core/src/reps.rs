@@ -329,6 +329,25 @@ mod tests {
         assert!(step.kl > 0.0 && step.kl <= MIN_EPSILON, "kl {}", step.kl);
     }
 
+    /// The bisection halves the bracket `ln 1e-8 .. ln 1e8` (36.84 wide) until it is narrower than
+    /// 1e-10: `ceil(log2(36.84 / 1e-10)) = 39` steps whenever the bound is active, and none when the
+    /// greediest `eta` already keeps it (one best sample among identical others).
+    #[test]
+    fn the_bisection_takes_the_steps_its_bracket_needs() {
+        let (samples, returns) = seed0();
+        let width = LN_ETA_MAX - LN_ETA_MIN;
+        let steps = libm::ceil(libm::log2(width / LN_ETA_TOL)) as u32;
+        assert_eq!(steps, 39);
+        let step = update(&samples, &returns, 0.5, 1e-8).unwrap();
+        assert_eq!(step.iterations, steps);
+        // 20 samples, one better than the 19 equal others: all weight on it has KL ln 20 = 3.0
+        let mut two = [0.0; 20];
+        two[3] = 1.0;
+        let step = update(&samples, &two, 3.5, 1e-8).unwrap();
+        assert_eq!(step.iterations, 0);
+        assert!((step.kl - libm::log(20.0)).abs() < 1e-9, "kl {}", step.kl);
+    }
+
     /// Mutation testing (issue 14): a negative or infinite floor and a bad epsilon are refused, each
     /// alone (a mutant joining the checks with `||` accepted a floor of -1).
     #[test]
