@@ -608,6 +608,13 @@ mod tests {
         assert_eq!(distance(&[[-1e308, 0.0]], &[[1e308, 0.0]]), f64::INFINITY);
         let d: f64 = distance(&[[3e200, 4e200]], &[[0.0, 0.0]]);
         assert!((d / 5e200 - 1.0).abs() < 1e-15, "{d:e}");
+        // Both coordinates of both descriptors are scaled alike (mutation testing, issue 14).
+        let d: f64 = distance(&[[3e200, 0.0]], &[[0.0, 4e200]]);
+        assert!((d / 5e200 - 1.0).abs() < 1e-15, "{d:e}");
+        // Eight squares of coordinates near 6e307: the scale must bring each below 1/4 (a scale of
+        // only 2^-511 leaves squares of 1e307 whose sum overflows), the distance 1.7e308 is finite.
+        let d: f64 = distance(&[[6e307, 6e307]; 4], &[[0.0, 0.0]; 4]);
+        assert!((d / (libm::sqrt(8.0) * 6e307) - 1.0).abs() < 1e-15, "{d:e}");
         // f32: the squares overflow from about 1.8e19 on.
         let d = distance::<f32, 1>(&[[3e20, 4e20]], &[[0.0, 0.0]]);
         assert!((d / 5e20 - 1.0).abs() < 1e-6, "{d:e}");
