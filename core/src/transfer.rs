@@ -514,6 +514,24 @@ mod tests {
         assert_eq!(init.mean[0], 1.0);
         let l1 = lambda[1];
         assert!((init.mean[1] - (l1 + (1.0 - l1) * 10.0)).abs() < 1e-12);
+        assert_eq!(init.cov, Matrix2::identity() * 0.1);
+        // Two joints: weight j B + b mixes with lambda_b (mutation testing, issue 14).
+        let mut l2 = Library::<f64, 2, 2, 4, 1, 4>::new();
+        let promp = ProMp::new(
+            b,
+            nalgebra::Vector4::new(1.0, 2.0, 3.0, 4.0),
+            nalgebra::Matrix4::identity(),
+            0.0,
+        )
+        .unwrap();
+        l2.push(Skill {
+            promp,
+            descriptor: [[0.0, 0.0]],
+        })
+        .unwrap();
+        let init = baseline(&l2, &b, &nalgebra::Vector4::zeros(), 0.1).unwrap();
+        let want = nalgebra::Vector4::new(1.0, 2.0 * l1, 3.0, 4.0 * l1);
+        assert!((init.mean - want).amax() < 1e-15, "{}", init.mean);
     }
 
     /// Every refusal says what is wrong, with its values.
@@ -551,6 +569,7 @@ mod tests {
             Err(TransferError::BadIndex { index: 5 })
         );
         assert_eq!(partial(&l, &[0], -1.0), Err(TransferError::BadInput));
+        assert_eq!(partial(&l, &[0], 0.0), Err(TransferError::BadInput));
         // ties: both at distance 0.5 from x = 0.5; the lower index wins
         assert_eq!(knn(&l, &[[0.5, 0.0]], 1).unwrap().as_slice(), &[0]);
     }
