@@ -329,6 +329,76 @@ mod tests {
         assert!(step.kl > 0.0 && step.kl <= MIN_EPSILON, "kl {}", step.kl);
     }
 
+    /// The bisection halves the bracket `ln 1e-8 .. ln 1e8` (36.84 wide) until it is narrower than
+    /// 1e-10: `ceil(log2(36.84 / 1e-10)) = 39` steps whenever the bound is active, and none when the
+    /// greediest `eta` already keeps it (one best sample among identical others).
+    #[test]
+    fn the_bisection_takes_the_steps_its_bracket_needs() {
+        let (samples, returns) = seed0();
+        let width = LN_ETA_MAX - LN_ETA_MIN;
+        let steps = libm::ceil(libm::log2(width / LN_ETA_TOL)) as u32;
+        assert_eq!(steps, 39);
+        let step = update(&samples, &returns, 0.5, 1e-8).unwrap();
+        assert_eq!(step.iterations, steps);
+        // 20 samples, one better than the 19 equal others: all weight on it has KL ln 20 = 3.0
+        let mut two = [0.0; 20];
+        two[3] = 1.0;
+        let step = update(&samples, &two, 3.5, 1e-8).unwrap();
+        assert_eq!(step.iterations, 0);
+        assert!((step.kl - libm::log(20.0)).abs() < 1e-9, "kl {}", step.kl);
+    }
+
+    /// Mutation testing (issue 14): a negative or infinite floor and a bad epsilon are refused, each
+    /// alone (a mutant joining the checks with `||` accepted a floor of -1).
+    #[test]
+    fn each_bad_parameter_is_refused_alone() {
+        let (samples, returns) = seed0();
+        for (eps, floor) in [
+            (0.5, -1.0),
+            (0.5, f64::INFINITY),
+            (0.5, f64::NAN),
+            (0.0, 1e-8),
+            (-0.5, 1e-8),
+            (f64::INFINITY, 1e-8),
+            (f64::NAN, 1e-8),
+        ] {
+            assert_eq!(
+                update(&samples, &returns, eps, floor),
+                Err(RepsError::BadParameter),
+                "epsilon {eps}, floor {floor}"
+            );
+        }
+        assert!(update(&samples, &returns, 0.5, 0.0).is_ok());
+    }
+
+    /// Every refusal says what is wrong, with its values.
+    #[test]
+    fn errors_name_their_cause() {
+        use std::string::ToString;
+        let cases = [
+            (RepsError::Empty, "at least one sample"),
+            (
+                RepsError::LengthMismatch {
+                    samples: 3,
+                    returns: 2,
+                },
+                "3 samples but 2 returns",
+            ),
+            (RepsError::NonFiniteReturn { index: 4 }, "return 4"),
+            (RepsError::NonFiniteSample { index: 5 }, "sample 5"),
+            (RepsError::BadParameter, "epsilon must be"),
+            (RepsError::EpsilonTooSmall { epsilon: 1e-9 }, "1e-9"),
+            (RepsError::ReturnRangeOverflow, "range overflows"),
+            (RepsError::EstimateOverflow, "overflows"),
+            (RepsError::NotConverged { iterations: 7 }, "7 iterations"),
+            (RepsError::NotPositiveDefinite, "not positive definite"),
+        ];
+        for (e, want) in cases {
+            let text = e.to_string();
+            assert!(text.contains(want), "{e:?}: {text:?}");
+        }
+    }
+
     /// Issue 10, item 17: returns of +-1e308 overflow their range; this was reported as a covariance
     /// that is not positive definite.
     #[test]

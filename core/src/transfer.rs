@@ -472,6 +472,34 @@ mod tests {
         assert_eq!(p.mean, f.mean);
     }
 
+    /// The largest entry of `Sigma_k` need not be its first: one skill with `Sigma = [[1, .5], [.5, 4]]`
+    /// and `s = 0.2` gives `0.2 / 4 Sigma = [[0.05, 0.025], [0.025, 0.2]]`.
+    #[test]
+    fn full_transfer_scales_by_the_largest_entry_wherever_it_is() {
+        let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
+        let mut l = Lib::new();
+        let promp = ProMp::new(b, Vector2::zeros(), Matrix2::new(1.0, 0.5, 0.5, 4.0), 0.0).unwrap();
+        l.push(Skill {
+            promp,
+            descriptor: [[0.0, 0.0]],
+        })
+        .unwrap();
+        let f = full(&l, &[0], 0.2, Combine::Average).unwrap();
+        let want = Matrix2::new(0.05, 0.025, 0.025, 0.2);
+        assert!((f.cov - want).amax() < 1e-16, "{}", f.cov);
+    }
+
+    /// `distance` is the Euclidean distance over both coordinates: a 3-4-5 triangle in each point.
+    #[test]
+    fn distance_uses_both_coordinates() {
+        assert_eq!(distance(&[[0.0, 0.0]], &[[3.0, 4.0]]), 5.0);
+        assert_eq!(distance(&[[0.0, 1.0]], &[[0.0, -1.0]]), 2.0);
+        assert_eq!(
+            distance(&[[1.0, 0.0], [0.0, 0.0]], &[[1.0, 0.0], [0.0, 2.0]]),
+            2.0
+        );
+    }
+
     #[test]
     fn baseline_keeps_the_start_posture() {
         let l = lib();
@@ -486,6 +514,42 @@ mod tests {
         assert_eq!(init.mean[0], 1.0);
         let l1 = lambda[1];
         assert!((init.mean[1] - (l1 + (1.0 - l1) * 10.0)).abs() < 1e-12);
+        assert_eq!(init.cov, Matrix2::identity() * 0.1);
+        // Two joints: weight j B + b mixes with lambda_b (mutation testing, issue 14).
+        let mut l2 = Library::<f64, 2, 2, 4, 1, 4>::new();
+        let promp = ProMp::new(
+            b,
+            nalgebra::Vector4::new(1.0, 2.0, 3.0, 4.0),
+            nalgebra::Matrix4::identity(),
+            0.0,
+        )
+        .unwrap();
+        l2.push(Skill {
+            promp,
+            descriptor: [[0.0, 0.0]],
+        })
+        .unwrap();
+        let init = baseline(&l2, &b, &nalgebra::Vector4::zeros(), 0.1).unwrap();
+        let want = nalgebra::Vector4::new(1.0, 2.0 * l1, 3.0, 4.0 * l1);
+        assert!((init.mean - want).amax() < 1e-15, "{}", init.mean);
+    }
+
+    /// Every refusal says what is wrong, with its values.
+    #[test]
+    fn errors_name_their_cause() {
+        use std::string::ToString;
+        let cases = [
+            (TransferError::BadK { k: 3, library: 2 }, "k = 3"),
+            (TransferError::EmptyLibrary, "empty"),
+            (TransferError::BadIndex { index: 9 }, "index 9"),
+            (TransferError::BadInput, "non-finite"),
+            (TransferError::NotPositiveDefinite, "not positive definite"),
+            (TransferError::Overflow, "overflow"),
+        ];
+        for (e, want) in cases {
+            let text = e.to_string();
+            assert!(text.contains(want), "{e:?}: {text:?}");
+        }
     }
 
     #[test]
@@ -505,6 +569,7 @@ mod tests {
             Err(TransferError::BadIndex { index: 5 })
         );
         assert_eq!(partial(&l, &[0], -1.0), Err(TransferError::BadInput));
+        assert_eq!(partial(&l, &[0], 0.0), Err(TransferError::BadInput));
         // ties: both at distance 0.5 from x = 0.5; the lower index wins
         assert_eq!(knn(&l, &[[0.5, 0.0]], 1).unwrap().as_slice(), &[0]);
     }
@@ -562,6 +627,13 @@ mod tests {
         assert_eq!(distance(&[[-1e308, 0.0]], &[[1e308, 0.0]]), f64::INFINITY);
         let d: f64 = distance(&[[3e200, 4e200]], &[[0.0, 0.0]]);
         assert!((d / 5e200 - 1.0).abs() < 1e-15, "{d:e}");
+        // Both coordinates of both descriptors are scaled alike (mutation testing, issue 14).
+        let d: f64 = distance(&[[3e200, 0.0]], &[[0.0, 4e200]]);
+        assert!((d / 5e200 - 1.0).abs() < 1e-15, "{d:e}");
+        // Eight squares of coordinates near 6e307: the scale must bring each below 1/4 (a scale of
+        // only 2^-511 leaves squares of 1e307 whose sum overflows), the distance 1.7e308 is finite.
+        let d: f64 = distance(&[[6e307, 6e307]; 4], &[[0.0, 0.0]; 4]);
+        assert!((d / (libm::sqrt(8.0) * 6e307) - 1.0).abs() < 1e-15, "{d:e}");
         // f32: the squares overflow from about 1.8e19 on.
         let d = distance::<f32, 1>(&[[3e20, 4e20]], &[[0.0, 0.0]]);
         assert!((d / 5e20 - 1.0).abs() < 1e-6, "{d:e}");

@@ -16,6 +16,10 @@
 //! with it exactly as with a task's descriptor; every task can then be a source (`--library all`).
 //! Skill files and library folders given to `--library` are admitted by `sim::plausible` (the
 //! robot profile, the dataset, the basis, the table).
+//!
+//! A test hook, not an option: with the environment variable [`PAUSE_AFTER_VAR`] set to `N`, the run
+//! stops after the checkpoint of iteration `N`, says so on stderr and waits to be killed, so that the
+//! kill-and-resume test kills it at a known point instead of racing a polling loop (docs/testing.md).
 
 use crate::eval::experiment::{
     self, CombineRule, Defaults, Init, LibraryFile, MAX_ITERATIONS, MAX_SAMPLES, Setup, TargetPath,
@@ -263,6 +267,18 @@ impl Progress {
     }
 }
 
+/// The test hook's environment variable (see the module docs): stop after this many iterations are
+/// checkpointed and wait to be killed.
+pub const PAUSE_AFTER_VAR: &str = "REPRISE_TEST_PAUSE_AFTER";
+
+/// The test hook: the checkpoint of iteration `n` is on disk; announce it and wait forever.
+fn pause(n: usize) -> ! {
+    eprintln!("{PAUSE_AFTER_VAR}: paused after iteration {n}, waiting to be killed");
+    loop {
+        std::thread::park();
+    }
+}
+
 /// Run `reprise learn`.
 ///
 /// # Errors
@@ -273,11 +289,19 @@ pub fn run(args: Args) -> Result<()> {
         setup.iterations,
         &format!("{} {}", setup.target_label(), setup.init),
     );
+    let pause_after = std::env::var(PAUSE_AFTER_VAR)
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok());
     let result = experiment::run_into(
         &setup,
         &args.out,
         |n| progress.resuming(n),
-        |s| progress.update(s),
+        |s| {
+            progress.update(s);
+            if pause_after == Some(s.records.len()) {
+                pause(s.records.len());
+            }
+        },
     )?;
     progress.finish();
     let last_row = result
