@@ -1,6 +1,6 @@
 //! SVG pictures: workspace panels with trajectories (the paper's Figures 1 and 5) and line charts
 //! with an optional ±std band (learning curves). Generic: they take points in metres, not datasets or
-//! kinematics — the pusher's outline, reach and cylinder come from [`crate::eval::figure`].
+//! kinematics — the pusher's outline, reach and cylinder come from `eval::figure`.
 //!
 //! Two families: the single charts of a run ([`line_chart_svg`], [`workspace_bars_svg`], with the
 //! legend inside the plot) and the figures of a sweep, made for a paper ([`panel_chart_svg`],

@@ -19,7 +19,7 @@
 //! `sweep::summary` → `sweep::result`, and `lifelong` → (`experiment`, `level`).
 //!
 //! **May use:** [`crate::learn`], [`crate::sim`], [`crate::io`], [`crate::plot`], the crate's shapes
-//! and `reprise_core`; not [`crate::cmd`].
+//! and `reprise_core`; not `cmd`.
 
 pub mod experiment;
 pub mod figure;

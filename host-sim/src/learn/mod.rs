@@ -14,7 +14,7 @@
 //!
 //! **May use:** `reprise_core`, `nalgebra`, `serde`, `serde_json`, `anyhow` and [`crate::io`] (atomic
 //! writes of the checkpoint, skill files of any shape). It knows nothing of the pusher's shapes (`crate::WEIGHTS`), Rapier, the pusher
-//! ([`crate::sim`]), datasets, experiments ([`crate::eval`]) or the command line ([`crate::cmd`]);
+//! (`sim`), datasets, experiments (`eval`) or the command line (`cmd`);
 //! `cargo xtask lint-imports` keeps it so.
 
 pub mod checkpoint;

@@ -17,8 +17,8 @@
 //! `plausible` → (`dataset`, `rollout`, `scene`), `fit` → (`plausible`, `dataset`, `rollout`).
 //!
 //! **May use:** `reprise_core`, the crate's shapes (`crate::JOINTS`, `crate::HostSkill`, …) and
-//! [`crate::io`]. Nothing here knows of learning ([`crate::learn`]), experiments ([`crate::eval`]) or
-//! the command line ([`crate::cmd`]).
+//! [`crate::io`]. Nothing here knows of learning (`learn`), experiments (`eval`) or
+//! the command line (`cmd`).
 
 pub mod dataset;
 pub mod fit;
