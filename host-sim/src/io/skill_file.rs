@@ -46,7 +46,7 @@
 use crate::{BASIS, DESCRIPTOR_POINTS, HostDescriptor, HostProMp, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
-use reprise_core::{Basis, ProMp};
+use reprise_core::{Basis, ProMp, Skill};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -119,33 +119,11 @@ pub enum Provenance {
 impl Provenance {
     /// The same provenance with `final_reward` (of a `learned` one) set to `reward`.
     #[must_use]
-    pub fn with_final_reward(self, reward: f64) -> Self {
-        match self {
-            Provenance::Learned {
-                target,
-                init,
-                k,
-                sources,
-                iterations,
-                samples,
-                epsilon,
-                scale,
-                seed,
-                ..
-            } => Provenance::Learned {
-                target,
-                init,
-                k,
-                sources,
-                iterations,
-                samples,
-                epsilon,
-                scale,
-                seed,
-                final_reward: reward,
-            },
-            other => other,
+    pub fn with_final_reward(mut self, reward: f64) -> Self {
+        if let Provenance::Learned { final_reward, .. } = &mut self {
+            *final_reward = reward;
         }
+        self
     }
 }
 
@@ -325,13 +303,23 @@ fn fnv1a(hash: &mut u64, bytes: &[u8]) {
 impl SkillFile {
     /// The file for a skill whose covariance came from `estimator`.
     pub fn from_skill(name: &str, skill: &HostSkill, estimator: Estimator) -> Self {
+        Self::from_typed(name, skill, estimator)
+    }
+
+    /// The file for a skill of any shape (`J` joints, `B` basis functions per joint, `D = J B`
+    /// weights, `P` descriptor points) whose covariance came from `estimator`.
+    pub fn from_typed<const J: usize, const B: usize, const D: usize, const P: usize>(
+        name: &str,
+        skill: &Skill<f64, J, B, D, P>,
+        estimator: Estimator,
+    ) -> Self {
         let p = &skill.promp;
         let mut file = Self {
             format: FORMAT.into(),
             version: VERSION,
             name: name.into(),
-            joints: JOINTS as u32,
-            basis_per_joint: BASIS as u32,
+            joints: J as u32,
+            basis_per_joint: B as u32,
             basis_width: p.basis().width(),
             duration_s: p.basis().duration(),
             obs_var: p.obs_var(),
@@ -339,8 +327,8 @@ impl SkillFile {
             dataset: None,
             provenance: None,
             mean: p.mean().iter().copied().collect(),
-            cov: (0..WEIGHTS)
-                .map(|r| (0..WEIGHTS).map(|c| p.cov()[(r, c)]).collect())
+            cov: (0..D)
+                .map(|r| (0..D).map(|c| p.cov()[(r, c)]).collect())
                 .collect(),
             descriptor: skill.descriptor.to_vec(),
             checksum: String::new(),

@@ -116,28 +116,7 @@ pub fn from_skill<const J: usize, const B: usize, const D: usize, const P: usize
     skill: &Skill<f64, J, B, D, P>,
     estimator: Estimator,
 ) -> SkillFile {
-    let p = &skill.promp;
-    let mut file = SkillFile {
-        format: FORMAT.into(),
-        version: VERSION,
-        name: name.into(),
-        joints: J as u32,
-        basis_per_joint: B as u32,
-        basis_width: p.basis().width(),
-        duration_s: p.basis().duration(),
-        obs_var: p.obs_var(),
-        estimator: Some(estimator),
-        dataset: None,
-        provenance: None,
-        mean: p.mean().iter().copied().collect(),
-        cov: (0..D)
-            .map(|r| (0..D).map(|c| p.cov()[(r, c)]).collect())
-            .collect(),
-        descriptor: skill.descriptor.to_vec(),
-        checksum: String::new(),
-    };
-    file.checksum = file.compute_checksum();
-    file
+    SkillFile::from_typed(name, skill, estimator)
 }
 
 /// A skill file from run-time values: the shape, the weight mean and covariance (row by row), a
