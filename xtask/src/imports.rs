@@ -4,7 +4,8 @@
 //! path (`sim/rollout.rs` is `sim::rollout`, `sim/mod.rs` is `sim`, `lib.rs` the crate root). The lint
 //! reads every path that starts with `crate::`, `super::` or `self::` outside comments and string
 //! literals — in `use` trees (`use crate::{a, b::{c, D}}`) and inline (`crate::io::atomic::write(…)`) —
-//! and resolves it to the longest module prefix (`crate::sim::rollout::Scene` is a use of
+//! and in the intra-doc links of doc comments (`[`crate::cmd`]`, `[text](crate::sim::Scene)`: rustdoc
+//! resolves them, so the documentation depends on what they name), and resolves it to the longest module prefix (`crate::sim::rollout::Scene` is a use of
 //! `sim::rollout`, `crate::JOINTS` one of the crate root). It then fails on
 //!
 //! - an import circle between modules (`a` uses `b`, `b` uses `a`, directly or through others);
@@ -400,8 +401,15 @@ fn tokens(text: &str) -> Vec<Tok> {
         } else if ch.is_whitespace() {
             i += 1;
         } else if ch == '/' && next == Some('/') {
+            let start = i;
             while i < c.len() && c[i] != '\n' {
                 i += 1;
+            }
+            let comment: String = c[start..i].iter().collect();
+            let doc = (comment.starts_with("///") && !comment.starts_with("////"))
+                || comment.starts_with("//!");
+            if doc {
+                doc_links(&comment[3..], line, &mut out);
             }
         } else if ch == '/' && next == Some('*') {
             let mut depth = 0;
@@ -493,6 +501,62 @@ fn tokens(text: &str) -> Vec<Tok> {
         }
     }
     out
+}
+
+/// The intra-doc links of one line of a doc comment (`///`, `//!`) that name a path of the crate,
+/// as tokens followed by `;`: rustdoc resolves `[`crate::a::f`]`, `[crate::a]`, `[text](crate::a::f)`
+/// and `[text][crate::a]`, so such a link is a use of the module it names (a link from `learn` to
+/// `cmd` makes the documentation depend on `cmd`). A path in plain backticks, not in a link, is
+/// text. Block doc comments (`/** */`) are not read: the crate has none.
+fn doc_links(text: &str, line: usize, out: &mut Vec<Tok>) {
+    let c: Vec<char> = text.chars().collect();
+    let mut i = 0;
+    while i < c.len() {
+        let open = c[i];
+        let close = match open {
+            '[' => ']',
+            '(' if i > 0 && c[i - 1] == ']' => ')',
+            _ => {
+                i += 1;
+                continue;
+            }
+        };
+        let Some(len) = c[i + 1..].iter().position(|&x| x == close || x == open) else {
+            break;
+        };
+        if c[i + 1 + len] == open {
+            i += 1 + len;
+            continue;
+        }
+        let inner: String = c[i + 1..i + 1 + len].iter().collect();
+        let target = inner.trim().trim_matches('`').trim();
+        let target = target.strip_suffix("()").unwrap_or(target);
+        let target = target.strip_suffix('!').unwrap_or(target);
+        let is_path = matches!(target.split("::").next(), Some("crate" | "super" | "self"))
+            && target.contains("::")
+            && target
+                .split("::")
+                .all(|s| !s.is_empty() && s.chars().all(|ch| ch.is_alphanumeric() || ch == '_'));
+        if is_path {
+            for (n, seg) in target.split("::").enumerate() {
+                if n > 0 {
+                    out.push(Tok {
+                        text: "::".into(),
+                        line,
+                    });
+                }
+                out.push(Tok {
+                    text: seg.to_string(),
+                    line,
+                });
+            }
+            out.push(Tok {
+                text: ";".into(),
+                line,
+            });
+        }
+        i += 2 + len;
+    }
 }
 
 /// `r"…"`, `r#"…"#`, `br"…"`: the number of `#` and the index after the opening quote.
@@ -812,10 +876,48 @@ mod tests {
             ("a.rs", "pub(crate) fn f() {}"),
             (
                 "b.rs",
-                "//! [`crate::a::f`]\n/* crate::a /* nested */ crate::a */\nconst S: &str = \"crate::a::f\";\nconst R: &str = r#\"crate::a\"#;\nconst C: char = '\"'; fn l<'x>(_: &'x str) {}",
+                "//! `crate::a::f` in backticks, crate::a in words\n// [`crate::a::f`] in a plain comment\n//// [`crate::a`] four slashes\n/* crate::a /* nested */ crate::a */\nconst S: &str = \"crate::a::f\";\nconst R: &str = r#\"crate::a\"#;\nconst C: char = '\"'; fn l<'x>(_: &'x str) {}",
             ),
         ]);
         assert!(e.is_empty(), "{e:?}");
+    }
+
+    #[test]
+    fn intra_doc_links_are_uses() {
+        let fs = [
+            ("lib.rs", ""),
+            ("a.rs", "pub fn f() {}"),
+            ("c.rs", "pub struct T;"),
+            ("d.rs", "pub fn g() {}"),
+            ("e.rs", "pub fn h() {}"),
+            (
+                "b.rs",
+                "//! See [`crate::a::f()`] and [the type](crate::c::T).\n/// [x][crate::d] [`super::e::h`]\nfn k() {}",
+            ),
+        ];
+        assert_eq!(
+            edges_of(&fs),
+            vec![
+                pair("b", "a"),
+                pair("b", "c"),
+                pair("b", "d"),
+                pair("b", "e")
+            ]
+        );
+        // and a doc link upwards closes a circle, named at its line
+        let fs = files(&[
+            ("lib.rs", ""),
+            ("sim/mod.rs", ""),
+            ("sim/dataset.rs", "use crate::sim::rollout::Scene;"),
+            (
+                "sim/rollout.rs",
+                "fn f() {}\n/// Used by [`crate::sim::dataset`].\nfn g() {}",
+            ),
+        ]);
+        let found = check(&fs);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert!(found[0].contains("import circle"), "{}", found[0]);
+        assert!(found[0].contains("sim/rollout.rs:2"), "{}", found[0]);
     }
 
     #[test]

@@ -218,6 +218,10 @@ fn ci() -> Result<()> {
         "warnings",
     ]))?;
     run(cargo().args(["test", "--workspace"]))?;
+    // broken or upward intra-doc links fail here (`lint-imports` counts the links that resolve)
+    run(cargo()
+        .args(["doc", "--workspace", "--no-deps"])
+        .env("RUSTDOCFLAGS", "-D warnings"))?;
     run(cargo().args([
         "build",
         "-p",

@@ -6,7 +6,7 @@
 //! ```
 //!
 //! The blob ([`reprise_core::blob`], 128 bytes for 3 joints x 6 basis functions) holds the basis
-//! width, the control tick ([`TICK_S`]) and tick count, the arm's joint limits (the robot profile's,
+//! width, the control tick ([`crate::TICK_S`]) and tick count, the arm's joint limits (the robot profile's,
 //! [`reprise_core::PLANAR_PUSHER`], equal to [`crate::sim::scene::JOINT_LIMITS`]), a velocity limit per
 //! joint and the mean weights rounded to `f32`. It is written atomically (temporary file in the
 //! destination folder, then rename).

@@ -1,7 +1,7 @@
 //! Figures of learning runs and sweeps, drawn with [`crate::plot`] from plain data: learning
 //! records and states ([`crate::learn`]), the pusher's rollouts ([`crate::sim`]) and titles. What to
-//! draw is chosen by the caller ([`crate::eval::experiment::run_into`] for a run,
-//! [`crate::eval::sweep::aggregate`] for a sweep), so this module uses neither of them.
+//! draw is chosen by the caller (`eval::experiment::run_into` for a run,
+//! `eval::sweep::aggregate` for a sweep), so this module uses neither of them.
 //!
 //! - `curve.svg` of a run: reward of the mean, mean and best sample reward per iteration.
 //! - `workspace.svg` of a run: the paper's Figure 5 for one run — top, the workspace with the desired

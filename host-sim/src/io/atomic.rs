@@ -17,7 +17,7 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<()> {
 /// Write `bytes` to the new file `path` atomically, refusing to replace an existing file.
 ///
 /// # Errors
-/// As [`write`], and when `path` exists.
+/// As [`write()`], and when `path` exists.
 pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
     write_with(path, bytes, true)
 }

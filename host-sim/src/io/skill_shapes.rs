@@ -3,7 +3,7 @@
 //! caller's choosing, where [`SkillFile::load`] reads the pusher's 3, 6 and 125 only.
 //!
 //! - [`from_skill`] / [`load`]: a typed skill `Skill<f64, J, B, D, P>` to a file and back;
-//! - [`Shape`] and [`file`]: a file from a shape known only at run time (what `reprise serve` writes
+//! - [`Shape`] and [`file()`]: a file from a shape known only at run time (what `reprise serve` writes
 //!   for a client's own robot), validated as far as the values go.
 //!
 //! # Example

@@ -249,7 +249,7 @@ impl Task {
     }
 
     /// Object position on the path at `s in [0, 1]` (m), for a path scaled by `length_scale`.
-    /// Integrated with the midpoint rule on [`PATH_KNOTS`] segments, interpolated linearly.
+    /// Integrated with the midpoint rule on `PATH_KNOTS` segments, interpolated linearly.
     pub fn point(&self, s: f64, length_scale: f64) -> [f64; 2] {
         let s = s.clamp(0.0, 1.0);
         let ds = 1.0 / PATH_KNOTS as f64;

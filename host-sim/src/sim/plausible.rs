@@ -164,7 +164,7 @@ pub fn check_path(path: &crate::io::csv::ObjectPath) -> Result<()> {
 }
 
 /// `promp` on `host`'s basis: per joint, the least-squares fit (ridge [`DEFAULT_RIDGE`]) of its
-/// trajectory at [`REPROJECT_PHASES`] phases; the fit is linear, `w' = A w` per joint, so the
+/// trajectory at `REPROJECT_PHASES` phases; the fit is linear, `w' = A w` per joint, so the
 /// covariance becomes `T Sigma T^T` with `T = blockdiag(A, …, A)`. Returns the new ProMP and the
 /// largest change of the mean trajectory (rad).
 ///

@@ -20,7 +20,7 @@ pub const LINK_LENGTHS: [f64; JOINTS] = [0.45, 0.45, 0.20];
 pub const LINK_WIDTH: f64 = 0.04;
 /// Joint limits `[min, max]` (rad): the robot profile's ([`reprise_core::PLANAR_PUSHER`]). The
 /// simulated arm is commanded by the controller's own replay, which limits every setpoint to the
-/// profile's range, speed and acceleration ([`crate::sim::rollout`]).
+/// profile's range, speed and acceleration (`sim::rollout`).
 pub const JOINT_LIMITS: [[f64; 2]; JOINTS] = reprise_core::PLANAR_PUSHER.position_limits;
 /// Cylinder (disc) radius (m).
 pub const OBJECT_RADIUS: f64 = 0.04;

@@ -31,7 +31,7 @@
 //! a line of the pack is byte for byte its cell's `result.json`.
 //!
 //! **Uses:** [`crate::learn::episodic`] (the state a result is made of), [`crate::io::atomic`];
-//! nothing of [`crate::eval::sweep`], which uses this module.
+//! nothing of `eval::sweep`, which uses this module.
 
 use crate::WEIGHTS;
 use crate::learn::episodic::State;

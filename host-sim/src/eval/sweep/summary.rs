@@ -20,7 +20,7 @@
 //!   per iteration, its last point the mean final reward) closes 95 % of its own improvement;
 //! - `failed_share`: failed rollouts over all rollouts of the runs' iterations.
 //!
-//! **Uses:** [`crate::eval::sweep::result`]; nothing of [`crate::eval::sweep`] itself.
+//! **Uses:** [`crate::eval::sweep::result`]; nothing of `eval::sweep` itself.
 
 use crate::eval::sweep::result::CellResult;
 use std::collections::BTreeSet;
