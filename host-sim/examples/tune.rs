@@ -12,13 +12,14 @@
 //! cargo run --release -p reprise-sim --example tune -- [grid] [iterations] [seeds]  > tune.csv
 //! ```
 //!
-//! `grid` is `coarse` (default: k = 2 only) or `fine` (k = 1, 2, 9); the chosen values and the table
-//! are in `docs/results.md`.
+//! `grid` is `coarse` (default: k = 2 only), `fine` (k = 1, 2, 9) or `combine` (the combination
+//! rule at the shipped settings, k = 2 and 9, for runs of 200 iterations); the chosen values and the
+//! tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
 
 use nalgebra::SVector;
 use reprise_core::{CovarianceEstimator, Rng, TransferInit, transfer};
-use reprise_sim::eval::experiment::{BASELINE_RANDOM_STD, REPS_FLOOR, SimObjective};
+use reprise_sim::eval::experiment::{BASELINE_RANDOM_STD, Defaults, REPS_FLOOR, SimObjective};
 use reprise_sim::learn::episodic::{self, Config, iterations_to_95};
 use reprise_sim::sim::dataset::{self, Dataset, Shape, Task};
 use reprise_sim::sim::rollout::{Scene, basis};
@@ -87,6 +88,35 @@ fn niw(prior_weight: f64, prior_variance: f64) -> CovarianceEstimator<f64> {
         prior_weight,
         prior_variance,
     }
+}
+
+/// The `combine` grid: the combination rule at the shipped settings (`Defaults`, the shipped
+/// inverse-Wishart library), full and partial transfer with k = 2 and 9, for a run as long as the
+/// reported ones (200 iterations).
+fn combine_grid(d: Dataset) -> Vec<Setting> {
+    let defaults = Defaults::for_dataset(d);
+    let mut out = Vec::new();
+    for k in [2, 9] {
+        out.push(Setting {
+            init: Init::Partial,
+            k,
+            estimator: dataset::LIBRARY_ESTIMATOR,
+            combine: transfer::Combine::Mixture,
+            scale: defaults.scale_partial,
+            epsilon: defaults.epsilon,
+        });
+        for combine in [transfer::Combine::Mixture, transfer::Combine::Average] {
+            out.push(Setting {
+                init: Init::Full,
+                k,
+                estimator: dataset::LIBRARY_ESTIMATOR,
+                combine,
+                scale: defaults.scale_full,
+                epsilon: defaults.epsilon,
+            });
+        }
+    }
+    out
 }
 
 fn grid(name: &str) -> Vec<Setting> {
@@ -219,7 +249,12 @@ fn main() {
     for d in Dataset::ALL {
         for task in &VALIDATION {
             let target = validation_target(d, task);
-            for setting in grid(name) {
+            let settings = if name == "combine" {
+                combine_grid(d)
+            } else {
+                grid(name)
+            };
+            for setting in settings {
                 let lib_skills = dataset::library_ref_with(d, &setting.estimator).unwrap();
                 let mut lib = HostLibrary::new();
                 for sk in lib_skills {

@@ -5,7 +5,10 @@
 //! skill (task 1 of the dataset: its mean and perturbations `mu + 0.02 xi`, seeded), first one at a
 //! time on the calling thread ([`ROUNDS`] times; `ms_per_rollout` is the median over the batch of
 //! each rollout's best time), then as one parallel batch on a rayon pool of `--threads` threads
-//! (`rollouts_per_s`, best of [`ROUNDS`]). It checks that the parallel results are bit-identical to
+//! (`rollouts_per_s`, best of [`ROUNDS`]). `speedup` is that throughput over the single-thread
+//! throughput of the same batch, `batch / sum of the best times` (the mean, not the median: B's
+//! rollouts that skip their approach are shorter than the rest, so the median understates the
+//! batch's sequential time). It checks that the parallel results are bit-identical to
 //! the sequential ones and prints, with `--json`, one JSON object as its last line: the fields of
 //! the first dataset at the top level and every dataset's under `datasets`.
 
@@ -194,6 +197,12 @@ fn rollout(args: RolloutArgs) -> Result<()> {
     Ok(())
 }
 
+/// The parallel throughput `per_s` (rollouts/s) over the sequential throughput of the batch whose
+/// rollouts took `ms` milliseconds each, `len / sum(ms)`.
+fn speedup(per_s: f64, ms: &[f64]) -> f64 {
+    per_s * ms.iter().sum::<f64>() / 1e3 / ms.len() as f64
+}
+
 /// Time the batch of one dataset; returns the JSON fields of its result.
 fn bench_dataset(
     dataset: Dataset,
@@ -267,7 +276,7 @@ fn bench_dataset(
         "ms_per_rollout": median,
         "ms_per_rollout_mean": mean_ms,
         "rollouts_per_s": per_s,
-        "speedup": per_s * median / 1e3,
+        "speedup": speedup(per_s, &times),
         "max_tracking_error_rad": tracking,
         "physics_steps_per_rollout": steps,
         "failed": failed,
@@ -283,4 +292,17 @@ fn load_average() -> Option<f64> {
         .next()?
         .parse()
         .ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::speedup;
+
+    #[test]
+    fn speedup_is_against_the_batch_total_not_the_median() {
+        // three rollouts of 1, 1 and 4 ms take 6 ms in sequence: 500 rollouts/s on one thread
+        // (the median, 1 ms, would claim 1000/s)
+        assert!((speedup(1000.0, &[1.0, 1.0, 4.0]) - 2.0).abs() < 1e-12);
+        assert!((speedup(500.0, &[2.0, 2.0]) - 1.0).abs() < 1e-12);
+    }
 }

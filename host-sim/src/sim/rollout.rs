@@ -451,9 +451,14 @@ impl Scene {
     }
 
     /// Execute a batch in parallel (rayon's current pool); results in input order, bit-identical
-    /// for any thread count.
+    /// for any thread count. Each rollout is its own task (`with_max_len(1)`): rollouts differ in
+    /// length (the physics step is skipped while nothing can touch the cylinder), so coarser pieces
+    /// would leave one thread idle at the end of a batch.
     pub fn rollout_batch(&self, ws: &[SVector<f64, WEIGHTS>]) -> Vec<Rollout> {
-        ws.par_iter().map(|w| self.rollout(w)).collect()
+        ws.par_iter()
+            .with_max_len(1)
+            .map(|w| self.rollout(w))
+            .collect()
     }
 
     fn simulate(&self, w: &SVector<f64, WEIGHTS>) -> Rollout {
