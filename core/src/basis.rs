@@ -197,6 +197,55 @@ mod tests {
     }
 
     #[test]
+    fn accessors_return_what_was_built() {
+        let b = Basis::<f64, 5>::new(0.3, 2.5).unwrap();
+        assert_eq!(b.width(), 0.3);
+        assert_eq!(b.duration(), 2.5);
+        assert_eq!(b.centres(), &[0.0, 0.25, 0.5, 0.75, 1.0]);
+    }
+
+    #[test]
+    fn errors_say_what_is_wrong() {
+        use std::string::ToString;
+        let text = |e: BasisError| e.to_string();
+        assert!(text(BasisError::TooFewFunctions).contains("two functions"));
+        assert!(text(BasisError::BadWidth).contains("width"));
+        assert!(text(BasisError::BadDuration).contains("duration"));
+    }
+
+    #[test]
+    fn an_underflowing_width_falls_back_to_the_nearest_centre() {
+        // h = 1e-3 and centres 0.25 apart: 0.05 or more from every centre, each
+        // exp(-d^2 / (2 h^2)) <= exp(-1250) underflows to 0, so psi is the nearest centre's one-hot
+        // vector (and its derivative 0); a tie (0.375, halfway between 0.25 and 0.5) goes to the
+        // lower index
+        let basis = Basis::<f64, 5>::new(1e-3, 2.0).unwrap();
+        for (z, want) in [(0.7, 3), (0.93, 4), (0.08, 0), (0.375, 1), (0.6, 2)] {
+            let (psi, dpsi) = basis.eval(z);
+            for b in 0..5 {
+                let one_hot = if b == want { 1.0 } else { 0.0 };
+                assert_eq!(psi[b], one_hot, "z = {z}, b = {b}: {psi:?}");
+                assert_eq!(dpsi[b], 0.0, "z = {z}, b = {b}: {dpsi:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn phases_are_clamped_to_the_unit_interval() {
+        assert_eq!(clamp_phase(1.5f64), 1.0);
+        assert_eq!(clamp_phase(f64::INFINITY), 1.0);
+        assert_eq!(clamp_phase(1.0f64), 1.0);
+        assert_eq!(clamp_phase(0.3f64), 0.3);
+        assert_eq!(clamp_phase(0.0f64), 0.0);
+        assert_eq!(clamp_phase(-0.5f64), 0.0);
+        assert_eq!(clamp_phase(f64::NAN), 0.0);
+        // and eval uses it: beyond the ends, the values at the ends
+        let basis = Basis::<f64, 6>::with_default_width(5.0).unwrap();
+        assert_eq!(basis.eval(1.7), basis.eval(1.0));
+        assert_eq!(basis.eval(-0.2), basis.eval(0.0));
+    }
+
+    #[test]
     fn hand_computed_values_at_a_centre() {
         // B = 3, h = 0.5, at z = 0: raw values 1, exp(-0.5), exp(-2).
         let basis = Basis::<f64, 3>::new(0.5, 1.0).unwrap();
