@@ -66,6 +66,30 @@ mod tests {
     use crate::linalg::is_spd;
     use nalgebra::{Matrix2, Vector2};
 
+    #[test]
+    fn a_sample_is_the_mean_plus_the_factor_times_the_next_normals() {
+        // w = mu + L e with e the rng's next D standard normals in index order (the module's
+        // definition; a symmetric distribution would not tell mu + L e from mu - L e)
+        let cov = Matrix2::new(4.0, 2.0, 2.0, 5.0); // L = [[2, 0], [1, 2]]
+        let mu = Vector2::new(1.0, -1.0);
+        let n = MvNormal::new(mu, &cov).unwrap();
+        let mut rng = Rng::from_seed(99);
+        let mut twin = rng.clone();
+        let w = n.sample(&mut rng);
+        let (e0, e1) = (twin.gaussian(), twin.gaussian());
+        assert_eq!(w, mu + Vector2::new(2.0 * e0, e0 + 2.0 * e1));
+    }
+
+    #[test]
+    fn the_error_says_what_is_wrong() {
+        use std::string::ToString;
+        assert!(
+            NotPositiveDefinite
+                .to_string()
+                .contains("not symmetric positive definite")
+        );
+    }
+
     /// Issue 10, item 19: `MvNormal::new` read only the lower triangle and accepted a matrix that
     /// `ProMp::new` (through `is_spd`) refuses; both now apply the exact-symmetry rule.
     #[test]

@@ -199,6 +199,24 @@ mod tests {
         assert!(!is_spd(&b));
     }
 
+    #[test]
+    fn cholesky_refuses_a_last_pivot_that_is_not_positive() {
+        // the last pivot has no column below it to turn a NaN into a refusal, so its own check
+        // must: 1 - 2^2 = -3 (indefinite), 1 - 1 = 0 (singular), and a NaN pivot
+        let indefinite = nalgebra::Matrix2::new(1.0, 2.0, 2.0, 1.0);
+        assert_eq!(cholesky(&indefinite), None);
+        let singular = nalgebra::Matrix2::new(1.0, 1.0, 1.0, 1.0);
+        assert_eq!(cholesky(&singular), None);
+        let nan = nalgebra::Matrix2::new(1.0, 0.0, 0.0, f64::NAN);
+        assert_eq!(cholesky(&nan), None);
+        // and a positive last pivot is taken: 2 - 1 = 1
+        let fine = nalgebra::Matrix2::new(1.0, 1.0, 1.0, 2.0);
+        assert_eq!(
+            cholesky(&fine),
+            Some(nalgebra::Matrix2::new(1.0, 0.0, 1.0, 1.0))
+        );
+    }
+
     /// The floor as it was added before issue 10, item 17: `floor` itself, always.
     fn old_symmetrise_with_floor<T: Real, const N: usize>(a: &mut SMatrix<T, N, N>, floor: T) {
         let half = T::of(0.5);
