@@ -80,3 +80,30 @@ impl Real for f64 {
         self.is_finite()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    /// Each function against values known by hand (`ln e = 1`, `cos 0 = 1`, `sin(pi/2) = 1`, …),
+    /// in both precisions: the wrappers must call the function they are named after.
+    #[test]
+    fn the_functions_are_the_ones_named() {
+        fn check<T: Real>(tol: f64) {
+            let close = |a: T, b: f64| (a.f64() - b).abs() <= tol * (1.0 + b.abs());
+            let half_pi = T::of(core::f64::consts::FRAC_PI_2);
+            assert!(close(T::of(1.0).exp_(), core::f64::consts::E));
+            assert!(close(T::of(core::f64::consts::E).ln_(), 1.0));
+            assert!(close(T::of(8.0).ln_(), 3.0 * core::f64::consts::LN_2));
+            assert!(close(T::of(2.25).sqrt_(), 1.5));
+            assert!(close(T::of(0.0).cos_(), 1.0));
+            assert!(close(half_pi.cos_(), 0.0));
+            assert!(close(half_pi.sin_(), 1.0));
+            assert!(close(T::of(0.5).sin_(), 0.479_425_538_604_203));
+            assert!(close(T::of(0.5).cos_(), 0.877_582_561_890_372_8));
+            assert!(T::of(1.0).finite() && !T::of(f64::NAN).finite());
+        }
+        check::<f64>(1e-15);
+        check::<f32>(1e-6);
+    }
+}
