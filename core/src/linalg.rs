@@ -199,6 +199,20 @@ mod tests {
         assert!(!is_spd(&b));
     }
 
+    /// The diagonal of the factor is `sqrt` of the pivot, bit for bit: for a diagonal matrix, exactly
+    /// the square roots of its entries. (Computing it as `d / sqrt(d)` differs by an ulp for 2, 3, 6
+    /// and 7; cargo-mutants found that unpinned.)
+    #[test]
+    fn the_factor_of_a_diagonal_matrix_is_the_exact_square_roots() {
+        let a = Matrix3::<f64>::from_diagonal(&Vector3::new(2.0, 3.0, 7.0));
+        let l = cholesky(&a).unwrap();
+        for (i, v) in [2.0f64, 3.0, 7.0].into_iter().enumerate() {
+            assert_eq!(l[(i, i)].to_bits(), v.sqrt().to_bits(), "pivot {i}");
+        }
+        assert_eq!(l[(1, 0)], 0.0);
+        assert_eq!(l[(2, 1)], 0.0);
+    }
+
     #[test]
     fn cholesky_refuses_a_last_pivot_that_is_not_positive() {
         // the last pivot has no column below it to turn a NaN into a refusal, so its own check

@@ -490,3 +490,236 @@ impl<T: Real, const J: usize, const B: usize, const D: usize> ProMp<T, J, B, D> 
         MvNormal::new(self.mean, &self.cov).map_err(|_| PrompError::NotPositiveDefinite)
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // fixed, valid inputs
+mod tests {
+    //! Each check has a reference written out from the module docs' formulas, not from this module's
+    //! code (cargo-mutants found `fit`, `fit_weights`' checks and ridge, `variance_at`, `obs_var` and
+    //! `condition` unpinned; docs/testing.md).
+    use super::*;
+    use nalgebra::{Matrix2, Vector2};
+
+    type P2 = ProMp<f64, 2, 3, 6>;
+    type Matrix3x3 = SMatrix<f64, 3, 3>;
+
+    fn basis() -> Basis<f64, 3> {
+        Basis::with_default_width(1.0).unwrap()
+    }
+
+    /// A fixed SPD 6 x 6 covariance with off-diagonal coupling between the joints.
+    fn cov6() -> SMatrix<f64, 6, 6> {
+        let a = SMatrix::<f64, 6, 6>::from_fn(|i, j| ((3 * i + 5 * j) % 7) as f64 / 7.0 - 0.4);
+        let mut c = a * a.transpose() * 0.2 + SMatrix::<f64, 6, 6>::identity() * 0.05;
+        symmetrise_with_floor(&mut c, 0.0);
+        c
+    }
+
+    fn mean6() -> SVector<f64, 6> {
+        SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.5, 1.1, 0.9, -0.4])
+    }
+
+    /// `Phi_z` written out: column `j` holds `psi(z)` in rows `j B .. (j + 1) B`.
+    fn phi_of(b: &Basis<f64, 3>, z: f64) -> SMatrix<f64, 6, 2> {
+        let (psi, _) = b.eval(z);
+        SMatrix::<f64, 6, 2>::from_fn(|r, c| if r / 3 == c { psi[r % 3] } else { 0.0 })
+    }
+
+    fn demo(k: f64) -> [SVector<f64, 2>; 7] {
+        core::array::from_fn(|n| {
+            let t = n as f64 / 6.0;
+            Vector2::new((2.0 + k) * t - t * t, k.cos() - 0.7 * t * k)
+        })
+    }
+
+    #[test]
+    fn errors_name_their_cause() {
+        use std::string::ToString;
+        let text = |e: PrompError| e.to_string();
+        assert!(text(PrompError::NonFinite).contains("non-finite"));
+        assert!(text(PrompError::NotPositiveDefinite).contains("positive definite"));
+        assert!(text(PrompError::TooFewSamples).contains("two samples"));
+        assert!(text(PrompError::NoDemonstrations).contains("no demonstrations"));
+        assert!(text(PrompError::BadParameter).contains("regulariser"));
+    }
+
+    #[test]
+    fn fit_weights_needs_two_samples_and_a_finite_non_negative_ridge() {
+        let b = basis();
+        let d = demo(0.5);
+        let fit =
+            |demo: &[SVector<f64, 2>], ridge: f64| fit_weights::<f64, 2, 3, 6>(&b, demo, ridge);
+        assert_eq!(fit(&[], 1e-6), Err(PrompError::TooFewSamples));
+        assert_eq!(fit(&d[..1], 1e-6), Err(PrompError::TooFewSamples));
+        assert!(fit(&d[..2], 1e-6).is_ok());
+        assert!(fit(&d, 0.0).is_ok());
+        for ridge in [-1e-6, -1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(
+                fit(&d, ridge),
+                Err(PrompError::BadParameter),
+                "ridge {ridge}"
+            );
+        }
+        let mut bad = d;
+        bad[3].y = f64::NAN;
+        assert_eq!(fit(&bad, 1e-6), Err(PrompError::NonFinite));
+    }
+
+    /// The weights solve the ridge normal equations `(Psi^T Psi + lambda I) w_j = Psi^T y_j` per joint,
+    /// with `Psi` built from `basis.eval(n / (N - 1))`; a ridge as large as the Gram matrix's entries
+    /// makes the `+ lambda` visible.
+    #[test]
+    fn fit_weights_solve_the_ridge_normal_equations() {
+        let b = basis();
+        let d = demo(0.8);
+        for ridge in [0.0, 0.5, 3.0] {
+            let w = fit_weights::<f64, 2, 3, 6>(&b, &d, ridge).unwrap();
+            for j in 0..2 {
+                let mut gram = Matrix3x3::zeros();
+                let mut rhs = [0.0; 3];
+                for (n, y) in d.iter().enumerate() {
+                    let (psi, _) = b.eval(n as f64 / 6.0);
+                    for a in 0..3 {
+                        for c in 0..3 {
+                            gram[(a, c)] += psi[a] * psi[c];
+                        }
+                        rhs[a] += psi[a] * y[j];
+                    }
+                }
+                for a in 0..3 {
+                    let lhs: f64 = (0..3)
+                        .map(|c| (gram[(a, c)] + if a == c { ridge } else { 0.0 }) * w[j * 3 + c])
+                        .sum();
+                    assert!(
+                        (lhs - rhs[a]).abs() < 1e-9,
+                        "ridge {ridge} joint {j} row {a}: {lhs} vs {}",
+                        rhs[a]
+                    );
+                }
+            }
+        }
+    }
+    /// `fit` is the sample mean of the per-demonstration weights and, for maximum likelihood with no
+    /// floor, their scatter around it over `M`.
+    #[test]
+    fn fit_is_the_mean_and_scatter_of_the_fitted_weights() {
+        let b = basis();
+        let demos = [demo(0.1), demo(0.9), demo(-0.6)];
+        let refs: [&[SVector<f64, 2>]; 3] = [&demos[0], &demos[1], &demos[2]];
+        let ml = CovarianceEstimator::MaximumLikelihood { floor: 0.0 };
+        let p = P2::fit(b, &refs, 1e-6, &ml, 1e-4).unwrap_err();
+        // Three demonstrations in six dimensions: the ML scatter is singular, refused by `new`.
+        assert_eq!(p, PrompError::NotPositiveDefinite);
+        let ml = CovarianceEstimator::MaximumLikelihood { floor: 1e-3 };
+        let p = P2::fit(b, &refs, 1e-6, &ml, 1e-4).unwrap();
+        let w: [SVector<f64, 6>; 3] =
+            core::array::from_fn(|i| fit_weights::<f64, 2, 3, 6>(&b, refs[i], 1e-6).unwrap());
+        let mean = (w[0] + w[1] + w[2]) / 3.0;
+        assert!((p.mean() - mean).amax() < 1e-12);
+        let mut cov = SMatrix::<f64, 6, 6>::identity() * 1e-3;
+        for wi in &w {
+            cov += (wi - mean) * (wi - mean).transpose() / 3.0;
+        }
+        assert!((p.cov() - cov).amax() < 1e-12, "{}", (p.cov() - cov).amax());
+        assert_eq!(p.obs_var(), 1e-4);
+        assert_eq!(
+            P2::fit(b, &[], 1e-6, &ml, 1e-4),
+            Err(PrompError::NoDemonstrations)
+        );
+    }
+
+    /// `variance_at(z) = Phi_z^T Sigma_w Phi_z + sigma_y^2 I`, the sums written out.
+    #[test]
+    fn variance_at_is_the_projected_covariance_plus_the_observation_variance() {
+        let b = basis();
+        let p = P2::new(b, mean6(), cov6(), 0.25).unwrap();
+        assert_eq!(p.obs_var(), 0.25);
+        for z in [0.0, 0.3, 0.77, 1.0] {
+            let (psi, _) = b.eval(z);
+            let v = p.variance_at(z);
+            for j in 0..2 {
+                for k in 0..2 {
+                    let mut want = if j == k { 0.25 } else { 0.0 };
+                    for a in 0..3 {
+                        for c in 0..3 {
+                            want += psi[a] * psi[c] * cov6()[(j * 3 + a, k * 3 + c)];
+                        }
+                    }
+                    assert!((v[(j, k)] - want).abs() < 1e-12, "z {z} ({j}, {k})");
+                }
+            }
+        }
+    }
+
+    /// Conditioning equals Gaussian conditioning written with a general inverse: with
+    /// `S = Phi^T Sigma Phi`, `mu' = mu + Sigma Phi (S + R)^-1 (y - Phi^T mu)` and
+    /// `Sigma' = Sigma - Sigma Phi (S + R)^-1 Phi^T Sigma`.
+    #[test]
+    fn condition_is_gaussian_conditioning() {
+        let b = basis();
+        for (z, r) in [(0.0, 1e-6), (0.4, 0.01), (0.9, 0.3), (1.0, 2.0)] {
+            let mut p = P2::new(b, mean6(), cov6(), 1e-4).unwrap();
+            let y = Vector2::new(-0.7, 1.9);
+            let r = Matrix2::new(r, 0.2 * r, 0.2 * r, 1.5 * r);
+            p.condition(z, &y, &r, 0.0).unwrap();
+            let phi = phi_of(&b, z);
+            let sp = cov6() * phi;
+            let inv = (phi.transpose() * sp + r).try_inverse().unwrap();
+            let mean = mean6() + sp * inv * (y - phi.transpose() * mean6());
+            let cov = cov6() - sp * inv * sp.transpose();
+            assert!(
+                (p.mean() - mean).amax() < 1e-12,
+                "z {z}: mean off by {}",
+                (p.mean() - mean).amax()
+            );
+            assert!(
+                (p.cov() - cov).amax() < 1e-12,
+                "z {z}: cov off by {}",
+                (p.cov() - cov).amax()
+            );
+        }
+    }
+
+    #[test]
+    fn condition_refuses_each_non_finite_input_alone_and_leaves_the_promp_unchanged() {
+        let b = basis();
+        let p0 = P2::new(b, mean6(), cov6(), 1e-4).unwrap();
+        let y = Vector2::new(0.1, 0.2);
+        let r = Matrix2::identity() * 0.01;
+        let mut bad_y = y;
+        bad_y.x = f64::NAN;
+        let mut bad_r = r;
+        bad_r[(1, 0)] = f64::INFINITY;
+        let cases = [
+            (f64::NAN, y, r, 0.0),
+            (0.5, bad_y, r, 0.0),
+            (0.5, y, bad_r, 0.0),
+            (0.5, y, r, f64::NAN),
+        ];
+        for (i, (z, y, r, floor)) in cases.into_iter().enumerate() {
+            let mut p = p0.clone();
+            assert_eq!(
+                p.condition(z, &y, &r, floor),
+                Err(PrompError::NonFinite),
+                "case {i}"
+            );
+            assert_eq!(p, p0, "case {i}");
+        }
+    }
+
+    /// A via-point so far from the mean that the update overflows leaves the covariance SPD (it does
+    /// not depend on `y`) but the mean infinite: refused, and the ProMP kept.
+    #[test]
+    fn condition_refuses_an_overflowing_mean_even_when_the_covariance_is_sound() {
+        let b = basis();
+        let p0 = P2::new(b, SVector::repeat(-f64::MAX), cov6(), 1e-4).unwrap();
+        let mut p = p0.clone();
+        let y = Vector2::repeat(f64::MAX);
+        let r = Matrix2::identity() * 0.01;
+        assert_eq!(
+            p.condition(0.5, &y, &r, 0.0),
+            Err(PrompError::NotPositiveDefinite)
+        );
+        assert_eq!(p, p0);
+    }
+}

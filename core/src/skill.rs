@@ -97,3 +97,59 @@ impl<T: Real, const J: usize, const B: usize, const D: usize, const P: usize, co
         self.skills.is_empty()
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // fixed, valid inputs
+mod tests {
+    use super::*;
+    use crate::Basis;
+    use nalgebra::{SMatrix, SVector};
+
+    type S = Skill<f64, 1, 2, 2, 2>;
+
+    fn skill(x: f64) -> S {
+        let basis = Basis::with_default_width(1.0).unwrap();
+        let promp = ProMp::new(basis, SVector::repeat(x), SMatrix::identity(), 0.0).unwrap();
+        Skill {
+            promp,
+            descriptor: [[x, 0.0], [x, 1.0]],
+        }
+    }
+
+    #[test]
+    fn push_returns_each_skills_index_until_full() {
+        let mut lib = Library::<f64, 1, 2, 2, 2, 3>::new();
+        assert!(lib.is_empty());
+        assert_eq!(lib.len(), 0);
+        for i in 0..3 {
+            assert_eq!(lib.push(skill(i as f64)), Ok(i));
+            assert!(!lib.is_empty());
+            assert_eq!(lib.len(), i + 1);
+            assert_eq!(lib.skills()[i], skill(i as f64));
+        }
+        assert_eq!(lib.push(skill(9.0)), Err(LibraryError::Full));
+        assert_eq!(lib.len(), 3);
+    }
+
+    #[test]
+    fn a_non_finite_descriptor_is_refused_and_not_stored() {
+        let mut lib = Library::<f64, 1, 2, 2, 2, 3>::default();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut s = skill(1.0);
+            s.descriptor[1][1] = bad;
+            assert_eq!(lib.push(s), Err(LibraryError::NonFiniteDescriptor));
+        }
+        assert!(lib.is_empty());
+    }
+
+    #[test]
+    fn errors_name_their_cause() {
+        use std::string::ToString;
+        assert!(LibraryError::Full.to_string().contains("full"));
+        assert!(
+            LibraryError::NonFiniteDescriptor
+                .to_string()
+                .contains("non-finite")
+        );
+    }
+}

@@ -69,20 +69,26 @@ proptest! {
     }
 
     /// Conditioning on a via-point keeps Sigma_w SPD, and pulls the mean through the via-point when
-    /// its variance is small.
+    /// its variance is small. The variance is drawn log-uniformly over 1e-8 .. 1, so that the
+    /// small-variance branch binds in a quarter of the cases (drawn uniformly, `var < 1e-6` had a
+    /// chance of 1e-6 per case and never ran).
     #[test]
-    fn conditioning_keeps_spd_and_hits_via_point(seed in any::<u64>(), z in 0.0f64..=1.0, var in 1e-8f64..1.0) {
+    fn conditioning_keeps_spd_and_hits_via_point(seed in any::<u64>(), z in 0.0f64..=1.0, log_var in -8.0f64..0.0) {
+        let var = 10f64.powf(log_var);
         let mut rng = Rng::from_seed(seed);
         let mut p = P3::new(basis(), random_weights(&mut rng, 1.0), random_spd(&mut rng, 0.1), 1e-6).unwrap();
         let y = SVector::<f64, 3>::from_fn(|_, _| rng.gaussian());
         let before = (p.mean_at(z).position - y).norm();
+        // The prior's trajectory covariance at z without the observation noise, S = Phi^T Sigma Phi.
+        let s = p.variance_at(z) - SMatrix::<f64, 3, 3>::identity() * 1e-6;
+        let s_min = s.symmetric_eigen().eigenvalues.min();
         p.condition(z, &y, &(SMatrix::identity() * var), 1e-9).unwrap();
         prop_assert!(is_spd(p.cov()));
         let after = (p.mean_at(z).position - y).norm();
-        prop_assert!(after <= before + 1e-9, "before {before} after {after}");
-        if var < 1e-6 {
-            prop_assert!(after < 1e-2 * (1.0 + before), "after {after}");
-        }
+        // The residual is R (S + R)^-1 (y - Phi^T mu) with R = var I, whose largest gain is
+        // var / (var + s_min): the exact bound, not a margin.
+        let bound = var / (var + s_min) * before;
+        prop_assert!(after <= bound * (1.0 + 1e-6) + 1e-12, "before {before} after {after} bound {bound}");
     }
 
     /// REPS against an independent reference: the weights recomputed from the returns and the
