@@ -12,9 +12,12 @@
 //! cargo run --release -p reprise-sim --example tune -- [grid] [iterations] [seeds]  > tune.csv
 //! ```
 //!
-//! `grid` is `coarse` (default: k = 2 only), `fine` (k = 1, 2, 9) or `combine` (the combination
-//! rule at the shipped settings, k = 2 and 9, for runs of 200 iterations); the chosen values and the
-//! tables are in `docs/results.md`.
+//! `grid` is `coarse` (default: k = 2 only), `fine` (k = 1, 2, 9), `combine` (the combination
+//! rule at the shipped settings, k = 2 and 9, for runs of 200 iterations) or `blend` (full transfer
+//! with `Sigma_k = Average + lambda (Mixture - Average)`, the within-skill covariance plus a share
+//! `lambda` of the between-skill scatter, for `lambda` = 0.1 and 0.3, at the shipped settings; an
+//! experiment of this example only: `lambda` = 0 is the average and 1 the mixture); the chosen values
+//! and the tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
 
 use nalgebra::SVector;
@@ -73,6 +76,8 @@ struct Setting {
     k: usize,
     estimator: CovarianceEstimator<f64>,
     combine: transfer::Combine,
+    /// `Some(lambda)`: the `blend` grid's `Sigma_k = Average + lambda (Mixture - Average)`.
+    between: Option<f64>,
     scale: f64,
     epsilon: f64,
 }
@@ -102,6 +107,7 @@ fn combine_grid(d: Dataset) -> Vec<Setting> {
             k,
             estimator: dataset::LIBRARY_ESTIMATOR,
             combine: transfer::Combine::Mixture,
+            between: None,
             scale: defaults.scale_partial,
             epsilon: defaults.epsilon,
         });
@@ -111,6 +117,28 @@ fn combine_grid(d: Dataset) -> Vec<Setting> {
                 k,
                 estimator: dataset::LIBRARY_ESTIMATOR,
                 combine,
+                between: None,
+                scale: defaults.scale_full,
+                epsilon: defaults.epsilon,
+            });
+        }
+    }
+    out
+}
+
+/// The `blend` grid: full transfer with k = 2 and 9 and `Sigma_k = Average + lambda (Mixture -
+/// Average)` for `lambda` = 0.1 and 0.3 (0 and 1 are the `combine` grid's rules), shipped settings.
+fn blend_grid(d: Dataset) -> Vec<Setting> {
+    let defaults = Defaults::for_dataset(d);
+    let mut out = Vec::new();
+    for k in [2, 9] {
+        for lambda in [0.1, 0.3] {
+            out.push(Setting {
+                init: Init::Full,
+                k,
+                estimator: dataset::LIBRARY_ESTIMATOR,
+                combine: transfer::Combine::Mixture,
+                between: Some(lambda),
                 scale: defaults.scale_full,
                 epsilon: defaults.epsilon,
             });
@@ -127,6 +155,7 @@ fn grid(name: &str) -> Vec<Setting> {
             k,
             estimator,
             combine,
+            between: None,
             scale,
             epsilon,
         })
@@ -232,7 +261,22 @@ fn initial(
             let picked = transfer::knn(lib, target, s.k).unwrap();
             match s.init {
                 Init::Partial => transfer::partial(lib, &picked, s.scale).unwrap(),
-                _ => transfer::full(lib, &picked, s.scale, s.combine).unwrap(),
+                _ => match s.between {
+                    None => transfer::full(lib, &picked, s.scale, s.combine).unwrap(),
+                    Some(lambda) => {
+                        let (mean, mix) =
+                            transfer::combine(lib, &picked, transfer::Combine::Mixture).unwrap();
+                        let (_, avg) =
+                            transfer::combine(lib, &picked, transfer::Combine::Average).unwrap();
+                        let mut cov = avg + (mix - avg) * lambda;
+                        reprise_core::linalg::symmetrise_with_floor(&mut cov, 0.0);
+                        let top = reprise_core::linalg::max_entry(&cov);
+                        TransferInit {
+                            mean,
+                            cov: cov * (s.scale / top),
+                        }
+                    }
+                },
             }
         }
     }
@@ -249,10 +293,10 @@ fn main() {
     for d in Dataset::ALL {
         for task in &VALIDATION {
             let target = validation_target(d, task);
-            let settings = if name == "combine" {
-                combine_grid(d)
-            } else {
-                grid(name)
+            let settings = match name {
+                "combine" => combine_grid(d),
+                "blend" => blend_grid(d),
+                _ => grid(name),
             };
             for setting in settings {
                 let lib_skills = dataset::library_ref_with(d, &setting.estimator).unwrap();
@@ -284,11 +328,13 @@ fn main() {
                         } => ("niw", prior_weight, prior_variance),
                     };
                     println!(
-                        "{d},{},{:?},{},{kind},{nu},{var},{:?},{},{},{seed},{:.5},{fin:.5},{curve:.5},{it95}",
+                        "{d},{},{:?},{},{kind},{nu},{var},{},{},{},{seed},{:.5},{fin:.5},{curve:.5},{it95}",
                         task.id,
                         setting.init,
                         setting.k,
-                        setting.combine,
+                        setting
+                            .between
+                            .map_or(format!("{:?}", setting.combine), |l| format!("Blend{l}")),
                         setting.scale,
                         setting.epsilon,
                         state.records[0].reward_of_mean,
