@@ -498,10 +498,9 @@ mod tests {
     //! code (cargo-mutants found `fit`, `fit_weights`' checks and ridge, `variance_at`, `obs_var` and
     //! `condition` unpinned; docs/testing.md).
     use super::*;
-    use nalgebra::{Matrix2, Vector2};
+    use nalgebra::{Matrix2, Matrix3, Vector2};
 
     type P2 = ProMp<f64, 2, 3, 6>;
-    type Matrix3x3 = SMatrix<f64, 3, 3>;
 
     fn basis() -> Basis<f64, 3> {
         Basis::with_default_width(1.0).unwrap()
@@ -572,20 +571,23 @@ mod tests {
     fn fit_weights_solve_the_ridge_normal_equations() {
         let b = basis();
         let d = demo(0.8);
+        // `Psi^T Psi` and `Psi^T y_j` (one column per joint), the same for every ridge.
+        let mut gram = Matrix3::<f64>::zeros();
+        let mut rhs = [[0.0; 3]; 2];
+        for (n, y) in d.iter().enumerate() {
+            let (psi, _) = b.eval(n as f64 / 6.0);
+            for a in 0..3 {
+                for c in 0..3 {
+                    gram[(a, c)] += psi[a] * psi[c];
+                }
+                for (j, r) in rhs.iter_mut().enumerate() {
+                    r[a] += psi[a] * y[j];
+                }
+            }
+        }
         for ridge in [0.0, 0.5, 3.0] {
             let w = fit_weights::<f64, 2, 3, 6>(&b, &d, ridge).unwrap();
-            for j in 0..2 {
-                let mut gram = Matrix3x3::zeros();
-                let mut rhs = [0.0; 3];
-                for (n, y) in d.iter().enumerate() {
-                    let (psi, _) = b.eval(n as f64 / 6.0);
-                    for a in 0..3 {
-                        for c in 0..3 {
-                            gram[(a, c)] += psi[a] * psi[c];
-                        }
-                        rhs[a] += psi[a] * y[j];
-                    }
-                }
+            for (j, rhs) in rhs.iter().enumerate() {
                 for a in 0..3 {
                     let lhs: f64 = (0..3)
                         .map(|c| (gram[(a, c)] + if a == c { ridge } else { 0.0 }) * w[j * 3 + c])
@@ -599,17 +601,18 @@ mod tests {
             }
         }
     }
-    /// `fit` is the sample mean of the per-demonstration weights and, for maximum likelihood with no
-    /// floor, their scatter around it over `M`.
+
+    /// `fit` is the sample mean of the per-demonstration weights and, for maximum likelihood, their
+    /// scatter around it over `M` plus the floor; with no floor, three demonstrations in six
+    /// dimensions give a singular scatter, which is refused.
     #[test]
     fn fit_is_the_mean_and_scatter_of_the_fitted_weights() {
         let b = basis();
         let demos = [demo(0.1), demo(0.9), demo(-0.6)];
         let refs: [&[SVector<f64, 2>]; 3] = [&demos[0], &demos[1], &demos[2]];
         let ml = CovarianceEstimator::MaximumLikelihood { floor: 0.0 };
-        let p = P2::fit(b, &refs, 1e-6, &ml, 1e-4).unwrap_err();
-        // Three demonstrations in six dimensions: the ML scatter is singular, refused by `new`.
-        assert_eq!(p, PrompError::NotPositiveDefinite);
+        let err = P2::fit(b, &refs, 1e-6, &ml, 1e-4).unwrap_err();
+        assert_eq!(err, PrompError::NotPositiveDefinite);
         let ml = CovarianceEstimator::MaximumLikelihood { floor: 1e-3 };
         let p = P2::fit(b, &refs, 1e-6, &ml, 1e-4).unwrap();
         let w: [SVector<f64, 6>; 3] =
@@ -628,24 +631,19 @@ mod tests {
         );
     }
 
-    /// `variance_at(z) = Phi_z^T Sigma_w Phi_z + sigma_y^2 I`, the sums written out.
+    /// `variance_at(z) = Phi_z^T Sigma_w Phi_z + sigma_y^2 I`, with `Phi_z` written out.
     #[test]
     fn variance_at_is_the_projected_covariance_plus_the_observation_variance() {
         let b = basis();
         let p = P2::new(b, mean6(), cov6(), 0.25).unwrap();
         assert_eq!(p.obs_var(), 0.25);
         for z in [0.0, 0.3, 0.77, 1.0] {
-            let (psi, _) = b.eval(z);
+            let phi = phi_of(&b, z);
+            let want = phi.transpose() * cov6() * phi + Matrix2::identity() * 0.25;
             let v = p.variance_at(z);
             for j in 0..2 {
                 for k in 0..2 {
-                    let mut want = if j == k { 0.25 } else { 0.0 };
-                    for a in 0..3 {
-                        for c in 0..3 {
-                            want += psi[a] * psi[c] * cov6()[(j * 3 + a, k * 3 + c)];
-                        }
-                    }
-                    assert!((v[(j, k)] - want).abs() < 1e-12, "z {z} ({j}, {k})");
+                    assert!((v[(j, k)] - want[(j, k)]).abs() < 1e-12, "z {z} ({j}, {k})");
                 }
             }
         }

@@ -80,7 +80,7 @@ proptest! {
         let y = SVector::<f64, 3>::from_fn(|_, _| rng.gaussian());
         let before = (p.mean_at(z).position - y).norm();
         // The prior's trajectory covariance at z without the observation noise, S = Phi^T Sigma Phi.
-        let s = p.variance_at(z) - SMatrix::<f64, 3, 3>::identity() * 1e-6;
+        let s = p.variance_at(z) - SMatrix::<f64, 3, 3>::identity() * p.obs_var();
         let s_min = s.symmetric_eigen().eigenvalues.min();
         p.condition(z, &y, &(SMatrix::identity() * var), 1e-9).unwrap();
         prop_assert!(is_spd(p.cov()));
