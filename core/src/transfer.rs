@@ -5,17 +5,20 @@
 //! indices of the `k` nearest skills, nearest first, ties broken by the lower library index.
 //!
 //! **Combining k skills.** The paper does not say how `k` skills become one `(mu_k, Sigma_k)`. The mean is
-//! always `mu_k = (1/k) sum_i mu_i`; for the covariance Reprise offers two rules ([`Combine`]):
+//! always `mu_k = (1/k) sum_i mu_i`; for the covariance Reprise offers three rules ([`Combine`]):
 //!
 //! ```text
 //! Combine::Mixture   Sigma_k = (1/k) sum_i (Sigma_i + (mu_i - mu_k)(mu_i - mu_k)^T)
 //! Combine::Average   Sigma_k = (1/k) sum_i Sigma_i
+//! Combine::Blend{p}  Sigma_k = (1/k) sum_i (Sigma_i + p/100 (mu_i - mu_k)(mu_i - mu_k)^T),  0 <= p <= 100
 //! ```
 //!
 //! The mixture is the moment-matched equal-weight mixture of the `k` Gaussians (the mean and covariance
 //! of a draw from a skill chosen uniformly at random): it keeps each skill's shape and adds the spread
 //! between skills, which is what makes `k = 9` "wider" knowledge. The average keeps only the skills'
-//! own shapes. Which one the experiments use is a measured choice (`docs/results.md`).
+//! own shapes. The blend keeps the skills' shapes and `p` percent of the spread between them: `p = 0`
+//! is the average and `p = 100` the mixture, bit for bit. With `k = 1` all three are the skill's own
+//! covariance. Which one the experiments use is a measured choice (`docs/results.md`).
 //!
 //! **Initial search distributions**, with the hand-tuned scale `s`:
 //!
@@ -51,7 +54,8 @@ pub enum TransferError {
         /// The offending index.
         index: usize,
     },
-    /// The query descriptor, `mu_r` or the scale holds a non-finite or non-positive value.
+    /// The query descriptor, `mu_r` or the scale holds a non-finite or non-positive value, or a
+    /// blend's share is above 100 %.
     BadInput,
     /// The combined covariance is not positive definite or its largest entry is not positive.
     NotPositiveDefinite,
@@ -71,7 +75,10 @@ impl core::fmt::Display for TransferError {
             }
             Self::EmptyLibrary => write!(f, "the skill library is empty"),
             Self::BadIndex { index } => write!(f, "skill index {index} is not in the library"),
-            Self::BadInput => write!(f, "non-finite query, scale or random parameters"),
+            Self::BadInput => write!(
+                f,
+                "non-finite query, scale or random parameters, or a blend above 100 %"
+            ),
             Self::NotPositiveDefinite => {
                 write!(f, "transferred covariance is not positive definite")
             }
@@ -229,13 +236,20 @@ pub enum Combine {
     Mixture,
     /// The average of the skills' covariances.
     Average,
+    /// The average of the skills' covariances plus `percent` / 100 of the spread of their means
+    /// (`0` is [`Combine::Average`], `100` is [`Combine::Mixture`]); above 100 is refused.
+    Blend {
+        /// The share of the between-skill spread, in percent.
+        percent: u8,
+    },
 }
 
 /// `(mu_k, Sigma_k)` of the selected skills, combined by `rule` (see the module docs).
 ///
 /// # Errors
 /// [`TransferError::BadK`] for an empty selection, [`TransferError::BadIndex`] for an index outside the
-/// library, [`TransferError::Overflow`] when the mean or covariance is not finite.
+/// library, [`TransferError::BadInput`] for a blend above 100 %, [`TransferError::Overflow`] when
+/// the mean or covariance is not finite.
 pub fn combine<
     T: Real,
     const J: usize,
@@ -254,6 +268,13 @@ pub fn combine<
             library: library.len(),
         });
     }
+    // The share of the spread of the means: exactly 1 for the mixture, 0 for the average.
+    let share = match rule {
+        Combine::Mixture => T::one(),
+        Combine::Average => T::zero(),
+        Combine::Blend { percent } if percent <= 100 => T::of(f64::from(percent) / 100.0),
+        Combine::Blend { .. } => return Err(TransferError::BadInput),
+    };
     let skills = library.skills();
     let k = T::of(selected.len() as f64);
     let mut mean = SVector::<T, D>::zeros();
@@ -265,12 +286,11 @@ pub fn combine<
     let mut cov = SMatrix::<T, D, D>::zeros();
     for &i in selected {
         let s = &skills[i];
-        match rule {
-            Combine::Mixture => {
-                let d = s.promp.mean() - mean;
-                cov += s.promp.cov() + d * d.transpose();
-            }
-            Combine::Average => cov += s.promp.cov(),
+        if share == T::zero() {
+            cov += s.promp.cov();
+        } else {
+            let d = s.promp.mean() - mean;
+            cov += s.promp.cov() + d * d.transpose() * share;
         }
     }
     cov /= k;
@@ -460,6 +480,29 @@ mod tests {
         let (m1, c1) = combine(&lib(), &[1], Combine::Mixture).unwrap();
         assert_eq!(m1, Vector2::new(2.0, 0.0));
         assert_eq!(c1, Matrix2::new(3.0, 0.0, 0.0, 1.0));
+    }
+
+    /// The blend by hand on the same two skills: the average [[2, .25], [.25, 1]] plus `p` / 100 of
+    /// the spread [[1, -1], [-1, 1]]; 0 % is the average and 100 % the mixture bit for bit; above
+    /// 100 % is refused.
+    #[test]
+    fn blend_is_the_average_plus_a_share_of_the_spread() {
+        let (m, c) = combine(&lib(), &[0, 1], Combine::Blend { percent: 25 }).unwrap();
+        assert_eq!(m, Vector2::new(1.0, 1.0));
+        assert_eq!(c, Matrix2::new(2.25, 0.0, 0.0, 1.25));
+        for (p, rule) in [(0, Combine::Average), (100, Combine::Mixture)] {
+            let (mb, cb) = combine(&lib(), &[0, 1], Combine::Blend { percent: p }).unwrap();
+            let (mr, cr) = combine(&lib(), &[0, 1], rule).unwrap();
+            assert_eq!((mb, cb), (mr, cr), "{p} %");
+        }
+        assert_eq!(
+            combine(&lib(), &[0, 1], Combine::Blend { percent: 101 }),
+            Err(TransferError::BadInput)
+        );
+        assert_eq!(
+            full(&lib(), &[0, 1], 0.1, Combine::Blend { percent: 255 }),
+            Err(TransferError::BadInput)
+        );
     }
 
     #[test]

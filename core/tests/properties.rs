@@ -124,12 +124,19 @@ proptest! {
         prop_assert!(is_spd(&step.cov));
     }
 
-    /// Full transfer against the paper's formula written out: `Sigma_k` of the moment-matched
-    /// mixture computed here from the selected skills, and the result `s / max(Sigma_k) Sigma_k`:
-    /// its largest entry is `s` and it is proportional to `Sigma_k`, wherever the largest entry
-    /// sits (random covariances put it anywhere on the diagonal).
+    /// Full transfer against the paper's formula written out: `Sigma_k` computed here from the
+    /// selected skills (the moment-matched mixture, the average, or the average plus a share `p` of
+    /// the spread of the means), and the result `s / max(Sigma_k) Sigma_k`: its largest entry is
+    /// `s` and it is proportional to `Sigma_k`, wherever the largest entry sits (random covariances
+    /// put it anywhere on the diagonal).
     #[test]
-    fn full_transfer_is_sigma_k_scaled_to_s(seed in any::<u64>(), n in 1usize..=6, k_raw in 1usize..=6, s in 1e-3f64..10.0) {
+    fn full_transfer_is_sigma_k_scaled_to_s(seed in any::<u64>(), n in 1usize..=6, k_raw in 1usize..=6, s in 1e-3f64..10.0, pick in 0u8..=102) {
+        // 0..=100: a blend of that many percent; 101: the mixture; 102: the average.
+        let (rule, share) = match pick {
+            101 => (transfer::Combine::Mixture, 1.0),
+            102 => (transfer::Combine::Average, 0.0),
+            p => (transfer::Combine::Blend { percent: p }, f64::from(p) / 100.0),
+        };
         let mut rng = Rng::from_seed(seed);
         let b = Basis::<f64, 2>::with_default_width(1.0).unwrap();
         let mut lib = Library::<f64, 2, 2, 4, 1, 6>::new();
@@ -146,10 +153,10 @@ proptest! {
         let mu_k = selected.iter().fold(SVector::<f64, 4>::zeros(), |m, &i| m + skills[i].0) / k;
         let sigma_k = selected.iter().fold(SMatrix::<f64, 4, 4>::zeros(), |c, &i| {
             let d = skills[i].0 - mu_k;
-            c + skills[i].1 + d * d.transpose()
+            c + skills[i].1 + d * d.transpose() * share
         }) / k;
         let largest = sigma_k.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let got = transfer::full(&lib, &selected, s, transfer::Combine::Mixture).unwrap();
+        let got = transfer::full(&lib, &selected, s, rule).unwrap();
         let top = got.cov.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         prop_assert!((top / s - 1.0).abs() < 1e-12, "largest entry {top}, s {s}");
         let want = sigma_k * (s / largest);

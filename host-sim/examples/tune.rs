@@ -63,6 +63,41 @@ const VALIDATION: [Task; 4] = [
     },
 ];
 
+/// More validation tasks (ids 15-18), added for the `lambda` grid after the grids above had run:
+/// again headings, lengths and shapes that none of the ten tasks has.
+const VALIDATION_MORE: [Task; 4] = [
+    Task {
+        id: 15,
+        name: "straight up-left, steep",
+        heading_deg: 110.0,
+        length: 0.22,
+        shape: Shape::Straight,
+    },
+    Task {
+        id: 16,
+        name: "S-curve up-right",
+        heading_deg: 45.0,
+        length: 0.26,
+        shape: Shape::S {
+            amplitude_deg: -20.0,
+        },
+    },
+    Task {
+        id: 17,
+        name: "arc up-left, turning right",
+        heading_deg: 120.0,
+        length: 0.28,
+        shape: Shape::Arc { turn_deg: -60.0 },
+    },
+    Task {
+        id: 18,
+        name: "straight left, shallow",
+        heading_deg: 160.0,
+        length: 0.24,
+        shape: Shape::Straight,
+    },
+];
+
 #[derive(Debug, Clone, Copy)]
 enum Init {
     Baseline,
@@ -133,6 +168,44 @@ fn blend_grid(d: Dataset) -> Vec<Setting> {
     let mut out = Vec::new();
     for k in [2, 9] {
         for lambda in [0.1, 0.3] {
+            out.push(Setting {
+                init: Init::Full,
+                k,
+                estimator: dataset::LIBRARY_ESTIMATOR,
+                combine: transfer::Combine::Mixture,
+                between: Some(lambda),
+                scale: defaults.scale_full,
+                epsilon: defaults.epsilon,
+            });
+        }
+    }
+    out
+}
+
+/// The `lambda` grid: partial transfer and full transfer with the share `lambda` of the between-skill
+/// scatter in {0 (average), 0.1, 0.3, 1 (mixture)} on B, {0.1, 1} on A, k = 2 and 9, shipped
+/// settings, on all eight validation tasks: the check, on new tasks and seeds, of the `blend`
+/// grid's per-dataset pattern (A the mixture, B `lambda` = 0.1).
+fn lambda_grid(d: Dataset) -> Vec<Setting> {
+    let defaults = Defaults::for_dataset(d);
+    let shares: &[f64] = match d {
+        Dataset::A => &[0.1, 1.0],
+        Dataset::B => &[0.0, 0.1, 0.3, 1.0],
+    };
+    let mut out = Vec::new();
+    for k in [2, 9] {
+        if d == Dataset::B {
+            out.push(Setting {
+                init: Init::Partial,
+                k,
+                estimator: dataset::LIBRARY_ESTIMATOR,
+                combine: transfer::Combine::Mixture,
+                between: None,
+                scale: defaults.scale_partial,
+                epsilon: defaults.epsilon,
+            });
+        }
+        for &lambda in shares {
             out.push(Setting {
                 init: Init::Full,
                 k,
@@ -287,15 +360,28 @@ fn main() {
     let name = args.first().map_or("coarse", String::as_str);
     let iterations: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(60);
     let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    // The first seed (default 1): `seeds` runs from `first` on.
+    let first: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+    // The `lambda` grid: only the datasets named by REPRISE_TUNE_DATASETS (default both).
+    let only = std::env::var("REPRISE_TUNE_DATASETS").unwrap_or_else(|_| "AB".into());
     println!(
         "dataset,task,init,k,estimator,nu,prior_var,combine,scale,epsilon,seed,start,final,mean_curve,it95"
     );
+    let tasks: Vec<&Task> = if name == "lambda" {
+        VALIDATION.iter().chain(VALIDATION_MORE.iter()).collect()
+    } else {
+        VALIDATION.iter().collect()
+    };
     for d in Dataset::ALL {
-        for task in &VALIDATION {
+        if !only.contains(&d.to_string()) {
+            continue;
+        }
+        for &task in &tasks {
             let target = validation_target(d, task);
             let settings = match name {
                 "combine" => combine_grid(d),
                 "blend" => blend_grid(d),
+                "lambda" => lambda_grid(d),
                 _ => grid(name),
             };
             for setting in settings {
@@ -304,7 +390,7 @@ fn main() {
                 for sk in lib_skills {
                     lib.push(sk.clone()).unwrap();
                 }
-                for seed in 1..=seeds {
+                for seed in first..first + seeds {
                     let init = initial(&lib, &target, &setting, seed);
                     let objective = SimObjective::new(d, target);
                     let config = Config {

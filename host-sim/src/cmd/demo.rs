@@ -54,7 +54,7 @@ pub fn run(args: Args) -> Result<()> {
         scale: d.scale(init),
         seed: 1,
         estimator: experiment::library_estimator(),
-        combine: experiment::CombineRule::default(),
+        combine: d.combine_for(init, 2),
     });
     for s in &setups {
         s.validate()?;

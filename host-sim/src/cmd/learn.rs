@@ -74,9 +74,10 @@ pub struct Args {
     /// Seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// How full transfer combines the k selected covariances.
-    #[arg(long, value_enum, default_value_t = CombineRule::Mixture)]
-    pub combine: CombineRule,
+    /// How full transfer combines the k selected covariances: mixture, average or blendP (the
+    /// average plus P % of the spread of the means); default: per dataset.
+    #[arg(long)]
+    pub combine: Option<CombineRule>,
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -186,7 +187,9 @@ impl Args {
             scale: self.scale.unwrap_or(d.scale(self.init)),
             seed: self.seed,
             estimator: experiment::library_estimator(),
-            combine: self.combine,
+            combine: self
+                .combine
+                .unwrap_or_else(|| d.combine_for(self.init, self.k)),
         };
         setup.validate()?;
         Ok(setup)

@@ -189,7 +189,7 @@ impl Args {
             scale: self.scale.unwrap_or(d.scale(init)),
             seed: self.seed,
             estimator: experiment::library_estimator(),
-            combine: experiment::CombineRule::Mixture,
+            combine: d.combine_for(init, self.k),
         };
         setup.validate()?;
         let skills = setup.skills()?;

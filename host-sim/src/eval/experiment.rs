@@ -75,6 +75,8 @@ pub struct Defaults {
     pub scale_full: f64,
     /// KL bound `epsilon`.
     pub epsilon: f64,
+    /// How full transfer combines `k >= 2` covariances.
+    pub combine: CombineRule,
 }
 
 impl Defaults {
@@ -86,13 +88,26 @@ impl Defaults {
                 scale_baseline: 0.05,
                 scale_full: 0.5,
                 epsilon: 0.5,
+                combine: CombineRule::Mixture,
             },
             Dataset::B => Self {
                 scale_partial: 0.05,
                 scale_baseline: 0.05,
                 scale_full: 0.5,
                 epsilon: 0.5,
+                combine: CombineRule::Blend(10),
             },
+        }
+    }
+
+    /// The default combination rule of a run: the dataset's rule for full transfer from `k >= 2`
+    /// skills, and the mixture elsewhere, where every rule gives the same bits (partial transfer
+    /// and the baseline use no covariance; one skill's covariance is its own under every rule).
+    pub fn combine_for(&self, init: Init, k: usize) -> CombineRule {
+        if init == Init::Full && k >= 2 {
+            self.combine
+        } else {
+            CombineRule::Mixture
         }
     }
 
@@ -219,10 +234,10 @@ pub struct Setup {
     pub combine: CombineRule,
 }
 
-/// How full transfer combines the selected skills' covariances ([`transfer::Combine`]).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, clap::ValueEnum,
-)]
+/// How full transfer combines the selected skills' covariances ([`transfer::Combine`]); on the
+/// command line and in cell ids `mixture`, `average` or `blendP` (the average plus `P` percent of
+/// the spread of the means, `P` in 0-100).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CombineRule {
     /// The moment-matched mixture: the covariances plus the spread of the means.
@@ -230,6 +245,8 @@ pub enum CombineRule {
     Mixture,
     /// The average of the covariances.
     Average,
+    /// The average of the covariances plus this many percent (0-100) of the spread of the means.
+    Blend(u8),
 }
 
 impl From<CombineRule> for transfer::Combine {
@@ -237,16 +254,41 @@ impl From<CombineRule> for transfer::Combine {
         match c {
             CombineRule::Mixture => Self::Mixture,
             CombineRule::Average => Self::Average,
+            CombineRule::Blend(percent) => Self::Blend { percent },
         }
     }
 }
 
 impl std::fmt::Display for CombineRule {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Self::Mixture => "mixture",
-            Self::Average => "average",
-        })
+        match self {
+            Self::Mixture => f.write_str("mixture"),
+            Self::Average => f.write_str("average"),
+            Self::Blend(p) => write!(f, "blend{p}"),
+        }
+    }
+}
+
+impl std::str::FromStr for CombineRule {
+    type Err = anyhow::Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "mixture" => Ok(Self::Mixture),
+            "average" => Ok(Self::Average),
+            _ => {
+                let p = s
+                    .strip_prefix("blend")
+                    .and_then(|p| p.parse::<u8>().ok())
+                    .filter(|&p| p <= 100);
+                p.map(Self::Blend).with_context(|| {
+                    format!(
+                        "combination rule {s:?}: expected mixture, average or blendP with P a \
+                         percentage 0-100 (blend10: the average plus 10 % of the spread of the means)"
+                    )
+                })
+            }
+        }
     }
 }
 
@@ -705,4 +747,47 @@ pub fn sources(setup: &Setup, selected: &[usize]) -> Result<Vec<Source>> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every rule prints as it parses; a blend above 100 %, without its number or in another
+    /// spelling is refused with the expected forms named.
+    #[test]
+    fn combination_rules_parse_what_they_print() {
+        let mut rules = vec![CombineRule::Mixture, CombineRule::Average];
+        rules.extend((0..=100).map(CombineRule::Blend));
+        for r in rules {
+            assert_eq!(r.to_string().parse::<CombineRule>().unwrap(), r);
+        }
+        assert_eq!(
+            "blend10".parse::<CombineRule>().unwrap(),
+            CombineRule::Blend(10)
+        );
+        for bad in [
+            "blend101", "blend256", "blend", "blend-1", "Mixture", "blend 10", "",
+        ] {
+            let e = bad.parse::<CombineRule>().unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("{bad:?}")) && e.contains("0-100"),
+                "{bad}: {e}"
+            );
+        }
+    }
+
+    /// The dataset's rule applies only where rules differ: full transfer from two or more skills.
+    #[test]
+    fn the_dataset_rule_applies_to_full_transfer_from_several_skills() {
+        let b = Defaults::for_dataset(Dataset::B);
+        assert_ne!(b.combine, CombineRule::Mixture);
+        assert_eq!(b.combine_for(Init::Full, 2), b.combine);
+        assert_eq!(b.combine_for(Init::Full, 9), b.combine);
+        assert_eq!(b.combine_for(Init::Full, 1), CombineRule::Mixture);
+        assert_eq!(b.combine_for(Init::Partial, 2), CombineRule::Mixture);
+        assert_eq!(b.combine_for(Init::Baseline, 9), CombineRule::Mixture);
+        let a = Defaults::for_dataset(Dataset::A);
+        assert_eq!(a.combine_for(Init::Full, 2), a.combine);
+    }
 }

@@ -29,7 +29,7 @@
 //! Built on [`experiment::run_into`] (hence on `learn::episodic::run`): the loop does not depend
 //! on how a run is driven.
 
-use crate::eval::experiment::{self, CombineRule, Defaults, Init, LibraryFile, RunResult, Setup};
+use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup};
 use crate::eval::level;
 use crate::io::library;
 use crate::plot::{self, PALETTE, Series};
@@ -307,7 +307,7 @@ fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup
         scale: d.scale(init),
         seed: 1,
         estimator: experiment::library_estimator(),
-        combine: CombineRule::default(),
+        combine: d.combine_for(init, plan.k),
     }
 }
 

@@ -451,13 +451,19 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 Preset::Ablation => (&[Init::Full], ablation_variants().to_vec()),
                 _ => (
                     &[Init::Partial, Init::Full],
-                    vec![(experiment::library_estimator(), CombineRule::default())],
+                    vec![(experiment::library_estimator(), d.combine)],
                 ),
             };
             for repeat in 0..plan.repeats {
                 for (set, labels) in &sets {
                     for &init in inits {
-                        for &(estimator, combine) in &variants {
+                        for &(estimator, rule) in &variants {
+                            // the dataset's rule where the run has one (full, k >= 2); the
+                            // ablation names its own
+                            let combine = match plan.preset {
+                                Preset::Ablation => rule,
+                                _ => d.combine_for(init, set.len()),
+                            };
                             let id = format!(
                                 "{dataset}-t{target:02}-{init}-s{}{}-r{repeat}",
                                 join(set),
