@@ -9,15 +9,17 @@
 //! per run on stdout:
 //!
 //! ```text
-//! cargo run --release -p reprise-sim --example tune -- [grid] [iterations] [seeds]  > tune.csv
+//! cargo run --release -p reprise-sim --example tune -- [grid] [iterations] [seeds] [first seed]  > tune.csv
 //! ```
 //!
 //! `grid` is `coarse` (default: k = 2 only), `fine` (k = 1, 2, 9), `combine` (the combination
 //! rule at the shipped settings, k = 2 and 9, for runs of 200 iterations) or `blend` (full transfer
 //! with `Sigma_k = Average + lambda (Mixture - Average)`, the within-skill covariance plus a share
 //! `lambda` of the between-skill scatter, for `lambda` = 0.1 and 0.3, at the shipped settings; an
-//! experiment of this example only: `lambda` = 0 is the average and 1 the mixture); the chosen values
-//! and the tables are in `docs/results.md`.
+//! experiment of this example only: `lambda` = 0 is the average and 1 the mixture) or `lambda`
+//! (the check of the per-dataset rule on eight validation tasks, ids 11-18, and new seeds:
+//! partial transfer and `lambda` in {0, 0.1, 0.3, 1} on B, {0.1, 1} on A; `REPRISE_TUNE_DATASETS=B`
+//! runs one dataset). The chosen values and the tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
 
 use nalgebra::SVector;

@@ -7,8 +7,12 @@
 //! k = 2, seed 1, `epsilon = 0.5`) on four *validation* tasks per dataset (ids 11-14, built like the
 //! ten tasks but none of them), never on the reported targets: per dataset and initialisation the
 //! `s` of `{0.005, 0.01, 0.02, 0.05}` (partial, baseline) and `{0.05, 0.2, 0.5}` (full) with the best
-//! mean final reward. Full transfer's library estimator and combination rule were chosen in the same
-//! grid ([`dataset::LIBRARY_ESTIMATOR`]). The grid and its results are in `docs/results.md`.
+//! mean final reward. Full transfer's library estimator was chosen in the same grid
+//! ([`dataset::LIBRARY_ESTIMATOR`]); its combination rule for `k >= 2` ([`Defaults::combine`]) on
+//! the same tasks at 200 iterations (`combine` and `blend` grids, seed 1: the best mean over k = 2
+//! and 9 per dataset, the mixture on A and the average plus 10 % of the spread of the means on B),
+//! then checked on four more validation tasks and two new seeds (`lambda` grid). The grids and
+//! their results are in `docs/results.md`.
 //!
 //! **Baseline.** `mu_r`, the paper's "randomly drawn parameters", is drawn as
 //! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
