@@ -70,6 +70,11 @@ fn item_11_negative_numbers_reach_validation() {
         &learn(s(&out), &["--scale", "-0.5"]),
         "--scale must be finite and positive, got -0.5",
     );
+    // a combination rule outside mixture | average | blend0-blend100, named with the forms taken
+    fails_with(
+        &learn(s(&out), &["--combine", "blend101"]),
+        "combination rule \"blend101\": expected mixture, average or blendP with P a percentage 0-100",
+    );
     assert!(!out.exists());
 }
 
