@@ -618,6 +618,129 @@ mod tests {
         );
     }
 
+    /// Each range check bites exactly at its documented bound: a minimum above the maximum is
+    /// refused and a minimum equal to it (a joint held at one position) is not; a weight of
+    /// magnitude 1e6 is accepted, the next `f32` above it and 2e6 are refused.
+    #[test]
+    fn parameters_are_refused_exactly_at_their_bounds() {
+        let e = example();
+        let with = |limits: [[f32; 2]; 3], weights: [[f32; 6]; 3]| {
+            SkillBlob::<3, 6>::new(
+                e.width(),
+                e.tick_us(),
+                1250,
+                limits,
+                [3.0, 3.5, 4.0],
+                weights,
+            )
+        };
+        let limits = [[-2.5, 2.5], [-2.0, 2.0], [-1.5, 1.5]];
+        let weights = [[0.1; 6]; 3];
+        assert!(with(limits, weights).is_ok());
+        let mut held = limits;
+        held[1] = [0.3, 0.3];
+        assert!(with(held, weights).is_ok());
+        let mut inverted = limits;
+        inverted[2] = [0.5, -0.5];
+        assert_eq!(
+            with(inverted, weights),
+            Err(BlobError::InvalidParameter(Parameter::PositionLimits))
+        );
+        for (w, ok) in [
+            (1e6f32, true),
+            (-1e6, true),
+            (f32::from_bits(1e6f32.to_bits() + 1), false),
+            (2e6, false),
+            (-2e6, false),
+        ] {
+            let mut ws = weights;
+            ws[2][5] = w;
+            let got = with(limits, ws);
+            if ok {
+                assert!(got.is_ok(), "{w}: {got:?}");
+            } else {
+                assert_eq!(
+                    got,
+                    Err(BlobError::InvalidParameter(Parameter::Weight)),
+                    "{w}"
+                );
+            }
+        }
+    }
+
+    /// Exactly the 8 header bytes are enough to check the header: a bad magic there is reported
+    /// as such, and a good header is then short of the full length.
+    #[test]
+    fn an_eight_byte_header_is_checked_before_the_length() {
+        let good = bytes();
+        let mut b = [0u8; 8];
+        b.copy_from_slice(&good[..8]);
+        b[0] = b'X';
+        assert!(matches!(
+            decode::<3, 6>(&b),
+            Err(BlobError::BadMagic { .. })
+        ));
+        assert_eq!(
+            decode::<3, 6>(&good[..8]),
+            Err(BlobError::Truncated {
+                len: 8,
+                expected: 128
+            })
+        );
+    }
+
+    /// Every error says what is wrong, with the numbers that say where.
+    #[test]
+    fn errors_name_their_cause() {
+        let cases: [(BlobError, &str); 9] = [
+            (BlobError::BadMagic { found: *b"XPRS" }, "bad magic"),
+            (BlobError::UnknownVersion { found: 7 }, "version 7"),
+            (
+                BlobError::ShapeMismatch {
+                    joints: 2,
+                    basis: 5,
+                    expected_joints: 3,
+                    expected_basis: 6,
+                },
+                "2 joints x 5 basis functions",
+            ),
+            (
+                BlobError::BadCrc {
+                    stored: 1,
+                    computed: 2,
+                },
+                "bad CRC",
+            ),
+            (BlobError::NonFinite { offset: 52 }, "byte 52"),
+            (
+                BlobError::Truncated {
+                    len: 100,
+                    expected: 128,
+                },
+                "100 bytes, expected 128",
+            ),
+            (
+                BlobError::Oversized {
+                    len: 129,
+                    expected: 128,
+                },
+                "129 bytes, expected 128",
+            ),
+            (
+                BlobError::InvalidParameter(Parameter::Weight),
+                "out of range: Weight",
+            ),
+            (
+                BlobError::BufferTooSmall { needed: 128 },
+                "128 bytes needed",
+            ),
+        ];
+        for (e, want) in cases {
+            let text = std::string::ToString::to_string(&e);
+            assert!(text.contains(want), "{e:?}: {text:?}");
+        }
+    }
+
     #[test]
     fn error_codes_are_distinct() {
         let errors = [
