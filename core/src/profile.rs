@@ -364,6 +364,78 @@ mod tests {
         assert!(!bad.is_valid());
     }
 
+    /// Each condition of `is_valid` refuses alone, at its bound: a zero speed, tick or tick count
+    /// and a negative tolerance are invalid; a zero tolerance is valid.
+    #[test]
+    fn each_profile_condition_refuses_alone() {
+        let p = PLANAR_PUSHER_F32;
+        let invalid: [fn(&mut RobotProfile<f32, 3>); 6] = [
+            |q| q.max_speed[1] = 0.0,
+            |q| q.max_acceleration[2] = 0.0,
+            |q| q.range_tolerance = -0.01,
+            |q| q.range_tolerance = f32::NAN,
+            |q| q.tick_us = 0,
+            |q| q.max_ticks = 0,
+        ];
+        for (i, edit) in invalid.iter().enumerate() {
+            let mut q = p;
+            edit(&mut q);
+            assert!(!q.is_valid(), "edit {i} should make the profile invalid");
+        }
+        let mut q = p;
+        q.range_tolerance = 0.0;
+        assert!(q.is_valid());
+    }
+
+    /// A blob for the pusher with `ticks` ticks and the given position and velocity limits.
+    fn blob(ticks: u16, limits: [[f32; 2]; 3], speeds: [f32; 3]) -> SkillBlob<3, 6> {
+        SkillBlob::new(0.2, 4000, ticks, limits, speeds, [[0.0; 6]; 3]).unwrap()
+    }
+
+    /// The header checks bite exactly at the profile's values: the longest movement and the
+    /// profile's own limits are accepted; one tick more, a minimum below or a maximum above the
+    /// profile's (each alone) and a faster limit are refused, naming the joint.
+    #[test]
+    fn header_checks_bite_at_the_profiles_values() {
+        let p = PLANAR_PUSHER_F32;
+        let limits = p.position_limits;
+        let speeds = p.max_speed;
+        assert_eq!(p.check_header(&blob(p.max_ticks, limits, speeds)), Ok(()));
+        assert!(matches!(
+            p.check_header(&blob(p.max_ticks + 1, limits, speeds)),
+            Err(ProfileError::TickCount { .. })
+        ));
+        let mut low = limits;
+        low[1][0] -= 0.01;
+        assert!(matches!(
+            p.check_header(&blob(1250, low, speeds)),
+            Err(ProfileError::PositionLimits { joint: 1, .. })
+        ));
+        let mut high = limits;
+        high[2][1] += 0.01;
+        assert!(matches!(
+            p.check_header(&blob(1250, high, speeds)),
+            Err(ProfileError::PositionLimits { joint: 2, .. })
+        ));
+        let mut inner = limits;
+        inner[0] = [limits[0][0] + 0.5, limits[0][1] - 0.5];
+        assert_eq!(p.check_header(&blob(1250, inner, speeds)), Ok(()));
+        let mut fast = speeds;
+        fast[0] += 0.01;
+        assert!(matches!(
+            p.check_header(&blob(1250, limits, fast)),
+            Err(ProfileError::VelocityLimit { joint: 0, .. })
+        ));
+    }
+
+    /// Limits below 1e6 in magnitude print plainly, from 1e6 on in exponent form.
+    #[test]
+    fn limits_print_plainly_below_a_million() {
+        assert_eq!(std::format!("{}", Num(999_999.0)), "999999");
+        assert_eq!(std::format!("{}", Num(1e6)), "1e6");
+        assert_eq!(std::format!("{}", Num(-2.7)), "-2.7");
+    }
+
     #[test]
     fn messages_name_the_joint_the_time_and_the_value() {
         let e = ProfileError::OutOfRange {
