@@ -1043,6 +1043,68 @@ mod tests {
         assert_eq!(a.brake(-1.0), 0.0);
     }
 
+    /// The digest sink folds each setpoint's positions then velocities, as little-endian `f32`
+    /// bits, and counts the setpoints: the same as writing those bytes by hand.
+    #[test]
+    fn the_digest_sink_folds_and_counts_every_setpoint() {
+        let sps = [
+            Setpoint {
+                position: [0.5f32, -1.25, 2.0],
+                velocity: [0.1f32, 0.0, -0.3],
+            },
+            Setpoint {
+                position: [0.0f32, 1.0, -2.5],
+                velocity: [3.0f32, -3.0, 1e-3],
+            },
+        ];
+        let mut sink = Fnv1a64::new();
+        let mut by_hand = Fnv1a64::new();
+        for (n, sp) in sps.iter().enumerate() {
+            SetpointSink::<3>::setpoint(&mut sink, sp);
+            for x in sp.position.iter().chain(&sp.velocity) {
+                by_hand.write(&x.to_bits().to_le_bytes());
+            }
+            assert_eq!(sink.count(), n as u32 + 1);
+            assert_eq!(sink.digest(), by_hand.digest());
+        }
+        assert_ne!(sink.digest(), Fnv1a64::new().digest());
+        assert_eq!(Fnv1a64::new().count(), 0);
+    }
+
+    /// `ceil((2 + 2J) / 4)` lane groups: enough for `2 + 2J` lanes and not one more.
+    #[test]
+    fn lane_groups_are_the_ceiling_of_two_plus_two_j_over_four() {
+        for (j, want) in [(1, 1), (2, 2), (3, 2), (4, 3), (5, 3), (7, 4), (255, 128)] {
+            assert_eq!(groups(j), want, "J = {j}");
+            assert!(4 * groups(j) >= 2 + 2 * j && 4 * (groups(j) - 1) < 2 + 2 * j);
+        }
+    }
+
+    /// Where the cheap sufficient test fails, `can_stop` decides by the exact bound: one step `s`
+    /// below `A` with exactly `s` of room left stops in that one step (`g(s) = s`), though
+    /// `s (s + 2A) <= 2A r` does not hold; a step 1 % longer cannot. Both directions.
+    #[test]
+    fn can_stop_falls_back_to_the_exact_bound() {
+        let a = Axis::new(-2.0, 2.0, 3.0, 3.0, 0.004);
+        let (up, down) = (
+            a.hi_room - 0.5 * a.brake_accel,
+            a.lo_room + 0.5 * a.brake_accel,
+        );
+        // the room as `f32` leaves it (about half of A, not exactly)
+        let (r_up, r_down) = (a.hi_room - up, down - a.lo_room);
+        for r in [r_up, r_down] {
+            assert!(r > 0.0 && r < a.brake_accel);
+            assert!(
+                r * (r + a.two_brake) > a.two_brake * r,
+                "the cheap test must fail here"
+            );
+        }
+        assert!(a.can_stop(up, r_up));
+        assert!(a.can_stop(down, -r_down));
+        assert!(!a.can_stop(up, 1.01 * r_up));
+        assert!(!a.can_stop(down, -1.01 * r_down));
+    }
+
     #[test]
     fn fnv1a_golden() {
         // FNV-1a 64 of "a" (reference value of the algorithm's authors).
