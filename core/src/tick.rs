@@ -1105,6 +1105,49 @@ mod tests {
         assert!(!a.can_stop(down, -1.01 * r_down));
     }
 
+    /// Speeds beyond the limit are clamped to it with their sign.
+    #[test]
+    fn speeds_are_clamped_with_their_sign() {
+        let a = Axis::new(-2.0, 2.0, 3.0, 3.0, 0.004);
+        assert_eq!(a.clamp_speed(10.0), 3.0);
+        assert_eq!(a.clamp_speed(-10.0), -3.0);
+        assert_eq!(a.clamp_speed(-1.5), -1.5);
+    }
+
+    /// A target beyond a limit, from rest half a braking step inside the room: the joint moves
+    /// towards it by exactly the room it can still stop in (`g^-1(r) = r` for `r < A`), ending at
+    /// the edge of the room, never away from it and never past it. Both directions.
+    #[test]
+    fn a_target_beyond_a_limit_is_approached_as_far_as_braking_allows() {
+        let a = Axis::new(-2.0, 2.0, 3.0, 3.0, 0.004);
+        let mut up = AxisState {
+            p: a.hi_room - 0.5 * a.brake_accel,
+            d: 0.0,
+        };
+        let start = up.p;
+        let (p, v) = a.limit(&mut up, 3.0, 5.0);
+        assert!(p > start && p <= a.hi_room, "{start} -> {p}");
+        assert!(
+            (p - a.hi_room).abs() <= 2.0 * f32::EPSILON * 2.0,
+            "{p} vs {}",
+            a.hi_room
+        );
+        assert!(v > 0.0 && v <= 3.0);
+        let mut down = AxisState {
+            p: a.lo_room + 0.5 * a.brake_accel,
+            d: 0.0,
+        };
+        let start = down.p;
+        let (p, v) = a.limit(&mut down, -3.0, -5.0);
+        assert!(p < start && p >= a.lo_room, "{start} -> {p}");
+        assert!(
+            (p - a.lo_room).abs() <= 2.0 * f32::EPSILON * 2.0,
+            "{p} vs {}",
+            a.lo_room
+        );
+        assert!(v < 0.0 && v >= -3.0);
+    }
+
     #[test]
     fn fnv1a_golden() {
         // FNV-1a 64 of "a" (reference value of the algorithm's authors).
