@@ -985,6 +985,15 @@ mod tests {
             refused(with(4000, 1250, lim, [3.0; 3], [[2.04; 6]; 3])),
             None
         );
+        // and the same below the range: the tolerance widens it on both sides
+        assert_eq!(
+            refused(with(4000, 1250, lim, [3.0; 3], [[-2.1; 6]; 3])),
+            Some(15)
+        );
+        assert_eq!(
+            refused(with(4000, 1250, lim, [3.0; 3], [[-2.04; 6]; 3])),
+            None
+        );
         // The typical skill in 0.5 s instead of 5 s: 5.8 rad/s.
         assert_eq!(refused(with(4000, 125, lim, [3.0; 3], TYPICAL)), Some(16));
         // Joint 0 starts at its limit of 2 rad and rises to 2.2 rad in the middle of the movement.
@@ -1146,6 +1155,31 @@ mod tests {
             a.lo_room
         );
         assert!(v < 0.0 && v >= -3.0);
+    }
+
+    /// `ticks`, `next_tick` and `finished` follow a replay tick by tick: `N` ticks, the next one
+    /// counting up from 0, finished exactly after the last.
+    #[test]
+    fn the_replay_counts_its_ticks() {
+        let blob = SkillBlob::<3, 6>::new(
+            0.2,
+            4000,
+            3,
+            PLANAR_PUSHER_F32.position_limits,
+            [3.0; 3],
+            [[0.1; 6]; 3],
+        )
+        .unwrap();
+        let mut r = Replay::new(&blob, &PLANAR_PUSHER_F32);
+        assert_eq!(r.ticks(), 3);
+        for n in 0..3u16 {
+            assert_eq!(r.next_tick(), n);
+            assert!(!r.finished(), "finished before tick {n}");
+            assert!(r.tick().is_some());
+        }
+        assert_eq!(r.next_tick(), 3);
+        assert!(r.finished());
+        assert!(r.tick().is_none());
     }
 
     #[test]
