@@ -1182,6 +1182,28 @@ mod tests {
         assert!(r.tick().is_none());
     }
 
+    /// `run` feeds every remaining tick to the sink and returns how many; `digest` is the FNV-1a of
+    /// exactly those setpoints, folded here tick by tick.
+    #[test]
+    fn run_and_digest_cover_every_tick_of_the_movement() {
+        let blob = pusher_blob(0.2, 3.0, TYPICAL);
+        let p = &PLANAR_PUSHER_F32;
+        let mut by_hand = Fnv1a64::new();
+        let mut r = Replay::new(&blob, p);
+        let mut n = 0u32;
+        while let Some(sp) = r.tick() {
+            SetpointSink::<3>::setpoint(&mut by_hand, &sp);
+            n += 1;
+        }
+        assert_eq!(n, u32::from(blob.ticks()));
+        let mut sink = Fnv1a64::new();
+        let mut r = Replay::new(&blob, p);
+        r.tick();
+        assert_eq!(r.run(&mut sink), n - 1, "run counts the remaining ticks");
+        assert_eq!(sink.count(), n - 1);
+        assert_eq!(digest(&blob, p), by_hand.digest());
+    }
+
     #[test]
     fn fnv1a_golden() {
         // FNV-1a 64 of "a" (reference value of the algorithm's authors).
