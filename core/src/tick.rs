@@ -1154,7 +1154,7 @@ mod tests {
             "{p} vs {}",
             a.lo_room
         );
-        assert!(v < 0.0 && v >= -3.0);
+        assert!((-3.0..0.0).contains(&v));
     }
 
     /// `ticks`, `next_tick` and `finished` follow a replay tick by tick: `N` ticks, the next one
