@@ -119,6 +119,33 @@ struct Setting {
     epsilon: f64,
 }
 
+impl Setting {
+    /// A setting at the shipped values of dataset `d` (its `Defaults`, the shipped library): the
+    /// initialisation's scale and the KL bound, with `combine` and `between` as given.
+    fn shipped(
+        d: Dataset,
+        init: Init,
+        k: usize,
+        combine: transfer::Combine,
+        between: Option<f64>,
+    ) -> Self {
+        let defaults = Defaults::for_dataset(d);
+        Self {
+            init,
+            k,
+            estimator: dataset::LIBRARY_ESTIMATOR,
+            combine,
+            between,
+            scale: match init {
+                Init::Partial => defaults.scale_partial,
+                Init::Full => defaults.scale_full,
+                Init::Baseline => defaults.scale_baseline,
+            },
+            epsilon: defaults.epsilon,
+        }
+    }
+}
+
 fn ml() -> CovarianceEstimator<f64> {
     CovarianceEstimator::MaximumLikelihood {
         floor: reprise_core::promp::DEFAULT_FLOOR,
@@ -136,28 +163,17 @@ fn niw(prior_weight: f64, prior_variance: f64) -> CovarianceEstimator<f64> {
 /// inverse-Wishart library), full and partial transfer with k = 2 and 9, for a run as long as the
 /// reported ones (200 iterations).
 fn combine_grid(d: Dataset) -> Vec<Setting> {
-    let defaults = Defaults::for_dataset(d);
     let mut out = Vec::new();
     for k in [2, 9] {
-        out.push(Setting {
-            init: Init::Partial,
+        out.push(Setting::shipped(
+            d,
+            Init::Partial,
             k,
-            estimator: dataset::LIBRARY_ESTIMATOR,
-            combine: transfer::Combine::Mixture,
-            between: None,
-            scale: defaults.scale_partial,
-            epsilon: defaults.epsilon,
-        });
+            transfer::Combine::Mixture,
+            None,
+        ));
         for combine in [transfer::Combine::Mixture, transfer::Combine::Average] {
-            out.push(Setting {
-                init: Init::Full,
-                k,
-                estimator: dataset::LIBRARY_ESTIMATOR,
-                combine,
-                between: None,
-                scale: defaults.scale_full,
-                epsilon: defaults.epsilon,
-            });
+            out.push(Setting::shipped(d, Init::Full, k, combine, None));
         }
     }
     out
@@ -166,19 +182,16 @@ fn combine_grid(d: Dataset) -> Vec<Setting> {
 /// The `blend` grid: full transfer with k = 2 and 9 and `Sigma_k = Average + lambda (Mixture -
 /// Average)` for `lambda` = 0.1 and 0.3 (0 and 1 are the `combine` grid's rules), shipped settings.
 fn blend_grid(d: Dataset) -> Vec<Setting> {
-    let defaults = Defaults::for_dataset(d);
     let mut out = Vec::new();
     for k in [2, 9] {
         for lambda in [0.1, 0.3] {
-            out.push(Setting {
-                init: Init::Full,
+            out.push(Setting::shipped(
+                d,
+                Init::Full,
                 k,
-                estimator: dataset::LIBRARY_ESTIMATOR,
-                combine: transfer::Combine::Mixture,
-                between: Some(lambda),
-                scale: defaults.scale_full,
-                epsilon: defaults.epsilon,
-            });
+                transfer::Combine::Mixture,
+                Some(lambda),
+            ));
         }
     }
     out
@@ -189,7 +202,6 @@ fn blend_grid(d: Dataset) -> Vec<Setting> {
 /// settings, on all eight validation tasks: the check, on new tasks and seeds, of the `blend`
 /// grid's per-dataset pattern (A the mixture, B `lambda` = 0.1).
 fn lambda_grid(d: Dataset) -> Vec<Setting> {
-    let defaults = Defaults::for_dataset(d);
     let shares: &[f64] = match d {
         Dataset::A => &[0.1, 1.0],
         Dataset::B => &[0.0, 0.1, 0.3, 1.0],
@@ -197,26 +209,22 @@ fn lambda_grid(d: Dataset) -> Vec<Setting> {
     let mut out = Vec::new();
     for k in [2, 9] {
         if d == Dataset::B {
-            out.push(Setting {
-                init: Init::Partial,
+            out.push(Setting::shipped(
+                d,
+                Init::Partial,
                 k,
-                estimator: dataset::LIBRARY_ESTIMATOR,
-                combine: transfer::Combine::Mixture,
-                between: None,
-                scale: defaults.scale_partial,
-                epsilon: defaults.epsilon,
-            });
+                transfer::Combine::Mixture,
+                None,
+            ));
         }
         for &lambda in shares {
-            out.push(Setting {
-                init: Init::Full,
+            out.push(Setting::shipped(
+                d,
+                Init::Full,
                 k,
-                estimator: dataset::LIBRARY_ESTIMATOR,
-                combine: transfer::Combine::Mixture,
-                between: Some(lambda),
-                scale: defaults.scale_full,
-                epsilon: defaults.epsilon,
-            });
+                transfer::Combine::Mixture,
+                Some(lambda),
+            ));
         }
     }
     out
