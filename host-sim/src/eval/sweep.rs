@@ -447,23 +447,27 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 }
                 Preset::Ablation => sets.push((knn2.clone(), vec!["large k=2".into()])),
             }
-            let (inits, variants): (&[Init], Vec<(Estimator, CombineRule)>) = match plan.preset {
-                Preset::Ablation => (&[Init::Full], ablation_variants().to_vec()),
-                _ => (
-                    &[Init::Partial, Init::Full],
-                    vec![(experiment::library_estimator(), d.combine)],
-                ),
-            };
+            // (estimator, rule): the ablation names its rules; the other presets use the
+            // dataset's rule where a run has one (`None`: `Defaults::combine_for`)
+            let (inits, variants): (&[Init], Vec<(Estimator, Option<CombineRule>)>) =
+                match plan.preset {
+                    Preset::Ablation => (
+                        &[Init::Full],
+                        ablation_variants()
+                            .iter()
+                            .map(|&(e, c)| (e, Some(c)))
+                            .collect(),
+                    ),
+                    _ => (
+                        &[Init::Partial, Init::Full],
+                        vec![(experiment::library_estimator(), None)],
+                    ),
+                };
             for repeat in 0..plan.repeats {
                 for (set, labels) in &sets {
                     for &init in inits {
                         for &(estimator, rule) in &variants {
-                            // the dataset's rule where the run has one (full, k >= 2); the
-                            // ablation names its own
-                            let combine = match plan.preset {
-                                Preset::Ablation => rule,
-                                _ => d.combine_for(init, set.len()),
-                            };
+                            let combine = rule.unwrap_or_else(|| d.combine_for(init, set.len()));
                             let id = format!(
                                 "{dataset}-t{target:02}-{init}-s{}{}-r{repeat}",
                                 join(set),
