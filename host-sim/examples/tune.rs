@@ -19,12 +19,18 @@
 //! experiment of this example only: `lambda` = 0 is the average and 1 the mixture) or `lambda`
 //! (the check of the per-dataset rule on eight validation tasks, ids 11-18, and new seeds:
 //! partial transfer and `lambda` in {0, 0.1, 0.3, 1} on B, {0.1, 1} on A; `REPRISE_TUNE_DATASETS=B`
-//! runs one dataset). The chosen values and the tables are in `docs/results.md`.
+//! runs one dataset) or `scales` (on the eight validation tasks, partial transfer with k = 9 at `s`
+//! in {0.005, 0.02, 0.05, 0.2, 0.5} and the baseline at `s` in {0.05, 0.2, 0.5}: the scales of the
+//! two initialisations whose mean is far from the target; `REPRISE_TUNE_SCALES=0.2,0.5` runs only
+//! those scales of a grid). The chosen
+//! values and the tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
 
 use nalgebra::SVector;
 use reprise_core::{CovarianceEstimator, Rng, TransferInit, transfer};
-use reprise_sim::eval::experiment::{BASELINE_RANDOM_STD, Defaults, REPS_FLOOR, SimObjective};
+use reprise_sim::eval::experiment::{
+    BASELINE_RANDOM_STD, Defaults, MANY_SKILLS, REPS_FLOOR, SimObjective,
+};
 use reprise_sim::learn::episodic::{self, Config, iterations_to_95};
 use reprise_sim::sim::dataset::{self, Dataset, Shape, Task};
 use reprise_sim::sim::rollout::{Scene, basis};
@@ -137,6 +143,7 @@ impl Setting {
             combine,
             between,
             scale: match init {
+                Init::Partial if k >= MANY_SKILLS => defaults.scale_partial_many,
                 Init::Partial => defaults.scale_partial,
                 Init::Full => defaults.scale_full,
                 Init::Baseline => defaults.scale_baseline,
@@ -227,6 +234,23 @@ fn lambda_grid(d: Dataset) -> Vec<Setting> {
             ));
         }
     }
+    out
+}
+
+/// The `scales` grid: partial transfer from k = 9 skills at `s` in {0.005, 0.02, 0.05, 0.2, 0.5}
+/// (the shipped `s` was chosen at k = 2, where the start is near the target; from nine skills the
+/// start is the library's average) and the baseline at `s` in {0.05, 0.2, 0.5} (0.05, the largest
+/// of the coarse grid, was its best), for runs as long as the reported ones.
+fn scales_grid(d: Dataset) -> Vec<Setting> {
+    let at = |init, k, scale| Setting {
+        scale,
+        ..Setting::shipped(d, init, k, transfer::Combine::Mixture, None)
+    };
+    let mut out: Vec<Setting> = [0.005, 0.02, 0.05, 0.2, 0.5]
+        .into_iter()
+        .map(|s| at(Init::Partial, 9, s))
+        .collect();
+    out.extend([0.05, 0.2, 0.5].into_iter().map(|s| at(Init::Baseline, 10, s)));
     out
 }
 
@@ -374,10 +398,14 @@ fn main() {
     let first: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
     // The `lambda` grid: only the datasets named by REPRISE_TUNE_DATASETS (default both).
     let only = std::env::var("REPRISE_TUNE_DATASETS").unwrap_or_else(|_| "AB".into());
+    // Only these scales of the grid (REPRISE_TUNE_SCALES=0.2,0.5), default all.
+    let scales: Option<Vec<f64>> = std::env::var("REPRISE_TUNE_SCALES")
+        .ok()
+        .map(|v| v.split(',').map(|x| x.trim().parse().unwrap()).collect());
     println!(
         "dataset,task,init,k,estimator,nu,prior_var,combine,scale,epsilon,seed,start,final,mean_curve,it95"
     );
-    let tasks: Vec<&Task> = if name == "lambda" {
+    let tasks: Vec<&Task> = if name == "lambda" || name == "scales" {
         VALIDATION.iter().chain(VALIDATION_MORE.iter()).collect()
     } else {
         VALIDATION.iter().collect()
@@ -392,9 +420,13 @@ fn main() {
                 "combine" => combine_grid(d),
                 "blend" => blend_grid(d),
                 "lambda" => lambda_grid(d),
+                "scales" => scales_grid(d),
                 _ => grid(name),
             };
             for setting in settings {
+                if !scales.as_ref().is_none_or(|v| v.contains(&setting.scale)) {
+                    continue;
+                }
                 let lib_skills = dataset::library_ref_with(d, &setting.estimator).unwrap();
                 let mut lib = HostLibrary::new();
                 for sk in lib_skills {

@@ -125,7 +125,7 @@ fn print_the_evidence() {
                     iterations: 40,
                     samples: 60,
                     epsilon: d.epsilon,
-                    scale: d.scale(init),
+                    scale: d.scale(init, 2),
                     seed: 1,
                     estimator: experiment::library_estimator(),
                     combine: experiment::CombineRule::default(),

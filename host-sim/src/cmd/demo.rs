@@ -51,7 +51,7 @@ pub fn run(args: Args) -> Result<()> {
         iterations: args.iterations,
         samples: SAMPLES,
         epsilon: d.epsilon,
-        scale: d.scale(init),
+        scale: d.scale(init, 2),
         seed: 1,
         estimator: experiment::library_estimator(),
         combine: d.combine_for(init, 2),

@@ -184,7 +184,7 @@ impl Args {
             iterations: self.iterations,
             samples: self.samples,
             epsilon: self.epsilon.unwrap_or(d.epsilon),
-            scale: self.scale.unwrap_or(d.scale(self.init)),
+            scale: self.scale.unwrap_or(d.scale(self.init, self.k)),
             seed: self.seed,
             estimator: experiment::library_estimator(),
             combine: self

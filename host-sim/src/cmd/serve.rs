@@ -186,7 +186,7 @@ impl Args {
             iterations: self.iterations,
             samples: self.samples,
             epsilon: self.epsilon.unwrap_or(d.epsilon),
-            scale: self.scale.unwrap_or(d.scale(init)),
+            scale: self.scale.unwrap_or(d.scale(init, self.k)),
             seed: self.seed,
             estimator: experiment::library_estimator(),
             combine: d.combine_for(init, self.k),

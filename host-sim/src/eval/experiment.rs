@@ -11,8 +11,11 @@
 //! ([`dataset::LIBRARY_ESTIMATOR`]); its combination rule for `k >= 2` ([`Defaults::combine`]) on
 //! the same tasks at 200 iterations (`combine` and `blend` grids, seed 1: the best mean over k = 2
 //! and 9 per dataset, the mixture on A and the average plus 10 % of the spread of the means on B),
-//! then checked on four more validation tasks and two new seeds (`lambda` grid). The grids and
-//! their results are in `docs/results.md`.
+//! then checked on four more validation tasks and two new seeds (`lambda` grid). The two starts far
+//! from the target, partial transfer from [`MANY_SKILLS`] or more skills and the baseline, got their
+//! `s` on all eight validation tasks at 200 iterations (`scales` grid, seed 1: partial k = 9 in
+//! `{0.005, 0.02, 0.05, 0.2, 0.5}`, the baseline in `{0.05, 0.2, 0.5}`). The grids and their results
+//! are in `docs/results.md`.
 //!
 //! **Baseline.** `mu_r`, the paper's "randomly drawn parameters", is drawn as
 //! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
@@ -68,11 +71,20 @@ impl std::fmt::Display for Init {
     }
 }
 
+/// From this many source skills on, partial transfer uses [`Defaults::scale_partial_many`]. Tuned
+/// only at k = 2 and k = 9 (the paper's k = 1, 2, 9); 3 is where the mean stops being that of the
+/// nearest pair.
+pub const MANY_SKILLS: usize = 3;
+
 /// Per-dataset defaults of the REPS settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Defaults {
-    /// Scale `s` of partial transfer's `s I`.
+    /// Scale `s` of partial transfer's `s I` from one or two skills (their mean is near the target).
     pub scale_partial: f64,
+    /// Scale `s` of partial transfer's `s I` from [`MANY_SKILLS`] or more skills: their mean moves
+    /// towards the library's average, far from the target (with all nine it is the same mean for
+    /// every target), and the narrow search of one or two skills stalls there.
+    pub scale_partial_many: f64,
     /// Scale `s` of the baseline's `s I`.
     pub scale_baseline: f64,
     /// Scale `s` of the full transfer's `s / max(Sigma_k) Sigma_k`.
@@ -89,14 +101,16 @@ impl Defaults {
         match dataset {
             Dataset::A => Self {
                 scale_partial: 0.005,
-                scale_baseline: 0.05,
+                scale_partial_many: 0.5,
+                scale_baseline: 0.2,
                 scale_full: 0.5,
                 epsilon: 0.5,
                 combine: CombineRule::Mixture,
             },
             Dataset::B => Self {
                 scale_partial: 0.05,
-                scale_baseline: 0.05,
+                scale_partial_many: 0.5,
+                scale_baseline: 0.5,
                 scale_full: 0.5,
                 epsilon: 0.5,
                 combine: CombineRule::Blend(10),
@@ -115,10 +129,11 @@ impl Defaults {
         }
     }
 
-    /// The default scale of an initialisation.
-    pub fn scale(&self, init: Init) -> f64 {
+    /// The default scale of an initialisation from `k` source skills.
+    pub fn scale(&self, init: Init, k: usize) -> f64 {
         match init {
             Init::Full => self.scale_full,
+            Init::Partial if k >= MANY_SKILLS => self.scale_partial_many,
             Init::Partial => self.scale_partial,
             Init::Baseline => self.scale_baseline,
         }
@@ -778,6 +793,25 @@ mod tests {
                 e.contains(&format!("{bad:?}")) && e.contains("0-100"),
                 "{bad}: {e}"
             );
+        }
+    }
+
+    /// Partial transfer's scale switches at `MANY_SKILLS`; the others do not depend on `k`.
+    #[test]
+    fn partial_transfer_from_many_skills_has_its_own_scale() {
+        for d in Dataset::ALL {
+            let x = Defaults::for_dataset(d);
+            assert_ne!(x.scale_partial, x.scale_partial_many, "{d}");
+            for k in 1..MANY_SKILLS {
+                assert_eq!(x.scale(Init::Partial, k), x.scale_partial);
+            }
+            for k in [MANY_SKILLS, 9, LIBRARY_CAPACITY] {
+                assert_eq!(x.scale(Init::Partial, k), x.scale_partial_many);
+            }
+            for k in [1, 2, 9] {
+                assert_eq!(x.scale(Init::Full, k), x.scale_full);
+                assert_eq!(x.scale(Init::Baseline, k), x.scale_baseline);
+            }
         }
     }
 

@@ -304,7 +304,7 @@ fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup
         iterations: plan.iterations,
         samples: plan.samples,
         epsilon: d.epsilon,
-        scale: d.scale(init),
+        scale: d.scale(init, plan.k),
         seed: 1,
         estimator: experiment::library_estimator(),
         combine: d.combine_for(init, plan.k),

@@ -406,7 +406,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 iterations: plan.iterations,
                 samples: plan.samples,
                 epsilon: d.epsilon,
-                scale: d.scale(Init::Partial),
+                scale: d.scale(Init::Partial, 1),
                 seed: 0,
                 estimator: experiment::library_estimator(),
                 combine: CombineRule::default(),
@@ -477,7 +477,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                                 init,
                                 k: set.len(),
                                 library: set.clone(),
-                                scale: d.scale(init),
+                                scale: d.scale(init, set.len()),
                                 seed: fnv(&id),
                                 estimator,
                                 combine,
@@ -516,7 +516,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                             init: Init::Baseline,
                             k: set.len(),
                             library: set.clone(),
-                            scale: d.scale(Init::Baseline),
+                            scale: d.scale(Init::Baseline, set.len()),
                             seed: fnv(&id),
                             ..probe.clone()
                         };
@@ -1488,7 +1488,7 @@ pub fn calibrate(plan: &Plan, all: &[Cell]) -> Result<Vec<Calibration>> {
         let d = Defaults::for_dataset(first.setup.dataset);
         let setup = Setup {
             init: Init::Partial,
-            scale: d.scale(Init::Partial),
+            scale: d.scale(Init::Partial, first.setup.k.max(1)),
             k: first.setup.k.max(1),
             iterations: CALIBRATION_ITERATIONS,
             ..first.setup.clone()
