@@ -250,7 +250,11 @@ fn scales_grid(d: Dataset) -> Vec<Setting> {
         .into_iter()
         .map(|s| at(Init::Partial, 9, s))
         .collect();
-    out.extend([0.05, 0.2, 0.5].into_iter().map(|s| at(Init::Baseline, 10, s)));
+    out.extend(
+        [0.05, 0.2, 0.5]
+            .into_iter()
+            .map(|s| at(Init::Baseline, 10, s)),
+    );
     out
 }
 
