@@ -6,6 +6,7 @@
 use reprise_sim::sim::dataset::{self, Dataset};
 use reprise_sim::sim::reward::{self, Reward};
 use reprise_sim::sim::rollout::{Rollout, Scene};
+use reprise_sim::sim::scene::TABLE_DIAGONAL;
 use reprise_sim::{DESCRIPTOR_POINTS, HostDescriptor};
 
 /// Relative tolerance on the ratio: the batch is deterministic, so only rounding separates them.
@@ -56,6 +57,49 @@ fn a_and_b_weigh_their_own_terms() {
     }
 }
 
+/// A failed rollout costs what the farthest rollout on the table can cost: every object point a
+/// table diagonal `D` from its target and the tool `D` from the object, `(a + b) sqrt(P) D`.
+#[test]
+fn a_failed_rollout_costs_the_farthest_rollout_on_the_table() {
+    let target: HostDescriptor = [[0.0, 0.0]; DESCRIPTOR_POINTS];
+    let far = recorded([TABLE_DIAGONAL, 0.0], [2.0 * TABLE_DIAGONAL, 0.0]);
+    for d in Dataset::ALL {
+        let reward = Reward::for_dataset(d);
+        let farthest = reward.cost(&target, &far);
+        assert!(
+            (reward.worst() / farthest - 1.0).abs() < 1e-12,
+            "{d}: worst {} against the farthest cost {farthest}",
+            reward.worst()
+        );
+    }
+}
+
+/// The calibration's arithmetic on a hand-made batch: rollout 0 (skill 0) is scored against target
+/// 1 only, rollout 1 (skill 1) against target 0 only, rollout 2 (skill 1) failed. Per point the
+/// terms are (0.3, 0) and (0.5, 0.1), so the means are 0.4 sqrt(P) and 0.05 sqrt(P), and `a`, `b`
+/// give the shares 0.6 and 0.4 of a mean cost of 1.
+#[test]
+fn the_calibration_averages_its_pairs_and_counts_failures() {
+    let t0: HostDescriptor = [[0.0, 0.0]; DESCRIPTOR_POINTS];
+    let t1: HostDescriptor = [[0.4, 0.0]; DESCRIPTOR_POINTS];
+    let mut failed = recorded([9.0, 9.0], [9.0, 9.0]);
+    failed.failed = true;
+    let rollouts = [
+        recorded([0.4, 0.3], [0.4, 0.3]),
+        recorded([0.0, 0.5], [0.0, 0.6]),
+        failed,
+    ];
+    let c = reward::calibration_of(Dataset::A, &[t0, t1], &[0, 1, 1], &rollouts).unwrap();
+    let root = (DESCRIPTOR_POINTS as f64).sqrt();
+    assert_eq!((c.pairs, c.rollouts, c.failed), (2, 3, 1));
+    assert!((c.mean_task - 0.4 * root).abs() < 1e-12, "{}", c.mean_task);
+    assert!((c.mean_push - 0.05 * root).abs() < 1e-12, "{}", c.mean_push);
+    assert!((c.reward.a * c.mean_task - 0.6).abs() < 1e-12);
+    assert!((c.reward.b * c.mean_push - 0.4).abs() < 1e-12);
+    let none = reward::calibration_of(Dataset::B, &[t0], &[1], &rollouts[2..]).unwrap_err();
+    assert!(none.to_string().contains("dataset B"), "{none}");
+}
+
 #[test]
 fn calibration_ratio_holds_on_the_calibration_batch() {
     for d in Dataset::ALL {
@@ -88,6 +132,15 @@ fn calibration_ratio_holds_on_the_calibration_batch() {
         assert!(
             (mean_cost - 1.0).abs() < RATIO_TOLERANCE,
             "{d}: mean cost {mean_cost}"
+        );
+        // `reprise figures calibrate`'s own computation gives the recorded constants.
+        let c = reward::calibration_means(d).unwrap();
+        assert_eq!((c.pairs, c.rollouts, c.failed), (n, rollouts.len(), 0));
+        assert!(
+            (c.reward.a / reward.a - 1.0).abs() < RATIO_TOLERANCE
+                && (c.reward.b / reward.b - 1.0).abs() < RATIO_TOLERANCE,
+            "{d}: calibrated {:?}, recorded {reward:?}",
+            c.reward
         );
     }
 }

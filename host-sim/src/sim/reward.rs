@@ -148,17 +148,34 @@ pub fn calibration_means(dataset: Dataset) -> Result<Calibration> {
     let batch = calibration_batch(dataset)?;
     let ws: Vec<_> = batch.iter().map(|(_, w)| *w).collect();
     let rollouts = Scene::new(dataset).rollout_batch(&ws);
+    let targets: Vec<HostDescriptor> = lib.iter().map(|s| s.descriptor).collect();
+    let owners: Vec<usize> = batch.iter().map(|(j, _)| *j).collect();
+    calibration_of(dataset, &targets, &owners, &rollouts)
+}
+
+/// The calibration from the rollouts of a batch: rollout `n` belongs to the skill `owners[n]` and
+/// is scored against every target but its owner's; failed rollouts are counted and left out.
+/// `a` and `b` make the mean of `a r_T` [`TERM_RATIO`] times the mean of `b r_p` and the mean cost 1.
+///
+/// # Errors
+/// When no rollout gives a scored pair.
+pub fn calibration_of(
+    dataset: Dataset,
+    targets: &[HostDescriptor],
+    owners: &[usize],
+    rollouts: &[Rollout],
+) -> Result<Calibration> {
     let (mut st, mut sp, mut pairs, mut failed) = (0.0, 0.0, 0usize, 0usize);
-    for ((j, _), r) in batch.iter().zip(&rollouts) {
+    for (j, r) in owners.iter().zip(rollouts) {
         if r.failed {
             failed += 1;
             continue;
         }
-        for (i, target) in lib.iter().enumerate() {
+        for (i, target) in targets.iter().enumerate() {
             if i == *j {
                 continue;
             }
-            if let Some((t, p)) = Reward::terms(&target.descriptor, r) {
+            if let Some((t, p)) = Reward::terms(target, r) {
                 st += t;
                 sp += p;
                 pairs += 1;
