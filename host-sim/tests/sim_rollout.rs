@@ -62,6 +62,32 @@ fn descriptor_samples_are_the_states_after_every_stride() {
         r.descriptor()[DESCRIPTOR_POINTS - 1],
         r.ticks[TICKS - 1].object
     );
+    // The per-tick series (for the figures) are the ticks' fields, tick by tick, so their samples
+    // at the strides are the descriptor samples.
+    let (joints, tool, object) = (
+        r.joints_per_tick(),
+        r.effector_per_tick(),
+        r.object_per_tick(),
+    );
+    assert_eq!(
+        (joints.len(), tool.len(), object.len()),
+        (TICKS, TICKS, TICKS)
+    );
+    for (k, t) in r.ticks.iter().enumerate() {
+        assert_eq!(
+            (joints[k], tool[k], object[k]),
+            (t.joints, t.effector, t.object),
+            "tick {k}"
+        );
+    }
+    for i in 0..DESCRIPTOR_POINTS {
+        let k = (i + 1) * DESCRIPTOR_STRIDE - 1;
+        assert_eq!(
+            (tool[k], object[k]),
+            (r.effector[i], r.object[i]),
+            "sample {i}"
+        );
+    }
 }
 
 /// The largest per-tick step and step change of the commanded joints, from the start pose on, as
