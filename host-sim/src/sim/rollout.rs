@@ -519,7 +519,12 @@ impl Scene {
                 if near.iter().any(|n| *n) || !resting {
                     self.activate(&mut sets, &mut active, &near, &pose);
                     for (i, handle) in self.links.iter().enumerate() {
-                        if let (true, Some(body)) = (active[i], sets.bodies.get_mut(*handle)) {
+                        // Only an active link is touched: `get_mut` marks a body as modified,
+                        // which costs Rapier a pass over it in the next step.
+                        if !active[i] {
+                            continue;
+                        }
+                        if let Some(body) = sets.bodies.get_mut(*handle) {
                             body.set_next_kinematic_position(link_pose(&next_pose, i));
                         }
                     }
