@@ -16,7 +16,7 @@
 //! **Leaving the free parts out.** A link whose gap to the cylinder exceeds Rapier's contact
 //! prediction distance plus [`CONTACT_SAFETY`], its own sweep bound for the tick
 //! ([`crate::sim::scene::sweep_bounds`]) and how far the cylinder can travel in the tick has its
-//! collider disabled and is not moved; while the cylinder rests and every link is out of reach, no
+//! body and collider disabled (Rapier skips it); while the cylinder rests and no link can reach, no
 //! physics step runs at all. A free cylinder slower than [`REST_SPEED`] is put to rest. With
 //! [`SceneConfig::skip_free`] off, every link is stepped every tick (the tests' reference).
 //!
@@ -594,8 +594,8 @@ impl Scene {
     }
 
     /// Bring the links' participation in line with `near`: a link joining the physics is first put
-    /// at its current pose `pose`, then its collider is enabled; a link leaving it has its collider
-    /// disabled (and is no longer moved).
+    /// at its current pose `pose`, then its body and collider are enabled; a link leaving it has both
+    /// disabled, so Rapier's step skips it (and it is no longer moved).
     fn activate(
         &self,
         sets: &mut Sets,
@@ -607,8 +607,11 @@ impl Scene {
             if active[i] == near[i] {
                 continue;
             }
-            if let (true, Some(body)) = (near[i], sets.bodies.get_mut(self.links[i])) {
-                body.set_position(link_pose(pose, i), false);
+            if let Some(body) = sets.bodies.get_mut(self.links[i]) {
+                if near[i] {
+                    body.set_position(link_pose(pose, i), false);
+                }
+                body.set_enabled(near[i]);
             }
             if let Some(c) = sets.colliders.get_mut(self.link_colliders[i]) {
                 c.set_enabled(near[i]);
