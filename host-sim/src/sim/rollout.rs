@@ -341,7 +341,11 @@ impl Scene {
                 impulse_joints: ImpulseJointSet::new(),
                 multibody_joints: MultibodyJointSet::new(),
                 islands: IslandManager::new(),
-                broad_phase: DefaultBroadPhase::default(),
+                // Four leaves at most: the incremental re-balancing of the broad-phase tree costs
+                // more than it could save.
+                broad_phase: DefaultBroadPhase::with_optimization_strategy(
+                    rapier2d::geometry::BvhOptimizationStrategy::None,
+                ),
                 narrow_phase: NarrowPhase::new(),
             },
             links,
