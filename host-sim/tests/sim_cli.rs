@@ -92,8 +92,20 @@ fn bench_rollout_prints_json_last() {
     assert_eq!(v["threads"], 2);
     assert_eq!(v["failed"], 0);
     // Timings are reported, not judged: only their presence is a property of the program.
-    for k in ["ms_per_rollout", "rollouts_per_s"] {
+    for k in [
+        "ms_per_rollout",
+        "rollouts_per_s",
+        "sequential_rollouts_per_s",
+        "speedup",
+    ] {
         assert!(v[k].as_f64().is_some_and(f64::is_finite), "{k}: {}", v[k]);
     }
+    // ... but the speedup is the ratio of the two throughputs the bench reports.
+    let ratio =
+        v["rollouts_per_s"].as_f64().unwrap() / v["sequential_rollouts_per_s"].as_f64().unwrap();
+    assert!(
+        (v["speedup"].as_f64().unwrap() - ratio).abs() <= 1e-9 * ratio,
+        "{v}"
+    );
     assert!(v["max_tracking_error_rad"].as_f64().unwrap() <= 0.01);
 }

@@ -2,13 +2,16 @@
 //! cost per sample.
 //!
 //! For each dataset (both, or `--dataset`), runs a fixed batch of [`BATCH`] rollouts of a library
-//! skill (task 1 of the dataset: its mean and perturbations `mu + 0.02 xi`, seeded), first one at a
-//! time on the calling thread ([`ROUNDS`] times; `ms_per_rollout` is the median over the batch of
-//! each rollout's best time), then as one parallel batch on a rayon pool of `--threads` threads
-//! (`rollouts_per_s`, best of [`ROUNDS`]). `speedup` is that throughput over the single-thread
-//! throughput of the same batch, `batch / sum of the best times` (the mean, not the median: B's
-//! rollouts that skip their approach are shorter than the rest, so the median understates the
-//! batch's sequential time). It checks that the parallel results are bit-identical to
+//! skill (task 1 of the dataset: its mean and perturbations `mu + 0.02 xi`, seeded) in [`ROUNDS`]
+//! rounds, each one pass one at a time on the calling thread (`ms_per_rollout` is the median over
+//! the batch of each rollout's best time) and one pass as a parallel batch on a rayon pool of
+//! `--threads` threads (`rollouts_per_s`, the best pass). The passes alternate so that both see
+//! the same spells of a shared machine. `speedup` is that throughput over the single-thread
+//! throughput of the same batch measured the same way, `batch / best sequential pass`
+//! (`sequential_rollouts_per_s`): whole passes against whole passes. Not the median (B's rollouts
+//! that skip their approach are shorter than the rest, so the median understates the batch's
+//! sequential time), and not the sum of each rollout's best time, which drops every preemption from
+//! the sequential side only and so understates the speedup on a shared machine. It checks that the parallel results are bit-identical to
 //! the sequential ones and prints, with `--json`, one JSON object as its last line: the fields of
 //! the first dataset at the top level and every dataset's under `datasets`.
 
@@ -23,7 +26,7 @@ use std::time::Instant;
 /// Rollouts in the benchmark batch (default of `--batch`).
 pub const BATCH: usize = 64;
 /// Timed rounds of the sequential and the parallel batch.
-pub const ROUNDS: usize = 3;
+pub const ROUNDS: usize = 5;
 
 /// Arguments of `reprise bench`.
 #[derive(Debug, clap::Args)]
@@ -197,10 +200,10 @@ fn rollout(args: RolloutArgs) -> Result<()> {
     Ok(())
 }
 
-/// The parallel throughput `per_s` (rollouts/s) over the sequential throughput of the batch whose
-/// rollouts took `ms` milliseconds each, `len / sum(ms)`.
-fn speedup(per_s: f64, ms: &[f64]) -> f64 {
-    per_s * ms.iter().sum::<f64>() / 1e3 / ms.len() as f64
+/// The parallel throughput `per_s` (rollouts/s) over the sequential throughput of the same `len`
+/// rollouts, measured the same way: `len / pass_s`, `pass_s` the best sequential pass in seconds.
+fn speedup(per_s: f64, len: usize, pass_s: f64) -> f64 {
+    per_s * pass_s / len as f64
 }
 
 /// Time the batch of one dataset; returns the JSON fields of its result.
@@ -225,12 +228,19 @@ fn bench_dataset(
         })
         .collect();
     let scene = Scene::new(dataset);
-    // Warm-up, then one at a time on this thread, ROUNDS times; each rollout keeps its best time
-    // (the machine is shared: the best of a few runs filters out preemption).
+    // Warm-up, then ROUNDS rounds, each one pass one at a time on this thread and one parallel
+    // pass. Each rollout keeps its best sequential time and the batch its best parallel time (the
+    // machine is shared: the best of a few runs filters out preemption). Interleaving the two
+    // passes makes both sample the same spells of a noisy machine, so their ratio (`speedup`)
+    // compares like with like.
     let _ = scene.rollout(&ws[0]);
     let mut times = vec![f64::INFINITY; batch];
     let mut sequential = Vec::with_capacity(batch);
+    let mut best = f64::INFINITY;
+    let mut best_pass = f64::INFINITY;
+    let mut parallel = Vec::new();
     for round in 0..ROUNDS {
+        let pass = Instant::now();
         for (i, w) in ws.iter().enumerate() {
             let t0 = Instant::now();
             let r = scene.rollout(w);
@@ -239,18 +249,15 @@ fn bench_dataset(
                 sequential.push(r);
             }
         }
+        best_pass = best_pass.min(pass.elapsed().as_secs_f64());
+        let t0 = Instant::now();
+        parallel = pool.install(|| scene.rollout_batch(&ws));
+        best = best.min(t0.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
     let median = times[batch / 2];
     let mean_ms = times.iter().sum::<f64>() / batch as f64;
 
-    let mut best = f64::INFINITY;
-    let mut parallel = Vec::new();
-    for _ in 0..ROUNDS {
-        let t0 = Instant::now();
-        parallel = pool.install(|| scene.rollout_batch(&ws));
-        best = best.min(t0.elapsed().as_secs_f64());
-    }
     if parallel != sequential {
         bail!(
             "dataset {dataset}: parallel rollouts differ from sequential ones: determinism is broken"
@@ -276,7 +283,8 @@ fn bench_dataset(
         "ms_per_rollout": median,
         "ms_per_rollout_mean": mean_ms,
         "rollouts_per_s": per_s,
-        "speedup": speedup(per_s, &times),
+        "sequential_rollouts_per_s": batch as f64 / best_pass,
+        "speedup": speedup(per_s, batch, best_pass),
         "max_tracking_error_rad": tracking,
         "physics_steps_per_rollout": steps,
         "failed": failed,
@@ -299,10 +307,10 @@ mod tests {
     use super::speedup;
 
     #[test]
-    fn speedup_is_against_the_batch_total_not_the_median() {
+    fn speedup_is_against_the_sequential_pass_not_the_median() {
         // three rollouts of 1, 1 and 4 ms take 6 ms in sequence: 500 rollouts/s on one thread
         // (the median, 1 ms, would claim 1000/s)
-        assert!((speedup(1000.0, &[1.0, 1.0, 4.0]) - 2.0).abs() < 1e-12);
-        assert!((speedup(500.0, &[2.0, 2.0]) - 1.0).abs() < 1e-12);
+        assert!((speedup(1000.0, 3, 6e-3) - 2.0).abs() < 1e-12);
+        assert!((speedup(500.0, 2, 4e-3) - 1.0).abs() < 1e-12);
     }
 }
