@@ -57,6 +57,30 @@ fn a_and_b_weigh_their_own_terms() {
     }
 }
 
+/// A term that overflows to infinity (finite inputs whose squares do not fit an `f64`) makes the
+/// rollout cost what a failed one does, whichever term it is: the learner never sees an infinite
+/// or NaN cost.
+#[test]
+fn an_overflowing_term_costs_what_a_failure_costs() {
+    let target: HostDescriptor = [[0.1, 0.6]; DESCRIPTOR_POINTS];
+    let mut far_target = target;
+    far_target[7] = [1e200, 0.6];
+    let near = recorded([0.1, 0.6], [0.1, 0.65]);
+    let far_tool = recorded([0.1, 0.6], [0.1, -1e200]);
+    for d in Dataset::ALL {
+        let reward = Reward::for_dataset(d);
+        // task term infinite, pushing term finite
+        assert_eq!(Reward::terms(&far_target, &near), None, "{d}: task term");
+        assert_eq!(reward.cost(&far_target, &near), reward.worst(), "{d}");
+        // pushing term infinite, task term zero
+        assert_eq!(Reward::terms(&target, &far_tool), None, "{d}: pushing term");
+        assert_eq!(reward.cost(&target, &far_tool), reward.worst(), "{d}");
+        // and the same rollouts with ordinary values are scored
+        assert!(Reward::terms(&target, &near).is_some(), "{d}");
+        assert!(reward.worst().is_finite());
+    }
+}
+
 /// A failed rollout costs what the farthest rollout on the table can cost: every object point a
 /// table diagonal `D` from its target and the tool `D` from the object, `(a + b) sqrt(P) D`.
 #[test]
