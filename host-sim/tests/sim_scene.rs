@@ -246,3 +246,30 @@ fn the_table_damps_a_free_slide() {
         "still moving after 4 s: {late} m in the last second"
     );
 }
+
+/// Each failure's message says what failed and where: the weight's index, the tick, or the blob
+/// error's code.
+#[test]
+fn failures_say_what_failed_and_where() {
+    let cases = [
+        (
+            Failure::NonFiniteWeights { index: 7 },
+            ["weight 7", "not finite"],
+        ),
+        (
+            Failure::NonFiniteState { tick: 412 },
+            ["non-finite", "tick 412"],
+        ),
+        (
+            Failure::OffTable { tick: 903 },
+            ["left the table", "tick 903"],
+        ),
+        (Failure::Refused { code: 9 }, ["refuses", "code 9"]),
+    ];
+    for (failure, words) in cases {
+        let text = failure.to_string();
+        for w in words {
+            assert!(text.contains(w), "{failure:?}: {text:?} lacks {w:?}");
+        }
+    }
+}
