@@ -11,9 +11,10 @@
 //! (`sequential_rollouts_per_s`): whole passes against whole passes. Not the median (B's rollouts
 //! that skip their approach are shorter than the rest, so the median understates the batch's
 //! sequential time), and not the sum of each rollout's best time, which drops every preemption from
-//! the sequential side only and so understates the speedup on a shared machine. It checks that the parallel results are bit-identical to
-//! the sequential ones and prints, with `--json`, one JSON object as its last line: the fields of
-//! the first dataset at the top level and every dataset's under `datasets`.
+//! the sequential side only and so understates the speedup on a shared machine. It checks that the
+//! parallel results are bit-identical to the sequential ones and prints, with `--json`, one JSON
+//! object as its last line: the fields of the first dataset at the top level and every dataset's
+//! under `datasets`.
 
 use crate::HostWeights;
 use crate::learn::{Config, Learner, Tell};
