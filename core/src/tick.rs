@@ -207,6 +207,29 @@ fn set_lane<const J: usize>(lanes: &mut Lanes<J>, l: usize, x: f32) {
 }
 
 /// One joint's limits as the limiter uses them (see the module docs).
+/// The smaller of `a` and `b`; `a` unless `b < a` (so `a` on a tie and when either is NaN).
+///
+/// The limiter's minima, maxima and clamps are these three functions and nothing else. Plain
+/// comparisons, not `f32::min`/`max`/`clamp`: their NaN rules cost instructions and `clamp`
+/// panics on a crossed or NaN bound, and the replay's values are finite by construction.
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if b < a { b } else { a }
+}
+
+/// The larger of `a` and `b`; `a` unless `b > a` (see [`min`]).
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if b > a { b } else { a }
+}
+
+/// `x` clamped to `[lo, hi]`: `lo` if `x < lo`, else `hi` if `x > hi`, else `x` (so `lo` wins
+/// if the bounds cross, and a NaN `x` stays NaN).
+#[inline(always)]
+fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
+    if x < lo { lo } else { min(x, hi) }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Axis {
     lo: f32,
@@ -245,13 +268,8 @@ impl Axis {
     /// from the limit.
     fn new(lo: f32, hi: f32, vmax: f32, amax: f32, dt: f32) -> Self {
         let accel = amax * dt * dt;
-        let round = f32::EPSILON * if -lo > hi { -lo } else { hi };
-        let reduced = accel - 2.0 * round;
-        let brake_accel = if reduced > 0.5 * accel {
-            reduced
-        } else {
-            0.5 * accel
-        };
+        let round = f32::EPSILON * max(hi, -lo);
+        let brake_accel = max(0.5 * accel, accel - 2.0 * round);
         Self {
             lo,
             hi,
@@ -269,13 +287,7 @@ impl Axis {
 
     /// `x` clamped to the range.
     fn clamp(&self, x: f32) -> f32 {
-        if x < self.lo {
-            self.lo
-        } else if x > self.hi {
-            self.hi
-        } else {
-            x
-        }
+        clamp(x, self.lo, self.hi)
     }
 
     /// The largest step `s >= 0` from which the joint can still stop within the distance `r`
@@ -293,35 +305,16 @@ impl Axis {
             let m = m as f32;
             self.brake_accel * m * 0.5 + r / (m + 1.0)
         };
-        let mut s = piece(m);
-        let above = piece(m.saturating_add(1));
-        if above < s {
-            s = above;
-        }
-        if m > 0 {
-            let below = piece(m - 1);
-            if below < s {
-                s = below;
-            }
-        }
-        s
+        let s = min(piece(m), piece(m.saturating_add(1)));
+        if m > 0 { min(s, piece(m - 1)) } else { s }
     }
 
     /// The bounds of the next step from the last step `d`: `max(d - A, -V)`, `min(d + A, V)`.
     fn step_bounds(&self, d: f32) -> (f32, f32) {
-        // Plain comparisons (not f32::max/min, whose NaN rules cost instructions): the replay's
-        // values are finite by construction.
-        let lo = if d - self.accel < -self.step {
-            -self.step
-        } else {
-            d - self.accel
-        };
-        let hi = if d + self.accel > self.step {
-            self.step
-        } else {
-            d + self.accel
-        };
-        (lo, hi)
+        (
+            max(d - self.accel, -self.step),
+            min(d + self.accel, self.step),
+        )
     }
 
     /// Whether the joint can still stop inside the range after `step` from `p`: the cheap sufficient
@@ -359,13 +352,9 @@ impl Axis {
 
     /// `v` clamped to `[-vmax, vmax]`.
     fn clamp_speed(&self, v: f32) -> f32 {
-        if v > self.vmax {
-            self.vmax
-        } else if v < -self.vmax {
-            -self.vmax
-        } else {
-            v
-        }
+        // `clamp(v, -vmax, vmax)` for `vmax >= 0`, upper bound first: 9 fewer instructions per
+        // tick on x86-64 (`cargo xtask icount`), the same on the Cortex-M4F.
+        max(min(v, self.vmax), -self.vmax)
     }
 
     /// The limited command when the mean breaks a bound (or touches a limit): the target clamped to
@@ -375,27 +364,16 @@ impl Axis {
     #[cold]
     #[inline(never)]
     fn constrain(&self, st: &AxisState, x: f32, lo_step: f32, hi_step: f32) -> (f32, f32) {
-        let mut step = self.clamp(x) - st.p;
-        step = if step < lo_step {
-            lo_step
-        } else if step > hi_step {
-            hi_step
-        } else {
-            step
-        };
+        let mut step = clamp(self.clamp(x) - st.p, lo_step, hi_step);
         if step > 0.0 {
             let r = self.hi_room - st.p;
             if step * (step + self.two_brake) > self.two_brake * r {
-                let b = self.brake(r);
-                let b = if b < lo_step { lo_step } else { b };
-                step = if step > b { b } else { step };
+                step = min(step, max(self.brake(r), lo_step));
             }
         } else if step < 0.0 {
             let r = st.p - self.lo_room;
             if step * (step - self.two_brake) > self.two_brake * r {
-                let b = -self.brake(r);
-                let b = if b > hi_step { hi_step } else { b };
-                step = if step < b { b } else { step };
+                step = max(step, min(-self.brake(r), hi_step));
             }
         }
         let p = self.clamp(st.p + step);
@@ -461,11 +439,14 @@ impl<const J: usize, const B: usize> Replay<J, B> {
         let mut axes = [Axis::new(0.0, 0.0, 1.0, 1.0, dt); J];
         for (j, axis) in axes.iter_mut().enumerate() {
             let (b, p) = (blob.position_limits()[j], profile.position_limits[j]);
-            let lo = if b[0] > p[0] { b[0] } else { p[0] };
-            let hi = if b[1] < p[1] { b[1] } else { p[1] };
-            let (bv, pv) = (blob.velocity_limits()[j], profile.max_speed[j]);
-            let vmax = if bv < pv { bv } else { pv };
-            *axis = Axis::new(lo, hi, vmax, profile.max_acceleration[j], dt);
+            let vmax = min(profile.max_speed[j], blob.velocity_limits()[j]);
+            *axis = Axis::new(
+                max(p[0], b[0]),
+                min(p[1], b[1]),
+                vmax,
+                profile.max_acceleration[j],
+                dt,
+            );
         }
         let mut replay = Self {
             coef,
@@ -488,23 +469,12 @@ impl<const J: usize, const B: usize> Replay<J, B> {
             .enumerate()
         {
             let p = axis.clamp(s0.position[j]);
-            let mut d = s0.velocity[j] * dt;
-            d = if d > axis.step {
-                axis.step
-            } else if d < -axis.step {
-                -axis.step
-            } else {
-                d
-            };
+            // Both pairs of bounds are ordered (`step > 0`, `brake >= 0`), so the order in which
+            // `clamp` tests them does not matter.
+            let d = clamp(s0.velocity[j] * dt, -axis.step, axis.step);
             let up = axis.brake(axis.hi_room - p);
             let down = -axis.brake(p - axis.lo_room);
-            d = if d > up {
-                up
-            } else if d < down {
-                down
-            } else {
-                d
-            };
+            let d = clamp(d, down, up);
             *st = AxisState { p, d };
             *start = p;
         }
