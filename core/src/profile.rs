@@ -104,9 +104,11 @@ impl<const J: usize> RobotProfile<f64, J> {
 }
 
 impl<const J: usize> RobotProfile<f32, J> {
-    /// `true` when every limit is finite, every range non-empty (`min < max`), every speed and
-    /// acceleration positive, the tolerance non-negative, and tick and tick count non-zero. A
-    /// `const fn`, so that a firmware can assert it at compile time.
+    /// `true` when every limit is finite, every range non-empty (`min < max`), every speed
+    /// positive, every acceleration at least four `f32` rounding steps of a position per tick
+    /// (`a dt^2 >= 4 epsilon max(|min|, |max|)`: 0.12 rad/s² for a ±4 rad range at 4 ms), the
+    /// tolerance non-negative, and tick and tick count non-zero. A `const fn`, so that a firmware
+    /// can assert it at compile time.
     pub const fn is_valid(&self) -> bool {
         let mut j = 0;
         while j < J {
@@ -116,6 +118,16 @@ impl<const J: usize> RobotProfile<f32, J> {
                 return false;
             }
             if !(v.is_finite() && v > 0.0 && a.is_finite() && a > 0.0) {
+                return false;
+            }
+            // The acceleration of one tick, `A = a dt^2`, at least four rounding steps of an `f32`
+            // position in the range, the premise of the limiter's braking rule (`crate::tick`):
+            // below it the commanded positions cannot realise the braking planned, and a joint can
+            // reach its limit at speed (seen at `A` = 0.02-0.3 rounding steps). `a`, `lo`, `hi` are
+            // finite here, so the plain comparison is exact.
+            let dt = self.tick_us as f32 * 1e-6;
+            let largest = if -lo > hi { -lo } else { hi };
+            if a * dt * dt < 4.0 * f32::EPSILON * largest {
                 return false;
             }
             j += 1;
@@ -369,9 +381,11 @@ mod tests {
     #[test]
     fn each_profile_condition_refuses_alone() {
         let p = PLANAR_PUSHER_F32;
-        let invalid: [fn(&mut RobotProfile<f32, 3>); 6] = [
+        let invalid: [fn(&mut RobotProfile<f32, 3>); 7] = [
             |q| q.max_speed[1] = 0.0,
             |q| q.max_acceleration[2] = 0.0,
+            // Just below four rounding steps of 2.7 rad per 4 ms tick.
+            |q| q.max_acceleration[2] = 0.99 * 4.0 * f32::EPSILON * 2.7 / (0.004 * 0.004),
             |q| q.range_tolerance = -0.01,
             |q| q.range_tolerance = f32::NAN,
             |q| q.tick_us = 0,
@@ -384,6 +398,8 @@ mod tests {
         }
         let mut q = p;
         q.range_tolerance = 0.0;
+        assert!(q.is_valid());
+        q.max_acceleration[2] = 1.01 * 4.0 * f32::EPSILON * 2.7 / (0.004 * 0.004);
         assert!(q.is_valid());
     }
 

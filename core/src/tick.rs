@@ -747,12 +747,27 @@ mod tests {
         blob: &SkillBlob<3, 6>,
         profile: &RobotProfile<f32, 3>,
     ) -> Result<usize, std::string::String> {
+        check_bounds_for(blob, profile, None)
+    }
+
+    /// [`check_bounds`], or with `Some(hold)` the movement and `hold` ticks of the hold, at rest or
+    /// not (a profile with a tiny acceleration takes hours to stop).
+    fn check_bounds_for(
+        blob: &SkillBlob<3, 6>,
+        profile: &RobotProfile<f32, 3>,
+        hold: Option<u32>,
+    ) -> Result<usize, std::string::String> {
         let mut r = Replay::new(blob, profile);
         let mut mean = Replay::new(blob, profile);
         let dt = f64::from(profile.tick_s());
         let mut prev: [f64; 3] = core::array::from_fn(|j| f64::from(r.state[j].p));
         let mut step: [f64; 3] = core::array::from_fn(|j| f64::from(r.state[j].d));
-        let slack = 4.0 * f64::from(f32::EPSILON) * 2.7;
+        let largest = profile
+            .position_limits
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, x| m.max(f64::from(x.abs())));
+        let slack = 4.0 * f64::from(f32::EPSILON) * largest;
         let mut altered = 0;
         let mut n = 0u32;
         loop {
@@ -809,6 +824,9 @@ mod tests {
             }
             n += 1;
             if holding && r.at_rest() {
+                return Ok(altered);
+            }
+            if hold.is_some_and(|h| n > u32::from(blob.ticks()) + h) {
                 return Ok(altered);
             }
             if n > u32::from(blob.ticks()) + 5000 {
@@ -1212,6 +1230,43 @@ mod tests {
             let blob = pusher_blob(width, 3.0, w);
             prop_assert!(feasible(&blob, &PLANAR_PUSHER_F32), "the generator made an infeasible movement");
             prop_assert_eq!(check_bounds(&blob, &PLANAR_PUSHER_F32), Ok(0));
+        }
+    }
+
+    proptest! {
+        // Four of five random profiles are below the floor and skipped.
+        #![proptest_config(ProptestConfig {
+            max_global_rejects: 1 << 14,
+            ..crate::testing::seeded(256, 11)
+        })]
+        /// The limiter keeps its bounds for every valid profile, not only the pusher's: ranges
+        /// inside +-4 rad, speed limits 0.05-5 rad/s, accelerations 0.001-100 rad/s² (log-uniform;
+        /// profiles below the floor of `RobotProfile::is_valid`, four position rounding steps per
+        /// tick, are skipped, so that lowering the floor fails this test). Below the floor the bounds do fail: at a tick's acceleration of
+        /// 0.02-0.3 rounding steps (near 0.005 rad/s² for a limit at 3.8 rad), 4 to 58 of 400
+        /// random blobs per level reached a limit at speed, breaking the acceleration bound up
+        /// to 1000-fold; that is why the floor exists.
+        #[test]
+        fn the_limiter_keeps_every_bound_of_any_profile(
+            w in proptest::array::uniform3(proptest::array::uniform6(-5.0f32..5.0)),
+            width in 0.15f32..0.4,
+            lo in proptest::array::uniform3(-4.0f32..3.9),
+            span in proptest::array::uniform3(0.05f32..1.0),
+            speed in proptest::array::uniform3(0.05f32..5.0),
+            log_accel in proptest::array::uniform3(-3.0f32..2.0),
+        ) {
+            let mut profile = PLANAR_PUSHER_F32;
+            for j in 0..3 {
+                let hi = (lo[j] + span[j] * (4.0 - lo[j])).min(4.0);
+                profile.position_limits[j] = [lo[j], hi];
+                profile.max_speed[j] = speed[j];
+                profile.max_acceleration[j] = libm::powf(10.0, log_accel[j]);
+            }
+            prop_assume!(profile.is_valid());
+            let blob = SkillBlob::new(width, 4000, 1250, profile.position_limits, speed, w).unwrap();
+            if let Err(e) = check_bounds_for(&blob, &profile, Some(500)) {
+                prop_assert!(false, "{} (profile {:?})", e, profile);
+            }
         }
     }
 
