@@ -117,7 +117,8 @@ impl<const J: usize> RobotProfile<f32, J> {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
                 return false;
             }
-            if !(v.is_finite() && v > 0.0 && a.is_finite() && a > 0.0) {
+            // `a > 0` follows from the floor below (`largest > 0` for any `lo < hi`).
+            if !(v.is_finite() && v > 0.0 && a.is_finite()) {
                 return false;
             }
             // The acceleration of one tick, `A = a dt^2`, at least four rounding steps of an `f32`
@@ -401,6 +402,44 @@ mod tests {
         assert!(q.is_valid());
         q.max_acceleration[2] = 1.01 * 4.0 * f32::EPSILON * 2.7 / (0.004 * 0.004);
         assert!(q.is_valid());
+    }
+
+    /// The acceleration floor is measured from the limit farther from zero, on either side: at 0.99
+    /// of the floor for 2.7 rad refused, at 1.01 accepted, with the other limit at 1 rad.
+    #[test]
+    fn the_acceleration_floor_follows_the_larger_limit() {
+        let floor = 4.0 * f32::EPSILON * 2.7 / (0.004 * 0.004);
+        for range in [[-2.7, 1.0], [-1.0, 2.7]] {
+            let mut q = PLANAR_PUSHER_F32;
+            q.position_limits[1] = range;
+            q.max_acceleration[1] = 0.99 * floor;
+            assert!(!q.is_valid(), "{range:?} at 0.99 of the floor");
+            q.max_acceleration[1] = 1.01 * floor;
+            assert!(q.is_valid(), "{range:?} at 1.01 of the floor");
+        }
+    }
+
+    /// A profile without joints is still checked for its tick, tick count and tolerance.
+    #[test]
+    fn a_profile_without_joints_checks_the_rest() {
+        let ok = RobotProfile::<f32, 0> {
+            position_limits: [],
+            max_speed: [],
+            max_acceleration: [],
+            range_tolerance: 0.0,
+            tick_us: 1,
+            max_ticks: 1,
+        };
+        assert!(ok.is_valid());
+        assert!(!RobotProfile { tick_us: 0, ..ok }.is_valid());
+        assert!(!RobotProfile { max_ticks: 0, ..ok }.is_valid());
+        assert!(
+            !RobotProfile {
+                range_tolerance: -0.0001,
+                ..ok
+            }
+            .is_valid()
+        );
     }
 
     /// A blob for the pusher with `ticks` ticks and the given position and velocity limits.
