@@ -419,6 +419,27 @@ mod tests {
         }
     }
 
+    /// Exactly at the floor (`a dt^2` equal to `4 epsilon` times the larger limit, as `f32` computes
+    /// it) a profile is valid; one `f32` step of acceleration below, it is not.
+    #[test]
+    fn a_profile_exactly_at_the_acceleration_floor_is_valid() {
+        let q = PLANAR_PUSHER_F32;
+        let dt = q.tick_s();
+        let floor = 4.0 * f32::EPSILON * 2.7f32;
+        let guess = floor / (dt * dt);
+        let exact = (0..64u32)
+            .map(|k| f32::from_bits(guess.to_bits() - 32 + k))
+            .find(|a| a * dt * dt == floor)
+            .expect("an acceleration whose tick acceleration is the floor exactly");
+        let below = f32::from_bits(exact.to_bits() - 1);
+        assert!(below * dt * dt < floor);
+        let mut at = q;
+        at.max_acceleration[1] = exact;
+        assert!(at.is_valid(), "at the floor: {exact}");
+        at.max_acceleration[1] = below;
+        assert!(!at.is_valid(), "one step below: {below}");
+    }
+
     /// A profile without joints is still checked for its tick, tick count and tolerance.
     #[test]
     fn a_profile_without_joints_checks_the_rest() {

@@ -1077,6 +1077,73 @@ mod tests {
         }
     }
 
+    /// On a tie `min` and `max` keep their first argument and `clamp` keeps `x`, down to the sign
+    /// of zero. The sign matters: the digests fold every setpoint's bits, and the helpers' argument
+    /// order was chosen so that each call returns what the if/else it replaced returned (the
+    /// pinned digests were made with that code).
+    #[test]
+    fn the_helpers_keep_their_first_argument_on_a_tie() {
+        let bits = |x: f32| x.to_bits();
+        assert_eq!(bits(min(0.0, -0.0)), bits(0.0));
+        assert_eq!(bits(min(-0.0, 0.0)), bits(-0.0));
+        assert_eq!(bits(max(0.0, -0.0)), bits(0.0));
+        assert_eq!(bits(max(-0.0, 0.0)), bits(-0.0));
+        assert_eq!(bits(clamp(0.0, -0.0, 1.0)), bits(0.0));
+        assert_eq!(bits(clamp(-0.0, 0.0, 1.0)), bits(-0.0));
+        assert_eq!(bits(clamp(-0.0, -1.0, 0.0)), bits(-0.0));
+        // and the plain cases
+        assert_eq!((min(1.0, 2.0), min(2.0, 1.0)), (1.0, 1.0));
+        assert_eq!((max(1.0, 2.0), max(2.0, 1.0)), (2.0, 2.0));
+        assert_eq!(
+            [
+                clamp(-3.0, -1.0, 1.0),
+                clamp(3.0, -1.0, 1.0),
+                clamp(0.5, -1.0, 1.0)
+            ],
+            [-1.0, 1.0, 0.5]
+        );
+        // crossed bounds: `lo` wins
+        assert_eq!(clamp(0.0, 1.0, -1.0), 1.0);
+    }
+
+    /// A movement whose peak speed is exactly the profile's limit (as `f32`) is accepted; with the
+    /// limit one `f32` step lower it is refused as too fast.
+    #[test]
+    fn a_peak_speed_exactly_at_the_limit_is_accepted() {
+        let blob = pusher_blob(0.2, 3.0, TYPICAL);
+        let mut pass = Replay::new(&blob, &PLANAR_PUSHER_F32);
+        let mut peak = [0.0f32; 3];
+        let first = pass.evaluate(1.0);
+        let mut note = |sp: &Setpoint<3>| {
+            for j in 0..3 {
+                peak[j] = peak[j].max(sp.velocity[j].abs());
+            }
+        };
+        note(&first);
+        while let Some(sp) = pass.tick_unclamped() {
+            note(&sp);
+        }
+        let mut profile = PLANAR_PUSHER_F32;
+        profile.max_speed = peak;
+        // The blob's own limits (which only narrow the replay's clamping) one step below the
+        // peaks, so that the header check passes for both profiles.
+        let below: [f32; 3] = core::array::from_fn(|j| f32::from_bits(peak[j].to_bits() - 1));
+        let limits = PLANAR_PUSHER_F32.position_limits;
+        let at = SkillBlob::new(0.2, 4000, 1250, limits, below, TYPICAL).unwrap();
+        assert!(Replay::checked(&at, &profile).is_ok(), "peak {peak:?}");
+        for j in 0..3 {
+            let mut lower = profile;
+            lower.max_speed[j] = below[j];
+            let code = Replay::checked(&at, &lower).err().map(|e| e.code());
+            assert_eq!(
+                code,
+                Some(16),
+                "joint {j}, limit one step below {}",
+                peak[j]
+            );
+        }
+    }
+
     /// Where the cheap sufficient test fails, `can_stop` decides by the exact bound: one step `s`
     /// below `A` with exactly `s` of room left stops in that one step (`g(s) = s`), though
     /// `s (s + 2A) <= 2A r` does not hold; a step 1 % longer cannot. Both directions.
@@ -1266,6 +1333,52 @@ mod tests {
             let blob = SkillBlob::new(width, 4000, 1250, profile.position_limits, speed, w).unwrap();
             if let Err(e) = check_bounds_for(&blob, &profile, Some(500)) {
                 prop_assert!(false, "{} (profile {:?})", e, profile);
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(crate::testing::seeded(256, 12))]
+        /// Below the acceleration floor (a profile `is_valid` refuses, given to the unchecked
+        /// `Replay::new`) the acceleration bound cannot hold, and a joint may reach its limit at
+        /// speed. What must still hold is the range and the limit's direction: every commanded
+        /// position inside the range, no velocity pointing out of it at a limit, every speed
+        /// within the limit. Here the range clamp and the velocity zeroing of `constrain` act
+        /// (with any valid profile they never do). A tick's acceleration is 0.02-0.3 position
+        /// rounding steps; ranges 0.01-0.2 rad wide near +-3.8 rad.
+        #[test]
+        fn below_the_acceleration_floor_the_range_still_holds(
+            w in proptest::array::uniform3(proptest::array::uniform6(-5.0f32..5.0)),
+            width in 0.15f32..0.4,
+            centre in proptest::array::uniform3(prop_oneof![-3.8f32..-3.5, 3.5f32..3.8]),
+            span in proptest::array::uniform3(0.01f32..0.2),
+            speed in proptest::array::uniform3(0.05f32..5.0),
+            steps in proptest::array::uniform3(0.02f32..0.3),
+        ) {
+            let mut profile = PLANAR_PUSHER_F32;
+            let dt = profile.tick_s();
+            for j in 0..3 {
+                let range = [centre[j] - 0.5 * span[j], centre[j] + 0.5 * span[j]];
+                let round = f32::EPSILON * range[0].abs().max(range[1].abs());
+                profile.position_limits[j] = range;
+                profile.max_speed[j] = speed[j];
+                profile.max_acceleration[j] = steps[j] * round / (dt * dt);
+            }
+            prop_assert!(!profile.is_valid());
+            let blob = SkillBlob::new(width, 4000, 1250, profile.position_limits, speed, w).unwrap();
+            let mut r = Replay::new(&blob, &profile);
+            for n in 0..1750u32 {
+                let sp = match r.tick() {
+                    Some(sp) => sp,
+                    None => r.hold(),
+                };
+                for j in 0..3 {
+                    let [lo, hi] = profile.position_limits[j];
+                    let (p, v) = (sp.position[j], sp.velocity[j]);
+                    prop_assert!((lo..=hi).contains(&p), "tick {} joint {}: {} outside [{}, {}]", n, j, p, lo, hi);
+                    prop_assert!(!((p >= hi && v > 0.0) || (p <= lo && v < 0.0)), "tick {} joint {}: velocity {} points out at {}", n, j, v, p);
+                    prop_assert!(v.abs() <= speed[j], "tick {} joint {}: speed {}", n, j, v);
+                }
             }
         }
     }
