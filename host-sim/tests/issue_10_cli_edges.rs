@@ -7,7 +7,6 @@
 
 mod common;
 use common::{fails_with, ok, s};
-use std::time::{Duration, Instant};
 
 fn learn<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
     let mut a = vec![
@@ -85,7 +84,6 @@ fn item_12_upper_bounds() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let o = s(&out);
-    let started = Instant::now();
     fails_with(
         &learn(o, &["--samples", "100000000"]),
         "--samples must be between 2 and 10000, got 100000000",
@@ -135,11 +133,8 @@ fn item_12_upper_bounds() {
         &["lifelong", "--orders", "1000", "--out", o],
         "--orders must be between 1 and 100",
     );
-    assert!(
-        started.elapsed() < Duration::from_secs(30),
-        "refusing bounds took {:?}",
-        started.elapsed()
-    );
+    // Refused before anything ran: the messages come from the argument checks, and nothing was
+    // written (no timing bound: a slow machine is not a failure).
     assert!(!out.exists());
 }
 
@@ -153,38 +148,32 @@ fn item_14_resume_final_reward_and_progress() {
     let (_, stderr) = ok(&learn(o, &["--iterations", "2", "--samples", "4"]));
     assert!(!stderr.contains("resuming"), "{stderr}");
     assert!(stderr.contains("A-3 partial: iteration 2 of 2"), "{stderr}");
-    // a run killed (SIGKILL) after a few checkpointed iterations says that it resumes, and from where
+    // a run killed (SIGKILL) after a checkpointed iteration says that it resumes, and from where.
+    // It pauses after iteration 2 through the test hook (as in cli.rs): no polling, no clock.
     let out2 = dir.path().join("out2");
     let o2 = s(&out2);
     let args = learn(o2, &["--iterations", "100", "--samples", "4"]);
     let ck = out2.join("checkpoint.json");
     let mut child = common::reprise()
         .args(&args)
-        .stderr(std::process::Stdio::null())
+        .env(reprise_sim::cmd::learn::PAUSE_AFTER_VAR, "2")
+        .stderr(std::process::Stdio::piped())
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let started = Instant::now();
-    loop {
-        if let Ok(text) = std::fs::read_to_string(&ck)
-            && text.matches("\"iteration\"").count() >= 2
-        {
-            break;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(300),
-            "no checkpoint appeared"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let paused = std::io::BufRead::lines(stderr)
+        .map_while(Result::ok)
+        .any(|l| l.contains("paused after iteration 2"));
+    assert!(paused, "the run ended without pausing after iteration 2");
     child.kill().unwrap();
     assert!(!child.wait().unwrap().success(), "the run finished first");
     assert!(!out2.join("curve.csv").exists(), "the killed run finished");
-    let done = std::fs::read_to_string(&ck)
+    let done = reprise_sim::learn::episodic::State::load(&ck)
         .unwrap()
-        .matches("\"iteration\"")
-        .count();
-    assert!((2..100).contains(&done), "{done} records");
+        .records
+        .len();
+    assert_eq!(done, 2, "the checkpoint is not that of iteration 2");
     let (stdout, stderr) = ok(&args);
     assert!(
         stderr.contains(&format!(

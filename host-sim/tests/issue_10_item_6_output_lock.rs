@@ -6,7 +6,6 @@
 mod common;
 use common::{fails_with, s, snapshot};
 use reprise_sim::io::lock::OutputLock;
-use std::time::{Duration, Instant};
 
 #[test]
 fn a_second_process_on_a_locked_folder_fails_at_once_naming_the_holder() {
@@ -72,13 +71,10 @@ fn a_second_process_on_a_locked_folder_fails_at_once_naming_the_holder() {
     ];
     let before = snapshot(&out);
     for args in &commands {
-        let started = Instant::now();
+        // The message comes from the lock's non-blocking attempt: a command that waited for the
+        // lock would never get here (no timing bound).
         let err = fails_with(args, "is in use by another reprise process");
         assert!(err.contains(&holder), "{args:?}: {err}");
-        assert!(
-            started.elapsed() < Duration::from_secs(20),
-            "{args:?} did not fail at once"
-        );
         assert_eq!(
             snapshot(&out),
             before,
