@@ -3,8 +3,8 @@
 //!
 //! - `core` (the default): every mutant of `reprise-core`, tested by the core's own tests.
 //! - `host`: the mutants of the host's reward and rollout modules (`host-sim/src/sim/reward.rs`,
-//!   `host-sim/src/sim/rollout.rs`), tested by the host's simulation tests ([`HOST_TESTS`]); each
-//!   mutant rebuilds the host crate, so this takes hours on two cores.
+//!   `host-sim/src/sim/rollout.rs`), tested by the host crate's unit tests and its simulation
+//!   tests ([`HOST_TESTS`]); each mutant rebuilds the host crate, so this takes hours on two cores.
 //! - `all`: both.
 //!
 //! Builds with the `mutants` profile of the workspace's `Cargo.toml` (optimised, no LTO). Installs
@@ -49,7 +49,9 @@ pub fn mutants(args: &[String]) -> Result<()> {
         for f in HOST_FILES {
             select.extend(["--file", f]);
         }
-        let mut tests = Vec::new();
+        // The crate's unit tests too (`sim::rollout::tests` reaches what the integration tests
+        // cannot), then the simulation test targets.
+        let mut tests = vec![String::from("--cargo-test-arg=--lib")];
         for t in HOST_TESTS {
             tests.extend(
                 ["--cargo-test-arg=--test", &*format!("--cargo-test-arg={t}")].map(String::from),

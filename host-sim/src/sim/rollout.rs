@@ -659,3 +659,38 @@ impl Scene {
             .then_some((object, speed, spin))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cylinder's state is read only when its position, speed and spin are all finite: each
+    /// one alone, made non-finite, makes the state non-finite (`Failure::NonFiniteState`). After a
+    /// Rapier step a non-finite velocity already shows in the position, so no rollout test can
+    /// tell the three apart; this one sets them on the bodies directly.
+    #[test]
+    fn each_non_finite_part_of_the_cylinders_state_is_refused_alone() {
+        let scene = Scene::with_config(SceneConfig::for_dataset(crate::sim::dataset::Dataset::A));
+        let read = |edit: &dyn Fn(&mut RigidBody)| {
+            let mut bodies = scene.sets.bodies.clone();
+            edit(bodies.get_mut(scene.object).unwrap());
+            scene.read_object(&bodies)
+        };
+        let (o, speed, spin) = read(&|_| {}).unwrap();
+        assert_eq!(o, scene.config.object_start.map(|x| f64::from(x as f32)));
+        assert_eq!((speed, spin), (0.0, 0.0));
+        for bad in [f32::NAN, f32::INFINITY] {
+            let x = read(&|b| b.set_translation(Vector::new(bad, 0.5), false));
+            let y = read(&|b| b.set_translation(Vector::new(0.5, bad), false));
+            let v = read(&|b| b.set_linvel(Vector::new(bad, 0.0), false));
+            let w = read(&|b| b.set_angvel(bad, false));
+            assert_eq!([x, y, v, w], [None; 4], "{bad}");
+        }
+        let moving = read(&|b| {
+            b.set_linvel(Vector::new(0.3, 0.4), false);
+            b.set_angvel(-2.0, false);
+        });
+        let (_, speed, spin) = moving.unwrap();
+        assert!((speed - 0.5).abs() < 1e-6 && spin == -2.0, "{speed} {spin}");
+    }
+}
