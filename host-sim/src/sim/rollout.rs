@@ -693,4 +693,33 @@ mod tests {
         let (_, speed, spin) = moving.unwrap();
         assert!((speed - 0.5).abs() < 1e-6 && spin == -2.0, "{speed} {spin}");
     }
+
+    /// `settle` puts a slow cylinder out of the arm's reach to rest: its velocity *and* its spin
+    /// become exactly zero, also when only one of them was non-zero (the guard that skips an
+    /// already resting cylinder must not skip those).
+    #[test]
+    fn settling_zeroes_a_lone_slow_velocity_or_spin() {
+        let scene = Scene::with_config(SceneConfig::for_dataset(crate::sim::dataset::Dataset::A));
+        let margin = f64::from(scene.params.prediction_distance()) + CONTACT_SAFETY;
+        let cylinder = scene.config.object_start;
+        let pose = [[std::f64::consts::PI, 0.0, 0.0], [0.0; 3], [-1.5, 0.0, 0.0]]
+            .iter()
+            .map(scene::ArmPose::new)
+            .find(|p| p.gaps(cylinder).iter().all(|g| *g > margin))
+            .expect("a pose out of the cylinder's reach");
+        for (v, w) in [(0.5 * REST_SPEED, 0.0f32), (0.0, 0.5 * REST_SPIN as f32)] {
+            let mut bodies = scene.sets.bodies.clone();
+            let b = bodies.get_mut(scene.object).unwrap();
+            b.set_linvel(Vector::new(v as f32, 0.0), false);
+            b.set_angvel(w, false);
+            let (speed, spin) = (f64::from(b.linvel().length()), f64::from(b.angvel()));
+            assert!(scene.settle(&mut bodies, &pose, cylinder, speed, spin, margin));
+            let b = bodies.get(scene.object).unwrap();
+            assert_eq!(
+                (b.linvel(), b.angvel()),
+                (Vector::ZERO, 0.0),
+                "from {v} m/s, {w} rad/s"
+            );
+        }
+    }
 }
