@@ -664,13 +664,24 @@ impl Scene {
 mod tests {
     use super::*;
 
+    /// A scene with the cylinder at the datasets' start, `sim::dataset::OBJECT_START`, written out:
+    /// `sim::dataset` sits above this module (docs/architecture.md), so its tests may not import it.
+    fn test_scene() -> Scene {
+        Scene::with_config(SceneConfig {
+            object_start: [0.0, 0.65],
+            object_velocity: [0.0, 0.0],
+            solver_iterations: scene::SOLVER_ITERATIONS,
+            skip_free: true,
+        })
+    }
+
     /// The cylinder's state is read only when its position, speed and spin are all finite: each
     /// one alone, made non-finite, makes the state non-finite (`Failure::NonFiniteState`). After a
     /// Rapier step a non-finite velocity already shows in the position, so no rollout test can
     /// tell the three apart; this one sets them on the bodies directly.
     #[test]
     fn each_non_finite_part_of_the_cylinders_state_is_refused_alone() {
-        let scene = Scene::with_config(SceneConfig::for_dataset(crate::sim::dataset::Dataset::A));
+        let scene = test_scene();
         let read = |edit: &dyn Fn(&mut RigidBody)| {
             let mut bodies = scene.sets.bodies.clone();
             edit(bodies.get_mut(scene.object).unwrap());
@@ -699,7 +710,7 @@ mod tests {
     /// already resting cylinder must not skip those).
     #[test]
     fn settling_zeroes_a_lone_slow_velocity_or_spin() {
-        let scene = Scene::with_config(SceneConfig::for_dataset(crate::sim::dataset::Dataset::A));
+        let scene = test_scene();
         let margin = f64::from(scene.params.prediction_distance()) + CONTACT_SAFETY;
         let cylinder = scene.config.object_start;
         let pose = [[std::f64::consts::PI, 0.0, 0.0], [0.0; 3], [-1.5, 0.0, 0.0]]
