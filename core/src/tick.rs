@@ -206,7 +206,6 @@ fn set_lane<const J: usize>(lanes: &mut Lanes<J>, l: usize, x: f32) {
     }
 }
 
-/// One joint's limits as the limiter uses them (see the module docs).
 /// The smaller of `a` and `b`; `a` unless `b < a` (so `a` on a tie and when either is NaN).
 ///
 /// The limiter's minima, maxima and clamps are these three functions and nothing else. Plain
@@ -230,6 +229,7 @@ fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
     if x < lo { lo } else { min(x, hi) }
 }
 
+/// One joint's limits as the limiter uses them (see the module docs).
 #[derive(Debug, Clone, Copy)]
 struct Axis {
     lo: f32,
@@ -1309,10 +1309,10 @@ mod tests {
         /// The limiter keeps its bounds for every valid profile, not only the pusher's: ranges
         /// inside +-4 rad, speed limits 0.05-5 rad/s, accelerations 0.001-100 rad/s² (log-uniform;
         /// profiles below the floor of `RobotProfile::is_valid`, four position rounding steps per
-        /// tick, are skipped, so that lowering the floor fails this test). Below the floor the bounds do fail: at a tick's acceleration of
-        /// 0.02-0.3 rounding steps (near 0.005 rad/s² for a limit at 3.8 rad), 4 to 58 of 400
-        /// random blobs per level reached a limit at speed, breaking the acceleration bound up
-        /// to 1000-fold; that is why the floor exists.
+        /// tick, are skipped, so that lowering the floor fails this test). Below the floor the
+        /// bounds do fail: at a tick's acceleration of 0.02-0.3 rounding steps (near 0.005 rad/s²
+        /// for a limit at 3.8 rad), 4 to 58 of 400 random blobs per level reached a limit at
+        /// speed, breaking the acceleration bound up to 1000-fold; that is why the floor exists.
         #[test]
         fn the_limiter_keeps_every_bound_of_any_profile(
             w in proptest::array::uniform3(proptest::array::uniform6(-5.0f32..5.0)),

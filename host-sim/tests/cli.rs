@@ -2,6 +2,8 @@
 //! SIGKILL resumes bit-identically, sharded sweeps merge bit-identically, bad input fails cleanly.
 #![allow(clippy::unwrap_used)] // test helpers
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -100,7 +102,6 @@ fn learning_improves_the_reward() {
 /// uninterrupted run byte for byte. No polling, no clock: the kill point is fixed.
 #[test]
 fn resume_after_kill_is_bit_identical() {
-    use std::io::BufRead;
     use std::os::unix::process::ExitStatusExt;
     let whole = tempfile::tempdir().unwrap();
     ok(reprise()
@@ -110,18 +111,7 @@ fn resume_after_kill_is_bit_identical() {
 
     let killed = tempfile::tempdir().unwrap();
     let kd = killed.path().to_str().unwrap();
-    let mut child = reprise()
-        .args(learn_args(kd, "16"))
-        .env("REPRISE_TEST_PAUSE_AFTER", "3")
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
-    let paused = stderr
-        .lines()
-        .map_while(Result::ok)
-        .any(|l| l.contains("paused after iteration 3"));
-    assert!(paused, "the run ended without pausing after iteration 3");
+    let mut child = common::paused_after(&learn_args(kd, "16"), 3);
     child.kill().unwrap(); // SIGKILL
     let status = child.wait().unwrap();
     assert_eq!(status.signal(), Some(9), "not killed: {status}");

@@ -149,23 +149,12 @@ fn item_14_resume_final_reward_and_progress() {
     assert!(!stderr.contains("resuming"), "{stderr}");
     assert!(stderr.contains("A-3 partial: iteration 2 of 2"), "{stderr}");
     // a run killed (SIGKILL) after a checkpointed iteration says that it resumes, and from where.
-    // It pauses after iteration 2 through the test hook (as in cli.rs): no polling, no clock.
+    // It pauses after iteration 2 through the test hook: no polling, no clock.
     let out2 = dir.path().join("out2");
     let o2 = s(&out2);
     let args = learn(o2, &["--iterations", "100", "--samples", "4"]);
     let ck = out2.join("checkpoint.json");
-    let mut child = common::reprise()
-        .args(&args)
-        .env(reprise_sim::cmd::learn::PAUSE_AFTER_VAR, "2")
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
-    let paused = std::io::BufRead::lines(stderr)
-        .map_while(Result::ok)
-        .any(|l| l.contains("paused after iteration 2"));
-    assert!(paused, "the run ended without pausing after iteration 2");
+    let mut child = common::paused_after(&args, 2);
     child.kill().unwrap();
     assert!(!child.wait().unwrap().success(), "the run finished first");
     assert!(!out2.join("curve.csv").exists(), "the killed run finished");

@@ -70,3 +70,31 @@ pub fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 pub fn s(path: &Path) -> &str {
     path.to_str().unwrap()
 }
+
+/// Start `reprise args` with the test hook `REPRISE_TEST_PAUSE_AFTER=iteration` and return the
+/// process once it says on stderr that it paused after that iteration's checkpoint: the caller
+/// kills it at that fixed point (no polling, no clock).
+pub fn paused_after(args: &[&str], iteration: u32) -> std::process::Child {
+    use std::io::BufRead;
+    let mut child = reprise()
+        .args(args)
+        .env(
+            reprise_sim::cmd::learn::PAUSE_AFTER_VAR,
+            iteration.to_string(),
+        )
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let line = format!("paused after iteration {iteration}");
+    let paused = stderr
+        .lines()
+        .map_while(Result::ok)
+        .any(|l| l.contains(&line));
+    assert!(
+        paused,
+        "the run ended without pausing after iteration {iteration}"
+    );
+    child
+}
