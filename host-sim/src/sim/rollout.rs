@@ -247,6 +247,70 @@ pub struct Scene {
     recovery: f64,
 }
 
+thread_local! {
+    /// This thread's physics pipeline, reused by every rollout on the thread ([`warmed_pipeline`]).
+    static PIPELINE: core::cell::RefCell<PhysicsPipeline> =
+        core::cell::RefCell::new(warmed_pipeline());
+}
+
+/// A physics pipeline whose solver scratch buffers all hold an allocation.
+///
+/// Rapier's solver resets its constraint buffers every step with `ptr::write_bytes`, also when they
+/// are empty. An empty `Vec` that never allocated points at a dangling address in page 0, and
+/// glibc's AVX-512 `memset` stores to that address with an all-zero mask: the CPU suppresses the
+/// fault with a microcode assist on every such call. The pusher has no joints, so in a fresh
+/// pipeline two joint-constraint buffers stay empty for ever, and those two zero-length `memset`s
+/// were 18 % of a rollout's time (`perf`, `docs/simulation.md`). One step of a throwaway world with
+/// a joint and a contact gives every buffer an allocation, which `clear` keeps; the pipeline holds
+/// nothing else between steps, so rollouts stay bit-identical.
+fn warmed_pipeline() -> PhysicsPipeline {
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let mut joints = ImpulseJointSet::new();
+    let ground = bodies.insert(RigidBodyBuilder::fixed().build());
+    colliders.insert_with_parent(
+        ColliderBuilder::cuboid(1.0, 0.1).build(),
+        ground,
+        &mut bodies,
+    );
+    let a = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(v(0.0, 0.15))
+            .build(),
+    );
+    colliders.insert_with_parent(ColliderBuilder::ball(0.1).build(), a, &mut bodies);
+    let b = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(v(0.25, 0.15))
+            .build(),
+    );
+    colliders.insert_with_parent(ColliderBuilder::ball(0.1).build(), b, &mut bodies);
+    joints.insert(a, b, RevoluteJointBuilder::new().build(), true);
+    let mut pipeline = PhysicsPipeline::new();
+    let mut islands = IslandManager::new();
+    let mut broad_phase = DefaultBroadPhase::new();
+    let mut narrow_phase = NarrowPhase::new();
+    let mut multibody_joints = MultibodyJointSet::new();
+    let mut ccd = CCDSolver::new();
+    for _ in 0..2 {
+        pipeline.step(
+            Vector::new(0.0, -9.81),
+            &IntegrationParameters::default(),
+            &mut islands,
+            &mut broad_phase,
+            &mut narrow_phase,
+            &mut bodies,
+            &mut colliders,
+            &mut joints,
+            &mut multibody_joints,
+            &mut ccd,
+            &(),
+            &(),
+        );
+    }
+    pipeline
+}
+
 /// The standard basis of the host: 6 functions per joint over the 5 s movement, default width.
 pub fn basis() -> Basis<f64, BASIS> {
     match Basis::with_default_width(DURATION_S) {
@@ -466,6 +530,12 @@ impl Scene {
     }
 
     fn simulate(&self, w: &SVector<f64, WEIGHTS>) -> Rollout {
+        PIPELINE.with_borrow_mut(|pipeline| self.simulate_with(pipeline, w))
+    }
+
+    /// [`Scene::simulate`] with the given pipeline, which holds only per-step scratch buffers: the
+    /// result does not depend on what the pipeline stepped before (tested).
+    fn simulate_with(&self, pipeline: &mut PhysicsPipeline, w: &SVector<f64, WEIGHTS>) -> Rollout {
         let mut controller = match self.controller(w) {
             Ok(c) => c,
             Err(code) => return self.not_simulated(Failure::Refused { code }),
@@ -478,7 +548,6 @@ impl Scene {
                 body.set_position(link_pose(&pose, i), false);
             }
         }
-        let mut pipeline = PhysicsPipeline::new();
         let mut ccd = CCDSolver::new();
         let gravity = Vector::ZERO;
         let margin = f64::from(self.params.prediction_distance()) + CONTACT_SAFETY;
@@ -703,6 +772,49 @@ mod tests {
         });
         let (_, speed, spin) = moving.unwrap();
         assert!((speed - 0.5).abs() < 1e-6 && spin == -2.0, "{speed} {spin}");
+    }
+
+    /// Every rollout on a thread reuses the thread's pipeline, so what the pipeline stepped before
+    /// must not change a rollout: each sweep here, run on a pipeline that has stepped the others
+    /// (and through the thread's own one, `rollout`), equals the same sweep on a fresh pipeline, bit
+    /// for bit. The sweeps swing the arm across the cylinder (straight ahead of the base at
+    /// `q = 0`), so the contact and solver buffers are in use; at least three push it.
+    #[test]
+    fn a_used_pipeline_gives_a_fresh_pipelines_rollout() {
+        let scene = test_scene();
+        // Joint-major weights: joint 0 ramps from `from` to `to` over its basis, joint 1 holds
+        // `elbow`.
+        let sweep = |from: f64, to: f64, elbow: f64| -> SVector<f64, WEIGHTS> {
+            SVector::from_fn(|i, _| match i / BASIS {
+                0 => from + (to - from) * (i % BASIS) as f64 / (BASIS - 1) as f64,
+                1 => elbow,
+                _ => 0.0,
+            })
+        };
+        let sweeps = [
+            sweep(0.9, -0.9, 0.0),
+            sweep(-1.0, 0.8, 0.3),
+            sweep(1.2, 0.9, 0.0),
+            sweep(0.8, -0.5, -0.2),
+            sweep(0.9, -0.9, 0.0),
+        ];
+        let mut used = warmed_pipeline();
+        let mut pushed = 0;
+        for w in &sweeps {
+            let fresh = scene.simulate_with(&mut PhysicsPipeline::new(), w);
+            let reused = scene.simulate_with(&mut used, w);
+            let thread = scene.rollout(w);
+            assert!(!fresh.failed, "{:?}", fresh.failure);
+            assert_eq!(reused.digest(), fresh.digest());
+            assert_eq!(thread.digest(), fresh.digest());
+            assert_eq!(reused.physics_steps, fresh.physics_steps);
+            let end = fresh.object[DESCRIPTOR_POINTS - 1];
+            let start = scene.config.object_start;
+            if f64::hypot(end[0] - start[0], end[1] - start[1]) > 0.01 {
+                pushed += 1;
+            }
+        }
+        assert!(pushed >= 3, "only {pushed} sweeps pushed the cylinder");
     }
 
     /// `settle` puts a slow cylinder out of the arm's reach to rest: its velocity *and* its spin
