@@ -28,6 +28,14 @@ fn zero_threads_is_a_clear_error() {
 }
 
 #[test]
+fn zero_rounds_is_a_clear_error() {
+    let out = reprise(&["bench", "rollout", "--rounds", "0"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--rounds must be at least 1"), "{err}");
+}
+
+#[test]
 fn calibrate_matches_the_recorded_constants() {
     let out = reprise(&["figures", "calibrate", "--json"]);
     let text = String::from_utf8_lossy(&out.stdout);
@@ -80,6 +88,8 @@ fn bench_rollout_prints_json_last() {
         "2",
         "--batch",
         "8",
+        "--rounds",
+        "2",
         "--json",
     ]);
     let text = String::from_utf8_lossy(&out.stdout);
@@ -90,6 +100,7 @@ fn bench_rollout_prints_json_last() {
     );
     let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
     assert_eq!(v["threads"], 2);
+    assert_eq!(v["rounds"], 2);
     assert_eq!(v["failed"], 0);
     // Timings are reported, not judged: only their presence is a property of the program.
     for k in [

@@ -2,10 +2,10 @@
 //! cost per sample.
 //!
 //! For each dataset (both, or `--dataset`), runs a fixed batch of [`BATCH`] rollouts of a library
-//! skill (task 1 of the dataset: its mean and perturbations `mu + 0.02 xi`, seeded) in [`ROUNDS`]
-//! rounds, each one pass one at a time on the calling thread (`ms_per_rollout` is the median over
-//! the batch of each rollout's best time) and one pass as a parallel batch on a rayon pool of
-//! `--threads` threads (`rollouts_per_s`, the best pass). The passes alternate so that both see
+//! skill (task 1 of the dataset: its mean and perturbations `mu + 0.02 xi`, seeded) in `--rounds`
+//! rounds ([`ROUNDS`] by default), each one pass one at a time on the calling thread
+//! (`ms_per_rollout` is the median over the batch of each rollout's best time) and one pass as a
+//! parallel batch on a rayon pool of `--threads` threads (`rollouts_per_s`, the best pass). The passes alternate so that both see
 //! the same spells of a shared machine. `speedup` is that throughput over the single-thread
 //! throughput of the same batch measured the same way, `batch / best sequential pass`
 //! (`sequential_rollouts_per_s`): whole passes against whole passes. Not the median (B's rollouts
@@ -26,8 +26,11 @@ use std::time::Instant;
 
 /// Rollouts in the benchmark batch (default of `--batch`).
 pub const BATCH: usize = 64;
-/// Timed rounds of the sequential and the parallel batch.
-pub const ROUNDS: usize = 5;
+/// Timed rounds of the sequential and the parallel batch (default of `--rounds`): on this 2-core VM
+/// the same binary's best-of-5 two-thread speedup ranged 1.44-2.02 between runs a minute apart;
+/// the best of 15 passes of each kind is the least disturbed estimate of what the code does
+/// (docs/simulation.md, "Benchmarks").
+pub const ROUNDS: usize = 15;
 
 /// Arguments of `reprise bench`.
 #[derive(Debug, clap::Args)]
@@ -72,6 +75,10 @@ struct RolloutArgs {
     /// Only this dataset (default: A, then B).
     #[arg(long)]
     dataset: Option<Dataset>,
+    /// Timed rounds, each one sequential and one parallel pass over the batch (the best of each
+    /// is kept).
+    #[arg(long, default_value_t = ROUNDS)]
+    rounds: usize,
 }
 
 /// Run `reprise bench`.
@@ -164,6 +171,9 @@ fn rollout(args: RolloutArgs) -> Result<()> {
     if args.batch < 2 {
         bail!("--batch must be at least 2");
     }
+    if args.rounds == 0 {
+        bail!("--rounds must be at least 1");
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -174,7 +184,7 @@ fn rollout(args: RolloutArgs) -> Result<()> {
     };
     let mut results = Vec::new();
     for d in datasets {
-        let r = bench_dataset(d, args.batch, threads, &pool)?;
+        let r = bench_dataset(d, args.batch, args.rounds, threads, &pool)?;
         println!(
             "dataset {d} skill 1, {} rollouts of {} ticks: single-thread median {:.3} ms (mean {:.3} ms); \
              {threads} thread(s): {:.1} rollouts/s ({:.2}x single-thread); max tracking error {:.2e} rad; \
@@ -211,6 +221,7 @@ fn speedup(per_s: f64, len: usize, pass_s: f64) -> f64 {
 fn bench_dataset(
     dataset: Dataset,
     batch: usize,
+    rounds: usize,
     threads: usize,
     pool: &rayon::ThreadPool,
 ) -> Result<serde_json::Value> {
@@ -229,7 +240,7 @@ fn bench_dataset(
         })
         .collect();
     let scene = Scene::new(dataset);
-    // Warm-up, then ROUNDS rounds, each one pass one at a time on this thread and one parallel
+    // Warm-up, then `rounds` rounds, each one pass one at a time on this thread and one parallel
     // pass. Each rollout keeps its best sequential time and the batch its best parallel time (the
     // machine is shared: the best of a few runs filters out preemption). Interleaving the two
     // passes makes both sample the same spells of a noisy machine, so their ratio (`speedup`)
@@ -240,7 +251,7 @@ fn bench_dataset(
     let mut best = f64::INFINITY;
     let mut best_pass = f64::INFINITY;
     let mut parallel = Vec::new();
-    for round in 0..ROUNDS {
+    for round in 0..rounds {
         let pass = Instant::now();
         for (i, w) in ws.iter().enumerate() {
             let t0 = Instant::now();
@@ -281,6 +292,7 @@ fn bench_dataset(
         "rollouts": batch,
         "ticks": crate::TICKS,
         "threads": threads,
+        "rounds": rounds,
         "ms_per_rollout": median,
         "ms_per_rollout_mean": mean_ms,
         "rollouts_per_s": per_s,
