@@ -22,7 +22,10 @@
 //! runs one dataset) or `scales` (on the eight validation tasks, partial transfer with k = 9 at `s`
 //! in {0.005, 0.02, 0.05, 0.2, 0.5} and the baseline at `s` in {0.05, 0.2, 0.5}: the scales of the
 //! two initialisations whose mean is far from the target; `REPRISE_TUNE_SCALES=0.2,0.5` runs only
-//! those scales of a grid). The chosen
+//! those scales of a grid) or `wide` (on the eight validation tasks, partial and full transfer with
+//! k = 9 at `s` in {0.5, 1, 2} and the baseline at its shipped `s`; `REPRISE_TUNE_CURVES=FILE`
+//! writes every run's reward-of-the-mean curve there, for the iterations to the baseline's level).
+//! The chosen
 //! values and the tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
 
@@ -145,6 +148,7 @@ impl Setting {
             scale: match init {
                 Init::Partial if k >= MANY_SKILLS => defaults.scale_partial_many,
                 Init::Partial => defaults.scale_partial,
+                Init::Full if k >= MANY_SKILLS => defaults.scale_full_many,
                 Init::Full => defaults.scale_full,
                 Init::Baseline => defaults.scale_baseline,
             },
@@ -255,6 +259,31 @@ fn scales_grid(d: Dataset) -> Vec<Setting> {
             .into_iter()
             .map(|s| at(Init::Baseline, 10, s)),
     );
+    out
+}
+
+/// The `wide` grid: the two starts from nine skills, partial and full transfer with k = 9, at `s`
+/// in {0.5 (shipped, the largest of the `scales` grid), 1, 2}, with full transfer's shipped rule,
+/// and the baseline at its shipped `s` (the level the others must reach), for runs as long as the
+/// reported ones: does a wider search from the library's average reach the baseline's level sooner?
+fn wide_grid(d: Dataset) -> Vec<Setting> {
+    let combine = Defaults::for_dataset(d).combine.into();
+    let mut out = Vec::new();
+    for scale in [0.5, 1.0, 2.0] {
+        for init in [Init::Partial, Init::Full] {
+            out.push(Setting {
+                scale,
+                ..Setting::shipped(d, init, 9, combine, None)
+            });
+        }
+    }
+    out.push(Setting::shipped(
+        d,
+        Init::Baseline,
+        10,
+        transfer::Combine::Mixture,
+        None,
+    ));
     out
 }
 
@@ -409,7 +438,11 @@ fn main() {
     println!(
         "dataset,task,init,k,estimator,nu,prior_var,combine,scale,epsilon,seed,start,final,mean_curve,it95"
     );
-    let tasks: Vec<&Task> = if name == "lambda" || name == "scales" {
+    // Every run's reward-of-the-mean curve as well, one CSV row per run, to this file.
+    let mut curves = std::env::var("REPRISE_TUNE_CURVES")
+        .ok()
+        .map(|p| std::io::BufWriter::new(std::fs::File::create(p).unwrap()));
+    let tasks: Vec<&Task> = if ["lambda", "scales", "wide"].contains(&name) {
         VALIDATION.iter().chain(VALIDATION_MORE.iter()).collect()
     } else {
         VALIDATION.iter().collect()
@@ -425,6 +458,7 @@ fn main() {
                 "blend" => blend_grid(d),
                 "lambda" => lambda_grid(d),
                 "scales" => scales_grid(d),
+                "wide" => wide_grid(d),
                 _ => grid(name),
             };
             for setting in settings {
@@ -452,6 +486,25 @@ fn main() {
                     let curve: f64 = state.records.iter().map(|r| r.reward_of_mean).sum::<f64>()
                         / state.records.len() as f64;
                     let it95 = iterations_to_95(&state.records, fin).unwrap_or(iterations);
+                    if let Some(out) = curves.as_mut() {
+                        use std::io::Write;
+                        let r: Vec<String> = state
+                            .records
+                            .iter()
+                            .map(|r| format!("{:.5}", r.reward_of_mean))
+                            .collect();
+                        writeln!(
+                            out,
+                            "{d},{},{:?},{},{},{seed},{fin:.5},{}",
+                            task.id,
+                            setting.init,
+                            setting.k,
+                            setting.scale,
+                            r.join(";")
+                        )
+                        .unwrap();
+                        out.flush().unwrap();
+                    }
                     let (kind, nu, var) = match setting.estimator {
                         CovarianceEstimator::MaximumLikelihood { .. } => ("ml", 0.0, 0.0),
                         CovarianceEstimator::InverseWishart {

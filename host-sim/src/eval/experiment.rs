@@ -14,8 +14,9 @@
 //! then checked on four more validation tasks and two new seeds (`lambda` grid). The two starts far
 //! from the target, partial transfer from [`MANY_SKILLS`] or more skills and the baseline, got their
 //! `s` on all eight validation tasks at 200 iterations (`scales` grid, seed 1: partial k = 9 in
-//! `{0.005, 0.02, 0.05, 0.2, 0.5}`, the baseline in `{0.05, 0.2, 0.5}`). The grids and their results
-//! are in `docs/results.md`.
+//! `{0.005, 0.02, 0.05, 0.2, 0.5}`, the baseline in `{0.05, 0.2, 0.5}`), and so did full transfer
+//! from [`MANY_SKILLS`] or more (`wide` grid, seed 1: full and partial k = 9 in `{0.5, 1, 2}`; full
+//! transfer took 1, partial kept 0.5). The grids and their results are in `docs/results.md`.
 //!
 //! **Baseline.** `mu_r`, the paper's "randomly drawn parameters", is drawn as
 //! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
@@ -71,7 +72,8 @@ impl std::fmt::Display for Init {
     }
 }
 
-/// From this many source skills on, partial transfer uses [`Defaults::scale_partial_many`]. Tuned
+/// From this many source skills on, partial transfer uses [`Defaults::scale_partial_many`] and full
+/// transfer [`Defaults::scale_full_many`]. Tuned
 /// only at k = 2 and k = 9 (the paper's k = 1, 2, 9); 3 is where the mean stops being that of the
 /// nearest pair.
 pub const MANY_SKILLS: usize = 3;
@@ -87,8 +89,12 @@ pub struct Defaults {
     pub scale_partial_many: f64,
     /// Scale `s` of the baseline's `s I`.
     pub scale_baseline: f64,
-    /// Scale `s` of the full transfer's `s / max(Sigma_k) Sigma_k`.
+    /// Scale `s` of the full transfer's `s / max(Sigma_k) Sigma_k` from fewer than [`MANY_SKILLS`]
+    /// skills.
     pub scale_full: f64,
+    /// Scale `s` of full transfer from [`MANY_SKILLS`] or more skills: like partial transfer's, the
+    /// mean is then far from the target and a wider search reaches the baseline's level sooner.
+    pub scale_full_many: f64,
     /// KL bound `epsilon`.
     pub epsilon: f64,
     /// How full transfer combines `k >= 2` covariances.
@@ -104,6 +110,7 @@ impl Defaults {
                 scale_partial_many: 0.5,
                 scale_baseline: 0.2,
                 scale_full: 0.5,
+                scale_full_many: 1.0,
                 epsilon: 0.5,
                 combine: CombineRule::Mixture,
             },
@@ -112,6 +119,7 @@ impl Defaults {
                 scale_partial_many: 0.5,
                 scale_baseline: 0.5,
                 scale_full: 0.5,
+                scale_full_many: 1.0,
                 epsilon: 0.5,
                 combine: CombineRule::Blend(10),
             },
@@ -132,6 +140,7 @@ impl Defaults {
     /// The default scale of an initialisation from `k` source skills.
     pub fn scale(&self, init: Init, k: usize) -> f64 {
         match init {
+            Init::Full if k >= MANY_SKILLS => self.scale_full_many,
             Init::Full => self.scale_full,
             Init::Partial if k >= MANY_SKILLS => self.scale_partial_many,
             Init::Partial => self.scale_partial,
@@ -796,20 +805,23 @@ mod tests {
         }
     }
 
-    /// Partial transfer's scale switches at `MANY_SKILLS`; the others do not depend on `k`.
+    /// Partial and full transfer's scales switch at `MANY_SKILLS`; the baseline's does not depend
+    /// on `k`.
     #[test]
-    fn partial_transfer_from_many_skills_has_its_own_scale() {
+    fn transfer_from_many_skills_has_its_own_scale() {
         for d in Dataset::ALL {
             let x = Defaults::for_dataset(d);
             assert_ne!(x.scale_partial, x.scale_partial_many, "{d}");
+            assert_ne!(x.scale_full, x.scale_full_many, "{d}");
             for k in 1..MANY_SKILLS {
                 assert_eq!(x.scale(Init::Partial, k), x.scale_partial);
+                assert_eq!(x.scale(Init::Full, k), x.scale_full);
             }
             for k in [MANY_SKILLS, 9, LIBRARY_CAPACITY] {
                 assert_eq!(x.scale(Init::Partial, k), x.scale_partial_many);
+                assert_eq!(x.scale(Init::Full, k), x.scale_full_many);
             }
             for k in [1, 2, 9] {
-                assert_eq!(x.scale(Init::Full, k), x.scale_full);
                 assert_eq!(x.scale(Init::Baseline, k), x.scale_baseline);
             }
         }
