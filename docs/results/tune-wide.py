@@ -1,0 +1,25 @@
+# The `wide` grid's iterations to the validation baseline's level (docs/results.md):
+#   python3 docs/results/tune-wide.py   (from the repository's root)
+# Each curve is the reward of the mean per iteration (0 = the start); a run's level is its task's
+# baseline final reward; 200 = never reached.
+import gzip, statistics as st
+rows = [l.strip().split(',') for l in gzip.open('docs/results/tune-wide-curves.csv.gz', 'rt')]
+runs = {}
+for d, task, init, k, s, seed, fin, curve in rows:
+    c = [float(x) for x in curve.split(';')]
+    runs[(d, int(task), init, float(s))] = (float(fin), c)
+def first(c, level):
+    for i, x in enumerate(c):
+        if x >= level: return i
+    return 200
+for d in 'AB':
+    tasks = sorted({t for (dd, t, i, s) in runs if dd == d and i == 'Baseline'})
+    base = {t: runs[(d, t, 'Baseline', s)] for (dd, t, i, s) in runs if dd == d and i == 'Baseline'}
+    print(d, 'tasks', tasks, 'baseline final %.3f' % st.mean(base[t][0] for t in tasks))
+    for init in ['Partial', 'Full']:
+        for s in [0.5, 1.0, 2.0]:
+            have = [t for t in tasks if (d, t, init, s) in runs]
+            if not have: continue
+            its = [first(runs[(d, t, init, s)][1], base[t][0]) for t in have]
+            fins = [runs[(d, t, init, s)][0] for t in have]
+            print('  %-7s s=%.1f final %.3f  iterations to the level %s  mean %.1f' % (init, s, st.mean(fins), its, st.mean(its)))
