@@ -24,7 +24,9 @@
 //! two initialisations whose mean is far from the target; `REPRISE_TUNE_SCALES=0.2,0.5` runs only
 //! those scales of a grid) or `wide` (on the eight validation tasks, partial and full transfer with
 //! k = 9 at `s` in {0.5, 1, 2} and the baseline at its shipped `s`; `REPRISE_TUNE_CURVES=FILE`
-//! writes every run's reward-of-the-mean curve there, for the iterations to the baseline's level).
+//! writes every run's reward-of-the-mean curve there, for the iterations to the baseline's level)
+//! or `k2` (on the eight validation tasks, full transfer with k = 2 at `s` in {0.2, 0.5, 1} and
+//! `epsilon` in {0.5, 1}, and partial transfer with k = 2 at its shipped settings).
 //! The chosen
 //! values and the tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
@@ -287,6 +289,31 @@ fn wide_grid(d: Dataset) -> Vec<Setting> {
     out
 }
 
+/// The `k2` grid: full transfer from the two nearest skills, the one setting whose per-run it95
+/// missed issue 8's 25 iterations, at `s` in {0.2, 0.5 (shipped), 1} and KL bound `epsilon` in
+/// {0.5 (shipped), 1}, with partial transfer from the same two at its shipped settings (the final
+/// reward full transfer must keep up with), for runs as long as the reported ones.
+fn k2_grid(d: Dataset) -> Vec<Setting> {
+    let combine = Defaults::for_dataset(d).combine.into();
+    let mut out = vec![Setting::shipped(
+        d,
+        Init::Partial,
+        2,
+        transfer::Combine::Mixture,
+        None,
+    )];
+    for epsilon in [0.5, 1.0] {
+        for scale in [0.2, 0.5, 1.0] {
+            out.push(Setting {
+                scale,
+                epsilon,
+                ..Setting::shipped(d, Init::Full, 2, combine, None)
+            });
+        }
+    }
+    out
+}
+
 fn grid(name: &str) -> Vec<Setting> {
     let mut out = Vec::new();
     let push = |out: &mut Vec<Setting>, init, k, estimator, combine, scale, epsilon| {
@@ -442,7 +469,7 @@ fn main() {
     let mut curves = std::env::var("REPRISE_TUNE_CURVES")
         .ok()
         .map(|p| std::io::BufWriter::new(std::fs::File::create(p).unwrap()));
-    let tasks: Vec<&Task> = if ["lambda", "scales", "wide"].contains(&name) {
+    let tasks: Vec<&Task> = if ["lambda", "scales", "wide", "k2"].contains(&name) {
         VALIDATION.iter().chain(VALIDATION_MORE.iter()).collect()
     } else {
         VALIDATION.iter().collect()
@@ -459,6 +486,7 @@ fn main() {
                 "lambda" => lambda_grid(d),
                 "scales" => scales_grid(d),
                 "wide" => wide_grid(d),
+                "k2" => k2_grid(d),
                 _ => grid(name),
             };
             for setting in settings {
