@@ -26,7 +26,8 @@
 //! k = 9 at `s` in {0.5, 1, 2} and the baseline at its shipped `s`; `REPRISE_TUNE_CURVES=FILE`
 //! writes every run's reward-of-the-mean curve there, for the iterations to the baseline's level)
 //! or `k2` (on the eight validation tasks, full transfer with k = 2 at `s` in {0.2, 0.5, 1} and
-//! `epsilon` in {0.5, 1}, and partial transfer with k = 2 at its shipped settings).
+//! `epsilon` in {0.5, 1}, and partial transfer with k = 2 at its shipped settings) or `k9eps`
+//! (full transfer with k = 9 at its shipped `s` and `epsilon = 1`).
 //! The chosen
 //! values and the tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
@@ -314,6 +315,17 @@ fn k2_grid(d: Dataset) -> Vec<Setting> {
     out
 }
 
+/// The `k9eps` grid: full transfer from nine skills at its shipped `s` (1) with the KL bound the
+/// `k2` grid chose for two skills, `epsilon = 1` (the `wide` grid ran it at 0.5): could one KL
+/// bound serve full transfer from any number of skills?
+fn k9eps_grid(d: Dataset) -> Vec<Setting> {
+    let combine = Defaults::for_dataset(d).combine.into();
+    vec![Setting {
+        epsilon: 1.0,
+        ..Setting::shipped(d, Init::Full, 9, combine, None)
+    }]
+}
+
 fn grid(name: &str) -> Vec<Setting> {
     let mut out = Vec::new();
     let push = |out: &mut Vec<Setting>, init, k, estimator, combine, scale, epsilon| {
@@ -469,7 +481,7 @@ fn main() {
     let mut curves = std::env::var("REPRISE_TUNE_CURVES")
         .ok()
         .map(|p| std::io::BufWriter::new(std::fs::File::create(p).unwrap()));
-    let tasks: Vec<&Task> = if ["lambda", "scales", "wide", "k2"].contains(&name) {
+    let tasks: Vec<&Task> = if ["lambda", "scales", "wide", "k2", "k9eps"].contains(&name) {
         VALIDATION.iter().chain(VALIDATION_MORE.iter()).collect()
     } else {
         VALIDATION.iter().collect()
@@ -487,6 +499,7 @@ fn main() {
                 "scales" => scales_grid(d),
                 "wide" => wide_grid(d),
                 "k2" => k2_grid(d),
+                "k9eps" => k9eps_grid(d),
                 _ => grid(name),
             };
             for setting in settings {

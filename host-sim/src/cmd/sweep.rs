@@ -6,6 +6,7 @@
 //!               [--repeats R] [--iterations I] [--samples S] [--shard i/n] (--out DIR | --dry-run)
 //! reprise sweep merge --out DIR SHARD_DIR...
 //! reprise sweep pack DIR
+//! reprise sweep carry OLD_DIR --out NEW_DIR
 //! ```
 //!
 //! Every argument is checked (bounds, duplicate targets, the folder's earlier plan and results)
@@ -54,7 +55,7 @@ pub struct Args {
     pub dry_run: bool,
 }
 
-/// `reprise sweep merge` and `reprise sweep pack`.
+/// `reprise sweep merge`, `reprise sweep pack` and `reprise sweep carry`.
 #[derive(Debug, clap::Subcommand)]
 pub enum Sub {
     /// Merge shard folders (cell results or packs) into one result, byte-identical to an
@@ -73,6 +74,16 @@ pub enum Sub {
     Pack {
         /// The sweep (or shard) folder.
         dir: PathBuf,
+    },
+    /// Start a new folder from an old one after a change of the program: its plan and a pack of
+    /// the results the current program would compute bit for bit (same fingerprint); the cells
+    /// left behind are named, and `reprise sweep --out NEW_DIR` then runs only them.
+    Carry {
+        /// The old sweep folder (cell results or a pack).
+        from: PathBuf,
+        /// The new folder (must not exist).
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -216,6 +227,24 @@ pub fn run(args: Args) -> Result<()> {
                 thousands(r.bytes / r.cells.max(1)),
                 thousands(r.unpacked),
                 dir.join("sweep.json").display()
+            );
+            return Ok(());
+        }
+        Some(Sub::Carry { from, out }) => {
+            let r = sweep::carry(&from, &out)?;
+            println!(
+                "carried {} of the plan's {} cells from {} into {}; {} left behind (changed since \
+                 they ran){}",
+                r.kept,
+                r.of,
+                from.display(),
+                r.path.display(),
+                r.stale.len(),
+                if r.stale.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {}", r.stale.join(" "))
+                }
             );
             return Ok(());
         }

@@ -37,8 +37,9 @@
 //!
 //! A sweep folder holds `sweep.json` (the [`Plan`]), per cell `cells/<id>/checkpoint.json` (after
 //! every iteration, to resume) and, once finished, `cells/<id>/result.json` (the compact result,
-//! [`result`]), optionally the pack `results.jsonl.gz` of its results ([`pack`]), and after the last
-//! cell `runs.csv`, `summary.csv` ([`summary`]) and the figures. Every output is computed from the
+//! [`result`]), optionally the pack `results.jsonl.gz` of its results ([`pack`]; [`carry`] starts a
+//! folder from the still-current results of another), and after the last cell `runs.csv`,
+//! `summary.csv` ([`summary`]) and the figures. Every output is computed from the
 //! compact results alone, so that an unsharded run, a merge of shard folders and a merge of packs
 //! give byte-identical files. Every result is checked against the plan's cell of its id (its
 //! fingerprint: setup, seed, program version, reward constants) wherever it is read.
@@ -666,52 +667,22 @@ fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>> {
     std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
-/// The results `dir` holds, by cell id — every `cells/<id>/result.json` and every line of its pack
-/// — each checked against the plan's cell of that id; one cell found twice must be the same bytes.
+/// One stored result of a sweep folder, before it is checked against the plan: the cell it is
+/// filed under (its folder name, or a pack line's own `cell`), its text and where it was read.
+struct Stored {
+    key: String,
+    text: String,
+    origin: String,
+}
+
+/// Every stored result of `dir`: each `cells/<id>/result.json` and each line of its pack, in that
+/// order; a cell in the pack twice is refused. Reads only; checks nothing against a plan.
 ///
 /// # Errors
-/// Naming the folder and the file (and line): an unreadable, edited or foreign result, one of a
-/// cell the plan does not have, or one copied into another cell's folder.
-fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String, Found>> {
-    let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
-    let check = |key: &str, text: &str, origin: &str| -> Result<Found> {
-        let here = || format!("{}: {origin}", dir.display());
-        let result = CellResult::parse(text).with_context(here)?;
-        let cell = by_id.get(key).with_context(|| {
-            format!(
-                "{}: holds a result of cell {key}, which is not in the plan ({plan})",
-                here()
-            )
-        })?;
-        result
-            .check_identity(
-                &cell.id,
-                &cell.setup.fingerprint(),
-                plan.iterations,
-                plan.samples,
-            )
-            .with_context(here)?;
-        Ok(Found {
-            line: text.trim_end_matches('\n').to_string(),
-            result,
-            origin: origin.to_string(),
-        })
-    };
-    let mut found: BTreeMap<String, Found> = BTreeMap::new();
-    let mut add = |key: String, f: Found| -> Result<()> {
-        if let Some(prev) = found.get(&key) {
-            ensure!(
-                prev.line == f.line,
-                "{}: cell {key} is held twice with different results ({} and {})",
-                dir.display(),
-                prev.origin,
-                f.origin
-            );
-        } else {
-            found.insert(key, f);
-        }
-        Ok(())
-    };
+/// An unreadable or oversized file, a pack that does not unpack, or a pack line that does not
+/// parse (naming the folder, file and line).
+fn stored_results(dir: &Path) -> Result<Vec<Stored>> {
+    let mut out = Vec::new();
     let cells_dir = dir.join("cells");
     if cells_dir.is_dir() {
         let mut names: Vec<String> = std::fs::read_dir(&cells_dir)
@@ -729,8 +700,11 @@ fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String,
             let bytes = read_capped(&path, MAX_RESULT_BYTES)?;
             let text = String::from_utf8(bytes)
                 .with_context(|| format!("{}: {origin} is not UTF-8", dir.display()))?;
-            let f = check(&name, &text, &origin)?;
-            add(name, f)?;
+            out.push(Stored {
+                key: name,
+                text,
+                origin,
+            });
         }
     }
     let pack = dir.join(PACK_FILE);
@@ -738,10 +712,10 @@ fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String,
         let bytes = read_capped(&pack, result::MAX_UNPACKED)?;
         let lines = result::unpack(&bytes).with_context(|| format!("{}", pack.display()))?;
         let mut seen = BTreeSet::new();
-        for (i, line) in lines.iter().enumerate() {
+        for (i, line) in lines.into_iter().enumerate() {
             let origin = format!("{PACK_FILE} line {}", i + 1);
             // the key of a pack line is its own `cell`
-            let key = CellResult::parse(line)
+            let key = CellResult::parse(&line)
                 .with_context(|| format!("{}: {origin}", dir.display()))?
                 .cell;
             ensure!(
@@ -749,11 +723,153 @@ fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String,
                 "{}: {origin}: cell {key} is in the pack twice",
                 dir.display()
             );
-            let f = check(&key, line, &origin)?;
-            add(key, f)?;
+            out.push(Stored {
+                key,
+                text: line,
+                origin,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The results `dir` holds, by cell id — every `cells/<id>/result.json` and every line of its pack
+/// — each checked against the plan's cell of that id; one cell found twice must be the same bytes.
+///
+/// # Errors
+/// Naming the folder and the file (and line): an unreadable, edited or foreign result, one of a
+/// cell the plan does not have, or one copied into another cell's folder.
+fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String, Found>> {
+    let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
+    let mut found: BTreeMap<String, Found> = BTreeMap::new();
+    for Stored { key, text, origin } in stored_results(dir)? {
+        let here = || format!("{}: {origin}", dir.display());
+        let result = CellResult::parse(&text).with_context(here)?;
+        let cell = by_id.get(key.as_str()).with_context(|| {
+            format!(
+                "{}: holds a result of cell {key}, which is not in the plan ({plan})",
+                here()
+            )
+        })?;
+        result
+            .check_identity(
+                &cell.id,
+                &cell.setup.fingerprint(),
+                plan.iterations,
+                plan.samples,
+            )
+            .with_context(here)?;
+        let f = Found {
+            line: text.trim_end_matches('\n').to_string(),
+            result,
+            origin,
+        };
+        if let Some(prev) = found.get(&key) {
+            ensure!(
+                prev.line == f.line,
+                "{}: cell {key} is held twice with different results ({} and {})",
+                dir.display(),
+                prev.origin,
+                f.origin
+            );
+        } else {
+            found.insert(key, f);
         }
     }
     Ok(found)
+}
+
+/// What [`carry`] wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CarryReport {
+    /// The new folder's pack.
+    pub path: PathBuf,
+    /// Results carried over: the current program computes them bit for bit.
+    pub kept: usize,
+    /// Cells of the plan.
+    pub of: usize,
+    /// Results left behind, by cell id: their cell's settings, seed, program version or reward
+    /// constants changed since they were computed (or the plan no longer has the cell).
+    pub stale: Vec<String>,
+}
+
+/// Start the new sweep folder `out` from the old folder `from`: `from`'s plan, and a pack of every
+/// result of `from` that is still the current program's result of its cell (same cell, same
+/// fingerprint: setup, seed, program version, reward constants). The others, cells whose settings
+/// changed since `from` ran, are left behind and named, so that `reprise sweep --out OUT` runs only
+/// those. Integrity is not relaxed: a damaged or edited result, or one filed under another cell,
+/// refuses the carry. Nothing is written on refusal, and `out` must not exist.
+///
+/// # Errors
+/// `out` exists, `from` is not a sweep folder, a result of `from` is invalid, or nothing is left
+/// to carry.
+pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
+    ensure!(
+        !out.exists(),
+        "{} exists: sweep carry writes a new folder",
+        out.display()
+    );
+    let plan = read_plan(from)?;
+    let all = cells(&plan)?;
+    let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
+    let mut kept: BTreeMap<String, String> = BTreeMap::new();
+    let mut stale = BTreeSet::new();
+    for Stored { key, text, origin } in stored_results(from)? {
+        let here = || format!("{}: {origin}", from.display());
+        let result = CellResult::parse(&text).with_context(here)?;
+        ensure!(
+            result.cell == key,
+            "{}: holds the result of cell {}, not of cell {key} (copied from another cell's \
+             folder?)",
+            here(),
+            result.cell
+        );
+        let line = text.trim_end_matches('\n').to_string();
+        let current = by_id.get(key.as_str()).is_some_and(|cell| {
+            result
+                .check_identity(
+                    &cell.id,
+                    &cell.setup.fingerprint(),
+                    plan.iterations,
+                    plan.samples,
+                )
+                .is_ok()
+        });
+        if !current {
+            stale.insert(key);
+            continue;
+        }
+        if let Some(prev) = kept.get(&key) {
+            ensure!(
+                *prev == line,
+                "{}: cell {key} is held twice with different results",
+                from.display()
+            );
+        } else {
+            kept.insert(key, line);
+        }
+    }
+    ensure!(
+        !kept.is_empty(),
+        "{} holds no result that the current program would compute again: nothing to carry",
+        from.display()
+    );
+    let lines: Vec<String> = all
+        .iter()
+        .filter_map(|c| kept.get(&c.id).cloned())
+        .collect();
+    let bytes = result::pack(&lines)?;
+    experiment::prepare_dir(out)?;
+    let _lock = OutputLock::acquire(out, "reprise sweep carry")?;
+    write_plan(out, &plan)?;
+    let path = out.join(PACK_FILE);
+    crate::io::atomic::write(&path, &bytes)?;
+    Ok(CarryReport {
+        path,
+        kept: lines.len(),
+        of: all.len(),
+        stale: stale.into_iter().collect(),
+    })
 }
 
 /// The ids of the finished cells `dir` holds for `plan` (none when `dir` does not exist); reads
