@@ -1,11 +1,12 @@
 # The `wide` grid's iterations to the validation baseline's level (docs/results.md):
 #   python3 docs/results/tune-wide.py   (from the repository's root)
 # Each curve is the reward of the mean per iteration (0 = the start); a run's level is its task's
-# baseline final reward; 200 = never reached.
+# baseline final reward; 200 = never reached. Columns: dataset, task, init, k, s, epsilon, seed,
+# final reward, the curve (';'-separated).
 import gzip, statistics as st
 rows = [l.strip().split(',') for l in gzip.open('docs/results/tune-wide-curves.csv.gz', 'rt')]
 runs = {}
-for d, task, init, k, s, seed, fin, curve in rows:
+for d, task, init, k, s, epsilon, seed, fin, curve in rows:
     c = [float(x) for x in curve.split(';')]
     runs[(d, int(task), init, float(s))] = (float(fin), c)
 def first(c, level):

@@ -266,7 +266,7 @@ fn scales_grid(d: Dataset) -> Vec<Setting> {
 }
 
 /// The `wide` grid: the two starts from nine skills, partial and full transfer with k = 9, at `s`
-/// in {0.5 (shipped, the largest of the `scales` grid), 1, 2}, with full transfer's shipped rule,
+/// in {0.5 (shipped when the grid ran, the largest of the `scales` grid), 1, 2}, with full transfer's shipped rule,
 /// and the baseline at its shipped `s` (the level the others must reach), for runs as long as the
 /// reported ones: does a wider search from the library's average reach the baseline's level sooner?
 fn wide_grid(d: Dataset) -> Vec<Setting> {
@@ -536,11 +536,12 @@ fn main() {
                             .collect();
                         writeln!(
                             out,
-                            "{d},{},{:?},{},{},{seed},{fin:.5},{}",
+                            "{d},{},{:?},{},{},{},{seed},{fin:.5},{}",
                             task.id,
                             setting.init,
                             setting.k,
                             setting.scale,
+                            setting.epsilon,
                             r.join(";")
                         )
                         .unwrap();

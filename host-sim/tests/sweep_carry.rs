@@ -144,3 +144,52 @@ fn carry_refuses_a_damaged_result_and_writes_nothing() {
         new.display()
     );
 }
+
+/// Damage that a recomputed checksum hides is still damage: a current result whose counts do not
+/// fit the plan is refused, not left behind as "changed".
+#[test]
+fn carry_refuses_a_current_result_that_does_not_fit_the_plan() {
+    let base = tempfile::tempdir().unwrap();
+    let old = base.path().join("old");
+    ok(&run_plan(&old));
+    let cell = cells(&old)[2].clone();
+    let path = old.join("cells").join(&cell).join("result.json");
+    let mut r = CellResult::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    r.failed[0] = 99; // more failed rollouts than the iteration's 4 samples and its mean
+    r.checksum = r.compute_checksum().unwrap();
+    std::fs::write(&path, format!("{}\n", r.to_line().unwrap())).unwrap();
+    let new = base.path().join("new");
+    let o = reprise(&["sweep", "carry"], &[&old, Path::new("--out"), &new]);
+    assert!(
+        !o.status.success(),
+        "a result that does not fit the plan was carried"
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("failed rollouts"), "{err}");
+    assert!(!new.exists());
+}
+
+/// A cell held twice with different bytes, in its folder and in the pack, is refused even when
+/// one copy is current and the other changed.
+#[test]
+fn carry_refuses_a_cell_held_twice_differently() {
+    let base = tempfile::tempdir().unwrap();
+    let old = base.path().join("old");
+    ok(&run_plan(&old));
+    ok(&reprise(&["sweep", "pack"], &[&old]));
+    let cell = cells(&old)[4].clone();
+    let path = old.join("cells").join(&cell).join("result.json");
+    let mut r = CellResult::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    r.fingerprint = r.fingerprint.replace("\"epsilon\":0.5", "\"epsilon\":0.25");
+    r.checksum = r.compute_checksum().unwrap();
+    std::fs::write(&path, format!("{}\n", r.to_line().unwrap())).unwrap();
+    let new = base.path().join("new");
+    let o = reprise(&["sweep", "carry"], &[&old, Path::new("--out"), &new]);
+    assert!(
+        !o.status.success(),
+        "a cell held twice differently was carried"
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("held twice with different results"), "{err}");
+    assert!(!new.exists());
+}

@@ -31,6 +31,8 @@ pub const BATCH: usize = 64;
 /// the best of 15 passes of each kind is the least disturbed estimate of what the code does
 /// (docs/simulation.md, "Benchmarks").
 pub const ROUNDS: usize = 15;
+/// Rounds of `reprise bench learner` (best of each; one machine spell affects both loops alike).
+pub const LEARNER_ROUNDS: usize = 5;
 
 /// Arguments of `reprise bench`.
 #[derive(Debug, clap::Args)]
@@ -132,10 +134,10 @@ fn learner(args: &LearnerArgs) -> Result<()> {
     }
     let dir = tempfile::tempdir().context("cannot make a temporary folder")?;
     let ck = dir.path().join("checkpoint.json");
-    // best of ROUNDS: the machine is shared
+    // best of LEARNER_ROUNDS: the machine is shared
     let mut with = f64::INFINITY;
     let mut without = f64::INFINITY;
-    for _ in 0..ROUNDS {
+    for _ in 0..LEARNER_ROUNDS {
         without = without.min(learner_loop(args, None)?);
         with = with.min(learner_loop(args, Some(&ck))?);
     }

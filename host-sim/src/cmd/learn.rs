@@ -68,8 +68,8 @@ pub struct Args {
     /// KL bound epsilon (default: per dataset).
     #[arg(long)]
     pub epsilon: Option<f64>,
-    /// Initial covariance scale s (default: per dataset and initialisation, and for partial
-    /// transfer per k: one value for k <= 2, another from 3 skills on).
+    /// Initial covariance scale s (default: per dataset and initialisation, and for partial and
+    /// full transfer per k: one value for k <= 2, another from 3 skills on).
     #[arg(long)]
     pub scale: Option<f64>,
     /// Seed.

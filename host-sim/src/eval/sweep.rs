@@ -795,14 +795,16 @@ pub struct CarryReport {
 
 /// Start the new sweep folder `out` from the old folder `from`: `from`'s plan, and a pack of every
 /// result of `from` that is still the current program's result of its cell (same cell, same
-/// fingerprint: setup, seed, program version, reward constants). The others, cells whose settings
-/// changed since `from` ran, are left behind and named, so that `reprise sweep --out OUT` runs only
-/// those. Integrity is not relaxed: a damaged or edited result, or one filed under another cell,
-/// refuses the carry. Nothing is written on refusal, and `out` must not exist.
+/// fingerprint: setup, seed, program version, reward constants). The others, cells whose
+/// fingerprint changed since `from` ran (or that the plan no longer has), are left behind and
+/// named, so that `reprise sweep --out OUT` runs only those. Integrity is not relaxed: a damaged or
+/// edited result, one filed under another cell, one with counts that do not fit the plan, or a cell
+/// held twice with different bytes refuses the carry. Nothing is written on refusal (a folder made
+/// before a failed write is removed again), and `out` must not exist.
 ///
 /// # Errors
-/// `out` exists, `from` is not a sweep folder, a result of `from` is invalid, or nothing is left
-/// to carry.
+/// `out` exists, `from` is not a sweep folder, a result of `from` is invalid, nothing is left to
+/// carry, or `out` cannot be written.
 pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
     ensure!(
         !out.exists(),
@@ -812,8 +814,8 @@ pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
     let plan = read_plan(from)?;
     let all = cells(&plan)?;
     let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
-    let mut kept: BTreeMap<String, String> = BTreeMap::new();
-    let mut stale = BTreeSet::new();
+    // Every stored result once, by cell: a cell held twice must be the same bytes.
+    let mut stored: BTreeMap<String, (String, CellResult, String)> = BTreeMap::new();
     for Stored { key, text, origin } in stored_results(from)? {
         let here = || format!("{}: {origin}", from.display());
         let result = CellResult::parse(&text).with_context(here)?;
@@ -825,28 +827,33 @@ pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
             result.cell
         );
         let line = text.trim_end_matches('\n').to_string();
-        let current = by_id.get(key.as_str()).is_some_and(|cell| {
-            result
-                .check_identity(
-                    &cell.id,
-                    &cell.setup.fingerprint(),
-                    plan.iterations,
-                    plan.samples,
-                )
-                .is_ok()
-        });
-        if !current {
-            stale.insert(key);
-            continue;
-        }
-        if let Some(prev) = kept.get(&key) {
+        if let Some((prev, _, prev_origin)) = stored.get(&key) {
             ensure!(
                 *prev == line,
-                "{}: cell {key} is held twice with different results",
+                "{}: cell {key} is held twice with different results ({prev_origin} and {origin})",
                 from.display()
             );
         } else {
-            kept.insert(key, line);
+            stored.insert(key, (line, result, origin));
+        }
+    }
+    let mut kept: BTreeMap<&str, &str> = BTreeMap::new();
+    let mut stale = Vec::new();
+    for (key, (line, result, origin)) in &stored {
+        match by_id.get(key.as_str()) {
+            Some(cell) if result.fingerprint == cell.setup.fingerprint() => {
+                // a current result: it must also fit the plan, or it is damaged
+                result
+                    .check_identity(
+                        &cell.id,
+                        &cell.setup.fingerprint(),
+                        plan.iterations,
+                        plan.samples,
+                    )
+                    .with_context(|| format!("{}: {origin}", from.display()))?;
+                kept.insert(key, line);
+            }
+            _ => stale.push(key.clone()),
         }
     }
     ensure!(
@@ -856,19 +863,30 @@ pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
     );
     let lines: Vec<String> = all
         .iter()
-        .filter_map(|c| kept.get(&c.id).cloned())
+        .filter_map(|c| kept.get(c.id.as_str()).map(|l| (*l).to_string()))
         .collect();
     let bytes = result::pack(&lines)?;
-    experiment::prepare_dir(out)?;
-    let _lock = OutputLock::acquire(out, "reprise sweep carry")?;
-    write_plan(out, &plan)?;
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create {}", parent.display()))?;
+    }
+    // `create_dir` fails if another process made `out` since the check above
+    std::fs::create_dir(out).with_context(|| format!("cannot create {}", out.display()))?;
     let path = out.join(PACK_FILE);
-    crate::io::atomic::write(&path, &bytes)?;
+    let written = OutputLock::acquire(out, "reprise sweep carry").and_then(|_lock| {
+        write_plan(out, &plan)?;
+        crate::io::atomic::write(&path, &bytes)
+    });
+    if let Err(e) = written {
+        // nothing half-written: the folder was made here, so remove it again
+        let _ = std::fs::remove_dir_all(out);
+        return Err(e);
+    }
     Ok(CarryReport {
         path,
         kept: lines.len(),
         of: all.len(),
-        stale: stale.into_iter().collect(),
+        stale,
     })
 }
 
