@@ -667,20 +667,23 @@ fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>> {
     std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
-/// One stored result of a sweep folder, before it is checked against the plan: the cell it is
-/// filed under (its folder name, or a pack line's own `cell`), its text and where it was read.
+/// One stored result of a sweep folder, parsed (so its format, checksum and shapes hold) but not
+/// yet checked against the plan: the cell it is filed under (its folder name, or a pack line's own
+/// `cell`), its line (without the newline), the result and where it was read.
 struct Stored {
     key: String,
-    text: String,
+    line: String,
+    result: CellResult,
     origin: String,
 }
 
-/// Every stored result of `dir`: each `cells/<id>/result.json` and each line of its pack, in that
-/// order; a cell in the pack twice is refused. Reads only; checks nothing against a plan.
+/// Every stored result of `dir`, each parsed once: each `cells/<id>/result.json` and each line of
+/// its pack, in that order; a cell in the pack twice is refused. Reads only; checks nothing
+/// against a plan.
 ///
 /// # Errors
-/// An unreadable or oversized file, a pack that does not unpack, or a pack line that does not
-/// parse (naming the folder, file and line).
+/// An unreadable or oversized file, a pack that does not unpack, or a result that does not parse
+/// (naming the folder, file and line).
 fn stored_results(dir: &Path) -> Result<Vec<Stored>> {
     let mut out = Vec::new();
     let cells_dir = dir.join("cells");
@@ -700,9 +703,12 @@ fn stored_results(dir: &Path) -> Result<Vec<Stored>> {
             let bytes = read_capped(&path, MAX_RESULT_BYTES)?;
             let text = String::from_utf8(bytes)
                 .with_context(|| format!("{}: {origin} is not UTF-8", dir.display()))?;
+            let result =
+                CellResult::parse(&text).with_context(|| format!("{}: {origin}", dir.display()))?;
             out.push(Stored {
                 key: name,
-                text,
+                line: text.trim_end_matches('\n').to_string(),
+                result,
                 origin,
             });
         }
@@ -714,10 +720,10 @@ fn stored_results(dir: &Path) -> Result<Vec<Stored>> {
         let mut seen = BTreeSet::new();
         for (i, line) in lines.into_iter().enumerate() {
             let origin = format!("{PACK_FILE} line {}", i + 1);
+            let result =
+                CellResult::parse(&line).with_context(|| format!("{}: {origin}", dir.display()))?;
             // the key of a pack line is its own `cell`
-            let key = CellResult::parse(&line)
-                .with_context(|| format!("{}: {origin}", dir.display()))?
-                .cell;
+            let key = result.cell.clone();
             ensure!(
                 seen.insert(key.clone()),
                 "{}: {origin}: cell {key} is in the pack twice",
@@ -725,7 +731,8 @@ fn stored_results(dir: &Path) -> Result<Vec<Stored>> {
             );
             out.push(Stored {
                 key,
-                text: line,
+                line,
+                result,
                 origin,
             });
         }
@@ -742,9 +749,14 @@ fn stored_results(dir: &Path) -> Result<Vec<Stored>> {
 fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String, Found>> {
     let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
     let mut found: BTreeMap<String, Found> = BTreeMap::new();
-    for Stored { key, text, origin } in stored_results(dir)? {
+    for Stored {
+        key,
+        line,
+        result,
+        origin,
+    } in stored_results(dir)?
+    {
         let here = || format!("{}: {origin}", dir.display());
-        let result = CellResult::parse(&text).with_context(here)?;
         let cell = by_id.get(key.as_str()).with_context(|| {
             format!(
                 "{}: holds a result of cell {key}, which is not in the plan ({plan})",
@@ -760,7 +772,7 @@ fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String,
             )
             .with_context(here)?;
         let f = Found {
-            line: text.trim_end_matches('\n').to_string(),
+            line,
             result,
             origin,
         };
@@ -816,9 +828,14 @@ pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
     let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
     // Every stored result once, by cell: a cell held twice must be the same bytes.
     let mut stored: BTreeMap<String, (String, CellResult, String)> = BTreeMap::new();
-    for Stored { key, text, origin } in stored_results(from)? {
+    for Stored {
+        key,
+        line,
+        result,
+        origin,
+    } in stored_results(from)?
+    {
         let here = || format!("{}: {origin}", from.display());
-        let result = CellResult::parse(&text).with_context(here)?;
         ensure!(
             result.cell == key,
             "{}: holds the result of cell {}, not of cell {key} (copied from another cell's \
@@ -826,7 +843,6 @@ pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
             here(),
             result.cell
         );
-        let line = text.trim_end_matches('\n').to_string();
         if let Some((prev, _, prev_origin)) = stored.get(&key) {
             ensure!(
                 *prev == line,
@@ -840,21 +856,20 @@ pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
     let mut kept: BTreeMap<&str, &str> = BTreeMap::new();
     let mut stale = Vec::new();
     for (key, (line, result, origin)) in &stored {
-        match by_id.get(key.as_str()) {
-            Some(cell) if result.fingerprint == cell.setup.fingerprint() => {
-                // a current result: it must also fit the plan, or it is damaged
-                result
-                    .check_identity(
-                        &cell.id,
-                        &cell.setup.fingerprint(),
-                        plan.iterations,
-                        plan.samples,
-                    )
-                    .with_context(|| format!("{}: {origin}", from.display()))?;
-                kept.insert(key, line);
-            }
-            _ => stale.push(key.clone()),
+        let Some(cell) = by_id.get(key.as_str()) else {
+            stale.push(key.clone());
+            continue;
+        };
+        let fingerprint = cell.setup.fingerprint();
+        if result.fingerprint != fingerprint {
+            stale.push(key.clone());
+            continue;
         }
+        // a current result: it must also fit the plan, or it is damaged
+        result
+            .check_identity(&cell.id, &fingerprint, plan.iterations, plan.samples)
+            .with_context(|| format!("{}: {origin}", from.display()))?;
+        kept.insert(key, line);
     }
     ensure!(
         !kept.is_empty(),
