@@ -4,28 +4,11 @@
 //! incomplete array was reported by its first missing cell only.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
+mod common;
+
+use common::{TINY_SWEEP as PLAN, cells_of, load, reprise, result_path, save_forged};
 use reprise_sim::eval::sweep::result::CellResult;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn reprise() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_reprise"))
-}
-
-/// The tiny plan: target 2 of dataset A, the quick preset's 7 cells, 1 iteration of 4 samples.
-const PLAN: [&str; 11] = [
-    "sweep",
-    "--preset",
-    "quick",
-    "--dataset",
-    "A",
-    "--targets",
-    "2",
-    "--iterations",
-    "1",
-    "--samples",
-    "4",
-];
 
 /// Two shard folders of the tiny plan under `root`.
 fn shards(root: &Path) -> Vec<PathBuf> {
@@ -59,30 +42,6 @@ fn copy_dir(from: &Path, to: &Path) {
             std::fs::copy(e.path(), target).unwrap();
         }
     }
-}
-
-/// The cells of a shard folder (its `cells/` subfolders), sorted.
-fn cells_of(shard: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(shard.join("cells"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    v.sort();
-    v
-}
-
-fn result_path(shard: &Path, cell: &str) -> PathBuf {
-    shard.join("cells").join(cell).join("result.json")
-}
-
-fn load(path: &Path) -> CellResult {
-    CellResult::parse(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-/// Save `r` with a recomputed checksum (what a careful forger does).
-fn save_forged(path: &Path, mut r: CellResult) {
-    r.checksum = r.compute_checksum().unwrap();
-    std::fs::write(path, format!("{}\n", r.to_line().unwrap())).unwrap();
 }
 
 /// Merge `shards` into a fresh output folder; it must refuse with every `needle` in the message and

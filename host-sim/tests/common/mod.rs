@@ -1,9 +1,10 @@
 //! Helpers shared by the CLI regression tests: run `reprise`, check success or a failure message,
-//! snapshot a folder.
+//! snapshot a folder, the tiny sweep plan and the reading and forging of its cell results.
 #![allow(clippy::unwrap_used, dead_code)] // test helpers; not every test file uses every helper
 
+use reprise_sim::eval::sweep::result::CellResult;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The `reprise` binary under test.
@@ -97,4 +98,46 @@ pub fn paused_after(args: &[&str], iteration: u32) -> std::process::Child {
         "the run ended without pausing after iteration {iteration}"
     );
     child
+}
+
+/// The tiny sweep plan: target 2 of dataset A, the quick preset's 7 cells, 1 iteration of 4
+/// samples (add `--out DIR`, `--shard i/n` or `--dry-run`).
+pub const TINY_SWEEP: [&str; 11] = [
+    "sweep",
+    "--preset",
+    "quick",
+    "--dataset",
+    "A",
+    "--targets",
+    "2",
+    "--iterations",
+    "1",
+    "--samples",
+    "4",
+];
+
+/// The cells of a sweep (or shard) folder (its `cells/` subfolders), sorted.
+pub fn cells_of(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir.join("cells"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    v.sort();
+    v
+}
+
+/// The result file of `cell` in the sweep folder `dir`.
+pub fn result_path(dir: &Path, cell: &str) -> PathBuf {
+    dir.join("cells").join(cell).join("result.json")
+}
+
+/// The cell result at `path`.
+pub fn load(path: &Path) -> CellResult {
+    CellResult::parse(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Save `r` with a recomputed checksum (what a careful forger does).
+pub fn save_forged(path: &Path, mut r: CellResult) {
+    r.checksum = r.compute_checksum().unwrap();
+    std::fs::write(path, format!("{}\n", r.to_line().unwrap())).unwrap();
 }
