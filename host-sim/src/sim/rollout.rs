@@ -223,6 +223,32 @@ struct Sets {
     narrow_phase: NarrowPhase,
 }
 
+impl Sets {
+    /// One Rapier step of these sets (no hooks, no events).
+    fn step(
+        &mut self,
+        pipeline: &mut PhysicsPipeline,
+        ccd: &mut CCDSolver,
+        gravity: Vector,
+        params: &IntegrationParameters,
+    ) {
+        pipeline.step(
+            gravity,
+            params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            ccd,
+            &(),
+            &(),
+        );
+    }
+}
+
 /// Extra clearance (m) on top of Rapier's contact prediction distance before a link may leave the
 /// physics step: covers the `f32` rounding of Rapier's poses and its AABB loosening.
 pub const CONTACT_SAFETY: f64 = 1e-3;
@@ -286,27 +312,20 @@ fn warmed_pipeline() -> PhysicsPipeline {
     );
     colliders.insert_with_parent(ColliderBuilder::ball(0.1).build(), b, &mut bodies);
     joints.insert(a, b, RevoluteJointBuilder::new().build(), true);
+    let mut world = Sets {
+        bodies,
+        colliders,
+        impulse_joints: joints,
+        multibody_joints: MultibodyJointSet::new(),
+        islands: IslandManager::new(),
+        broad_phase: DefaultBroadPhase::new(),
+        narrow_phase: NarrowPhase::new(),
+    };
     let mut pipeline = PhysicsPipeline::new();
-    let mut islands = IslandManager::new();
-    let mut broad_phase = DefaultBroadPhase::new();
-    let mut narrow_phase = NarrowPhase::new();
-    let mut multibody_joints = MultibodyJointSet::new();
     let mut ccd = CCDSolver::new();
+    let params = IntegrationParameters::default();
     for _ in 0..2 {
-        pipeline.step(
-            Vector::new(0.0, -9.81),
-            &IntegrationParameters::default(),
-            &mut islands,
-            &mut broad_phase,
-            &mut narrow_phase,
-            &mut bodies,
-            &mut colliders,
-            &mut joints,
-            &mut multibody_joints,
-            &mut ccd,
-            &(),
-            &(),
-        );
+        world.step(&mut pipeline, &mut ccd, Vector::new(0.0, -9.81), &params);
     }
     pipeline
 }
@@ -601,20 +620,7 @@ impl Scene {
                             body.set_next_kinematic_position(link_pose(&next_pose, i));
                         }
                     }
-                    pipeline.step(
-                        gravity,
-                        &self.params,
-                        &mut sets.islands,
-                        &mut sets.broad_phase,
-                        &mut sets.narrow_phase,
-                        &mut sets.bodies,
-                        &mut sets.colliders,
-                        &mut sets.impulse_joints,
-                        &mut sets.multibody_joints,
-                        &mut ccd,
-                        &(),
-                        &(),
-                    );
+                    sets.step(pipeline, &mut ccd, gravity, &self.params);
                     steps += 1;
                     match self.read_object(&sets.bodies) {
                         Some((o, vel, spin)) if scene::on_table(o) => {
