@@ -35,7 +35,7 @@
 use nalgebra::SVector;
 use reprise_core::{CovarianceEstimator, Rng, TransferInit, transfer};
 use reprise_sim::eval::experiment::{
-    BASELINE_RANDOM_STD, Defaults, MANY_SKILLS, REPS_FLOOR, SimObjective,
+    BASELINE_RANDOM_STD, Defaults, Init, REPS_FLOOR, SimObjective,
 };
 use reprise_sim::learn::episodic::{self, Config, iterations_to_95};
 use reprise_sim::sim::dataset::{self, Dataset, Shape, Task};
@@ -113,13 +113,6 @@ const VALIDATION_MORE: [Task; 4] = [
 ];
 
 #[derive(Debug, Clone, Copy)]
-enum Init {
-    Baseline,
-    Partial,
-    Full,
-}
-
-#[derive(Debug, Clone, Copy)]
 struct Setting {
     init: Init,
     k: usize,
@@ -148,13 +141,7 @@ impl Setting {
             estimator: dataset::LIBRARY_ESTIMATOR,
             combine,
             between,
-            scale: match init {
-                Init::Partial if k >= MANY_SKILLS => defaults.scale_partial_many,
-                Init::Partial => defaults.scale_partial,
-                Init::Full if k >= MANY_SKILLS => defaults.scale_full_many,
-                Init::Full => defaults.scale_full,
-                Init::Baseline => defaults.scale_baseline,
-            },
+            scale: defaults.scale(init, k),
             epsilon: defaults.epsilon,
         }
     }
