@@ -27,7 +27,11 @@
 //! writes every run's reward-of-the-mean curve there, for the iterations to the baseline's level)
 //! or `k2` (on the eight validation tasks, full transfer with k = 2 at `s` in {0.2, 0.5, 1} and
 //! `epsilon` in {0.5, 1}, and partial transfer with k = 2 at its shipped settings) or `k9eps`
-//! (full transfer with k = 9 at its shipped `s` and `epsilon = 1`).
+//! (full transfer with k = 9 at its shipped `s` and `epsilon = 1`) or `mu-r` (the baseline with
+//! its random parameters `mu_r` drawn 0.25, 0.5 (shipped) or 1 rad around `mu_N`, and partial
+//! transfer with k = 9, for several seeds: an analysis of the baseline, nothing is tuned by it).
+//! The last column of both outputs is the baseline's `sigma_r` (files written before the `mu-r`
+//! grid lack it).
 //! The chosen
 //! values and the tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
@@ -122,6 +126,9 @@ struct Setting {
     between: Option<f64>,
     scale: f64,
     epsilon: f64,
+    /// The baseline's spread of `mu_r` around `mu_N` (rad); the shipped [`BASELINE_RANDOM_STD`]
+    /// except in the `mu-r` grid.
+    random_std: f64,
 }
 
 impl Setting {
@@ -143,6 +150,7 @@ impl Setting {
             between,
             scale: defaults.scale(init, k),
             epsilon: defaults.epsilon,
+            random_std: BASELINE_RANDOM_STD,
         }
     }
 }
@@ -313,6 +321,31 @@ fn k9eps_grid(d: Dataset) -> Vec<Setting> {
     }]
 }
 
+/// The `mu-r` grid: how much the paper's "randomly drawn parameters" `mu_r` of the baseline matter,
+/// the one quantity of the baseline the paper does not give. The baseline at its shipped `s` with
+/// `mu_r ~ N(mu_N, sigma_r^2 I)` for `sigma_r` in {0.25, 0.5 (shipped), 1}, and partial transfer
+/// from nine skills at its shipped settings (the same start `mu_N` without the random part), for
+/// runs as long as the reported ones; run with several seeds, so that each baseline has a level
+/// (the mean final reward over the seeds) and iterations of its own to it. An analysis only: the
+/// shipped `sigma_r` stays.
+fn mu_r_grid(d: Dataset) -> Vec<Setting> {
+    let mut out: Vec<Setting> = [0.25, BASELINE_RANDOM_STD, 1.0]
+        .into_iter()
+        .map(|random_std| Setting {
+            random_std,
+            ..Setting::shipped(d, Init::Baseline, 10, transfer::Combine::Mixture, None)
+        })
+        .collect();
+    out.push(Setting::shipped(
+        d,
+        Init::Partial,
+        9,
+        transfer::Combine::Mixture,
+        None,
+    ));
+    out
+}
+
 fn grid(name: &str) -> Vec<Setting> {
     let mut out = Vec::new();
     let push = |out: &mut Vec<Setting>, init, k, estimator, combine, scale, epsilon| {
@@ -324,6 +357,7 @@ fn grid(name: &str) -> Vec<Setting> {
             between: None,
             scale,
             epsilon,
+            random_std: BASELINE_RANDOM_STD,
         })
     };
     let estimators: Vec<CovarianceEstimator<f64>> = match name {
@@ -418,9 +452,8 @@ fn initial(
             let all: Vec<usize> = (0..lib.len()).collect();
             let (mu_n, _) = transfer::combine(lib, &all, transfer::Combine::Average).unwrap();
             let mut rng = Rng::with_stream(seed, u64::MAX);
-            let mu_r = SVector::<f64, WEIGHTS>::from_fn(|i, _| {
-                mu_n[i] + BASELINE_RANDOM_STD * rng.gaussian()
-            });
+            let mu_r =
+                SVector::<f64, WEIGHTS>::from_fn(|i, _| mu_n[i] + s.random_std * rng.gaussian());
             transfer::baseline(lib, &basis(), &mu_r, s.scale).unwrap()
         }
         Init::Partial | Init::Full => {
@@ -462,13 +495,13 @@ fn main() {
         .ok()
         .map(|v| v.split(',').map(|x| x.trim().parse().unwrap()).collect());
     println!(
-        "dataset,task,init,k,estimator,nu,prior_var,combine,scale,epsilon,seed,start,final,mean_curve,it95"
+        "dataset,task,init,k,estimator,nu,prior_var,combine,scale,epsilon,seed,start,final,mean_curve,it95,random_std"
     );
     // Every run's reward-of-the-mean curve as well, one CSV row per run, to this file.
     let mut curves = std::env::var("REPRISE_TUNE_CURVES")
         .ok()
         .map(|p| std::io::BufWriter::new(std::fs::File::create(p).unwrap()));
-    let tasks: Vec<&Task> = if ["lambda", "scales", "wide", "k2", "k9eps"].contains(&name) {
+    let tasks: Vec<&Task> = if ["lambda", "scales", "wide", "k2", "k9eps", "mu-r"].contains(&name) {
         VALIDATION.iter().chain(VALIDATION_MORE.iter()).collect()
     } else {
         VALIDATION.iter().collect()
@@ -487,6 +520,7 @@ fn main() {
                 "wide" => wide_grid(d),
                 "k2" => k2_grid(d),
                 "k9eps" => k9eps_grid(d),
+                "mu-r" => mu_r_grid(d),
                 _ => grid(name),
             };
             for setting in settings {
@@ -523,13 +557,14 @@ fn main() {
                             .collect();
                         writeln!(
                             out,
-                            "{d},{},{:?},{},{},{},{seed},{fin:.5},{}",
+                            "{d},{},{:?},{},{},{},{seed},{fin:.5},{},{}",
                             task.id,
                             setting.init,
                             setting.k,
                             setting.scale,
                             setting.epsilon,
-                            r.join(";")
+                            r.join(";"),
+                            setting.random_std
                         )
                         .unwrap();
                         out.flush().unwrap();
@@ -542,7 +577,7 @@ fn main() {
                         } => ("niw", prior_weight, prior_variance),
                     };
                     println!(
-                        "{d},{},{:?},{},{kind},{nu},{var},{},{},{},{seed},{:.5},{fin:.5},{curve:.5},{it95}",
+                        "{d},{},{:?},{},{kind},{nu},{var},{},{},{},{seed},{:.5},{fin:.5},{curve:.5},{it95},{}",
                         task.id,
                         setting.init,
                         setting.k,
@@ -552,6 +587,7 @@ fn main() {
                         setting.scale,
                         setting.epsilon,
                         state.records[0].reward_of_mean,
+                        setting.random_std,
                     );
                 }
             }
