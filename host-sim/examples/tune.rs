@@ -28,7 +28,7 @@
 //! or `k2` (on the eight validation tasks, full transfer with k = 2 at `s` in {0.2, 0.5, 1} and
 //! `epsilon` in {0.5, 1}, and partial transfer with k = 2 at its shipped settings) or `k9eps`
 //! (full transfer with k = 9 at its shipped `s` and `epsilon = 1`) or `mu-r` (the baseline with
-//! its random parameters `mu_r` drawn 0.25, 0.5 (shipped) or 1 rad around `mu_N`, and partial
+//! its random parameters `mu_r` drawn 0.5 (shipped), 1 or 2 rad around `mu_N`, and partial
 //! transfer with k = 9, for several seeds: an analysis of the baseline, nothing is tuned by it).
 //! The last column of both outputs is the baseline's `sigma_r` (files written before the `mu-r`
 //! grid lack it).
@@ -323,13 +323,13 @@ fn k9eps_grid(d: Dataset) -> Vec<Setting> {
 
 /// The `mu-r` grid: how much the paper's "randomly drawn parameters" `mu_r` of the baseline matter,
 /// the one quantity of the baseline the paper does not give. The baseline at its shipped `s` with
-/// `mu_r ~ N(mu_N, sigma_r^2 I)` for `sigma_r` in {0.25, 0.5 (shipped), 1}, and partial transfer
+/// `mu_r ~ N(mu_N, sigma_r^2 I)` for `sigma_r` in {0.5 (shipped), 1, 2}, and partial transfer
 /// from nine skills at its shipped settings (the same start `mu_N` without the random part), for
 /// runs as long as the reported ones; run with several seeds, so that each baseline has a level
 /// (the mean final reward over the seeds) and iterations of its own to it. An analysis only: the
 /// shipped `sigma_r` stays.
 fn mu_r_grid(d: Dataset) -> Vec<Setting> {
-    let mut out: Vec<Setting> = [0.25, BASELINE_RANDOM_STD, 1.0]
+    let mut out: Vec<Setting> = [BASELINE_RANDOM_STD, 1.0, 2.0]
         .into_iter()
         .map(|random_std| Setting {
             random_std,
