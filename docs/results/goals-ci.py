@@ -1,0 +1,119 @@
+# Issue 8's goals on the large library with their uncertainty (docs/results.md, "The goals with
+# their uncertainty"):
+#   python3 docs/results/goals-ci.py   (from the repository's root; numpy)
+#
+# Reads the committed compact results (docs/results/paper/large/results.jsonl.gz), recomputes each
+# goal's figure as `reprise sweep merge` does (host-sim/src/eval/sweep/summary.rs: it95, the
+# baseline level of a target = the mean final reward of its baseline runs, iterations to it = the
+# run's length when never reached, saved = 1 - mean iterations / the baseline's own mean) and
+# checks it against the committed summary.csv, then gives a 95 % percentile interval from a
+# *cluster* bootstrap over targets: 10 000 resamples of the 10 targets with replacement, each
+# drawn target bringing all its repeats and its own baseline level (the repeats of one target are
+# not independent: they share the target, the source skills and the start). Seeded: the same
+# output on every run.
+import csv, gzip, json
+import numpy as np
+
+RESAMPLES = 10_000
+SEED = 8
+
+rows = [json.loads(l) for l in gzip.open('docs/results/paper/large/results.jsonl.gz', 'rt')]
+runs = {}  # (dataset, label) -> {target: [(curve, final), ...]}
+for r in rows:
+    fp = json.loads(r['fingerprint'].split(' v')[0])
+    label = 'baseline' if fp['init'] == 'baseline' else 'k=%d %s' % (fp['k'], fp['init'])
+    runs.setdefault((fp['dataset'], label), {}).setdefault(fp['target'], []).append(
+        (np.array(r['reward_of_mean']), r['final_reward']))
+
+
+def first(curve, level):
+    hit = np.nonzero(curve >= level)[0]
+    return int(hit[0]) if hit.size else None
+
+
+def it95(curve, fin):
+    if fin <= curve[0]:
+        return 0
+    i = first(curve, curve[0] + 0.95 * (fin - curve[0]))
+    return len(curve) if i is None else i
+
+
+def figures(d, label, targets):
+    """The goal figures of one setting over a multiset of targets (the bootstrap's resample)."""
+    base = runs[(d, 'baseline')]
+    level = {t: np.mean([f for _, f in base[t]]) for t in set(targets)}
+    def to_level(c, f, t):
+        i = first(c, level[t])
+        return len(c) if i is None else i
+    own = [to_level(c, f, t) for t in targets for c, f in base[t]]
+    rs = [(c, f, t) for t in targets for c, f in runs[(d, label)][t]]
+    its = [to_level(c, f, t) for c, f, t in rs]
+    curve = np.mean([c for c, _, _ in rs], axis=0)
+    return {
+        'final': np.mean([f for _, f, _ in rs]),
+        'it95': np.mean([it95(c, f) for c, f, _ in rs]),
+        'curve_it95': it95(curve, np.mean([f for _, f, _ in rs])),
+        'saved': 1 - np.mean(its) / np.mean(own) if np.mean(own) > 0 else np.nan,
+    }
+
+
+summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(open('docs/results/paper/large/summary.csv'))}
+targets = sorted(runs[('A', 'baseline')])
+labels = ['baseline'] + ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]
+rng = np.random.default_rng(SEED)
+draws = [rng.choice(targets, size=len(targets), replace=True) for _ in range(RESAMPLES)]
+
+point, boot = {}, {}
+for d in 'AB':
+    for label in labels:
+        p = figures(d, label, targets)
+        s = summary[(d, 'large ' + label)]
+        assert abs(p['final'] - float(s['final_mean'])) < 1e-6, (d, label)
+        assert abs(p['it95'] - float(s['it95_mean'])) < 1e-3, (d, label)
+        assert p['curve_it95'] == int(s['curve_it95']), (d, label)
+        if label != 'baseline':
+            assert abs(p['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, label)
+        point[(d, label)] = p
+        boot[(d, label)] = [figures(d, label, t) for t in draws]
+
+
+def ci(xs):
+    lo, hi = np.percentile(xs, [2.5, 97.5])
+    return '[%s, %s]' % (fmt(lo), fmt(hi))
+
+
+def fmt(x):
+    return '%.3f' % x if abs(x) < 5 else '%.1f' % x
+
+
+def share(xs, ok):
+    return '%.0f %%' % (100 * np.mean([ok(x) for x in xs]))
+
+
+print('| dataset | goal | figure | 95 % interval (targets resampled) | share of resamples meeting the goal |')
+print('|---|---|---|---|---|')
+for d in 'AB':
+    for k in (2, 9):
+        f, p = point[(d, 'k=%d full' % k)], point[(d, 'k=%d partial' % k)]
+        bf, bp = boot[(d, 'k=%d full' % k)], boot[(d, 'k=%d partial' % k)]
+        diff = [a['final'] - b['final'] for a, b in zip(bf, bp)]
+        print('| %s | full k = %d final − partial k = %d final ≥ −0.02 | %s | %s | %s |' % (
+            d, k, k, fmt(f['final'] - p['final']), ci(diff), share(diff, lambda x: x >= -0.02)))
+    for k in (2, 9):
+        b = boot[(d, 'k=%d full' % k)]
+        xs = [x['it95'] for x in b]
+        print('| %s | full k = %d it95 per run ≤ 25 | %s | %s | %s |' % (
+            d, k, fmt(point[(d, 'k=%d full' % k)]['it95']), ci(xs), share(xs, lambda x: x <= 25)))
+        xs = [x['curve_it95'] for x in b]
+        print('| %s | full k = %d it95 of the mean curve ≤ 25 | %d | %s | %s |' % (
+            d, k, point[(d, 'k=%d full' % k)]['curve_it95'], ci(xs), share(xs, lambda x: x <= 25)))
+    for label in labels[1:]:
+        xs = [x['saved'] for x in boot[(d, label)]]
+        print('| %s | %s saved ≥ 60 %% | %.1f %% | [%.1f %%, %.1f %%] | %s |' % (
+            d, label, 100 * point[(d, label)]['saved'], *np.percentile(100 * np.array(xs), [2.5, 97.5]),
+            share(xs, lambda x: x >= 0.6)))
+    for k in (1, 2, 9):
+        diff = [a['final'] - b['final'] for a, b in zip(boot[(d, 'k=%d partial' % k)], boot[(d, 'baseline')])]
+        print('| %s | partial k = %d final − baseline final > 0 | %s | %s | %s |' % (
+            d, k, fmt(point[(d, 'k=%d partial' % k)]['final'] - point[(d, 'baseline')]['final']), ci(diff),
+            share(diff, lambda x: x > 0)))
