@@ -117,3 +117,20 @@ for d in 'AB':
         print('| %s | partial k = %d final − baseline final > 0 | %s | %s | %s |' % (
             d, k, fmt(point[(d, 'k=%d partial' % k)]['final'] - point[(d, 'baseline')]['final']), ci(diff),
             share(diff, lambda x: x > 0)))
+
+# What keeps a run's it95 past 25 iterations: per setting, the median per-run it95, the runs past
+# 25, and for those the reward they still gained after iteration 25 (median and largest) and its
+# share of their whole improvement (median).
+print()
+print('| dataset | setting | it95 per run: mean / median | runs past 25 | their gain after iteration 25: median (largest) | its share of their improvement (median) |')
+print('|---|---|---|---|---|---|')
+for d in 'AB':
+    for label in ('k=2 full', 'k=2 partial', 'k=9 full', 'k=9 partial'):
+        rs = [(c, f) for t in targets for c, f in runs[(d, label)][t]]
+        its = np.array([it95(c, f) for c, f in rs])
+        late = np.array([f - c[25] for (c, f), i in zip(rs, its) if i > 25])
+        whole = np.array([f - c[0] for (c, f), i in zip(rs, its) if i > 25])
+        gain = '%.3f (%.3f)' % (np.median(late), late.max()) if late.size else '—'
+        part = '%.1f %%' % (100 * np.median(late / whole)) if late.size else '—'
+        print('| %s | %s | %.1f / %.1f | %d of %d | %s | %s |' % (
+            d, label, its.mean(), np.median(its), (its > 25).sum(), its.size, gain, part))
