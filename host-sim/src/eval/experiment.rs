@@ -22,7 +22,7 @@
 //! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
 //! The paper does not say how `mu_r` is drawn; the spread was set when the baseline was built and
 //! never tuned. It decides how much the baseline trails partial transfer from the whole library
-//! (same start `mu_N`, no random part): `docs/results.md`, "The baseline's random parameters"
+//! (the same `mu_N` without the random part): `docs/results.md`, "The baseline's random parameters"
 //! (`examples/tune.rs mu-r`).
 //!
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
