@@ -2,8 +2,8 @@
 #   python3 docs/results/tune-mu-r.py   (from the repository's root)
 #
 # The baseline with its random parameters mu_r drawn sigma_r = 0.5 (shipped), 1 or 2 rad around
-# mu_N, and partial transfer from nine skills (the same start mu_N without the random part), on the
-# eight validation tasks, 200 iterations, seeds 1-3. Per sigma_r, computed like the large
+# mu_N, and partial transfer from nine skills (the mean of the nine nearest of the ten skills, near
+# the baseline's mu_N of all ten, without a random part), on the eight validation tasks, 200 iterations, seeds 1-3. Per sigma_r, computed like the large
 # library's summary (host-sim/src/eval/sweep/summary.rs) with the seeds as repeats: a task's
 # baseline level is the mean final reward of its baseline runs; iterations to it count until the
 # reward of the mean first reaches it, 200 when never; saved = 1 - partial's mean / the

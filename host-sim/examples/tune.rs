@@ -324,8 +324,8 @@ fn k9eps_grid(d: Dataset) -> Vec<Setting> {
 /// The `mu-r` grid: how much the paper's "randomly drawn parameters" `mu_r` of the baseline matter,
 /// the one quantity of the baseline the paper does not give. The baseline at its shipped `s` with
 /// `mu_r ~ N(mu_N, sigma_r^2 I)` for `sigma_r` in {0.5 (shipped), 1, 2}, and partial transfer
-/// from nine skills at its shipped settings (the same start `mu_N` without the random part), for
-/// runs as long as the reported ones; run with several seeds, so that each baseline has a level
+/// from nine skills at its shipped settings (the mean of the nine nearest of the ten skills, near
+/// the baseline's `mu_N` of all ten, without a random part), for runs as long as the reported ones; run with several seeds, so that each baseline has a level
 /// (the mean final reward over the seeds) and iterations of its own to it. An analysis only: the
 /// shipped `sigma_r` stays.
 fn mu_r_grid(d: Dataset) -> Vec<Setting> {
