@@ -38,22 +38,30 @@ def it95(curve, fin):
     return len(curve) if i is None else i
 
 
+def to_level(curve, level):
+    i = first(curve, level)
+    return len(curve) if i is None else i
+
+
+# Each target's baseline level (the mean final reward of its baseline runs) and the baseline runs'
+# own iterations to it: the same for every resample, so computed once.
+level = {(d, t): np.mean([f for _, f in base]) for (d, l), by in runs.items() if l == 'baseline'
+         for t, base in by.items()}
+own_its = {(d, t): [to_level(c, level[(d, t)]) for c, _ in runs[(d, 'baseline')][t]]
+           for (d, t) in level}
+
+
 def figures(d, label, targets):
     """The goal figures of one setting over a multiset of targets (the bootstrap's resample)."""
-    base = runs[(d, 'baseline')]
-    level = {t: np.mean([f for _, f in base[t]]) for t in set(targets)}
-    def to_level(c, f, t):
-        i = first(c, level[t])
-        return len(c) if i is None else i
-    own = [to_level(c, f, t) for t in targets for c, f in base[t]]
+    own = np.mean([i for t in targets for i in own_its[(d, t)]])
     rs = [(c, f, t) for t in targets for c, f in runs[(d, label)][t]]
-    its = [to_level(c, f, t) for c, f, t in rs]
+    its = [to_level(c, level[(d, t)]) for c, f, t in rs]
     curve = np.mean([c for c, _, _ in rs], axis=0)
     return {
         'final': np.mean([f for _, f, _ in rs]),
         'it95': np.mean([it95(c, f) for c, f, _ in rs]),
         'curve_it95': it95(curve, np.mean([f for _, f, _ in rs])),
-        'saved': 1 - np.mean(its) / np.mean(own) if np.mean(own) > 0 else np.nan,
+        'saved': 1 - np.mean(its) / own if own > 0 else np.nan,
     }
 
 
