@@ -36,10 +36,9 @@
 //! values and the tables are in `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
 
-use nalgebra::SVector;
-use reprise_core::{CovarianceEstimator, Rng, TransferInit, transfer};
+use reprise_core::{CovarianceEstimator, TransferInit, transfer};
 use reprise_sim::eval::experiment::{
-    BASELINE_RANDOM_STD, Defaults, Init, REPS_FLOOR, SimObjective,
+    self, BASELINE_RANDOM_STD, Defaults, Init, REPS_FLOOR, SimObjective,
 };
 use reprise_sim::learn::episodic::{self, Config, iterations_to_95};
 use reprise_sim::sim::dataset::{self, Dataset, Shape, Task};
@@ -449,11 +448,7 @@ fn initial(
 ) -> TransferInit<f64, WEIGHTS> {
     match s.init {
         Init::Baseline => {
-            let all: Vec<usize> = (0..lib.len()).collect();
-            let (mu_n, _) = transfer::combine(lib, &all, transfer::Combine::Average).unwrap();
-            let mut rng = Rng::with_stream(seed, u64::MAX);
-            let mu_r =
-                SVector::<f64, WEIGHTS>::from_fn(|i, _| mu_n[i] + s.random_std * rng.gaussian());
+            let mu_r = experiment::random_parameters(lib, seed, s.random_std).unwrap();
             transfer::baseline(lib, &basis(), &mu_r, s.scale).unwrap()
         }
         Init::Partial | Init::Full => {

@@ -37,7 +37,7 @@ use crate::sim::reward::Reward;
 use crate::sim::rollout::Scene;
 use crate::{HostDescriptor, HostLibrary, HostSkill, HostWeights, LIBRARY_CAPACITY, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
-use reprise_core::{Rng, TransferInit, transfer};
+use reprise_core::{Rng, TransferError, TransferInit, transfer};
 use serde::Serialize;
 use std::path::Path;
 
@@ -539,15 +539,9 @@ pub fn initial(
     let ctx = || format!("initialising {} for {}", setup.init, setup.target_label());
     match setup.init {
         Init::Baseline => {
-            let mut rng = Rng::with_stream(setup.seed, u64::MAX);
-            let (mu_n, _) = transfer::combine(
-                &lib,
-                &(0..lib.len()).collect::<Vec<_>>(),
-                transfer::Combine::Average,
-            )
-            .map_err(|e| anyhow::anyhow!("{e}"))
-            .with_context(ctx)?;
-            let mu_r = HostWeights::from_fn(|i, _| mu_n[i] + BASELINE_RANDOM_STD * rng.gaussian());
+            let mu_r = random_parameters(&lib, setup.seed, BASELINE_RANDOM_STD)
+                .map_err(|e| anyhow::anyhow!("{e}"))
+                .with_context(ctx)?;
             let init = transfer::baseline(&lib, &basis, &mu_r, setup.scale)
                 .map_err(|e| anyhow::anyhow!("{e}"))
                 .with_context(ctx)?;
@@ -567,6 +561,25 @@ pub fn initial(
             Ok((init, picked.iter().map(|&i| source_id(setup, i)).collect()))
         }
     }
+}
+
+/// The baseline's random parameters `mu_r ~ N(mu_N, spread^2 I)`, `mu_N` the mean of every
+/// skill of `lib`, drawn from the run's own PRNG stream `(seed, u64::MAX)`; the runs use
+/// `spread =` [`BASELINE_RANDOM_STD`].
+///
+/// # Errors
+/// [`TransferError::BadK`] if the library is empty.
+pub fn random_parameters(
+    lib: &HostLibrary,
+    seed: u64,
+    spread: f64,
+) -> std::result::Result<HostWeights, TransferError> {
+    let all: Vec<usize> = (0..lib.len()).collect();
+    let (mu_n, _) = transfer::combine(lib, &all, transfer::Combine::Average)?;
+    let mut rng = Rng::with_stream(seed, u64::MAX);
+    Ok(HostWeights::from_fn(|i, _| {
+        mu_n[i] + spread * rng.gaussian()
+    }))
 }
 
 /// The id of source-library slot `i`: a task id, or [`FIRST_FILE_ID`] + n for the n-th file.
