@@ -345,6 +345,24 @@ fn mu_r_grid(d: Dataset) -> Vec<Setting> {
     out
 }
 
+/// A grid's settings for one dataset.
+type SettingsOf = fn(Dataset) -> Vec<Setting>;
+
+/// Every grid by name: its settings per dataset, and whether it runs on all eight validation
+/// tasks (ids 11-18) rather than the first four.
+const GRIDS: &[(&str, SettingsOf, bool)] = &[
+    ("coarse", |_| grid("coarse"), false),
+    ("fine", |_| grid("fine"), false),
+    ("combine", combine_grid, false),
+    ("blend", blend_grid, false),
+    ("lambda", lambda_grid, true),
+    ("scales", scales_grid, true),
+    ("wide", wide_grid, true),
+    ("k2", k2_grid, true),
+    ("k9eps", k9eps_grid, true),
+    ("mu-r", mu_r_grid, true),
+];
+
 fn grid(name: &str) -> Vec<Setting> {
     let mut out = Vec::new();
     let push = |out: &mut Vec<Setting>, init, k, estimator, combine, scale, epsilon| {
@@ -479,6 +497,10 @@ fn initial(
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let name = args.first().map_or("coarse", String::as_str);
+    let Some(&(_, settings_of, eight)) = GRIDS.iter().find(|g| g.0 == name) else {
+        let names: Vec<&str> = GRIDS.iter().map(|g| g.0).collect();
+        panic!("unknown grid `{name}`: one of {}", names.join(", "));
+    };
     let iterations: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(60);
     let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
     // The first seed (default 1): `seeds` runs from `first` on.
@@ -496,7 +518,7 @@ fn main() {
     let mut curves = std::env::var("REPRISE_TUNE_CURVES")
         .ok()
         .map(|p| std::io::BufWriter::new(std::fs::File::create(p).unwrap()));
-    let tasks: Vec<&Task> = if ["lambda", "scales", "wide", "k2", "k9eps", "mu-r"].contains(&name) {
+    let tasks: Vec<&Task> = if eight {
         VALIDATION.iter().chain(VALIDATION_MORE.iter()).collect()
     } else {
         VALIDATION.iter().collect()
@@ -507,18 +529,7 @@ fn main() {
         }
         for &task in &tasks {
             let target = validation_target(d, task);
-            let settings = match name {
-                "combine" => combine_grid(d),
-                "blend" => blend_grid(d),
-                "lambda" => lambda_grid(d),
-                "scales" => scales_grid(d),
-                "wide" => wide_grid(d),
-                "k2" => k2_grid(d),
-                "k9eps" => k9eps_grid(d),
-                "mu-r" => mu_r_grid(d),
-                _ => grid(name),
-            };
-            for setting in settings {
+            for setting in settings_of(d) {
                 if !scales.as_ref().is_none_or(|v| v.contains(&setting.scale)) {
                     continue;
                 }
