@@ -1,0 +1,86 @@
+# The small-library table of docs/results.md ("Small libraries"): per dataset and library size
+# N = k, the final reward of the mean (mean +- std over targets x source sets), and in how many runs
+# partial and full transfer end above *their own* source set's baseline (the same target, the same
+# N skills: the pairing summary.csv does not make).
+#   python3 docs/results/small-pairs.py docs/results/paper/small       (60 iterations)
+#   python3 docs/results/small-pairs.py docs/results/paper/small-200 docs/results/paper/small
+#       (200 iterations, checked against the 60-iteration pack)
+# (from the repository's root; numpy). The folder holds a pack (results.jsonl.gz, or one per
+# shard-*/ folder) and the merge's summary.csv; every mean and std (population std, as summary.csv) is checked against summary.csv's
+# `small N=...` rows first. With a second, shorter pack of the same cells, each run's reward of the
+# mean after as many iterations is compared, bit for bit, with that pack's final reward (a cell's
+# seed is its identity, not its length), the runs that differ are listed, and the table is printed
+# for that length too.
+import csv, glob, gzip, json, sys
+import numpy as np
+
+folder = sys.argv[1]
+
+
+def load(folder):
+    """(dataset, N, target, library, init) -> (final reward, reward-of-the-mean curve); iterations."""
+    cells, iterations = {}, set()
+    packs = sorted(glob.glob(folder + '/results.jsonl.gz') + glob.glob(folder + '/shard-*/results.jsonl.gz'))
+    assert packs, 'no pack in ' + folder
+    for line in (l for p in packs for l in gzip.open(p, 'rt')):
+        r = json.loads(line)
+        fp = json.loads(r['fingerprint'].split(' v')[0])
+        lib = tuple(fp['library'])
+        if len(lib) > 2:
+            continue  # all nine: the large library's protocol, not a small library
+        cells[(fp['dataset'], len(lib), fp['target'], lib, fp['init'])] = (
+            r['final_reward'], r['reward_of_mean'])
+        iterations.add(fp['iterations'])
+    assert len(iterations) == 1, iterations
+    return cells, iterations.pop()
+
+
+cells, iterations = load(folder)
+if len(sys.argv) > 2:
+    short, at = load(sys.argv[2])
+    assert short.keys() == cells.keys() and at < iterations
+    differ = sorted(key for key, (fin, _) in short.items() if cells[key][1][at] != fin)
+    print('%d of %d runs after %d of their %d iterations equal the %d-iteration pack, bit for bit'
+          % (len(short) - len(differ), len(short), at, iterations, at))
+    for key in differ:
+        print('  differs: %s, %.6f here against %.6f' % (key, cells[key][1][at], short[key][0]))
+    checked = {key: curve[at] for key, (_, curve) in cells.items()}
+else:
+    checked, at = None, None
+cells = {key: fin for key, (fin, _) in cells.items()}
+summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(open(folder + '/summary.csv'))}
+
+
+def table(cells, check):
+    """Print the table; with `check`, each mean and std against summary.csv first."""
+    print('| dataset | library (N = k) | partial | full | the source set\'s baseline '
+          '| partial above its baseline | full above its baseline |')
+    print('|---|---|---|---|---|---|---|')
+    for d in 'AB':
+        for n in (1, 2):
+            keys = sorted({(t, lib) for (dd, nn, t, lib, _) in cells if (dd, nn) == (d, n)})
+            col, above = {}, {}
+            for init in ('partial', 'full', 'baseline'):
+                v = np.array([cells[(d, n, t, lib, init)] for t, lib in keys])
+                if check:
+                    label = 'small N=%d ' % n + (
+                        'baseline' if init == 'baseline' else 'k=%d %s' % (n, init))
+                    s = summary[(d, label)]
+                    assert int(s['runs']) == len(v), (d, label)
+                    assert abs(float(s['final_mean']) - v.mean()) < 1e-6, (d, label)
+                    assert abs(float(s['final_std']) - v.std()) < 1e-6, (d, label)
+                col[init] = ('%.3f ± %.3f' % (v.mean(), v.std())).replace('-', '−')
+            for init in ('partial', 'full'):
+                above[init] = sum(cells[(d, n, t, lib, init)] > cells[(d, n, t, lib, 'baseline')]
+                                  for t, lib in keys)
+            print('| %s | N = %d (%d runs) | %s | %s | %s | %d of %d | %d of %d |' % (
+                d, n, len(keys), col['partial'], col['full'], col['baseline'],
+                above['partial'], len(keys), above['full'], len(keys)))
+
+
+print('after %d iterations (the final reward):' % iterations)
+table(cells, True)
+if checked:
+    print()
+    print('the same runs after %d iterations:' % at)
+    table(checked, False)
