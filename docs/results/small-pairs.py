@@ -3,14 +3,12 @@
 # partial and full transfer end above *their own* source set's baseline (the same target, the same
 # N skills: the pairing summary.csv does not make).
 #   python3 docs/results/small-pairs.py docs/results/paper/small       (60 iterations)
-#   python3 docs/results/small-pairs.py docs/results/paper/small-200 docs/results/paper/small
-#       (200 iterations, checked against the 60-iteration pack)
+#   python3 docs/results/small-pairs.py docs/results/paper/small-200 60   (200 iterations, and the
+#       same runs after 60: the reward of the mean after the 60th update)
 # (from the repository's root; numpy). The folder holds a pack (results.jsonl.gz, or one per
-# shard-*/ folder) and the merge's summary.csv; every mean and std (population std, as summary.csv) is checked against summary.csv's
-# `small N=...` rows first. With a second, shorter pack of the same cells, each run's reward of the
-# mean after as many iterations is compared, bit for bit, with that pack's final reward (a cell's
-# seed is its identity, not its length), the runs that differ are listed, and the table is printed
-# for that length too.
+# shard-*/ folder) and the merge's summary.csv; every mean and std of the final rewards (population
+# std, as summary.csv) is checked against summary.csv's `small N=...` rows first. Whether those
+# runs after 60 iterations equal an earlier 60-iteration run bit for bit: docs/results/same-prefix.py.
 import csv, glob, gzip, json, sys
 import numpy as np
 
@@ -36,17 +34,9 @@ def load(folder):
 
 
 cells, iterations = load(folder)
-if len(sys.argv) > 2:
-    short, at = load(sys.argv[2])
-    assert short.keys() == cells.keys() and at < iterations
-    differ = sorted(key for key, (fin, _) in short.items() if cells[key][1][at] != fin)
-    print('%d of %d runs after %d of their %d iterations equal the %d-iteration pack, bit for bit'
-          % (len(short) - len(differ), len(short), at, iterations, at))
-    for key in differ:
-        print('  differs: %s, %.6f here against %.6f' % (key, cells[key][1][at], short[key][0]))
-    checked = {key: curve[at] for key, (_, curve) in cells.items()}
-else:
-    checked, at = None, None
+at = int(sys.argv[2]) if len(sys.argv) > 2 else None
+assert at is None or 0 < at < iterations, at
+checked = {key: curve[at] for key, (_, curve) in cells.items()} if at else None
 cells = {key: fin for key, (fin, _) in cells.items()}
 summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(open(folder + '/summary.csv'))}
 
