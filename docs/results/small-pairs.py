@@ -26,7 +26,9 @@ def load(folder):
         lib = tuple(fp['library'])
         if len(lib) > 2:
             continue  # all nine: the large library's protocol, not a small library
-        cells[(fp['dataset'], len(lib), fp['target'], lib, fp['init'])] = (
+        key = (fp['dataset'], len(lib), fp['target'], lib, fp['init'])
+        assert key not in cells, 'two runs of %s: one repeat per source set expected' % (key,)
+        cells[key] = (
             r['final_reward'], r['reward_of_mean'])
         iterations.add(fp['iterations'])
     assert len(iterations) == 1, iterations
