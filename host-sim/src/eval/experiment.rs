@@ -857,4 +857,26 @@ mod tests {
         let a = Defaults::for_dataset(Dataset::A);
         assert_eq!(a.combine_for(Init::Full, 2), a.combine);
     }
+
+    /// The baseline's `mu_r`: exactly `mu_N` at spread 0, the same draw for the same seed, the
+    /// noise scaled by the spread, another draw for another seed; an empty library is refused.
+    #[test]
+    fn random_parameters_scale_one_draw_around_the_library_mean() {
+        let mut lib = HostLibrary::new();
+        for sk in dataset::library_ref(Dataset::B).unwrap() {
+            lib.push(sk.clone()).unwrap();
+        }
+        let all: Vec<usize> = (0..lib.len()).collect();
+        let (mu_n, _) = transfer::combine(&lib, &all, transfer::Combine::Average).unwrap();
+        assert_eq!(random_parameters(&lib, 3, 0.0).unwrap(), mu_n);
+        let one = random_parameters(&lib, 3, 1.0).unwrap() - mu_n;
+        let two = random_parameters(&lib, 3, 2.0).unwrap() - mu_n;
+        assert!(
+            one.norm() > 0.1,
+            "a unit draw in 18 dimensions is far from zero"
+        );
+        assert!((two - one * 2.0).norm() < 1e-12 * two.norm());
+        assert_ne!(random_parameters(&lib, 4, 1.0).unwrap() - mu_n, one);
+        assert!(random_parameters(&HostLibrary::new(), 3, 1.0).is_err());
+    }
 }
