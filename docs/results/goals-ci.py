@@ -142,3 +142,18 @@ for d in 'AB':
         part = '%.1f %%' % (100 * np.median(late / whole)) if late.size else '—'
         print('| %s | %s | %.1f / %.1f | %d of %d | %s | %s |' % (
             d, label, its.mean(), np.median(its), (its > 25).sum(), its.size, gain, part))
+
+# "Saved" read off the mean curves, as the paper reads its figures (and as `curve_it95` reads it95):
+# the level is the mean final reward of all 50 baseline runs, and each setting's mean curve over its
+# 50 runs is read for the first iteration at that level (200 when never), against the baseline's own
+# mean curve. Not a goal's figure: the reason the per-run reading is the verdict of record.
+print()
+print('| dataset | baseline level (mean of its 50 finals) | baseline mean curve reaches it at | setting | its mean curve reaches it at | saved on the mean curves |')
+print('|---|---|---|---|---|---|')
+for d in 'AB':
+    base = [(c, f) for t in targets for c, f in runs[(d, 'baseline')][t]]
+    pooled = np.mean([f for _, f in base])
+    own = to_level(np.mean([c for c, _ in base], axis=0), pooled)
+    for label in labels[1:]:
+        at = to_level(np.mean([c for t in targets for c, _ in runs[(d, label)][t]], axis=0), pooled)
+        print('| %s | %.3f | %d | %s | %d | %.1f %% |' % (d, pooled, own, label, at, 100 * (1 - at / own)))
