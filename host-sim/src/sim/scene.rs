@@ -1,4 +1,4 @@
-//! The planar pusher: geometry, masses, limits, gains and solver settings of the Rapier scene, with the
+//! The planar pusher: geometry, masses, limits and solver settings of the Rapier scene, with the
 //! arm's forward and inverse kinematics.
 //!
 //! Top-down 2-D, zero gravity. A fixed base at the origin carries three revolute joints; link 3 ends in
