@@ -7,74 +7,56 @@
 
 mod common;
 
-use common::reprise;
+use common::{ok, s, snapshot};
 use std::path::{Path, PathBuf};
 
-fn paper() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/results/paper")
+/// The subfolders of `dir`, sorted.
+fn subfolders(dir: &Path) -> Vec<PathBuf> {
+    let mut out: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    out.sort();
+    out
 }
 
 /// The shard folders of a committed result: the folder itself when it holds a pack, else its
-/// `shard-*` subfolders.
+/// subfolders that do.
 fn shards(dir: &Path) -> Vec<PathBuf> {
     if dir.join("results.jsonl.gz").exists() {
         return vec![dir.to_path_buf()];
     }
-    let mut out: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir() && p.join("results.jsonl.gz").exists())
-        .collect();
-    out.sort();
-    out
-}
-
-/// The files of `dir` that a merge writes (everything but the packs and plans).
-fn merged_outputs(dir: &Path) -> Vec<String> {
-    let mut out: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file())
-        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
-        .filter(|n| n != "results.jsonl.gz" && n != "sweep.json")
-        .collect();
-    out.sort();
-    out
+    subfolders(dir)
+        .into_iter()
+        .filter(|p| p.join("results.jsonl.gz").exists())
+        .collect()
 }
 
 #[test]
 fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
     let tmp = tempfile::tempdir().unwrap();
+    let paper = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/results/paper");
     let mut checked = 0;
-    let mut folders: Vec<PathBuf> = std::fs::read_dir(paper())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .collect();
-    folders.sort();
-    for dir in folders {
-        let expected = merged_outputs(&dir);
+    for dir in subfolders(&paper) {
+        // what a merge writes: the folder's own files but its pack and plan (subfolders end in '/')
+        let expected: Vec<(String, Vec<u8>)> = snapshot(&dir)
+            .into_iter()
+            .filter(|(n, _)| !n.contains('/') && n != "results.jsonl.gz" && n != "sweep.json")
+            .collect();
         if expected.is_empty() {
             continue; // packs kept only for `same-prefix.py` (large-60, ablation-60)
         }
         let name = dir.file_name().unwrap().to_string_lossy().into_owned();
         let out = tmp.path().join(&name);
-        let res = reprise()
-            .args(["sweep", "merge", "--out"])
-            .arg(&out)
-            .args(shards(&dir))
-            .output()
-            .unwrap();
-        assert!(
-            res.status.success(),
-            "merge of docs/results/paper/{name} refused: {}",
-            String::from_utf8_lossy(&res.stderr)
-        );
-        for file in &expected {
-            let fresh = std::fs::read(out.join(file)).unwrap_or_default();
-            let committed = std::fs::read(dir.join(file)).unwrap();
+        let inputs = shards(&dir);
+        let mut args = vec!["sweep", "merge", "--out", s(&out)];
+        args.extend(inputs.iter().map(|p| s(p)));
+        ok(&args);
+        let fresh = snapshot(&out);
+        for (file, committed) in &expected {
             assert!(
-                fresh == committed,
+                fresh.get(file) == Some(committed),
                 "docs/results/paper/{name}/{file} is not what `reprise sweep merge --out DIR` \
                  rebuilds from its packs"
             );
