@@ -5,8 +5,10 @@
 #   python3 docs/results/small-pairs.py docs/results/paper/small       (60 iterations)
 #   python3 docs/results/small-pairs.py docs/results/paper/small-200 60   (200 iterations, and the
 #       same runs after 60: the reward of the mean after the 60th update)
+#   python3 docs/results/small-pairs.py docs/results/paper/small-200-r2   (2 repeats: the table over
+#       both, then one per repeat; a run is paired with the baseline of its own repeat)
 # (from the repository's root; numpy). The folder holds a pack (results.jsonl.gz, or one per
-# shard-*/ folder) and the merge's summary.csv; every mean and std of the final rewards (population
+# shard folder: every subfolder's) and the merge's summary.csv; every mean and std of the final rewards (population
 # std, as summary.csv) is checked against summary.csv's `small N=...` rows first. Whether those
 # runs after 60 iterations equal an earlier 60-iteration run bit for bit: docs/results/same-prefix.py.
 import csv, glob, gzip, json, sys
@@ -16,9 +18,10 @@ folder = sys.argv[1]
 
 
 def load(folder):
-    """(dataset, N, target, library, init) -> (final reward, reward-of-the-mean curve); iterations."""
+    """(dataset, N, target, library, init, repeat) -> (final reward, reward-of-the-mean curve);
+    iterations."""
     cells, iterations = {}, set()
-    packs = sorted(glob.glob(folder + '/results.jsonl.gz') + glob.glob(folder + '/shard-*/results.jsonl.gz'))
+    packs = sorted(glob.glob(folder + '/results.jsonl.gz') + glob.glob(folder + '/*/results.jsonl.gz'))
     assert packs, 'no pack in ' + folder
     for line in (l for p in packs for l in gzip.open(p, 'rt')):
         r = json.loads(line)
@@ -26,8 +29,9 @@ def load(folder):
         lib = tuple(fp['library'])
         if len(lib) > 2:
             continue  # all nine: the large library's protocol, not a small library
-        key = (fp['dataset'], len(lib), fp['target'], lib, fp['init'])
-        assert key not in cells, 'two runs of %s: one repeat per source set expected' % (key,)
+        repeat = int(r['cell'].rsplit('-r', 1)[1])
+        key = (fp['dataset'], len(lib), fp['target'], lib, fp['init'], repeat)
+        assert key not in cells, 'two runs of %s' % (key,)
         cells[key] = (
             r['final_reward'], r['reward_of_mean'])
         iterations.add(fp['iterations'])
@@ -50,10 +54,10 @@ def table(cells, check):
     print('|---|---|---|---|---|---|---|')
     for d in 'AB':
         for n in (1, 2):
-            keys = sorted({(t, lib) for (dd, nn, t, lib, _) in cells if (dd, nn) == (d, n)})
+            keys = sorted({(t, lib, r) for (dd, nn, t, lib, _, r) in cells if (dd, nn) == (d, n)})
             col, above = {}, {}
             for init in ('partial', 'full', 'baseline'):
-                v = np.array([cells[(d, n, t, lib, init)] for t, lib in keys])
+                v = np.array([cells[(d, n, t, lib, init, r)] for t, lib, r in keys])
                 if check:
                     label = 'small N=%d ' % n + (
                         'baseline' if init == 'baseline' else 'k=%d %s' % (n, init))
@@ -63,8 +67,9 @@ def table(cells, check):
                     assert abs(float(s['final_std']) - v.std()) < 1e-6, (d, label)
                 col[init] = ('%.3f ± %.3f' % (v.mean(), v.std())).replace('-', '−')
             for init in ('partial', 'full'):
-                above[init] = sum(cells[(d, n, t, lib, init)] > cells[(d, n, t, lib, 'baseline')]
-                                  for t, lib in keys)
+                above[init] = sum(
+                    cells[(d, n, t, lib, init, r)] > cells[(d, n, t, lib, 'baseline', r)]
+                    for t, lib, r in keys)
             print('| %s | N = %d (%d runs) | %s | %s | %s | %d of %d | %d of %d |' % (
                 d, n, len(keys), col['partial'], col['full'], col['baseline'],
                 above['partial'], len(keys), above['full'], len(keys)))
@@ -72,6 +77,12 @@ def table(cells, check):
 
 print('after %d iterations (the final reward):' % iterations)
 table(cells, True)
+repeats = sorted({key[-1] for key in cells})
+if len(repeats) > 1:
+    for rep in repeats:
+        print()
+        print('repeat %d alone (cells ending in -r%d):' % (rep + 1, rep))
+        table({key: v for key, v in cells.items() if key[-1] == rep}, False)
 if checked:
     print()
     print('the same runs after %d iterations:' % at)
