@@ -7,8 +7,8 @@
 #       same runs after 60: the reward of the mean after the 60th update)
 #   python3 docs/results/small-pairs.py docs/results/paper/small-200-r2   (2 repeats: the table over
 #       both, then one per repeat; a run is paired with the baseline of its own repeat)
-# (from the repository's root; numpy). The folder holds a pack (results.jsonl.gz, or one per
-# shard folder: every subfolder's) and the merge's summary.csv; every mean and std of the final rewards (population
+# (from the repository's root; numpy). The folder holds a pack (results.jsonl.gz, or one in each
+# shard subfolder) and the merge's summary.csv; every mean and std of the final rewards (population
 # std, as summary.csv) is checked against summary.csv's `small N=...` rows first. Whether those
 # runs after 60 iterations equal an earlier 60-iteration run bit for bit: docs/results/same-prefix.py.
 import csv, glob, gzip, json, sys

@@ -63,7 +63,8 @@ fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
             checked += 1;
         }
     }
-    // large (summary, 4 figures), ablation (summary, 4), small and small-200 (summary, 4 each)
+    // large (summary, 4 figures), ablation (summary, 4), small, small-200 and small-200-r2 (summary,
+    // 4 each)
     assert!(
         checked >= 20,
         "only {checked} committed files were compared"
