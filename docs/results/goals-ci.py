@@ -51,17 +51,24 @@ own_its = {(d, t): [to_level(c, level[(d, t)]) for c, _ in runs[(d, 'baseline')]
            for (d, t) in level}
 
 
+# Per (dataset, setting, target): its runs' curves, finals, it95s and iterations to the target's
+# baseline level, each computed once (a resample only regroups them: the same figures, faster).
+per_target = {(d, label, t): (np.array([c for c, _ in rs]), [f for _, f in rs], [it95(c, f) for c, f in rs],
+                              [to_level(c, level[(d, t)]) for c, _ in rs])
+              for (d, label), by in runs.items() for t, rs in by.items()}
+
+
 def figures(d, label, targets):
     """The goal figures of one setting over a multiset of targets (the bootstrap's resample)."""
     own = np.mean([i for t in targets for i in own_its[(d, t)]])
-    rs = [(c, f, t) for t in targets for c, f in runs[(d, label)][t]]
-    its = [to_level(c, level[(d, t)]) for c, f, t in rs]
-    curve = np.mean([c for c, _, _ in rs], axis=0)
+    parts = [per_target[(d, label, t)] for t in targets]
+    finals = [f for p in parts for f in p[1]]
+    curve = np.mean(np.concatenate([p[0] for p in parts]), axis=0)
     return {
-        'final': np.mean([f for _, f, _ in rs]),
-        'it95': np.mean([it95(c, f) for c, f, _ in rs]),
-        'curve_it95': it95(curve, np.mean([f for _, f, _ in rs])),
-        'saved': 1 - np.mean(its) / own if own > 0 else np.nan,
+        'final': np.mean(finals),
+        'it95': np.mean([i for p in parts for i in p[2]]),
+        'curve_it95': it95(curve, np.mean(finals)),
+        'saved': 1 - np.mean([i for p in parts for i in p[3]]) / own if own > 0 else np.nan,
     }
 
 

@@ -188,8 +188,10 @@ fn host_src() -> PathBuf {
     root().join("host-sim").join("src")
 }
 
-/// `python3`, which the end-to-end test of `reprise serve`'s Python client runs: Debian's package
-/// when it is missing.
+/// `python3`, which the end-to-end test of `reprise serve`'s Python client runs, and numpy, which
+/// the analysis scripts of docs/results use (`host-sim/tests/docs_scripts.rs` runs them): Debian's
+/// packages when they are missing, else numpy from the package index for a `python3` that is not
+/// Debian's (whose site-packages Debian's package does not reach).
 fn ensure_python() -> Result<()> {
     if !qemu::have("python3") {
         eprintln!("xtask: python3 is missing, installing it");
@@ -197,6 +199,23 @@ fn ensure_python() -> Result<()> {
         ensure!(
             qemu::have("python3"),
             "python3 still does not run after installing it"
+        );
+    }
+    let numpy = || {
+        Command::new("python3")
+            .args(["-c", "import numpy"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if !numpy() {
+        eprintln!("xtask: python3 has no numpy, installing it");
+        if qemu::apt_install(&["python3-numpy"]).is_err() || !numpy() {
+            run(Command::new("python3").args(["-m", "pip", "install", "numpy"]))
+                .context("installing numpy with pip failed")?;
+        }
+        ensure!(
+            numpy(),
+            "python3 still cannot import numpy after installing it"
         );
     }
     Ok(())
