@@ -3,6 +3,7 @@
 //! byte. The tables and figures of `docs/results.md` are read from these files, so a change of the
 //! summary, the figures or the Figure 5 rollouts that would alter them fails here rather than leaving
 //! the page stale. If it fails on purpose, rerun the merge the message names and commit its output.
+//! The lifelong results are rebuilt in part (one order of dataset B up to its sixth task).
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;
@@ -68,5 +69,78 @@ fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
     assert!(
         checked >= 20,
         "only {checked} committed files were compared"
+    );
+}
+
+/// The lifelong results (`docs/results/lifelong`, `reprise lifelong --dataset both --orders 3`)
+/// are 96 runs, too many to rebuild here; their first order of dataset B is rebuilt up to its sixth
+/// task, and its rows must equal the committed rows byte for byte. Those six tasks hold the one run
+/// the current code changed when the results were rerun (B, order 1, task 10: its baseline run,
+/// moved by d6bfc17; docs/lifelong.md), and each row depends on the library the order had built
+/// by then, so a change of the rollout, the learner or the lifelong loop that reaches any of them
+/// fails here.
+#[test]
+fn the_committed_lifelong_rows_of_dataset_b_order_1_are_rebuilt_byte_for_byte() {
+    const TASKS: usize = 6;
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/results/lifelong");
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("lifelong.json")).unwrap()).unwrap();
+    let order = &plan["orders"][0];
+    let ids = |v: &serde_json::Value, n: usize| -> String {
+        let ids: Vec<String> = v.as_array().unwrap()[..n]
+            .iter()
+            .map(|x| x.as_u64().unwrap().to_string())
+            .collect();
+        ids.join(",")
+    };
+    let start = ids(&order["start"], order["start"].as_array().unwrap().len());
+    let tasks = ids(&order["tasks"], TASKS);
+    let (k, iterations, samples) = (
+        plan["k"].to_string(),
+        plan["iterations"].to_string(),
+        plan["samples"].to_string(),
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("lifelong");
+    ok(&[
+        "lifelong",
+        "--dataset",
+        "B",
+        "--start",
+        &start,
+        "--order",
+        &tasks,
+        "--init",
+        plan["init"].as_str().unwrap(),
+        "--k",
+        &k,
+        "--iterations",
+        &iterations,
+        "--samples",
+        &samples,
+        "--out",
+        s(&out),
+    ]);
+    let rows = |text: String| -> Vec<String> {
+        text.lines()
+            .filter(|l| l.starts_with("B,1,"))
+            .map(str::to_owned)
+            .collect()
+    };
+    let fresh = rows(std::fs::read_to_string(out.join("lifelong.csv")).unwrap());
+    let committed = rows(std::fs::read_to_string(dir.join("lifelong.csv")).unwrap());
+    assert_eq!(fresh.len(), TASKS, "the rerun wrote {} rows", fresh.len());
+    assert!(
+        committed[..TASKS]
+            .iter()
+            .any(|r| r.split(',').nth(3) == Some("10")),
+        "the first {TASKS} tasks of the committed order no longer hold task 10"
+    );
+    assert_eq!(
+        fresh[..],
+        committed[..TASKS],
+        "docs/results/lifelong/lifelong.csv (dataset B, order 1) is not what `reprise lifelong` \
+         gives with the current code: rerun `reprise lifelong --dataset both --orders 3 --seed 1 \
+         --iterations 30 --samples 40` and commit its output"
     );
 }
