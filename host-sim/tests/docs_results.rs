@@ -9,7 +9,13 @@
 mod common;
 
 use common::{ok, s, snapshot};
+use reprise_sim::eval::lifelong::Plan;
 use std::path::{Path, PathBuf};
+
+/// `docs/results`.
+fn results_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/results")
+}
 
 /// The subfolders of `dir`, sorted.
 fn subfolders(dir: &Path) -> Vec<PathBuf> {
@@ -37,7 +43,7 @@ fn shards(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
     let tmp = tempfile::tempdir().unwrap();
-    let paper = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/results/paper");
+    let paper = results_dir().join("paper");
     let mut checked = 0;
     for dir in subfolders(&paper) {
         // what a merge writes: the folder's own files but its pack and plan (subfolders end in '/')
@@ -82,23 +88,19 @@ fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
 #[test]
 fn the_committed_lifelong_rows_of_dataset_b_order_1_are_rebuilt_byte_for_byte() {
     const TASKS: usize = 6;
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/results/lifelong");
-    let plan: serde_json::Value =
+    let dir = results_dir().join("lifelong");
+    let plan: Plan =
         serde_json::from_str(&std::fs::read_to_string(dir.join("lifelong.json")).unwrap()).unwrap();
-    let order = &plan["orders"][0];
-    let ids = |v: &serde_json::Value, n: usize| -> String {
-        let ids: Vec<String> = v.as_array().unwrap()[..n]
-            .iter()
-            .map(|x| x.as_u64().unwrap().to_string())
-            .collect();
+    let order = &plan.orders[0];
+    let ids = |ids: &[usize]| -> String {
+        let ids: Vec<String> = ids.iter().map(usize::to_string).collect();
         ids.join(",")
     };
-    let start = ids(&order["start"], order["start"].as_array().unwrap().len());
-    let tasks = ids(&order["tasks"], TASKS);
+    let (start, tasks) = (ids(&order.start), ids(&order.tasks[..TASKS]));
     let (k, iterations, samples) = (
-        plan["k"].to_string(),
-        plan["iterations"].to_string(),
-        plan["samples"].to_string(),
+        plan.k.to_string(),
+        plan.iterations.to_string(),
+        plan.samples.to_string(),
     );
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("lifelong");
@@ -111,7 +113,7 @@ fn the_committed_lifelong_rows_of_dataset_b_order_1_are_rebuilt_byte_for_byte() 
         "--order",
         &tasks,
         "--init",
-        plan["init"].as_str().unwrap(),
+        &plan.init,
         "--k",
         &k,
         "--iterations",

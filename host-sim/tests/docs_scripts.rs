@@ -82,6 +82,19 @@ const RECORDED: &[Recorded] = &[
     },
 ];
 
+impl Recorded {
+    /// The command line, as the docs give it.
+    fn command(&self) -> String {
+        format!(
+            "python3 docs/results/{} {}",
+            self.script,
+            self.args.join(" ")
+        )
+        .trim_end()
+        .to_string()
+    }
+}
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
@@ -118,9 +131,8 @@ fn run(r: &Recorded) -> String {
         .expect("python3 does not run (`cargo xtask ci` installs it)");
     assert!(
         out.status.success(),
-        "python3 docs/results/{} {} failed (it needs numpy: `cargo xtask ci` installs it):\n{}",
-        r.script,
-        r.args.join(" "),
+        "`{}` failed (it needs numpy: `cargo xtask ci` installs it):\n{}",
+        r.command(),
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8(out.stdout).unwrap()
@@ -133,9 +145,7 @@ fn every_recorded_script_output_is_what_the_script_prints_and_results_md_copies_
         .replace("**", "");
     let page: Vec<&str> = page.lines().collect();
     for r in RECORDED {
-        let shown = format!("python3 docs/results/{} {}", r.script, r.args.join(" "))
-            .trim_end()
-            .to_string();
+        let shown = r.command();
         let printed = run(r);
         let recorded = std::fs::read_to_string(root().join("docs/results").join(r.output)).unwrap();
         assert!(
