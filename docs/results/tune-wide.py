@@ -1,4 +1,5 @@
-# The `wide` grid's iterations to the validation baseline's level (docs/results.md):
+# The `wide` grid's iterations to the validation baseline's level, and the table docs/results.md
+# copies ("Full transfer from nine skills: a wider search"):
 #   python3 docs/results/tune-wide.py   (from the repository's root)
 # Each curve is the reward of the mean per iteration (0 = the start); a run's level is its task's
 # baseline final reward; 200 = never reached. Columns: dataset, task, init, k, s, epsilon, seed,
@@ -24,3 +25,19 @@ for d in 'AB':
             its = [first(runs[(d, t, init, s)][1], base[t][0]) for t in have]
             fins = [runs[(d, t, init, s)][0] for t in have]
             print('  %-7s s=%.1f final %.3f  iterations to the level %s  mean %.1f' % (init, s, st.mean(fins), its, st.mean(its)))
+# The table of docs/results.md ("Full transfer from nine skills: a wider search"), from the same runs.
+print()
+print("| init | s | A: mean final over 8 tasks | A: iterations to the baseline's level "
+      "| B: mean final over 8 tasks | B: iterations to the baseline's level |")
+print('|---|---|---|---|---|---|')
+for init, label, note in [('Partial', 'partial k = 9', 'shipped'), ('Full', 'full k = 9', 'before')]:
+    for s in [0.5, 1.0, 2.0]:
+        row = [label, '%g' % s + (' (%s)' % note if s == 0.5 else '')]
+        for d in 'AB':
+            tasks = sorted(t for (dd, t, i, ss) in runs if dd == d and i == 'Baseline')
+            level = {t: runs[(d, t, 'Baseline', ss)][0] for (dd, t, i, ss) in runs
+                     if dd == d and i == 'Baseline'}
+            fins = [runs[(d, t, init, s)][0] for t in tasks]
+            its = [first(runs[(d, t, init, s)][1], level[t]) for t in tasks]
+            row += [('%.3f' % st.mean(fins)).replace('-', '\u2212'), '%.1f' % st.mean(its)]
+        print('| ' + ' | '.join(row) + ' |')

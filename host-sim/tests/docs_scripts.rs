@@ -1,10 +1,10 @@
 //! The analysis scripts of `docs/results` (Python, numpy) give what the docs record. Each script is
 //! run from the repository's root on the committed data, and its output must equal, byte for byte,
 //! the committed file that records it; the tables `docs/results.md` copies from an output must
-//! stand there as the script prints them (bold aside). So a table of the page cannot drift from the
-//! data it is read from, and a change of the committed data that would alter a table fails here.
-//! If it fails on purpose, rerun the script the message names and commit its output (and the
-//! page's copy of its tables).
+//! stand there as the script prints them (bold and indentation aside). So a table of the page
+//! cannot drift from the data it is read from, and a change of the committed data that would alter
+//! a table fails here. If it fails on purpose, rerun the script the message names and commit its
+//! output (and the page's copy of its tables).
 //!
 //! Needs `python3` with numpy: `cargo xtask ci` installs both when they are missing.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
@@ -72,7 +72,13 @@ const RECORDED: &[Recorded] = &[
         script: "tune-wide.py",
         args: &[],
         output: "tune-wide.txt",
-        tables_in_results_md: &[],
+        tables_in_results_md: &[0],
+    },
+    Recorded {
+        script: "tune-tables.py",
+        args: &[],
+        output: "tune-tables.md",
+        tables_in_results_md: &[0, 1, 2, 3, 4, 5, 6, 7, 8],
     },
     Recorded {
         script: "tune-mu-r.py",
@@ -143,7 +149,8 @@ fn every_recorded_script_output_is_what_the_script_prints_and_results_md_copies_
     let page = std::fs::read_to_string(root().join("docs/results.md"))
         .unwrap()
         .replace("**", "");
-    let page: Vec<&str> = page.lines().collect();
+    // a table inside a list item is indented
+    let page: Vec<&str> = page.lines().map(str::trim_start).collect();
     for r in RECORDED {
         let shown = r.command();
         let printed = run(r);
