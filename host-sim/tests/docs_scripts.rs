@@ -69,6 +69,12 @@ const RECORDED: &[Recorded] = &[
         tables_in_results_md: &[],
     },
     Recorded {
+        script: "summary-table.py",
+        args: &["docs/results/paper/large/summary.csv"],
+        output: "summary-table-large.md",
+        tables_in_results_md: &[0],
+    },
+    Recorded {
         script: "tune-wide.py",
         args: &[],
         output: "tune-wide.txt",
