@@ -69,6 +69,12 @@ const RECORDED: &[Recorded] = &[
         tables_in_results_md: &[],
     },
     Recorded {
+        script: "ablation-table.py",
+        args: &[],
+        output: "ablation-table.md",
+        tables_in_results_md: &[0],
+    },
+    Recorded {
         script: "summary-table.py",
         args: &["docs/results/paper/large/summary.csv"],
         output: "summary-table-large.md",

@@ -238,6 +238,17 @@ it95_mean,it95_std,it_to_baseline_final,samples_saved_vs_baseline,targets,repeat
 it_to_baseline_std,reached_baseline,baseline_it_to_baseline,it_to_baseline_ratio,curve_it95,\
 failed_share";
 
+/// A CSV field as RFC 4180 writes it: in double quotes (inner ones doubled) when it holds a comma,
+/// a quote or a line break, else as it is. The ablation's labels (`large k=2 full [iw, average]`)
+/// hold a comma.
+fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\"")).into()
+    } else {
+        s.into()
+    }
+}
+
 /// `summary.csv`.
 pub fn summary_csv(rows: &[SummaryRow]) -> String {
     let mut csv = format!("{SUMMARY_HEADER}\n");
@@ -245,8 +256,8 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
         let _ = writeln!(
             csv,
             "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3},{:.3},{:.4},{},{},{:.3},{:.4},{:.3},{:.4},{},{:.6}",
-            r.dataset,
-            r.label,
+            csv_field(&r.dataset),
+            csv_field(&r.label),
             r.runs,
             r.start.0,
             r.start.1,
@@ -323,6 +334,59 @@ mod tests {
             );
         }
         assert_eq!(it95(&[-10.0, -5.0, -1.4, -1.0], -1.0), 2);
+    }
+
+    /// Splits one CSV line as RFC 4180 reads it (quoted fields, doubled inner quotes).
+    fn rfc4180_fields(line: &str) -> Vec<String> {
+        let (mut fields, mut field, mut quoted) = (Vec::new(), String::new(), false);
+        let mut chars = line.chars().peekable();
+        while let Some(c) = chars.next() {
+            match (c, quoted) {
+                ('"', true) if chars.peek() == Some(&'"') => {
+                    field.push('"');
+                    chars.next();
+                }
+                ('"', _) => quoted = !quoted,
+                (',', false) => fields.push(std::mem::take(&mut field)),
+                _ => field.push(c),
+            }
+        }
+        fields.push(field);
+        fields
+    }
+
+    #[test]
+    fn a_label_with_a_comma_or_a_quote_stays_one_field() {
+        assert_eq!(csv_field("large k=2 full"), "large k=2 full");
+        assert_eq!(csv_field("a, b"), "\"a, b\"");
+        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
+        let row = |label: &str| SummaryRow {
+            dataset: "A".into(),
+            label: label.into(),
+            runs: 2,
+            targets: 1,
+            repeats: 2,
+            start: (-2.0, 0.1),
+            final_reward: (-1.0, 0.2),
+            it95: (3.0, 1.0),
+            it_to_baseline: (2.0, 0.5),
+            reached_baseline: 1.0,
+            baseline_it: 4.0,
+            ratio: 0.5,
+            saved: 0.5,
+            curve_it95: 3,
+            failed_share: 0.0,
+            curve: vec![(-2.0, 0.1), (-1.0, 0.2)],
+        };
+        let labels = ["large k=2 full [iw, average]", "odd \"label\", too"];
+        let csv = summary_csv(&[row(labels[0]), row(labels[1])]);
+        let columns = SUMMARY_HEADER.split(',').count();
+        for (line, label) in csv.lines().skip(1).zip(labels) {
+            let fields = rfc4180_fields(line);
+            assert_eq!(fields.len(), columns, "{line}");
+            assert_eq!(fields[1], label);
+            assert_eq!(fields[2], "2");
+        }
     }
 
     #[test]

@@ -1,0 +1,72 @@
+# The ablation's table of docs/results.md ("Ablation: the estimator and the combination rule"):
+#   python3 docs/results/ablation-table.py   (from the repository's root)
+# The four estimator x combine rows are the ablation's summary.csv (`reprise sweep merge` of
+# docs/results/paper/ablation; the test `docs_results` rebuilds it from the pack). B's shipped rule,
+# blend10, is not in the ablation's plan: its row, and partial transfer with k = 2 for comparison,
+# are the large library's cells of the same 10 targets and repeats 1-2 (r0, r1), read from its pack
+# (docs/results/paper/large/results.jsonl.gz), with it95 as `reprise sweep merge` counts it
+# (host-sim/src/eval/sweep/summary.rs). Mean ± population std over the 20 runs; it95: the mean
+# per run, one decimal. The test `docs_scripts` checks the output against the page.
+import csv
+import gzip
+import json
+import statistics as st
+
+
+def num(x):
+    return ('%.3f' % x).replace('-', '\u2212')
+
+
+def it95(curve, fin):
+    if fin <= curve[0]:
+        return 0
+    level = curve[0] + 0.95 * (fin - curve[0])
+    return next((i for i, x in enumerate(curve) if x >= level), len(curve))
+
+
+with open('docs/results/paper/ablation/summary.csv') as f:
+    ablation = {(r['dataset'], r['setting'].removeprefix('large k=2 full ')): r
+                for r in csv.DictReader(f)}
+
+large = {}  # (dataset, init, rule) -> [(final, it95)] over repeats 1-2
+with gzip.open('docs/results/paper/large/results.jsonl.gz', 'rt') as f:
+    for line in f:
+        r = json.loads(line)
+        fp = json.loads(r['fingerprint'].split(' v')[0])
+        if fp['init'] == 'baseline' or len(fp['library']) != 2 or not r['cell'][-3:] in ('-r0', '-r1'):
+            continue
+        rule = 'blend10' if r['cell'].endswith('-blend10' + r['cell'][-3:]) else fp['combine']
+        large.setdefault((fp['dataset'], fp['init'], rule), []).append(
+            (r['final_reward'], it95(r['reward_of_mean'], r['final_reward'])))
+
+
+def from_large(d, init, rule):
+    runs = large[(d, init, rule)]
+    assert len(runs) == 20, (d, init, rule, len(runs))
+    fins = [f for f, _ in runs]
+    return '%s ± %.3f' % (num(st.mean(fins)), st.pstdev(fins)), st.mean(i for _, i in runs)
+
+
+print('| library covariance | combine | A | B | it95 A / B |')
+print('|---|---|---|---|---|')
+for est, label, comb, clabel in [('ml', 'maximum likelihood', 'mixture', 'mixture'),
+                                 ('ml', 'maximum likelihood', 'average', 'average'),
+                                 ('iw', 'inverse-Wishart (shipped)', 'mixture',
+                                  'mixture (shipped on A)'),
+                                 ('iw', 'inverse-Wishart', 'average', 'average')]:
+    rows = [ablation[(d, '[%s, %s]' % (est, comb))] for d in 'AB']
+    finals = ['%s ± %.3f' % (num(float(r['final_mean'])), float(r['final_std'])) for r in rows]
+    its = ' / '.join('%.1f' % float(r['it95_mean']) for r in rows)
+    print('| %s | %s | %s | %s | %s |' % (label, clabel, finals[0], finals[1], its))
+fin, its = from_large('B', 'full', 'blend10')
+print('| inverse-Wishart (shipped) | average + 10 %% of the spread, `blend10` (shipped on B) | — | '
+      '%s | — / %.1f |' % (fin, its))
+print()
+print('Partial transfer with k = 2 (the large library, same 10 targets x 2 repeats): A %s, B %s.'
+      % (from_large('A', 'partial', 'mixture')[0], from_large('B', 'partial', 'mixture')[0]))
+# On A the ablation's inverse-Wishart/mixture cells are the large library's full k = 2 cells (the
+# same identity, so the same result): check it.
+a = ablation[('A', '[iw, mixture]')]
+fin, its = from_large('A', 'full', 'mixture')
+assert fin == '%s ± %.3f' % (num(float(a['final_mean'])), float(a['final_std'])), fin
+assert abs(its - float(a['it95_mean'])) < 1e-9, its
