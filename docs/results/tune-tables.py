@@ -1,4 +1,5 @@
-# The tables of the validation grids in docs/results.md, from their committed CSVs:
+# The tables of the validation grids in docs/results.md, from their committed CSVs (all but the
+# first grid's original runs, which were not committed: its rerun is the last table):
 #   python3 docs/results/tune-tables.py   (from the repository's root; its output: tune-tables.md)
 # Every grid ran on the validation tasks (ids 11-18), never on the reported targets. A CSV row is
 # one run: dataset, task, init, k, estimator, nu, prior_var, combine, scale (s), epsilon, seed,
@@ -200,3 +201,35 @@ rows = [k2_row(runs, label, init='Full', scale=s, epsilon=e) for s, e, label in 
         if (s, e) in [('0.5', '0.5'), ('1', '0.5'), ('1', '1')]]
 table('k2, seeds 1-4 (tune-k2.csv, tune-k2-seed2.csv and tune-k2-seeds34.csv)',
       ['full k = 2, seeds 1-4', 'A', 'B'], rows)
+
+# --- coarse: the first grid (k = 2, 60 iterations, tasks 11-14, seed 1), rerun with the current code
+runs = load('tune-coarse-rerun')
+rows = []
+
+
+def estimator(r):
+    if r['estimator'] == 'ml':
+        return 'ML'
+    return 'NIW ν = %s, σ0² = %s' % (r['nu'], r['prior_var'])
+
+
+for init, label in [('Baseline', 'baseline'), ('Partial', 'partial'), ('Full', 'full')]:
+    keys = []
+    for r in runs:
+        key = (estimator(r) if init == 'Full' else '—',
+               r['combine'].lower() if init == 'Full' else '—', r['scale'])
+        if r['init'] == init and key not in keys:
+            keys.append(key)
+    for est, comb, s in keys:
+        row = [label, est, comb, s]
+        means = []
+        for d in 'AB':
+            c = [r for r in runs if r['dataset'] == d and r['init'] == init and r['scale'] == s
+                 and (init != 'Full' or (estimator(r) == est and r['combine'].lower() == comb))]
+            if len(c) != 4:
+                raise SystemExit('%s %s: %d runs, not 4' % (d, row, len(c)))
+            means.append(mean_final(c))
+        rows.append(row + [num(m) for m in means] + [num(st.mean(means))])
+table('coarse, rerun (tune-coarse-rerun.csv)',
+      ['init', 'library covariance', 'combine', 's', 'A: 4 tasks', 'B: 4 tasks', 'mean of A and B'],
+      rows)

@@ -90,7 +90,7 @@ const RECORDED: &[Recorded] = &[
         script: "tune-tables.py",
         args: &[],
         output: "tune-tables.md",
-        tables_in_results_md: &[0, 1, 2, 3, 4, 5, 6, 7, 8],
+        tables_in_results_md: &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
     },
     Recorded {
         script: "tune-mu-r.py",
