@@ -33,9 +33,10 @@ with gzip.open('docs/results/paper/large/results.jsonl.gz', 'rt') as f:
     for line in f:
         r = json.loads(line)
         fp = json.loads(r['fingerprint'].split(' v')[0])
-        if fp['init'] == 'baseline' or len(fp['library']) != 2 or not r['cell'][-3:] in ('-r0', '-r1'):
+        repeat = r['cell'][-3:]
+        if fp['init'] == 'baseline' or len(fp['library']) != 2 or repeat not in ('-r0', '-r1'):
             continue
-        rule = 'blend10' if r['cell'].endswith('-blend10' + r['cell'][-3:]) else fp['combine']
+        rule = 'blend10' if r['cell'].endswith('-blend10' + repeat) else fp['combine']
         large.setdefault((fp['dataset'], fp['init'], rule), []).append(
             (r['final_reward'], it95(r['reward_of_mean'], r['final_reward'])))
 
@@ -59,8 +60,8 @@ for est, label, comb, clabel in [('ml', 'maximum likelihood', 'mixture', 'mixtur
     its = ' / '.join('%.1f' % float(r['it95_mean']) for r in rows)
     print('| %s | %s | %s | %s | %s |' % (label, clabel, finals[0], finals[1], its))
 fin, its = from_large('B', 'full', 'blend10')
-print('| inverse-Wishart (shipped) | average + 10 %% of the spread, `blend10` (shipped on B) | — | '
-      '%s | — / %.1f |' % (fin, its))
+print('| inverse-Wishart (shipped) | average + 10 %% of the spread, `blend10` (shipped on B) '
+      '| — | %s | — / %.1f |' % (fin, its))
 print()
 print('Partial transfer with k = 2 (the large library, same 10 targets x 2 repeats): A %s, B %s.'
       % (from_large('A', 'partial', 'mixture')[0], from_large('B', 'partial', 'mixture')[0]))

@@ -202,7 +202,7 @@ rows = [k2_row(runs, label, init='Full', scale=s, epsilon=e) for s, e, label in 
 table('k2, seeds 1-4 (tune-k2.csv, tune-k2-seed2.csv and tune-k2-seeds34.csv)',
       ['full k = 2, seeds 1-4', 'A', 'B'], rows)
 
-# --- coarse: the first grid (k = 2, 60 iterations, tasks 11-14, seed 1), rerun with the current code
+# --- coarse: the first grid (k = 2, 60 iterations, tasks 11-14, seed 1), rerun with today's code -
 runs = load('tune-coarse-rerun')
 rows = []
 
