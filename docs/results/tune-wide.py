@@ -25,12 +25,14 @@ for d in 'AB':
             its = [first(runs[(d, t, init, s)][1], base[t][0]) for t in have]
             fins = [runs[(d, t, init, s)][0] for t in have]
             print('  %-7s s=%.1f final %.3f  iterations to the level %s  mean %.1f' % (init, s, st.mean(fins), its, st.mean(its)))
-# The table of docs/results.md ("Full transfer from nine skills: a wider search"), from the same runs.
+# The table of docs/results.md ("Full transfer from nine skills: a wider search"), from the same
+# runs.
 print()
 print("| init | s | A: mean final over 8 tasks | A: iterations to the baseline's level "
       "| B: mean final over 8 tasks | B: iterations to the baseline's level |")
 print('|---|---|---|---|---|---|')
-for init, label, note in [('Partial', 'partial k = 9', 'shipped'), ('Full', 'full k = 9', 'before')]:
+for init, label, note in [('Partial', 'partial k = 9', 'shipped'),
+                          ('Full', 'full k = 9', 'before')]:
     for s in [0.5, 1.0, 2.0]:
         row = [label, '%g' % s + (' (%s)' % note if s == 0.5 else '')]
         for d in 'AB':
