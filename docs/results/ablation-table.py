@@ -12,17 +12,7 @@ import gzip
 import json
 import statistics as st
 
-
-def num(x):
-    return ('%.3f' % x).replace('-', '\u2212')
-
-
-def it95(curve, fin):
-    if fin <= curve[0]:
-        return 0
-    level = curve[0] + 0.95 * (fin - curve[0])
-    return next((i for i, x in enumerate(curve) if x >= level), len(curve))
-
+from common import it95, num, print_table
 
 with open('docs/results/paper/ablation/summary.csv') as f:
     ablation = {(r['dataset'], r['setting'].removeprefix('large k=2 full ')): r
@@ -48,20 +38,20 @@ def from_large(d, init, rule):
     return '%s ± %.3f' % (num(st.mean(fins)), st.pstdev(fins)), st.mean(i for _, i in runs)
 
 
-print('| library covariance | combine | A | B | it95 A / B |')
-print('|---|---|---|---|---|')
+rows = []
 for est, label, comb, clabel in [('ml', 'maximum likelihood', 'mixture', 'mixture'),
                                  ('ml', 'maximum likelihood', 'average', 'average'),
                                  ('iw', 'inverse-Wishart (shipped)', 'mixture',
                                   'mixture (shipped on A)'),
                                  ('iw', 'inverse-Wishart', 'average', 'average')]:
-    rows = [ablation[(d, '[%s, %s]' % (est, comb))] for d in 'AB']
-    finals = ['%s ± %.3f' % (num(float(r['final_mean'])), float(r['final_std'])) for r in rows]
-    its = ' / '.join('%.1f' % float(r['it95_mean']) for r in rows)
-    print('| %s | %s | %s | %s | %s |' % (label, clabel, finals[0], finals[1], its))
+    both = [ablation[(d, '[%s, %s]' % (est, comb))] for d in 'AB']
+    finals = ['%s ± %.3f' % (num(float(r['final_mean'])), float(r['final_std'])) for r in both]
+    its = ' / '.join('%.1f' % float(r['it95_mean']) for r in both)
+    rows.append([label, clabel, finals[0], finals[1], its])
 fin, its = from_large('B', 'full', 'blend10')
-print('| inverse-Wishart (shipped) | average + 10 %% of the spread, `blend10` (shipped on B) '
-      '| — | %s | — / %.1f |' % (fin, its))
+rows.append(['inverse-Wishart (shipped)', 'average + 10 % of the spread, `blend10` (shipped on B)',
+             '—', fin, '— / %.1f' % its])
+print_table(['library covariance', 'combine', 'A', 'B', 'it95 A / B'], rows)
 print()
 print('Partial transfer with k = 2 (the large library, same 10 targets x 2 repeats): A %s, B %s.'
       % (from_large('A', 'partial', 'mixture')[0], from_large('B', 'partial', 'mixture')[0]))

@@ -7,22 +7,18 @@
 import csv
 import sys
 
-
-def num(x, digits=3):
-    return ('%.*f' % (digits, x)).replace('-', '\u2212')
-
+from common import num, print_table
 
 def pm(row, name, digits=3):
     return '%s ± %s' % (num(float(row[name + '_mean']), digits), num(float(row[name + '_std']),
                                                                       digits))
 
 
-print('| dataset | setting | start | final (200) | it95 (per run) | it95 (mean curve) '
-      '| iterations to the baseline level | reached it | saved vs baseline |')
-print('|---|---|---|---|---|---|---|---|---|')
 with open(sys.argv[1]) as f:
-    for row in csv.DictReader(f):
-        print('| ' + ' | '.join([
+    print_table(
+        ['dataset', 'setting', 'start', 'final (200)', 'it95 (per run)', 'it95 (mean curve)',
+         'iterations to the baseline level', 'reached it', 'saved vs baseline'],
+        [[
             row['dataset'],
             row['setting'].removeprefix('large '),
             pm(row, 'start'),
@@ -33,4 +29,4 @@ with open(sys.argv[1]) as f:
                          num(float(row['it_to_baseline_std']), 1)),
             '%.0f %%' % (100 * float(row['reached_baseline'])),
             '%.0f %%' % (100 * float(row['samples_saved_vs_baseline'])),
-        ]) + ' |')
+        ] for row in csv.DictReader(f)])

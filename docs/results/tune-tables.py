@@ -12,6 +12,8 @@
 import csv
 import statistics as st
 
+from common import num, print_table
+
 
 def load(*names):
     out = []
@@ -27,10 +29,6 @@ def cell(rows, **want):
     if not got:
         raise SystemExit('no runs with %s' % want)
     return got
-
-
-def num(x):
-    return ('%.3f' % x).replace('-', '\u2212')
 
 
 def finals(runs):
@@ -52,8 +50,7 @@ def fast(runs):
 def table(title, header, rows):
     print('### ' + title)
     print()
-    for row in [header, ['---'] * len(header)] + rows:
-        print('|' + ''.join(' %s |' % c if c else ' |' for c in row).replace(' --- |', '---|'))
+    print_table(header, rows)
     print()
 
 
@@ -73,24 +70,20 @@ table('scales (tune-scales.csv)',
 
 
 # --- combine: the shipped settings of the time, 4 tasks, seed 1 ----------------------------------
-def combine_rows(runs, ks):
-    out = []
-    for d in 'AB':
-        for k in ks:
-            row = ['%s, k = %s' % (d, k)]
-            for want in [dict(init='Partial'), dict(init='Full', combine='Mixture'),
-                         dict(init='Full', combine='Average')]:
-                c = cell(runs, dataset=d, k=k, **want)
-                row.append('%s ± %.3f (%.1f)' % (num(mean_final(c)), st.pstdev(finals(c)),
-                                                  mean_it95(c)))
-            out.append(row)
-    return out
-
-
+runs = load('tune-combine')
+rows = []
+for d in 'AB':
+    for k in '29':
+        row = ['%s, k = %s' % (d, k)]
+        for want in [dict(init='Partial'), dict(init='Full', combine='Mixture'),
+                     dict(init='Full', combine='Average')]:
+            c = cell(runs, dataset=d, k=k, **want)
+            row.append('%s ± %.3f (%.1f)' % (num(mean_final(c)), st.pstdev(finals(c)),
+                                              mean_it95(c)))
+        rows.append(row)
 table('combine (tune-combine.csv)',
       ['dataset', 'partial (the `s` of k = 2, shipped then)',
-       'full, mixture, `s = 0.5` (shipped then)', 'full, average'],
-      combine_rows(load('tune-combine'), '29'))
+       'full, mixture, `s = 0.5` (shipped then)', 'full, average'], rows)
 
 # --- blend: a share lambda of the between-skill scatter, 4 tasks, seed 1 -------------------------
 SHARES = ['Average', 'Blend0.1', 'Blend0.3', 'Mixture']
@@ -133,17 +126,12 @@ table('combine and blend rerun (tune-combine-rerun.csv and tune-blend-rerun.csv)
 LAMBDAS = ['Blend0', 'Blend0.1', 'Blend0.3', 'Blend1']
 
 
-def lam(runs, **want):
+def lam(runs, of_n=False, **want):
+    """Mean ± sample std (mean it95; runs with it95 <= 25, and `of n` with `of_n`)."""
     r = cell(runs, **want)
     f = finals(r)
-    return '%s ± %.3f (%.1f; %d)' % (num(st.mean(f)), st.stdev(f), mean_it95(r), fast(r))
-
-
-def lam_a(runs, **want):
-    r = cell(runs, **want)
-    f = finals(r)
-    return '%s ± %.3f (%.1f; %d of %d)' % (num(st.mean(f)), st.stdev(f), mean_it95(r), fast(r),
-                                           len(r))
+    count = '%d of %d' % (fast(r), len(r)) if of_n else '%d' % fast(r)
+    return '%s ± %.3f (%.1f; %s)' % (num(st.mean(f)), st.stdev(f), mean_it95(r), count)
 
 
 def lambda_b_means(runs):
@@ -161,8 +149,8 @@ rows.append(['mean of k = 2 and 9', ''] + lambda_b_means(runs))
 table('lambda, dataset B (tune-lambda.csv)',
       ['dataset B', 'partial', 'average (`lambda` 0)', '`lambda` 0.1 (shipped)', '`lambda` 0.3',
        'mixture (`lambda` 1)'], rows)
-rows = [['k = %s' % k, '', '', lam_a(runs, dataset='A', k=k, combine='Blend0.1'), '',
-         lam_a(runs, dataset='A', k=k, combine='Blend1')] for k in '29']
+rows = [['k = %s' % k, '', '', lam(runs, True, dataset='A', k=k, combine='Blend0.1'), '',
+         lam(runs, True, dataset='A', k=k, combine='Blend1')] for k in '29']
 table('lambda, dataset A (tune-lambda.csv)',
       ['dataset A (8 tasks x seed 2)', '', '', '`lambda` 0.1', '', 'mixture (shipped)'], rows)
 
@@ -170,9 +158,9 @@ runs = load('tune-lambda-rerun')
 rows = [['B (8 tasks x seeds 2, 3)', lam(runs, dataset='B', k='9', init='Partial')]
         + [lam(runs, dataset='B', k='9', init='Full', combine=c, scale='1') for c in LAMBDAS],
         ['B, mean of k = 2 and 9', ''] + lambda_b_means(runs),
-        ['A (8 tasks x seed 2)', '', '', lam_a(runs, dataset='A', k='9', combine='Blend0.1',
-                                               scale='1'), '',
-         lam_a(runs, dataset='A', k='9', combine='Blend1', scale='1')]]
+        ['A (8 tasks x seed 2)', '', '',
+         lam(runs, True, dataset='A', k='9', combine='Blend0.1', scale='1'), '',
+         lam(runs, True, dataset='A', k='9', combine='Blend1', scale='1')]]
 table('lambda rerun (tune-lambda-rerun.csv)',
       ['k = 9, today\'s scales', 'partial', 'average (`lambda` 0)', '`lambda` 0.1', '`lambda` 0.3',
        'mixture (`lambda` 1)'], rows)
@@ -203,33 +191,27 @@ table('k2, seeds 1-4 (tune-k2.csv, tune-k2-seed2.csv and tune-k2-seeds34.csv)',
       ['full k = 2, seeds 1-4', 'A', 'B'], rows)
 
 # --- coarse: the first grid (k = 2, 60 iterations, tasks 11-14, seed 1), rerun with today's code -
-runs = load('tune-coarse-rerun')
+def setting(r):
+    """A coarse run's row of the table: init, library covariance, combine, s (the library and the
+    rule matter to full transfer only)."""
+    if r['init'] != 'Full':
+        return (r['init'].lower(), '—', '—', r['scale'])
+    cov = 'ML' if r['estimator'] == 'ml' else 'NIW ν = %s, σ0² = %s' % (r['nu'], r['prior_var'])
+    return ('full', cov, r['combine'].lower(), r['scale'])
+
+
+by_setting = {}  # row -> dataset -> runs, in the CSV's order of first appearance
+for r in load('tune-coarse-rerun'):
+    by_setting.setdefault(setting(r), {}).setdefault(r['dataset'], []).append(r)
 rows = []
-
-
-def estimator(r):
-    if r['estimator'] == 'ml':
-        return 'ML'
-    return 'NIW ν = %s, σ0² = %s' % (r['nu'], r['prior_var'])
-
-
-for init, label in [('Baseline', 'baseline'), ('Partial', 'partial'), ('Full', 'full')]:
-    keys = []
-    for r in runs:
-        key = (estimator(r) if init == 'Full' else '—',
-               r['combine'].lower() if init == 'Full' else '—', r['scale'])
-        if r['init'] == init and key not in keys:
-            keys.append(key)
-    for est, comb, s in keys:
-        row = [label, est, comb, s]
-        means = []
-        for d in 'AB':
-            c = [r for r in runs if r['dataset'] == d and r['init'] == init and r['scale'] == s
-                 and (init != 'Full' or (estimator(r) == est and r['combine'].lower() == comb))]
-            if len(c) != 4:
-                raise SystemExit('%s %s: %d runs, not 4' % (d, row, len(c)))
-            means.append(mean_final(c))
-        rows.append(row + [num(m) for m in means] + [num(st.mean(means))])
+for init in ['baseline', 'partial', 'full']:
+    for row, by_dataset in by_setting.items():
+        if row[0] != init:
+            continue
+        if [len(by_dataset.get(d, [])) for d in 'AB'] != [4, 4]:
+            raise SystemExit('%s: not 4 runs on each dataset' % (row,))
+        means = [mean_final(by_dataset[d]) for d in 'AB']
+        rows.append(list(row) + [num(m) for m in means] + [num(st.mean(means))])
 table('coarse, rerun (tune-coarse-rerun.csv)',
       ['init', 'library covariance', 'combine', 's', 'A: 4 tasks', 'B: 4 tasks', 'mean of A and B'],
       rows)

@@ -5,6 +5,7 @@
 # baseline final reward; 200 = never reached. Columns: dataset, task, init, k, s, epsilon, seed,
 # final reward, the curve (';'-separated).
 import gzip, statistics as st
+from common import num, print_table
 rows = [l.strip().split(',') for l in gzip.open('docs/results/tune-wide-curves.csv.gz', 'rt')]
 runs = {}
 for d, task, init, k, s, epsilon, seed, fin, curve in rows:
@@ -14,6 +15,7 @@ def first(c, level):
     for i, x in enumerate(c):
         if x >= level: return i
     return 200
+means = {}  # (dataset, init, s) -> (mean final, mean iterations to the level), for the table
 for d in 'AB':
     tasks = sorted({t for (dd, t, i, s) in runs if dd == d and i == 'Baseline'})
     base = {t: runs[(d, t, 'Baseline', s)] for (dd, t, i, s) in runs if dd == d and i == 'Baseline'}
@@ -24,22 +26,19 @@ for d in 'AB':
             if not have: continue
             its = [first(runs[(d, t, init, s)][1], base[t][0]) for t in have]
             fins = [runs[(d, t, init, s)][0] for t in have]
+            means[(d, init, s)] = (st.mean(fins), st.mean(its))
             print('  %-7s s=%.1f final %.3f  iterations to the level %s  mean %.1f' % (init, s, st.mean(fins), its, st.mean(its)))
 # The table of docs/results.md ("Full transfer from nine skills: a wider search"), from the same
-# runs.
+# means.
 print()
-print("| init | s | A: mean final over 8 tasks | A: iterations to the baseline's level "
-      "| B: mean final over 8 tasks | B: iterations to the baseline's level |")
-print('|---|---|---|---|---|---|')
+table = []
 for init, label, note in [('Partial', 'partial k = 9', 'shipped'),
                           ('Full', 'full k = 9', 'before')]:
     for s in [0.5, 1.0, 2.0]:
         row = [label, '%g' % s + (' (%s)' % note if s == 0.5 else '')]
         for d in 'AB':
-            tasks = sorted(t for (dd, t, i, ss) in runs if dd == d and i == 'Baseline')
-            level = {t: runs[(d, t, 'Baseline', ss)][0] for (dd, t, i, ss) in runs
-                     if dd == d and i == 'Baseline'}
-            fins = [runs[(d, t, init, s)][0] for t in tasks]
-            its = [first(runs[(d, t, init, s)][1], level[t]) for t in tasks]
-            row += [('%.3f' % st.mean(fins)).replace('-', '\u2212'), '%.1f' % st.mean(its)]
-        print('| ' + ' | '.join(row) + ' |')
+            fin, its = means[(d, init, s)]
+            row += [num(fin), '%.1f' % its]
+        table.append(row)
+print_table(['init', 's', 'A: mean final over 8 tasks', "A: iterations to the baseline's level",
+             'B: mean final over 8 tasks', "B: iterations to the baseline's level"], table)

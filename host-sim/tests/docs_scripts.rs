@@ -145,6 +145,8 @@ fn run(r: &Recorded) -> String {
         .arg(Path::new("docs/results").join(r.script))
         .args(r.args)
         .current_dir(root())
+        // the scripts import docs/results/common.py: leave no __pycache__ in the checkout
+        .env("PYTHONDONTWRITEBYTECODE", "1")
         .output()
         .expect("python3 does not run (`cargo xtask ci` installs it)");
     assert!(
