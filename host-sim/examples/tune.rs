@@ -547,6 +547,7 @@ fn main() {
                         epsilon: setting.epsilon,
                         floor: REPS_FLOOR,
                         seed: 1000 * task.id as u64 + seed,
+                        stop: None,
                     };
                     let state =
                         episodic::run(&objective, &init, &config, "tune", None, |_| {}).unwrap();

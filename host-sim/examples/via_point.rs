@@ -152,6 +152,7 @@ fn learn() -> Result<Outcome> {
         epsilon: 0.5,
         floor: 1e-8,
         seed: 1,
+        stop: None,
     };
     let b = basis()?;
     let mut learner = Learner::<D>::new(&init, config, "via-point example")?;

@@ -43,6 +43,7 @@ fn config(iterations: usize) -> Config {
         epsilon: 0.5,
         floor: 1e-8,
         seed: 4,
+        stop: None,
     }
 }
 

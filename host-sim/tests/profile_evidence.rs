@@ -129,6 +129,7 @@ fn print_the_evidence() {
                     seed: 1,
                     estimator: experiment::library_estimator(),
                     combine: experiment::CombineRule::default(),
+                    stop: None,
                 };
                 let result = experiment::run(&setup, None, |_| {}).unwrap();
                 let promp = HostProMp::new(

@@ -21,6 +21,7 @@ fn setup(seed: u64) -> Setup {
         seed,
         estimator: experiment::library_estimator(),
         combine: experiment::CombineRule::default(),
+        stop: None,
     }
 }
 

@@ -30,6 +30,7 @@ proptest! {
                 dataset, target, target_path: None, init, k, library: lib.clone(), library_files: Vec::new(),
                 iterations: 1, samples: 2, epsilon: 0.5, scale: 0.05, seed,
                 estimator: experiment::library_estimator(), combine: experiment::CombineRule::default(),
+                stop: None,
             };
             let (dist, picked) = initial(&setup, &skills).unwrap();
             prop_assert!(dist.mean.iter().all(|v| v.is_finite()));

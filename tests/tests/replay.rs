@@ -64,6 +64,7 @@ fn a_learned_skill_replays_as_simulated() {
         seed: 3,
         estimator: experiment::library_estimator(),
         combine: experiment::CombineRule::default(),
+        stop: None,
     };
     let result = experiment::run(&setup, None, |_| {}).unwrap();
     let cov = result.state.cov().unwrap();

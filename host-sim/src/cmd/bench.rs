@@ -109,6 +109,7 @@ fn learner_loop(args: &LearnerArgs, checkpoint: Option<&std::path::Path>) -> Res
         epsilon: 0.5,
         floor: 1e-8,
         seed: 1,
+        stop: None,
     };
     let f = |w: &HostWeights| -w[0] * w[0];
     let t0 = Instant::now();

@@ -55,6 +55,7 @@ pub fn run(args: Args) -> Result<()> {
         seed: 1,
         estimator: experiment::library_estimator(),
         combine: d.combine_for(init, 2),
+        stop: None,
     });
     for s in &setups {
         s.validate()?;

@@ -3,8 +3,14 @@
 //! ```text
 //! reprise learn --dataset A|B (--target N | --target-path PATH.csv) --init baseline|partial|full
 //!               --k K [--library all|TASKS|SKILL.json|LIBRARY_DIR ...]
-//!               [--iterations I] [--samples S] [--epsilon E] [--scale s] [--seed X] --out DIR
+//!               [--iterations I] [--samples S] [--epsilon E] [--scale s] [--seed X]
+//!               [--stop-window W --stop-tol T] --out DIR
 //! ```
+//!
+//! With `--stop-window W --stop-tol T` the run stops before `--iterations` once the reward of the
+//! mean of the last `W` iterations spans less than `T` ([`crate::learn::StopRule`]; the validation
+//! tasks chose `W = 20`, `T = 0.002`: docs/results.md, "A stopping rule"). Without them every
+//! iteration runs, as in the paper.
 //!
 //! DIR receives `checkpoint.json` after every iteration (atomically; a killed run started again with
 //! the same arguments resumes from it, saying so), then `curve.csv`, `skill.json`, `curve.svg` and
@@ -24,6 +30,7 @@
 use crate::eval::experiment::{
     self, CombineRule, Defaults, Init, LibraryFile, MAX_ITERATIONS, MAX_SAMPLES, Setup, TargetPath,
 };
+use crate::learn::StopRule;
 use crate::learn::episodic::State;
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::plausible;
@@ -79,6 +86,12 @@ pub struct Args {
     /// average plus P % of the spread of the means); default: per dataset.
     #[arg(long)]
     pub combine: Option<CombineRule>,
+    /// Stop early: the window W of the stop rule (with --stop-tol).
+    #[arg(long, requires = "stop_tol")]
+    pub stop_window: Option<usize>,
+    /// Stop early: when the reward of the mean of the last W iterations spans less than this.
+    #[arg(long, requires = "stop_window")]
+    pub stop_tol: Option<f64>,
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -191,6 +204,10 @@ impl Args {
             combine: self
                 .combine
                 .unwrap_or_else(|| d.combine_for(self.init, self.k)),
+            stop: self
+                .stop_window
+                .zip(self.stop_tol)
+                .map(|(window, tol)| StopRule { window, tol }),
         };
         setup.validate()?;
         Ok(setup)
@@ -313,6 +330,16 @@ pub fn run(args: Args) -> Result<()> {
         .records
         .last()
         .map_or(f64::NAN, |r| r.reward_of_mean);
+    if let Some(rule) = setup
+        .stop
+        .filter(|_| result.state.records.len() < setup.iterations)
+    {
+        println!(
+            "stopped after {} of {} iterations: {rule}",
+            result.state.records.len(),
+            setup.iterations
+        );
+    }
     println!(
         "learned {} with {} (sources {:?}): reward of the initial mean {:.4}, of the learned mean \
          {:.4} (after the last update; curve.csv's last row, iteration {}, is the mean before it: \

@@ -129,6 +129,7 @@ impl Args {
             epsilon,
             floor: REPS_FLOOR,
             seed: self.seed,
+            stop: None,
         };
         c.validate()?;
         Ok(c)
@@ -190,6 +191,7 @@ impl Args {
             seed: self.seed,
             estimator: experiment::library_estimator(),
             combine: d.combine_for(init, self.k),
+            stop: None,
         };
         setup.validate()?;
         let skills = setup.skills()?;

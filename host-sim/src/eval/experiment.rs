@@ -30,6 +30,7 @@
 use crate::eval::figure;
 use crate::io::lock::OutputLock;
 use crate::io::skill_file::{Estimator, Provenance, SkillFile, Source};
+use crate::learn::StopRule;
 use crate::learn::episodic::{self, Config, Objective, Outcome, State};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::plausible;
@@ -264,6 +265,10 @@ pub struct Setup {
     pub estimator: Estimator,
     /// How full transfer combines the `k` selected covariances.
     pub combine: CombineRule,
+    /// Stop before `iterations` when the reward of the mean goes flat (`reprise learn --stop-window
+    /// --stop-tol`); `None` (the paper's fixed budget) leaves the fingerprint as it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StopRule>,
 }
 
 /// How full transfer combines the selected skills' covariances ([`transfer::Combine`]); on the
@@ -391,6 +396,9 @@ impl Setup {
             "--scale must be finite and positive, got {}",
             self.scale
         );
+        if let Some(rule) = &self.stop {
+            rule.validate()?;
+        }
         Ok(())
     }
 
@@ -464,6 +472,7 @@ impl Setup {
             epsilon: self.epsilon,
             floor: REPS_FLOOR,
             seed: self.seed,
+            stop: self.stop,
         }
     }
 }

@@ -308,6 +308,7 @@ fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup
         seed: 1,
         estimator: experiment::library_estimator(),
         combine: d.combine_for(init, plan.k),
+        stop: None,
     }
 }
 

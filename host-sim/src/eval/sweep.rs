@@ -411,6 +411,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 seed: 0,
                 estimator: experiment::library_estimator(),
                 combine: CombineRule::default(),
+                stop: None,
             };
             let nearest = |k: usize| -> Result<Vec<usize>> {
                 let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;

@@ -149,6 +149,7 @@ mod tests {
             epsilon: 0.5,
             floor: 1e-8,
             seed: 11,
+            stop: None,
         }
     }
 

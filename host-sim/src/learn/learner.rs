@@ -4,7 +4,7 @@
 //! ```text
 //! ask()  -> Ask { iteration i, S samples ~ N(mu_i, Sigma_i), the mean mu_i }
 //! tell(Tell { iteration i, S returns, the return of mu_i })  -> REPS update -> N(mu_i+1, Sigma_i+1)
-//! ...after `iterations` iterations:
+//! ...after `iterations` iterations, or earlier when the config's stop rule says so (learn::stop):
 //! ask()  -> Ask { iteration I, no samples, the learned mean mu_I, is_final }   (evaluate it once)
 //! tell(Tell { iteration I, no returns, the return of mu_I })  -> finished; ask() -> None
 //! ```
@@ -27,7 +27,7 @@
 //! // maximise -||w - (1, 2)||^2 from N(0, I)
 //! let f = |w: &SVector<f64, 2>| -(w - SVector::<f64, 2>::new(1.0, 2.0)).norm_squared();
 //! let init = TransferInit { mean: SVector::zeros(), cov: SMatrix::<f64, 2, 2>::identity() };
-//! let config = Config { iterations: 30, samples: 20, epsilon: 0.5, floor: 1e-8, seed: 7 };
+//! let config = Config { iterations: 30, samples: 20, epsilon: 0.5, floor: 1e-8, seed: 7, stop: None };
 //! let mut learner = Learner::new(&init, config, "doc example")?;
 //! while let Some(ask) = learner.ask()? {
 //!     learner.tell(&Tell {
@@ -43,6 +43,7 @@
 //! ```
 
 use crate::learn::checkpoint::{IterationRecord, State, to_rows};
+use crate::learn::stop::StopRule;
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::linalg::is_spd;
@@ -63,6 +64,10 @@ pub struct Config {
     pub floor: f64,
     /// Seed of the run.
     pub seed: u64,
+    /// Stop before `iterations` when the reward of the mean goes flat ([`StopRule`]); `None`: run
+    /// every iteration, as the paper does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StopRule>,
 }
 
 impl Config {
@@ -70,7 +75,7 @@ impl Config {
     ///
     /// # Errors
     /// Fewer than two samples, an `epsilon` that is not finite and positive, a `floor` that is not
-    /// finite and non-negative.
+    /// finite and non-negative, an invalid stop rule ([`StopRule::validate`]).
     pub fn validate(&self) -> Result<()> {
         ensure!(
             self.samples >= 2,
@@ -87,6 +92,9 @@ impl Config {
             "the covariance floor must be finite and non-negative, got {}",
             self.floor
         );
+        if let Some(rule) = &self.stop {
+            rule.validate()?;
+        }
         Ok(())
     }
 }
@@ -97,7 +105,11 @@ impl std::fmt::Display for Config {
             f,
             "{} iterations of {} samples, epsilon {}, floor {}, seed {}",
             self.iterations, self.samples, self.epsilon, self.floor, self.seed
-        )
+        )?;
+        match &self.stop {
+            Some(rule) => write!(f, ", stopping when {rule}"),
+            None => Ok(()),
+        }
     }
 }
 
@@ -157,7 +169,7 @@ impl<const D: usize> Learner<D> {
     /// An invalid configuration, an inconsistent state, a state of another shape than `D`, a
     /// covariance that is not positive definite, more records than `config.iterations`, a record's
     /// KL above `epsilon` or more failures than evaluations.
-    pub fn from_state(mut state: State, config: Config) -> Result<Self> {
+    pub fn from_state(state: State, config: Config) -> Result<Self> {
         config.validate()?;
         state.check()?;
         let mean = state.mean()?;
@@ -187,17 +199,18 @@ impl<const D: usize> Learner<D> {
                 config.samples + 1
             );
         }
-        if state.records.len() < config.iterations {
-            // the final reward of a shorter run does not belong to this one
-            state.final_reward = None;
-        }
-        Ok(Self {
+        let mut learner = Self {
             config,
             state,
             mean,
             cov,
             pending: None,
-        })
+        };
+        if learner.iterating() {
+            // the final reward of a shorter run does not belong to this one
+            learner.state.final_reward = None;
+        }
+        Ok(learner)
     }
 
     /// Resume the checkpoint at `path` when it exists, else start from `init`.
@@ -265,9 +278,29 @@ impl<const D: usize> Learner<D> {
         self.state.records.len()
     }
 
-    /// Every iteration and the final mean are told.
+    /// The config's stop rule ended the run before its last iteration.
+    pub fn stopped_early(&self) -> bool {
+        self.state.records.len() < self.config.iterations && self.stopped()
+    }
+
+    /// The config's stop rule holds after the iterations told so far.
+    fn stopped(&self) -> bool {
+        self.config.stop.is_some_and(|rule| {
+            let records = &self.state.records;
+            let tail = &records[records.len().saturating_sub(rule.window)..];
+            rule.stops(&tail.iter().map(|r| r.reward_of_mean).collect::<Vec<_>>())
+        })
+    }
+
+    /// Iterations are still to be asked: fewer than `iterations` are told and the stop rule does
+    /// not hold.
+    fn iterating(&self) -> bool {
+        self.state.records.len() < self.config.iterations && !self.stopped()
+    }
+
+    /// Every iteration (or, with a stop rule, every one until it held) and the final mean are told.
     pub fn is_finished(&self) -> bool {
-        self.state.records.len() == self.config.iterations && self.state.final_reward.is_some()
+        !self.iterating() && self.state.final_reward.is_some()
     }
 
     /// What to evaluate next, or `None` when finished. Asking again before telling returns the same
@@ -284,7 +317,7 @@ impl<const D: usize> Learner<D> {
 
     fn make_ask(&self) -> Result<Option<Ask<D>>> {
         let it = self.state.records.len();
-        if it < self.config.iterations {
+        if self.iterating() {
             let dist = MvNormal::new(self.mean, &self.cov)
                 .map_err(|e| anyhow::anyhow!("iteration {it}: search distribution: {e}"))?;
             let mut rng = Rng::with_stream(self.config.seed, it as u64);
@@ -320,9 +353,14 @@ impl<const D: usize> Learner<D> {
     pub fn tell(&mut self, tell: &Tell) -> Result<()> {
         let Some(ask) = self.ask()? else {
             bail!(
-                "returns for iteration {}, but the run is finished (all {} iterations and the final mean are told)",
+                "returns for iteration {}, but the run is finished ({} iterations{} and the final mean are told)",
                 tell.iteration,
-                self.config.iterations
+                self.state.records.len(),
+                if self.stopped_early() {
+                    ", stopped by its rule,"
+                } else {
+                    ""
+                }
             );
         };
         let it = ask.iteration;
@@ -414,6 +452,7 @@ mod tests {
             epsilon: 0.5,
             floor: 1e-9,
             seed: 3,
+            stop: None,
         }
     }
 
@@ -557,6 +596,133 @@ mod tests {
         // more iterations than the run has
         let e = Learner::<D>::from_state(l.state().clone(), config(1)).unwrap_err();
         assert!(format!("{e:#}").contains("more than the run's 1"), "{e:#}");
+    }
+
+    /// The quadratic's run of `iterations` with the stop rule `stop`, to its end.
+    fn run_with(iterations: usize, stop: Option<StopRule>) -> Learner<D> {
+        let init = TransferInit {
+            mean: W::zeros(),
+            cov: SMatrix::<f64, D, D>::identity() * 0.3,
+        };
+        let mut l = Learner::new(
+            &init,
+            Config {
+                stop,
+                ..config(iterations)
+            },
+            "test",
+        )
+        .unwrap();
+        finish(&mut l);
+        l
+    }
+
+    #[test]
+    fn a_stopped_run_is_the_prefix_of_the_run_without_the_rule() {
+        let full = run_with(60, None);
+        let curve: Vec<f64> = full
+            .state()
+            .records
+            .iter()
+            .map(|r| r.reward_of_mean)
+            .collect();
+        for rule in [
+            StopRule {
+                window: 5,
+                tol: 1e-3,
+            },
+            StopRule {
+                window: 3,
+                tol: 1e-2,
+            },
+            StopRule {
+                window: 10,
+                tol: 3e-4,
+            },
+        ] {
+            let t = rule.stop_at(&curve).expect("the rule stops this run");
+            let stopped = run_with(60, Some(rule));
+            let s = stopped.state();
+            assert!(stopped.is_finished() && stopped.stopped_early(), "{rule}");
+            assert_eq!(s.records, full.state().records[..=t], "{rule}");
+            // the learned mean is the one the update of iteration t gave: the full run's r_(t+1)
+            assert_eq!(s.final_reward, Some(curve[t + 1]), "{rule}");
+            assert_eq!(s.final_reward, Some(reward(stopped.mean())));
+        }
+        // a rule that never holds changes nothing
+        let never = run_with(
+            60,
+            Some(StopRule {
+                window: 60,
+                tol: 1e-300,
+            }),
+        );
+        assert!(!never.stopped_early());
+        assert_eq!(never.state(), full.state());
+    }
+
+    #[test]
+    fn a_stopped_run_resumes_bit_identically_from_any_iteration_and_stays_finished() {
+        let rule = Some(StopRule {
+            window: 5,
+            tol: 1e-3,
+        });
+        let full = run_with(60, rule);
+        let done = full.iterations_done();
+        assert!(done < 60);
+        for at in 0..=done {
+            let mut l = run_with(at, rule);
+            let text = serde_json::to_string(l.state()).unwrap();
+            let state: State = serde_json::from_str(&text).unwrap();
+            l = Learner::<D>::from_state(
+                state,
+                Config {
+                    stop: rule,
+                    ..config(60)
+                },
+            )
+            .unwrap();
+            finish(&mut l);
+            assert_eq!(l.state(), full.state(), "resumed at {at}");
+        }
+        // the finished stopped state keeps its final reward when loaded again
+        let again = Learner::<D>::from_state(
+            full.state().clone(),
+            Config {
+                stop: rule,
+                ..config(60)
+            },
+        );
+        let mut again = again.unwrap();
+        assert!(again.is_finished());
+        assert!(again.ask().unwrap().is_none());
+        let e = format!(
+            "{:#}",
+            again
+                .tell(&Tell {
+                    iteration: done,
+                    returns: vec![],
+                    mean_return: 0.0,
+                    failed: 0,
+                })
+                .unwrap_err()
+        );
+        assert!(e.contains("stopped by its rule"), "{e}");
+        // without the rule the same state is a shorter run, which goes on
+        let mut on = Learner::<D>::from_state(full.state().clone(), config(60)).unwrap();
+        assert!(!on.is_finished());
+        finish(&mut on);
+        assert_eq!(on.state(), run_with(60, None).state());
+        // a bad rule is refused
+        let bad = Config {
+            stop: Some(StopRule {
+                window: 1,
+                tol: 0.1,
+            }),
+            ..config(60)
+        };
+        let e = Learner::<D>::from_state(full.state().clone(), bad).unwrap_err();
+        assert!(format!("{e:#}").contains("--stop-window"), "{e:#}");
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! - [`learner`]: the ask/tell [`Learner`]: [`Learner::ask`] hands out an iteration's samples and
 //!   their mean, [`Learner::tell`] takes their returns and performs the REPS update
 //!   ([`reprise_core::reps::update`]); the shape is a const generic `D`.
+//! - [`stop`]: the optional [`StopRule`] (stop when the reward of the mean goes flat).
 //! - [`checkpoint`]: the learner's [`State`], which is its checkpoint (bit-identical resume).
 //! - [`episodic`]: the loop for an objective in the same process ([`episodic::Objective`],
 //!   [`episodic::run`]: a thin loop over the learner that checkpoints after every tell); learning
@@ -21,6 +22,8 @@ pub mod checkpoint;
 pub mod episodic;
 pub mod learner;
 pub mod protocol;
+pub mod stop;
 
 pub use checkpoint::{IterationRecord, State};
 pub use learner::{Ask, Config, Learner, Tell};
+pub use stop::StopRule;

@@ -1,0 +1,116 @@
+//! `reprise learn --stop-window W --stop-tol T`: a run that stops early is the prefix of the run
+//! without the rule, ending with the mean the stopping iteration's update gave (what
+//! docs/results/stop-rule.py assumes when it measures the rule on committed curves); bad values are
+//! refused before anything is written; a checkpoint of a run without the rule is not resumed with
+//! it.
+#![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
+
+mod common;
+use common::{fails_with, ok, s};
+use reprise_sim::learn::StopRule;
+use reprise_sim::learn::episodic::State;
+
+fn learn<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "learn",
+        "--dataset",
+        "B",
+        "--target",
+        "2",
+        "--init",
+        "full",
+        "--iterations",
+        "30",
+        "--samples",
+        "8",
+        "--out",
+        out,
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
+fn state(dir: &std::path::Path) -> State {
+    State::load(&dir.join("checkpoint.json")).unwrap()
+}
+
+#[test]
+fn a_stopped_run_is_the_prefix_of_the_run_without_the_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let (full_out, stopped_out) = (dir.path().join("full"), dir.path().join("stopped"));
+    let (stdout, _) = ok(&learn(s(&full_out), &[]));
+    assert!(!stdout.contains("stopped after"), "{stdout}");
+    let full = state(&full_out);
+    let curve: Vec<f64> = full.records.iter().map(|r| r.reward_of_mean).collect();
+    let rule = StopRule {
+        window: 3,
+        tol: 0.05,
+    };
+    let t = rule
+        .stop_at(&curve)
+        .expect("the rule stops this run before its last iteration");
+
+    let (stdout, _) = ok(&learn(
+        s(&stopped_out),
+        &["--stop-window", "3", "--stop-tol", "0.05"],
+    ));
+    assert!(
+        stdout.contains(&format!(
+            "stopped after {} of 30 iterations: \
+             the reward of the mean spans less than 0.05 over 3 iterations",
+            t + 1
+        )),
+        "{stdout}"
+    );
+    let stopped = state(&stopped_out);
+    assert_eq!(stopped.records, full.records[..=t]);
+    assert_eq!(stopped.final_reward, Some(curve[t + 1]));
+    // curve.csv has a row per iteration run, and the learned skill is written
+    let rows = std::fs::read_to_string(stopped_out.join("curve.csv")).unwrap();
+    assert_eq!(rows.lines().count(), t + 2, "header and {} rows", t + 1);
+    assert!(stopped_out.join("skill.json").exists());
+
+    // run again with the same arguments: finished, nothing is run again and nothing changes
+    let before = common::snapshot(&stopped_out);
+    ok(&learn(
+        s(&stopped_out),
+        &["--stop-window", "3", "--stop-tol", "0.05"],
+    ));
+    assert_eq!(common::snapshot(&stopped_out), before);
+}
+
+#[test]
+fn bad_stop_rules_are_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = s(&out);
+    fails_with(
+        &learn(o, &["--stop-window", "1", "--stop-tol", "0.1"]),
+        "--stop-window must be at least 2, got 1",
+    );
+    for tol in ["0", "-0.5", "NaN", "inf"] {
+        fails_with(
+            &learn(o, &["--stop-window", "5", "--stop-tol", tol]),
+            "--stop-tol must be finite and positive",
+        );
+    }
+    // one without the other
+    fails_with(&learn(o, &["--stop-window", "5"]), "--stop-tol");
+    fails_with(&learn(o, &["--stop-tol", "0.1"]), "--stop-window");
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_checkpoint_without_the_rule_is_not_resumed_with_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = s(&out);
+    let mut short = learn(o, &[]);
+    short[8] = "2";
+    ok(&short);
+    let before = common::snapshot(&out);
+    let mut with_rule = learn(o, &["--stop-window", "3", "--stop-tol", "0.05"]);
+    with_rule[8] = "2";
+    fails_with(&with_rule, "belongs to a run with other arguments");
+    assert_eq!(common::snapshot(&out), before);
+}
