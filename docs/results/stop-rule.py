@@ -50,13 +50,16 @@ def held(curve, final, w, tol):
 def validation():
     """(dataset, setting) -> [(curve, final)] of the shipped settings on the validation tasks."""
     shipped = {
-        ('A', 'Full', '2', '0.5', '0.5'): 'full k = 2', ('B', 'Full', '2', '0.5', '0.5'): 'full k = 2',
+        ('A', 'Full', '2', '0.5', '0.5'): 'full k = 2',
+        ('B', 'Full', '2', '0.5', '0.5'): 'full k = 2',
         ('A', 'Partial', '2', '0.005', '0.5'): 'partial k = 2',
         ('B', 'Partial', '2', '0.05', '0.5'): 'partial k = 2',
-        ('A', 'Full', '9', '1', '0.5'): 'full k = 9', ('B', 'Full', '9', '1', '0.5'): 'full k = 9',
+        ('A', 'Full', '9', '1', '0.5'): 'full k = 9',
+        ('B', 'Full', '9', '1', '0.5'): 'full k = 9',
         ('A', 'Partial', '9', '0.5', '0.5'): 'partial k = 9',
         ('B', 'Partial', '9', '0.5', '0.5'): 'partial k = 9',
-        ('A', 'Baseline', '10', '0.2', '0.5'): 'baseline', ('B', 'Baseline', '10', '0.5', '0.5'): 'baseline',
+        ('A', 'Baseline', '10', '0.2', '0.5'): 'baseline',
+        ('B', 'Baseline', '10', '0.5', '0.5'): 'baseline',
     }
     runs = {}
     for name in ['tune-k2', 'tune-k2-seed2', 'tune-k2-seeds34', 'tune-wide']:
@@ -104,3 +107,89 @@ for d, label in settings:
                  '%.1f' % st.mean(it95(c, f) for c, f, _ in stopped)])
 print_table(['dataset', 'setting', 'runs', 'final (200)', 'final (stopped)', 'iterations run',
              'it95 per run (200)', 'it95 per run (stopped)'], rows)
+
+# The chosen rule on the reported targets: the large library (10 targets x 5 repeats per dataset),
+# from its committed pack. Every figure is first recomputed without the rule, as `reprise sweep
+# merge` does, and checked against summary.csv; the baseline's level of a target is the mean final
+# reward of its (stopped) baseline runs, so the level the others must reach moves with the rule.
+import csv, json
+pack = [json.loads(l) for l in gzip.open('docs/results/paper/large/results.jsonl.gz', 'rt')]
+large = {}  # (dataset, label) -> {target: [(curve, final)]}
+for r in pack:
+    fp = json.loads(r['fingerprint'].split(' v')[0])
+    label = 'baseline' if fp['init'] == 'baseline' else 'k=%d %s' % (fp['k'], fp['init'])
+    large.setdefault((fp['dataset'], label), {}).setdefault(fp['target'], []).append(
+        (r['reward_of_mean'], r['final_reward']))
+LABELS = ['baseline'] + ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]
+
+
+def to_level(curve, level):
+    return next((i for i, x in enumerate(curve) if x >= level), len(curve))
+
+
+def figures(d, rule):
+    """label -> the summary's figures of dataset d, with the rule (w, tol) or without (None)."""
+    def run(c, f):
+        return held(c, f, *rule) if rule else (c, f, len(c))
+    by = {label: {t: [run(c, f) for c, f in rs] for t, rs in large[(d, label)].items()}
+          for label in LABELS}
+    level = {t: st.mean(f for _, f, _ in rs) for t, rs in by['baseline'].items()}
+    own = st.mean(to_level(c, level[t]) for t, rs in by['baseline'].items() for c, _, _ in rs)
+    out = {}
+    for label in LABELS:
+        rs = [(t, c, f, n) for t, xs in sorted(by[label].items()) for c, f, n in xs]
+        finals = [f for _, _, f, _ in rs]
+        curve = [st.fmean(c[i] for _, c, _, _ in rs) for i in range(BUDGET)]
+        out[label] = {
+            'final': st.mean(finals),
+            'it95': st.mean(it95(c, f) for _, c, f, _ in rs),
+            'curve_it95': it95(curve, st.fmean(finals)),
+            'saved': 1 - st.mean(to_level(c, level[t]) for t, c, _, _ in rs) / own,
+            'runs_le_25': sum(it95(c, f) <= 25 for _, c, f, _ in rs),
+            'iterations': st.mean(n for _, _, _, n in rs),
+            'runs': len(rs),
+        }
+    return out
+
+
+summary = {(r['dataset'], r['setting']): r
+           for r in csv.DictReader(open('docs/results/paper/large/summary.csv'))}
+print()
+print('Large library (reported targets), without the rule → with w = %d, tol = %g:' % (W, TOL))
+print()
+rows, goals, ran = [], [], []
+for d in 'AB':
+    before, after = figures(d, None), figures(d, (W, TOL))
+    for label in LABELS:
+        b, a, s = before[label], after[label], summary[(d, 'large ' + label)]
+        assert abs(b['final'] - float(s['final_mean'])) < 1e-6, (d, label)
+        assert abs(b['it95'] - float(s['it95_mean'])) < 1e-3, (d, label)
+        assert b['curve_it95'] == int(s['curve_it95']), (d, label)
+        assert abs(b['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, label)
+        rows.append([d, label, '%s → %s' % (num(b['final']), num(a['final'])),
+                     '%.1f → %.1f' % (b['it95'], a['it95']),
+                     '%d → %d' % (b['curve_it95'], a['curve_it95']),
+                     '%d → %d of %d' % (b['runs_le_25'], a['runs_le_25'], a['runs']),
+                     '' if label == 'baseline' else
+                     '%.1f %% → %.1f %%' % (100 * b['saved'], 100 * a['saved']),
+                     '%.1f' % a['iterations']])
+    def goal(text, fig):
+        goals.append([d, text, fig(before), fig(after)])
+    for k in (2, 9):
+        full, part = 'k=%d full' % k, 'k=%d partial' % k
+        goal('full k = %d final − partial k = %d final ≥ −0.02' % (k, k),
+             lambda x: num(x[full]['final'] - x[part]['final']))
+        goal('full k = %d it95 per run ≤ 25' % k, lambda x: '%.1f' % x[full]['it95'])
+    for label in LABELS[1:]:
+        goal('%s saved ≥ 60 %%' % label, lambda x: '%.1f %%' % (100 * x[label]['saved']))
+    for k in (1, 2, 9):
+        goal('partial k = %d final − baseline final > 0' % k,
+             lambda x: num(x['k=%d partial' % k]['final'] - x['baseline']['final']))
+    ran.append(sum(after[x]['iterations'] * after[x]['runs'] for x in LABELS))
+print_table(['dataset', 'setting', 'final', 'it95 per run', 'it95 of the mean curve',
+             'runs with it95 ≤ 25', 'saved vs the baseline', 'iterations run (with)'], rows)
+print()
+print_table(['dataset', 'goal', 'without the rule', 'with it'], goals)
+print()
+print('Iterations run with the rule: %.1f %% of the 200-iteration runs\' (%d runs)' % (
+    100 * sum(ran) / (BUDGET * len(pack)), len(pack)))

@@ -93,6 +93,12 @@ const RECORDED: &[Recorded] = &[
         tables_in_results_md: &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
     },
     Recorded {
+        script: "stop-rule.py",
+        args: &[],
+        output: "stop-rule.md",
+        tables_in_results_md: &[0, 1, 2],
+    },
+    Recorded {
         script: "tune-mu-r.py",
         args: &[],
         output: "tune-mu-r.md",
