@@ -401,6 +401,59 @@ fn a_restarted_server_resumes_and_asks_the_same_samples() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("differ from these arguments"));
 }
 
+/// With `--stop-window W --stop-tol T` the final ask comes as soon as the rule holds: the served
+/// run is the prefix of the run without the rule, and its final return is that run's reward of
+/// the mean one iteration later.
+#[test]
+fn a_stop_rule_ends_a_served_run_early_as_the_prefix_of_the_full_run() {
+    let serve = |out: &Path, extra: &[&str]| {
+        let mut a: Vec<&str> = vec![
+            "--out",
+            out.to_str().unwrap(),
+            "--client-init",
+            "--iterations",
+            "40",
+            "--samples",
+            "5",
+        ];
+        a.extend_from_slice(extra);
+        let mut d = Driver::start(&a);
+        let first = d.send(INIT);
+        let done = run_to_done(&mut d, first);
+        d.finish();
+        let state = reprise_sim::learn::State::load(&out.join("checkpoint.json")).unwrap();
+        (done, state)
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (full_done, full) = serve(&dir.path().join("full"), &[]);
+    assert_eq!(full_done["iterations"], 40);
+    let rule = reprise_sim::learn::StopRule {
+        window: 3,
+        tol: 0.01,
+    };
+    let curve: Vec<f64> = full.records.iter().map(|r| r.reward_of_mean).collect();
+    let t = rule.stop_at(&curve).expect("the rule stops this run");
+    let out = dir.path().join("stopped");
+    let (done, stopped) = serve(&out, &["--stop-window", "3", "--stop-tol", "0.01"]);
+    assert_eq!(done["iterations"], t + 1, "{done}");
+    assert_eq!(done["final_return"], json!(curve[t + 1]), "{done}");
+    assert_eq!(stopped.records, full.records[..=t]);
+    assert!(out.join("skill.json").exists());
+    // a bad rule is refused before the server says hello
+    let o = Command::new(reprise())
+        .args(["serve", "--out", out.to_str().unwrap(), "--client-init"])
+        .args(["--stop-window", "3", "--stop-tol", "-1"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--stop-tol must be finite and positive"),
+        "{err}"
+    );
+}
+
 /// The pusher objective, evaluated by an outside client (this test) on the samples it is sent.
 fn pusher_client(out: &Path, init_args: &[&str]) -> Value {
     let mut a = vec![

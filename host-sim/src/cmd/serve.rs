@@ -4,6 +4,7 @@
 //!
 //! ```text
 //! reprise serve --out DIR [--iterations I] [--samples S] [--epsilon E] [--seed X] [--encoding numbers|base64]
+//!               [--stop-window W --stop-tol T]
 //!               ( --skill SKILL.json [--scale s]
 //!               | --dataset A|B --target N --init baseline|partial|full [--k K] [--library ...] [--scale s]
 //!               | --client-init )
@@ -16,12 +17,15 @@
 //! `checkpoint.json` after every tell, and at the end `skill.json` and `curve.csv`. Started again on
 //! the same DIR with the same arguments, it resumes. Nothing but protocol messages is written to
 //! stdout; stderr says what the server does.
+//!
+//! With `--stop-window W --stop-tol T` the final ask comes as soon as the rewards of the mean of the
+//! last `W` iterations span less than `T` ([`crate::learn::StopRule`]), as with `reprise learn`.
 
 use crate::eval::experiment::{self, Defaults, Init, REPS_FLOOR, Setup};
 use crate::io::skill_file::{Provenance, SkillFile};
 use crate::io::skill_shapes::Shape;
-use crate::learn::Config;
 use crate::learn::protocol::{self, Encoding, Outcome, PROTOCOL, RunSpec, VERSION, Wire};
+use crate::learn::{Config, StopRule};
 use crate::sim::dataset::Dataset;
 use crate::{BASIS, DESCRIPTOR_POINTS, HostLibrary, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, ensure};
@@ -51,6 +55,12 @@ pub struct Args {
     /// Seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Stop early: the window W of the stop rule (with --stop-tol).
+    #[arg(long, requires = "stop_tol")]
+    pub stop_window: Option<usize>,
+    /// Stop early: when the reward of the mean of the last W iterations spans less than this.
+    #[arg(long, requires = "stop_window", allow_negative_numbers = true)]
+    pub stop_tol: Option<f64>,
     /// Start from this skill file (the pusher's shape): its mean and covariance.
     #[arg(long)]
     pub skill: Option<PathBuf>,
@@ -129,7 +139,10 @@ impl Args {
             epsilon,
             floor: REPS_FLOOR,
             seed: self.seed,
-            stop: None,
+            stop: self
+                .stop_window
+                .zip(self.stop_tol)
+                .map(|(window, tol)| StopRule { window, tol }),
         };
         c.validate()?;
         Ok(c)

@@ -739,7 +739,8 @@ impl Session {
         if let Some(d) = &descriptor {
             ensure!(
                 is_final && tell.iteration == next.iterations_done(),
-                "a descriptor belongs to the final tell (iteration {}) only",
+                "a descriptor belongs to the final tell (the ask marked final, at iteration {} at \
+                 the latest) only",
                 self.spec.config.iterations
             );
             if let Some(n) = self.spec.descriptor_points {
@@ -861,7 +862,7 @@ fn differences(a: &RunSpec, b: &RunSpec) -> Vec<&'static str> {
         ),
         ("program version", a.program != b.program),
         (
-            "settings (iterations, samples, epsilon, floor, seed)",
+            "settings (iterations, samples, epsilon, floor, seed, stop rule)",
             a.config != b.config,
         ),
         ("initial distribution", a.source != b.source),
