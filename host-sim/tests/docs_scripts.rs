@@ -93,6 +93,12 @@ const RECORDED: &[Recorded] = &[
         tables_in_results_md: &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
     },
     Recorded {
+        script: "before-after.py",
+        args: &[],
+        output: "before-after.md",
+        tables_in_results_md: &[0, 1],
+    },
+    Recorded {
         script: "stop-rule.py",
         args: &[],
         output: "stop-rule.md",

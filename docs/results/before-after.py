@@ -1,0 +1,133 @@
+# The two before → after tables of the large library (docs/results.md, after "Large library (the
+# paper's Figure 2): summary"): the rescaled starts (before: the pack of commit 6710a62) and the
+# wider search of full k = 9 (before: the pack of commit d5c4f10), against today's pack.
+#   python3 docs/results/before-after.py           (from the repository's root; standard library)
+#   python3 docs/results/before-after.py extract   (once: writes the "before" extracts from git)
+#
+# The "before" packs live in git history only (2.7 MB each), so `extract` keeps of each what the
+# tables need: its summary.csv as it was committed, and one row per run (dataset, setting, target,
+# repeat, s, final reward), in docs/results/before-after/. The "after" figures are read from the
+# committed pack and summary.csv. "Below the baseline" and "within 0.02 of partial" pair each run
+# with the run of the same target and repeat, as the claims table counts them.
+import csv, gzip, json, os, subprocess, sys
+from common import num, print_table
+
+BEFORE = {'scales': '6710a62', 'k9': 'd5c4f10'}
+PACK = 'docs/results/paper/large/results.jsonl.gz'
+SUMMARY = 'docs/results/paper/large/summary.csv'
+OUT = 'docs/results/before-after'
+
+
+def label(fp):
+    return 'baseline' if fp['init'] == 'baseline' else 'k=%d %s' % (fp['k'], fp['init'])
+
+
+def per_run(lines):
+    """(dataset, setting, target, repeat) -> (s, final) of a pack's lines."""
+    runs = {}
+    for line in lines:
+        r = json.loads(line)
+        fp = json.loads(r['fingerprint'].split(' v')[0])
+        repeat = int(r['cell'].rsplit('-r', 1)[1])
+        runs[(fp['dataset'], label(fp), fp['target'], repeat)] = (fp['scale'], r['final_reward'])
+    return runs
+
+
+def extract():
+    os.makedirs(OUT, exist_ok=True)
+    for commit in BEFORE.values():
+        pack = subprocess.run(['git', 'show', '%s:%s' % (commit, PACK)], check=True,
+                              capture_output=True).stdout
+        runs = per_run(gzip.decompress(pack).decode().splitlines())
+        with open('%s/large-%s-finals.csv' % (OUT, commit), 'w', newline='') as f:
+            w = csv.writer(f, lineterminator='\n')
+            w.writerow(['dataset', 'setting', 'target', 'repeat', 'scale', 'final_reward'])
+            for key in sorted(runs):
+                w.writerow([*key, repr(runs[key][0]), repr(runs[key][1])])
+        summary = subprocess.run(['git', 'show', '%s:%s' % (commit, SUMMARY)], check=True,
+                                 capture_output=True).stdout
+        with open('%s/large-%s-summary.csv' % (OUT, commit), 'wb') as f:
+            f.write(summary)
+
+
+def read_finals(commit):
+    with open('%s/large-%s-finals.csv' % (OUT, commit)) as f:
+        return {(r['dataset'], r['setting'], int(r['target']), int(r['repeat'])):
+                (float(r['scale']), float(r['final_reward'])) for r in csv.DictReader(f)}
+
+
+def read_summary(path):
+    with open(path) as f:
+        return {(r['dataset'], r['setting'].removeprefix('large ')): r for r in csv.DictReader(f)}
+
+
+def below(runs, d, setting, other, margin=0.0):
+    """Runs of `setting` below the paired run of `other` minus `margin`, and how many there are."""
+    keys = [k for k in runs if k[0] == d and k[1] == setting]
+    return sum(runs[k][1] < runs[(d, other, k[2], k[3])][1] - margin for k in keys), len(keys)
+
+
+def mean_std(row, field):
+    return '%s ± %s' % (num(float(row[field + '_mean'])), '%.3f' % float(row[field + '_std']))
+
+
+if sys.argv[1:] == ['extract']:
+    extract()
+    sys.exit()
+
+now = per_run(gzip.open(PACK, 'rt'))
+after = read_summary(SUMMARY)
+# The rescaled starts: baseline and partial k = 9, before at 6710a62.
+old = read_finals(BEFORE['scales'])
+was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['scales']))
+rows = []
+for d in 'AB':
+    for setting, name in [('baseline', 'baseline'), ('k=9 partial', 'partial k = 9')]:
+        (s0,), (s1,) = [{s for (dd, ss, _, _), (s, _) in runs.items() if (dd, ss) == (d, setting)}
+                         for runs in (old, now)]
+        b0, b1 = was[(d, setting)], after[(d, setting)]
+        runs_below = '—'
+        if setting != 'baseline':
+            (n0, of0), (n1, of1) = [below(r, d, setting, 'baseline') for r in (old, now)]
+            runs_below = '%d of %d → %d of %d' % (n0, of0, n1, of1)
+        rows.append([d, name, '%g → %g' % (s0, s1),
+                     '%s → %s' % (mean_std(b0, 'final'), mean_std(b1, 'final')), runs_below])
+print_table(['dataset', 'setting', '`s` before → after', 'final (200) before → after',
+             'below the baseline (runs), before → after'], rows)
+# The rescale's own "after" is d5c4f10 (full k = 9 was widened after it): its baseline and
+# partial k = 9 runs are today's, and its "saved" figures are the rescale's effect.
+mid = read_finals(BEFORE['k9'])
+assert all(mid[k][1] == now[k][1] for k in now if k[1] in ('baseline', 'k=9 partial'))
+rescaled = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']))
+print()
+print('"Saved" against the baseline, before (6710a62) → after the rescale (d5c4f10):')
+for d in 'AB':
+    print('  %s: %s' % (d, ', '.join(
+        '%s %.1f %% → %.1f %%' % (s, 100 * float(was[(d, s)]['samples_saved_vs_baseline']),
+                                  100 * float(rescaled[(d, s)]['samples_saved_vs_baseline']))
+        for s in ['k=2 partial', 'k=9 full', 'k=9 partial'])))
+print()
+
+# The wider search of full k = 9, before at d5c4f10.
+old = read_finals(BEFORE['k9'])
+was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']))
+rows = []
+for d in 'AB':
+    b0, b1 = was[(d, 'k=9 full')], after[(d, 'k=9 full')]
+    it95 = lambda r: '%.1f ± %.1f (%d)' % (float(r['it95_mean']), float(r['it95_std']),
+                                           int(r['curve_it95']))
+    to = lambda r: '%.1f ± %.1f' % (float(r['it_to_baseline_final']),
+                                    float(r['it_to_baseline_std']))
+    reached = lambda r: round(float(r['reached_baseline']) * int(r['runs']))
+    rows.append([d, '%s → %s' % (mean_std(b0, 'final'), mean_std(b1, 'final')),
+                 '%s → %s' % (it95(b0), it95(b1)), '%s → %s' % (to(b0), to(b1)),
+                 '%d → %d of %d' % (reached(b0), reached(b1), int(b1['runs'])),
+                 '%.1f %% → %.1f %%' % (100 * float(b0['samples_saved_vs_baseline']),
+                                        100 * float(b1['samples_saved_vs_baseline']))])
+print_table(['dataset', 'final (200) before → after', 'it95 per run (mean curve)',
+             'iterations to the baseline level', 'reached it', 'saved vs baseline'], rows)
+print()
+print('Full k = 9 within 0.02 of partial k = 9 or above (runs), before (d5c4f10) → after:')
+for d in 'AB':
+    (n0, of0), (n1, of1) = [below(r, d, 'k=9 full', 'k=9 partial', 0.02) for r in (old, now)]
+    print('  %s: %d of %d → %d of %d' % (d, of0 - n0, of0, of1 - n1, of1))
