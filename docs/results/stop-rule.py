@@ -193,3 +193,34 @@ print_table(['dataset', 'goal', 'without the rule', 'with it'], goals)
 print()
 print('Iterations run with the rule: %.1f %% of the 200-iteration runs\' (%d runs)' % (
     100 * sum(ran) / (BUDGET * len(pack)), len(pack)))
+
+# How far the goals that move with the rule could move with other targets: the cluster bootstrap
+# of "The goals with their uncertainty" (10 000 resamples of the 10 targets with replacement, each
+# bringing its five repeats and its own baseline level; seeded), on the runs with the rule.
+import random
+rng = random.Random(8)
+targets = sorted(large[('A', 'baseline')])
+draws = [[rng.choice(targets) for _ in targets] for _ in range(10_000)]
+print()
+print('With the rule, targets resampled (95 % interval, share of resamples meeting the goal):')
+print()
+rows = []
+for d in 'AB':
+    held_runs = {(label, t): [held(c, f, W, TOL) for c, f in rs]
+                 for label in LABELS for t, rs in large[(d, label)].items()}
+    level = {t: st.mean(f for _, f, _ in held_runs[('baseline', t)]) for t in targets}
+    its = {(label, t): [to_level(c, level[t]) for c, _, _ in held_runs[(label, t)]]
+           for (label, t) in held_runs}
+    per = {(label, t): [it95(c, f) for c, f, _ in held_runs[(label, t)]]
+           for (label, t) in held_runs}
+    goals = [('full k = 2 it95 per run ≤ 25', lambda ts: st.fmean(
+                 x for t in ts for x in per[('k=2 full', t)]), lambda x: x <= 25, '%.1f'),
+             ('k=9 partial saved ≥ 60 %', lambda ts: 100 - 100 * st.fmean(
+                 x for t in ts for x in its[('k=9 partial', t)]) / st.fmean(
+                 x for t in ts for x in its[('baseline', t)]), lambda x: x >= 60, '%.1f %%')]
+    for name, fig, ok, fmt in goals:
+        xs = sorted(fig(ts) for ts in draws)
+        lo, hi = xs[int(0.025 * len(xs))], xs[int(0.975 * len(xs)) - 1]  # percentiles
+        rows.append([d, name, fmt % fig(targets), '[%s, %s]' % (fmt % lo, fmt % hi),
+                     '%.0f %%' % (100 * sum(map(ok, xs)) / len(xs))])
+print_table(['dataset', 'goal', 'figure', '95 % interval', 'share meeting the goal'], rows)

@@ -102,7 +102,7 @@ const RECORDED: &[Recorded] = &[
         script: "stop-rule.py",
         args: &[],
         output: "stop-rule.md",
-        tables_in_results_md: &[0, 1, 2],
+        tables_in_results_md: &[0, 1, 2, 4],
     },
     Recorded {
         script: "tune-mu-r.py",
