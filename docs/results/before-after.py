@@ -102,10 +102,10 @@ rescaled = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']))
 print()
 print('"Saved" against the baseline, before (6710a62) → after the rescale (d5c4f10):')
 for d in 'AB':
-    print('  %s: %s' % (d, ', '.join(
-        '%s %.1f %% → %.1f %%' % (s, 100 * float(was[(d, s)]['samples_saved_vs_baseline']),
-                                  100 * float(rescaled[(d, s)]['samples_saved_vs_baseline']))
-        for s in ['k=2 partial', 'k=9 full', 'k=9 partial'])))
+    for s in ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]:
+        print('  %s %s: %.1f %% → %.1f %%' % (
+            d, s, 100 * float(was[(d, s)]['samples_saved_vs_baseline']),
+            100 * float(rescaled[(d, s)]['samples_saved_vs_baseline'])))
 print()
 
 # The wider search of full k = 9, before at d5c4f10.

@@ -8,9 +8,9 @@
 # run then ends with the mean mu_(t+1) that update gave, whose reward is r[t+1] of the full run (the
 # simulation is deterministic and iteration i's samples depend on (seed, i) only: a stopped run is
 # the prefix of the full one). A stopped run *holds* its learned mean for the rest of the budget:
-# its curve is r[0..t] and then r[t+1] to iteration 199, its final reward r[t+1] (the full run's
-# final reward when t = 199), so every figure of `reprise sweep merge` (it95, iterations to a
-# level, 200 when never) reads it unchanged. Its cost: t + 1 iterations instead of 200.
+# its curve is r[0..t] and then r[t+1] to iteration 199, its final reward r[t+1] (t + 1 < 200:
+# the rule does not act after the last iteration), so every figure of `reprise sweep merge` (it95,
+# iterations to a level, 200 when never) reads it unchanged. Its cost: t + 1 iterations, not 200.
 #
 # The choice, written down before any rule was applied to a curve: the grid w in {10, 20, 30} (20
 # is about Hansen's window 10 + ceil(30 n / lambda) = 19 for n = 18 weights and lambda = 60

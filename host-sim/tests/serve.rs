@@ -456,11 +456,16 @@ fn a_stop_rule_ends_a_served_run_early_as_the_prefix_of_the_full_run() {
 
 /// The pusher objective, evaluated by an outside client (this test) on the samples it is sent.
 fn pusher_client(out: &Path, init_args: &[&str]) -> Value {
+    pusher_client_for(out, "2", init_args)
+}
+
+/// [`pusher_client`] for `iterations` iterations.
+fn pusher_client_for(out: &Path, iterations: &str, init_args: &[&str]) -> Value {
     let mut a = vec![
         "--out",
         out.to_str().unwrap(),
         "--iterations",
-        "2",
+        iterations,
         "--samples",
         "6",
     ];
@@ -565,6 +570,86 @@ fn a_pusher_run_driven_from_outside_equals_reprise_learn() {
     let (_, s) =
         reprise_sim::io::skill_file::SkillFile::load(&served.path().join("skill.json")).unwrap();
     assert!(s.promp.mean().iter().all(|x| x.is_finite()));
+}
+
+/// A dataset target's served run with a stop rule is `reprise learn`'s with the same rule, and its
+/// skill records the iterations it ran; a bad rule is refused in this mode too.
+#[test]
+fn a_served_dataset_run_with_a_stop_rule_equals_reprise_learn_with_it() {
+    let run = [
+        "--dataset",
+        "A",
+        "--target",
+        "3",
+        "--init",
+        "full",
+        "--k",
+        "2",
+    ];
+    let rule = ["--stop-window", "3", "--stop-tol", "0.05"];
+    let learned = tempfile::tempdir().unwrap();
+    let o = Command::new(reprise())
+        .arg("learn")
+        .args(run)
+        .args(rule)
+        .args(["--iterations", "30", "--samples", "6", "--out"])
+        .arg(learned.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let served = tempfile::tempdir().unwrap();
+    let done = pusher_client_for(served.path(), "30", &[&run[..], &rule[..]].concat());
+    let ran = done["iterations"].as_u64().unwrap();
+    assert!(ran < 30, "the rule did not stop the run: {done}");
+    let file = |d: &Path, name: &str| std::fs::read(d.join(name)).unwrap();
+    assert_eq!(
+        file(learned.path(), "curve.csv"),
+        file(served.path(), "curve.csv")
+    );
+    let skill = |d: &Path| -> Value {
+        let mut v: Value = serde_json::from_slice(&file(d, "skill.json")).unwrap();
+        v.as_object_mut().unwrap().remove("name");
+        v.as_object_mut().unwrap().remove("checksum");
+        v
+    };
+    let s = skill(served.path());
+    assert_eq!(
+        s,
+        skill(learned.path()),
+        "skill.json of learn and serve differ"
+    );
+    assert_eq!(s["provenance"]["iterations"], ran, "{s}");
+    // serve.json records the rule, so a restart with another rule is refused
+    let spec = String::from_utf8(file(served.path(), "serve.json")).unwrap();
+    assert!(spec.contains("\"stop\""), "{spec}");
+    let o = Command::new(reprise())
+        .args(["serve", "--out"])
+        .arg(served.path())
+        .args(["--iterations", "30", "--samples", "6"])
+        .args(run)
+        .args(["--stop-window", "4", "--stop-tol", "0.05"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("stop rule"), "{err}");
+    // a bad rule is refused before hello
+    let o = Command::new(reprise())
+        .args(["serve", "--out"])
+        .arg(served.path().join("other"))
+        .args(run)
+        .args(["--stop-window", "0", "--stop-tol", "0.05"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--stop-window must be at least 2, got 0"),
+        "{err}"
+    );
+    assert!(!served.path().join("other").exists());
 }
 
 #[test]

@@ -68,7 +68,11 @@ fn a_stopped_run_is_the_prefix_of_the_run_without_the_rule() {
     // curve.csv has a row per iteration run, and the learned skill is written
     let rows = std::fs::read_to_string(stopped_out.join("curve.csv")).unwrap();
     assert_eq!(rows.lines().count(), t + 2, "header and {} rows", t + 1);
-    assert!(stopped_out.join("skill.json").exists());
+    // the learned skill records the iterations it ran: a run of that many without the rule is
+    // the same run
+    let skill = std::fs::read_to_string(stopped_out.join("skill.json")).unwrap();
+    let skill: serde_json::Value = serde_json::from_str(&skill).unwrap();
+    assert_eq!(skill["provenance"]["iterations"], t + 1, "{skill}");
 
     // run again with the same arguments: finished, nothing is run again and nothing changes
     let before = common::snapshot(&stopped_out);

@@ -3,8 +3,8 @@
 //! transcript).
 //!
 //! ```text
-//! reprise serve --out DIR [--iterations I] [--samples S] [--epsilon E] [--seed X] [--encoding numbers|base64]
-//!               [--stop-window W --stop-tol T]
+//! reprise serve --out DIR [--iterations I] [--samples S] [--epsilon E] [--seed X]
+//!               [--encoding numbers|base64] [--stop-window W --stop-tol T]
 //!               ( --skill SKILL.json [--scale s]
 //!               | --dataset A|B --target N --init baseline|partial|full [--k K] [--library ...] [--scale s]
 //!               | --client-init )
@@ -18,8 +18,9 @@
 //! the same DIR with the same arguments, it resumes. Nothing but protocol messages is written to
 //! stdout; stderr says what the server does.
 //!
-//! With `--stop-window W --stop-tol T` the final ask comes as soon as the rewards of the mean of the
-//! last `W` iterations span less than `T` ([`crate::learn::StopRule`]), as with `reprise learn`.
+//! With `--stop-window W --stop-tol T` the final ask comes as soon as the rewards of the mean of
+//! the last `W` iterations span less than `T` ([`crate::learn::StopRule`]), as with `reprise
+//! learn`.
 
 use crate::eval::experiment::{self, Defaults, Init, REPS_FLOOR, Setup};
 use crate::io::skill_file::{Provenance, SkillFile};
@@ -131,6 +132,13 @@ fn host_spec(mut s: RunSpec, shape: Shape, descriptor: &[[f64; 2]]) -> RunSpec {
 }
 
 impl Args {
+    /// The stop rule of `--stop-window` and `--stop-tol`, if given.
+    fn stop(&self) -> Option<StopRule> {
+        self.stop_window
+            .zip(self.stop_tol)
+            .map(|(window, tol)| StopRule { window, tol })
+    }
+
     fn config(&self, epsilon: f64) -> Result<Config> {
         ensure!(self.iterations >= 1, "--iterations must be at least 1");
         let c = Config {
@@ -139,10 +147,7 @@ impl Args {
             epsilon,
             floor: REPS_FLOOR,
             seed: self.seed,
-            stop: self
-                .stop_window
-                .zip(self.stop_tol)
-                .map(|(window, tol)| StopRule { window, tol }),
+            stop: self.stop(),
         };
         c.validate()?;
         Ok(c)
@@ -204,7 +209,7 @@ impl Args {
             seed: self.seed,
             estimator: experiment::library_estimator(),
             combine: d.combine_for(init, self.k),
-            stop: None,
+            stop: self.stop(),
         };
         setup.validate()?;
         let skills = setup.skills()?;

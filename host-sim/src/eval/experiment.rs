@@ -766,7 +766,9 @@ pub fn learned_file(setup: &Setup, result: &RunResult, skill: &HostSkill) -> Res
         init: setup.init.to_string(),
         k: setup.k,
         sources: sources(setup, &result.selected)?,
-        iterations: setup.iterations,
+        // the iterations run: with a stop rule perhaps fewer than asked, and a run of that many
+        // without the rule is the same run
+        iterations: result.state.records.len(),
         samples: setup.samples,
         epsilon: setup.epsilon,
         scale: setup.scale,

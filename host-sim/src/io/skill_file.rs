@@ -117,11 +117,19 @@ pub enum Provenance {
 }
 
 impl Provenance {
-    /// The same provenance with `final_reward` (of a `learned` one) set to `reward`.
+    /// The same provenance with the outcome of a `learned` one: its `final_reward` and the
+    /// `iterations` it ran (fewer than asked when a stop rule ended it: the run of that many
+    /// iterations without the rule is the same run).
     #[must_use]
-    pub fn with_final_reward(mut self, reward: f64) -> Self {
-        if let Provenance::Learned { final_reward, .. } = &mut self {
+    pub fn with_outcome(mut self, reward: f64, ran: usize) -> Self {
+        if let Provenance::Learned {
+            final_reward,
+            iterations,
+            ..
+        } = &mut self
+        {
             *final_reward = reward;
+            *iterations = ran;
         }
         self
     }

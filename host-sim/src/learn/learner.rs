@@ -4,7 +4,7 @@
 //! ```text
 //! ask()  -> Ask { iteration i, S samples ~ N(mu_i, Sigma_i), the mean mu_i }
 //! tell(Tell { iteration i, S returns, the return of mu_i })  -> REPS update -> N(mu_i+1, Sigma_i+1)
-//! ...after `iterations` iterations, or earlier when the config's stop rule says so (learn::stop):
+//! ...after `iterations` iterations, or earlier when the config's stop rule holds (learn::stop):
 //! ask()  -> Ask { iteration I, no samples, the learned mean mu_I, is_final }   (evaluate it once)
 //! tell(Tell { iteration I, no returns, the return of mu_I })  -> finished; ask() -> None
 //! ```
@@ -27,7 +27,8 @@
 //! // maximise -||w - (1, 2)||^2 from N(0, I)
 //! let f = |w: &SVector<f64, 2>| -(w - SVector::<f64, 2>::new(1.0, 2.0)).norm_squared();
 //! let init = TransferInit { mean: SVector::zeros(), cov: SMatrix::<f64, 2, 2>::identity() };
-//! let config = Config { iterations: 30, samples: 20, epsilon: 0.5, floor: 1e-8, seed: 7, stop: None };
+//! let config =
+//!     Config { iterations: 30, samples: 20, epsilon: 0.5, floor: 1e-8, seed: 7, stop: None };
 //! let mut learner = Learner::new(&init, config, "doc example")?;
 //! while let Some(ask) = learner.ask()? {
 //!     learner.tell(&Tell {
@@ -184,6 +185,16 @@ impl<const D: usize> Learner<D> {
             state.records.len(),
             config.iterations
         );
+        if let Some(rule) = config.stop {
+            let rewards: Vec<f64> = state.records.iter().map(|r| r.reward_of_mean).collect();
+            if let Some(t) = rule.stop_at(&rewards) {
+                bail!(
+                    "the state has {} iterations, but its stop rule ({rule}) held after iteration \
+                     {t}: it is not a run with this rule",
+                    state.records.len()
+                );
+            }
+        }
         for (i, r) in state.records.iter().enumerate() {
             // REPS never exceeds its bound (the bisection keeps the side with KL <= epsilon)
             ensure!(
@@ -353,7 +364,8 @@ impl<const D: usize> Learner<D> {
     pub fn tell(&mut self, tell: &Tell) -> Result<()> {
         let Some(ask) = self.ask()? else {
             bail!(
-                "returns for iteration {}, but the run is finished ({} iterations{} and the final mean are told)",
+                "returns for iteration {}, but the run is finished ({} iterations{} and the final \
+                 mean are told)",
                 tell.iteration,
                 self.state.records.len(),
                 if self.stopped_early() {
@@ -713,6 +725,20 @@ mod tests {
         assert!(!on.is_finished());
         finish(&mut on);
         assert_eq!(on.state(), run_with(60, None).state());
+        // a state that ran past the point where the rule held is not a run with the rule
+        let past = run_with(60, None);
+        let e = Learner::<D>::from_state(
+            past.state().clone(),
+            Config {
+                stop: rule,
+                ..config(60)
+            },
+        );
+        let e = format!("{:#}", e.unwrap_err());
+        assert!(
+            e.contains(&format!("held after iteration {}", done - 1)),
+            "{e}"
+        );
         // a bad rule is refused
         let bad = Config {
             stop: Some(StopRule {

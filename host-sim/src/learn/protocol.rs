@@ -784,7 +784,7 @@ impl Session {
             file.dataset.clone_from(&self.spec.dataset);
             file.provenance = self.spec.provenance.clone().map(|p| match p {
                 Provenance::Learned { .. } => {
-                    p.with_final_reward(s.final_reward.unwrap_or(f64::NAN))
+                    p.with_outcome(s.final_reward.unwrap_or(f64::NAN), s.records.len())
                 }
                 other => other,
             });
