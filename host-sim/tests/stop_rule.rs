@@ -98,6 +98,10 @@ fn bad_stop_rules_are_refused_before_anything_is_written() {
             "--stop-tol must be finite and positive",
         );
     }
+    fails_with(
+        &learn(o, &["--stop-window", "30", "--stop-tol", "0.1"]),
+        "--stop-window 30 must be below --iterations 30: the rule could never stop the run",
+    );
     // one without the other
     fails_with(&learn(o, &["--stop-window", "5"]), "--stop-tol");
     fails_with(&learn(o, &["--stop-tol", "0.1"]), "--stop-window");
@@ -110,11 +114,11 @@ fn a_checkpoint_without_the_rule_is_not_resumed_with_it() {
     let out = dir.path().join("out");
     let o = s(&out);
     let mut short = learn(o, &[]);
-    short[8] = "2";
+    short[8] = "4";
     ok(&short);
     let before = common::snapshot(&out);
     let mut with_rule = learn(o, &["--stop-window", "3", "--stop-tol", "0.05"]);
-    with_rule[8] = "2";
+    with_rule[8] = "4";
     fails_with(&with_rule, "belongs to a run with other arguments");
     assert_eq!(common::snapshot(&out), before);
 }

@@ -396,10 +396,8 @@ impl Setup {
             "--scale must be finite and positive, got {}",
             self.scale
         );
-        if let Some(rule) = &self.stop {
-            rule.validate()?;
-        }
-        Ok(())
+        // the REPS settings as the learner checks them (the stop rule among them)
+        self.config().validate()
     }
 
     /// The target descriptor `T*`: the path of [`Setup::target_path`], or the descriptor of the

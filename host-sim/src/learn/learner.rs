@@ -76,7 +76,8 @@ impl Config {
     ///
     /// # Errors
     /// Fewer than two samples, an `epsilon` that is not finite and positive, a `floor` that is not
-    /// finite and non-negative, an invalid stop rule ([`StopRule::validate`]).
+    /// finite and non-negative, an invalid stop rule ([`StopRule::validate`]) or one whose window
+    /// is not below `iterations` (it could never stop the run).
     pub fn validate(&self) -> Result<()> {
         ensure!(
             self.samples >= 2,
@@ -95,6 +96,12 @@ impl Config {
         );
         if let Some(rule) = &self.stop {
             rule.validate()?;
+            ensure!(
+                rule.window < self.iterations,
+                "--stop-window {} must be below --iterations {}: the rule could never stop the run",
+                rule.window,
+                self.iterations
+            );
         }
         Ok(())
     }
@@ -665,7 +672,7 @@ mod tests {
         let never = run_with(
             60,
             Some(StopRule {
-                window: 60,
+                window: 59,
                 tol: 1e-300,
             }),
         );
@@ -683,7 +690,9 @@ mod tests {
         let done = full.iterations_done();
         assert!(done < 60);
         for at in 0..=done {
-            let mut l = run_with(at, rule);
+            // the state after `at` iterations is the prefix, whether or not the rule ran it (the
+            // shorter run's final reward is not this run's: from_state drops it while iterating)
+            let mut l = run_with(at, None);
             let text = serde_json::to_string(l.state()).unwrap();
             let state: State = serde_json::from_str(&text).unwrap();
             l = Learner::<D>::from_state(
