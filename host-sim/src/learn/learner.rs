@@ -176,7 +176,8 @@ impl<const D: usize> Learner<D> {
     /// # Errors
     /// An invalid configuration, an inconsistent state, a state of another shape than `D`, a
     /// covariance that is not positive definite, more records than `config.iterations`, a record's
-    /// KL above `epsilon` or more failures than evaluations.
+    /// KL above `epsilon`, more failures than evaluations, or records that go on past the iteration
+    /// after which the config's stop rule held.
     pub fn from_state(state: State, config: Config) -> Result<Self> {
         config.validate()?;
         state.check()?;
