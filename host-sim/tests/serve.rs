@@ -383,22 +383,33 @@ fn a_restarted_server_resumes_and_asks_the_same_samples() {
     assert_eq!(d.hello["finished"], true);
     assert_eq!(d.send(r#"{"type":"ask"}"#)["type"], "done");
     d.finish();
+    let out = dir.path().to_str().unwrap();
+    let other = [
+        "--out",
+        out,
+        "--client-init",
+        "--iterations",
+        "7",
+        "--samples",
+        "5",
+    ];
+    serve_refuses(&other, "differ from these arguments");
+}
+
+/// `reprise serve ARGS` fails before its hello, saying `needle` on stderr.
+fn serve_refuses(args: &[&str], needle: &str) {
     let o = Command::new(reprise())
-        .args([
-            "serve",
-            "--out",
-            dir.path().to_str().unwrap(),
-            "--client-init",
-            "--iterations",
-            "7",
-            "--samples",
-            "5",
-        ])
+        .arg("serve")
+        .args(args)
         .stdin(Stdio::null())
         .output()
         .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("differ from these arguments"));
+    assert!(!o.status.success(), "serve {args:?} ran");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(needle),
+        "serve {args:?}: {err:?} does not say {needle:?}"
+    );
 }
 
 /// With `--stop-window W --stop-tol T` the final ask comes as soon as the rule holds: the served
@@ -440,17 +451,11 @@ fn a_stop_rule_ends_a_served_run_early_as_the_prefix_of_the_full_run() {
     assert_eq!(stopped.records, full.records[..=t]);
     assert!(out.join("skill.json").exists());
     // a bad rule is refused before the server says hello
-    let o = Command::new(reprise())
-        .args(["serve", "--out", out.to_str().unwrap(), "--client-init"])
-        .args(["--stop-window", "3", "--stop-tol", "-1"])
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("--stop-tol must be finite and positive"),
-        "{err}"
+    let bad = ["--stop-window", "3", "--stop-tol", "-1"];
+    let o = out.to_str().unwrap();
+    serve_refuses(
+        &[&["--out", o, "--client-init"][..], &bad].concat(),
+        "--stop-tol must be finite and positive",
     );
 }
 
@@ -508,21 +513,33 @@ fn pusher_client_for(out: &Path, iterations: &str, init_args: &[&str]) -> Value 
     msg
 }
 
+/// The dataset target both pusher runs learn.
+const A3_FULL_K2: [&str; 8] = [
+    "--dataset",
+    "A",
+    "--target",
+    "3",
+    "--init",
+    "full",
+    "--k",
+    "2",
+];
+
+/// A run folder's skill.json but for its name (and so its checksum).
+fn skill_but_name(d: &Path) -> Value {
+    let mut v: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("skill.json")).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("name");
+    v.as_object_mut().unwrap().remove("checksum");
+    v
+}
+
 #[test]
 fn a_pusher_run_driven_from_outside_equals_reprise_learn() {
     let learned = tempfile::tempdir().unwrap();
     let o = Command::new(reprise())
-        .args([
-            "learn",
-            "--dataset",
-            "A",
-            "--target",
-            "3",
-            "--init",
-            "full",
-            "--k",
-            "2",
-        ])
+        .arg("learn")
+        .args(A3_FULL_K2)
         .args([
             "--iterations",
             "2",
@@ -535,19 +552,7 @@ fn a_pusher_run_driven_from_outside_equals_reprise_learn() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let served = tempfile::tempdir().unwrap();
-    let done = pusher_client(
-        served.path(),
-        &[
-            "--dataset",
-            "A",
-            "--target",
-            "3",
-            "--init",
-            "full",
-            "--k",
-            "2",
-        ],
-    );
+    let done = pusher_client(served.path(), &A3_FULL_K2);
     assert_eq!(done["type"], "done");
     // the same samples, returns and updates: curve.csv byte for byte
     assert_eq!(
@@ -555,15 +560,8 @@ fn a_pusher_run_driven_from_outside_equals_reprise_learn() {
         std::fs::read(served.path().join("curve.csv")).unwrap()
     );
     // the same skill but for its name
-    let skill = |d: &Path| -> Value {
-        let mut v: Value =
-            serde_json::from_str(&std::fs::read_to_string(d.join("skill.json")).unwrap()).unwrap();
-        v.as_object_mut().unwrap().remove("name");
-        v.as_object_mut().unwrap().remove("checksum");
-        v
-    };
     assert!(
-        skill(learned.path()) == skill(served.path()),
+        skill_but_name(learned.path()) == skill_but_name(served.path()),
         "skill.json of learn and serve differ beyond the name"
     );
     // and the skill loads as a pusher skill, so `reprise export` takes it
@@ -576,16 +574,7 @@ fn a_pusher_run_driven_from_outside_equals_reprise_learn() {
 /// skill records the iterations it ran; a bad rule is refused in this mode too.
 #[test]
 fn a_served_dataset_run_with_a_stop_rule_equals_reprise_learn_with_it() {
-    let run = [
-        "--dataset",
-        "A",
-        "--target",
-        "3",
-        "--init",
-        "full",
-        "--k",
-        "2",
-    ];
+    let run = A3_FULL_K2;
     let rule = ["--stop-window", "3", "--stop-tol", "0.05"];
     let learned = tempfile::tempdir().unwrap();
     let o = Command::new(reprise())
@@ -606,48 +595,29 @@ fn a_served_dataset_run_with_a_stop_rule_equals_reprise_learn_with_it() {
         file(learned.path(), "curve.csv"),
         file(served.path(), "curve.csv")
     );
-    let skill = |d: &Path| -> Value {
-        let mut v: Value = serde_json::from_slice(&file(d, "skill.json")).unwrap();
-        v.as_object_mut().unwrap().remove("name");
-        v.as_object_mut().unwrap().remove("checksum");
-        v
-    };
-    let s = skill(served.path());
+    let s = skill_but_name(served.path());
     assert_eq!(
         s,
-        skill(learned.path()),
+        skill_but_name(learned.path()),
         "skill.json of learn and serve differ"
     );
     assert_eq!(s["provenance"]["iterations"], ran, "{s}");
     // serve.json records the rule, so a restart with another rule is refused
     let spec = String::from_utf8(file(served.path(), "serve.json")).unwrap();
     assert!(spec.contains("\"stop\""), "{spec}");
-    let o = Command::new(reprise())
-        .args(["serve", "--out"])
-        .arg(served.path())
-        .args(["--iterations", "30", "--samples", "6"])
-        .args(run)
-        .args(["--stop-window", "4", "--stop-tol", "0.05"])
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("stop rule"), "{err}");
+    let o = served.path().to_str().unwrap();
+    let sized = ["--iterations", "30", "--samples", "6"];
+    let other_rule = ["--stop-window", "4", "--stop-tol", "0.05"];
+    serve_refuses(
+        &[&["--out", o][..], &sized, &run, &other_rule].concat(),
+        "stop rule",
+    );
     // a bad rule is refused before hello
-    let o = Command::new(reprise())
-        .args(["serve", "--out"])
-        .arg(served.path().join("other"))
-        .args(run)
-        .args(["--stop-window", "0", "--stop-tol", "0.05"])
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("--stop-window must be at least 2, got 0"),
-        "{err}"
+    let other = served.path().join("other");
+    let bad = ["--stop-window", "0", "--stop-tol", "0.05"];
+    serve_refuses(
+        &[&["--out", other.to_str().unwrap()][..], &run, &bad].concat(),
+        "--stop-window must be at least 2, got 0",
     );
     assert!(!served.path().join("other").exists());
 }
