@@ -6,12 +6,15 @@
 //!   ([`imports`]).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
-//!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size` and `slurm`.
+//!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size`, `lifelong`
+//!   and `slurm`.
 //! - `cargo xtask qemu`: the firmware under QEMU: digests against the host replay (committed and
 //!   limited blob), a corrupted blob, CRC-valid implausible blobs and the tick watchdog ([`qemu`]).
 //! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).
 //! - `cargo xtask slurm`: the Slurm job array of `docs/sweep.md` on a private one-node cluster,
 //!   with a requeue, a merge compared byte for byte, and a failing task ([`slurm`]).
+//! - `cargo xtask lifelong`: the committed lifelong results (96 runs) rebuilt with the release
+//!   binary and compared byte for byte ([`lifelong`]).
 //! - `cargo xtask icount`: instructions per control tick under callgrind ([`icount`]).
 //! - `cargo xtask mutants [core | host | all]`: mutation testing with cargo-mutants, a benchmark of
 //!   the tests, not part of `ci` ([`mutants`], docs/testing.md).
@@ -24,6 +27,7 @@ use std::process::Command;
 
 mod icount;
 mod imports;
+mod lifelong;
 mod mutants;
 mod qemu;
 mod size;
@@ -39,6 +43,7 @@ fn main() -> Result<()> {
         Some("size") => size::size(),
         Some("icount") => icount::icount(),
         Some("slurm") => slurm::slurm(),
+        Some("lifelong") => lifelong::lifelong(),
         Some("mutants") => mutants::mutants(&args[1..]),
         Some("lint-core") => check_core_sources(),
         Some("lint-imports") => match args.get(1).map(String::as_str) {
@@ -48,7 +53,7 @@ fn main() -> Result<()> {
         },
         _ => {
             eprintln!(
-                "usage: cargo xtask ci | qemu | size | icount | slurm | mutants | lint-core | lint-imports"
+                "usage: cargo xtask ci | qemu | size | icount | slurm | lifelong | mutants | lint-core | lint-imports"
             );
             bail!("unknown or missing task {:?}", args.first());
         }
@@ -252,6 +257,7 @@ fn ci() -> Result<()> {
     qemu::check_firmware()?;
     qemu::qemu()?;
     size::size()?;
+    lifelong::lifelong()?;
     slurm::slurm()?;
     eprintln!("xtask: ci passed");
     Ok(())

@@ -97,7 +97,7 @@ pub fn slurm() -> Result<()> {
 }
 
 /// Build `reprise` (release) and return the path cargo reports for it.
-fn build_reprise() -> Result<PathBuf> {
+pub fn build_reprise() -> Result<PathBuf> {
     let mut cmd = cargo();
     cmd.current_dir(root())
         .args([
