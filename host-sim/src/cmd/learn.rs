@@ -86,15 +86,33 @@ pub struct Args {
     /// average plus P % of the spread of the means); default: per dataset.
     #[arg(long)]
     pub combine: Option<CombineRule>,
+    /// The optional stop rule.
+    #[command(flatten)]
+    pub stop: StopArgs,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `--stop-window W --stop-tol T`, the optional [`StopRule`] of `reprise learn` and `reprise
+/// serve` (both or neither; the values are checked with the run's settings).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct StopArgs {
     /// Stop early: the window W of the stop rule (with --stop-tol).
     #[arg(long, requires = "stop_tol")]
     pub stop_window: Option<usize>,
     /// Stop early: when the reward of the mean of the last W iterations spans less than this.
-    #[arg(long, requires = "stop_window")]
+    #[arg(long, requires = "stop_window", allow_negative_numbers = true)]
     pub stop_tol: Option<f64>,
-    /// Output folder.
-    #[arg(long)]
-    pub out: PathBuf,
+}
+
+impl StopArgs {
+    /// The rule, when both options are given.
+    pub fn rule(&self) -> Option<StopRule> {
+        self.stop_window
+            .zip(self.stop_tol)
+            .map(|(window, tol)| StopRule { window, tol })
+    }
 }
 
 /// Parse `--library`: `all` (every task but `target`), task ids, skill files and library folders
@@ -204,10 +222,7 @@ impl Args {
             combine: self
                 .combine
                 .unwrap_or_else(|| d.combine_for(self.init, self.k)),
-            stop: self
-                .stop_window
-                .zip(self.stop_tol)
-                .map(|(window, tol)| StopRule { window, tol }),
+            stop: self.stop.rule(),
         };
         setup.validate()?;
         Ok(setup)

@@ -25,8 +25,8 @@
 use crate::eval::experiment::{self, Defaults, Init, REPS_FLOOR, Setup};
 use crate::io::skill_file::{Provenance, SkillFile};
 use crate::io::skill_shapes::Shape;
+use crate::learn::Config;
 use crate::learn::protocol::{self, Encoding, Outcome, PROTOCOL, RunSpec, VERSION, Wire};
-use crate::learn::{Config, StopRule};
 use crate::sim::dataset::Dataset;
 use crate::{BASIS, DESCRIPTOR_POINTS, HostLibrary, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, ensure};
@@ -56,12 +56,9 @@ pub struct Args {
     /// Seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Stop early: the window W of the stop rule (with --stop-tol).
-    #[arg(long, requires = "stop_tol")]
-    pub stop_window: Option<usize>,
-    /// Stop early: when the reward of the mean of the last W iterations spans less than this.
-    #[arg(long, requires = "stop_window", allow_negative_numbers = true)]
-    pub stop_tol: Option<f64>,
+    /// The optional stop rule.
+    #[command(flatten)]
+    pub stop: super::learn::StopArgs,
     /// Start from this skill file (the pusher's shape): its mean and covariance.
     #[arg(long)]
     pub skill: Option<PathBuf>,
@@ -132,13 +129,6 @@ fn host_spec(mut s: RunSpec, shape: Shape, descriptor: &[[f64; 2]]) -> RunSpec {
 }
 
 impl Args {
-    /// The stop rule of `--stop-window` and `--stop-tol`, if given.
-    fn stop(&self) -> Option<StopRule> {
-        self.stop_window
-            .zip(self.stop_tol)
-            .map(|(window, tol)| StopRule { window, tol })
-    }
-
     fn config(&self, epsilon: f64) -> Result<Config> {
         ensure!(self.iterations >= 1, "--iterations must be at least 1");
         let c = Config {
@@ -147,7 +137,7 @@ impl Args {
             epsilon,
             floor: REPS_FLOOR,
             seed: self.seed,
-            stop: self.stop(),
+            stop: self.stop.rule(),
         };
         c.validate()?;
         Ok(c)
@@ -209,7 +199,7 @@ impl Args {
             seed: self.seed,
             estimator: experiment::library_estimator(),
             combine: d.combine_for(init, self.k),
-            stop: self.stop(),
+            stop: self.stop.rule(),
         };
         setup.validate()?;
         let skills = setup.skills()?;
