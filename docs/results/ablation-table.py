@@ -8,27 +8,22 @@
 # (host-sim/src/eval/sweep/summary.rs). Mean ± population std over the 20 runs; it95: the mean
 # per run, one decimal. The test `docs_scripts` checks the output against the page.
 import csv
-import gzip
-import json
 import statistics as st
 
-from common import it95, num, print_table
+from common import it95, num, pack, print_table
 
 with open('docs/results/paper/ablation/summary.csv') as f:
     ablation = {(r['dataset'], r['setting'].removeprefix('large k=2 full ')): r
                 for r in csv.DictReader(f)}
 
 large = {}  # (dataset, init, rule) -> [(final, it95)] over repeats 1-2
-with gzip.open('docs/results/paper/large/results.jsonl.gz', 'rt') as f:
-    for line in f:
-        r = json.loads(line)
-        fp = json.loads(r['fingerprint'].split(' v')[0])
-        repeat = r['cell'][-3:]
-        if fp['init'] == 'baseline' or len(fp['library']) != 2 or repeat not in ('-r0', '-r1'):
-            continue
-        rule = 'blend10' if r['cell'].endswith('-blend10' + repeat) else fp['combine']
-        large.setdefault((fp['dataset'], fp['init'], rule), []).append(
-            (r['final_reward'], it95(r['reward_of_mean'], r['final_reward'])))
+for r, fp in pack('docs/results/paper/large/results.jsonl.gz'):
+    repeat = r['cell'][-3:]
+    if fp['init'] == 'baseline' or len(fp['library']) != 2 or repeat not in ('-r0', '-r1'):
+        continue
+    rule = 'blend10' if r['cell'].endswith('-blend10' + repeat) else fp['combine']
+    large.setdefault((fp['dataset'], fp['init'], rule), []).append(
+        (r['final_reward'], it95(r['reward_of_mean'], r['final_reward'])))
 
 
 def from_large(d, init, rule):

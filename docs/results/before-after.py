@@ -9,8 +9,8 @@
 # repeat, s, final reward), in docs/results/before-after/. The "after" figures are read from the
 # committed pack and summary.csv. "Below the baseline" and "within 0.02 of partial" pair each run
 # with the run of the same target and repeat, as the claims table counts them.
-import csv, gzip, json, os, subprocess, sys
-from common import num, print_table
+import csv, gzip, os, subprocess, sys
+from common import num, pack, pm, print_table, records, setting
 
 BEFORE = {'scales': '6710a62', 'k9': 'd5c4f10'}
 PACK = 'docs/results/paper/large/results.jsonl.gz'
@@ -18,27 +18,18 @@ SUMMARY = 'docs/results/paper/large/summary.csv'
 OUT = 'docs/results/before-after'
 
 
-def label(fp):
-    return 'baseline' if fp['init'] == 'baseline' else 'k=%d %s' % (fp['k'], fp['init'])
-
-
-def per_run(lines):
-    """(dataset, setting, target, repeat) -> (s, final) of a pack's lines."""
-    runs = {}
-    for line in lines:
-        r = json.loads(line)
-        fp = json.loads(r['fingerprint'].split(' v')[0])
-        repeat = int(r['cell'].rsplit('-r', 1)[1])
-        runs[(fp['dataset'], label(fp), fp['target'], repeat)] = (fp['scale'], r['final_reward'])
-    return runs
+def per_run(runs):
+    """(dataset, setting, target, repeat) -> (s, final) of a pack's (record, setup) pairs."""
+    return {(fp['dataset'], setting(fp), fp['target'], int(r['cell'].rsplit('-r', 1)[1])):
+            (fp['scale'], r['final_reward']) for r, fp in runs}
 
 
 def extract():
     os.makedirs(OUT, exist_ok=True)
     for commit in BEFORE.values():
-        pack = subprocess.run(['git', 'show', '%s:%s' % (commit, PACK)], check=True,
-                              capture_output=True).stdout
-        runs = per_run(gzip.decompress(pack).decode().splitlines())
+        old = subprocess.run(['git', 'show', '%s:%s' % (commit, PACK)], check=True,
+                             capture_output=True).stdout
+        runs = per_run(records(gzip.decompress(old).decode().splitlines()))
         with open('%s/large-%s-finals.csv' % (OUT, commit), 'w', newline='') as f:
             w = csv.writer(f, lineterminator='\n')
             w.writerow(['dataset', 'setting', 'target', 'repeat', 'scale', 'final_reward'])
@@ -67,15 +58,11 @@ def below(runs, d, setting, other, margin=0.0):
     return sum(runs[k][1] < runs[(d, other, k[2], k[3])][1] - margin for k in keys), len(keys)
 
 
-def mean_std(row, field):
-    return '%s ± %s' % (num(float(row[field + '_mean'])), '%.3f' % float(row[field + '_std']))
-
-
 if sys.argv[1:] == ['extract']:
     extract()
     sys.exit()
 
-now = per_run(gzip.open(PACK, 'rt'))
+now = per_run(pack(PACK))
 after = read_summary(SUMMARY)
 # The rescaled starts: baseline and partial k = 9, before at 6710a62.
 old = read_finals(BEFORE['scales'])
@@ -91,7 +78,7 @@ for d in 'AB':
             (n0, of0), (n1, of1) = [below(r, d, setting, 'baseline') for r in (old, now)]
             runs_below = '%d of %d → %d of %d' % (n0, of0, n1, of1)
         rows.append([d, name, '%g → %g' % (s0, s1),
-                     '%s → %s' % (mean_std(b0, 'final'), mean_std(b1, 'final')), runs_below])
+                     '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')), runs_below])
 print_table(['dataset', 'setting', '`s` before → after', 'final (200) before → after',
              'below the baseline (runs), before → after'], rows)
 # The rescale's own "after" is d5c4f10 (full k = 9 was widened after it): its baseline and
@@ -119,7 +106,7 @@ for d in 'AB':
     to = lambda r: '%.1f ± %.1f' % (float(r['it_to_baseline_final']),
                                     float(r['it_to_baseline_std']))
     reached = lambda r: round(float(r['reached_baseline']) * int(r['runs']))
-    rows.append([d, '%s → %s' % (mean_std(b0, 'final'), mean_std(b1, 'final')),
+    rows.append([d, '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')),
                  '%s → %s' % (it95(b0), it95(b1)), '%s → %s' % (to(b0), to(b1)),
                  '%d → %d of %d' % (reached(b0), reached(b1), int(b1['runs'])),
                  '%.1f %% → %.1f %%' % (100 * float(b0['samples_saved_vs_baseline']),

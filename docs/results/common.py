@@ -1,5 +1,7 @@
 # What the table scripts of docs/results share (`import common`: python3 puts a script's own folder
 # first on its path). Standard library only.
+import gzip
+import json
 
 
 def num(x, digits=3):
@@ -13,11 +15,42 @@ def print_table(header, rows):
         print('|' + ''.join(' %s |' % c if c else ' |' for c in row).replace(' --- |', '---|'))
 
 
+def pm(row, name, digits=3):
+    """`mean ± std` of a summary.csv row's `NAME_mean` and `NAME_std`, as the page prints them."""
+    return '%s ± %s' % (num(float(row[name + '_mean']), digits),
+                        num(float(row[name + '_std']), digits))
+
+
+def to_level(curve, level):
+    """The first iteration whose reward of the mean is at or above `level`, the curve's length
+    (200 for a whole run) when none is: as `reprise sweep merge` counts the iterations to a level
+    (host-sim/src/eval/sweep/summary.rs)."""
+    return next((i for i, x in enumerate(curve) if x >= level), len(curve))
+
+
 def it95(curve, final):
     """The first iteration whose reward of the mean closes 95 % of the run's improvement from its
     start to `final`, 0 when the run got worse, the curve's length when never: as `reprise sweep
     merge` counts it (host-sim/src/eval/sweep/summary.rs)."""
     if final <= curve[0]:
         return 0
-    level = curve[0] + 0.95 * (final - curve[0])
-    return next((i for i, x in enumerate(curve) if x >= level), len(curve))
+    return to_level(curve, curve[0] + 0.95 * (final - curve[0]))
+
+
+def records(lines):
+    """(record, its fingerprint's setup) of each line of a sweep pack (results.jsonl)."""
+    for line in lines:
+        r = json.loads(line)
+        yield r, json.loads(r['fingerprint'].split(' v')[0])
+
+
+def pack(path):
+    """[(record, setup)] of a committed pack, `results.jsonl.gz`."""
+    with gzip.open(path, 'rt') as f:
+        return list(records(f))
+
+
+def setting(setup):
+    """The setting of a run's setup as summary.csv names it (without the preset): `baseline`,
+    `k=2 full`, …."""
+    return 'baseline' if setup['init'] == 'baseline' else 'k=%d %s' % (setup['k'], setup['init'])

@@ -11,18 +11,16 @@
 # drawn target bringing all its repeats and its own baseline level (the repeats of one target are
 # not independent: they share the target, the source skills and the start). Seeded: the same
 # output on every run.
-import csv, gzip, json
+import csv
 import numpy as np
+from common import pack, setting
 
 RESAMPLES = 10_000
 SEED = 8
 
-rows = [json.loads(l) for l in gzip.open('docs/results/paper/large/results.jsonl.gz', 'rt')]
 runs = {}  # (dataset, label) -> {target: [(curve, final), ...]}
-for r in rows:
-    fp = json.loads(r['fingerprint'].split(' v')[0])
-    label = 'baseline' if fp['init'] == 'baseline' else 'k=%d %s' % (fp['k'], fp['init'])
-    runs.setdefault((fp['dataset'], label), {}).setdefault(fp['target'], []).append(
+for r, fp in pack('docs/results/paper/large/results.jsonl.gz'):
+    runs.setdefault((fp['dataset'], setting(fp)), {}).setdefault(fp['target'], []).append(
         (np.array(r['reward_of_mean']), r['final_reward']))
 
 

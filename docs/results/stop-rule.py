@@ -21,8 +21,9 @@
 # settings on the eight validation tasks (ids 11-18), from the committed curves of the k2 grids
 # (full and partial k = 2, seeds 1-4) and the wide grid (full k = 9 at s = 1, partial k = 9 at
 # s = 0.5 and the baseline, seed 1).
-import gzip, statistics as st
-from common import it95, num, print_table
+import csv, gzip, random, statistics as st
+from collections import namedtuple
+from common import it95, num, pack, print_table, setting, to_level
 
 WINDOWS = [10, 20, 30]
 TOLS = [0.001, 0.002, 0.005, 0.01]
@@ -112,41 +113,41 @@ print_table(['dataset', 'setting', 'runs', 'final (200)', 'final (stopped)', 'it
 # from its committed pack. Every figure is first recomputed without the rule, as `reprise sweep
 # merge` does, and checked against summary.csv; the baseline's level of a target is the mean final
 # reward of its (stopped) baseline runs, so the level the others must reach moves with the rule.
-import csv, json
-pack = [json.loads(l) for l in gzip.open('docs/results/paper/large/results.jsonl.gz', 'rt')]
-large = {}  # (dataset, label) -> {target: [(curve, final)]}
-for r in pack:
-    fp = json.loads(r['fingerprint'].split(' v')[0])
-    label = 'baseline' if fp['init'] == 'baseline' else 'k=%d %s' % (fp['k'], fp['init'])
-    large.setdefault((fp['dataset'], label), {}).setdefault(fp['target'], []).append(
+large = {}  # (dataset, setting) -> {target: [(curve, final)]}
+PACK = pack('docs/results/paper/large/results.jsonl.gz')
+for r, fp in PACK:
+    large.setdefault((fp['dataset'], setting(fp)), {}).setdefault(fp['target'], []).append(
         (r['reward_of_mean'], r['final_reward']))
 LABELS = ['baseline'] + ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]
+TARGETS = sorted(large[('A', 'baseline')])
+# one run, held: its curve, final reward, iterations run, it95, iterations to its target's level
+Run = namedtuple('Run', 'curve final ran it95 to_level')
 
 
-def to_level(curve, level):
-    return next((i for i, x in enumerate(curve) if x >= level), len(curve))
+def runs_of(d, rule):
+    """(setting, target) -> [Run] of dataset d, with the rule (w, tol) or without it (None)."""
+    held_runs = {(label, t): [held(c, f, *rule) if rule else (c, f, len(c)) for c, f in rs]
+                 for label in LABELS for t, rs in large[(d, label)].items()}
+    level = {t: st.mean(f for _, f, _ in held_runs[('baseline', t)]) for t in TARGETS}
+    return {(label, t): [Run(c, f, n, it95(c, f), to_level(c, level[t])) for c, f, n in rs]
+            for (label, t), rs in held_runs.items()}
 
 
-def figures(d, rule):
-    """label -> the summary's figures of dataset d, with the rule (w, tol) or without (None)."""
-    def run(c, f):
-        return held(c, f, *rule) if rule else (c, f, len(c))
-    by = {label: {t: [run(c, f) for c, f in rs] for t, rs in large[(d, label)].items()}
-          for label in LABELS}
-    level = {t: st.mean(f for _, f, _ in rs) for t, rs in by['baseline'].items()}
-    own = st.mean(to_level(c, level[t]) for t, rs in by['baseline'].items() for c, _, _ in rs)
+def figures(runs):
+    """setting -> the summary's figures of one dataset's runs (`runs_of`)."""
+    own = st.mean(x.to_level for t in TARGETS for x in runs[('baseline', t)])
     out = {}
     for label in LABELS:
-        rs = [(t, c, f, n) for t, xs in sorted(by[label].items()) for c, f, n in xs]
-        finals = [f for _, _, f, _ in rs]
-        curve = [st.fmean(c[i] for _, c, _, _ in rs) for i in range(BUDGET)]
+        rs = [x for t in TARGETS for x in runs[(label, t)]]
+        finals = [x.final for x in rs]
+        curve = [st.fmean(x.curve[i] for x in rs) for i in range(BUDGET)]
         out[label] = {
             'final': st.mean(finals),
-            'it95': st.mean(it95(c, f) for _, c, f, _ in rs),
+            'it95': st.mean(x.it95 for x in rs),
             'curve_it95': it95(curve, st.fmean(finals)),
-            'saved': 1 - st.mean(to_level(c, level[t]) for t, c, _, _ in rs) / own,
-            'runs_le_25': sum(it95(c, f) <= 25 for _, c, f, _ in rs),
-            'iterations': st.mean(n for _, _, _, n in rs),
+            'saved': 1 - st.mean(x.to_level for x in rs) / own,
+            'runs_le_25': sum(x.it95 <= 25 for x in rs),
+            'iterations': st.mean(x.ran for x in rs),
             'runs': len(rs),
         }
     return out
@@ -157,9 +158,10 @@ summary = {(r['dataset'], r['setting']): r
 print()
 print('Large library (reported targets), without the rule → with w = %d, tol = %g:' % (W, TOL))
 print()
-rows, goals, ran = [], [], []
+rows, goals, ran, stopped = [], [], [], {}
 for d in 'AB':
-    before, after = figures(d, None), figures(d, (W, TOL))
+    stopped[d] = runs_of(d, (W, TOL))
+    before, after = figures(runs_of(d, None)), figures(stopped[d])
     for label in LABELS:
         b, a, s = before[label], after[label], summary[(d, 'large ' + label)]
         assert abs(b['final'] - float(s['final_mean'])) < 1e-6, (d, label)
@@ -192,35 +194,28 @@ print()
 print_table(['dataset', 'goal', 'without the rule', 'with it'], goals)
 print()
 print('Iterations run with the rule: %.1f %% of the 200-iteration runs\' (%d runs)' % (
-    100 * sum(ran) / (BUDGET * len(pack)), len(pack)))
+    100 * sum(ran) / (BUDGET * len(PACK)), len(PACK)))
 
 # How far the goals that move with the rule could move with other targets: the cluster bootstrap
 # of "The goals with their uncertainty" (10 000 resamples of the 10 targets with replacement, each
 # bringing its five repeats and its own baseline level; seeded), on the runs with the rule.
-import random
 rng = random.Random(8)
-targets = sorted(large[('A', 'baseline')])
-draws = [[rng.choice(targets) for _ in targets] for _ in range(10_000)]
+draws = [[rng.choice(TARGETS) for _ in TARGETS] for _ in range(10_000)]
 print()
 print('With the rule, targets resampled (95 % interval, share of resamples meeting the goal):')
 print()
 rows = []
 for d in 'AB':
-    held_runs = {(label, t): [held(c, f, W, TOL) for c, f in rs]
-                 for label in LABELS for t, rs in large[(d, label)].items()}
-    level = {t: st.mean(f for _, f, _ in held_runs[('baseline', t)]) for t in targets}
-    its = {(label, t): [to_level(c, level[t]) for c, _, _ in held_runs[(label, t)]]
-           for (label, t) in held_runs}
-    per = {(label, t): [it95(c, f) for c, f, _ in held_runs[(label, t)]]
-           for (label, t) in held_runs}
+    runs = stopped[d]
     goals = [('full k = 2 it95 per run ≤ 25', lambda ts: st.fmean(
-                 x for t in ts for x in per[('k=2 full', t)]), lambda x: x <= 25, '%.1f'),
+                 x.it95 for t in ts for x in runs[('k=2 full', t)]), lambda x: x <= 25, '%.1f'),
              ('k=9 partial saved ≥ 60 %', lambda ts: 100 - 100 * st.fmean(
-                 x for t in ts for x in its[('k=9 partial', t)]) / st.fmean(
-                 x for t in ts for x in its[('baseline', t)]), lambda x: x >= 60, '%.1f %%')]
+                 x.to_level for t in ts for x in runs[('k=9 partial', t)]) / st.fmean(
+                 x.to_level for t in ts for x in runs[('baseline', t)]), lambda x: x >= 60,
+              '%.1f %%')]
     for name, fig, ok, fmt in goals:
         xs = sorted(fig(ts) for ts in draws)
         lo, hi = xs[int(0.025 * len(xs))], xs[int(0.975 * len(xs)) - 1]  # percentiles
-        rows.append([d, name, fmt % fig(targets), '[%s, %s]' % (fmt % lo, fmt % hi),
+        rows.append([d, name, fmt % fig(TARGETS), '[%s, %s]' % (fmt % lo, fmt % hi),
                      '%.0f %%' % (100 * sum(map(ok, xs)) / len(xs))])
 print_table(['dataset', 'goal', 'figure', '95 % interval', 'share meeting the goal'], rows)

@@ -7,11 +7,7 @@
 import csv
 import sys
 
-from common import num, print_table
-
-def pm(row, name, digits=3):
-    return '%s ± %s' % (num(float(row[name + '_mean']), digits), num(float(row[name + '_std']),
-                                                                      digits))
+from common import num, pm, print_table
 
 
 with open(sys.argv[1]) as f:

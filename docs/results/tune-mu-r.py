@@ -10,6 +10,7 @@
 # baseline's own mean. Curve columns: dataset, task, init, k, s, epsilon, seed, final reward, the
 # curve (';'-separated), sigma_r.
 import gzip, statistics as st
+from common import to_level
 
 runs = {}
 for line in gzip.open('docs/results/tune-mu-r-curves.csv.gz', 'rt'):
@@ -17,10 +18,6 @@ for line in gzip.open('docs/results/tune-mu-r-curves.csv.gz', 'rt'):
     key = (d, init, float(sigma) if init == 'Baseline' else None)
     runs.setdefault(key, {}).setdefault(int(task), []).append(
         (float(fin), [float(x) for x in curve.split(';')]))
-
-
-def first(curve, level):
-    return next((i for i, x in enumerate(curve) if x >= level), 200)
 
 
 print('| dataset | baseline sigma_r (rad) | tasks x seeds | baseline start | partial k = 9 start | baseline final | baseline: iterations to its level | partial k = 9 final | partial k = 9: iterations to it | partial k = 9 reached it | saved |')
@@ -34,8 +31,8 @@ for d in 'AB':
         if not tasks:
             continue
         level = {t: st.mean(f for f, _ in base[t]) for t in tasks}
-        own = [first(c, level[t]) for t in tasks for _, c in base[t]]
-        its = [first(c, level[t]) for t in tasks for _, c in partial[t]]
+        own = [to_level(c, level[t]) for t in tasks for _, c in base[t]]
+        its = [to_level(c, level[t]) for t in tasks for _, c in partial[t]]
         print('| %s | %.1f | %d x 3 | %.3f | %.3f | %.3f | %.1f | %.3f | %.1f | %d of %d | %.0f %% |' % (
             d, sigma, len(tasks), st.mean(c[0] for t in tasks for _, c in base[t]),
             st.mean(c[0] for t in tasks for _, c in partial[t]), st.mean(level.values()), st.mean(own), st.mean(f for t in tasks for f, _ in partial[t]),

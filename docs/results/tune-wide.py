@@ -5,16 +5,12 @@
 # baseline final reward; 200 = never reached. Columns: dataset, task, init, k, s, epsilon, seed,
 # final reward, the curve (';'-separated).
 import gzip, statistics as st
-from common import num, print_table
+from common import num, print_table, to_level
 rows = [l.strip().split(',') for l in gzip.open('docs/results/tune-wide-curves.csv.gz', 'rt')]
 runs = {}
 for d, task, init, k, s, epsilon, seed, fin, curve in rows:
     c = [float(x) for x in curve.split(';')]
     runs[(d, int(task), init, float(s))] = (float(fin), c)
-def first(c, level):
-    for i, x in enumerate(c):
-        if x >= level: return i
-    return 200
 means = {}  # (dataset, init, s) -> (mean final, mean iterations to the level), for the table
 for d in 'AB':
     tasks = sorted({t for (dd, t, i, s) in runs if dd == d and i == 'Baseline'})
@@ -24,7 +20,7 @@ for d in 'AB':
         for s in [0.5, 1.0, 2.0]:
             have = [t for t in tasks if (d, t, init, s) in runs]
             if not have: continue
-            its = [first(runs[(d, t, init, s)][1], base[t][0]) for t in have]
+            its = [to_level(runs[(d, t, init, s)][1], base[t][0]) for t in have]
             fins = [runs[(d, t, init, s)][0] for t in have]
             means[(d, init, s)] = (st.mean(fins), st.mean(its))
             print('  %-7s s=%.1f final %.3f  iterations to the level %s  mean %.1f' % (init, s, st.mean(fins), its, st.mean(its)))
