@@ -386,18 +386,14 @@ impl Setup {
             );
         }
         check_run_size(self.iterations, self.samples)?;
-        ensure!(
-            self.epsilon.is_finite() && self.epsilon > 0.0,
-            "--epsilon must be finite and positive, got {}",
-            self.epsilon
-        );
+        // the REPS settings as the learner checks them: epsilon, the stop rule
+        self.config().validate()?;
         ensure!(
             self.scale.is_finite() && self.scale > 0.0,
             "--scale must be finite and positive, got {}",
             self.scale
         );
-        // the REPS settings as the learner checks them (the stop rule among them)
-        self.config().validate()
+        Ok(())
     }
 
     /// The target descriptor `T*`: the path of [`Setup::target_path`], or the descriptor of the
