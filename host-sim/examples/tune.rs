@@ -29,7 +29,9 @@
 //! `epsilon` in {0.5, 1}, and partial transfer with k = 2 at its shipped settings) or `k9eps`
 //! (full transfer with k = 9 at its shipped `s` and `epsilon = 1`) or `mu-r` (the baseline with
 //! its random parameters `mu_r` drawn 0.5 (shipped), 1 or 2 rad around `mu_N`, and partial
-//! transfer with k = 9, for several seeds: an analysis of the baseline, nothing is tuned by it).
+//! transfer with k = 9, for several seeds: an analysis of the baseline, nothing is tuned by it)
+//! or `edges` (the scales shipped at the edge of the grid that chose them, revisited at 200
+//! iterations: partial transfer from one or two skills, full transfer from one, B's baseline).
 //! The last column of both outputs is the baseline's `sigma_r` (files written before the `mu-r`
 //! grid lack it).
 //! The chosen
@@ -345,6 +347,42 @@ fn mu_r_grid(d: Dataset) -> Vec<Setting> {
     out
 }
 
+/// The `edges` grid: the scales whose shipped value was the edge of the grid that chose it
+/// and that no run of 200 iterations revisited: partial transfer from one or two skills (A's 0.005
+/// the smallest of the coarse grid, B's 0.05 the largest; chosen at 60 iterations), full transfer
+/// from one skill (0.5, the largest of the coarse grid, 60 iterations; the `k2` grid revisited it
+/// for two skills only) and B's baseline (0.5, the largest of the `scales` grid). Each grid holds
+/// the shipped value and runs on the eight validation tasks; run with seeds 1-2 at 200 iterations.
+///
+/// The rule, written down before any run of this grid: in each group (a dataset's partial transfer
+/// from one or two skills, its mean over k = 1 and 2; a dataset's full transfer from one skill;
+/// B's baseline) the scale with the highest mean final reward over tasks x seeds replaces the
+/// shipped one if it beats it by at least 0.01; otherwise the shipped scale stays. A winner at the
+/// edge of this grid is reported as such.
+fn edges_grid(d: Dataset) -> Vec<Setting> {
+    let at = |init, k, scale| Setting {
+        scale,
+        ..Setting::shipped(d, init, k, transfer::Combine::Mixture, None)
+    };
+    let partial: &[f64] = match d {
+        Dataset::A => &[0.001, 0.002, 0.005, 0.01, 0.02],
+        Dataset::B => &[0.02, 0.05, 0.1, 0.2, 0.5],
+    };
+    let mut out = Vec::new();
+    for k in [1, 2] {
+        out.extend(partial.iter().map(|&s| at(Init::Partial, k, s)));
+    }
+    out.extend([0.5, 1.0, 2.0].into_iter().map(|s| at(Init::Full, 1, s)));
+    if d == Dataset::B {
+        out.extend(
+            [0.5, 1.0, 2.0]
+                .into_iter()
+                .map(|s| at(Init::Baseline, 10, s)),
+        );
+    }
+    out
+}
+
 /// A grid's settings for one dataset.
 type SettingsOf = fn(Dataset) -> Vec<Setting>;
 
@@ -361,6 +399,7 @@ const GRIDS: &[(&str, SettingsOf, bool)] = &[
     ("k2", k2_grid, true),
     ("k9eps", k9eps_grid, true),
     ("mu-r", mu_r_grid, true),
+    ("edges", edges_grid, true),
 ];
 
 fn grid(name: &str) -> Vec<Setting> {
