@@ -16,7 +16,12 @@
 //! `s` on all eight validation tasks at 200 iterations (`scales` grid, seed 1: partial k = 9 in
 //! `{0.005, 0.02, 0.05, 0.2, 0.5}`, the baseline in `{0.05, 0.2, 0.5}`), and so did full transfer
 //! from [`MANY_SKILLS`] or more (`wide` grid, seed 1: full and partial k = 9 in `{0.5, 1, 2}`; full
-//! transfer took 1, partial kept 0.5). The grids and their results are in `docs/results.md`.
+//! transfer took 1, partial kept 0.5). The scales shipped at the edge of the grid that chose them
+//! were revisited on the eight validation tasks at 200 iterations, seeds 1-2 (`edges` grid: partial
+//! transfer from one or two skills, full transfer from one skill, B's baseline; the rule, written
+//! down before the grid ran, replaces a shipped scale beaten by 0.01 in mean final reward): only
+//! A's full transfer from one skill changed, 0.5 to 1 ([`Defaults::scale_full_one`]). The grids
+//! and their results are in `docs/results.md`.
 //!
 //! **Baseline.** `mu_r`, the paper's "randomly drawn parameters", is drawn as
 //! `mu_r ~ N(mu_N, BASELINE_RANDOM_STD^2 I)` from the run's own PRNG stream `(seed, u64::MAX)`.
@@ -94,8 +99,11 @@ pub struct Defaults {
     pub scale_partial_many: f64,
     /// Scale `s` of the baseline's `s I`.
     pub scale_baseline: f64,
-    /// Scale `s` of the full transfer's `s / max(Sigma_k) Sigma_k` from fewer than [`MANY_SKILLS`]
-    /// skills.
+    /// Scale `s` of the full transfer's `s / max(Sigma_k) Sigma_k` from one skill (its own
+    /// covariance).
+    pub scale_full_one: f64,
+    /// Scale `s` of the full transfer's `s / max(Sigma_k) Sigma_k` from two up to fewer than
+    /// [`MANY_SKILLS`] skills.
     pub scale_full: f64,
     /// Scale `s` of full transfer from [`MANY_SKILLS`] or more skills: like partial transfer's, the
     /// mean is then far from the target and a wider search reaches the baseline's level sooner.
@@ -114,6 +122,7 @@ impl Defaults {
                 scale_partial: 0.005,
                 scale_partial_many: 0.5,
                 scale_baseline: 0.2,
+                scale_full_one: 1.0,
                 scale_full: 0.5,
                 scale_full_many: 1.0,
                 epsilon: 0.5,
@@ -123,6 +132,7 @@ impl Defaults {
                 scale_partial: 0.05,
                 scale_partial_many: 0.5,
                 scale_baseline: 0.5,
+                scale_full_one: 0.5,
                 scale_full: 0.5,
                 scale_full_many: 1.0,
                 epsilon: 0.5,
@@ -146,6 +156,7 @@ impl Defaults {
     pub fn scale(&self, init: Init, k: usize) -> f64 {
         match init {
             Init::Full if k >= MANY_SKILLS => self.scale_full_many,
+            Init::Full if k <= 1 => self.scale_full_one,
             Init::Full => self.scale_full,
             Init::Partial if k >= MANY_SKILLS => self.scale_partial_many,
             Init::Partial => self.scale_partial,
@@ -837,6 +848,9 @@ mod tests {
             assert_ne!(x.scale_full, x.scale_full_many, "{d}");
             for k in 1..MANY_SKILLS {
                 assert_eq!(x.scale(Init::Partial, k), x.scale_partial);
+            }
+            assert_eq!(x.scale(Init::Full, 1), x.scale_full_one);
+            for k in 2..MANY_SKILLS {
                 assert_eq!(x.scale(Init::Full, k), x.scale_full);
             }
             for k in [MANY_SKILLS, 9, LIBRARY_CAPACITY] {
