@@ -1,6 +1,7 @@
-# The two before → after tables of the large library (docs/results.md, after "Large library (the
-# paper's Figure 2): summary"): the rescaled starts (before: the pack of commit 6710a62) and the
-# wider search of full k = 9 (before: the pack of commit d5c4f10), against today's pack.
+# The three before → after tables of the large library (docs/results.md, after "Large library (the
+# paper's Figure 2): summary"): the rescaled starts (before: the pack of commit 6710a62), the
+# wider search of full k = 9 (before: the pack of commit d5c4f10) and A's wider search of full
+# k = 1 (before: the pack of commit 802ccf2), against today's pack.
 #   python3 docs/results/before-after.py           (from the repository's root; standard library)
 #   python3 docs/results/before-after.py extract   (once: writes the "before" extracts from git)
 #
@@ -12,7 +13,7 @@
 import csv, gzip, os, subprocess, sys
 from common import num, pack, pm, print_table, records, setting
 
-BEFORE = {'scales': '6710a62', 'k9': 'd5c4f10'}
+BEFORE = {'scales': '6710a62', 'k9': 'd5c4f10', 'k1': '802ccf2'}
 PACK = 'docs/results/paper/large/results.jsonl.gz'
 SUMMARY = 'docs/results/paper/large/summary.csv'
 OUT = 'docs/results/before-after'
@@ -118,3 +119,26 @@ print('Full k = 9 within 0.02 of partial k = 9 or above (runs), before (d5c4f10)
 for d in 'AB':
     (n0, of0), (n1, of1) = [below(r, d, 'k=9 full', 'k=9 partial', 0.02) for r in (old, now)]
     print('  %s: %d of %d → %d of %d' % (d, of0 - n0, of0, of1 - n1, of1))
+print()
+
+# A's wider search of full k = 1 (the `edges` grid), before at 802ccf2; B's did not change.
+old = read_finals(BEFORE['k1'])
+was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k1']))
+assert all(old[k] == now[k] for k in now if k[:2] != ('A', 'k=1 full')), 'more than A full k = 1 moved'
+rows = []
+for d in 'A':
+    b0, b1 = was[(d, 'k=1 full')], after[(d, 'k=1 full')]
+    (s0,), (s1,) = [{s for (dd, ss, _, _), (s, _) in runs.items() if (dd, ss) == (d, 'k=1 full')}
+                     for runs in (old, now)]
+    (n0, of0), (n1, of1) = [below(r, d, 'k=1 full', 'k=1 partial', 0.02) for r in (old, now)]
+    rows.append([d, '%g → %g' % (s0, s1), '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')),
+                 '%s → %s' % (it95(b0), it95(b1)),
+                 '%d of %d → %d of %d' % (of0 - n0, of0, of1 - n1, of1),
+                 '%.1f %% → %.1f %%' % (100 * float(b0['samples_saved_vs_baseline']),
+                                        100 * float(b1['samples_saved_vs_baseline']))])
+print_table(['dataset', '`s` before → after', 'final (200) before → after',
+             'it95 per run (mean curve)', 'within 0.02 of partial k = 1 or above (runs)',
+             'saved vs baseline'], rows)
+print()
+print('partial k = 1 (unchanged): final %s, it95 per run (mean curve) %s' % (
+    pm(after[('A', 'k=1 partial')], 'final'), it95(after[('A', 'k=1 partial')])))

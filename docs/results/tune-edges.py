@@ -81,7 +81,7 @@ for d in 'AB':
             means[s] = st.mean(fin)
             by_k = ['%.3f' % st.mean(float(r['final']) for r in sel if r['k'] == k) for k in ks]
             its = [it95(curves[key(r)][1], float(r['final'])) for r in sel]
-            table.append([d, name, ('**%g** (shipped)' if s == SHIPPED[(d, init)] else '%g') % s,
+            table.append([d, name, ('%g (shipped)' if s == SHIPPED[(d, init)] else '%g') % s,
                           '%d x %d' % (len(tasks), len(sel) // max(len(tasks), 1)),
                           ' / '.join(by_k) if len(ks) > 1 else by_k[0], '%.3f' % means[s],
                           '%.1f' % st.mean(its), '%.3f' % st.mean(float(r['start']) for r in sel)])

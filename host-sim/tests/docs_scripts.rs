@@ -96,7 +96,7 @@ const RECORDED: &[Recorded] = &[
         script: "before-after.py",
         args: &[],
         output: "before-after.md",
-        tables_in_results_md: &[0, 1],
+        tables_in_results_md: &[0, 1, 2],
     },
     Recorded {
         script: "stop-rule.py",
@@ -109,6 +109,12 @@ const RECORDED: &[Recorded] = &[
         args: &[],
         output: "tune-mu-r.md",
         tables_in_results_md: &[0],
+    },
+    Recorded {
+        script: "tune-edges.py",
+        args: &[],
+        output: "tune-edges.md",
+        tables_in_results_md: &[0, 1],
     },
 ];
 
