@@ -53,6 +53,17 @@ def read_summary(path):
         return {(r['dataset'], r['setting'].removeprefix('large ')): r for r in csv.DictReader(f)}
 
 
+def scale_of(runs, d, setting):
+    """The one `s` of a setting's runs."""
+    (s,) = {s for (dd, ss, _, _), (s, _) in runs.items() if (dd, ss) == (d, setting)}
+    return s
+
+
+def it95_of_row(r):
+    """A summary row's it95 per run, mean ± std (its mean curve's in brackets)."""
+    return '%.1f ± %.1f (%d)' % (float(r['it95_mean']), float(r['it95_std']), int(r['curve_it95']))
+
+
 def below(runs, d, setting, other, margin=0.0):
     """Runs of `setting` below the paired run of `other` minus `margin`, and how many there are."""
     keys = [k for k in runs if k[0] == d and k[1] == setting]
@@ -71,8 +82,7 @@ was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['scales']))
 rows = []
 for d in 'AB':
     for setting, name in [('baseline', 'baseline'), ('k=9 partial', 'partial k = 9')]:
-        (s0,), (s1,) = [{s for (dd, ss, _, _), (s, _) in runs.items() if (dd, ss) == (d, setting)}
-                         for runs in (old, now)]
+        s0, s1 = scale_of(old, d, setting), scale_of(now, d, setting)
         b0, b1 = was[(d, setting)], after[(d, setting)]
         runs_below = '—'
         if setting != 'baseline':
@@ -102,13 +112,11 @@ was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']))
 rows = []
 for d in 'AB':
     b0, b1 = was[(d, 'k=9 full')], after[(d, 'k=9 full')]
-    it95 = lambda r: '%.1f ± %.1f (%d)' % (float(r['it95_mean']), float(r['it95_std']),
-                                           int(r['curve_it95']))
     to = lambda r: '%.1f ± %.1f' % (float(r['it_to_baseline_final']),
                                     float(r['it_to_baseline_std']))
     reached = lambda r: round(float(r['reached_baseline']) * int(r['runs']))
     rows.append([d, '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')),
-                 '%s → %s' % (it95(b0), it95(b1)), '%s → %s' % (to(b0), to(b1)),
+                 '%s → %s' % (it95_of_row(b0), it95_of_row(b1)), '%s → %s' % (to(b0), to(b1)),
                  '%d → %d of %d' % (reached(b0), reached(b1), int(b1['runs'])),
                  '%.1f %% → %.1f %%' % (100 * float(b0['samples_saved_vs_baseline']),
                                         100 * float(b1['samples_saved_vs_baseline']))])
@@ -125,20 +133,16 @@ print()
 old = read_finals(BEFORE['k1'])
 was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k1']))
 assert all(old[k] == now[k] for k in now if k[:2] != ('A', 'k=1 full')), 'more than A full k = 1 moved'
-rows = []
-for d in 'A':
-    b0, b1 = was[(d, 'k=1 full')], after[(d, 'k=1 full')]
-    (s0,), (s1,) = [{s for (dd, ss, _, _), (s, _) in runs.items() if (dd, ss) == (d, 'k=1 full')}
-                     for runs in (old, now)]
-    (n0, of0), (n1, of1) = [below(r, d, 'k=1 full', 'k=1 partial', 0.02) for r in (old, now)]
-    rows.append([d, '%g → %g' % (s0, s1), '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')),
-                 '%s → %s' % (it95(b0), it95(b1)),
-                 '%d of %d → %d of %d' % (of0 - n0, of0, of1 - n1, of1),
-                 '%.1f %% → %.1f %%' % (100 * float(b0['samples_saved_vs_baseline']),
-                                        100 * float(b1['samples_saved_vs_baseline']))])
+b0, b1 = was[('A', 'k=1 full')], after[('A', 'k=1 full')]
+(n0, of0), (n1, of1) = [below(r, 'A', 'k=1 full', 'k=1 partial', 0.02) for r in (old, now)]
+rows = [['A', '%g → %g' % (scale_of(old, 'A', 'k=1 full'), scale_of(now, 'A', 'k=1 full')),
+         '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')), '%s → %s' % (it95_of_row(b0), it95_of_row(b1)),
+         '%d of %d → %d of %d' % (of0 - n0, of0, of1 - n1, of1),
+         '%.1f %% → %.1f %%' % (100 * float(b0['samples_saved_vs_baseline']),
+                                100 * float(b1['samples_saved_vs_baseline']))]]
 print_table(['dataset', '`s` before → after', 'final (200) before → after',
              'it95 per run (mean curve)', 'within 0.02 of partial k = 1 or above (runs)',
              'saved vs baseline'], rows)
 print()
 print('partial k = 1 (unchanged): final %s, it95 per run (mean curve) %s' % (
-    pm(after[('A', 'k=1 partial')], 'final'), it95(after[('A', 'k=1 partial')])))
+    pm(after[('A', 'k=1 partial')], 'final'), it95_of_row(after[('A', 'k=1 partial')])))

@@ -32,7 +32,7 @@ curves = {}
 with gzip.open('docs/results/tune-edges-curves.csv.gz', 'rt') as f:
     for line in f:
         d, task, init, k, s, eps, seed, fin, curve, sigma = line.strip().split(',')
-        curves[(d, task, init, k, float(s), seed)] = (float(fin), [float(x) for x in curve.split(';')])
+        curves[(d, task, init, k, float(s), seed)] = [float(x) for x in curve.split(';')]
 
 
 def key(r):
@@ -41,9 +41,9 @@ def key(r):
 
 # the shared runs, equal to the earlier grids' rows
 checked = 0
+mine = {key(r): r for r in grid}
 for path, init, seeds in [('docs/results/tune-k2.csv', 'Partial', {'1'}),
                           ('docs/results/tune-mu-r.csv', 'Baseline', {'1', '2'})]:
-    mine = {key(r): r for r in grid}
     for r in rows(path):
         if r['init'] != init or r['seed'] not in seeds or r.get('random_std', '0.5') != '0.5':
             continue
@@ -80,9 +80,9 @@ for d in 'AB':
             fin = [float(r['final']) for r in sel]
             means[s] = st.mean(fin)
             by_k = ['%.3f' % st.mean(float(r['final']) for r in sel if r['k'] == k) for k in ks]
-            its = [it95(curves[key(r)][1], float(r['final'])) for r in sel]
+            its = [it95(curves[key(r)], float(r['final'])) for r in sel]
             table.append([d, name, ('%g (shipped)' if s == SHIPPED[(d, init)] else '%g') % s,
-                          '%d x %d' % (len(tasks), len(sel) // max(len(tasks), 1)),
+                          '%d x %d' % (len(tasks), len(sel) // len(tasks)),
                           ' / '.join(by_k) if len(ks) > 1 else by_k[0], '%.3f' % means[s],
                           '%.1f' % st.mean(its), '%.3f' % st.mean(float(r['start']) for r in sel)])
         ship = SHIPPED[(d, init)]

@@ -838,8 +838,8 @@ mod tests {
         }
     }
 
-    /// Partial and full transfer's scales switch at `MANY_SKILLS`; the baseline's does not depend
-    /// on `k`.
+    /// Partial and full transfer's scales switch at `MANY_SKILLS`, and full transfer's from one
+    /// skill is its own; the baseline's does not depend on `k`.
     #[test]
     fn transfer_from_many_skills_has_its_own_scale() {
         for d in Dataset::ALL {
