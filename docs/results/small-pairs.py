@@ -10,9 +10,12 @@
 # (from the repository's root; numpy). The folder holds a pack (results.jsonl.gz, or one in each
 # shard subfolder) and the merge's summary.csv; every mean and std of the final rewards (population
 # std, as summary.csv) is checked against summary.csv's `small N=...` rows first. Whether those
-# runs after 60 iterations equal an earlier 60-iteration run bit for bit: docs/results/same-prefix.py.
+# runs after 60 iterations equal an earlier 60-iteration run bit for bit:
+# docs/results/same-prefix.py. Its last table: how soon each setting converges (the paper's
+# "shortest slope" of full transfer).
 import csv, glob, gzip, json, sys
 import numpy as np
+from common import it95
 
 folder = sys.argv[1]
 
@@ -21,7 +24,8 @@ def load(folder):
     """(dataset, N, target, library, init, repeat) -> (final reward, reward-of-the-mean curve);
     iterations."""
     cells, iterations = {}, set()
-    packs = sorted(glob.glob(folder + '/results.jsonl.gz') + glob.glob(folder + '/*/results.jsonl.gz'))
+    packs = sorted(glob.glob(folder + '/results.jsonl.gz')
+                   + glob.glob(folder + '/*/results.jsonl.gz'))
     assert packs, 'no pack in ' + folder
     for line in (l for p in packs for l in gzip.open(p, 'rt')):
         r = json.loads(line)
@@ -43,6 +47,7 @@ cells, iterations = load(folder)
 at = int(sys.argv[2]) if len(sys.argv) > 2 else None
 assert at is None or 0 < at < iterations, at
 checked = {key: curve[at] for key, (_, curve) in cells.items()} if at else None
+runs = cells
 cells = {key: fin for key, (fin, _) in cells.items()}
 summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(open(folder + '/summary.csv'))}
 
@@ -87,3 +92,32 @@ if checked:
     print()
     print('the same runs after %d iterations:' % at)
     table(checked, False)
+
+
+# The paper's third claim for the small libraries: "The full transfer approach still has the
+# shortest slope and thus the least amount of required samples". The slope is read as for the
+# large library (docs/results.md, claim 2): it95 per run (mean, checked with its std against
+# summary.csv) and, in brackets, of the mean curve (summary.csv's curve_it95: over the runs, the
+# mean reward of the mean at each iteration, the final reward last).
+def slope_table():
+    print('| dataset | library (N = k) | partial | full | the source sets\' baselines |')
+    print('|---|---|---|---|---|')
+    for d in 'AB':
+        for n in (1, 2):
+            keys = sorted({(t, lib, r) for (dd, nn, t, lib, _, r) in runs if (dd, nn) == (d, n)})
+            col = []
+            for init in ('partial', 'full', 'baseline'):
+                label = 'small N=%d ' % n + (
+                    'baseline' if init == 'baseline' else 'k=%d %s' % (n, init))
+                s = summary[(d, label)]
+                its = np.array([it95(c, f) for f, c in (runs[(d, n, t, lib, init, r)]
+                                                        for t, lib, r in keys)])
+                assert abs(float(s['it95_mean']) - its.mean()) < 1e-3, (d, label)
+                assert abs(float(s['it95_std']) - its.std()) < 1e-3, (d, label)
+                col.append('%.1f (%s)' % (its.mean(), s['curve_it95']))
+            print('| %s | N = %d (%d runs) | %s | %s | %s |' % (d, n, len(keys), *col))
+
+
+print()
+print('it95 per run (of the mean curve), %d iterations:' % iterations)
+slope_table()

@@ -21,7 +21,11 @@
 # settings on the eight validation tasks (ids 11-18), from the committed curves of the k2 grids
 # (full and partial k = 2, seeds 1-4) and the wide grid (full k = 9 at s = 1, partial k = 9 at
 # s = 0.5 and the baseline, seed 1).
-import csv, gzip, random, statistics as st
+#
+# After the choice: the chosen rule on the reported targets of the large library, then on the small
+# libraries (both repeats) and the ablation, which also ran the fixed 200 iterations. An analysis:
+# nothing there is chosen by it.
+import csv, glob, gzip, random, statistics as st
 from collections import namedtuple
 from common import it95, num, pack, print_table, setting, to_level
 
@@ -219,3 +223,87 @@ for d in 'AB':
         rows.append([d, name, fmt % fig(TARGETS), '[%s, %s]' % (fmt % lo, fmt % hi),
                      '%.0f %%' % (100 * sum(map(ok, xs)) / len(xs))])
 print_table(['dataset', 'goal', 'figure', '95 % interval', 'share meeting the goal'], rows)
+
+# The chosen rule on the small libraries (both repeats, docs/results/paper/small-200-r2) and on the
+# ablation (docs/results/paper/ablation), which were run, like the large library, for the paper's
+# fixed 200 iterations: the same held runs, each figure first recomputed without the rule and
+# checked against the folder's summary.csv. A small-library run is paired, as in small-pairs.py,
+# with the baseline of its own source set, target and repeat.
+def held_figures(runs, rule):
+    """[Run-like (final, it95, iterations run)] of [(curve, final)], with the rule or without."""
+    out = []
+    for c, f in runs:
+        c, f, n = held(c, f, *rule) if rule else (c, f, len(c))
+        out.append((f, it95(c, f), n))
+    return out
+
+
+small = {}  # (dataset, N, init) -> {(target, library, repeat): (curve, final)}
+for p in sorted(glob.glob('docs/results/paper/small-200-r2/*/results.jsonl.gz')):
+    for r, fp in pack(p):
+        if len(fp['library']) > 2:
+            continue  # all nine: the large library's protocol
+        key = (fp['target'], tuple(fp['library']), r['cell'].rsplit('-r', 1)[1])
+        small.setdefault((fp['dataset'], len(fp['library']), fp['init']), {})[key] = (
+            r['reward_of_mean'], r['final_reward'])
+with open('docs/results/paper/small-200-r2/summary.csv') as f:
+    small_summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(f)}
+print()
+print('Small libraries (3 targets x every source set x 2 repeats), without the rule → with it:')
+print()
+rows, ran, n_small = [], 0, 0
+for d in 'AB':
+    for n in (1, 2):
+        keys = sorted(small[(d, n, 'baseline')])
+        figs = {(init, rule): held_figures([small[(d, n, init)][k] for k in keys], rule)
+                for init in ('partial', 'full', 'baseline') for rule in (None, (W, TOL))}
+        for init in ('partial', 'full', 'baseline'):
+            label = 'small N=%d ' % n + ('baseline' if init == 'baseline' else
+                                        'k=%d %s' % (n, init))
+            s = small_summary[(d, label)]
+            b, a = figs[(init, None)], figs[(init, (W, TOL))]
+            assert len(b) == int(s['runs']), (d, label)
+            assert abs(st.fmean(x[0] for x in b) - float(s['final_mean'])) < 1e-6, (d, label)
+            assert abs(st.fmean(x[1] for x in b) - float(s['it95_mean'])) < 1e-3, (d, label)
+            above = ['' if init == 'baseline' else '%d' % sum(
+                x[0] > y[0] for x, y in zip(figs[(init, rule)], figs[('baseline', rule)]))
+                for rule in (None, (W, TOL))]
+            rows.append([d, 'N = %d' % n, init, '%d' % len(b),
+                         '%s → %s' % (num(st.fmean(x[0] for x in b)),
+                                      num(st.fmean(x[0] for x in a))),
+                         '' if init == 'baseline' else '%s → %s of %d' % (*above, len(b)),
+                         '%.1f → %.1f' % (st.fmean(x[1] for x in b), st.fmean(x[1] for x in a)),
+                         '%.1f' % st.fmean(x[2] for x in a)])
+            ran += sum(x[2] for x in a)
+            n_small += len(a)
+print_table(['dataset', 'library', 'setting', 'runs', 'final', 'above its baseline (runs)',
+             'it95 per run', 'iterations run (with)'], rows)
+print()
+print('Iterations run with the rule: %.1f %% of the 200-iteration runs\' (%d runs)' % (
+    100 * ran / (BUDGET * n_small), n_small))
+
+ablation = {}  # (dataset, setting) -> [(curve, final)]
+for r, fp in pack('docs/results/paper/ablation/results.jsonl.gz'):
+    est = {'maximum-likelihood': 'ml', 'inverse-wishart': 'iw'}[fp['estimator']['kind']]
+    ablation.setdefault((fp['dataset'], '%s, %s' % (est, fp['combine'])), []).append(
+        (r['reward_of_mean'], r['final_reward']))
+with open('docs/results/paper/ablation/summary.csv') as f:
+    ablation_summary = {(r['dataset'], r['setting'].removeprefix('large k=2 full [')[:-1]): r
+                        for r in csv.DictReader(f)}
+print()
+print('Ablation (full k = 2, 10 targets x 2 repeats), without the rule → with it:')
+print()
+rows = []
+for key in sorted(ablation):
+    s = ablation_summary[key]
+    b, a = (held_figures(ablation[key], rule) for rule in (None, (W, TOL)))
+    assert len(b) == int(s['runs']), key
+    assert abs(st.fmean(x[0] for x in b) - float(s['final_mean'])) < 1e-6, key
+    assert abs(st.fmean(x[1] for x in b) - float(s['it95_mean'])) < 1e-3, key
+    rows.append([key[0], key[1], '%d' % len(b),
+                 '%s → %s' % (num(st.fmean(x[0] for x in b)), num(st.fmean(x[0] for x in a))),
+                 '%.1f → %.1f' % (st.fmean(x[1] for x in b), st.fmean(x[1] for x in a)),
+                 '%d → %d' % (sum(x[1] <= 25 for x in b), sum(x[1] <= 25 for x in a)),
+                 '%.1f' % st.fmean(x[2] for x in a)])
+print_table(['dataset', 'library covariance, combine', 'runs', 'final', 'it95 per run',
+             'runs with it95 ≤ 25', 'iterations run (with)'], rows)

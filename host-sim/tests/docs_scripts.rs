@@ -39,7 +39,7 @@ const RECORDED: &[Recorded] = &[
         script: "small-pairs.py",
         args: &["docs/results/paper/small-200", "60"],
         output: "small-200-pairs.md",
-        tables_in_results_md: &[0, 1],
+        tables_in_results_md: &[0, 1, 2],
     },
     Recorded {
         script: "small-pairs.py",
@@ -102,7 +102,7 @@ const RECORDED: &[Recorded] = &[
         script: "stop-rule.py",
         args: &[],
         output: "stop-rule.md",
-        tables_in_results_md: &[0, 1, 2, 4],
+        tables_in_results_md: &[0, 1, 2, 4, 5, 6],
     },
     Recorded {
         script: "tune-mu-r.py",
