@@ -2,7 +2,7 @@
 //! without the rule, ending with the mean the stopping iteration's update gave (what
 //! docs/results/stop-rule.py assumes when it measures the rule on committed curves); bad values are
 //! refused before anything is written; a checkpoint of a run without the rule is not resumed with
-//! it.
+//! it; `reprise sweep` with the rule stops each cell the same way.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;
@@ -121,4 +121,78 @@ fn a_checkpoint_without_the_rule_is_not_resumed_with_it() {
     with_rule[8] = "4";
     fails_with(&with_rule, "belongs to a run with other arguments");
     assert_eq!(common::snapshot(&out), before);
+}
+
+/// `reprise sweep` of a tiny plan (one target of B, 20 iterations x 6 samples) with `extra`.
+fn sweep<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "sweep",
+        "--preset",
+        "quick",
+        "--dataset",
+        "B",
+        "--targets",
+        "2",
+        "--iterations",
+        "20",
+        "--samples",
+        "6",
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
+/// `reprise sweep --stop-window W --stop-tol T`: every cell is the prefix of the same cell run
+/// without the rule (same id, same seed), its final reward that run's reward of the mean one
+/// iteration later; the dry run says its counts are bounds; the folder's plan records the rule, so
+/// the plan without it is refused there.
+#[test]
+fn a_stopped_sweep_cell_is_the_prefix_of_the_cell_without_the_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let (full_out, stopped_out) = (dir.path().join("full"), dir.path().join("stopped"));
+    let (full, stopped) = (s(&full_out), s(&stopped_out));
+    let rule_args = ["--stop-window", "3", "--stop-tol", "0.05"];
+    ok(&sweep(&["--out", full]));
+    let (stdout, _) = ok(&sweep(&[&rule_args[..], &["--dry-run"]].concat()));
+    assert!(
+        stdout.contains("(at most: the stop rule ends runs early"),
+        "{stdout}"
+    );
+    let (stdout, _) = ok(&sweep(&[&rule_args[..], &["--out", stopped]].concat()));
+    assert!(
+        stdout.contains("each run stopping when the reward of the mean spans less than 0.05"),
+        "{stdout}"
+    );
+    let rule = StopRule {
+        window: 3,
+        tol: 0.05,
+    };
+    let cells = common::cells_of(&full_out);
+    assert_eq!(cells, common::cells_of(&stopped_out));
+    let mut stopped_early = 0;
+    for cell in &cells {
+        let full = common::load(&common::result_path(&full_out, cell));
+        let stopped = common::load(&common::result_path(&stopped_out, cell));
+        assert_ne!(full.fingerprint, stopped.fingerprint, "{cell}");
+        match rule.stop_at(&full.reward_of_mean) {
+            Some(t) => {
+                stopped_early += 1;
+                assert_eq!(stopped.reward_of_mean, full.reward_of_mean[..=t], "{cell}");
+                assert_eq!(stopped.mean_reward, full.mean_reward[..=t], "{cell}");
+                assert_eq!(stopped.final_reward, full.reward_of_mean[t + 1], "{cell}");
+            }
+            None => {
+                assert_eq!(stopped.reward_of_mean, full.reward_of_mean, "{cell}");
+                assert_eq!(stopped.final_reward, full.final_reward, "{cell}");
+            }
+        }
+    }
+    assert!(stopped_early > 0, "the rule stops no cell of this plan");
+    // the outputs were written from the stopped results, a row per setting
+    let summary = std::fs::read_to_string(stopped_out.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 7, "{summary}");
+    // the folder belongs to the plan with the rule
+    let before = common::snapshot(&stopped_out);
+    fails_with(&sweep(&["--out", stopped]), "holds another sweep");
+    assert_eq!(common::snapshot(&stopped_out), before);
 }

@@ -3,7 +3,8 @@
 //!
 //! ```text
 //! reprise sweep --preset quick|large|small|ablation|paper [--dataset A|B|both] [--targets N...]
-//!               [--repeats R] [--iterations I] [--samples S] [--shard i/n] (--out DIR | --dry-run)
+//!               [--repeats R] [--iterations I] [--samples S] [--stop-window W --stop-tol T]
+//!               [--shard i/n] (--out DIR | --dry-run)
 //! reprise sweep merge --out DIR SHARD_DIR...
 //! reprise sweep pack DIR
 //! reprise sweep carry OLD_DIR --out NEW_DIR
@@ -46,6 +47,9 @@ pub struct Args {
     /// Override the preset's targets (task ids 1-10, each once).
     #[arg(long, num_args = 1.., allow_negative_numbers = true)]
     pub targets: Option<Vec<i64>>,
+    /// Stop each run early once the reward of its mean goes flat (the paper runs every iteration).
+    #[command(flatten)]
+    pub stop: super::learn::StopArgs,
     /// Output folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -162,6 +166,12 @@ fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<(
             " (a shard does not aggregate)".into()
         }
     );
+    if plan.stop.is_some() {
+        println!(
+            "  (at most: the stop rule ends runs early, by how much depends on the runs; the \
+             estimates below count every iteration)"
+        );
+    }
     let mut todo = mine.clone();
     if let Some(dir) = out {
         let done = sweep::finished_cells(dir, plan, &all)?;
@@ -258,6 +268,7 @@ pub fn run(args: Args) -> Result<()> {
             iterations: args.iterations,
             samples: args.samples,
             targets: args.targets,
+            stop: args.stop.rule(),
         },
     )?;
     if args.dry_run {

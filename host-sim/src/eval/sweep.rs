@@ -57,6 +57,7 @@ use crate::eval::sweep::result::{CellResult, PACK_FILE, RESULT_FILE};
 use crate::eval::sweep::summary::{Run, SummaryRow};
 use crate::io::lock::OutputLock;
 use crate::io::skill_file::Estimator;
+use crate::learn::StopRule;
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::rollout::Scene;
 use anyhow::{Context, Result, bail, ensure};
@@ -148,7 +149,7 @@ impl std::fmt::Display for Preset {
 
 /// Command-line overrides of a preset's defaults, as given (negative values are refused by
 /// [`Plan::new`] with a message, not by the argument parser).
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overrides {
     /// `--repeats`.
     pub repeats: Option<i64>,
@@ -158,10 +159,12 @@ pub struct Overrides {
     pub samples: Option<i64>,
     /// `--targets`.
     pub targets: Option<Vec<i64>>,
+    /// `--stop-window W --stop-tol T`.
+    pub stop: Option<StopRule>,
 }
 
 /// What a sweep runs: stored as `sweep.json` in its folder; shards must agree on it.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plan {
     /// Preset name.
@@ -176,6 +179,11 @@ pub struct Plan {
     pub samples: usize,
     /// Targets (task ids) per dataset, ascending.
     pub targets: Vec<usize>,
+    /// Stop each run once the reward of its mean goes flat ([`StopRule`], `--stop-window
+    /// --stop-tol`). Absent, the paper's fixed budget: a plan without it has the `sweep.json` and
+    /// the cell fingerprints it had before the option existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StopRule>,
 }
 
 fn bounded(flag: &str, value: i64, lo: usize, hi: usize) -> Result<usize> {
@@ -225,12 +233,14 @@ impl Plan {
                 t.sort_unstable();
                 t
             },
+            stop: o.stop,
         };
         plan.validate()?;
         Ok(plan)
     }
 
-    /// Check a plan (also one read from a `sweep.json`): the bounds of [`Plan::new`].
+    /// Check a plan (also one read from a `sweep.json`): the bounds of [`Plan::new`] and the stop
+    /// rule's ([`StopRule::validate`], a window below the iterations).
     ///
     /// # Errors
     /// Naming the field.
@@ -260,6 +270,15 @@ impl Plan {
             ensure!(
                 !self.targets[..i].contains(&t),
                 "--targets names task {t} twice"
+            );
+        }
+        if let Some(rule) = &self.stop {
+            rule.validate()?;
+            ensure!(
+                rule.window < self.iterations,
+                "--stop-window {} must be below --iterations {}: the rule could never stop a run",
+                rule.window,
+                self.iterations
             );
         }
         Ok(())
@@ -312,7 +331,11 @@ impl std::fmt::Display for Plan {
             plural(self.repeats, "repeat", "repeats"),
             plural(self.iterations, "iteration", "iterations"),
             plural(self.samples, "sample", "samples"),
-        )
+        )?;
+        match &self.stop {
+            Some(rule) => write!(f, ", each run stopping when {rule}"),
+            None => Ok(()),
+        }
     }
 }
 
@@ -411,7 +434,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 seed: 0,
                 estimator: experiment::library_estimator(),
                 combine: CombineRule::default(),
-                stop: None,
+                stop: plan.stop,
             };
             let nearest = |k: usize| -> Result<Vec<usize>> {
                 let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
@@ -770,6 +793,7 @@ fn load_folder(dir: &Path, plan: &Plan, all: &[Cell]) -> Result<BTreeMap<String,
                 &cell.setup.fingerprint(),
                 plan.iterations,
                 plan.samples,
+                plan.stop,
             )
             .with_context(here)?;
         let f = Found {
@@ -868,7 +892,13 @@ pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
         }
         // a current result: it must also fit the plan, or it is damaged
         result
-            .check_identity(&cell.id, &fingerprint, plan.iterations, plan.samples)
+            .check_identity(
+                &cell.id,
+                &fingerprint,
+                plan.iterations,
+                plan.samples,
+                plan.stop,
+            )
             .with_context(|| format!("{}: {origin}", from.display()))?;
         kept.insert(key, line);
     }
@@ -1641,6 +1671,8 @@ pub fn calibrate(plan: &Plan, all: &[Cell]) -> Result<Vec<Calibration>> {
             scale: d.scale(Init::Partial, first.setup.k.max(1)),
             k: first.setup.k.max(1),
             iterations: CALIBRATION_ITERATIONS,
+            // the time of a rollout, not of a run: every calibration iteration runs
+            stop: None,
             ..first.setup.clone()
         };
         let started = std::time::Instant::now();
@@ -1783,6 +1815,7 @@ mod tests {
             iterations,
             samples,
             targets,
+            stop: None,
         };
         let err = |o: Overrides| {
             Plan::new(Preset::Quick, &[Dataset::A], &o)
@@ -1836,6 +1869,73 @@ mod tests {
             "preset large, datasets A and B, targets 1-10, 5 repeats x 200 iterations x 60 samples"
         );
         assert_eq!(ranges(&[1, 2, 3, 7, 9, 10]), "1-3, 7, 9, 10");
+    }
+
+    /// `--stop-window --stop-tol`: every cell carries the rule under the same id (so the same seed:
+    /// a stopped run is the prefix of the run without it) and another fingerprint; a plan without
+    /// it serialises as before the option existed; bad rules are refused naming the option.
+    #[test]
+    fn a_stop_rule_reaches_every_cell_and_only_when_asked() {
+        let rule = StopRule::VALIDATED;
+        let with = |stop| {
+            Plan::new(
+                Preset::Quick,
+                &[Dataset::B],
+                &Overrides {
+                    stop,
+                    ..Overrides::default()
+                },
+            )
+        };
+        let (plain, stopped) = (with(None).unwrap(), with(Some(rule)).unwrap());
+        let json = serde_json::to_string(&plain).unwrap();
+        assert!(!json.contains("stop"), "{json}");
+        let back: Plan = serde_json::from_str(&serde_json::to_string(&stopped).unwrap()).unwrap();
+        assert_eq!(back, stopped);
+        assert_eq!(
+            stopped.to_string(),
+            "preset quick, dataset B, targets 1-10, 1 repeat x 40 iterations x 60 samples, each \
+             run stopping when the reward of the mean spans less than 0.002 over 20 iterations"
+        );
+        let (a, b) = (
+            super::cells(&plain).unwrap(),
+            super::cells(&stopped).unwrap(),
+        );
+        assert_eq!(a.len(), b.len());
+        for (a, b) in a.iter().zip(&b) {
+            assert_eq!((&a.id, a.setup.seed), (&b.id, b.setup.seed));
+            assert_eq!((a.setup.stop, b.setup.stop), (None, Some(rule)));
+            assert_ne!(a.setup.fingerprint(), b.setup.fingerprint());
+        }
+        let err = |stop| format!("{:#}", with(Some(stop)).unwrap_err());
+        assert_eq!(
+            err(StopRule {
+                window: 40,
+                tol: 0.1
+            }),
+            "--stop-window 40 must be below --iterations 40: the rule could never stop a run"
+        );
+        assert!(
+            err(StopRule {
+                window: 1,
+                tol: 0.1
+            })
+            .contains("--stop-window must be at least 2")
+        );
+        assert!(
+            err(StopRule {
+                window: 5,
+                tol: 0.0
+            })
+            .contains("--stop-tol")
+        );
+        // a sweep.json whose rule was edited is refused when read
+        let mut edited = stopped.clone();
+        edited.stop = Some(StopRule {
+            window: 5,
+            tol: f64::NAN,
+        });
+        assert!(edited.validate().is_err());
     }
 
     #[test]

@@ -30,11 +30,17 @@
 //! results give the same bytes) of the results' lines, each followed by `\n`, in the plan's order;
 //! a line of the pack is byte for byte its cell's `result.json`.
 //!
-//! **Uses:** [`crate::learn::episodic`] (the state a result is made of), [`crate::io::atomic`];
-//! nothing of `eval::sweep`, which uses this module.
+//! A run that a stop rule ended early ([`crate::learn::StopRule`], `reprise sweep --stop-window
+//! --stop-tol`) has fewer iterations than the plan; its `final_reward` is that of the mean its last
+//! update gave, as for a run of the full budget.
+//!
+//! **Uses:** [`crate::learn::episodic`] (the state a result is made of), [`crate::learn::stop`]
+//! (to check where a stopped run ended), [`crate::io::atomic`]; nothing of `eval::sweep`, which
+//! uses this module.
 
 use crate::WEIGHTS;
 use crate::learn::episodic::State;
+use crate::learn::stop::StopRule;
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
@@ -221,7 +227,8 @@ impl CellResult {
     }
 
     /// Check that this is the result of the plan's cell `cell`, whose run has `fingerprint`,
-    /// `iterations` iterations and `samples` samples per iteration.
+    /// `iterations` iterations (with a stop rule: at most that many, ending exactly where the rule
+    /// ends the run) and `samples` samples per iteration.
     ///
     /// # Errors
     /// Another cell's result (a copy), another fingerprint (edited, another version or seed), or
@@ -232,6 +239,7 @@ impl CellResult {
         fingerprint: &str,
         iterations: usize,
         samples: usize,
+        stop: Option<StopRule>,
     ) -> Result<()> {
         ensure!(
             self.cell == cell,
@@ -244,11 +252,31 @@ impl CellResult {
              version than the plan's cell:\n  result: {}\n  plan:   {fingerprint}",
             self.fingerprint
         );
-        ensure!(
-            self.iterations() == iterations,
-            "the result of cell {cell} has {} iterations, the plan {iterations}",
-            self.iterations()
-        );
+        let n = self.iterations();
+        match stop {
+            None => ensure!(
+                n == iterations,
+                "the result of cell {cell} has {n} iterations, the plan {iterations}"
+            ),
+            Some(rule) => {
+                ensure!(
+                    n <= iterations,
+                    "the result of cell {cell} has {n} iterations, the plan at most {iterations}"
+                );
+                if let Some(t) = rule.stop_at(&self.reward_of_mean) {
+                    bail!(
+                        "the result of cell {cell} goes on after iteration {}, where its stop \
+                         rule ({rule}) ends the run",
+                        t + 1
+                    );
+                }
+                ensure!(
+                    n == iterations || rule.stops(&self.reward_of_mean),
+                    "the result of cell {cell} ends after {n} of the plan's {iterations} \
+                     iterations, where its stop rule ({rule}) does not end the run"
+                );
+            }
+        }
         if let Some(i) = self.failed.iter().position(|&f| f > samples + 1) {
             bail!(
                 "the result of cell {cell} counts {} failed rollouts in iteration {i}, more than \
@@ -346,8 +374,45 @@ mod tests {
         let back = CellResult::parse(&line).unwrap();
         assert_eq!(back, r);
         assert_eq!(back.final_reward.to_bits(), (-0.1f64 / 3.0).to_bits());
-        back.check_identity("A-t01-full-s2-r0", "fp v0", 5, 4)
+        back.check_identity("A-t01-full-s2-r0", "fp v0", 5, 4, None)
             .unwrap();
+    }
+
+    /// With a stop rule a result may be shorter than the plan, but only where the rule ends the
+    /// run: its rewards of the mean (here rising by 0.01 per iteration) decide.
+    #[test]
+    fn a_stopped_result_must_end_where_its_rule_ends_the_run() {
+        let flat = StopRule {
+            window: 2,
+            tol: 0.02,
+        };
+        let never = StopRule {
+            window: 2,
+            tol: 0.005,
+        };
+        let of = |n| CellResult::from_state("c", &state(n)).unwrap();
+        // the rule ends the run after its second iteration
+        of(2)
+            .check_identity("c", "fp v0", 5, 4, Some(flat))
+            .unwrap();
+        // a rule that never fires: the whole budget, and only it
+        of(5)
+            .check_identity("c", "fp v0", 5, 4, Some(never))
+            .unwrap();
+        let e = |r: CellResult, stop| {
+            r.check_identity("c", "fp v0", 5, 4, stop)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(
+            e(of(5), Some(flat)).contains("goes on after iteration 2, where its stop rule"),
+            "{}",
+            e(of(5), Some(flat))
+        );
+        assert!(e(of(2), Some(never)).contains("ends after 2 of the plan's 5 iterations"));
+        assert!(e(of(6), Some(never)).contains("6 iterations, the plan at most 5"));
+        // without a rule a short result is refused as before
+        assert!(e(of(2), None).contains("2 iterations, the plan 5"));
     }
 
     #[test]
@@ -364,15 +429,15 @@ mod tests {
         other.fingerprint = "fp v9".into();
         other.checksum = other.compute_checksum().unwrap();
         let other = CellResult::parse(&other.to_line().unwrap()).unwrap();
-        let e = other.check_identity("c", "fp v0", 3, 4).unwrap_err();
+        let e = other.check_identity("c", "fp v0", 3, 4, None).unwrap_err();
         assert!(e.to_string().contains("other settings"), "{e}");
-        let e = r.check_identity("d", "fp v0", 3, 4).unwrap_err();
+        let e = r.check_identity("d", "fp v0", 3, 4, None).unwrap_err();
         assert!(e.to_string().contains("not of cell d"), "{e}");
-        let e = r.check_identity("c", "fp v0", 4, 4).unwrap_err();
+        let e = r.check_identity("c", "fp v0", 4, 4, None).unwrap_err();
         assert!(e.to_string().contains("3 iterations"), "{e}");
         let mut many = r.clone();
         many.failed[1] = 6;
-        let e = many.check_identity("c", "fp v0", 3, 4).unwrap_err();
+        let e = many.check_identity("c", "fp v0", 3, 4, None).unwrap_err();
         assert!(e.to_string().contains("failed rollouts"), "{e}");
         // wrong shapes, non-finite values, other formats and versions
         let mut short = r.clone();

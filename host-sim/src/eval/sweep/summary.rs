@@ -20,6 +20,11 @@
 //!   per iteration, its last point the mean final reward) closes 95 % of its own improvement;
 //! - `failed_share`: failed rollouts over all rollouts of the runs' iterations.
 //!
+//! A run that a stop rule ended early ([`crate::learn::StopRule`]: fewer iterations than the plan)
+//! holds its final mean for the rest of the budget: its curve goes on at its final reward, so
+//! `it95`, the iterations to the baseline level and the mean curve read it as they read a run of
+//! the whole budget (and as `docs/results/stop-rule.py` reads runs it holds).
+//!
 //! **Uses:** [`crate::eval::sweep::result`]; nothing of `eval::sweep` itself.
 
 use crate::eval::sweep::result::CellResult;
@@ -138,8 +143,13 @@ pub fn summarise(
         // per run: iterations to the baseline level (None: no level for its target)
         let to_level = |r: &Run<'_>| -> Option<(f64, bool)> {
             let level = level(r.target);
-            (!level.is_nan()).then(|| match first_reaching(&r.result.reward_of_mean, level) {
+            let curve = &r.result.reward_of_mean;
+            (!level.is_nan()).then(|| match first_reaching(curve, level) {
                 Some(i) => (i as f64, true),
+                // a run a stop rule ended holds its final mean from there on
+                None if curve.len() < iterations && r.result.final_reward >= level => {
+                    (curve.len() as f64, true)
+                }
                 None => (iterations as f64, false),
             })
         };
@@ -204,7 +214,7 @@ pub fn summarise(
                 .iter()
                 .map(|r| r.result.failed.iter().sum::<usize>())
                 .sum();
-            let rollouts = n * iterations * (samples + 1);
+            let rollouts = rs.iter().map(|r| r.result.iterations()).sum::<usize>() * (samples + 1);
             rows.push(SummaryRow {
                 dataset: ds.clone(),
                 label: label.to_string(),
@@ -438,5 +448,44 @@ mod tests {
             csv.lines().nth(1).unwrap().split(',').count(),
             SUMMARY_HEADER.split(',').count()
         );
+    }
+
+    /// A run a stop rule ended (fewer iterations than the plan) reads as the run of the whole
+    /// budget that holds its final mean: its curve padded with its final reward, by hand.
+    #[test]
+    fn a_stopped_run_reads_as_the_held_run() {
+        let lb = vec![BASELINE_LABEL.to_string()];
+        let lp = vec!["large k=1 partial".to_string()];
+        let base = result(&[-3.0, -2.0, -1.8, -1.7, -1.6, -1.55], -1.5, 0);
+        // stopped after iteration 1: its mean then reaches -1.4, the baseline level -1.5 (its
+        // final), which the curve itself never does
+        let stopped = result(&[-2.0, -1.9], -1.4, 1);
+        let held = result(&[-2.0, -1.9, -1.4, -1.4, -1.4, -1.4], -1.4, 1);
+        let run = |labels, result| Run {
+            dataset: "A",
+            target: 1,
+            repeat: 0,
+            labels,
+            result,
+        };
+        let rows = |r| summarise(&["A".to_string()], 6, 3, &[run(&lb, &base), run(&lp, r)]);
+        let (s, h) = (rows(&stopped), rows(&held));
+        let (s, h) = (&s[1], &h[1]);
+        // reached at iteration 2, the first iteration of the held mean (not "never": 6)
+        assert_eq!(s.it_to_baseline, (2.0, 0.0));
+        assert_eq!(s.reached_baseline, 1.0);
+        assert_eq!(s.it_to_baseline, h.it_to_baseline);
+        assert_eq!(s.reached_baseline, h.reached_baseline);
+        // 95 % of the improvement 0.6 (-1.43) first at iteration 2, as held
+        assert_eq!(it95(&stopped.reward_of_mean, stopped.final_reward), 2);
+        assert_eq!(s.it95, h.it95);
+        assert_eq!(s.curve, h.curve);
+        assert_eq!(s.curve_it95, h.curve_it95);
+        // its failed rollouts over the rollouts it made: 2 iterations x 4
+        assert_eq!(s.failed_share, 2.0 / 8.0);
+        // a stopped run below the level has not reached it: the budget, as for a full run
+        let low = result(&[-2.0, -1.9], -1.6, 0);
+        assert_eq!(rows(&low)[1].it_to_baseline, (6.0, 0.0));
+        assert_eq!(rows(&low)[1].reached_baseline, 0.0);
     }
 }
