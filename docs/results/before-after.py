@@ -132,11 +132,13 @@ print()
 # A's wider search of full k = 1 (the `edges` grid), before at 802ccf2; B's did not change.
 old = read_finals(BEFORE['k1'])
 was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k1']))
-assert all(old[k] == now[k] for k in now if k[:2] != ('A', 'k=1 full')), 'more than A full k = 1 moved'
+assert all(old[k] == now[k] for k in now if k[:2] != ('A', 'k=1 full')), \
+    'more than A full k = 1 moved'
 b0, b1 = was[('A', 'k=1 full')], after[('A', 'k=1 full')]
 (n0, of0), (n1, of1) = [below(r, 'A', 'k=1 full', 'k=1 partial', 0.02) for r in (old, now)]
 rows = [['A', '%g → %g' % (scale_of(old, 'A', 'k=1 full'), scale_of(now, 'A', 'k=1 full')),
-         '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')), '%s → %s' % (it95_of_row(b0), it95_of_row(b1)),
+         '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')),
+         '%s → %s' % (it95_of_row(b0), it95_of_row(b1)),
          '%d of %d → %d of %d' % (of0 - n0, of0, of1 - n1, of1),
          '%.1f %% → %.1f %%' % (100 * float(b0['samples_saved_vs_baseline']),
                                 100 * float(b1['samples_saved_vs_baseline']))]]

@@ -51,7 +51,8 @@ own_its = {(d, t): [to_level(c, level[(d, t)]) for c, _ in runs[(d, 'baseline')]
 
 # Per (dataset, setting, target): its runs' curves, finals, it95s and iterations to the target's
 # baseline level, each computed once (a resample only regroups them: the same figures, faster).
-per_target = {(d, label, t): (np.array([c for c, _ in rs]), [f for _, f in rs], [it95(c, f) for c, f in rs],
+per_target = {(d, label, t): (np.array([c for c, _ in rs]), [f for _, f in rs],
+                              [it95(c, f) for c, f in rs],
                               [to_level(c, level[(d, t)]) for c, _ in rs])
               for (d, label), by in runs.items() for t, rs in by.items()}
 
@@ -70,7 +71,8 @@ def figures(d, label, targets):
     }
 
 
-summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(open('docs/results/paper/large/summary.csv'))}
+summary = {(r['dataset'], r['setting']): r
+           for r in csv.DictReader(open('docs/results/paper/large/summary.csv'))}
 targets = sorted(runs[('A', 'baseline')])
 labels = ['baseline'] + ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]
 rng = np.random.default_rng(SEED)
@@ -103,7 +105,8 @@ def share(xs, ok):
     return '%.0f %%' % (100 * np.mean([ok(x) for x in xs]))
 
 
-print('| dataset | goal | figure | 95 % interval (targets resampled) | share of resamples meeting the goal |')
+print('| dataset | goal | figure | 95 % interval (targets resampled) '
+      '| share of resamples meeting the goal |')
 print('|---|---|---|---|---|')
 for d in 'AB':
     for k in (2, 9):
@@ -123,19 +126,22 @@ for d in 'AB':
     for label in labels[1:]:
         xs = [x['saved'] for x in boot[(d, label)]]
         print('| %s | %s saved ≥ 60 %% | %.1f %% | [%.1f %%, %.1f %%] | %s |' % (
-            d, label, 100 * point[(d, label)]['saved'], *np.percentile(100 * np.array(xs), [2.5, 97.5]),
-            share(xs, lambda x: x >= 0.6)))
+            d, label, 100 * point[(d, label)]['saved'],
+            *np.percentile(100 * np.array(xs), [2.5, 97.5]), share(xs, lambda x: x >= 0.6)))
     for k in (1, 2, 9):
-        diff = [a['final'] - b['final'] for a, b in zip(boot[(d, 'k=%d partial' % k)], boot[(d, 'baseline')])]
+        partial = 'k=%d partial' % k
+        diff = [a['final'] - b['final'] for a, b in zip(boot[(d, partial)], boot[(d, 'baseline')])]
         print('| %s | partial k = %d final − baseline final > 0 | %s | %s | %s |' % (
-            d, k, fmt(point[(d, 'k=%d partial' % k)]['final'] - point[(d, 'baseline')]['final']), ci(diff),
+            d, k, fmt(point[(d, partial)]['final'] - point[(d, 'baseline')]['final']), ci(diff),
             share(diff, lambda x: x > 0)))
 
 # What keeps a run's it95 past 25 iterations: per setting, the median per-run it95, the runs past
 # 25, and for those the reward they still gained after iteration 25 (median and largest) and its
 # share of their whole improvement (median).
 print()
-print('| dataset | setting | it95 per run: mean / median | runs past 25 | their gain after iteration 25: median (largest) | its share of their improvement (median) |')
+print('| dataset | setting | it95 per run: mean / median | runs past 25 '
+      '| their gain after iteration 25: median (largest) '
+      '| its share of their improvement (median) |')
 print('|---|---|---|---|---|---|')
 for d in 'AB':
     for label in ('k=2 full', 'k=2 partial', 'k=9 full', 'k=9 partial'):
@@ -153,7 +159,8 @@ for d in 'AB':
 # 50 runs is read for the first iteration at that level (200 when never), against the baseline's own
 # mean curve. Not a goal's figure: the reason the per-run reading is the verdict of record.
 print()
-print('| dataset | baseline level (mean of its 50 finals) | baseline mean curve reaches it at | setting | its mean curve reaches it at | saved on the mean curves |')
+print('| dataset | baseline level (mean of its 50 finals) | baseline mean curve reaches it at '
+      '| setting | its mean curve reaches it at | saved on the mean curves |')
 print('|---|---|---|---|---|---|')
 for d in 'AB':
     base = [(c, f) for t in targets for c, f in runs[(d, 'baseline')][t]]
@@ -161,4 +168,5 @@ for d in 'AB':
     own = to_level(np.mean([c for c, _ in base], axis=0), pooled)
     for label in labels[1:]:
         at = to_level(np.mean([c for t in targets for c, _ in runs[(d, label)][t]], axis=0), pooled)
-        print('| %s | %.3f | %d | %s | %d | %.1f %% |' % (d, pooled, own, label, at, 100 * (1 - at / own)))
+        print('| %s | %.3f | %d | %s | %d | %.1f %% |' % (
+            d, pooled, own, label, at, 100 * (1 - at / own)))

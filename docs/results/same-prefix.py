@@ -2,12 +2,13 @@
 #   python3 docs/results/same-prefix.py PACK_OR_FOLDER PACK_OR_FOLDER
 # (from the repository's root; no packages). Each argument is a pack (results.jsonl.gz) or a folder
 # holding one, or one per shard-*/ folder. Every cell id in both must have the same fingerprint
-# but for its number of iterations (else the two are different cells under one id, and the script
-# stops). Over the first n iterations (n the shorter run's length) the reward of the mean, the mean
-# sample reward and the count of failed rollouts are compared, and the shorter run's final reward
-# with the longer run's reward of the mean after n updates (a cell's seed is its identity, not its
-# length, so a longer run repeats a shorter one and goes on). Prints the count that agree and, for
-# each cell that does not, the first iteration that differs.
+# but for its number of iterations and its stop rule (else the two are different cells under one
+# id, and the script stops): a run that a stop rule ended is the prefix of the run without it.
+# Over the first n iterations (n the shorter run's length) the reward of the mean, the mean sample
+# reward and the count of failed rollouts are compared, and the shorter run's final reward with the
+# longer run's reward of the mean after n updates (a cell's seed is its identity, not its length,
+# so a longer run repeats a shorter one and goes on). Prints the count that agree and, for each
+# cell that does not, the first iteration that differs.
 import glob, gzip, json, os, sys
 
 
@@ -27,6 +28,7 @@ def identity(r):
     fp, version = r['fingerprint'].split(' v', 1)
     fp = json.loads(fp)
     del fp['iterations']
+    fp.pop('stop', None)
     return fp, version
 
 

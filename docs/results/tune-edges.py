@@ -52,7 +52,8 @@ for path, init, seeds in [('docs/results/tune-k2.csv', 'Partial', {'1'}),
         m = mine.get(key(r))
         if m is None:
             continue  # a cut-off grid
-        assert (m['start'], m['final'], m['it95']) == (r['start'], r['final'], r['it95']), (path, key(r))
+        assert (m['start'], m['final'], m['it95']) == (r['start'], r['final'], r['it95']), \
+            (path, key(r))
         checked += 1
 print('runs shared with tune-k2.csv and tune-mu-r.csv, checked equal: %d' % checked)
 print()

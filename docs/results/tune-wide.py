@@ -23,7 +23,8 @@ for d in 'AB':
             its = [to_level(runs[(d, t, init, s)][1], base[t][0]) for t in have]
             fins = [runs[(d, t, init, s)][0] for t in have]
             means[(d, init, s)] = (st.mean(fins), st.mean(its))
-            print('  %-7s s=%.1f final %.3f  iterations to the level %s  mean %.1f' % (init, s, st.mean(fins), its, st.mean(its)))
+            print('  %-7s s=%.1f final %.3f  iterations to the level %s  mean %.1f'
+                  % (init, s, st.mean(fins), its, st.mean(its)))
 # The table of docs/results.md ("Full transfer from nine skills: a wider search"), from the same
 # means.
 print()
