@@ -200,6 +200,31 @@ print()
 print('Iterations run with the rule: %.1f %% of the 200-iteration runs\' (%d runs)' % (
     100 * sum(ran) / (BUDGET * len(PACK)), len(PACK)))
 
+# The same plan run by the sweep with the rule (`reprise sweep --preset large --stop-window 20
+# --stop-tol 0.002`, docs/results/paper/large-stop): every figure of the table above with the rule,
+# as its summary.csv gives it, and the iterations its runs made, from its pack. The held runs of
+# this script and the runs the sweep stopped must agree (same-prefix.py checks them cell by cell).
+STOPPED = 'docs/results/paper/large-stop'
+with open(STOPPED + '/summary.csv') as f:
+    swept = {(r['dataset'], r['setting']): r for r in csv.DictReader(f)}
+made = {}
+for r, fp in pack(STOPPED + '/results.jsonl.gz'):
+    assert fp['stop'] == {'window': W, 'tol': TOL}, fp
+    made.setdefault((fp['dataset'], setting(fp)), []).append(len(r['reward_of_mean']))
+for d in 'AB':
+    after = figures(stopped[d])
+    for label in LABELS:
+        a, s = after[label], swept[(d, 'large ' + label)]
+        assert abs(a['final'] - float(s['final_mean'])) < 1e-6, (d, label)
+        assert abs(a['it95'] - float(s['it95_mean'])) < 1e-3, (d, label)
+        assert a['curve_it95'] == int(s['curve_it95']), (d, label)
+        if label != 'baseline':
+            assert abs(a['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, label)
+        assert abs(a['iterations'] - st.fmean(made[(d, label)])) < 1e-9, (d, label)
+print()
+print('The sweep with the rule (%s, %d runs): final, it95 per run and of the mean curve, saved and'
+      ' the iterations run of every setting as above' % (STOPPED, sum(map(len, made.values()))))
+
 # How far the goals that move with the rule could move with other targets: the cluster bootstrap
 # of "The goals with their uncertainty" (10 000 resamples of the 10 targets with replacement, each
 # bringing its five repeats and its own baseline level; seeded), on the runs with the rule.

@@ -47,6 +47,12 @@
 //! Every cell's seed is derived from its identity (FNV-1a of its id), so a cell gives the same result
 //! whichever shard, process or thread count runs it; `--shard i/n` runs the cells whose position in
 //! the (fixed) enumeration is `i - 1` modulo `n`.
+//!
+//! With a stop rule (`--stop-window W --stop-tol T`, the plan's `stop`; off by default, the paper's
+//! fixed budget) every run ends once the reward of its mean goes flat ([`StopRule`]). The cells keep
+//! their ids and so their seeds, and carry the rule in their fingerprints: a stopped cell is the
+//! prefix of the same cell run without the rule, and the summary reads it as holding its final
+//! mean for the rest of the budget ([`summary`]).
 
 pub mod result;
 pub mod summary;
@@ -273,13 +279,7 @@ impl Plan {
             );
         }
         if let Some(rule) = &self.stop {
-            rule.validate()?;
-            ensure!(
-                rule.window < self.iterations,
-                "--stop-window {} must be below --iterations {}: the rule could never stop a run",
-                rule.window,
-                self.iterations
-            );
+            rule.validate_for(self.iterations)?;
         }
         Ok(())
     }
@@ -1913,7 +1913,7 @@ mod tests {
                 window: 40,
                 tol: 0.1
             }),
-            "--stop-window 40 must be below --iterations 40: the rule could never stop a run"
+            "--stop-window 40 must be below --iterations 40: the rule could never stop the run"
         );
         assert!(
             err(StopRule {

@@ -95,13 +95,7 @@ impl Config {
             self.floor
         );
         if let Some(rule) = &self.stop {
-            rule.validate()?;
-            ensure!(
-                rule.window < self.iterations,
-                "--stop-window {} must be below --iterations {}: the rule could never stop the run",
-                rule.window,
-                self.iterations
-            );
+            rule.validate_for(self.iterations)?;
         }
         Ok(())
     }

@@ -59,6 +59,22 @@ impl StopRule {
         Ok(())
     }
 
+    /// Check the rule for runs of `iterations` iterations: [`StopRule::validate`], and a window
+    /// below `iterations`, without which the rule could never stop a run.
+    ///
+    /// # Errors
+    /// Those of [`StopRule::validate`], or a window of `iterations` or more.
+    pub fn validate_for(&self, iterations: usize) -> Result<()> {
+        self.validate()?;
+        ensure!(
+            self.window < iterations,
+            "--stop-window {} must be below --iterations {iterations}: the rule could never stop \
+             the run",
+            self.window
+        );
+        Ok(())
+    }
+
     /// Whether the run stops after the iterations whose rewards of the mean are `rewards` (in
     /// order, the latest last).
     pub fn stops(&self, rewards: &[f64]) -> bool {
@@ -133,6 +149,13 @@ mod tests {
         assert!(e(rule(5, f64::NAN)).contains("--stop-tol"));
         assert!(e(rule(5, f64::INFINITY)).contains("--stop-tol"));
         StopRule::VALIDATED.validate().unwrap();
+        // a window as long as the runs could never stop one
+        assert!(
+            format!("{:#}", rule(5, 0.1).validate_for(5).unwrap_err())
+                .contains("--stop-window 5 must be below --iterations 5")
+        );
+        assert!(format!("{:#}", rule(5, 0.0).validate_for(50).unwrap_err()).contains("--stop-tol"));
+        rule(5, 0.1).validate_for(6).unwrap();
     }
 
     proptest! {
