@@ -43,12 +43,11 @@ def load(folder):
     return cells, iterations.pop()
 
 
-cells, iterations = load(folder)
+runs, iterations = load(folder)  # (final, curve) per run
 at = int(sys.argv[2]) if len(sys.argv) > 2 else None
 assert at is None or 0 < at < iterations, at
-checked = {key: curve[at] for key, (_, curve) in cells.items()} if at else None
-runs = cells
-cells = {key: fin for key, (fin, _) in cells.items()}
+checked = {key: curve[at] for key, (_, curve) in runs.items()} if at else None
+cells = {key: fin for key, (fin, _) in runs.items()}
 summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(open(folder + '/summary.csv'))}
 
 

@@ -22,7 +22,8 @@
 # (full and partial k = 2, seeds 1-4) and the wide grid (full k = 9 at s = 1, partial k = 9 at
 # s = 0.5 and the baseline, seed 1).
 #
-# After the choice: the chosen rule on the reported targets of the large library, then on the small
+# After the choice: the chosen rule on the reported targets of the large library (checked equal to
+# the same plan run by the sweep with the rule, docs/results/paper/large-stop), then on the small
 # libraries (both repeats) and the ablation, which also ran the fixed 200 iterations. An analysis:
 # nothing there is chosen by it.
 import csv, glob, gzip, random, statistics as st
