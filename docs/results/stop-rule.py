@@ -24,8 +24,9 @@
 #
 # After the choice: the chosen rule on the reported targets of the large library (checked equal to
 # the same plan run by the sweep with the rule, docs/results/paper/large-stop), then on the small
-# libraries (both repeats) and the ablation, which also ran the fixed 200 iterations. An analysis:
-# nothing there is chosen by it.
+# libraries (both repeats) and the ablation (checked equal to its plan run with the rule,
+# docs/results/paper/ablation-stop), which also ran the fixed 200 iterations. An analysis: nothing
+# there is chosen by it.
 import csv, glob, gzip, random, statistics as st
 from collections import namedtuple
 from common import it95, num, pack, print_table, setting, to_level
@@ -319,6 +320,19 @@ with open('docs/results/paper/ablation/summary.csv') as f:
 print()
 print('Ablation (full k = 2, 10 targets x 2 repeats), without the rule → with it:')
 print()
+# The ablation's plan run by the sweep with the rule (`reprise sweep --preset ablation --stop-window
+# 20 --stop-tol 0.002`, docs/results/paper/ablation-stop): each row's figures with the rule as its
+# summary.csv gives them, and the iterations its runs made, from its pack.
+ABLATION_STOPPED = 'docs/results/paper/ablation-stop'
+with open(ABLATION_STOPPED + '/summary.csv') as f:
+    ablation_swept = {(r['dataset'], r['setting'].removeprefix('large k=2 full [')[:-1]): r
+                      for r in csv.DictReader(f)}
+ablation_made = {}
+for r, fp in pack(ABLATION_STOPPED + '/results.jsonl.gz'):
+    assert fp['stop'] == {'window': W, 'tol': TOL}, fp
+    est = {'maximum-likelihood': 'ml', 'inverse-wishart': 'iw'}[fp['estimator']['kind']]
+    ablation_made.setdefault((fp['dataset'], '%s, %s' % (est, fp['combine'])), []).append(
+        len(r['reward_of_mean']))
 rows = []
 for key in sorted(ablation):
     s = ablation_summary[key]
@@ -326,6 +340,10 @@ for key in sorted(ablation):
     assert len(b) == int(s['runs']), key
     assert abs(st.fmean(x[0] for x in b) - float(s['final_mean'])) < 1e-6, key
     assert abs(st.fmean(x[1] for x in b) - float(s['it95_mean'])) < 1e-3, key
+    swept = ablation_swept[key]
+    assert abs(st.fmean(x[0] for x in a) - float(swept['final_mean'])) < 1e-6, key
+    assert abs(st.fmean(x[1] for x in a) - float(swept['it95_mean'])) < 1e-3, key
+    assert st.fmean(x[2] for x in a) == st.fmean(ablation_made[key]), key
     rows.append([key[0], key[1], '%d' % len(b),
                  '%s → %s' % (num(st.fmean(x[0] for x in b)), num(st.fmean(x[0] for x in a))),
                  '%.1f → %.1f' % (st.fmean(x[1] for x in b), st.fmean(x[1] for x in a)),
@@ -333,3 +351,6 @@ for key in sorted(ablation):
                  '%.1f' % st.fmean(x[2] for x in a)])
 print_table(['dataset', 'library covariance, combine', 'runs', 'final', 'it95 per run',
              'runs with it95 ≤ 25', 'iterations run (with)'], rows)
+print()
+print('The sweep with the rule (%s, %d runs): final, it95 per run and the iterations run of every'
+      ' row as above' % (ABLATION_STOPPED, sum(map(len, ablation_made.values()))))

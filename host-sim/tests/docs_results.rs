@@ -71,7 +71,7 @@ fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
         }
     }
     // large (summary, 4 figures), ablation (summary, 4), small, small-200 and small-200-r2 (summary,
-    // 4 each), large-stop (summary)
+    // 4 each), large-stop and ablation-stop (summary)
     assert!(
         checked >= 20,
         "only {checked} committed files were compared"
