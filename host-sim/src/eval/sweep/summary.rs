@@ -66,6 +66,17 @@ pub fn first_reaching(curve: &[f64], level: f64) -> Option<usize> {
     curve.iter().position(|&r| r >= level)
 }
 
+/// The reward of the mean of a run at iteration `i` (0: the start): after the run's last iteration
+/// (after a stop rule ended it, or at the plan's `iterations`, the final point) the reward of the
+/// mean it ended with, which it holds for the rest of the budget.
+fn held_at(result: &CellResult, i: usize) -> f64 {
+    result
+        .reward_of_mean
+        .get(i)
+        .copied()
+        .unwrap_or(result.final_reward)
+}
+
 /// The first index of `curve` (its point 0 the start) that closes 95 % of the improvement from
 /// `curve[0]` to `final_reward`; 0 when there is no improvement, `curve.len()` when no point
 /// reaches it (the final point, after the last iteration, always does).
@@ -143,14 +154,11 @@ pub fn summarise(
         // per run: iterations to the baseline level (None: no level for its target)
         let to_level = |r: &Run<'_>| -> Option<(f64, bool)> {
             let level = level(r.target);
-            let curve = &r.result.reward_of_mean;
-            (!level.is_nan()).then(|| match first_reaching(curve, level) {
-                Some(i) => (i as f64, true),
-                // a run a stop rule ended holds its final mean from there on
-                None if curve.len() < iterations && r.result.final_reward >= level => {
-                    (curve.len() as f64, true)
+            (!level.is_nan()).then(|| {
+                match (0..iterations).find(|&i| held_at(r.result, i) >= level) {
+                    Some(i) => (i as f64, true),
+                    None => (iterations as f64, false),
                 }
-                None => (iterations as f64, false),
             })
         };
         let with = |label: &str| -> Vec<&Run<'_>> {
@@ -192,16 +200,7 @@ pub fn summarise(
             };
             let curve: Vec<(f64, f64)> = (0..=iterations)
                 .map(|i| {
-                    let xs: Vec<f64> = rs
-                        .iter()
-                        .map(|r| {
-                            r.result
-                                .reward_of_mean
-                                .get(i)
-                                .copied()
-                                .unwrap_or(r.result.final_reward)
-                        })
-                        .collect();
+                    let xs: Vec<f64> = rs.iter().map(|r| held_at(r.result, i)).collect();
                     mean_std(&xs)
                 })
                 .collect();
