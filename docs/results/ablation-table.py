@@ -7,14 +7,11 @@
 # (docs/results/paper/large/results.jsonl.gz), with it95 as `reprise sweep merge` counts it
 # (host-sim/src/eval/sweep/summary.rs). Mean ± population std over the 20 runs; it95: the mean
 # per run, one decimal. The test `docs_scripts` checks the output against the page.
-import csv
 import statistics as st
 
-from common import it95, num, pack, print_table
+from common import it95, num, pack, print_table, read_summary
 
-with open('docs/results/paper/ablation/summary.csv') as f:
-    ablation = {(r['dataset'], r['setting'].removeprefix('large k=2 full ')): r
-                for r in csv.DictReader(f)}
+ablation = read_summary('docs/results/paper/ablation/summary.csv', 'large k=2 full ')
 
 large = {}  # (dataset, init, rule) -> [(final, it95)] over repeats 1-2
 for r, fp in pack('docs/results/paper/large/results.jsonl.gz'):

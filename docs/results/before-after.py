@@ -11,7 +11,7 @@
 # committed pack and summary.csv. "Below the baseline" and "within 0.02 of partial" pair each run
 # with the run of the same target and repeat, as the claims table counts them.
 import csv, gzip, os, subprocess, sys
-from common import num, pack, pm, print_table, records, setting
+from common import num, pack, pm, print_table, read_summary, records, setting
 
 BEFORE = {'scales': '6710a62', 'k9': 'd5c4f10', 'k1': '802ccf2'}
 PACK = 'docs/results/paper/large/results.jsonl.gz'
@@ -48,11 +48,6 @@ def read_finals(commit):
                 (float(r['scale']), float(r['final_reward'])) for r in csv.DictReader(f)}
 
 
-def read_summary(path):
-    with open(path) as f:
-        return {(r['dataset'], r['setting'].removeprefix('large ')): r for r in csv.DictReader(f)}
-
-
 def scale_of(runs, d, setting):
     """The one `s` of a setting's runs."""
     (s,) = {s for (dd, ss, _, _), (s, _) in runs.items() if (dd, ss) == (d, setting)}
@@ -75,10 +70,10 @@ if sys.argv[1:] == ['extract']:
     sys.exit()
 
 now = per_run(pack(PACK))
-after = read_summary(SUMMARY)
+after = read_summary(SUMMARY, 'large ')
 # The rescaled starts: baseline and partial k = 9, before at 6710a62.
 old = read_finals(BEFORE['scales'])
-was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['scales']))
+was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['scales']), 'large ')
 rows = []
 for d in 'AB':
     for setting, name in [('baseline', 'baseline'), ('k=9 partial', 'partial k = 9')]:
@@ -96,7 +91,7 @@ print_table(['dataset', 'setting', '`s` before → after', 'final (200) before �
 # partial k = 9 runs are today's, and its "saved" figures are the rescale's effect.
 mid = read_finals(BEFORE['k9'])
 assert all(mid[k][1] == now[k][1] for k in now if k[1] in ('baseline', 'k=9 partial'))
-rescaled = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']))
+rescaled = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']), 'large ')
 print()
 print('"Saved" against the baseline, before (6710a62) → after the rescale (d5c4f10):')
 for d in 'AB':
@@ -108,7 +103,7 @@ print()
 
 # The wider search of full k = 9, before at d5c4f10.
 old = read_finals(BEFORE['k9'])
-was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']))
+was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']), 'large ')
 rows = []
 for d in 'AB':
     b0, b1 = was[(d, 'k=9 full')], after[(d, 'k=9 full')]
@@ -131,7 +126,7 @@ print()
 
 # A's wider search of full k = 1 (the `edges` grid), before at 802ccf2; B's did not change.
 old = read_finals(BEFORE['k1'])
-was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k1']))
+was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k1']), 'large ')
 assert all(old[k] == now[k] for k in now if k[:2] != ('A', 'k=1 full')), \
     'more than A full k = 1 moved'
 b0, b1 = was[('A', 'k=1 full')], after[('A', 'k=1 full')]

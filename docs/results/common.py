@@ -1,5 +1,6 @@
 # What the table scripts of docs/results share (`import common`: python3 puts a script's own folder
 # first on its path). Standard library only.
+import csv
 import gzip
 import json
 
@@ -54,3 +55,19 @@ def setting(setup):
     """The setting of a run's setup as summary.csv names it (without the preset): `baseline`,
     `k=2 full`, …."""
     return 'baseline' if setup['init'] == 'baseline' else 'k=%d %s' % (setup['k'], setup['init'])
+
+
+def read_summary(path, prefix=''):
+    """{(dataset, setting): row} of a sweep's `summary.csv`, each setting label without `prefix`."""
+    with open(path) as f:
+        return {(r['dataset'], r['setting'].removeprefix(prefix)): r for r in csv.DictReader(f)}
+
+
+def small_label(n, init):
+    """The summary label of a small-library setting: `small N=2 k=2 full`, `small N=1 baseline`."""
+    return 'small N=%d ' % n + ('baseline' if init == 'baseline' else 'k=%d %s' % (n, init))
+
+
+def estimator_tag(setup):
+    """The short name of a run's library estimator, as the ablation's labels give it: `ml`, `iw`."""
+    return {'maximum-likelihood': 'ml', 'inverse-wishart': 'iw'}[setup['estimator']['kind']]

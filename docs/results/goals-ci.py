@@ -11,9 +11,8 @@
 # drawn target bringing all its repeats and its own baseline level (the repeats of one target are
 # not independent: they share the target, the source skills and the start). Seeded: the same
 # output on every run.
-import csv
 import numpy as np
-from common import pack, setting
+from common import pack, read_summary, setting
 
 RESAMPLES = 10_000
 SEED = 8
@@ -71,8 +70,7 @@ def figures(d, label, targets):
     }
 
 
-summary = {(r['dataset'], r['setting']): r
-           for r in csv.DictReader(open('docs/results/paper/large/summary.csv'))}
+summary = read_summary('docs/results/paper/large/summary.csv')
 targets = sorted(runs[('A', 'baseline')])
 labels = ['baseline'] + ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]
 rng = np.random.default_rng(SEED)

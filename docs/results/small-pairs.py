@@ -13,9 +13,9 @@
 # runs after 60 iterations equal an earlier 60-iteration run bit for bit:
 # docs/results/same-prefix.py. Its last table: how soon each setting converges (the paper's
 # "shortest slope" of full transfer).
-import csv, glob, gzip, json, sys
+import glob, gzip, json, sys
 import numpy as np
-from common import it95
+from common import it95, read_summary, small_label
 
 folder = sys.argv[1]
 
@@ -48,7 +48,7 @@ at = int(sys.argv[2]) if len(sys.argv) > 2 else None
 assert at is None or 0 < at < iterations, at
 checked = {key: curve[at] for key, (_, curve) in runs.items()} if at else None
 cells = {key: fin for key, (fin, _) in runs.items()}
-summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(open(folder + '/summary.csv'))}
+summary = read_summary(folder + '/summary.csv')
 
 
 def table(cells, check):
@@ -63,8 +63,7 @@ def table(cells, check):
             for init in ('partial', 'full', 'baseline'):
                 v = np.array([cells[(d, n, t, lib, init, r)] for t, lib, r in keys])
                 if check:
-                    label = 'small N=%d ' % n + (
-                        'baseline' if init == 'baseline' else 'k=%d %s' % (n, init))
+                    label = small_label(n, init)
                     s = summary[(d, label)]
                     assert int(s['runs']) == len(v), (d, label)
                     assert abs(float(s['final_mean']) - v.mean()) < 1e-6, (d, label)
@@ -106,8 +105,7 @@ def slope_table():
             keys = sorted({(t, lib, r) for (dd, nn, t, lib, _, r) in runs if (dd, nn) == (d, n)})
             col = []
             for init in ('partial', 'full', 'baseline'):
-                label = 'small N=%d ' % n + (
-                    'baseline' if init == 'baseline' else 'k=%d %s' % (n, init))
+                label = small_label(n, init)
                 s = summary[(d, label)]
                 its = np.array([it95(c, f) for f, c in (runs[(d, n, t, lib, init, r)]
                                                         for t, lib, r in keys)])

@@ -27,9 +27,10 @@
 # libraries (both repeats) and the ablation (checked equal to its plan run with the rule,
 # docs/results/paper/ablation-stop), which also ran the fixed 200 iterations. An analysis: nothing
 # there is chosen by it.
-import csv, glob, gzip, random, statistics as st
+import glob, gzip, random, statistics as st
 from collections import namedtuple
-from common import it95, num, pack, print_table, setting, to_level
+from common import (estimator_tag, it95, num, pack, print_table, read_summary, setting,
+                    small_label, to_level)
 
 WINDOWS = [10, 20, 30]
 TOLS = [0.001, 0.002, 0.005, 0.01]
@@ -159,8 +160,7 @@ def figures(runs):
     return out
 
 
-summary = {(r['dataset'], r['setting']): r
-           for r in csv.DictReader(open('docs/results/paper/large/summary.csv'))}
+summary = read_summary('docs/results/paper/large/summary.csv')
 print()
 print('Large library (reported targets), without the rule → with w = %d, tol = %g:' % (W, TOL))
 print()
@@ -207,8 +207,7 @@ print('Iterations run with the rule: %.1f %% of the 200-iteration runs\' (%d run
 # as its summary.csv gives it, and the iterations its runs made, from its pack. The held runs of
 # this script and the runs the sweep stopped must agree (same-prefix.py checks them cell by cell).
 STOPPED = 'docs/results/paper/large-stop'
-with open(STOPPED + '/summary.csv') as f:
-    swept = {(r['dataset'], r['setting']): r for r in csv.DictReader(f)}
+swept = read_summary(STOPPED + '/summary.csv')
 made = {}
 for r, fp in pack(STOPPED + '/results.jsonl.gz'):
     assert fp['stop'] == {'window': W, 'tol': TOL}, fp
@@ -257,11 +256,11 @@ print_table(['dataset', 'goal', 'figure', '95 % interval', 'share meeting the go
 # checked against the folder's summary.csv. A small-library run is paired, as in small-pairs.py,
 # with the baseline of its own source set, target and repeat.
 def held_figures(runs, rule):
-    """[Run-like (final, it95, iterations run)] of [(curve, final)], with the rule or without."""
+    """[Run] of [(curve, final)], with the rule or without (no level: `to_level` None)."""
     out = []
     for c, f in runs:
         c, f, n = held(c, f, *rule) if rule else (c, f, len(c))
-        out.append((f, it95(c, f), n))
+        out.append(Run(c, f, n, it95(c, f), None))
     return out
 
 
@@ -273,8 +272,7 @@ for p in sorted(glob.glob('docs/results/paper/small-200-r2/*/results.jsonl.gz'))
         key = (fp['target'], tuple(fp['library']), r['cell'].rsplit('-r', 1)[1])
         small.setdefault((fp['dataset'], len(fp['library']), fp['init']), {})[key] = (
             r['reward_of_mean'], r['final_reward'])
-with open('docs/results/paper/small-200-r2/summary.csv') as f:
-    small_summary = {(r['dataset'], r['setting']): r for r in csv.DictReader(f)}
+small_summary = read_summary('docs/results/paper/small-200-r2/summary.csv')
 print()
 print('Small libraries (3 targets x every source set x 2 repeats), without the rule → with it:')
 print()
@@ -285,23 +283,22 @@ for d in 'AB':
         figs = {(init, rule): held_figures([small[(d, n, init)][k] for k in keys], rule)
                 for init in ('partial', 'full', 'baseline') for rule in (None, (W, TOL))}
         for init in ('partial', 'full', 'baseline'):
-            label = 'small N=%d ' % n + ('baseline' if init == 'baseline' else
-                                        'k=%d %s' % (n, init))
+            label = small_label(n, init)
             s = small_summary[(d, label)]
             b, a = figs[(init, None)], figs[(init, (W, TOL))]
             assert len(b) == int(s['runs']), (d, label)
-            assert abs(st.fmean(x[0] for x in b) - float(s['final_mean'])) < 1e-6, (d, label)
-            assert abs(st.fmean(x[1] for x in b) - float(s['it95_mean'])) < 1e-3, (d, label)
+            assert abs(st.fmean(x.final for x in b) - float(s['final_mean'])) < 1e-6, (d, label)
+            assert abs(st.fmean(x.it95 for x in b) - float(s['it95_mean'])) < 1e-3, (d, label)
             above = ['' if init == 'baseline' else '%d' % sum(
-                x[0] > y[0] for x, y in zip(figs[(init, rule)], figs[('baseline', rule)]))
+                x.final > y.final for x, y in zip(figs[(init, rule)], figs[('baseline', rule)]))
                 for rule in (None, (W, TOL))]
             rows.append([d, 'N = %d' % n, init, '%d' % len(b),
-                         '%s → %s' % (num(st.fmean(x[0] for x in b)),
-                                      num(st.fmean(x[0] for x in a))),
+                         '%s → %s' % (num(st.fmean(x.final for x in b)),
+                                      num(st.fmean(x.final for x in a))),
                          '' if init == 'baseline' else '%s → %s of %d' % (*above, len(b)),
-                         '%.1f → %.1f' % (st.fmean(x[1] for x in b), st.fmean(x[1] for x in a)),
-                         '%.1f' % st.fmean(x[2] for x in a)])
-            ran += sum(x[2] for x in a)
+                         '%.1f → %.1f' % (st.fmean(x.it95 for x in b), st.fmean(x.it95 for x in a)),
+                         '%.1f' % st.fmean(x.ran for x in a)])
+            ran += sum(x.ran for x in a)
             n_small += len(a)
 print_table(['dataset', 'library', 'setting', 'runs', 'final', 'above its baseline (runs)',
              'it95 per run', 'iterations run (with)'], rows)
@@ -309,46 +306,44 @@ print()
 print('Iterations run with the rule: %.1f %% of the 200-iteration runs\' (%d runs)' % (
     100 * ran / (BUDGET * n_small), n_small))
 
-ablation = {}  # (dataset, setting) -> [(curve, final)]
-for r, fp in pack('docs/results/paper/ablation/results.jsonl.gz'):
-    est = {'maximum-likelihood': 'ml', 'inverse-wishart': 'iw'}[fp['estimator']['kind']]
-    ablation.setdefault((fp['dataset'], '%s, %s' % (est, fp['combine'])), []).append(
-        (r['reward_of_mean'], r['final_reward']))
-with open('docs/results/paper/ablation/summary.csv') as f:
-    ablation_summary = {(r['dataset'], r['setting'].removeprefix('large k=2 full [')[:-1]): r
-                        for r in csv.DictReader(f)}
-print()
-print('Ablation (full k = 2, 10 targets x 2 repeats), without the rule → with it:')
-print()
+def ablation_runs(folder, stop=None):
+    """(dataset, 'ESTIMATOR, COMBINE') -> [(curve, final)] of an ablation folder's pack, each run
+    made with the stop rule `stop` (a setup's `stop`; None: without one), and the folder's
+    summary.csv by the same keys."""
+    runs = {}
+    for r, fp in pack(folder + '/results.jsonl.gz'):
+        assert fp.get('stop') == stop, fp
+        runs.setdefault((fp['dataset'], '%s, %s' % (estimator_tag(fp), fp['combine'])), []).append(
+            (r['reward_of_mean'], r['final_reward']))
+    rows = read_summary(folder + '/summary.csv', 'large k=2 full [')
+    return runs, {(d, label.removesuffix(']')): r for (d, label), r in rows.items()}
+
+
+ablation, ablation_summary = ablation_runs('docs/results/paper/ablation')
 # The ablation's plan run by the sweep with the rule (`reprise sweep --preset ablation --stop-window
 # 20 --stop-tol 0.002`, docs/results/paper/ablation-stop): each row's figures with the rule as its
 # summary.csv gives them, and the iterations its runs made, from its pack.
 ABLATION_STOPPED = 'docs/results/paper/ablation-stop'
-with open(ABLATION_STOPPED + '/summary.csv') as f:
-    ablation_swept = {(r['dataset'], r['setting'].removeprefix('large k=2 full [')[:-1]): r
-                      for r in csv.DictReader(f)}
-ablation_made = {}
-for r, fp in pack(ABLATION_STOPPED + '/results.jsonl.gz'):
-    assert fp['stop'] == {'window': W, 'tol': TOL}, fp
-    est = {'maximum-likelihood': 'ml', 'inverse-wishart': 'iw'}[fp['estimator']['kind']]
-    ablation_made.setdefault((fp['dataset'], '%s, %s' % (est, fp['combine'])), []).append(
-        len(r['reward_of_mean']))
+ablation_made, ablation_swept = ablation_runs(ABLATION_STOPPED, {'window': W, 'tol': TOL})
+print()
+print('Ablation (full k = 2, 10 targets x 2 repeats), without the rule → with it:')
+print()
 rows = []
 for key in sorted(ablation):
     s = ablation_summary[key]
     b, a = (held_figures(ablation[key], rule) for rule in (None, (W, TOL)))
     assert len(b) == int(s['runs']), key
-    assert abs(st.fmean(x[0] for x in b) - float(s['final_mean'])) < 1e-6, key
-    assert abs(st.fmean(x[1] for x in b) - float(s['it95_mean'])) < 1e-3, key
+    assert abs(st.fmean(x.final for x in b) - float(s['final_mean'])) < 1e-6, key
+    assert abs(st.fmean(x.it95 for x in b) - float(s['it95_mean'])) < 1e-3, key
     swept = ablation_swept[key]
-    assert abs(st.fmean(x[0] for x in a) - float(swept['final_mean'])) < 1e-6, key
-    assert abs(st.fmean(x[1] for x in a) - float(swept['it95_mean'])) < 1e-3, key
-    assert st.fmean(x[2] for x in a) == st.fmean(ablation_made[key]), key
+    assert abs(st.fmean(x.final for x in a) - float(swept['final_mean'])) < 1e-6, key
+    assert abs(st.fmean(x.it95 for x in a) - float(swept['it95_mean'])) < 1e-3, key
+    assert st.fmean(x.ran for x in a) == st.fmean(len(c) for c, _ in ablation_made[key]), key
     rows.append([key[0], key[1], '%d' % len(b),
-                 '%s → %s' % (num(st.fmean(x[0] for x in b)), num(st.fmean(x[0] for x in a))),
-                 '%.1f → %.1f' % (st.fmean(x[1] for x in b), st.fmean(x[1] for x in a)),
-                 '%d → %d' % (sum(x[1] <= 25 for x in b), sum(x[1] <= 25 for x in a)),
-                 '%.1f' % st.fmean(x[2] for x in a)])
+                 '%s → %s' % (num(st.fmean(x.final for x in b)), num(st.fmean(x.final for x in a))),
+                 '%.1f → %.1f' % (st.fmean(x.it95 for x in b), st.fmean(x.it95 for x in a)),
+                 '%d → %d' % (sum(x.it95 <= 25 for x in b), sum(x.it95 <= 25 for x in a)),
+                 '%.1f' % st.fmean(x.ran for x in a)])
 print_table(['dataset', 'library covariance, combine', 'runs', 'final', 'it95 per run',
              'runs with it95 ≤ 25', 'iterations run (with)'], rows)
 print()
