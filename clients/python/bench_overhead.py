@@ -3,13 +3,14 @@
     python3 clients/python/bench_overhead.py --reprise target/release/reprise
 
 Runs ``reprise serve --client-init`` on the pusher's shape (18 weights, 60 samples per iteration),
-with either encoding of the samples, and a client that returns at once (the return ``-w_0^2``), and reads from the server's ``done``
-message where its time went: sampling and REPS updates (``learner``), the checkpoint written and
-flushed after every tell (``files``), and everything else (``protocol``: reading, parsing and
-writing the messages, the pipe, and the Python client decoding the samples and encoding the
-returns). The first two are the learner's own costs, which ``reprise learn`` pays as well
-(``reprise bench learner`` measures them in process); the protocol's overhead is the third. The
-rollout it is compared with is ``reprise bench rollout``'s single-thread median on dataset A.
+with either encoding of the samples, and a client that returns at once (the return ``-w_0^2``),
+and reads from the server's ``done`` message where its time went: sampling and REPS updates
+(``learner``), the checkpoint written and flushed after every tell (``files``), and everything
+else (``protocol``: reading, parsing and writing the messages, the pipe, and the Python client
+decoding the samples and encoding the returns). The first two are the learner's own costs, which
+``reprise learn`` pays as well (``reprise bench learner`` measures them in process); the
+protocol's overhead is the third. The rollout it is compared with is ``reprise bench rollout``'s
+single-thread median on dataset A.
 Prints one line per measure and a JSON summary as the last line.
 """
 
@@ -56,8 +57,8 @@ def served(reprise: str, iterations: int, samples: int, encoding: str) -> dict:
 
 
 def rollout_ms(reprise: str) -> float:
-    out = subprocess.run([reprise, "bench", "rollout", "--dataset", "A", "--threads", "1", "--json"],
-                         check=True, capture_output=True, text=True).stdout
+    cmd = [reprise, "bench", "rollout", "--dataset", "A", "--threads", "1", "--json"]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])["ms_per_rollout"]
 
 
@@ -74,15 +75,17 @@ def main() -> int:
         runs = [served(a.reprise, a.iterations, a.samples, encoding) for _ in range(a.rounds)]
         best = min(runs, key=lambda r: r["protocol_us_per_sample"])
         share = best["protocol_us_per_sample"] / (1e3 * ms)
-        print(f"--encoding {encoding}: {best['evaluations']} evaluations ({a.iterations} iterations "
-              f"of {a.samples} samples and the mean), best of {a.rounds}:")
-        print(f"  protocol (messages, pipe, Python client): {best['protocol_us_per_sample']:8.2f} us per sample"
+        print(f"--encoding {encoding}: {best['evaluations']} evaluations ({a.iterations} "
+              f"iterations of {a.samples} samples and the mean), best of {a.rounds}:")
+        us = {k: best[f"{k}_us_per_sample"] for k in ("protocol", "learner", "files", "wall")}
+        print(f"  protocol (messages, pipe, Python client): {us['protocol']:8.2f} us per sample"
               f" = {100 * share:.2f} % of a rollout")
-        print(f"  learner (sampling, REPS update):          {best['learner_us_per_sample']:8.2f} us per sample")
-        print(f"  checkpoint after every tell:              {best['files_us_per_sample']:8.2f} us per sample")
-        print(f"  wall time seen by the client:             {best['wall_us_per_sample']:8.2f} us per sample")
+        print(f"  learner (sampling, REPS update):          {us['learner']:8.2f} us per sample")
+        print(f"  checkpoint after every tell:              {us['files']:8.2f} us per sample")
+        print(f"  wall time seen by the client:             {us['wall']:8.2f} us per sample")
         summary[encoding] = {**best, "protocol_share_of_rollout": share}
-    print(f"a rollout (dataset A, one thread, reprise bench rollout): {1e3 * ms:.1f} us; goal: protocol <= 1 %")
+    print(f"a rollout (dataset A, one thread, reprise bench rollout): {1e3 * ms:.1f} us; "
+          "goal: protocol <= 1 %")
     print(json.dumps(summary))
     return 0
 

@@ -133,7 +133,9 @@ class Server:
         descriptor: Optional[Sequence[Sequence[float]]] = None,
         binary: bool = False,
     ) -> dict:
-        """Tell an ask's returns (as base64 with ``binary``); the reply is the next ask or ``done``."""
+        """Tell an ask's returns (as base64 with ``binary``).
+
+        The reply is the next ask or ``done``."""
         msg = {
             "type": "tell",
             "iteration": iteration,
