@@ -2,7 +2,8 @@
 //! without the rule, ending with the mean the stopping iteration's update gave (what
 //! docs/results/stop-rule.py assumes when it measures the rule on committed curves); bad values are
 //! refused before anything is written; a checkpoint of a run without the rule is not resumed with
-//! it; `reprise sweep` with the rule stops each cell the same way.
+//! it; a run killed where its rule holds resumes to the same bytes; `reprise sweep` with the rule
+//! stops each cell the same way, and its shards merge only with shards of the same rule.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;
@@ -92,6 +93,13 @@ fn bad_stop_rules_are_refused_before_anything_is_written() {
         &learn(o, &["--stop-window", "1", "--stop-tol", "0.1"]),
         "--stop-window must be at least 2, got 1",
     );
+    // a negative window is named, by `learn` and by `sweep` (which has subcommands)
+    for args in [learn(o, &[]), sweep(&["--out", o])] {
+        fails_with(
+            &[&args[..], &["--stop-window", "-3", "--stop-tol", "0.1"]].concat(),
+            "invalid value '-3' for '--stop-window",
+        );
+    }
     for tol in ["0", "-0.5", "NaN", "inf"] {
         fails_with(
             &learn(o, &["--stop-window", "5", "--stop-tol", tol]),
@@ -195,4 +203,94 @@ fn a_stopped_sweep_cell_is_the_prefix_of_the_cell_without_the_rule() {
     let before = common::snapshot(&stopped_out);
     fails_with(&sweep(&["--out", stopped]), "holds another sweep");
     assert_eq!(common::snapshot(&stopped_out), before);
+}
+
+/// A run with the rule killed with SIGKILL right after the checkpoint of the iteration where the
+/// rule holds (before the final mean is evaluated and the outputs are written), then resumed: the
+/// outputs equal those of the uninterrupted run with the rule byte for byte.
+#[test]
+fn a_stopped_run_killed_where_it_stops_resumes_bit_identical() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let (whole_out, killed_out) = (dir.path().join("whole"), dir.path().join("killed"));
+    let rule_args = ["--stop-window", "3", "--stop-tol", "0.05"];
+    ok(&learn(s(&whole_out), &rule_args));
+    let ran = state(&whole_out).records.len();
+    assert!(ran < 30, "the rule stops this run early");
+
+    let mut child = common::paused_after(&learn(s(&killed_out), &rule_args), ran as u32);
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(9), "not killed: {status}");
+    let killed = state(&killed_out);
+    assert_eq!(killed.records.len(), ran);
+    assert_eq!(
+        killed.final_reward, None,
+        "the killed run already evaluated its final mean"
+    );
+    assert!(!killed_out.join("skill.json").exists());
+
+    ok(&learn(s(&killed_out), &rule_args));
+    for f in ["checkpoint.json", "curve.csv", "skill.json"] {
+        assert_eq!(
+            std::fs::read(whole_out.join(f)).unwrap(),
+            std::fs::read(killed_out.join(f)).unwrap(),
+            "{f} differs between the uninterrupted and the resumed run"
+        );
+    }
+}
+
+/// The shards of one plan merge only when they ran with the same rule: a shard with the rule and
+/// one without (or with another window) are refused, and nothing is written; the shards of the
+/// plan with the rule merge into what the unsharded run with the rule wrote.
+#[test]
+fn shards_merge_only_under_the_same_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name);
+    let rule_args = ["--stop-window", "3", "--stop-tol", "0.05"];
+    let other_rule = ["--stop-window", "4", "--stop-tol", "0.05"];
+    ok(&sweep(
+        &[&rule_args[..], &["--out", s(&p("whole"))]].concat(),
+    ));
+    for (name, shard, rule) in [
+        ("r1", "1/2", &rule_args[..]),
+        ("r2", "2/2", &rule_args[..]),
+        ("n2", "2/2", &[][..]),
+        ("o2", "2/2", &other_rule[..]),
+    ] {
+        ok(&sweep(
+            &[rule, &["--shard", shard, "--out", s(&p(name))]].concat(),
+        ));
+    }
+    let merge = |out: &str, shards: [&str; 2]| -> Vec<String> {
+        let mut a = vec!["sweep".to_string(), "merge".into(), "--out".into()];
+        a.push(s(&p(out)).to_string());
+        a.extend(shards.iter().map(|sh| s(&p(sh)).to_string()));
+        a
+    };
+    for (other, its_plan) in [
+        ("n2", "6 samples) than"),
+        ("o2", "spans less than 0.05 over 4 iterations) than"),
+    ] {
+        let args = merge("bad", ["r1", other]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let said = fails_with(&args, "was made with another plan");
+        assert!(said.contains(its_plan), "{said}");
+        assert!(
+            said.trim_end()
+                .ends_with("spans less than 0.05 over 3 iterations)"),
+            "{said}"
+        );
+        assert!(!p("bad").exists(), "a refused merge wrote {other}");
+    }
+    let args = merge("merged", ["r1", "r2"]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    ok(&args);
+    for f in ["summary.csv", "runs.csv"] {
+        assert_eq!(
+            std::fs::read(p("whole").join(f)).unwrap(),
+            std::fs::read(p("merged").join(f)).unwrap(),
+            "{f}: the merge of the shards with the rule is not the unsharded run's"
+        );
+    }
 }

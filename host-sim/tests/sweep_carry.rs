@@ -52,7 +52,7 @@ fn carry_keeps_the_current_results_and_the_sweep_reruns_only_the_others() {
     assert!(said.contains("carried 6 of the plan's 7 cells"), "{said}");
     assert!(
         said.contains(&format!(
-            "1 left behind (changed since they ran): {changed}"
+            "1 left behind (computed with other settings or by another program version): {changed}"
         )),
         "{said}"
     );

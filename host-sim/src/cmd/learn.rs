@@ -99,7 +99,7 @@ pub struct Args {
 #[derive(Debug, Clone, Copy, clap::Args)]
 pub struct StopArgs {
     /// Stop early: the window W of the stop rule (with --stop-tol).
-    #[arg(long, requires = "stop_tol")]
+    #[arg(long, requires = "stop_tol", allow_negative_numbers = true)]
     pub stop_window: Option<usize>,
     /// Stop early: when the reward of the mean of the last W iterations spans less than this.
     #[arg(long, requires = "stop_window", allow_negative_numbers = true)]

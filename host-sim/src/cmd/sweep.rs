@@ -243,8 +243,8 @@ pub fn run(args: Args) -> Result<()> {
         Some(Sub::Carry { from, out }) => {
             let r = sweep::carry(&from, &out)?;
             println!(
-                "carried {} of the plan's {} cells from {} into {}; {} left behind (changed since \
-                 they ran){}",
+                "carried {} of the plan's {} cells from {} into {}; {} left behind (computed \
+                 with other settings or by another program version){}",
                 r.kept,
                 r.of,
                 from.display(),

@@ -825,8 +825,9 @@ pub struct CarryReport {
     pub kept: usize,
     /// Cells of the plan.
     pub of: usize,
-    /// Results left behind, by cell id: their cell's settings, seed, program version or reward
-    /// constants changed since they were computed (or the plan no longer has the cell).
+    /// Results left behind, by cell id: their fingerprint is not the cell's (its settings, seed,
+    /// stop rule, program version or reward constants changed since they were computed, or the
+    /// result is another plan's), or the plan no longer has the cell.
     pub stale: Vec<String>,
 }
 

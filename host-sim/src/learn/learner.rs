@@ -192,8 +192,9 @@ impl<const D: usize> Learner<D> {
             if let Some(t) = rule.stop_at(&rewards) {
                 bail!(
                     "the state has {} iterations, but its stop rule ({rule}) held after iteration \
-                     {t}: it is not a run with this rule",
-                    state.records.len()
+                     {}: it is not a run with this rule",
+                    state.records.len(),
+                    t + 1
                 );
             }
         }
@@ -739,10 +740,7 @@ mod tests {
             },
         );
         let e = format!("{:#}", e.unwrap_err());
-        assert!(
-            e.contains(&format!("held after iteration {}", done - 1)),
-            "{e}"
-        );
+        assert!(e.contains(&format!("held after iteration {done}")), "{e}");
         // a bad rule is refused
         let bad = Config {
             stop: Some(StopRule {

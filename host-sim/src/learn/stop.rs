@@ -27,6 +27,7 @@ use serde::{Deserialize, Serialize};
 
 /// Stop when the reward of the mean of the last `window` iterations spans less than `tol`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StopRule {
     /// Iterations the span is taken over (at least 2).
     pub window: usize,
@@ -112,6 +113,16 @@ mod tests {
 
     fn rule(window: usize, tol: f64) -> StopRule {
         StopRule { window, tol }
+    }
+
+    #[test]
+    fn a_rule_with_an_unknown_field_is_refused() {
+        let r: StopRule = serde_json::from_str(r#"{"window": 20, "tol": 0.002}"#).unwrap();
+        assert_eq!(r, StopRule::VALIDATED);
+        let e = serde_json::from_str::<StopRule>(r#"{"window": 20, "tol": 0.002, "tl": 1}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field `tl`"), "{e}");
     }
 
     #[test]
