@@ -396,6 +396,56 @@ fn a_restarted_server_resumes_and_asks_the_same_samples() {
     serve_refuses(&other, "differ from these arguments");
 }
 
+/// One server per folder: a second `reprise serve` on the folder of a running one is refused at
+/// once, naming the holder, and writes nothing there (two servers on one folder could each answer
+/// a tell of the same iteration, and the checkpoint would keep only one). The first run goes on to
+/// the same outputs as a run alone. Run sizes past the limits and `--scale` with `--client-init`
+/// are refused before anything is written.
+#[test]
+fn a_folder_has_one_server_and_run_sizes_are_checked() {
+    let whole = uninterrupted();
+    let dir = tempfile::tempdir().unwrap();
+    let mut d = start(dir.path());
+    let msg = d.send(INIT);
+    let before = std::fs::read(dir.path().join("checkpoint.json")).unwrap();
+    let a = args(dir.path());
+    serve_refuses(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        "is in use by another reprise process (held by pid",
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("checkpoint.json")).unwrap(),
+        before
+    );
+    run_to_done(&mut d, msg);
+    d.finish();
+    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
+        assert_eq!(
+            std::fs::read(whole.path().join(f)).unwrap(),
+            std::fs::read(dir.path().join(f)).unwrap(),
+            "{f} differs from the run alone"
+        );
+    }
+
+    let fresh = tempfile::tempdir().unwrap();
+    let out = fresh.path().join("out");
+    let o = out.to_str().unwrap();
+    let init = ["--out", o, "--client-init"];
+    serve_refuses(
+        &[&init[..], &["--samples", "1000000000000"]].concat(),
+        "--samples must be between 2 and 10000, got 1000000000000",
+    );
+    serve_refuses(
+        &[&init[..], &["--iterations", "30000"]].concat(),
+        "--iterations must be between 1 and 20000, got 30000",
+    );
+    serve_refuses(
+        &[&init[..], &["--scale", "5"]].concat(),
+        "cannot be used with",
+    );
+    assert!(!out.exists(), "a refused serve wrote {o}");
+}
+
 /// `reprise serve ARGS` fails before its hello, saying `needle` on stderr.
 fn serve_refuses(args: &[&str], needle: &str) {
     let o = Command::new(reprise())

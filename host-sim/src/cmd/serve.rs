@@ -23,13 +23,14 @@
 //! learn`.
 
 use crate::eval::experiment::{self, Defaults, Init, REPS_FLOOR, Setup};
+use crate::io::lock::OutputLock;
 use crate::io::skill_file::{Provenance, SkillFile};
 use crate::io::skill_shapes::Shape;
 use crate::learn::Config;
 use crate::learn::protocol::{self, Encoding, Outcome, PROTOCOL, RunSpec, VERSION, Wire};
 use crate::sim::dataset::Dataset;
 use crate::{BASIS, DESCRIPTOR_POINTS, HostLibrary, HostSkill, JOINTS, WEIGHTS};
-use anyhow::{Context, Result, ensure};
+use anyhow::{Context, Result};
 use reprise_core::{TransferInit, transfer};
 use std::path::PathBuf;
 
@@ -78,8 +79,9 @@ pub struct Args {
     #[arg(long, num_args = 1.., default_values_t = ["all".to_string()], requires = "dataset")]
     pub library: Vec<String>,
     /// Covariance scale s: of the transfer (with --dataset; default per dataset), or with --skill
-    /// the skill's covariance rescaled to `s / max(Sigma) Sigma`.
-    #[arg(long, allow_negative_numbers = true)]
+    /// the skill's covariance rescaled to `s / max(Sigma) Sigma` (not with --client-init, whose
+    /// client sends the search distribution).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "client_init")]
     pub scale: Option<f64>,
     /// The client sends the initial distribution and the skill's shape (`init` message).
     #[arg(long)]
@@ -130,7 +132,7 @@ fn host_spec(mut s: RunSpec, shape: Shape, descriptor: &[[f64; 2]]) -> RunSpec {
 
 impl Args {
     fn config(&self, epsilon: f64) -> Result<Config> {
-        ensure!(self.iterations >= 1, "--iterations must be at least 1");
+        experiment::check_run_size(self.iterations, self.samples)?;
         let c = Config {
             iterations: self.iterations,
             samples: self.samples,
@@ -252,10 +254,13 @@ pub fn run(args: Args) -> Result<()> {
         log: &mut log,
         encoding: args.encoding,
     };
+    // one server per folder: a second one on the same --out could lose an answered tell
+    let what = "reprise serve";
     let outcome = if args.client_init {
         let config = args.config(args.epsilon.unwrap_or(0.5))?;
         let s = spec(config, "client".into(), "served (client init)".into());
         experiment::prepare_dir(&args.out)?;
+        let _lock = OutputLock::acquire(&args.out, what)?;
         protocol::serve_client_init(&args.out, s, &mut wire)?
     } else {
         let (s, init) = match (&args.skill, args.dataset) {
@@ -264,6 +269,7 @@ pub fn run(args: Args) -> Result<()> {
             (None, None) => anyhow::bail!("give --skill, --dataset or --client-init"),
         };
         experiment::prepare_dir(&args.out)?;
+        let _lock = OutputLock::acquire(&args.out, what)?;
         protocol::serve(&args.out, s, &init, &mut wire)?
     };
     match outcome {

@@ -67,16 +67,17 @@ impl Shape {
         }
     }
 
-    /// The number of weights, `J B`.
+    /// The number of weights, `J B` (saturating: a product past `usize::MAX` is no real count).
     pub fn weights(&self) -> usize {
-        self.joints * self.basis_per_joint
+        self.joints.saturating_mul(self.basis_per_joint)
     }
 
     /// Check the shape against `weights` parameters.
     ///
     /// # Errors
-    /// Naming the field: no joints, fewer than two basis functions, `J B != weights`, a width or
-    /// duration that is not finite and positive, a negative or non-finite observation variance.
+    /// Naming the field: no joints, fewer than two basis functions, a count past a skill file's
+    /// (`u32`), `J B != weights`, a width or duration that is not finite and positive, a negative
+    /// or non-finite observation variance.
     pub fn validate(&self, weights: usize) -> Result<()> {
         ensure!(self.joints >= 1, "field `joints` must be at least 1");
         ensure!(
@@ -84,6 +85,15 @@ impl Shape {
             "field `basis_per_joint` must be at least 2, got {}",
             self.basis_per_joint
         );
+        for (field, n) in [
+            ("joints", self.joints),
+            ("basis_per_joint", self.basis_per_joint),
+        ] {
+            ensure!(
+                u32::try_from(n).is_ok(),
+                "field `{field}` is too large for a skill file, got {n}"
+            );
+        }
         ensure!(
             self.weights() == weights,
             "`joints` x `basis_per_joint` = {} x {} = {} but there are {weights} weights",
@@ -300,6 +310,20 @@ mod tests {
             )
             .contains("`basis_per_joint` must be at least 2")
         );
+        // a count whose product wraps around ((2^63 + 1) x 2 = 2 in release) is refused by name
+        for (joints, basis_per_joint, field) in [
+            ((1 << 63) + 1, 2, "`joints` is too large"),
+            (2, usize::MAX, "`basis_per_joint` is too large"),
+            (1 << 32, 2, "`joints` is too large"),
+        ] {
+            let big = Shape {
+                joints,
+                basis_per_joint,
+                ..shape
+            };
+            let e = format!("{:#}", big.validate(2).unwrap_err());
+            assert!(e.contains(field), "{e}");
+        }
         assert!(err(shape, |g| g.cov[2][1] = 0.5).contains("not symmetric"));
         assert!(err(shape, |g| g.mean[4] = f64::NAN).contains("`mean[4]`"));
         assert!(err(shape, |g| g.cov[1].push(0.0)).contains("row 1 has 7"));
