@@ -98,6 +98,13 @@ fn implausible_skill_files_are_refused_naming_the_field() {
         d,
         "field `dataset` is A, but this library is dataset B",
     );
+    // a dataset named otherwise than the program writes it: a library compares names as written
+    refused(
+        "A",
+        &edited(&a5, |f| f.dataset = Some(" a".into())),
+        d,
+        "field `dataset` is \" a\": write it as A",
+    );
     // a file without a dataset (version 1): refused with how to refit
     let v1 = edited(&a5, |f| {
         f.version = 1;

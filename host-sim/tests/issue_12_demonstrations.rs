@@ -193,6 +193,42 @@ fn bad_demonstrations_are_refused_naming_file_row_and_column() {
         },
         "row 41 column 3 (`q2`): -2.9 rad is outside joint 2's range [-2.7, 2.7]",
     );
+    case(
+        "span.csv",
+        &|l| {
+            let n = l.len();
+            for (i, t) in [(1, "-1.6e308"), (n - 1, "1.6e308")] {
+                let f: Vec<&str> = l[i].split(',').collect();
+                l[i] = format!("{t},{}", f[1..].join(","));
+            }
+        },
+        "column 1 (`t`): the demonstration spans inf s from -1.6e308 s to 1.6e308 s",
+    );
+    // a demonstration given twice, as the same file or as a copy, is refused naming both
+    let copy = dir.path().join("copy.csv");
+    std::fs::copy(demos.join("demo-1.csv"), &copy).unwrap();
+    for again in [demos.join("demo-1.csv"), copy] {
+        let e = fails_with(
+            &[
+                "skill",
+                "fit",
+                "--dataset",
+                "A",
+                "--out",
+                s(&out),
+                "--demos",
+                s(&demos.join("demo-1.csv")),
+                s(&demos.join("demo-2.csv")),
+                s(&again),
+            ],
+            "demonstrations 1 and 3 (",
+        );
+        assert!(
+            e.contains(&format!("and {}) are the same movement", again.display())),
+            "{e}"
+        );
+        assert!(!out.exists());
+    }
 }
 
 /// A target given as an object path is learned exactly as the task whose descriptor it is: the

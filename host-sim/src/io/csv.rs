@@ -176,8 +176,8 @@ impl Demonstration {
 ///
 /// # Errors
 /// Naming the file, row and column: a wrong header, a ragged row, a field that is not a finite
-/// number, time that does not increase strictly, fewer than [`MIN_DEMO_SAMPLES`] samples, a joint
-/// angle outside the robot profile's range.
+/// number, time that does not increase strictly or spans no finite duration, fewer than
+/// [`MIN_DEMO_SAMPLES`] samples, a joint angle outside the robot profile's range.
 pub fn read_demo(path: &Path, profile: &RobotProfile<f64, JOINTS>) -> Result<Demonstration> {
     let what = "demonstration";
     let table = read_table(path, what)?;
@@ -194,6 +194,17 @@ pub fn read_demo(path: &Path, profile: &RobotProfile<f64, JOINTS>) -> Result<Dem
         table.rows.len()
     );
     check_time(&table, what, path)?;
+    if let (Some((_, first)), Some((row, last))) = (table.rows.first(), table.rows.last()) {
+        let span = last[0] - first[0];
+        ensure!(
+            span.is_finite(),
+            "{what} {name} row {row} column 1 (`t`): the demonstration spans {:?} s from {:?} s to \
+             {:?} s, which is not a finite duration",
+            span,
+            first[0],
+            last[0]
+        );
+    }
     let mut joints = Vec::with_capacity(table.rows.len());
     for (row, v) in &table.rows {
         let mut q = [0.0; JOINTS];

@@ -411,6 +411,42 @@ impl SkillFile {
     /// Names the field that is wrong: format, version, shape, non-finite value (with its index),
     /// covariance not symmetric positive definite, bad basis parameters, checksum mismatch.
     pub fn to_skill(&self) -> Result<HostSkill> {
+        self.check_fields()?;
+        ensure!(
+            self.joints as usize == JOINTS,
+            "field `joints` is {}, expected {JOINTS}",
+            self.joints
+        );
+        ensure!(
+            self.basis_per_joint as usize == BASIS,
+            "field `basis_per_joint` is {}, expected {BASIS}",
+            self.basis_per_joint
+        );
+        check_values(self, WEIGHTS, DESCRIPTOR_POINTS)?;
+        let checksum = self.compute_checksum();
+        ensure!(
+            self.checksum == checksum,
+            "field `checksum` is {:?} but the contents hash to {checksum:?} (file corrupted or edited)",
+            self.checksum
+        );
+        let basis = Basis::<f64, BASIS>::new(self.basis_width, self.duration_s)
+            .map_err(|e| anyhow::anyhow!("fields `basis_width`/`duration_s`: {e}"))?;
+        let mean = SVector::<f64, WEIGHTS>::from_iterator(self.mean.iter().copied());
+        let cov = SMatrix::<f64, WEIGHTS, WEIGHTS>::from_fn(|r, c| self.cov[r][c]);
+        let promp: HostProMp = ProMp::new(basis, mean, cov, self.obs_var)
+            .map_err(|e| anyhow::anyhow!("fields `mean`/`cov`/`obs_var`: {e}"))?;
+        let mut descriptor: HostDescriptor = [[0.0; 2]; DESCRIPTOR_POINTS];
+        descriptor.copy_from_slice(&self.descriptor);
+        Ok(HostSkill { promp, descriptor })
+    }
+
+    /// The fields besides the numbers, for a file of any shape (`crate::io::skill_shapes` too):
+    /// format, version, the fields each version has, the dataset's name, the provenance, the
+    /// estimator and its hyperparameters.
+    ///
+    /// # Errors
+    /// Naming the field that is wrong.
+    pub(crate) fn check_fields(&self) -> Result<()> {
         ensure!(
             self.format == FORMAT,
             "field `format` is {:?}, expected {FORMAT:?}",
@@ -448,32 +484,7 @@ impl SkillFile {
             (Some(e), _) => e.validate()?,
             (None, _) => {}
         }
-        ensure!(
-            self.joints as usize == JOINTS,
-            "field `joints` is {}, expected {JOINTS}",
-            self.joints
-        );
-        ensure!(
-            self.basis_per_joint as usize == BASIS,
-            "field `basis_per_joint` is {}, expected {BASIS}",
-            self.basis_per_joint
-        );
-        check_values(self, WEIGHTS, DESCRIPTOR_POINTS)?;
-        let checksum = self.compute_checksum();
-        ensure!(
-            self.checksum == checksum,
-            "field `checksum` is {:?} but the contents hash to {checksum:?} (file corrupted or edited)",
-            self.checksum
-        );
-        let basis = Basis::<f64, BASIS>::new(self.basis_width, self.duration_s)
-            .map_err(|e| anyhow::anyhow!("fields `basis_width`/`duration_s`: {e}"))?;
-        let mean = SVector::<f64, WEIGHTS>::from_iterator(self.mean.iter().copied());
-        let cov = SMatrix::<f64, WEIGHTS, WEIGHTS>::from_fn(|r, c| self.cov[r][c]);
-        let promp: HostProMp = ProMp::new(basis, mean, cov, self.obs_var)
-            .map_err(|e| anyhow::anyhow!("fields `mean`/`cov`/`obs_var`: {e}"))?;
-        let mut descriptor: HostDescriptor = [[0.0; 2]; DESCRIPTOR_POINTS];
-        descriptor.copy_from_slice(&self.descriptor);
-        Ok(HostSkill { promp, descriptor })
+        Ok(())
     }
 
     /// Load and validate a skill file.

@@ -173,16 +173,13 @@ pub fn file(
 /// descriptor points.
 ///
 /// # Errors
-/// As [`SkillFile::to_skill`]: the field that is wrong (format, version, shape, a non-finite value,
-/// an asymmetric or indefinite covariance, bad basis parameters, a wrong checksum).
+/// As [`SkillFile::to_skill`]: the field that is wrong (format, version, dataset, provenance,
+/// estimator, shape, a non-finite value, an asymmetric or indefinite covariance, bad basis
+/// parameters, a wrong checksum). Only the current version is read.
 pub fn to_skill<const J: usize, const B: usize, const D: usize, const P: usize>(
     f: &SkillFile,
 ) -> Result<Skill<f64, J, B, D, P>> {
-    ensure!(
-        f.format == FORMAT,
-        "field `format` is {:?}, expected {FORMAT:?}",
-        f.format
-    );
+    f.check_fields()?;
     ensure!(
         f.version == VERSION,
         "field `version` is {}, this program reads version {VERSION}",
@@ -219,12 +216,15 @@ pub fn to_skill<const J: usize, const B: usize, const D: usize, const P: usize>(
 /// Load and validate a skill file of the given shape.
 ///
 /// # Errors
-/// Unreadable file, malformed JSON, or any error of [`to_skill`], naming the file.
+/// Unreadable file, one larger than a skill file of this shape can be (the pusher's cap,
+/// [`skill_file::MAX_FILE_BYTES`], or 64 bytes per number of the shape when that is more),
+/// malformed JSON, or any error of [`to_skill`], naming the file.
 pub fn load<const J: usize, const B: usize, const D: usize, const P: usize>(
     path: &Path,
 ) -> Result<(SkillFile, Skill<f64, J, B, D, P>)> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read skill file {}", path.display()))?;
+    let numbers = (D * D + D + 2 * P) as u64;
+    let cap = skill_file::MAX_FILE_BYTES.max(64 * numbers);
+    let text = crate::io::read_capped(path, cap, "skill file")?;
     let file: SkillFile = serde_json::from_str(&text)
         .with_context(|| format!("skill file {} is not a valid skill JSON", path.display()))?;
     let skill =
@@ -334,5 +334,22 @@ mod tests {
         g.mean[0] = 5.0;
         let e = format!("{:#}", to_skill::<2, 3, 6, 4>(&g).unwrap_err());
         assert!(e.contains("checksum"), "{e}");
+        // the fields besides the numbers are checked as for the pusher's files (checksum
+        // recomputed, so that only the field is wrong)
+        let refused = |edit: &dyn Fn(&mut SkillFile), needle: &str| {
+            let mut g = typed.clone();
+            edit(&mut g);
+            g.checksum = g.compute_checksum();
+            let e = format!("{:#}", to_skill::<2, 3, 6, 4>(&g).unwrap_err());
+            assert!(e.contains(needle), "{e}");
+        };
+        refused(
+            &|g| g.dataset = Some(String::new()),
+            "field `dataset` is \"\"",
+        );
+        refused(
+            &|g| g.estimator = Some(Estimator::MaximumLikelihood { floor: -1.0 }),
+            "floor",
+        );
     }
 }

@@ -33,8 +33,8 @@ pub enum DescriptorSource {
 /// result is checked against the robot profile and the table (`sim::plausible`).
 ///
 /// # Errors
-/// No demonstrations, a failed fit, a mean that fails in the simulation, or a skill the pusher
-/// refuses (naming the field).
+/// No demonstrations, one given twice (the same movement after resampling, naming both), a failed
+/// fit, a mean that fails in the simulation, or a skill the pusher refuses (naming the field).
 pub fn fit_demonstrations(
     dataset: Dataset,
     name: &str,
@@ -46,6 +46,21 @@ pub fn fit_demonstrations(
     }
     let resampled: Vec<Vec<SVector<f64, JOINTS>>> =
         demos.iter().map(|d| d.resampled(DEMO_SAMPLES)).collect();
+    // A demonstration given twice (the same file, or a copy) would count as independent evidence
+    // and narrow the covariance: refused, naming both.
+    for (i, a) in resampled.iter().enumerate() {
+        if let Some(j) = resampled[..i].iter().position(|b| b == a) {
+            bail!(
+                "demonstrations {} and {} ({} and {}) are the same movement: give each \
+                 demonstration once (a repeated one would count as independent evidence and \
+                 narrow the skill's covariance)",
+                j + 1,
+                i + 1,
+                demos[j].path,
+                demos[i].path
+            );
+        }
+    }
     let refs: Vec<&[SVector<f64, JOINTS>]> = resampled.iter().map(Vec::as_slice).collect();
     let promp: HostProMp = ProMp::fit(
         rollout::basis(),

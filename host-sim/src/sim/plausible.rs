@@ -72,6 +72,11 @@ pub fn admit(file: SkillFile, skill: &HostSkill, dataset: Option<Dataset>) -> Re
         );
     };
     let own: Dataset = name.parse().map_err(|e| anyhow!("field `dataset`: {e}"))?;
+    // the name as the program writes it: a library compares the names as written
+    ensure!(
+        own.to_string() == *name,
+        "field `dataset` is {name:?}: write it as {own}"
+    );
     if let Some(d) = dataset {
         ensure!(
             own == d,
