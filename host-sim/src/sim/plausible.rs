@@ -10,6 +10,15 @@
 //! | the basis is the host's (6 Gaussians, width 0.2); another width is **re-projected** onto it when the mean trajectory moves by at most [`REPROJECT_TOLERANCE_RAD`], and refused otherwise — never reinterpreted | `basis_width` |
 //! | the mean trajectory stays within the robot profile's range and speed, exactly as `reprise export` and the firmware check it ([`crate::io::blob::blob_of`]) | `mean` |
 //! | every descriptor point lies on the table | `descriptor[i]` |
+//! | the descriptor is a path the cylinder can take: it starts at rest at the scene's start, and no point is further from the one before (from the start for the first) than [`max_object_speed`] allows in the 40 ms between them | `descriptor[i]` |
+//!
+//! The speed bound is physics, not a fit to the library: a point of the arm moves at most
+//! `sum_j max_speed_j r_j` (the profile's joint speeds, `r_j` the arm's length beyond joint `j`,
+//! gripper included), and a push by a far heavier body sends the cylinder off at most twice as
+//! fast (an elastic collision). So it refuses a path that no movement of this arm can cause (a
+//! jump, a path starting elsewhere: another task's descriptor put on a skill), not a merely
+//! unlikely one; that a descriptor is *this* movement's effect only a rollout can tell, and a
+//! recorded path (`skill fit --descriptor`) may differ from the simulated one.
 //!
 //! The file size is capped by `io::skill_file` ([`crate::io::skill_file::MAX_FILE_BYTES`]).
 //! [`check_path`] checks a target path (`reprise learn --target-path`) against the table.
@@ -19,7 +28,7 @@
 
 use crate::io::blob::{self, DEFAULT_VELOCITY_LIMIT};
 use crate::io::skill_file::{Provenance, SkillFile};
-use crate::sim::dataset::Dataset;
+use crate::sim::dataset::{Dataset, OBJECT_START};
 use crate::sim::{rollout, scene};
 use crate::{BASIS, DURATION_S, HostDescriptor, HostProMp, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, anyhow, bail, ensure};
@@ -122,12 +131,51 @@ pub fn admit(file: SkillFile, skill: &HostSkill, dataset: Option<Dataset>) -> Re
     };
     blob::blob_of(&skill.promp, DEFAULT_VELOCITY_LIMIT).context("field `mean`")?;
     check_descriptor(&skill.descriptor, "descriptor")?;
+    check_motion(&skill.descriptor, "descriptor")?;
     Ok(Admitted {
         file,
         skill,
         dataset: own,
         note,
     })
+}
+
+/// The fastest the cylinder can move (m/s), from the robot profile and the arm's lengths (see the
+/// module docs): 13.3 m/s for the pusher, 0.53 m in the 40 ms between descriptor points.
+pub fn max_object_speed() -> f64 {
+    let gripper = scene::FINGER_LENGTH + scene::PALM_THICKNESS;
+    let fastest_point: f64 = (0..JOINTS)
+        .map(|j| {
+            let beyond: f64 = scene::LINK_LENGTHS[j..].iter().sum();
+            reprise_core::PLANAR_PUSHER.max_speed[j] * (beyond + gripper)
+        })
+        .sum();
+    2.0 * fastest_point
+}
+
+/// A descriptor the cylinder can follow: from the scene's start ([`OBJECT_START`]) at rest
+/// at time 0, each point within [`max_object_speed`] of the one before over the time between them
+/// ([`crate::io::csv::descriptor_time`]); `field` names it in the message.
+///
+/// # Errors
+/// Naming the first point too far from the one before.
+pub fn check_motion(d: &HostDescriptor, field: &str) -> Result<()> {
+    let step = max_object_speed() * crate::io::csv::descriptor_time(0);
+    for (i, p) in d.iter().enumerate() {
+        let (before, what) = match i {
+            0 => (OBJECT_START, "the cylinder's start".to_string()),
+            _ => (d[i - 1], format!("point {}", i - 1)),
+        };
+        let dist = (p[0] - before[0]).hypot(p[1] - before[1]);
+        ensure!(
+            dist <= step,
+            "field `{field}[{i}]` is ({}, {}) m, {dist:.3} m from {what} 40 ms before: faster than \
+             this arm can push the cylinder ({step:.2} m in 40 ms at most)",
+            p[0],
+            p[1]
+        );
+    }
+    Ok(())
 }
 
 /// Every point of `d` on the table; `field` names it in the message.
@@ -226,6 +274,41 @@ pub fn reproject(promp: &HostProMp, host: &Basis<f64, BASIS>) -> Result<(HostPro
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bound by hand: 3 rad/s x (1.187 + 0.737 + 0.287 m) x 2 = 13.266 m/s. Every library
+    /// skill's descriptor is far inside it (the cylinder's fastest step over both datasets'
+    /// twenty skills is under a tenth of it); a jump and a path from elsewhere are refused.
+    #[test]
+    fn the_cylinder_moves_no_faster_than_the_arm_can_push_it() {
+        assert!(
+            (max_object_speed() - 13.266).abs() < 1e-9,
+            "{}",
+            max_object_speed()
+        );
+        let step = max_object_speed() * 0.04;
+        let mut fastest: f64 = 0.0;
+        for ds in [Dataset::A, Dataset::B] {
+            for s in crate::sim::dataset::library(ds).unwrap() {
+                check_motion(&s.descriptor, "descriptor").unwrap();
+                let mut before = OBJECT_START;
+                for p in s.descriptor {
+                    fastest = fastest.max((p[0] - before[0]).hypot(p[1] - before[1]));
+                    before = p;
+                }
+            }
+        }
+        assert!(fastest < 0.1 * step, "{fastest} m in 40 ms");
+        let library = crate::sim::dataset::library(Dataset::A).unwrap();
+        let mut jump = library[2].descriptor;
+        jump[60][0] += 0.6;
+        let e = format!("{:#}", check_motion(&jump, "descriptor").unwrap_err());
+        assert!(e.contains("field `descriptor[60]`"), "{e}");
+        assert!(e.contains("from point 59 40 ms before"), "{e}");
+        let mut elsewhere = library[2].descriptor;
+        elsewhere[0] = [0.4, 0.3];
+        let e = format!("{:#}", check_motion(&elsewhere, "descriptor").unwrap_err());
+        assert!(e.contains("0.532 m from the cylinder's start"), "{e}");
+    }
 
     #[test]
     fn reprojection_onto_the_same_basis_changes_nothing() {
