@@ -4,7 +4,8 @@
 //! The blob is `skill.bin` beside this file, or the file named by the environment variable
 //! `REPRISE_BLOB` at build time (`cargo xtask qemu` uses it for the corrupted and implausible blobs).
 //! `REPRISE_TICK_WORK=<cycles>` makes every tick burn that many extra cycles (default 0; `cargo xtask
-//! qemu` uses it to check that overrunning ticks trip the watchdog).
+//! qemu` uses it to check that overrunning ticks trip the watchdog), or only the tick numbered
+//! `REPRISE_TICK_WORK_AT=<n>` when that is set too (a single stall).
 
 use std::path::PathBuf;
 use std::{env, fs};
@@ -24,24 +25,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map_err(|e| format!("cannot copy the skill blob {}: {e}", blob.display()))?;
     println!("cargo:rerun-if-env-changed=REPRISE_BLOB");
 
-    let work = match env::var("REPRISE_TICK_WORK") {
-        Ok(v) if !v.trim().is_empty() => {
-            let n: u32 = v
-                .trim()
-                .parse()
-                .map_err(|e| format!("REPRISE_TICK_WORK={v:?} is not a cycle count: {e}"))?;
-            format!("Some({n})")
+    let number = |var: &str| -> Result<String, String> {
+        match env::var(var) {
+            Ok(v) if !v.trim().is_empty() => {
+                let n: u32 = v
+                    .trim()
+                    .parse()
+                    .map_err(|e| format!("{var}={v:?} is not a count: {e}"))?;
+                Ok(format!("Some({n})"))
+            }
+            _ => Ok("None".to_owned()),
         }
-        _ => "None".to_owned(),
     };
+    let (work, at) = (
+        number("REPRISE_TICK_WORK")?,
+        number("REPRISE_TICK_WORK_AT")?,
+    );
     fs::write(
         out.join("tick_work.rs"),
         format!(
             "/// Busy cycles added to every tick (`REPRISE_TICK_WORK` at build time; none normally).\n\
-             pub const INJECTED_TICK_WORK: Option<u32> = {work};\n"
+             pub const INJECTED_TICK_WORK: Option<u32> = {work};\n\
+             /// The one tick (counted from 1) that gets them, if not every tick\n\
+             /// (`REPRISE_TICK_WORK_AT`).\n\
+             pub const INJECTED_TICK_WORK_AT: Option<u32> = {at};\n"
         ),
     )?;
     println!("cargo:rerun-if-env-changed=REPRISE_TICK_WORK");
+    println!("cargo:rerun-if-env-changed=REPRISE_TICK_WORK_AT");
     println!("cargo:rerun-if-changed={}", blob.display());
     Ok(())
 }

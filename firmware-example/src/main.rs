@@ -13,9 +13,11 @@
 //! 2. Configure SysTick from [`CORE_CLOCK_HZ`] and the profile's tick: one exception per tick.
 //! 3. Every tick: evaluate the next setpoint ([`Replay::tick`], limited to the profile) and hand it to
 //!    the output trait; under QEMU the [`QemuSink`] folds it into the FNV-1a digest and prints every
-//!    [`PRINT_EVERY`]-th setpoint. A tick that fires while the previous tick's work is still running is
-//!    an overrun. The tick watchdog allows [`OVERRUN_BUDGET`] overruns per run; the next one ends the
-//!    run: safe hold, `watchdog: …` and exit status [`EXIT_WATCHDOG`].
+//!    [`PRINT_EVERY`]-th setpoint. Every tick that fires while a tick's work is still running is an
+//!    overrun: a period missed (work of 2.5 periods misses two). A missed period is not served late:
+//!    the next setpoint waits for the next tick, so a stall delays the movement and never squeezes
+//!    the missed setpoints into a burst. The tick watchdog allows [`OVERRUN_BUDGET`] overruns per
+//!    run; the next one ends the run: safe hold, `watchdog: …` and exit status [`EXIT_WATCHDOG`].
 //! 4. After the last tick: command [`Replay::hold`] (the joints brake to rest within the acceleration
 //!    limit, then hold still) until at rest and for at least [`HOLD_TICKS`] ticks (a real controller
 //!    holds until told otherwise), then print `digest: <hex>` (the movement's ticks only, as the host
@@ -23,8 +25,9 @@
 //!
 //! The blob is `skill.bin` beside `Cargo.toml`, embedded with `include_bytes!` by way of `build.rs`,
 //! which takes another file when `REPRISE_BLOB` is set at build time. `REPRISE_TICK_WORK=<cycles>` at
-//! build time adds that much busy work to every tick ([`INJECTED_TICK_WORK`], none by default): how
-//! `cargo xtask qemu` checks the watchdog.
+//! build time adds that much busy work to every tick ([`INJECTED_TICK_WORK`], none by default), or to
+//! the one tick `REPRISE_TICK_WORK_AT=<n>` ([`INJECTED_TICK_WORK_AT`]): how `cargo xtask qemu`
+//! checks the watchdog.
 #![no_std]
 #![no_main]
 
@@ -55,9 +58,9 @@ pub const EXIT_BLOB_REJECTED: i32 = 10;
 /// Exit status when the tick watchdog trips.
 pub const EXIT_WATCHDOG: i32 = 30;
 /// Tick overruns tolerated per run; one more trips the watchdog (safe hold, [`EXIT_WATCHDOG`]). An
-/// overrun is a tick raised while the previous tick's work still runs, i.e. work longer than the
-/// 4 ms period (the replay needs about 0.2 % of it); a few isolated late ticks are a delay of 4 ms
-/// each, more mean the controller cannot keep its rate.
+/// overrun is a tick raised while a tick's work still runs, i.e. a period missed by work longer than
+/// the 4 ms period (the replay needs about 0.2 % of it); a few missed periods delay the movement by
+/// 4 ms each, more mean the controller cannot keep its rate.
 pub const OVERRUN_BUDGET: u32 = 3;
 /// The robot profile this controller enforces (compiled in; the blob's limits never widen it).
 pub const PROFILE: RobotProfile<f32, JOINTS> = PLANAR_PUSHER_F32;
@@ -71,7 +74,8 @@ pub const RELOAD: u32 = {
     (cycles - 1) as u32
 };
 
-// `INJECTED_TICK_WORK`: busy cycles added to every tick (build.rs, from `REPRISE_TICK_WORK`).
+// `INJECTED_TICK_WORK`: busy cycles added to every tick, or to tick `INJECTED_TICK_WORK_AT` only
+// (build.rs, from `REPRISE_TICK_WORK` and `REPRISE_TICK_WORK_AT`).
 include!(concat!(env!("OUT_DIR"), "/tick_work.rs"));
 
 /// The skill blob in flash.
@@ -253,12 +257,18 @@ fn main() -> ! {
     let mut busy_counts = 0u64;
     let mut held = 0u32;
     let mut movement_digest = None;
+    // The most ticks raised and not yet served at a wake-up: 1 when every tick is served in its
+    // own period, more if missed ticks were ever served back to back.
+    let mut backlog = 0u32;
     loop {
         let raised = wait_for_tick(served);
+        backlog = backlog.max(raised.wrapping_sub(served));
         served = served.wrapping_add(1);
         let before = SYST::get_current();
         let next = replay.tick();
-        if let Some(cycles) = INJECTED_TICK_WORK {
+        if let Some(cycles) = INJECTED_TICK_WORK
+            && INJECTED_TICK_WORK_AT.is_none_or(|at| at == served)
+        {
             cortex_m::asm::delay(cycles);
         }
         let after = SYST::get_current();
@@ -282,9 +292,14 @@ fn main() -> ! {
                 held += 1;
             }
         }
-        // A tick raised while this tick's work ran is an overrun (it is served late, next).
-        if RAISED.load(Ordering::Acquire) != raised {
-            overruns += 1;
+        // Every tick raised while this tick's work ran is a missed period, an overrun. None is
+        // served late: `served` catches up, so the next setpoint waits for the next tick (the
+        // movement is delayed by the missed periods, not squeezed into them).
+        let now = RAISED.load(Ordering::Acquire);
+        let missed = now.wrapping_sub(raised);
+        if missed > 0 {
+            overruns = overruns.saturating_add(missed);
+            served = now;
             if overruns > OVERRUN_BUDGET {
                 core.SYST.disable_interrupt();
                 core.SYST.disable_counter();
@@ -303,10 +318,13 @@ fn main() -> ! {
     core.SYST.disable_interrupt();
     core.SYST.disable_counter();
     println!(
-        "ticks: {}, held the final setpoint for {} ticks (braked to rest), overruns: {}",
+        "ticks: {}, held the final setpoint for {} ticks (braked to rest), overruns: {}, largest \
+         backlog: {} tick{}",
         replay.ticks(),
         held,
-        overruns
+        overruns,
+        backlog,
+        if backlog == 1 { "" } else { "s" }
     );
     // Under QEMU with `-icount shift=0` one instruction takes 1 ns, so this is instructions per tick.
     let ns =

@@ -19,6 +19,10 @@
 //!    the same code.
 //! 7. The committed blob with `REPRISE_TICK_WORK` (6 M busy cycles, longer than the 4 ms tick) in every
 //!    tick: the tick watchdog must trip (exit status 30, `watchdog:` on the output).
+//! 8. One stall at tick 100 ([`SHORT_STALL`], 2.5 periods): two missed periods, inside the budget,
+//!    so the run ends normally with `overruns: 2` and the host's digest (the movement is delayed, the
+//!    setpoints are the same), no setpoint served in a burst (`largest backlog: 1`); and a longer
+//!    one ([`LONG_STALL`], 5 periods): five missed periods in one stall trip the watchdog.
 
 use crate::{cargo, ensure_thumb_target, root, run, scratch_dir, target_dir};
 use anyhow::{Context, Result, anyhow, bail, ensure};
@@ -32,9 +36,17 @@ const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
 /// The byte of the blob whose lowest bit the corrupted copy flips (inside the weights).
 const CORRUPT_BYTE: usize = 60;
 /// Busy cycles injected into every tick for the watchdog run. Under `-icount shift=0` one instruction
-/// takes 1 ns of virtual time, so a 4 ms tick is 4 M instructions and `asm::delay` of 6 M cycles
-/// (about 6 M instructions) overruns every tick by half a period.
+/// takes 1 ns of virtual time, so a 4 ms tick is 4 M instructions; `asm::delay` takes about 2 ns per
+/// cycle there (measured: 10 M cycles at one tick missed 5 periods), so 6 M cycles, about 12 ms,
+/// make every tick miss about three periods.
 const WATCHDOG_TICK_WORK: u32 = 6_000_000;
+/// Busy cycles of the one stall at tick [`STALL_AT`] that misses two periods (about 10 ms, 2.5
+/// periods, at 2 ns per cycle: see [`WATCHDOG_TICK_WORK`]).
+const SHORT_STALL: u32 = 5_000_000;
+/// Busy cycles of the one stall that misses five periods (about 22 ms), more than the budget of 3.
+const LONG_STALL: u32 = 11_000_000;
+/// The tick that stalls.
+const STALL_AT: u32 = 100;
 /// The firmware's exit status when the tick watchdog trips (`firmware-example/src/main.rs`).
 const EXIT_WATCHDOG: i32 = 30;
 
@@ -174,8 +186,12 @@ pub fn firmware_elf() -> PathBuf {
 }
 
 /// Build the firmware (release), embedding `blob` (default: the committed `skill.bin`), with
-/// `tick_work` busy cycles injected into every tick (0: none).
-pub fn build_firmware_with(blob: Option<&Path>, tick_work: u32) -> Result<PathBuf> {
+/// `tick_work` busy cycles injected into every tick (0: none), or into tick `at` only.
+pub fn build_firmware_with(
+    blob: Option<&Path>,
+    tick_work: u32,
+    at: Option<u32>,
+) -> Result<PathBuf> {
     ensure_thumb_target()?;
     let mut cmd = cargo();
     // An explicit target folder under CARGO_TARGET_DIR (or target/), where `firmware_elf` finds
@@ -192,13 +208,17 @@ pub fn build_firmware_with(blob: Option<&Path>, tick_work: u32) -> Result<PathBu
     } else {
         cmd.env_remove("REPRISE_TICK_WORK");
     }
+    match at {
+        Some(n) => cmd.env("REPRISE_TICK_WORK_AT", n.to_string()),
+        None => cmd.env_remove("REPRISE_TICK_WORK_AT"),
+    };
     run(&mut cmd)?;
     Ok(firmware_elf())
 }
 
 /// Build the firmware (release), embedding `blob` (default: the committed `skill.bin`).
 pub fn build_firmware(blob: Option<&Path>) -> Result<PathBuf> {
-    build_firmware_with(blob, 0)
+    build_firmware_with(blob, 0, None)
 }
 
 /// `cargo fmt --check` and `cargo clippy -D warnings` of the firmware crate (its own workspace).
@@ -211,6 +231,7 @@ pub fn check_firmware() -> Result<()> {
         .current_dir(firmware_dir())
         .env_remove("REPRISE_BLOB")
         .env_remove("REPRISE_TICK_WORK")
+        .env_remove("REPRISE_TICK_WORK_AT")
         .args(["clippy", "--release", "--target-dir"])
         .arg(firmware_target_dir())
         .args(["--", "-D", "warnings"]))
@@ -349,6 +370,7 @@ pub fn qemu() -> Result<()> {
         "xtask: firmware digest {fw} == host digest {host} (QEMU run {:.2} s)",
         good.elapsed.as_secs_f64()
     );
+    let committed_digest = host;
 
     let dir = scratch_dir();
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -431,10 +453,8 @@ pub fn qemu() -> Result<()> {
     }
 
     // The tick watchdog: every tick overruns, so the run must end in the safe hold, non-zero.
-    let elf = build_firmware_with(None, WATCHDOG_TICK_WORK)?;
+    let elf = build_firmware_with(None, WATCHDOG_TICK_WORK, None)?;
     let wd = run_qemu(&elf)?;
-    // Leave the default build in place again for `cargo run` and `cargo xtask size`.
-    build_firmware(None)?;
     ensure!(
         wd.code == Some(EXIT_WATCHDOG),
         "with {WATCHDOG_TICK_WORK} busy cycles per tick the firmware exited with {:?}, expected the \
@@ -446,6 +466,39 @@ pub fn qemu() -> Result<()> {
         "the firmware's output does not report the watchdog and the safe hold"
     );
     eprintln!("xtask: overrunning ticks tripped the watchdog (exit code {EXIT_WATCHDOG})");
+
+    // One stall: every period it misses is an overrun, none is served late in a burst.
+    let elf = build_firmware_with(None, SHORT_STALL, Some(STALL_AT))?;
+    let short = run_qemu(&elf)?;
+    ensure!(
+        short.code == Some(0),
+        "with one stall of {SHORT_STALL} cycles at tick {STALL_AT} the firmware exited with {:?}: \
+         {}",
+        short.code,
+        short.stdout
+    );
+    ensure!(
+        short.stdout.contains("overruns: 2,") && short.stdout.contains("largest backlog: 1 tick"),
+        "one stall of 2.5 periods must count two overruns and serve no tick late: {}",
+        short.stdout
+    );
+    ensure!(
+        last_digest(&short.stdout).as_deref() == Some(committed_digest.as_str()),
+        "the stalled run's setpoints differ from the host's"
+    );
+    let elf = build_firmware_with(None, LONG_STALL, Some(STALL_AT))?;
+    let long = run_qemu(&elf)?;
+    ensure!(
+        long.code == Some(EXIT_WATCHDOG) && long.stdout.contains("watchdog: 5 tick overruns"),
+        "one stall of 5.5 periods must trip the watchdog with 5 overruns, exited {:?}: {}",
+        long.code,
+        long.stdout
+    );
+    eprintln!(
+        "xtask: one stall of 2.5 periods: 2 overruns, the host's digest; of 5.5 periods: the watchdog"
+    );
+    // Leave the default build in place again for `cargo run` and `cargo xtask size`.
+    build_firmware(None)?;
     eprintln!("xtask: qemu passed");
     Ok(())
 }
