@@ -398,6 +398,12 @@ impl Reader<'_> {
 /// # Errors
 /// One [`BlobError`] variant per kind of defect; never panics.
 pub fn decode<const J: usize, const B: usize>(bytes: &[u8]) -> Result<SkillBlob<J, B>, BlobError> {
+    // The shapes `SkillBlob::new` accepts, checked at compile time: no decoder of another shape
+    // (no basis functions, say) can be built, so no blob of one reaches `Replay`.
+    const {
+        assert!(J >= 1 && J <= 255, "1 to 255 joints");
+        assert!(B >= 2 && B <= 255, "2 to 255 basis functions");
+    };
     let expected = encoded_len(J, B);
     // Without the 8 bytes of magic, version and shapes nothing can be checked: the blob is short of
     // the full length this decoder reads (not merely of the 4 or 8 bytes it was about to read).

@@ -84,6 +84,13 @@ use crate::profile::{ProfileError, RobotProfile};
 /// Ticks between two exact recomputations of the recurrence variable `q` (see the module docs).
 pub const RESEED: u16 = 32;
 
+/// The relative slack of [`Replay::checked`]'s step check, `|p_n - p_(n-1)| <= max_speed dt (1 +
+/// STEP_SLACK)`: the rounding of two `f32` positions of a few rad is below 1e-6 rad, this is 1.2e-5
+/// rad of a 3 rad/s step of 4 ms. A movement whose sampled speeds keep within `max_speed` makes
+/// steps within `max_speed dt` (the mean value theorem), so only motion between the samples, which
+/// a blob of few ticks can hide, is refused.
+pub const STEP_SLACK: f32 = 1e-3;
+
 /// One tick's command for `J` joints: positions (rad) and velocities (rad/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Setpoint<const J: usize> {
@@ -410,6 +417,11 @@ impl<const J: usize, const B: usize> Replay<J, B> {
     /// `profile` (the intersection of the blob's range and velocity limits with the profile's, the
     /// profile's acceleration and tick). No plausibility check: see [`Replay::checked`].
     pub fn new(blob: &SkillBlob<J, B>, profile: &RobotProfile<f32, J>) -> Self {
+        // The shapes a blob can have (`SkillBlob::new`, `blob::decode`): `B - 1` below is at least 1.
+        const {
+            assert!(J >= 1 && J <= 255, "1 to 255 joints");
+            assert!(B >= 2 && B <= 255, "2 to 255 basis functions");
+        };
         let h = blob.width();
         let inv_h2 = 1.0 / (h * h);
         let last = (B - 1) as f32;
@@ -484,7 +496,9 @@ impl<const J: usize, const B: usize> Replay<J, B> {
     /// [`Replay::new`] after checking `blob` against `profile`: the header checks
     /// ([`RobotProfile::check_header`]), then one unclamped pass over the movement, sample `n = 0 … N`
     /// at phase `z = n / N`: every position within the range widened by the profile's
-    /// `range_tolerance` and every speed at most the profile's `max_speed`. Costs `N + 1` evaluations.
+    /// `range_tolerance`, every speed at most the profile's `max_speed`, and every step between two
+    /// samples at most `max_speed` times the tick (with a slack of [`STEP_SLACK`] for rounding), so
+    /// that a blob of few ticks cannot move fast between its samples. Costs `N + 1` evaluations.
     ///
     /// # Errors
     /// The first [`ProfileError`] found (joints in index order, samples in time order).
@@ -525,11 +539,31 @@ impl<const J: usize, const B: usize> Replay<J, B> {
             }
             Ok(())
         };
-        check(0, &pass.evaluate(1.0))?;
+        let mut prev = pass.evaluate(1.0);
+        check(0, &prev)?;
+        let inv_dt = 1.0 / profile.tick_s();
         let mut n = 0u16;
         while let Some(sp) = pass.tick_unclamped() {
             n += 1;
             check(n, &sp)?;
+            for (joint, ((p, before), vmax)) in sp
+                .position
+                .iter()
+                .zip(&prev.position)
+                .zip(&profile.max_speed)
+                .enumerate()
+            {
+                let speed = (p - before).abs() * inv_dt;
+                if speed.is_nan() || speed > vmax * (1.0 + STEP_SLACK) {
+                    return Err(ProfileError::TooFast {
+                        joint,
+                        time_s: f32::from(n) * profile.tick_s(),
+                        speed,
+                        max: *vmax,
+                    });
+                }
+            }
+            prev = sp;
         }
         Ok(Self::new(blob, profile))
     }
@@ -984,6 +1018,22 @@ mod tests {
         );
         // The typical skill in 0.5 s instead of 5 s: 5.8 rad/s.
         assert_eq!(refused(with(4000, 125, lim, [3.0; 3], TYPICAL)), Some(16));
+        // A movement of one tick whose two samples are slow (the speed at z = 0 and z = 1 is
+        // 0.046 rad/s) but which moves 0.5 rad between them, 125 rad/s: refused by its step.
+        let one = SkillBlob::<3, 6>::new(
+            0.125,
+            4000,
+            1,
+            lim,
+            [3.0; 3],
+            [[0.0, 0.0, 0.0, 0.5, 0.5, 0.5], [0.0; 6], [0.0; 6]],
+        )
+        .unwrap();
+        let err = Replay::checked(&one, p).unwrap_err();
+        assert!(
+            matches!(err, ProfileError::TooFast { joint: 0, speed, .. } if speed > 100.0),
+            "{err:?}"
+        );
         // Joint 0 starts at its limit of 2 rad and rises to 2.2 rad in the middle of the movement.
         let bump = [[2.0, 2.0, 2.3, 2.3, 2.0, 2.0], [0.0; 6], [0.0; 6]];
         let err = Replay::checked(&with(4000, 1250, lim, [3.0; 3], bump), p).unwrap_err();
