@@ -237,6 +237,30 @@ fn replay_of_a_short_blob_says_it_expects_128_bytes() {
     }
 }
 
+/// A file longer than a blob is refused as oversized with its size, without being read whole: a
+/// stream without end (`/dev/zero`) ends in the same refusal instead of filling the memory.
+#[test]
+fn replay_refuses_a_longer_file_without_reading_it_whole() {
+    let mut long = committed_blob();
+    long.resize(1 << 20, 0);
+    let (ok, err) = replay_cli(&long);
+    assert!(!ok);
+    assert!(
+        err.contains("oversized blob: 1048576 bytes, expected 128 (error code 7)"),
+        "{err}"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_reprise"))
+        .args(["replay", "--blob", "/dev/zero"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("oversized blob: more than 128 bytes, expected 128 (error code 7)"),
+        "{err}"
+    );
+}
+
 /// Issue 10, item 1: CRC-valid blobs beyond the robot profile used to be replayed as given (limits of
 /// +-3.4e38 commanded tens of thousands of radians and exited 0); `reprise replay` refuses them with
 /// the profile error's code, as the firmware does (`cargo xtask qemu`).

@@ -107,4 +107,18 @@ fn export_refuses_a_skill_that_leaves_the_profile() {
         err.contains("velocity limit 20 rad/s exceeds the robot's max speed 3 rad/s"),
         "{err}"
     );
+    // Below the skill's peak speed the controller would reshape the movement: refused, naming the
+    // joint and the time; a limit that is not finite and positive is refused by name.
+    let (ok, err) = export_cli(&shifted_a1(2, 0.0), &["--velocity-limit", "0.05"]);
+    assert!(!ok);
+    assert!(
+        err.contains("the velocity limit 0.05 rad/s is below the skill's peak joint speed")
+            && err.contains("(joint "),
+        "{err}"
+    );
+    for bad in ["-1", "0", "NaN", "inf", "1e-40"] {
+        let (ok, err) = export_cli(&shifted_a1(2, 0.0), &["--velocity-limit", bad]);
+        assert!(!ok, "--velocity-limit {bad} was exported");
+        assert!(err.contains("the velocity limit"), "{bad}: {err}");
+    }
 }

@@ -15,7 +15,8 @@
 //! profile exactly as the firmware checks it at load ([`reprise_core::Replay::checked`]), so a skill
 //! whose mean trajectory leaves a joint's range (beyond the profile's tolerance) or exceeds its max
 //! speed, or a `--velocity-limit` above the robot's max speed, is refused with a message naming the
-//! joint, the time and the value.
+//! joint, the time and the value; so is a `--velocity-limit` that is not finite and positive, or
+//! below the skill's peak joint speed (the controller would slow the movement down and reshape it).
 
 use crate::io::skill_file::SkillFile;
 use crate::sim::dataset::{self, Dataset};
@@ -39,8 +40,9 @@ pub struct Args {
     /// The blob file to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Velocity limit of every joint (rad/s), at most the robot's max speed (3 rad/s).
-    #[arg(long, default_value_t = DEFAULT_VELOCITY_LIMIT)]
+    /// Velocity limit of every joint (rad/s), at most the robot's max speed (3 rad/s) and at least
+    /// the skill's peak joint speed.
+    #[arg(long, default_value_t = DEFAULT_VELOCITY_LIMIT, allow_negative_numbers = true)]
     pub velocity_limit: f64,
 }
 

@@ -39,8 +39,30 @@ pub struct Args {
 /// When the file cannot be read, the blob is rejected or it exceeds the robot profile (the error and
 /// its code, naming the file).
 pub fn load(path: &Path) -> Result<(blob::SkillBlob<JOINTS, BASIS>, Replay<JOINTS, BASIS>)> {
-    let bytes =
-        std::fs::read(path).with_context(|| format!("cannot read blob {}", path.display()))?;
+    // At most one byte more than a blob of this shape has: a longer file is refused as oversized
+    // without being read whole (`/dev/zero`, a FIFO, a huge file).
+    let expected = blob::encoded_len(JOINTS, BASIS);
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| {
+            std::io::Read::read_to_end(&mut std::io::Read::take(f, expected as u64 + 1), &mut bytes)
+        })
+        .with_context(|| format!("cannot read blob {}", path.display()))?;
+    if bytes.len() > expected {
+        let size = std::fs::metadata(path)
+            .ok()
+            .filter(|m| m.is_file())
+            .map_or(format!("more than {expected}"), |m| m.len().to_string());
+        let e = blob::BlobError::Oversized {
+            len: bytes.len(),
+            expected,
+        };
+        anyhow::bail!(
+            "blob {} rejected: oversized blob: {size} bytes, expected {expected} (error code {})",
+            path.display(),
+            e.code()
+        );
+    }
     let skill = blob::decode::<JOINTS, BASIS>(&bytes).map_err(|e| {
         anyhow!(
             "blob {} rejected: {e} (error code {})",

@@ -22,10 +22,16 @@ pub type HostBlob = SkillBlob<JOINTS, BASIS>;
 /// joint, the control tick [`TICK_S`]; checked against the robot profile as the firmware checks it.
 ///
 /// # Errors
-/// When the ProMP's duration is not a whole number of ticks (at most 65535), a value does not fit
-/// the blob (non-finite, out of range), or the blob exceeds the robot profile (naming the joint, the
-/// time and the value).
+/// When the ProMP's duration is not a whole number of ticks (at most 65535), the velocity limit is
+/// not finite and positive, a value does not fit the blob (non-finite, out of range), the blob
+/// exceeds the robot profile (naming the joint, the time and the value), or the velocity limit is
+/// below the mean movement's peak joint speed (the controller would slow the movement down and
+/// reshape it: the blob would not replay the skill; naming the joint and the time).
 pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
+    ensure!(
+        velocity_limit.is_finite() && velocity_limit > 0.0,
+        "the velocity limit must be finite and positive (rad/s), got {velocity_limit}"
+    );
     let basis = promp.basis();
     let ticks = basis.duration() / TICK_S;
     ensure!(
@@ -54,6 +60,26 @@ pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
             e.code()
         )
     })?;
+    // The mean's peak joint speed, over the ticks the firmware replays (unclamped).
+    let mut pass = Replay::new(&blob, &PLANAR_PUSHER_F32);
+    let (mut peak, mut at) = (0.0f32, (0, 0u16));
+    let mut n = 0u16;
+    while let Some(sp) = pass.tick_unclamped() {
+        n += 1;
+        for (j, v) in sp.velocity.iter().enumerate() {
+            if v.abs() > peak {
+                (peak, at) = (v.abs(), (j, n));
+            }
+        }
+    }
+    ensure!(
+        peak <= velocity_limit as f32,
+        "the velocity limit {velocity_limit} rad/s is below the skill's peak joint speed {peak:.3} \
+         rad/s (joint {} at t = {:.3} s): the controller would slow the movement down and reshape \
+         it; give at least {peak:.3}",
+        at.0,
+        f64::from(at.1) * TICK_S
+    );
     Ok(blob)
 }
 
