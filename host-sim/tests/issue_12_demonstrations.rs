@@ -123,6 +123,13 @@ fn skill_fit_and_show_on_the_command_line() {
 }
 
 /// Bad demonstrations are refused naming file, row and column, and nothing is written.
+/// `reprise skill fit --dataset A --out OUT --demos DEMOS...` must fail mentioning `needle`.
+fn fit_fails(out: &std::path::Path, demos: &[&std::path::Path], needle: &str) -> String {
+    let mut args = vec!["skill", "fit", "--dataset", "A", "--out", s(out), "--demos"];
+    args.extend(demos.iter().map(|d| s(d)));
+    fails_with(&args, needle)
+}
+
 #[test]
 fn bad_demonstrations_are_refused_naming_file_row_and_column() {
     let dir = tempfile::tempdir().unwrap();
@@ -145,19 +152,7 @@ fn bad_demonstrations_are_refused_naming_file_row_and_column() {
         edit(&mut l);
         let p = dir.path().join(name);
         std::fs::write(&p, l.join("\n")).unwrap();
-        let e = fails_with(
-            &[
-                "skill",
-                "fit",
-                "--dataset",
-                "A",
-                "--out",
-                s(&out),
-                "--demos",
-                s(&p),
-            ],
-            needle,
-        );
+        let e = fit_fails(&out, &[&p], needle);
         assert!(e.contains(name), "{e}");
         assert!(!out.exists());
     };
@@ -208,21 +203,8 @@ fn bad_demonstrations_are_refused_naming_file_row_and_column() {
     let copy = dir.path().join("copy.csv");
     std::fs::copy(demos.join("demo-1.csv"), &copy).unwrap();
     for again in [demos.join("demo-1.csv"), copy] {
-        let e = fails_with(
-            &[
-                "skill",
-                "fit",
-                "--dataset",
-                "A",
-                "--out",
-                s(&out),
-                "--demos",
-                s(&demos.join("demo-1.csv")),
-                s(&demos.join("demo-2.csv")),
-                s(&again),
-            ],
-            "demonstrations 1 and 3 (",
-        );
+        let (one, two) = (demos.join("demo-1.csv"), demos.join("demo-2.csv"));
+        let e = fit_fails(&out, &[&one, &two, &again], "demonstrations 1 and 3 (");
         assert!(
             e.contains(&format!("and {}) are the same movement", again.display())),
             "{e}"

@@ -90,13 +90,11 @@ fn the_python_client_resumes_where_it_stopped() {
     assert!(!parts.path().join("skill.json").exists());
     toy(parts.path(), &["--iterations", "12", "--stop-after", "0"]);
     toy(parts.path(), &["--iterations", "12"]);
-    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
-        assert_eq!(
-            std::fs::read(whole.path().join(f)).unwrap(),
-            std::fs::read(parts.path().join(f)).unwrap(),
-            "{f} differs between the whole and the resumed run"
-        );
-    }
+    same_outputs(
+        whole.path(),
+        parts.path(),
+        "differs between the whole and the resumed run",
+    );
 }
 
 #[test]
@@ -105,13 +103,7 @@ fn base64_vectors_give_the_very_same_run() {
     toy(numbers.path(), &["--iterations", "8"]);
     let b64 = tempfile::tempdir().unwrap();
     toy(b64.path(), &["--iterations", "8", "--encoding", "base64"]);
-    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
-        assert_eq!(
-            std::fs::read(numbers.path().join(f)).unwrap(),
-            std::fs::read(b64.path().join(f)).unwrap(),
-            "{f} differs between the encodings"
-        );
-    }
+    same_outputs(numbers.path(), b64.path(), "differs between the encodings");
 }
 
 /// A `reprise serve` driven line by line.
@@ -165,6 +157,18 @@ impl Driver {
     fn finish(mut self) {
         drop(self.stdin);
         assert!(self.child.wait().unwrap().success());
+    }
+}
+
+/// The outputs of two served runs, `checkpoint.json`, `skill.json` and `curve.csv`, are the same
+/// bytes (`what`: how they differ otherwise).
+fn same_outputs(a: &Path, b: &Path, what: &str) {
+    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} {what}"
+        );
     }
 }
 
@@ -371,13 +375,11 @@ fn a_restarted_server_resumes_and_asks_the_same_samples() {
     assert_eq!(d.send(r#"{"type":"ask"}"#), next);
     run_to_done(&mut d, next);
     d.finish();
-    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
-        assert_eq!(
-            std::fs::read(whole.path().join(f)).unwrap(),
-            std::fs::read(dir.path().join(f)).unwrap(),
-            "{f} differs between the whole and the restarted run"
-        );
-    }
+    same_outputs(
+        whole.path(),
+        dir.path(),
+        "differs between the whole and the restarted run",
+    );
     // a finished run answers done; other arguments on its folder are refused
     let mut d = start(dir.path());
     assert_eq!(d.hello["finished"], true);
@@ -419,13 +421,7 @@ fn a_folder_has_one_server_and_run_sizes_are_checked() {
     );
     run_to_done(&mut d, msg);
     d.finish();
-    for f in ["checkpoint.json", "skill.json", "curve.csv"] {
-        assert_eq!(
-            std::fs::read(whole.path().join(f)).unwrap(),
-            std::fs::read(dir.path().join(f)).unwrap(),
-            "{f} differs from the run alone"
-        );
-    }
+    same_outputs(whole.path(), dir.path(), "differs from the run alone");
 
     let fresh = tempfile::tempdir().unwrap();
     let out = fresh.path().join("out");

@@ -43,7 +43,7 @@
 //! symmetric positive-definite covariance, the basis parameters, and the checksum; every error names
 //! the file and the field.
 
-use crate::{BASIS, DESCRIPTOR_POINTS, HostDescriptor, HostProMp, HostSkill, JOINTS, WEIGHTS};
+use crate::{BASIS, DESCRIPTOR_POINTS, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::{Basis, ProMp, Skill};
@@ -412,32 +412,7 @@ impl SkillFile {
     /// covariance not symmetric positive definite, bad basis parameters, checksum mismatch.
     pub fn to_skill(&self) -> Result<HostSkill> {
         self.check_fields()?;
-        ensure!(
-            self.joints as usize == JOINTS,
-            "field `joints` is {}, expected {JOINTS}",
-            self.joints
-        );
-        ensure!(
-            self.basis_per_joint as usize == BASIS,
-            "field `basis_per_joint` is {}, expected {BASIS}",
-            self.basis_per_joint
-        );
-        check_values(self, WEIGHTS, DESCRIPTOR_POINTS)?;
-        let checksum = self.compute_checksum();
-        ensure!(
-            self.checksum == checksum,
-            "field `checksum` is {:?} but the contents hash to {checksum:?} (file corrupted or edited)",
-            self.checksum
-        );
-        let basis = Basis::<f64, BASIS>::new(self.basis_width, self.duration_s)
-            .map_err(|e| anyhow::anyhow!("fields `basis_width`/`duration_s`: {e}"))?;
-        let mean = SVector::<f64, WEIGHTS>::from_iterator(self.mean.iter().copied());
-        let cov = SMatrix::<f64, WEIGHTS, WEIGHTS>::from_fn(|r, c| self.cov[r][c]);
-        let promp: HostProMp = ProMp::new(basis, mean, cov, self.obs_var)
-            .map_err(|e| anyhow::anyhow!("fields `mean`/`cov`/`obs_var`: {e}"))?;
-        let mut descriptor: HostDescriptor = [[0.0; 2]; DESCRIPTOR_POINTS];
-        descriptor.copy_from_slice(&self.descriptor);
-        Ok(HostSkill { promp, descriptor })
+        typed::<JOINTS, BASIS, WEIGHTS, DESCRIPTOR_POINTS>(self)
     }
 
     /// The fields besides the numbers, for a file of any shape (`crate::io::skill_shapes` too):
@@ -511,6 +486,45 @@ impl SkillFile {
         text.push('\n');
         crate::io::atomic::write(path, text.as_bytes())
     }
+}
+
+/// The skill of `J` joints, `B` basis functions, `D = J B` weights and `P` descriptor points that
+/// `f` holds, after the checks of its numbers: the shape, [`check_values`], the checksum, the basis
+/// and a positive-definite covariance (the fields besides the numbers are
+/// [`SkillFile::check_fields`]'s). The one conversion of the pusher's files and of any shape's
+/// (`crate::io::skill_shapes`).
+///
+/// # Errors
+/// Naming the field that is wrong.
+pub(crate) fn typed<const J: usize, const B: usize, const D: usize, const P: usize>(
+    f: &SkillFile,
+) -> Result<Skill<f64, J, B, D, P>> {
+    ensure!(
+        f.joints as usize == J,
+        "field `joints` is {}, expected {J}",
+        f.joints
+    );
+    ensure!(
+        f.basis_per_joint as usize == B,
+        "field `basis_per_joint` is {}, expected {B}",
+        f.basis_per_joint
+    );
+    check_values(f, D, P)?;
+    let checksum = f.compute_checksum();
+    ensure!(
+        f.checksum == checksum,
+        "field `checksum` is {:?} but the contents hash to {checksum:?} (file corrupted or edited)",
+        f.checksum
+    );
+    let basis = Basis::<f64, B>::new(f.basis_width, f.duration_s)
+        .map_err(|e| anyhow::anyhow!("fields `basis_width`/`duration_s`: {e}"))?;
+    let mean = SVector::<f64, D>::from_iterator(f.mean.iter().copied());
+    let cov = SMatrix::<f64, D, D>::from_fn(|r, c| f.cov[r][c]);
+    let promp = ProMp::<f64, J, B, D>::new(basis, mean, cov, f.obs_var)
+        .map_err(|e| anyhow::anyhow!("fields `mean`/`cov`/`obs_var`: {e}"))?;
+    let mut descriptor = [[0.0; 2]; P];
+    descriptor.copy_from_slice(&f.descriptor);
+    Ok(Skill { promp, descriptor })
 }
 
 /// Sizes, finiteness and symmetry of a file of `d` weights and `p` descriptor points (this file

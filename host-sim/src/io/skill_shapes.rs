@@ -30,8 +30,7 @@
 
 use crate::io::skill_file::{self, Estimator, FORMAT, SkillFile, VERSION};
 use anyhow::{Context, Result, ensure};
-use nalgebra::{SMatrix, SVector};
-use reprise_core::{Basis, ProMp, Skill};
+use reprise_core::Skill;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -51,7 +50,8 @@ pub struct Shape {
 }
 
 impl Shape {
-    /// A shape with the default basis width `1 / (B - 1)` (as [`Basis::with_default_width`]).
+    /// A shape with the default basis width `1 / (B - 1)` (as
+    /// [`reprise_core::Basis::with_default_width`]).
     pub fn with_default_width(
         joints: usize,
         basis_per_joint: usize,
@@ -185,32 +185,7 @@ pub fn to_skill<const J: usize, const B: usize, const D: usize, const P: usize>(
         "field `version` is {}, this program reads version {VERSION}",
         f.version
     );
-    ensure!(
-        f.joints as usize == J,
-        "field `joints` is {}, expected {J}",
-        f.joints
-    );
-    ensure!(
-        f.basis_per_joint as usize == B,
-        "field `basis_per_joint` is {}, expected {B}",
-        f.basis_per_joint
-    );
-    skill_file::check_values(f, D, P)?;
-    let checksum = f.compute_checksum();
-    ensure!(
-        f.checksum == checksum,
-        "field `checksum` is {:?} but the contents hash to {checksum:?} (file corrupted or edited)",
-        f.checksum
-    );
-    let basis = Basis::<f64, B>::new(f.basis_width, f.duration_s)
-        .map_err(|e| anyhow::anyhow!("fields `basis_width`/`duration_s`: {e}"))?;
-    let mean = SVector::<f64, D>::from_iterator(f.mean.iter().copied());
-    let cov = SMatrix::<f64, D, D>::from_fn(|r, c| f.cov[r][c]);
-    let promp = ProMp::<f64, J, B, D>::new(basis, mean, cov, f.obs_var)
-        .map_err(|e| anyhow::anyhow!("fields `mean`/`cov`/`obs_var`: {e}"))?;
-    let mut descriptor = [[0.0; 2]; P];
-    descriptor.copy_from_slice(&f.descriptor);
-    Ok(Skill { promp, descriptor })
+    skill_file::typed(f)
 }
 
 /// Load and validate a skill file of the given shape.
@@ -235,6 +210,8 @@ pub fn load<const J: usize, const B: usize, const D: usize, const P: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{SMatrix, SVector};
+    use reprise_core::{Basis, ProMp};
 
     fn example() -> Skill<f64, 2, 3, 6, 4> {
         let basis = Basis::<f64, 3>::with_default_width(1.5).unwrap();
