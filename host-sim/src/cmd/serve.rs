@@ -75,7 +75,7 @@ pub struct Args {
     /// Source skills chosen by k-NN (with --dataset).
     #[arg(long, default_value_t = 2, requires = "dataset")]
     pub k: usize,
-    /// Source library (with --dataset): `all`, task ids, and/or skill JSON files.
+    /// Source library (with --dataset): `all`, task ids, skill JSON files and/or library folders.
     #[arg(long, num_args = 1.., default_values_t = ["all".to_string()], requires = "dataset")]
     pub library: Vec<String>,
     /// Covariance scale s: of the transfer (with --dataset; default per dataset), or with --skill

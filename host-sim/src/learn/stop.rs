@@ -106,6 +106,11 @@ impl std::fmt::Display for StopRule {
     }
 }
 
+// The one rule of every property test: a fixed seed (docs/testing.md).
+#[cfg(test)]
+#[path = "../../../core/src/testing.rs"]
+mod testing;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -170,6 +175,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(super::testing::seeded(256, 0x5709))]
+
         /// The rule reads the last `window` rewards only, and stops exactly when their span is
         /// below `tol`.
         #[test]
