@@ -220,10 +220,7 @@ impl<const J: usize, const B: usize> SkillBlob<J, B> {
         velocity_limits: [f32; J],
         weights: [[f32; B]; J],
     ) -> Result<Self, BlobError> {
-        const {
-            assert!(J >= 1 && J <= 255, "1 to 255 joints");
-            assert!(B >= 2 && B <= 255, "2 to 255 basis functions");
-        };
+        assert_shape::<J, B>();
         let s = Self {
             width,
             tick_us,
@@ -392,18 +389,24 @@ impl Reader<'_> {
     }
 }
 
+/// The shapes a blob can have, checked at compile time where a blob is made ([`SkillBlob::new`],
+/// [`decode`]): 1 to 255 joints, 2 to 255 basis functions. So no `SkillBlob` of another shape
+/// exists, and `Replay` may count on `B >= 2`.
+const fn assert_shape<const J: usize, const B: usize>() {
+    const {
+        assert!(J >= 1 && J <= 255, "1 to 255 joints");
+        assert!(B >= 2 && B <= 255, "2 to 255 basis functions");
+    };
+}
+
 /// Decode and verify a blob for `J` joints and `B` basis functions (see the module docs for the
 /// order of the checks).
 ///
 /// # Errors
 /// One [`BlobError`] variant per kind of defect; never panics.
 pub fn decode<const J: usize, const B: usize>(bytes: &[u8]) -> Result<SkillBlob<J, B>, BlobError> {
-    // The shapes `SkillBlob::new` accepts, checked at compile time: no decoder of another shape
-    // (no basis functions, say) can be built, so no blob of one reaches `Replay`.
-    const {
-        assert!(J >= 1 && J <= 255, "1 to 255 joints");
-        assert!(B >= 2 && B <= 255, "2 to 255 basis functions");
-    };
+    // no decoder of another shape (no basis functions, say) can be built
+    assert_shape::<J, B>();
     let expected = encoded_len(J, B);
     // Without the 8 bytes of magic, version and shapes nothing can be checked: the blob is short of
     // the full length this decoder reads (not merely of the 4 or 8 bytes it was about to read).

@@ -417,11 +417,8 @@ impl<const J: usize, const B: usize> Replay<J, B> {
     /// `profile` (the intersection of the blob's range and velocity limits with the profile's, the
     /// profile's acceleration and tick). No plausibility check: see [`Replay::checked`].
     pub fn new(blob: &SkillBlob<J, B>, profile: &RobotProfile<f32, J>) -> Self {
-        // The shapes a blob can have (`SkillBlob::new`, `blob::decode`): `B - 1` below is at least 1.
-        const {
-            assert!(J >= 1 && J <= 255, "1 to 255 joints");
-            assert!(B >= 2 && B <= 255, "2 to 255 basis functions");
-        };
+        // `B - 1` below is at least 1: a blob has 2 to 255 basis functions (asserted at compile
+        // time where one is made, `blob::decode` and `SkillBlob::new`)
         let h = blob.width();
         let inv_h2 = 1.0 / (h * h);
         let last = (B - 1) as f32;

@@ -162,17 +162,16 @@ pub fn max_object_speed() -> f64 {
 pub fn check_motion(d: &HostDescriptor, field: &str) -> Result<()> {
     let step = max_object_speed() * crate::io::csv::descriptor_time(0);
     for (i, p) in d.iter().enumerate() {
-        let (before, what) = match i {
-            0 => (OBJECT_START, "the cylinder's start".to_string()),
-            _ => (d[i - 1], format!("point {}", i - 1)),
-        };
+        let before = i.checked_sub(1).map_or(OBJECT_START, |b| d[b]);
         let dist = (p[0] - before[0]).hypot(p[1] - before[1]);
         ensure!(
             dist <= step,
-            "field `{field}[{i}]` is ({}, {}) m, {dist:.3} m from {what} 40 ms before: faster than \
+            "field `{field}[{i}]` is ({}, {}) m, {dist:.3} m from {} 40 ms before: faster than \
              this arm can push the cylinder ({step:.2} m in 40 ms at most)",
             p[0],
-            p[1]
+            p[1],
+            i.checked_sub(1)
+                .map_or("the cylinder's start".to_string(), |b| format!("point {b}"))
         );
     }
     Ok(())

@@ -12,7 +12,8 @@
 //! - `it_to_baseline`: per run, the first iteration whose reward of the mean reaches the *baseline
 //!   level* of its target, the mean final reward (after the last iteration) of the
 //!   [`BASELINE_LABEL`] runs of that target, i.e. over the baseline's repeats; a run that never does
-//!   counts as the plan's budget of iterations (a stopped run's too). Mean ± std, and the share of runs that reached it;
+//!   counts as the plan's budget of iterations (a stopped run's too). Mean ± std, and the share
+//!   of runs that reached it;
 //! - `baseline_it_to_baseline`: the same for the baseline runs themselves, the baseline's own
 //!   iterations to its level; `it_to_baseline_ratio` = `it_to_baseline / baseline_it_to_baseline`
 //!   (ratio of the means) and `samples_saved_vs_baseline` = `1 - ratio`;
