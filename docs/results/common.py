@@ -24,8 +24,9 @@ def pm(row, name, digits=3):
 
 def to_level(curve, level):
     """The first iteration whose reward of the mean is at or above `level`, the curve's length
-    (200 for a whole run) when none is: as `reprise sweep merge` counts the iterations to a level
-    (host-sim/src/eval/sweep/summary.rs)."""
+    when none is: as `reprise sweep merge` counts the iterations to a level, which counts the
+    plan's iterations (host-sim/src/eval/sweep/summary.rs). So `curve` must span the whole budget:
+    a stopped run's curve held at its last mean (`stop-rule.py`'s `held`), never a raw one."""
     return next((i for i, x in enumerate(curve) if x >= level), len(curve))
 
 

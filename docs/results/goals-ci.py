@@ -168,3 +168,31 @@ for d in 'AB':
         at = to_level(np.mean([c for t in targets for c, _ in runs[(d, label)][t]], axis=0), pooled)
         print('| %s | %.3f | %d | %s | %d | %.1f %% |' % (
             d, pooled, own, label, at, 100 * (1 - at / own)))
+
+# How much of "saved" is the budget that a run never reaching its target's level counts as. A
+# target's level is the mean final reward of its own baseline runs, so about a third of those runs
+# end below it and never reach it: each counts as 200 (the plan's iterations), in the baseline's
+# own figure too. The same figure with such a run counted as 400 (twice the budget), and the ratio
+# of the medians, which does not depend on that count while fewer than half of the runs never
+# reach the level. Not a goal's figure: how far the reported "saved" rests on the count of 200.
+print()
+print('| dataset | setting | runs reaching the level | mean iterations (of it from runs never '
+      'reaching, at 200) | saved (never = 200, reported) | saved (never = 400) '
+      '| median iterations | saved (medians) |')
+print('|---|---|---|---|---|---|---|---|')
+for d in 'AB':
+    base = [i for t in targets for i in own_its[(d, t)]]
+    for label in labels:
+        its = np.array([i for t in targets for i in per_target[(d, label, t)][3]])
+        never = its >= 200
+        row = [d, label, '%d of %d' % ((~never).sum(), its.size),
+               '%.1f (%.1f)' % (its.mean(), 200 * never.mean())]
+        if label == 'baseline':
+            print('| ' + ' | '.join(row + ['—', '—', '%.1f' % np.median(its), '—']) + ' |')
+            continue
+        b = np.array(base)
+        twice = 1 - np.where(never, 400, its).mean() / np.where(b >= 200, 400, b).mean()
+        print('| ' + ' | '.join(row + [
+            '%.1f %%' % (100 * (1 - its.mean() / b.mean())), '%.1f %%' % (100 * twice),
+            '%.1f' % np.median(its), '%.1f %%' % (100 * (1 - np.median(its) / np.median(b)))])
+            + ' |')

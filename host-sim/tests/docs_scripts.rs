@@ -27,7 +27,7 @@ const RECORDED: &[Recorded] = &[
         script: "goals-ci.py",
         args: &[],
         output: "goals-ci.md",
-        tables_in_results_md: &[0, 1],
+        tables_in_results_md: &[0, 1, 3],
     },
     Recorded {
         script: "small-pairs.py",
