@@ -407,3 +407,31 @@ fn bad_library_files_are_named() {
         .output()
         .unwrap());
 }
+
+/// A reader of standard output that has gone (`reprise … | head`) ends the program quietly with
+/// 141, as the shell's SIGPIPE would, not with a panic; what it wrote before stays.
+#[test]
+fn a_closed_standard_output_ends_the_program_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let skill = dir.path().join("four.json");
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader); // no reader from the start: the first line printed meets a broken pipe
+    let out = reprise()
+        .args(["skill", "builtin", "--dataset", "A", "--task", "4", "--out"])
+        .arg(&skill)
+        .stdout(writer)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(141),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(skill.exists());
+}

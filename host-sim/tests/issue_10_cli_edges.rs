@@ -63,11 +63,11 @@ fn item_11_negative_numbers_reach_validation() {
     let out = dir.path().join("out");
     fails_with(
         &learn(s(&out), &["--epsilon", "-1"]),
-        "--epsilon must be finite and positive, got -1",
+        "--epsilon must be finite and at least 1e-6",
     );
     fails_with(
         &learn(s(&out), &["--scale", "-0.5"]),
-        "--scale must be finite and positive, got -0.5",
+        "--scale must be between 1e-8",
     );
     // a combination rule outside mixture | average | blend0-blend100, named with the forms taken
     fails_with(

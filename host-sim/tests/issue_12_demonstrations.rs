@@ -285,7 +285,23 @@ fn a_target_path_is_learned_like_the_task_it_describes() {
             "--out",
             s(&never),
         ],
-        "point 2 (3, 0.65) m is off the table",
+        "far.csv row 3: the point (3, 0.65) m is off the table",
+    );
+    // a path on the table that the cylinder cannot take: it starts 1.86 m from the cylinder
+    std::fs::write(dir.path().join("jump.csv"), "x,y\n1.5,-0.5\n-1.5,1.5\n").unwrap();
+    fails_with(
+        &[
+            "learn",
+            "--dataset",
+            "A",
+            "--init",
+            "partial",
+            "--target-path",
+            s(&dir.path().join("jump.csv")),
+            "--out",
+            s(&never),
+        ],
+        "faster than this arm can push the cylinder",
     );
     fails_with(
         &[

@@ -118,3 +118,52 @@ fn seeded_orders_on_both_datasets() {
         "{stdout}"
     );
 }
+
+#[test]
+fn an_order_drawn_twice_or_an_option_that_would_be_ignored_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lf");
+    // nine of ten tasks delivered: only ten orders exist, and seed 1 draws one of them twice
+    fails_with(
+        &[
+            "lifelong",
+            "--dataset",
+            "A",
+            "--start-size",
+            "9",
+            "--out",
+            s(&out),
+        ],
+        "orders 2 and 3 are the same",
+    );
+    // a given order takes no drawing options, a given start set no drawn size
+    for (option, value) in [("--orders", "5"), ("--seed", "9")] {
+        fails_with(
+            &[
+                "lifelong",
+                "--start",
+                "3,7",
+                "--order",
+                "1,2",
+                option,
+                value,
+                "--out",
+                s(&out),
+            ],
+            "cannot be used with",
+        );
+    }
+    fails_with(
+        &[
+            "lifelong",
+            "--start",
+            "3,7",
+            "--start-size",
+            "4",
+            "--out",
+            s(&out),
+        ],
+        "cannot be used with",
+    );
+    assert!(!out.exists());
+}

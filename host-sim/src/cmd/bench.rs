@@ -142,15 +142,15 @@ fn learner(args: &LearnerArgs) -> Result<()> {
         without = without.min(learner_loop(args, None)?);
         with = with.min(learner_loop(args, Some(&ck))?);
     }
-    println!(
+    say!(
         "learner on {} weights, {} iterations of {} samples: {without:.2} us per sample, \
          {with:.2} us with a checkpoint after every tell",
         crate::WEIGHTS,
         args.iterations,
         args.samples
-    );
+    )?;
     if args.json {
-        println!(
+        say!(
             "{}",
             serde_json::json!({
                 "weights": crate::WEIGHTS,
@@ -160,7 +160,7 @@ fn learner(args: &LearnerArgs) -> Result<()> {
                 "us_per_sample_checkpointed": with,
                 "load_average_1m": load_average(),
             })
-        );
+        )?;
     }
     Ok(())
 }
@@ -188,7 +188,7 @@ fn rollout(args: RolloutArgs) -> Result<()> {
     let mut results = Vec::new();
     for d in datasets {
         let r = bench_dataset(d, args.batch, args.rounds, threads, &pool)?;
-        println!(
+        say!(
             "dataset {d} skill 1, {} rollouts of {} ticks: single-thread median {:.3} ms (mean {:.3} ms); \
              {threads} thread(s): {:.1} rollouts/s ({:.2}x single-thread); max tracking error {:.2e} rad; \
              {:.0} of {} ticks stepped the physics; {} failed",
@@ -202,14 +202,14 @@ fn rollout(args: RolloutArgs) -> Result<()> {
             r["physics_steps_per_rollout"].as_f64().unwrap_or(f64::NAN),
             crate::TICKS,
             r["failed"],
-        );
+        )?;
         results.push(r);
     }
     if args.json {
         let mut j = results[0].clone();
         j["datasets"] = serde_json::Value::Array(results);
         j["load_average_1m"] = serde_json::json!(load_average());
-        println!("{j}");
+        say!("{j}")?;
     }
     Ok(())
 }

@@ -63,12 +63,12 @@ pub fn run(args: Args) -> Result<()> {
     experiment::prepare_dir(&args.out)?;
     let shown = std::fs::canonicalize(&args.out)
         .with_context(|| format!("cannot resolve {}", args.out.display()))?;
-    println!(
+    say!(
         "Reprise demo: dataset A, target {}, {} iterations x {SAMPLES} samples; outputs go to {}",
         args.target,
         args.iterations,
         shown.display()
-    );
+    )?;
     let _lock = OutputLock::acquire(&args.out, "reprise demo")?;
     let mut results = Vec::new();
     let mut curves = Vec::new();
@@ -93,7 +93,7 @@ pub fn run(args: Args) -> Result<()> {
         .map(|(_, r)| r.final_reward())
         .fold(f64::INFINITY, f64::min);
     let column = format!("iters to R >= {common:.4}");
-    println!(
+    say!(
         "{:<10} {:<10} {:>12} {:>12} {:>w$}",
         "init",
         "sources",
@@ -101,7 +101,7 @@ pub fn run(args: Args) -> Result<()> {
         "final",
         column,
         w = column.len()
-    );
+    )?;
     for (init, result) in &results {
         let sel = if *init == Init::Baseline {
             "-".to_string()
@@ -115,20 +115,20 @@ pub fn run(args: Args) -> Result<()> {
         };
         let it = level::updates_to_level(&result.state.records, result.final_reward(), common)
             .map_or("-".to_string(), |i| i.to_string());
-        println!(
+        say!(
             "{:<10} {:<10} {:>12.4} {:>12.4} {it:>w$}",
             init.to_string(),
             sel,
             result.start_reward(),
             result.final_reward(),
             w = column.len()
-        );
+        )?;
     }
-    println!(
+    say!(
         "rewards are -cost (higher is better); start: the initial mean, final: the learned mean; \
          R >= {common:.4}: the lowest final reward, reached by every run, after that many updates \
          ({:.1} s)",
         started.elapsed().as_secs_f64()
-    );
+    )?;
     Ok(())
 }

@@ -79,10 +79,10 @@ pub fn run(args: Args) -> Result<()> {
         _ => anyhow::bail!("give --skill FILE, or --dataset D --task N"),
     };
     crate::io::atomic::write(&args.out, &bytes)?;
-    println!(
+    say!(
         "wrote {} ({} bytes) from {source}",
         args.out.display(),
         bytes.len()
-    );
+    )?;
     Ok(())
 }

@@ -51,14 +51,14 @@ pub fn run(args: Args) -> Result<()> {
             for d in Dataset::ALL {
                 let path = args.out.join(format!("dataset-{}.svg", d.slug()));
                 dataset_figure(d, &path)?;
-                println!("wrote {}", path.display());
+                say!("wrote {}", path.display())?;
             }
             let cals = calibrations()?;
-            print_calibrations(&cals);
+            print_calibrations(&cals)?;
             let path = args.out.join("reward-calibration.json");
             let text = serde_json::to_string_pretty(&calibration_json(&cals))?;
             crate::io::atomic::write(&path, format!("{text}\n").as_bytes())?;
-            println!("wrote {}", path.display());
+            say!("wrote {}", path.display())?;
             Ok(())
         }
     }
@@ -111,13 +111,13 @@ fn calibrations() -> Result<Vec<Calibration>> {
         .collect()
 }
 
-fn print_calibrations(cals: &[Calibration]) {
-    println!(
+fn print_calibrations(cals: &[Calibration]) -> Result<()> {
+    say!(
         "reward calibration (mean a*r_T = 1.5 * mean b*r_p, mean cost 1 on the calibration batch):"
-    );
+    )?;
     for c in cals {
         let rec = Reward::for_dataset(c.dataset);
-        println!(
+        say!(
             "  dataset {}: mean r_T = {:.6} m, mean r_p = {:.6} m over {} pairs ({} rollouts, {} failed) -> a = {:?}, b = {:?} (recorded a = {:?}, b = {:?})",
             c.dataset,
             c.mean_task,
@@ -129,8 +129,9 @@ fn print_calibrations(cals: &[Calibration]) {
             c.reward.b,
             rec.a,
             rec.b
-        );
+        )?;
     }
+    Ok(())
 }
 
 fn calibration_json(cals: &[Calibration]) -> serde_json::Value {
@@ -154,9 +155,9 @@ fn calibration_json(cals: &[Calibration]) -> serde_json::Value {
 
 fn calibrate(json: bool) -> Result<()> {
     let cals = calibrations()?;
-    print_calibrations(&cals);
+    print_calibrations(&cals)?;
     if json {
-        println!("{}", calibration_json(&cals));
+        say!("{}", calibration_json(&cals))?;
     }
     let stale: Vec<String> = cals
         .iter()

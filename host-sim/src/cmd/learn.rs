@@ -166,17 +166,26 @@ pub fn load_library_dir(dir: &Path, dataset: Dataset) -> Result<Vec<LibraryFile>
         .collect()
 }
 
-/// Read `--target-path`: validated, on the table, resampled to the descriptor.
+/// Read `--target-path`: validated, on the table, resampled to the descriptor, and a path the
+/// cylinder can take ([`plausible::check_motion`], as a skill's descriptor is checked).
 ///
 /// # Errors
-/// Naming the file, row and column, or the point off the table.
+/// Naming the file, row and column, the point off the table, or the resampled point too far from
+/// the one before.
 pub fn read_target_path(path: &Path) -> Result<TargetPath> {
     let p = crate::io::csv::read_path(path).context("--target-path")?;
     plausible::check_path(&p).context("--target-path")?;
+    let descriptor = p.descriptor();
+    plausible::check_motion(&descriptor, "descriptor").with_context(|| {
+        format!(
+            "--target-path: object path {}, resampled to the descriptor's points (one per 40 ms)",
+            p.path
+        )
+    })?;
     Ok(TargetPath {
         path: p.path.clone(),
         checksum: p.checksum(),
-        descriptor: p.descriptor(),
+        descriptor,
     })
 }
 
@@ -349,13 +358,13 @@ pub fn run(args: Args) -> Result<()> {
         .stop
         .filter(|_| result.state.records.len() < setup.iterations)
     {
-        println!(
+        say!(
             "stopped after {} of {} iterations: {rule}",
             result.state.records.len(),
             setup.iterations
-        );
+        )?;
     }
-    println!(
+    say!(
         "learned {} with {} (sources {:?}): reward of the initial mean {:.4}, of the learned mean \
          {:.4} (after the last update; curve.csv's last row, iteration {}, is the mean before it: \
          {last_row:.4}); outputs in {}",
@@ -366,6 +375,6 @@ pub fn run(args: Args) -> Result<()> {
         result.final_reward(),
         result.state.records.len().saturating_sub(1),
         args.out.display()
-    );
+    )?;
     Ok(())
 }

@@ -52,13 +52,13 @@ pub fn run(args: Args) -> Result<()> {
     match args.command {
         Sub::Add { dir, skill } => {
             let e = add(&dir, &skill)?;
-            println!(
+            say!(
                 "added {} to library {} as skill {} ({})",
                 skill.display(),
                 dir.display(),
                 e.id,
                 e.path.display()
-            );
+            )?;
             Ok(())
         }
         Sub::List { dir } => list(&dir),
@@ -127,11 +127,14 @@ fn origin(file_provenance: Option<&Provenance>, entries: &[Entry]) -> String {
 pub fn list(dir: &Path) -> Result<()> {
     anyhow::ensure!(dir.is_dir(), "library {} is not a folder", dir.display());
     let entries = library::list(dir)?;
-    println!("library {}: {} skills", dir.display(), entries.len());
-    println!(
+    say!("library {}: {} skills", dir.display(), entries.len())?;
+    say!(
         "{:>3}  {:<36} {:<3} {:<44} nearest (D_T, m)",
-        "id", "name", "ds", "origin"
-    );
+        "id",
+        "name",
+        "ds",
+        "origin"
+    )?;
     for e in &entries {
         let nearest = entries
             .iter()
@@ -144,21 +147,21 @@ pub fn list(dir: &Path) -> Result<()> {
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map_or("-".to_string(), |(id, d)| format!("{id} ({d:.3})"));
-        println!(
+        say!(
             "{:>3}  {:<36} {:<3} {:<44} {nearest}",
             e.id,
             e.file.name,
             e.file.dataset.as_deref().unwrap_or("-"),
             origin(e.file.provenance.as_ref(), &entries)
-        );
+        )?;
     }
     if entries.len() > 1 {
-        println!("descriptor distances D_T = ||T_i - T_j||_2 (m):");
+        say!("descriptor distances D_T = ||T_i - T_j||_2 (m):")?;
         print!("{:>5}", "");
         for e in &entries {
             print!("{:>7}", e.id);
         }
-        println!();
+        say!()?;
         for a in &entries {
             print!("{:>5}", a.id);
             for b in &entries {
@@ -167,7 +170,7 @@ pub fn list(dir: &Path) -> Result<()> {
                     reprise_core::transfer::distance(&a.skill.descriptor, &b.skill.descriptor)
                 );
             }
-            println!();
+            say!()?;
         }
     }
     Ok(())

@@ -27,13 +27,14 @@ pub struct Args {
     #[arg(long, num_args = 1.., value_delimiter = ',')]
     pub start: Option<Vec<usize>>,
     /// The tasks to learn, in order (with --start; default: seeded random orders).
-    #[arg(long, num_args = 1.., value_delimiter = ',', requires = "start")]
+    #[arg(long, num_args = 1.., value_delimiter = ',', requires = "start",
+          conflicts_with_all = ["orders", "seed"])]
     pub order: Option<Vec<usize>>,
     /// Seeded orders to draw when --order is not given (1-100).
     #[arg(long, default_value_t = 3)]
     pub orders: usize,
     /// Size of a drawn start set when --start is not given.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 2, conflicts_with = "start")]
     pub start_size: usize,
     /// Seed of the drawn orders.
     #[arg(long, default_value_t = 1)]
@@ -111,15 +112,15 @@ pub fn run(args: Args) -> Result<()> {
     crate::eval::experiment::prepare_dir(&args.out)?;
     let shown = std::fs::canonicalize(&args.out)
         .with_context(|| format!("cannot resolve {}", args.out.display()))?;
-    println!(
+    say!(
         "reprise lifelong: {}; outputs go to {}",
         lifelong::describe(&plan),
         shown.display()
-    );
+    )?;
     let _lock = OutputLock::acquire(&args.out, "reprise lifelong")?;
     let started = std::time::Instant::now();
     let (_, summaries) = lifelong::run(&plan, &args.out, |line| eprintln!("{line}"), |_, _, _| {})?;
-    println!(
+    say!(
         "{:<8} {:>6} {:>12} {:>12} {:>7} {:>12} {:>12} {:>7} {:>10} {:>10}",
         "dataset",
         "order",
@@ -131,9 +132,9 @@ pub fn run(args: Args) -> Result<()> {
         "ratio",
         "final (L)",
         "final (B)"
-    );
+    )?;
     for s in &summaries {
-        println!(
+        say!(
             "{:<8} {:>6} {:>12} {:>12} {:>7.3} {:>12} {:>12} {:>7.3} {:>10.4} {:>10.4}",
             s.dataset,
             s.order,
@@ -153,32 +154,32 @@ pub fn run(args: Args) -> Result<()> {
             s.fixed_ratio,
             s.lifelong_final,
             s.baseline_final
-        );
+        )?;
     }
-    println!(
+    say!(
         "rollouts until each task's mean reached the common level (the lower of the two final \
          rewards), summed over the order; @2x: until it reached a cost twice that of the task's \
          demonstrated skill (* some runs never did and count as their whole budget)"
-    );
+    )?;
     for ds in &plan.datasets {
         if let (Some(r), Some(f)) = (
             lifelong::mean_ratio(&summaries, ds, |s| s.ratio),
             lifelong::mean_ratio(&summaries, ds, |s| s.fixed_ratio),
         ) {
-            println!(
+            say!(
                 "dataset {ds}: the lifelong loop needed {:.1} % of the baseline's rollouts to \
                  reach each task's common reward level, {:.1} % to reach twice the demonstrated \
                  cost (mean over {} orders; goal <= 40 %)",
                 100.0 * r,
                 100.0 * f,
                 plan.orders.len()
-            );
+            )?;
         }
     }
-    println!(
+    say!(
         "lifelong.csv, summary.csv and lifelong-*.svg in {} ({:.1} s)",
         shown.display(),
         started.elapsed().as_secs_f64()
-    );
+    )?;
     Ok(())
 }

@@ -98,18 +98,19 @@ pub fn run(args: Args) -> Result<()> {
             *peak = peak.max(v.abs());
         }
         if !args.digest && args.every > 0 && n.is_multiple_of(args.every) {
-            println!(
+            say!(
                 "tick {n}: q = {:.5?} rad, qd = {:.5?} rad/s",
-                sp.position, sp.velocity
-            );
+                sp.position,
+                sp.velocity
+            )?;
         }
     }
     if !args.digest {
-        println!(
+        say!(
             "ticks: {n} of {} us, final position {last:.5?} rad, peak speeds {peak_speed:.3?} rad/s",
             skill.tick_us(),
-        );
+        )?;
     }
-    println!("digest: {:016x}", digest.digest());
+    say!("digest: {:016x}", digest.digest())?;
     Ok(())
 }

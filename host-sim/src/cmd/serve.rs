@@ -161,6 +161,7 @@ impl Args {
                 "its mean and covariance".to_string(),
             ),
             Some(s) => {
+                experiment::check_scale(s)?;
                 let mut lib = HostLibrary::new();
                 lib.push(skill.clone())
                     .map_err(|e| anyhow::anyhow!("--skill: {e}"))?;

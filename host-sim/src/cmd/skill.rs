@@ -110,7 +110,7 @@ pub fn run(args: Args) -> Result<()> {
         Sub::Builtin { dataset, task, out } => {
             let file = dataset::skill_file(dataset, task)?;
             file.save(&out)?;
-            println!("wrote {} ({}, {})", out.display(), file.name, file.checksum);
+            say!("wrote {} ({}, {})", out.display(), file.name, file.checksum)?;
             Ok(())
         }
     }
@@ -147,14 +147,14 @@ fn fit(
         .iter()
         .map(|d| format!("{:.3}", d.duration()))
         .collect();
-    println!(
+    say!(
         "fitted {name:?} (dataset {dataset}) to {} demonstrations (durations {} s, resampled to \
          phase over the pusher's {DURATION_S} s movement); wrote {} ({})",
         demos.len(),
         durations.join(", "),
         out.display(),
         file.checksum
-    );
+    )?;
     Ok(())
 }
 
@@ -165,13 +165,13 @@ fn write_demos(dataset: Dataset, task: usize, out: &Path) -> Result<()> {
     for (i, (t, q)) in tables.iter().enumerate() {
         csv::write_demo(&out.join(format!("demo-{}.csv", i + 1)), t, q)?;
     }
-    println!(
+    say!(
         "wrote {} demonstrations of {} to {} (demo-1.csv … demo-{}.csv)",
         tables.len(),
         dataset::skill_name(dataset, task),
         out.display(),
         tables.len()
-    );
+    )?;
     Ok(())
 }
 
@@ -260,25 +260,25 @@ fn trajectory(skill: &HostSkill, n: usize) -> (Vec<f64>, Vec<MeanBand>, [f64; JO
 
 fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
     let (file, skill) = SkillFile::load(path)?;
-    println!(
+    say!(
         "skill {}: {:?}, dataset {}, version {}, {}",
         path.display(),
         file.name,
         file.dataset.as_deref().unwrap_or("not recorded"),
         file.version,
         file.checksum
-    );
+    )?;
     for l in describe(&file) {
-        println!("  {l}");
+        say!("  {l}")?;
     }
     let b = skill.promp.basis();
-    println!(
+    say!(
         "  basis: {} Gaussians per joint, width {}, over {} s; observation variance {}",
         crate::BASIS,
         b.width(),
         b.duration(),
         skill.promp.obs_var()
-    );
+    )?;
     let (times, rows, speed) = trajectory(&skill, 501);
     for j in 0..JOINTS {
         let (lo, hi) = rows
@@ -288,7 +288,7 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
             });
         let sd = rows.iter().map(|r| r[j].1 / 2.0).fold(0.0, f64::max);
         let [pl, ph] = PLANAR_PUSHER.position_limits[j];
-        println!(
+        say!(
             "  joint {}: mean from {:.3} to {:.3} rad (in [{lo:.3}, {hi:.3}], robot range [{pl}, \
              {ph}]), peak speed {:.3} rad/s (max {}), largest σ {sd:.4} rad",
             j + 1,
@@ -296,31 +296,31 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
             rows[rows.len() - 1][j].0,
             speed[j],
             PLANAR_PUSHER.max_speed[j]
-        );
+        )?;
     }
     let d = &skill.descriptor;
     let length: f64 = d
         .windows(2)
         .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
         .sum();
-    println!(
+    say!(
         "  descriptor: {} points from ({:.3}, {:.3}) to ({:.3}, {:.3}) m, {length:.3} m long",
         d.len(),
         d[0][0],
         d[0][1],
         d[d.len() - 1][0],
         d[d.len() - 1][1]
-    );
+    )?;
     let dataset = file
         .dataset
         .as_deref()
         .and_then(|s| s.parse::<Dataset>().ok());
     match plausible::admit(file.clone(), &skill, dataset) {
-        Ok(a) => println!(
+        Ok(a) => say!(
             "  admitted for the pusher (robot profile, dataset scene, basis, table){}",
             a.note.map(|n| format!("; {n}")).unwrap_or_default()
-        ),
-        Err(e) => println!("  refused for the pusher: {e:#}"),
+        )?,
+        Err(e) => say!("  refused for the pusher: {e:#}")?,
     }
     // the demonstrations to draw
     let named: Vec<PathBuf> = if demos.is_empty() {
@@ -381,6 +381,6 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
         written.push(fig.display().to_string());
     }
     ensure!(!written.is_empty(), "no figure written");
-    println!("  figures: {}", written.join(", "));
+    say!("  figures: {}", written.join(", "))?;
     Ok(())
 }

@@ -132,8 +132,8 @@ fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<(
     let mine = sweep::owned(&all, shard);
     let aggregate = shard.is_none();
     let c = sweep::cost(plan, &all, mine.len(), aggregate);
-    println!("plan: {plan}");
-    println!("  {}", plan.preset.settings());
+    say!("plan: {plan}")?;
+    say!("  {}", plan.preset.settings())?;
     let per_ds: Vec<String> = plan
         .datasets
         .iter()
@@ -146,15 +146,15 @@ fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<(
         })
         .collect();
     match shard {
-        None => println!("cells: {} ({})", thousands(all.len()), per_ds.join(", ")),
-        Some(s) => println!(
+        None => say!("cells: {} ({})", thousands(all.len()), per_ds.join(", "))?,
+        Some(s) => say!(
             "cells: {} of the plan's {} ({}) in shard {s}",
             thousands(mine.len()),
             thousands(all.len()),
             per_ds.join(", ")
-        ),
+        )?,
     }
-    println!(
+    say!(
         "rollouts: {} = {} cells x ({} iterations x ({} samples + 1 mean) + 1 final mean){}",
         thousands(c.rollouts),
         thousands(c.cells),
@@ -165,30 +165,30 @@ fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<(
         } else {
             " (a shard does not aggregate)".into()
         }
-    );
+    )?;
     if plan.stop.is_some() {
-        println!(
+        say!(
             "  (at most: the stop rule ends runs early, by how much depends on the runs; the \
              estimates below count every iteration)"
-        );
+        )?;
     }
     let mut todo = mine.clone();
     if let Some(dir) = out {
         let done = sweep::finished_cells(dir, plan, &all)?;
         if !done.is_empty() {
             todo.retain(|c| !done.contains(&c.id));
-            println!(
+            say!(
                 "{} holds {} finished cells of the plan: {} of {} still to run",
                 dir.display(),
                 thousands(done.len()),
                 thousands(todo.len()),
                 thousands(mine.len())
-            );
+            )?;
         }
     }
     let cal = sweep::calibrate(plan, &all)?;
     for k in &cal {
-        println!(
+        say!(
             "calibration, dataset {}: {} REPS iterations of cell {} from its partial-transfer \
              initialisation, {} rollouts in {:.2} s on {} threads: {:.2} ms per rollout",
             k.dataset,
@@ -198,19 +198,19 @@ fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<(
             k.seconds,
             k.threads,
             k.per_rollout() * 1e3
-        );
+        )?;
     }
     let wall = sweep::estimate(plan, &all, &todo, aggregate, &cal);
     let threads = cal.first().map_or(1, |k| k.threads);
-    println!(
+    say!(
         "estimated wall time: {} on this machine ({} threads; {:.1} core-hours); a task of \
          --shard i/n on one core takes about {:.1} / n hours",
         duration(wall),
         threads,
         wall * threads as f64 / 3600.0,
         wall * threads as f64 / 3600.0
-    );
-    println!("(dry run: nothing was written)");
+    )?;
+    say!("(dry run: nothing was written)")?;
     Ok(())
 }
 
@@ -222,12 +222,12 @@ pub fn run(args: Args) -> Result<()> {
     match args.command {
         Some(Sub::Merge { out, shards }) => {
             sweep::merge(&out, &shards)?;
-            println!("merged {} shards into {}", shards.len(), out.display());
+            say!("merged {} shards into {}", shards.len(), out.display())?;
             return Ok(());
         }
         Some(Sub::Pack { dir }) => {
             let r = sweep::pack(&dir)?;
-            println!(
+            say!(
                 "packed {} of the plan's {} cells into {} ({} bytes, {} bytes per cell; {} \
                  unpacked); commit it with {}",
                 r.cells,
@@ -237,12 +237,12 @@ pub fn run(args: Args) -> Result<()> {
                 thousands(r.bytes / r.cells.max(1)),
                 thousands(r.unpacked),
                 dir.join("sweep.json").display()
-            );
+            )?;
             return Ok(());
         }
         Some(Sub::Carry { from, out }) => {
             let r = sweep::carry(&from, &out)?;
-            println!(
+            say!(
                 "carried {} of the plan's {} cells from {} into {}; {} left behind (computed \
                  with other settings or by another program version){}",
                 r.kept,
@@ -255,7 +255,7 @@ pub fn run(args: Args) -> Result<()> {
                 } else {
                     format!(": {}", r.stale.join(" "))
                 }
-            );
+            )?;
             return Ok(());
         }
         None => {}
@@ -279,7 +279,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let started = std::time::Instant::now();
     let report = sweep::run(&plan, &out, args.shard, |line| eprintln!("{line}"))?;
-    println!(
+    say!(
         "sweep ({plan}){} finished in {:.1} s: {} cells, {} of them done before; {} in {}",
         args.shard
             .map(|s| format!(", shard {s}"))
@@ -293,7 +293,7 @@ pub fn run(args: Args) -> Result<()> {
             "cell results"
         },
         out.display()
-    );
+    )?;
     Ok(())
 }
 

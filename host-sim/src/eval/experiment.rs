@@ -33,6 +33,7 @@
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
 
 use crate::eval::figure;
+use crate::io::library;
 use crate::io::lock::OutputLock;
 use crate::io::skill_file::{Estimator, Provenance, SkillFile, Source};
 use crate::learn::StopRule;
@@ -177,6 +178,33 @@ pub fn check_run_size(iterations: usize, samples: usize) -> Result<()> {
     ensure!(
         (2..=MAX_SAMPLES).contains(&samples),
         "--samples must be between 2 and {MAX_SAMPLES}, got {samples}"
+    );
+    Ok(())
+}
+
+/// The widest initial search of a run, as the scale `s`: a variance of `s` rad^2 per weight (the
+/// full transfer's largest), so a standard deviation as wide as the robot's widest joint range
+/// (the pusher's 5.4 rad: 29.16). The narrowest is [`REPS_FLOOR`], the variance REPS adds after
+/// every update anyway.
+pub fn max_scale() -> f64 {
+    let widest = reprise_core::PLANAR_PUSHER
+        .position_limits
+        .iter()
+        .map(|[lo, hi]| hi - lo)
+        .fold(0.0, f64::max);
+    widest * widest
+}
+
+/// `--scale s` between [`REPS_FLOOR`] and [`max_scale`].
+///
+/// # Errors
+/// Naming `--scale` and both bounds.
+pub fn check_scale(s: f64) -> Result<()> {
+    ensure!(
+        s.is_finite() && (REPS_FLOOR..=max_scale()).contains(&s),
+        "--scale must be between {REPS_FLOOR:e} (the covariance floor REPS adds at every update) \
+         and {} (rad^2: a standard deviation as wide as the robot's widest joint range), got {s}",
+        max_scale()
     );
     Ok(())
 }
@@ -382,13 +410,13 @@ impl Setup {
                 "--library contains the target task {t}: a target is never in its own source library"
             );
         }
-        let mut sorted = self.library.clone();
-        sorted.sort_unstable();
-        sorted.dedup();
-        ensure!(
-            sorted.len() == self.library.len(),
-            "--library names a task twice"
-        );
+        for (i, t) in self.library.iter().enumerate() {
+            ensure!(
+                !self.library[..i].contains(t),
+                "--library names task {t} twice"
+            );
+        }
+        self.check_sources_distinct()?;
         if self.init != Init::Baseline {
             ensure!(
                 self.k >= 1 && self.k <= size,
@@ -399,11 +427,56 @@ impl Setup {
         check_run_size(self.iterations, self.samples)?;
         // the REPS settings as the learner checks them: epsilon, the stop rule
         self.config().validate()?;
-        ensure!(
-            self.scale.is_finite() && self.scale > 0.0,
-            "--scale must be finite and positive, got {}",
-            self.scale
-        );
+        check_scale(self.scale)?;
+        Ok(())
+    }
+
+    /// No skill twice among the sources, and never the target's own: a skill file with the
+    /// checksum of another source, or a descriptor within [`library::DUPLICATE_RMS_M`] of one (as
+    /// `reprise library add` refuses it), counts twice in k-NN and in the "many skills" scale; one
+    /// within it of the target task's own skill is that task's skill, which a target's library
+    /// never holds.
+    fn check_sources_distinct(&self) -> Result<()> {
+        if self.library_files.is_empty() {
+            return Ok(()); // the tasks are distinct (checked above) and metres apart
+        }
+        let skills = self.skills()?;
+        let task = |t: usize| skills.get(t - 1).map(|s| &s.descriptor);
+        let mut sources: Vec<(String, Option<&str>, &HostDescriptor)> = Vec::new();
+        for &t in &self.library {
+            if let Some(d) = task(t) {
+                sources.push((format!("task {t}"), None, d));
+            }
+        }
+        for f in &self.library_files {
+            let label = format!("skill file {}", f.path);
+            if self.target_path.is_none()
+                && let Some(own) = task(self.target)
+            {
+                let d = library::rms_distance(own, &f.skill.descriptor);
+                ensure!(
+                    d >= library::DUPLICATE_RMS_M,
+                    "--library: {label} is the target task {}'s own skill (its descriptor is \
+                     {d:.4} m from the task's, root mean square per point): a target is never in \
+                     its own source library",
+                    self.target
+                );
+            }
+            for (other, checksum, descriptor) in &sources {
+                ensure!(
+                    *checksum != Some(f.checksum.as_str()),
+                    "--library gives one skill twice: {label} and {other} have the same checksum"
+                );
+                let d = library::rms_distance(descriptor, &f.skill.descriptor);
+                ensure!(
+                    d >= library::DUPLICATE_RMS_M,
+                    "--library gives one skill twice: {label} and {other} have descriptors \
+                     {d:.4} m apart (root mean square per point), less than {} m",
+                    library::DUPLICATE_RMS_M
+                );
+            }
+            sources.push((label, Some(f.checksum.as_str()), &f.skill.descriptor));
+        }
         Ok(())
     }
 
@@ -457,7 +530,11 @@ impl Setup {
     }
 
     /// The fingerprint stored in checkpoints: the setup as JSON, the program version and the
-    /// reward constants, so that a checkpoint of another build or calibration is not resumed.
+    /// reward constants, so that a checkpoint of other arguments, another release or calibration
+    /// is not resumed. The version is the crate's, not the build's: a program changed under the
+    /// same version whose start differs is caught by [`crate::learn::Learner::open`] (the
+    /// checkpoint's initial distribution must be this run's, bit for bit); one that changed only
+    /// the bits of some rollouts (as commit d6bfc17 did, docs/results.md) is not.
     pub fn fingerprint(&self) -> String {
         let r = Reward::for_dataset(self.dataset);
         format!(
@@ -646,6 +723,9 @@ pub fn run_into(
     resuming: impl FnOnce(usize),
     progress: impl FnMut(&State),
 ) -> Result<RunResult> {
+    // what can refuse without a rollout (the setup, the transfer) refuses before the folder exists
+    initial(setup, setup.skills()?)?;
+    check_run_dir(dir)?;
     prepare_dir(dir)?;
     let _lock = OutputLock::acquire(dir, &format!("reprise learn {}", setup.target_label()))?;
     if let Some(n) = resume_point(setup, dir) {
@@ -697,6 +777,43 @@ pub fn run(setup: &Setup, dir: Option<&Path>, progress: impl FnMut(&State)) -> R
         progress,
     )?;
     Ok(RunResult { state, selected })
+}
+
+/// What a run writes into its folder ([`run_into`]). With the program's own hidden files
+/// (`.reprise-*`: the lock's holder, the temporary files of atomic writes that a kill can leave),
+/// they are all that a run's folder may hold.
+pub const RUN_FILES: [&str; 5] = [
+    "checkpoint.json",
+    "curve.csv",
+    "skill.json",
+    "curve.svg",
+    "workspace.svg",
+];
+
+/// `dir`, when it exists, holds only a run's own files ([`RUN_FILES`]): a run would overwrite
+/// another's outputs, or turn a library folder into one that no longer lists.
+///
+/// # Errors
+/// Naming the folder and the first entry that is not a run's.
+pub fn check_run_dir(dir: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(()); // absent (prepare_dir creates it) or not a folder (prepare_dir says so)
+    };
+    for entry in entries {
+        let entry =
+            entry.with_context(|| format!("cannot list output folder {}", dir.display()))?;
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        let file = entry.file_type().is_ok_and(|t| t.is_file());
+        ensure!(
+            file && (RUN_FILES.contains(&name.as_ref()) || name.starts_with(".reprise-")),
+            "output folder {} holds {name}, which a learning run does not write (it writes {}): \
+             give a new or empty folder, or the folder of the same run to resume it",
+            dir.display(),
+            RUN_FILES.join(", ")
+        );
+    }
+    Ok(())
 }
 
 /// Make sure `dir` exists and is writable before any work starts.

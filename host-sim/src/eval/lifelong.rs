@@ -168,8 +168,20 @@ impl Plan {
         }
         self.init()?;
         ensure!(!self.orders.is_empty(), "no order to learn");
-        for o in &self.orders {
+        for (i, o) in self.orders.iter().enumerate() {
             o.validate()?;
+            // an order drawn twice would count twice in the mean over the orders
+            if let Some(j) = self.orders[..i].iter().position(|p| p == o) {
+                bail!(
+                    "orders {} and {} are the same (start {:?}, tasks {:?}): it would count \
+                     twice in the mean over the orders; draw fewer (--orders) or with another \
+                     --seed",
+                    j + 1,
+                    i + 1,
+                    o.start,
+                    o.tasks
+                );
+            }
         }
         ensure!(
             (1..=crate::LIBRARY_CAPACITY).contains(&self.k),

@@ -267,6 +267,8 @@ pub struct ObjectPath {
     pub times: Vec<f64>,
     /// Points `(x, y)` (m).
     pub points: Vec<[f64; 2]>,
+    /// The file's row (line number, the header's is 1) of each point, for messages.
+    pub rows: Vec<usize>,
 }
 
 impl ObjectPath {
@@ -364,6 +366,7 @@ pub fn read_path(path: &Path) -> Result<ObjectPath> {
             .iter()
             .map(|(_, v)| [v[off], v[off + 1]])
             .collect(),
+        rows: table.rows.iter().map(|(row, _)| *row).collect(),
     })
 }
 

@@ -22,6 +22,13 @@ use reprise_core::TransferInit;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// The largest checkpoint [`State::load`] reads (bytes). A record is under 300 bytes of JSON, so
+/// the longest run (20,000 iterations, `reprise learn`'s bound) writes under 6 MB of records, and
+/// the two covariances of the widest `reprise serve` run (64 weights) under 0.3 MB: 64 MiB is ten
+/// times that, and a file past it (or `/dev/zero`) is refused before it is read, not held in
+/// memory.
+pub const MAX_CHECKPOINT_BYTES: u64 = 64 << 20;
+
 /// One row of `curve.csv`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct IterationRecord {
@@ -149,8 +156,7 @@ impl State {
     /// An unreadable or malformed file, a missing or wrong checksum, or an inconsistent state; each
     /// names the file and the defect.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read checkpoint {}", path.display()))?;
+        let text = crate::io::read_capped(path, MAX_CHECKPOINT_BYTES, "checkpoint")?;
         let state: Self = serde_json::from_str(&text)
             .with_context(|| format!("checkpoint {} is malformed", path.display()))?;
         let seal: Seal = serde_json::from_str(&text)
@@ -329,6 +335,18 @@ mod tests {
             serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
         std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
         assert_eq!(State::load(&p).unwrap(), state());
+    }
+
+    #[test]
+    fn a_checkpoint_past_the_cap_is_refused_unread() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("checkpoint.json");
+        // sparse: its length is past the cap, but nothing is written or read
+        let f = std::fs::File::create(&p).unwrap();
+        f.set_len(MAX_CHECKPOINT_BYTES + 1).unwrap();
+        let err = format!("{:#}", State::load(&p).unwrap_err());
+        assert!(err.contains("checkpoint"), "{err}");
+        assert!(err.contains("more than the 67108864 bytes"), "{err}");
     }
 
     #[test]

@@ -75,9 +75,9 @@ impl Config {
     /// Check the settings.
     ///
     /// # Errors
-    /// Fewer than two samples, an `epsilon` that is not finite and positive, a `floor` that is not
-    /// finite and non-negative, an invalid stop rule ([`StopRule::validate`]) or one whose window
-    /// is not below `iterations` (it could never stop the run).
+    /// Fewer than two samples, an `epsilon` that is not finite or below [`reps::MIN_EPSILON`], a
+    /// `floor` that is not finite and non-negative, an invalid stop rule ([`StopRule::validate`])
+    /// or one whose window is not below `iterations` (it could never stop the run).
     pub fn validate(&self) -> Result<()> {
         ensure!(
             self.samples >= 2,
@@ -85,8 +85,10 @@ impl Config {
             self.samples
         );
         ensure!(
-            self.epsilon.is_finite() && self.epsilon > 0.0,
-            "--epsilon must be finite and positive, got {}",
+            self.epsilon.is_finite() && self.epsilon >= reps::MIN_EPSILON,
+            "--epsilon must be finite and at least {:e} (the smallest KL bound REPS computes \
+             accurately), got {}",
+            reps::MIN_EPSILON,
             self.epsilon
         );
         ensure!(
@@ -227,11 +229,15 @@ impl<const D: usize> Learner<D> {
         Ok(learner)
     }
 
-    /// Resume the checkpoint at `path` when it exists, else start from `init`.
+    /// Resume the checkpoint at `path` when it exists, else start from `init`. A checkpoint must
+    /// have begun from `init` itself, bit for bit: the fingerprint names the arguments and the
+    /// program's version, not every constant or source the initial distribution is computed from
+    /// (the library's skills, the transfer), so a checkpoint written by a program that computes
+    /// another start for the same arguments is refused here instead of being continued.
     ///
     /// # Errors
-    /// An unreadable or malformed checkpoint, one of another fingerprint (naming the file), or as
-    /// [`Learner::from_state`].
+    /// An unreadable or malformed checkpoint, one of another fingerprint or of another initial
+    /// distribution (naming the file), or as [`Learner::from_state`].
     pub fn open(
         path: &Path,
         init: &TransferInit<f64, D>,
@@ -241,7 +247,21 @@ impl<const D: usize> Learner<D> {
         if !path.exists() {
             return Self::new(init, config, fingerprint);
         }
-        Self::resume(path, config, fingerprint)
+        let learner = Self::resume(path, config, fingerprint)?;
+        let bits = |xs: &mut dyn Iterator<Item = f64>| xs.map(f64::to_bits).collect::<Vec<_>>();
+        let stored = &learner.state;
+        let same = bits(&mut stored.init_mean.iter().copied())
+            == bits(&mut init.mean.iter().copied())
+            && bits(&mut stored.init_cov.iter().flatten().copied())
+                == bits(&mut init.cov.transpose().iter().copied());
+        ensure!(
+            same,
+            "checkpoint {} began from another initial search distribution than this run computes \
+             for the same arguments (the library or the program changed since it was written); \
+             use another output folder",
+            path.display()
+        );
+        Ok(learner)
     }
 
     /// Resume the checkpoint at `path`, which must exist and carry `fingerprint`.
@@ -611,6 +631,36 @@ mod tests {
         // more iterations than the run has
         let e = Learner::<D>::from_state(l.state().clone(), config(1)).unwrap_err();
         assert!(format!("{e:#}").contains("more than the run's 1"), "{e:#}");
+    }
+
+    #[test]
+    fn a_checkpoint_of_another_start_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("checkpoint.json");
+        let mut l = learner(3);
+        let ask = l.ask().unwrap().unwrap();
+        l.tell(&answer(&ask)).unwrap();
+        l.state().save(&path).unwrap();
+        let init = TransferInit {
+            mean: W::zeros(),
+            cov: SMatrix::<f64, D, D>::identity() * 0.3,
+        };
+        // the same start resumes after its iteration
+        let resumed = Learner::open(&path, &init, config(3), "test").unwrap();
+        assert_eq!(resumed.iterations_done(), 1);
+        // one bit of the mean, or an off-diagonal entry of the covariance, differs: refused
+        let mut mean = init.clone();
+        mean.mean[2] = f64::from_bits(mean.mean[2].to_bits() + 1);
+        let mut cov = init.clone();
+        cov.cov[(0, 1)] = 1e-3;
+        cov.cov[(1, 0)] = 1e-3;
+        for other in [mean, cov] {
+            let e = Learner::open(&path, &other, config(3), "test").unwrap_err();
+            assert!(
+                format!("{e:#}").contains("began from another initial search distribution"),
+                "{e:#}"
+            );
+        }
     }
 
     /// The quadratic's run of `iterations` with the stop rule `stop`, to its end.

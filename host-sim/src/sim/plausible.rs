@@ -21,7 +21,9 @@
 //! recorded path (`skill fit --descriptor`) may differ from the simulated one.
 //!
 //! The file size is capped by `io::skill_file` ([`crate::io::skill_file::MAX_FILE_BYTES`]).
-//! [`check_path`] checks a target path (`reprise learn --target-path`) against the table.
+//! [`check_path`] checks a target path (`reprise learn --target-path`) against the table, naming
+//! the file's row, and `reprise learn` checks its resampled descriptor with [`check_motion`] as
+//! a skill's.
 //!
 //! **May use:** the crate root, [`crate::io`], [`crate::sim::dataset`], [`crate::sim::rollout`],
 //! [`crate::sim::scene`].
@@ -202,9 +204,10 @@ pub fn check_descriptor(d: &HostDescriptor, field: &str) -> Result<()> {
 pub fn check_path(path: &crate::io::csv::ObjectPath) -> Result<()> {
     if let Some(i) = path.points.iter().position(|p| !scene::on_table(*p)) {
         bail!(
-            "object path {}: point {} ({}, {}) m is off the table (x in [-{x}, {x}], y in [{}, {}] m)",
+            "object path {} row {}: the point ({}, {}) m is off the table (x in [-{x}, {x}], y in \
+             [{}, {}] m)",
             path.path,
-            i + 1,
+            path.rows.get(i).map_or(i + 2, |r| *r),
             path.points[i][0],
             path.points[i][1],
             scene::TABLE_Y[0],
