@@ -14,7 +14,7 @@ macro_rules! say {
     }};
 }
 
-/// Whether `e` is standard output's reader having gone ([`say!`]).
+/// Whether `e` is standard output's reader having gone (the error the `say!` macro returns then).
 pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.downcast_ref::<std::io::Error>()
