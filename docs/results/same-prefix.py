@@ -1,7 +1,8 @@
 # Do two runs of the same cells agree, bit for bit, for as long as both ran?
 #   python3 docs/results/same-prefix.py PACK_OR_FOLDER PACK_OR_FOLDER
 # (from the repository's root; no packages). Each argument is a pack (results.jsonl.gz) or a folder
-# holding one, or one per shard-*/ folder. Every cell id in both must have the same fingerprint
+# holding one, or one per subfolder (shard-*/, or r0-shard-*/ and r1-shard-*/ of a plan run one
+# repeat at a time). Every cell id in both must have the same fingerprint
 # but for its number of iterations and its stop rule (else the two are different cells under one
 # id, and the script stops): a run that a stop rule ended is the prefix of the run without it.
 # Over the first n iterations (n the shorter run's length) the reward of the mean, the mean sample
@@ -15,7 +16,7 @@ import glob, gzip, json, os, sys
 def load(arg):
     packs = [arg] if arg.endswith('.gz') else sorted(
         glob.glob(os.path.join(arg, 'results.jsonl.gz'))
-        + glob.glob(os.path.join(arg, 'shard-*', 'results.jsonl.gz')))
+        + glob.glob(os.path.join(arg, '*', 'results.jsonl.gz')))
     assert packs, 'no pack in ' + arg
     cells = {}
     for r in (json.loads(l) for p in packs for l in gzip.open(p, 'rt')):
