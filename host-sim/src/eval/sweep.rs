@@ -84,6 +84,8 @@ pub const MIN_SAMPLES: usize = 2;
 pub const DEFAULT_SAMPLES: usize = 60;
 /// The largest `result.json` this program reads.
 const MAX_RESULT_BYTES: u64 = 64 << 20;
+/// The largest `sweep.json` read: a plan is a few hundred bytes.
+const MAX_PLAN_BYTES: u64 = 1 << 20;
 
 /// A sweep preset (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -253,7 +255,11 @@ impl Plan {
     pub fn validate(&self) -> Result<()> {
         ensure!(!self.datasets.is_empty(), "the plan has no dataset");
         for (i, d) in self.datasets.iter().enumerate() {
-            let _: Dataset = d.parse()?;
+            let parsed: Dataset = d.parse()?;
+            ensure!(
+                parsed.to_string() == *d,
+                "the plan's dataset {d:?} is not written as the program writes it ({parsed})"
+            );
             ensure!(
                 !self.datasets[..i].contains(d),
                 "the plan names dataset {d} twice"
@@ -276,6 +282,11 @@ impl Plan {
             ensure!(
                 !self.targets[..i].contains(&t),
                 "--targets names task {t} twice"
+            );
+            ensure!(
+                i == 0 || self.targets[i - 1] < t,
+                "the plan's targets {:?} are not in increasing order, as the program writes them",
+                self.targets
             );
         }
         if let Some(rule) = &self.stop {
@@ -629,13 +640,27 @@ fn cell_dir(root: &Path, id: &str) -> PathBuf {
     root.join("cells").join(id)
 }
 
-/// Whether `dir` holds `plan` already (`false`: no `sweep.json`); reads only.
+/// Whether `dir` holds `plan` already (`false`: no `sweep.json`, and then nothing but the
+/// program's own hidden files, `.reprise-*`: a sweep writes into a new or empty folder, or its
+/// own); reads only.
 ///
 /// # Errors
-/// A `sweep.json` of another plan (both described in words) or a malformed one.
+/// A `sweep.json` of another plan (both described in words) or a malformed one, or a folder
+/// without one that holds other files (naming the first).
 fn holds_plan(dir: &Path, plan: &Plan) -> Result<bool> {
     let path = dir.join("sweep.json");
     if !path.exists() {
+        if let Ok(entries) = std::fs::read_dir(dir) {
+            for entry in entries.flatten() {
+                let name = entry.file_name().to_string_lossy().into_owned();
+                ensure!(
+                    name.starts_with(".reprise-"),
+                    "{} holds {name} but no sweep.json: it is not a sweep folder; use a new or \
+                     empty folder",
+                    dir.display()
+                );
+            }
+        }
         return Ok(false);
     }
     let old = read_plan(dir)?;
@@ -661,8 +686,12 @@ fn write_plan(dir: &Path, plan: &Plan) -> Result<()> {
 /// No `sweep.json`, or a malformed or invalid one.
 pub fn read_plan(dir: &Path) -> Result<Plan> {
     let path = dir.join("sweep.json");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("{} is not a sweep folder (no sweep.json)", dir.display()))?;
+    ensure!(
+        path.exists(),
+        "{} is not a sweep folder (no sweep.json)",
+        dir.display()
+    );
+    let text = crate::io::read_capped(&path, MAX_PLAN_BYTES, "sweep plan")?;
     let plan: Plan =
         serde_json::from_str(&text).with_context(|| format!("{} is malformed", path.display()))?;
     plan.validate()
@@ -679,16 +708,17 @@ struct Found {
     origin: String,
 }
 
-fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>> {
-    let len = std::fs::metadata(path)
-        .with_context(|| format!("cannot read {}", path.display()))?
-        .len();
+/// A stored result must be the bytes this program writes for it (its line, and in a
+/// `result.json` a newline): the checksum covers the result's values, not the file's bytes, and a
+/// pack copies the bytes, so a re-encoded copy (line breaks added, `\r\n` endings) would pack into
+/// a line that no longer reads, or differ from the same result held elsewhere.
+fn canonical(result: &CellResult, line: &str, newline: bool) -> Result<()> {
     ensure!(
-        len <= cap,
-        "{} is {len} bytes, more than the {cap} this program reads",
-        path.display()
+        newline && result.to_line()? == line,
+        "not written as this program writes a result (one line of compact JSON and a newline: \
+         edited or re-encoded); remove it to run its cell again"
     );
-    std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))
+    Ok(())
 }
 
 /// One stored result of a sweep folder, parsed (so its format, checksum and shapes hold) but not
@@ -724,14 +754,17 @@ fn stored_results(dir: &Path) -> Result<Vec<Stored>> {
                 continue; // unfinished, or only a checkpoint
             }
             let origin = format!("cells/{name}/{RESULT_FILE}");
-            let bytes = read_capped(&path, MAX_RESULT_BYTES)?;
+            let bytes = crate::io::read_capped_bytes(&path, MAX_RESULT_BYTES, "cell result")?;
             let text = String::from_utf8(bytes)
                 .with_context(|| format!("{}: {origin} is not UTF-8", dir.display()))?;
             let result =
                 CellResult::parse(&text).with_context(|| format!("{}: {origin}", dir.display()))?;
+            let line = text.strip_suffix('\n').unwrap_or(&text).to_string();
+            canonical(&result, &line, text.ends_with('\n'))
+                .with_context(|| format!("{}: {origin}", dir.display()))?;
             out.push(Stored {
                 key: name,
-                line: text.trim_end_matches('\n').to_string(),
+                line,
                 result,
                 origin,
             });
@@ -739,13 +772,15 @@ fn stored_results(dir: &Path) -> Result<Vec<Stored>> {
     }
     let pack = dir.join(PACK_FILE);
     if pack.exists() {
-        let bytes = read_capped(&pack, result::MAX_UNPACKED)?;
+        let bytes = crate::io::read_capped_bytes(&pack, result::MAX_UNPACKED, "pack")?;
         let lines = result::unpack(&bytes).with_context(|| format!("{}", pack.display()))?;
         let mut seen = BTreeSet::new();
         for (i, line) in lines.into_iter().enumerate() {
             let origin = format!("{PACK_FILE} line {}", i + 1);
             let result =
                 CellResult::parse(&line).with_context(|| format!("{}: {origin}", dir.display()))?;
+            canonical(&result, &line, true)
+                .with_context(|| format!("{}: {origin}", dir.display()))?;
             // the key of a pack line is its own `cell`
             let key = result.cell.clone();
             ensure!(
@@ -1114,6 +1149,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
         }
     }
     let results = complete(&all, &merged, "the shard folders")?;
+    check_merge_out(out, &plan, &all, shards, &merged)?;
     let files = outputs(
         &plan,
         &all,
@@ -1133,6 +1169,42 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
         crate::io::atomic::write(&cdir.join(RESULT_FILE), format!("{}\n", f.line).as_bytes())?;
     }
     write_outputs(out, &files)
+}
+
+/// `out` may be a new folder, or one that a merge of the same results wrote: not one of the
+/// shards (the merge would add the other shards' cells to it), and holding no result that differs
+/// from the merge's (it would be overwritten unread, beside a pack that still holds it).
+fn check_merge_out(
+    out: &Path,
+    plan: &Plan,
+    all: &[Cell],
+    shards: &[PathBuf],
+    merged: &BTreeMap<String, Found>,
+) -> Result<()> {
+    if !holds_plan(out, plan)? {
+        return Ok(());
+    }
+    let here =
+        std::fs::canonicalize(out).with_context(|| format!("cannot resolve {}", out.display()))?;
+    for s in shards {
+        ensure!(
+            std::fs::canonicalize(s).ok().as_ref() != Some(&here),
+            "sweep merge --out {} is one of the shard folders it merges; merge into another folder",
+            out.display()
+        );
+    }
+    for (id, f) in load_folder(out, plan, all)
+        .with_context(|| format!("sweep merge --out {}", out.display()))?
+    {
+        ensure!(
+            merged.get(&id).is_some_and(|m| m.line == f.line),
+            "sweep merge --out {}: its {} differs from the merged result of cell {id}; merge into \
+             another folder",
+            out.display(),
+            f.origin
+        );
+    }
+    Ok(())
 }
 
 /// What [`pack`] wrote.
@@ -1158,6 +1230,7 @@ pub struct PackReport {
 /// Not a sweep folder, an invalid result, no finished cell, or an unwritable folder.
 pub fn pack(dir: &Path) -> Result<PackReport> {
     let plan = read_plan(dir)?;
+    let _lock = OutputLock::acquire(dir, "reprise sweep pack")?;
     let all = cells(&plan)?;
     let found = load_folder(dir, &plan, &all)?;
     ensure!(
@@ -1170,6 +1243,15 @@ pub fn pack(dir: &Path) -> Result<PackReport> {
         .filter_map(|c| found.get(&c.id))
         .map(|f| f.line.clone())
         .collect();
+    let unpacked: usize = lines.iter().map(|l| l.len() + 1).sum();
+    ensure!(
+        unpacked as u64 <= result::MAX_UNPACKED,
+        "{}: its {} results unpack to {unpacked} bytes, more than the {} a pack may hold (and \
+         this program reads); pack the shards of the plan separately",
+        dir.display(),
+        lines.len(),
+        result::MAX_UNPACKED
+    );
     let bytes = result::pack(&lines)?;
     let path = dir.join(PACK_FILE);
     crate::io::atomic::write(&path, &bytes)?;

@@ -33,31 +33,46 @@ use anyhow::{Context, Result, ensure};
 use std::io::Read;
 use std::path::Path;
 
-/// Read the text file `path`, refusing one longer than `cap` bytes before reading it (`what` names
-/// the kind of file in messages).
+/// Read the file `path`, at most `cap` bytes of it (`what` names the kind of file in messages). It
+/// must be a regular file (a device such as `/dev/zero` reports no length, and a named pipe blocks
+/// on opening), refused past `cap` by its length before it is read, and again by what was read
+/// (a file that grows while it is read).
 ///
 /// # Errors
-/// Unreadable, too long, or not UTF-8, naming the file.
-pub fn read_capped(path: &Path, cap: u64, what: &str) -> Result<String> {
-    let file = std::fs::File::open(path)
+/// Unreadable, not a regular file, or too long, naming the file.
+pub fn read_capped_bytes(path: &Path, cap: u64, what: &str) -> Result<Vec<u8>> {
+    let meta = std::fs::metadata(path)
         .with_context(|| format!("cannot read {what} {}", path.display()))?;
-    let len = file
-        .metadata()
-        .with_context(|| format!("cannot read {what} {}", path.display()))?
-        .len();
     ensure!(
-        len <= cap,
-        "{what} {} is {len} bytes, more than the {cap} bytes this program reads",
+        meta.is_file(),
+        "{what} {} is not a regular file",
         path.display()
     );
-    let mut text = String::new();
-    file.take(cap + 1)
-        .read_to_string(&mut text)
-        .with_context(|| format!("cannot read {what} {} (as UTF-8 text)", path.display()))?;
     ensure!(
-        text.len() as u64 <= cap,
+        meta.len() <= cap,
+        "{what} {} is {} bytes, more than the {cap} bytes this program reads",
+        path.display(),
+        meta.len()
+    );
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot read {what} {}", path.display()))?;
+    let mut bytes = Vec::new();
+    file.take(cap + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {what} {}", path.display()))?;
+    ensure!(
+        bytes.len() as u64 <= cap,
         "{what} {} grew past {cap} bytes while it was read",
         path.display()
     );
-    Ok(text)
+    Ok(bytes)
+}
+
+/// [`read_capped_bytes`] of a text file.
+///
+/// # Errors
+/// As [`read_capped_bytes`], or not UTF-8, naming the file.
+pub fn read_capped(path: &Path, cap: u64, what: &str) -> Result<String> {
+    String::from_utf8(read_capped_bytes(path, cap, what)?)
+        .with_context(|| format!("cannot read {what} {} (as UTF-8 text)", path.display()))
 }

@@ -315,13 +315,20 @@ pub fn pack(lines: &[String]) -> Result<Vec<u8>> {
     gz.finish().context("cannot compress the results")
 }
 
-/// The lines of a pack (without newlines).
+/// The shortest line a pack holds: a result's fixed fields alone (format, version, cell id,
+/// fingerprint, checksum) are longer. Refusing shorter lines as they are read bounds the memory
+/// of the lines (each at least this long) by the text's, whatever the pack holds.
+pub const MIN_LINE_BYTES: usize = 200;
+
+/// The lines of a pack (without newlines): one gzip stream and nothing after it.
 ///
 /// # Errors
-/// Not gzip, damaged, larger than [`MAX_UNPACKED`] or not UTF-8.
+/// Not gzip, damaged, with data after its stream (two packs joined), larger than [`MAX_UNPACKED`],
+/// not UTF-8, or a line shorter than [`MIN_LINE_BYTES`] (naming it).
 pub fn unpack(bytes: &[u8]) -> Result<Vec<String>> {
     let mut text = String::new();
-    let n = flate2::read::GzDecoder::new(bytes)
+    let mut decoder = flate2::bufread::GzDecoder::new(bytes);
+    let n = (&mut decoder)
         .take(MAX_UNPACKED + 1)
         .read_to_string(&mut text)
         .context("not a readable gzip stream of text (damaged or not a pack)")?;
@@ -329,7 +336,21 @@ pub fn unpack(bytes: &[u8]) -> Result<Vec<String>> {
         n as u64 <= MAX_UNPACKED,
         "unpacks to more than {MAX_UNPACKED} bytes"
     );
-    Ok(text.lines().map(String::from).collect())
+    ensure!(
+        decoder.into_inner().is_empty(),
+        "holds data after its gzip stream (two packs joined, or damage); a pack is one stream"
+    );
+    let mut lines = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        ensure!(
+            line.len() >= MIN_LINE_BYTES,
+            "line {} is {} bytes, shorter than any cell result ({MIN_LINE_BYTES})",
+            i + 1,
+            line.len()
+        );
+        lines.push(line.to_string());
+    }
+    Ok(lines)
 }
 
 #[cfg(test)]
