@@ -641,8 +641,8 @@ fn cell_dir(root: &Path, id: &str) -> PathBuf {
 }
 
 /// Whether `dir` holds `plan` already (`false`: no `sweep.json`, and then nothing but the
-/// program's own hidden files, `.reprise-*`: a sweep writes into a new or empty folder, or its
-/// own); reads only.
+/// program's own hidden files, `.reprise-*`, and a `cells/` folder, whose results are checked
+/// against the plan like any: a sweep writes into a new or empty folder, or its own); reads only.
 ///
 /// # Errors
 /// A `sweep.json` of another plan (both described in words) or a malformed one, or a folder
@@ -653,8 +653,9 @@ fn holds_plan(dir: &Path, plan: &Plan) -> Result<bool> {
         if let Ok(entries) = std::fs::read_dir(dir) {
             for entry in entries.flatten() {
                 let name = entry.file_name().to_string_lossy().into_owned();
+                let cells = name == "cells" && entry.file_type().is_ok_and(|t| t.is_dir());
                 ensure!(
-                    name.starts_with(".reprise-"),
+                    cells || name.starts_with(".reprise-"),
                     "{} holds {name} but no sweep.json: it is not a sweep folder; use a new or \
                      empty folder",
                     dir.display()
