@@ -6,23 +6,7 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;
-use common::{fails_with, ok, s};
-
-fn learn<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
-    let mut a = vec![
-        "learn",
-        "--dataset",
-        "A",
-        "--target",
-        "3",
-        "--init",
-        "partial",
-        "--out",
-        out,
-    ];
-    a.extend_from_slice(extra);
-    a
-}
+use common::{fails_with, learn_a3 as learn, ok, s};
 
 /// Item 10: `--library all skill.json` is every task but the target plus the file.
 #[test]

@@ -13,32 +13,11 @@ fn a_second_process_on_a_locked_folder_fails_at_once_naming_the_holder() {
     let out = dir.path().join("out");
     std::fs::create_dir(&out).unwrap();
     let skill = dir.path().join("a1.json");
-    common::ok(&[
-        "skill",
-        "builtin",
-        "--dataset",
-        "A",
-        "--task",
-        "1",
-        "--out",
-        s(&skill),
-    ]);
+    common::builtin("1", &skill);
     let lock = OutputLock::acquire(&out, "the test's own run").unwrap();
     let holder = format!("held by pid {}: the test's own run", std::process::id());
     let commands: Vec<Vec<&str>> = vec![
-        vec![
-            "learn",
-            "--dataset",
-            "A",
-            "--target",
-            "3",
-            "--init",
-            "partial",
-            "--iterations",
-            "50",
-            "--out",
-            s(&out),
-        ],
+        common::learn_a3(s(&out), &["--iterations", "50"]),
         vec![
             "sweep",
             "--preset",

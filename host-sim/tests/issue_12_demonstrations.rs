@@ -11,6 +11,7 @@ use reprise_sim::io::csv;
 use reprise_sim::io::skill_file::{Provenance, SkillFile};
 use reprise_sim::sim::dataset::{self, Dataset};
 use reprise_sim::sim::fit::{DescriptorSource, fit_demonstrations};
+use std::path::Path;
 
 fn assert_close(a: &reprise_sim::HostSkill, b: &reprise_sim::HostSkill, what: &str) {
     let dm = (a.promp.mean() - b.promp.mean()).amax();
@@ -273,36 +274,30 @@ fn a_target_path_is_learned_like_the_task_it_describes() {
     std::fs::write(dir.path().join("far.csv"), "x,y\n0,0.65\n3,0.65\n").unwrap();
     let far = dir.path().join("far.csv");
     let never = dir.path().join("never");
-    fails_with(
-        &[
-            "learn",
-            "--dataset",
-            "A",
-            "--init",
-            "partial",
-            "--target-path",
-            s(&far),
-            "--out",
-            s(&never),
-        ],
+    let refused = |path: &Path, needle: &str| {
+        fails_with(
+            &[
+                "learn",
+                "--dataset",
+                "A",
+                "--init",
+                "partial",
+                "--target-path",
+                s(path),
+                "--out",
+                s(&never),
+            ],
+            needle,
+        );
+    };
+    refused(
+        &far,
         "far.csv row 3: the point (3, 0.65) m is off the table",
     );
     // a path on the table that the cylinder cannot take: it starts 1.86 m from the cylinder
-    std::fs::write(dir.path().join("jump.csv"), "x,y\n1.5,-0.5\n-1.5,1.5\n").unwrap();
-    fails_with(
-        &[
-            "learn",
-            "--dataset",
-            "A",
-            "--init",
-            "partial",
-            "--target-path",
-            s(&dir.path().join("jump.csv")),
-            "--out",
-            s(&never),
-        ],
-        "faster than this arm can push the cylinder",
-    );
+    let jump = dir.path().join("jump.csv");
+    std::fs::write(&jump, "x,y\n1.5,-0.5\n-1.5,1.5\n").unwrap();
+    refused(&jump, "faster than this arm can push the cylinder");
     fails_with(
         &[
             "learn",

@@ -33,16 +33,7 @@ fn a_library_grows_and_keeps_its_history() {
     let lib = dir.path().join("lib");
     for t in ["3", "7"] {
         let p = dir.path().join(format!("A-{t}.json"));
-        ok(&[
-            "skill",
-            "builtin",
-            "--dataset",
-            "A",
-            "--task",
-            t,
-            "--out",
-            s(&p),
-        ]);
+        common::builtin(t, &p);
         ok(&["library", "add", s(&lib), s(&p)]);
     }
     let run = dir.path().join("run");

@@ -6,24 +6,11 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;
-use common::{fails_with, ok, s, snapshot};
+use common::{builtin, fails_with, learn_a3, ok, s, snapshot};
 
+/// One iteration of two samples of `learn_a3`.
 fn learn<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
-    let mut a = vec![
-        "learn",
-        "--dataset",
-        "A",
-        "--target",
-        "3",
-        "--init",
-        "partial",
-        "--iterations",
-        "1",
-        "--samples",
-        "2",
-        "--out",
-        out,
-    ];
+    let mut a = learn_a3(out, &["--iterations", "1", "--samples", "2"]);
     a.extend_from_slice(extra);
     a
 }
@@ -33,28 +20,10 @@ fn one_skill_twice_or_the_targets_own_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let four = dir.path().join("four.json");
     let copy = dir.path().join("copy.json");
-    ok(&[
-        "skill",
-        "builtin",
-        "--dataset",
-        "A",
-        "--task",
-        "4",
-        "--out",
-        s(&four),
-    ]);
+    builtin("4", &four);
     std::fs::copy(&four, &copy).unwrap();
     let three = dir.path().join("three.json");
-    ok(&[
-        "skill",
-        "builtin",
-        "--dataset",
-        "A",
-        "--task",
-        "3",
-        "--out",
-        s(&three),
-    ]);
+    builtin("3", &three);
     let out = dir.path().join("out");
     // the same file twice, and a copy of it: the same checksum
     fails_with(
@@ -101,7 +70,7 @@ fn a_kl_bound_or_a_scale_the_run_cannot_use_is_refused_up_front() {
     // a search far wider than the robot's range, or narrower than REPS's floor
     for (scale, init) in [("1e300", "partial"), ("30", "full"), ("5e-324", "full")] {
         let mut a = learn(s(&out), &["--scale", scale]);
-        a[6] = init;
+        a[6] = init; // --init's value
         fails_with(&a, "--scale must be between 1e-8");
     }
     assert!(!dir.path().join("nested").exists());
@@ -114,16 +83,7 @@ fn an_output_folder_of_another_program_is_refused_and_left_as_it_was() {
     let dir = tempfile::tempdir().unwrap();
     let lib = dir.path().join("lib");
     let skill = dir.path().join("four.json");
-    ok(&[
-        "skill",
-        "builtin",
-        "--dataset",
-        "A",
-        "--task",
-        "4",
-        "--out",
-        s(&skill),
-    ]);
+    builtin("4", &skill);
     ok(&["library", "add", s(&lib), s(&skill)]);
     let before = snapshot(&lib);
     let e = fails_with(&learn(s(&lib), &[]), "which a learning run does not write");

@@ -100,6 +100,37 @@ pub fn paused_after(args: &[&str], iteration: u32) -> std::process::Child {
     child
 }
 
+/// Write dataset A's built-in skill of `task` to `out` (`reprise skill builtin`).
+pub fn builtin(task: &str, out: &Path) {
+    ok(&[
+        "skill",
+        "builtin",
+        "--dataset",
+        "A",
+        "--task",
+        task,
+        "--out",
+        s(out),
+    ]);
+}
+
+/// `reprise learn` of dataset A's target 3 by partial transfer into `out`, with `extra` arguments.
+pub fn learn_a3<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "learn",
+        "--dataset",
+        "A",
+        "--target",
+        "3",
+        "--init",
+        "partial",
+        "--out",
+        out,
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
 /// The tiny sweep plan: target 2 of dataset A, the quick preset's 7 cells, 1 iteration of 4
 /// samples (add `--out DIR`, `--shard i/n` or `--dry-run`).
 pub const TINY_SWEEP: [&str; 11] = [
