@@ -307,30 +307,34 @@ print()
 print('Iterations run with the rule: %.1f %% of the 200-iteration runs\' (%d runs)' % (
     100 * ran / (BUDGET * n_small), n_small))
 
-# The first repeat's plan run by the sweep with the rule (`reprise sweep --preset small
-# --iterations 200 --stop-window 20 --stop-tol 0.002`, two shards, docs/results/paper/small-stop):
-# each setting's final reward and it95 per run as its summary.csv gives them, and the iterations
-# its runs made, from its packs, equal to those of the first repeat's held runs.
-SMALL_STOPPED = 'docs/results/paper/small-stop'
-small_swept = read_summary(SMALL_STOPPED + '/summary.csv')
-small_made = {}
-for p in sorted(glob.glob(SMALL_STOPPED + '/*/results.jsonl.gz')):
-    for r, fp in pack(p):
-        assert fp['stop'] == {'window': W, 'tol': TOL}, fp
-        if len(fp['library']) <= 2:
-            small_made.setdefault((fp['dataset'], len(fp['library']), fp['init']), []).append(
-                len(r['reward_of_mean']))
-for (d, n, init), runs in sorted(small.items()):
-    first = held_figures([v for k, v in sorted(runs.items()) if k[2] == '0'], (W, TOL))
-    s = small_swept[(d, small_label(n, init))]
-    assert len(first) == int(s['runs']) == len(small_made[(d, n, init)]), (d, n, init)
-    assert abs(st.fmean(x.final for x in first) - float(s['final_mean'])) < 1e-6, (d, n, init)
-    assert abs(st.fmean(x.it95 for x in first) - float(s['it95_mean'])) < 1e-3, (d, n, init)
-    assert st.fmean(x.ran for x in first) == st.fmean(small_made[(d, n, init)]), (d, n, init)
-print()
-print('The sweep with the rule on the first repeat (%s, %d runs of one or two skills): final,'
-      ' it95 per run and the iterations run of each setting as its held runs give them' % (
-          SMALL_STOPPED, sum(map(len, small_made.values()))))
+# The small libraries' plan run by the sweep with the rule (`reprise sweep --preset small
+# --iterations 200 --stop-window 20 --stop-tol 0.002`, docs/results/paper/small-stop: the first
+# repeat in two shards; docs/results/paper/small-stop-r2: with `--repeats 2`, the first repeat's
+# packs and the second's two shards): each setting's final reward and it95 per run as its
+# summary.csv gives them, and the iterations its runs made, from its packs, equal to those of the
+# same repeats' held runs.
+for folder, repeats in [('docs/results/paper/small-stop', {'0'}),
+                        ('docs/results/paper/small-stop-r2', {'0', '1'})]:
+    swept = read_summary(folder + '/summary.csv')
+    made = {}
+    for p in sorted(glob.glob(folder + '/*/results.jsonl.gz')):
+        for r, fp in pack(p):
+            assert fp['stop'] == {'window': W, 'tol': TOL}, fp
+            if len(fp['library']) <= 2:
+                made.setdefault((fp['dataset'], len(fp['library']), fp['init']), []).append(
+                    len(r['reward_of_mean']))
+    for (d, n, init), runs in sorted(small.items()):
+        these = held_figures([v for k, v in sorted(runs.items()) if k[2] in repeats], (W, TOL))
+        s = swept[(d, small_label(n, init))]
+        assert len(these) == int(s['runs']) == len(made[(d, n, init)]), (d, n, init)
+        assert abs(st.fmean(x.final for x in these) - float(s['final_mean'])) < 1e-6, (d, n, init)
+        assert abs(st.fmean(x.it95 for x in these) - float(s['it95_mean'])) < 1e-3, (d, n, init)
+        assert st.fmean(x.ran for x in these) == st.fmean(made[(d, n, init)]), (d, n, init)
+    print()
+    print('The sweep with the rule on %s (%s, %d runs of one or two skills): final, it95 per run'
+          ' and the iterations run of each setting as its held runs give them' % (
+              'the first repeat' if repeats == {'0'} else 'both repeats', folder,
+              sum(map(len, made.values()))))
 
 def ablation_runs(folder, stop=None):
     """(dataset, 'ESTIMATOR, COMBINE') -> [(curve, final)] of an ablation folder's pack, each run
