@@ -724,14 +724,15 @@ pub fn run_into(
     progress: impl FnMut(&State),
 ) -> Result<RunResult> {
     // what can refuse without a rollout (the setup, the transfer) refuses before the folder exists
-    initial(setup, setup.skills()?)?;
+    let skills = setup.skills()?;
+    let start = initial(setup, skills)?;
     check_run_dir(dir)?;
     prepare_dir(dir)?;
     let _lock = OutputLock::acquire(dir, &format!("reprise learn {}", setup.target_label()))?;
     if let Some(n) = resume_point(setup, dir) {
         resuming(n);
     }
-    let result = run(setup, Some(dir), progress)?;
+    let result = run_from(setup, skills, start, Some(dir), progress)?;
     // the final mean's rollout serves the skill's descriptor and the figures
     let scene = Scene::new(setup.dataset);
     let last = scene.rollout(&result.state.mean()?);
@@ -765,7 +766,17 @@ pub fn resume_point(setup: &Setup, dir: &Path) -> Option<usize> {
 /// Invalid setup, transfer, REPS or checkpoint errors.
 pub fn run(setup: &Setup, dir: Option<&Path>, progress: impl FnMut(&State)) -> Result<RunResult> {
     let skills = setup.skills()?;
-    let (init, selected) = initial(setup, skills)?;
+    run_from(setup, skills, initial(setup, skills)?, dir, progress)
+}
+
+/// [`run`] from the start [`initial`] gave for `setup` and its library `skills`.
+fn run_from(
+    setup: &Setup,
+    skills: &[HostSkill],
+    (init, selected): (TransferInit<f64, WEIGHTS>, Vec<usize>),
+    dir: Option<&Path>,
+    progress: impl FnMut(&State),
+) -> Result<RunResult> {
     let objective = SimObjective::new(setup.dataset, setup.target_descriptor(skills)?);
     let ck = dir.map(|d| d.join("checkpoint.json"));
     let state = episodic::run(
@@ -796,17 +807,12 @@ pub const RUN_FILES: [&str; 5] = [
 /// # Errors
 /// Naming the folder and the first entry that is not a run's.
 pub fn check_run_dir(dir: &Path) -> Result<()> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Ok(()); // absent (prepare_dir creates it) or not a folder (prepare_dir says so)
-    };
-    for entry in entries {
-        let entry =
-            entry.with_context(|| format!("cannot list output folder {}", dir.display()))?;
-        let name = entry.file_name();
-        let name = name.to_string_lossy();
-        let file = entry.file_type().is_ok_and(|t| t.is_file());
-        ensure!(
-            file && (RUN_FILES.contains(&name.as_ref()) || name.starts_with(".reprise-")),
+    let foreign = crate::io::foreign_entry(dir, |name, kind| {
+        kind.is_some_and(|t| t.is_file())
+            && (RUN_FILES.contains(&name) || name.starts_with(".reprise-"))
+    })?;
+    if let Some(name) = foreign {
+        bail!(
             "output folder {} holds {name}, which a learning run does not write (it writes {}): \
              give a new or empty folder, or the folder of the same run to resume it",
             dir.display(),

@@ -650,17 +650,15 @@ fn cell_dir(root: &Path, id: &str) -> PathBuf {
 fn holds_plan(dir: &Path, plan: &Plan) -> Result<bool> {
     let path = dir.join("sweep.json");
     if !path.exists() {
-        if let Ok(entries) = std::fs::read_dir(dir) {
-            for entry in entries.flatten() {
-                let name = entry.file_name().to_string_lossy().into_owned();
-                let cells = name == "cells" && entry.file_type().is_ok_and(|t| t.is_dir());
-                ensure!(
-                    cells || name.starts_with(".reprise-"),
-                    "{} holds {name} but no sweep.json: it is not a sweep folder; use a new or \
-                     empty folder",
-                    dir.display()
-                );
-            }
+        let ours = |name: &str, kind: Option<std::fs::FileType>| {
+            name.starts_with(".reprise-") || (name == "cells" && kind.is_some_and(|t| t.is_dir()))
+        };
+        if let Some(name) = crate::io::foreign_entry(dir, ours)? {
+            bail!(
+                "{} holds {name} but no sweep.json: it is not a sweep folder; use a new or empty \
+                 folder",
+                dir.display()
+            );
         }
         return Ok(false);
     }
@@ -1132,7 +1130,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
         );
     }
     let all = cells(&plan)?;
-    holds_plan(out, &plan)?;
+    let out_holds_plan = holds_plan(out, &plan)?;
     let mut merged: BTreeMap<String, Found> = BTreeMap::new();
     for s in shards {
         for (id, mut f) in load_folder(s, &plan, &all)? {
@@ -1150,7 +1148,9 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
         }
     }
     let results = complete(&all, &merged, "the shard folders")?;
-    check_merge_out(out, &plan, &all, shards, &merged)?;
+    if out_holds_plan {
+        check_merge_out(out, &plan, &all, shards, &merged)?;
+    }
     let files = outputs(
         &plan,
         &all,
@@ -1172,9 +1172,9 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<()> {
     write_outputs(out, &files)
 }
 
-/// `out` may be a new folder, or one that a merge of the same results wrote: not one of the
-/// shards (the merge would add the other shards' cells to it), and holding no result that differs
-/// from the merge's (it would be overwritten unread, beside a pack that still holds it).
+/// An `out` that holds `plan` already must be one that a merge of the same results wrote: not one
+/// of the shards (the merge would add the other shards' cells to it), and holding no result that
+/// differs from the merge's (it would be overwritten unread, beside a pack that still holds it).
 fn check_merge_out(
     out: &Path,
     plan: &Plan,
@@ -1182,9 +1182,6 @@ fn check_merge_out(
     shards: &[PathBuf],
     merged: &BTreeMap<String, Found>,
 ) -> Result<()> {
-    if !holds_plan(out, plan)? {
-        return Ok(());
-    }
     let here =
         std::fs::canonicalize(out).with_context(|| format!("cannot resolve {}", out.display()))?;
     for s in shards {

@@ -68,6 +68,28 @@ pub fn read_capped_bytes(path: &Path, cap: u64, what: &str) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// The first entry of the folder `dir` that `ours(name, its file type)` does not accept; `None`
+/// when there is none, or when `dir` is absent or not a folder (whoever creates it says so).
+///
+/// # Errors
+/// When the folder cannot be listed.
+pub fn foreign_entry(
+    dir: &Path,
+    ours: impl Fn(&str, Option<std::fs::FileType>) -> bool,
+) -> Result<Option<String>> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(None);
+    };
+    for entry in entries {
+        let entry = entry.with_context(|| format!("cannot list folder {}", dir.display()))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !ours(&name, entry.file_type().ok()) {
+            return Ok(Some(name));
+        }
+    }
+    Ok(None)
+}
+
 /// [`read_capped_bytes`] of a text file.
 ///
 /// # Errors

@@ -248,12 +248,19 @@ impl<const D: usize> Learner<D> {
             return Self::new(init, config, fingerprint);
         }
         let learner = Self::resume(path, config, fingerprint)?;
-        let bits = |xs: &mut dyn Iterator<Item = f64>| xs.map(f64::to_bits).collect::<Vec<_>>();
         let stored = &learner.state;
-        let same = bits(&mut stored.init_mean.iter().copied())
-            == bits(&mut init.mean.iter().copied())
-            && bits(&mut stored.init_cov.iter().flatten().copied())
-                == bits(&mut init.cov.transpose().iter().copied());
+        // bit for bit; the checkpoint's covariance is row by row, nalgebra's column-major
+        let same = stored
+            .init_mean
+            .iter()
+            .map(|x| x.to_bits())
+            .eq(init.mean.iter().map(|x| x.to_bits()))
+            && stored
+                .init_cov
+                .iter()
+                .flatten()
+                .map(|x| x.to_bits())
+                .eq(init.cov.transpose().iter().map(|x| x.to_bits()));
         ensure!(
             same,
             "checkpoint {} began from another initial search distribution than this run computes \
