@@ -130,6 +130,7 @@ fn print_the_evidence() {
                     estimator: experiment::library_estimator(),
                     combine: experiment::CombineRule::default(),
                     stop: None,
+                    baseline_spread: reprise_sim::eval::experiment::BASELINE_RANDOM_STD,
                 };
                 let result = experiment::run(&setup, None, |_| {}).unwrap();
                 let promp = HostProMp::new(

@@ -22,6 +22,7 @@ fn setup(seed: u64) -> Setup {
         estimator: experiment::library_estimator(),
         combine: experiment::CombineRule::default(),
         stop: None,
+        baseline_spread: reprise_sim::eval::experiment::BASELINE_RANDOM_STD,
     }
 }
 

@@ -31,6 +31,7 @@ proptest! {
                 iterations: 1, samples: 2, epsilon: 0.5, scale: 0.05, seed,
                 estimator: experiment::library_estimator(), combine: experiment::CombineRule::default(),
                 stop: None,
+                baseline_spread: reprise_sim::eval::experiment::BASELINE_RANDOM_STD,
             };
             let (dist, picked) = initial(&setup, &skills).unwrap();
             prop_assert!(dist.mean.iter().all(|v| v.is_finite()));

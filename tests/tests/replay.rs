@@ -65,6 +65,7 @@ fn a_learned_skill_replays_as_simulated() {
         estimator: experiment::library_estimator(),
         combine: experiment::CombineRule::default(),
         stop: None,
+        baseline_spread: reprise_sim::eval::experiment::BASELINE_RANDOM_STD,
     };
     let result = experiment::run(&setup, None, |_| {}).unwrap();
     let cov = result.state.cov().unwrap();

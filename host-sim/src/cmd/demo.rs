@@ -56,6 +56,7 @@ pub fn run(args: Args) -> Result<()> {
         estimator: experiment::library_estimator(),
         combine: d.combine_for(init, 2),
         stop: None,
+        baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
     });
     for s in &setups {
         s.validate()?;

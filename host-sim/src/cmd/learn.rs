@@ -232,6 +232,7 @@ impl Args {
                 .combine
                 .unwrap_or_else(|| d.combine_for(self.init, self.k)),
             stop: self.stop.rule(),
+            baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
         };
         setup.validate()?;
         Ok(setup)

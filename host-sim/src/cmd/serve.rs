@@ -203,6 +203,7 @@ impl Args {
             estimator: experiment::library_estimator(),
             combine: d.combine_for(init, self.k),
             stop: self.stop.rule(),
+            baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
         };
         setup.validate()?;
         let skills = setup.skills()?;

@@ -4,10 +4,10 @@
 //! ```text
 //! reprise sweep --preset quick|large|small|ablation|paper [--dataset A|B|both] [--targets N...]
 //!               [--repeats R] [--iterations I] [--samples S] [--stop-window W --stop-tol T]
-//!               [--shard i/n] (--out DIR | --dry-run)
+//!               [--baseline-spread SIGMA_R] [--shard i/n] (--out DIR | --dry-run)
 //! reprise sweep merge --out DIR SHARD_DIR...
 //! reprise sweep pack DIR
-//! reprise sweep carry OLD_DIR --out NEW_DIR
+//! reprise sweep carry OLD_DIR --out NEW_DIR [--baseline-spread SIGMA_R]
 //! ```
 //!
 //! Every argument is checked (bounds, duplicate targets, the folder's earlier plan and results)
@@ -50,6 +50,10 @@ pub struct Args {
     /// Stop each run early once the reward of its mean goes flat (the paper runs every iteration).
     #[command(flatten)]
     pub stop: super::learn::StopArgs,
+    /// The baseline's `sigma_r` (rad): the spread of its random parameters `mu_r` around the
+    /// library mean (0.5, the protocol's; other values are a sensitivity study).
+    #[arg(long, allow_negative_numbers = true)]
+    pub baseline_spread: Option<f64>,
     /// Output folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -88,6 +92,9 @@ pub enum Sub {
         /// The new folder (must not exist).
         #[arg(long)]
         out: PathBuf,
+        /// The new plan's baseline `sigma_r` (rad): only the baseline cells are left behind.
+        #[arg(long, allow_negative_numbers = true)]
+        baseline_spread: Option<f64>,
     },
 }
 
@@ -240,8 +247,12 @@ pub fn run(args: Args) -> Result<()> {
             )?;
             return Ok(());
         }
-        Some(Sub::Carry { from, out }) => {
-            let r = sweep::carry(&from, &out)?;
+        Some(Sub::Carry {
+            from,
+            out,
+            baseline_spread,
+        }) => {
+            let r = sweep::carry(&from, &out, baseline_spread)?;
             say!(
                 "carried {} of the plan's {} cells from {} into {}; {} left behind (computed \
                  with other settings or by another program version){}",
@@ -269,6 +280,7 @@ pub fn run(args: Args) -> Result<()> {
             samples: args.samples,
             targets: args.targets,
             stop: args.stop.rule(),
+            baseline_spread: args.baseline_spread,
         },
     )?;
     if args.dry_run {

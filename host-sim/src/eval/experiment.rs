@@ -56,8 +56,31 @@ pub const MAX_ITERATIONS: usize = 20_000;
 /// covariance's 171 parameters times 10.
 pub const MAX_SAMPLES: usize = 10_000;
 
-/// Standard deviation (rad) of the random parameters `mu_r` of the baseline around `mu_N`.
+/// Standard deviation `sigma_r` (rad) of the random parameters `mu_r` of the baseline around
+/// `mu_N`: the protocol's value, fixed before any result was seen ([`Setup::baseline_spread`]).
 pub const BASELINE_RANDOM_STD: f64 = 0.5;
+/// The largest `sigma_r` a run accepts (rad): the widest joint range of the pusher.
+pub const MAX_BASELINE_SPREAD: f64 = 5.4;
+
+/// Whether `spread` is the protocol's `sigma_r`: a setup with it serialises as it did before the
+/// setting existed, so the fingerprints of every run made at it are unchanged.
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's `skip_serializing_if` passes a reference
+pub fn is_protocol_spread(spread: &f64) -> bool {
+    spread.to_bits() == BASELINE_RANDOM_STD.to_bits()
+}
+
+/// Check a baseline spread `sigma_r`: finite, in `[0, MAX_BASELINE_SPREAD]`.
+///
+/// # Errors
+/// Naming the option and the bounds.
+pub fn check_baseline_spread(spread: f64) -> Result<()> {
+    ensure!(
+        spread.is_finite() && (0.0..=MAX_BASELINE_SPREAD).contains(&spread),
+        "--baseline-spread (sigma_r, rad) must be between 0 and {MAX_BASELINE_SPREAD} (the \
+         widest joint range), got {spread}"
+    );
+    Ok(())
+}
 /// Covariance floor of every REPS update.
 pub const REPS_FLOOR: f64 = 1e-8;
 
@@ -308,6 +331,11 @@ pub struct Setup {
     /// --stop-tol`); `None` (the paper's fixed budget) leaves the fingerprint as it was.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stop: Option<StopRule>,
+    /// The baseline's `sigma_r` (rad): `mu_r ~ N(mu_N, sigma_r^2 I)`. The paper gives no value;
+    /// the protocol's is [`BASELINE_RANDOM_STD`], which leaves the fingerprint as it was; others
+    /// are for the sensitivity study, and only for the baseline.
+    #[serde(skip_serializing_if = "is_protocol_spread")]
+    pub baseline_spread: f64,
 }
 
 /// How full transfer combines the selected skills' covariances ([`transfer::Combine`]); on the
@@ -424,6 +452,12 @@ impl Setup {
                 self.k
             );
         }
+        check_baseline_spread(self.baseline_spread)?;
+        ensure!(
+            self.init == Init::Baseline || is_protocol_spread(&self.baseline_spread),
+            "--baseline-spread is the baseline's sigma_r: it does not apply to {} transfer",
+            self.init
+        );
         check_run_size(self.iterations, self.samples)?;
         // the REPS settings as the learner checks them: epsilon, the stop rule
         self.config().validate()?;
@@ -630,7 +664,7 @@ pub fn initial(
     let ctx = || format!("initialising {} for {}", setup.init, setup.target_label());
     match setup.init {
         Init::Baseline => {
-            let mu_r = random_parameters(&lib, setup.seed, BASELINE_RANDOM_STD)
+            let mu_r = random_parameters(&lib, setup.seed, setup.baseline_spread)
                 .map_err(|e| anyhow::anyhow!("{e}"))
                 .with_context(ctx)?;
             let init = transfer::baseline(&lib, &basis, &mu_r, setup.scale)
@@ -656,7 +690,7 @@ pub fn initial(
 
 /// The baseline's random parameters `mu_r ~ N(mu_N, spread^2 I)`, `mu_N` the mean of every
 /// skill of `lib`, drawn from the run's own PRNG stream `(seed, u64::MAX)`; the runs use
-/// `spread =` [`BASELINE_RANDOM_STD`].
+/// `spread =` [`Setup::baseline_spread`].
 ///
 /// # Errors
 /// [`TransferError::BadK`] if the library is empty.

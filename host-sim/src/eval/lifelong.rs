@@ -321,6 +321,7 @@ fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup
         estimator: experiment::library_estimator(),
         combine: d.combine_for(init, plan.k),
         stop: None,
+        baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
     }
 }
 

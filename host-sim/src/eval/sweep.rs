@@ -169,6 +169,8 @@ pub struct Overrides {
     pub targets: Option<Vec<i64>>,
     /// `--stop-window W --stop-tol T`.
     pub stop: Option<StopRule>,
+    /// `--baseline-spread`: the baseline's `sigma_r` (rad).
+    pub baseline_spread: Option<f64>,
 }
 
 /// What a sweep runs: stored as `sweep.json` in its folder; shards must agree on it.
@@ -192,6 +194,19 @@ pub struct Plan {
     /// the cell fingerprints it had before the option existed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop: Option<StopRule>,
+    /// The baseline cells' `sigma_r` (rad, [`Setup::baseline_spread`]), for a sensitivity study.
+    /// At the protocol's [`experiment::BASELINE_RANDOM_STD`] a plan has the `sweep.json` and the
+    /// cell fingerprints it had before the option existed; at another value only the baseline
+    /// cells differ from the protocol's plan ([`carry`] keeps the others).
+    #[serde(
+        default = "protocol_spread",
+        skip_serializing_if = "experiment::is_protocol_spread"
+    )]
+    pub baseline_spread: f64,
+}
+
+fn protocol_spread() -> f64 {
+    experiment::BASELINE_RANDOM_STD
 }
 
 fn bounded(flag: &str, value: i64, lo: usize, hi: usize) -> Result<usize> {
@@ -242,6 +257,7 @@ impl Plan {
                 t
             },
             stop: o.stop,
+            baseline_spread: o.baseline_spread.unwrap_or(experiment::BASELINE_RANDOM_STD),
         };
         plan.validate()?;
         Ok(plan)
@@ -292,6 +308,12 @@ impl Plan {
         if let Some(rule) = &self.stop {
             rule.validate_for(self.iterations)?;
         }
+        experiment::check_baseline_spread(self.baseline_spread)?;
+        ensure!(
+            self.preset != Preset::Ablation
+                || experiment::is_protocol_spread(&self.baseline_spread),
+            "--baseline-spread sets the baseline's sigma_r, and the ablation has no baseline"
+        );
         Ok(())
     }
 }
@@ -343,6 +365,13 @@ impl std::fmt::Display for Plan {
             plural(self.iterations, "iteration", "iterations"),
             plural(self.samples, "sample", "samples"),
         )?;
+        if !experiment::is_protocol_spread(&self.baseline_spread) {
+            write!(
+                f,
+                ", the baseline's sigma_r = {} rad (a sensitivity study)",
+                self.baseline_spread
+            )?;
+        }
         match &self.stop {
             Some(rule) => write!(f, ", each run stopping when {rule}"),
             None => Ok(()),
@@ -446,6 +475,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 estimator: experiment::library_estimator(),
                 combine: CombineRule::default(),
                 stop: plan.stop,
+                baseline_spread: experiment::BASELINE_RANDOM_STD,
             };
             let nearest = |k: usize| -> Result<Vec<usize>> {
                 let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
@@ -554,6 +584,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                             library: set.clone(),
                             scale: d.scale(Init::Baseline, set.len()),
                             seed: fnv(&id),
+                            baseline_spread: plan.baseline_spread,
                             ..probe.clone()
                         };
                         let mut labels = if is_large {
@@ -877,13 +908,18 @@ pub struct CarryReport {
 /// # Errors
 /// `out` exists, `from` is not a sweep folder, a result of `from` is invalid, nothing is left to
 /// carry, or `out` cannot be written.
-pub fn carry(from: &Path, out: &Path) -> Result<CarryReport> {
+pub fn carry(from: &Path, out: &Path, baseline_spread: Option<f64>) -> Result<CarryReport> {
     ensure!(
         !out.exists(),
         "{} exists: sweep carry writes a new folder",
         out.display()
     );
-    let plan = read_plan(from)?;
+    let mut plan = read_plan(from)?;
+    if let Some(spread) = baseline_spread {
+        plan.baseline_spread = spread;
+        plan.validate()
+            .with_context(|| format!("carrying {} with --baseline-spread", from.display()))?;
+    }
     let all = cells(&plan)?;
     let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
     // Every stored result once, by cell: a cell held twice must be the same bytes.
@@ -1754,6 +1790,7 @@ pub fn calibrate(plan: &Plan, all: &[Cell]) -> Result<Vec<Calibration>> {
             iterations: CALIBRATION_ITERATIONS,
             // the time of a rollout, not of a run: every calibration iteration runs
             stop: None,
+            baseline_spread: experiment::BASELINE_RANDOM_STD,
             ..first.setup.clone()
         };
         let started = std::time::Instant::now();
@@ -1806,6 +1843,63 @@ pub fn estimate(
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+
+    /// `--baseline-spread` changes the baseline cells only: at the protocol's `sigma_r` the plan
+    /// and every fingerprint are those of a plan without the option, at another value the transfer
+    /// cells keep theirs (so `carry` keeps their results) and every baseline cell's differs.
+    #[test]
+    fn baseline_spread_changes_only_the_baseline_cells() {
+        let plan = |spread: Option<f64>| {
+            Plan::new(
+                Preset::Quick,
+                &[Dataset::A],
+                &Overrides {
+                    targets: Some(vec![3]),
+                    baseline_spread: spread,
+                    ..Overrides::default()
+                },
+            )
+            .unwrap()
+        };
+        let (none, half, one) = (plan(None), plan(Some(0.5)), plan(Some(1.0)));
+        let json = |p: &Plan| serde_json::to_string(p).unwrap();
+        assert_eq!(json(&none), json(&half));
+        assert!(!json(&none).contains("baseline_spread"));
+        assert!(json(&one).contains("\"baseline_spread\":1.0"));
+        let read: Plan = serde_json::from_str(&json(&none)).unwrap();
+        assert_eq!(read.baseline_spread, experiment::BASELINE_RANDOM_STD);
+        let (a, b) = (super::cells(&none).unwrap(), super::cells(&one).unwrap());
+        assert_eq!(a.len(), b.len());
+        let mut baselines = 0;
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(x.id, y.id);
+            if x.setup.init == Init::Baseline {
+                baselines += 1;
+                assert_ne!(x.setup.fingerprint(), y.setup.fingerprint(), "{}", x.id);
+                assert!(y.setup.fingerprint().contains("\"baseline_spread\":1.0"));
+            } else {
+                assert_eq!(x.setup.fingerprint(), y.setup.fingerprint(), "{}", x.id);
+            }
+        }
+        assert_eq!(baselines, 1);
+        // a transfer run has no sigma_r, and a spread outside [0, 5.4] rad is refused
+        let full = a.iter().find(|c| c.setup.init == Init::Full).unwrap();
+        let err = Setup {
+            baseline_spread: 1.0,
+            ..full.setup.clone()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(err.to_string().contains("does not apply to full"), "{err}");
+        for bad in [-0.1, 5.5, f64::NAN, f64::INFINITY] {
+            let o = Overrides {
+                baseline_spread: Some(bad),
+                ..Overrides::default()
+            };
+            let err = Plan::new(Preset::Quick, &[Dataset::A], &o).unwrap_err();
+            assert!(err.to_string().contains("--baseline-spread"), "{err}");
+        }
+    }
 
     fn plan(preset: Preset, datasets: &[Dataset]) -> Plan {
         Plan::new(preset, datasets, &Overrides::default()).unwrap()
@@ -1897,6 +1991,7 @@ mod tests {
             samples,
             targets,
             stop: None,
+            baseline_spread: None,
         };
         let err = |o: Overrides| {
             Plan::new(Preset::Quick, &[Dataset::A], &o)
