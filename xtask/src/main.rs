@@ -1,7 +1,8 @@
 //! Reprise's task runner.
 //!
 //! - `cargo xtask ci`: everything CI checks, installing what it needs first (rustfmt and clippy when
-//!   missing, the thumb target, qemu-system-arm, slurm-wlm and munge), a scan of `core/src` for
+//!   missing, the thumb target, qemu-system-arm, the GNU Arm toolchain, slurm-wlm and munge), the
+//!   C interface's format, lints and header (`core/capi`), a scan of `core/src` for
 //!   `mul_add`, `alloc` and std maths ([`check_core_sources`]), and the host crate's module graph
 //!   ([`imports`]).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
@@ -11,6 +12,9 @@
 //! - `cargo xtask qemu`: the firmware under QEMU: digests against the host replay (committed and
 //!   limited blob), a corrupted blob, CRC-valid implausible blobs and the tick watchdog ([`qemu`]).
 //! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).
+//! - `cargo xtask capi`: the C interface's header (cbindgen) and static libraries ([`capi`]).
+//! - `cargo xtask qemu-c`: the C firmware under QEMU for every shipped robot, digests against the
+//!   host's replay, flash and static RAM ([`cfirmware`]).
 //! - `cargo xtask slurm`: the Slurm job array of `docs/sweep.md` on a private one-node cluster,
 //!   with a requeue, a merge compared byte for byte, and a failing task ([`slurm`]).
 //! - `cargo xtask lifelong`: the committed lifelong results (96 runs) rebuilt with the release
@@ -25,6 +29,8 @@ use anyhow::{Context, Result, bail, ensure};
 use std::path::PathBuf;
 use std::process::Command;
 
+mod capi;
+mod cfirmware;
 mod icount;
 mod imports;
 mod lifelong;
@@ -40,6 +46,8 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("ci") => ci(),
         Some("qemu") => qemu::qemu(),
+        Some("capi") => capi::capi(),
+        Some("qemu-c") => cfirmware::qemu_c(),
         Some("size") => size::size(),
         Some("icount") => icount::icount(),
         Some("slurm") => slurm::slurm(),
@@ -53,7 +61,7 @@ fn main() -> Result<()> {
         },
         _ => {
             eprintln!(
-                "usage: cargo xtask ci | qemu | size | icount | slurm | lifelong | mutants | lint-core | lint-imports"
+                "usage: cargo xtask ci | capi | qemu | qemu-c | size | icount | slurm | lifelong | mutants | lint-core | lint-imports"
             );
             bail!("unknown or missing task {:?}", args.first());
         }
@@ -110,7 +118,8 @@ pub fn scratch_dir() -> PathBuf {
     target_dir().join("xtask")
 }
 
-fn cargo() -> Command {
+/// The cargo that runs this xtask (`CARGO`), or `cargo`.
+pub fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
@@ -233,6 +242,18 @@ fn ci() -> Result<()> {
     ensure_thumb_target()?;
     ensure_python()?;
     run(cargo().args(["fmt", "--all", "--check"]))?;
+    // the C interface is its own workspace (core/capi/Cargo.toml says why)
+    let capi_manifest = capi::capi_dir().join("Cargo.toml");
+    run(cargo()
+        .args(["fmt", "--check", "--manifest-path"])
+        .arg(&capi_manifest))?;
+    run(cargo()
+        .args(["clippy", "--manifest-path"])
+        .arg(&capi_manifest)
+        .arg("--target-dir")
+        .arg(target_dir().join("capi").join("clippy"))
+        .args(["--", "-D", "warnings"]))?;
+    capi::check_header()?;
     run(cargo().args([
         "clippy",
         "--workspace",
@@ -256,6 +277,7 @@ fn ci() -> Result<()> {
     ]))?;
     qemu::check_firmware()?;
     qemu::qemu()?;
+    cfirmware::qemu_c()?;
     size::size()?;
     lifelong::lifelong()?;
     slurm::slurm()?;

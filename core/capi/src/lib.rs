@@ -1,0 +1,617 @@
+//! # reprise-capi
+//!
+//! The controller core of [`reprise_core`] for a C or C++ firmware: decode and check a skill blob
+//! against the robot profile the caller gives, then one call per control tick for the next
+//! setpoint, limited to that profile. The header is `include/reprise.h` (generated from this file
+//! by `cargo xtask capi`, committed; `cargo xtask ci` fails when it is stale).
+//!
+//! ```c
+//! static reprise_replay_t replay;                   /* caller-owned; no malloc */
+//! int32_t rc = reprise_replay_init(&replay, sizeof replay, blob, blob_len, &profile);
+//! if (rc != REPRISE_OK) { hold_position(); report(rc); }   /* rc: the Rust error code */
+//! reprise_setpoint_t sp;
+//! every tick: reprise_replay_tick(&replay, &sp);  command(sp.position, sp.velocity);
+//! ```
+//!
+//! - **State** is a [`RepriseReplay`] the caller owns ([`REPRISE_REPLAY_BYTES`] bytes, 8-byte
+//!   aligned), written by [`reprise_replay_init`] and read by every other call. A state that
+//!   `reprise_replay_init` did not accept is refused ([`REPRISE_ERR_NOT_INITIALISED`]).
+//! - **Codes**: `0` is success; 1-9 are [`reprise_core::BlobError::code`], 11-16
+//!   [`reprise_core::ProfileError::code`] (the same numbers as the Rust firmware's exit statuses
+//!   less 10), 40-44 this interface's own (a null pointer, a short buffer, an invalid profile, a
+//!   shape this build does not hold, a state not initialised).
+//! - **Shapes**: a blob of `J` joints and `B` basis functions is decoded by the code of that
+//!   shape, one per shape built ([`reprise_shape_supported`]). `REPRISE_SHAPES=3x6,7x8` at build
+//!   time builds only those (a firmware keeps its robot's: each shape adds its replay code to
+//!   flash); unset, every shape of 1 to [`REPRISE_MAX_JOINTS`] joints and 4 to
+//!   [`REPRISE_MAX_BASIS`] basis functions.
+//! - **No panic** is reachable: the panic handler calls a function that no library defines, so a
+//!   firmware linked with `--gc-sections` fails to link if any panic path survives optimisation
+//!   (checked by the host C test and `cargo xtask qemu`).
+//!
+//! Every `unsafe` block of the workspace's C door is in this file: the raw pointers of the C
+//! calls, each checked for null (and lengths for size) before it is read.
+#![no_std]
+
+use core::mem::{align_of, size_of};
+use reprise_core::blob::{self, BlobError, SkillBlob};
+use reprise_core::{Replay, RobotProfile, Setpoint};
+
+/// The most joints a profile or a setpoint holds.
+pub const REPRISE_MAX_JOINTS: usize = 8;
+/// The most basis functions per joint a blob of this interface has.
+pub const REPRISE_MAX_BASIS: usize = 16;
+/// The size of [`RepriseReplay`] in bytes: room for the replay state of the largest shape
+/// ([`REPRISE_MAX_JOINTS`] x [`REPRISE_MAX_BASIS`]), whatever shapes a build holds.
+pub const REPRISE_REPLAY_BYTES: usize = 2688;
+/// [`REPRISE_REPLAY_BYTES`] in 8-byte words.
+pub const REPRISE_REPLAY_WORDS: usize = 336;
+
+/// Success.
+pub const REPRISE_OK: i32 = 0;
+/// The blob does not start with `RPRS` ([`BlobError::BadMagic`]).
+pub const REPRISE_ERR_BAD_MAGIC: i32 = 1;
+/// The blob's format version is unknown ([`BlobError::UnknownVersion`]).
+pub const REPRISE_ERR_UNKNOWN_VERSION: i32 = 2;
+/// The blob's joints differ from the profile's ([`BlobError::ShapeMismatch`]).
+pub const REPRISE_ERR_SHAPE_MISMATCH: i32 = 3;
+/// The blob's CRC is wrong ([`BlobError::BadCrc`]).
+pub const REPRISE_ERR_BAD_CRC: i32 = 4;
+/// A float of the blob is not finite ([`BlobError::NonFinite`]).
+pub const REPRISE_ERR_NON_FINITE: i32 = 5;
+/// The blob is shorter than its shape requires ([`BlobError::Truncated`]).
+pub const REPRISE_ERR_TRUNCATED: i32 = 6;
+/// The blob is longer than its shape requires ([`BlobError::Oversized`]).
+pub const REPRISE_ERR_OVERSIZED: i32 = 7;
+/// A parameter of the blob is out of range ([`BlobError::InvalidParameter`]).
+pub const REPRISE_ERR_INVALID_PARAMETER: i32 = 8;
+/// The blob's tick differs from the profile's ([`reprise_core::ProfileError::TickPeriod`]).
+pub const REPRISE_ERR_TICK_PERIOD: i32 = 11;
+/// The blob has more ticks than the profile accepts ([`reprise_core::ProfileError::TickCount`]).
+pub const REPRISE_ERR_TICK_COUNT: i32 = 12;
+/// The blob's position limits exceed the profile's
+/// ([`reprise_core::ProfileError::PositionLimits`]).
+pub const REPRISE_ERR_POSITION_LIMITS: i32 = 13;
+/// The blob's velocity limits exceed the profile's
+/// ([`reprise_core::ProfileError::VelocityLimit`]).
+pub const REPRISE_ERR_VELOCITY_LIMIT: i32 = 14;
+/// The mean movement leaves the profile's range ([`reprise_core::ProfileError::OutOfRange`]).
+pub const REPRISE_ERR_OUT_OF_RANGE: i32 = 15;
+/// The mean movement is faster than the profile's speed ([`reprise_core::ProfileError::TooFast`]).
+pub const REPRISE_ERR_TOO_FAST: i32 = 16;
+/// A pointer argument is null.
+pub const REPRISE_ERR_NULL: i32 = 40;
+/// The state buffer is smaller than [`REPRISE_REPLAY_BYTES`] (a header of another build).
+pub const REPRISE_ERR_STATE_TOO_SMALL: i32 = 41;
+/// The profile is invalid: joints outside 1-[`REPRISE_MAX_JOINTS`], a tick above 65535 us or 0,
+/// more than 65535 ticks, or limits that [`RobotProfile::is_valid`] refuses.
+pub const REPRISE_ERR_INVALID_PROFILE: i32 = 42;
+/// The blob's shape is not one this build holds ([`reprise_shape_supported`]).
+pub const REPRISE_ERR_UNSUPPORTED_SHAPE: i32 = 43;
+/// The state was not written by a successful [`reprise_replay_init`].
+pub const REPRISE_ERR_NOT_INITIALISED: i32 = 44;
+
+// The C codes are the Rust ones (checked at compile time for every variant).
+#[allow(clippy::indexing_slicing)] // constant indices below the length, in a constant
+const _: () = {
+    use reprise_core::ProfileError as P;
+    use reprise_core::blob::Parameter;
+    let codes = [
+        (
+            REPRISE_ERR_BAD_MAGIC,
+            BlobError::BadMagic { found: [0; 4] }.code(),
+        ),
+        (
+            REPRISE_ERR_UNKNOWN_VERSION,
+            BlobError::UnknownVersion { found: 0 }.code(),
+        ),
+        (
+            REPRISE_ERR_SHAPE_MISMATCH,
+            BlobError::ShapeMismatch {
+                joints: 0,
+                basis: 0,
+                expected_joints: 0,
+                expected_basis: 0,
+            }
+            .code(),
+        ),
+        (
+            REPRISE_ERR_BAD_CRC,
+            BlobError::BadCrc {
+                stored: 0,
+                computed: 0,
+            }
+            .code(),
+        ),
+        (
+            REPRISE_ERR_NON_FINITE,
+            BlobError::NonFinite { offset: 0 }.code(),
+        ),
+        (
+            REPRISE_ERR_TRUNCATED,
+            BlobError::Truncated {
+                len: 0,
+                expected: 0,
+            }
+            .code(),
+        ),
+        (
+            REPRISE_ERR_OVERSIZED,
+            BlobError::Oversized {
+                len: 0,
+                expected: 0,
+            }
+            .code(),
+        ),
+        (
+            REPRISE_ERR_INVALID_PARAMETER,
+            BlobError::InvalidParameter(Parameter::Width).code(),
+        ),
+        (
+            REPRISE_ERR_TICK_PERIOD,
+            P::TickPeriod {
+                blob_us: 0,
+                profile_us: 0,
+            }
+            .code(),
+        ),
+        (
+            REPRISE_ERR_TICK_COUNT,
+            P::TickCount { ticks: 0, max: 0 }.code(),
+        ),
+        (
+            REPRISE_ERR_POSITION_LIMITS,
+            P::PositionLimits {
+                joint: 0,
+                min: 0.0,
+                max: 0.0,
+                profile_min: 0.0,
+                profile_max: 0.0,
+            }
+            .code(),
+        ),
+        (
+            REPRISE_ERR_VELOCITY_LIMIT,
+            P::VelocityLimit {
+                joint: 0,
+                limit: 0.0,
+                max: 0.0,
+            }
+            .code(),
+        ),
+        (
+            REPRISE_ERR_OUT_OF_RANGE,
+            P::OutOfRange {
+                joint: 0,
+                time_s: 0.0,
+                position: 0.0,
+                min: 0.0,
+                max: 0.0,
+                tolerance: 0.0,
+            }
+            .code(),
+        ),
+        (
+            REPRISE_ERR_TOO_FAST,
+            P::TooFast {
+                joint: 0,
+                time_s: 0.0,
+                speed: 0.0,
+                max: 0.0,
+            }
+            .code(),
+        ),
+    ];
+    let mut i = 0;
+    while i < codes.len() {
+        assert!(
+            codes[i].0 == codes[i].1 as i32,
+            "a C error code differs from the Rust one"
+        );
+        i += 1;
+    }
+};
+
+/// One joint's limits in a [`RepriseProfile`].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RepriseJointLimits {
+    /// Lowest position (rad).
+    pub min: f32,
+    /// Highest position (rad).
+    pub max: f32,
+    /// Largest speed (rad/s).
+    pub max_speed: f32,
+    /// Largest acceleration (rad/s²).
+    pub max_acceleration: f32,
+}
+
+/// The robot profile the controller enforces ([`RobotProfile`]): written by the firmware, never
+/// taken from a blob.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RepriseProfile {
+    /// Joints, 1 to [`REPRISE_MAX_JOINTS`]; `limits` beyond them are not read.
+    pub joints: u32,
+    /// The control tick (us), 1 to 65535.
+    pub tick_us: u32,
+    /// The longest movement accepted (ticks), 1 to 65535.
+    pub max_ticks: u32,
+    /// How far (rad) the mean movement may leave the range and still be accepted (then clamped).
+    pub range_tolerance: f32,
+    /// Per joint limits.
+    pub limits: [RepriseJointLimits; REPRISE_MAX_JOINTS],
+}
+
+/// One tick's command.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RepriseSetpoint {
+    /// Joint positions (rad); 0 beyond `joints`.
+    pub position: [f32; REPRISE_MAX_JOINTS],
+    /// Joint velocities (rad/s), the velocity feed-forward; 0 beyond `joints`.
+    pub velocity: [f32; REPRISE_MAX_JOINTS],
+    /// Joints of the skill.
+    pub joints: u32,
+    /// 1 for a tick of the movement, 0 for a hold (before the start, after the end, or asked for).
+    pub moving: u32,
+}
+
+/// What a loaded replay is.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RepriseInfo {
+    /// Joints.
+    pub joints: u32,
+    /// Basis functions per joint.
+    pub basis: u32,
+    /// The control tick (us).
+    pub tick_us: u32,
+    /// Ticks of the movement.
+    pub ticks: u32,
+    /// The index of the next movement tick (`ticks` once the movement is over).
+    pub next_tick: u32,
+    /// 1 when the last command left every joint at rest.
+    pub at_rest: u32,
+}
+
+/// The caller-owned replay state: [`REPRISE_REPLAY_BYTES`] bytes, 8-byte aligned, written by
+/// [`reprise_replay_init`]. Its contents are private.
+#[repr(C)]
+pub struct RepriseReplay {
+    /// Private: written and read by this library only (public so that C can size the type).
+    pub opaque: [u64; REPRISE_REPLAY_WORDS],
+}
+
+/// Marks a state written by a successful [`reprise_replay_init`].
+const MAGIC: u32 = 0x5250_5253; // "RPRS"
+
+macro_rules! shapes {
+    ($($name:ident = ($j:literal, $b:literal)),* $(,)?) => {
+        /// The replay of one blob, of any shape this build holds.
+        #[allow(clippy::large_enum_variant)] // one value, in the caller's fixed-size buffer
+        enum AnyReplay {
+            $($name(Replay<$j, $b>),)*
+        }
+
+        /// Whether this build holds the shape `joints` x `basis`.
+        const fn holds(joints: usize, basis: usize) -> bool {
+            $(if joints == $j && basis == $b { return true; })*
+            false
+        }
+
+        impl AnyReplay {
+            /// Decode `bytes` as a blob of `joints` x `basis` and check it against `profile`.
+            fn load(
+                bytes: &[u8],
+                joints: usize,
+                basis: usize,
+                profile: &RepriseProfile,
+            ) -> Result<Self, i32> {
+                $(if joints == $j && basis == $b {
+                    return load::<$j, $b>(bytes, profile).map(Self::$name);
+                })*
+                Err(REPRISE_ERR_UNSUPPORTED_SHAPE)
+            }
+
+            fn tick(&mut self, out: &mut RepriseSetpoint) {
+                match self {
+                    $(Self::$name(r) => match r.tick() {
+                        Some(sp) => write_setpoint(&sp, 1, out),
+                        None => write_setpoint(&r.hold(), 0, out),
+                    },)*
+                }
+            }
+
+            fn hold(&mut self, out: &mut RepriseSetpoint) {
+                match self {
+                    $(Self::$name(r) => write_setpoint(&r.hold(), 0, out),)*
+                }
+            }
+
+            fn info(&self) -> RepriseInfo {
+                match self {
+                    $(Self::$name(r) => RepriseInfo {
+                        joints: $j,
+                        basis: $b,
+                        tick_us: 0,
+                        ticks: u32::from(r.ticks()),
+                        next_tick: u32::from(r.next_tick()),
+                        at_rest: u32::from(r.at_rest()),
+                    },)*
+                }
+            }
+        }
+    };
+}
+
+/// What the caller's buffer holds: the marker first (read alone before anything else), then the
+/// replay and the tick.
+#[repr(C)]
+struct State<R> {
+    magic: u32,
+    tick_us: u32,
+    replay: R,
+}
+
+include!(concat!(env!("OUT_DIR"), "/shapes.rs"));
+
+const _: () = {
+    assert!(
+        size_of::<State<AnyReplay>>() <= size_of::<RepriseReplay>(),
+        "REPRISE_REPLAY_BYTES is too small for a shape built"
+    );
+    assert!(align_of::<State<AnyReplay>>() <= align_of::<RepriseReplay>());
+    assert!(size_of::<RepriseReplay>() == REPRISE_REPLAY_BYTES);
+};
+
+/// The core's profile of `J` joints from the caller's, validated.
+fn profile<const J: usize>(p: &RepriseProfile) -> Result<RobotProfile<f32, J>, i32> {
+    let bad = REPRISE_ERR_INVALID_PROFILE;
+    let tick_us = u16::try_from(p.tick_us).map_err(|_| bad)?;
+    let max_ticks = u16::try_from(p.max_ticks).map_err(|_| bad)?;
+    let mut out = RobotProfile {
+        position_limits: [[0.0; 2]; J],
+        max_speed: [0.0; J],
+        max_acceleration: [0.0; J],
+        range_tolerance: p.range_tolerance,
+        tick_us,
+        max_ticks,
+    };
+    for (j, l) in p.limits.iter().take(J).enumerate() {
+        if let (Some(range), Some(v), Some(a)) = (
+            out.position_limits.get_mut(j),
+            out.max_speed.get_mut(j),
+            out.max_acceleration.get_mut(j),
+        ) {
+            *range = [l.min, l.max];
+            *v = l.max_speed;
+            *a = l.max_acceleration;
+        }
+    }
+    if out.is_valid() { Ok(out) } else { Err(bad) }
+}
+
+fn load<const J: usize, const B: usize>(
+    bytes: &[u8],
+    p: &RepriseProfile,
+) -> Result<Replay<J, B>, i32> {
+    let profile = profile::<J>(p)?;
+    let skill: SkillBlob<J, B> = blob::decode(bytes).map_err(|e| i32::from(e.code()))?;
+    Replay::checked(&skill, &profile).map_err(|e| i32::from(e.code()))
+}
+
+fn write_setpoint<const J: usize>(sp: &Setpoint<J>, moving: u32, out: &mut RepriseSetpoint) {
+    *out = RepriseSetpoint {
+        position: [0.0; REPRISE_MAX_JOINTS],
+        velocity: [0.0; REPRISE_MAX_JOINTS],
+        joints: J as u32,
+        moving,
+    };
+    for (dst, src) in out.position.iter_mut().zip(&sp.position) {
+        *dst = *src;
+    }
+    for (dst, src) in out.velocity.iter_mut().zip(&sp.velocity) {
+        *dst = *src;
+    }
+}
+
+/// The error of a blob that no shape of this build decodes: the core's own (a short header, the
+/// magic, the version), a joint count other than the profile's, or a shape not built.
+fn header_error(bytes: &[u8], joints: usize) -> i32 {
+    // The core's decoder checks the header before the shape: any shape gives the same errors.
+    match blob::decode::<1, 2>(bytes) {
+        Err(e @ (BlobError::Truncated { .. } | BlobError::BadMagic { .. }))
+        | Err(e @ BlobError::UnknownVersion { .. }) => i32::from(e.code()),
+        _ => match bytes.get(5) {
+            Some(&j) if usize::from(j) != joints => REPRISE_ERR_SHAPE_MISMATCH,
+            _ => REPRISE_ERR_UNSUPPORTED_SHAPE,
+        },
+    }
+}
+
+/// The state behind `replay`, if [`reprise_replay_init`] wrote it.
+///
+/// # Safety
+/// `replay` is null or points to a [`RepriseReplay`] valid for reads and writes.
+unsafe fn state<'a>(replay: *mut RepriseReplay) -> Result<&'a mut State<AnyReplay>, i32> {
+    if replay.is_null() {
+        return Err(REPRISE_ERR_NULL);
+    }
+    // SAFETY: `replay` is non-null and points to a `RepriseReplay` (the caller's promise), whose
+    // first four bytes are initialised memory (`[u64; _]`) and aligned for `u32`.
+    let magic = unsafe { replay.cast::<u32>().read() };
+    if magic != MAGIC {
+        return Err(REPRISE_ERR_NOT_INITIALISED);
+    }
+    // SAFETY: the marker is written only by `reprise_replay_init`, together with a valid
+    // `State<AnyReplay>` (size and alignment checked at compile time), and cleared first by
+    // every later `reprise_replay_init`.
+    Ok(unsafe { &mut *replay.cast::<State<AnyReplay>>() })
+}
+
+/// Decode `blob` (`blob_len` bytes), check it against `profile` and write the replay into
+/// `replay` (`replay_size` bytes, at least [`REPRISE_REPLAY_BYTES`]).
+///
+/// Returns [`REPRISE_OK`], or the first error: a null pointer, a short state, an invalid profile,
+/// the blob's decoding error (1-9: magic, version, joints other than the profile's, CRC, ...), a
+/// shape this build does not hold, or the profile's refusal (11-16). On an error the state is
+/// left not initialised (every other call refuses it): hold the robot where it is.
+///
+/// # Safety
+/// Each pointer is null or valid: `replay` for `replay_size` bytes of writes, `blob` for
+/// `blob_len` bytes of reads, `profile` for one [`RepriseProfile`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_replay_init(
+    replay: *mut RepriseReplay,
+    replay_size: usize,
+    blob: *const u8,
+    blob_len: usize,
+    profile: *const RepriseProfile,
+) -> i32 {
+    if replay.is_null() || blob.is_null() || profile.is_null() {
+        return REPRISE_ERR_NULL;
+    }
+    if replay_size < size_of::<RepriseReplay>() {
+        return REPRISE_ERR_STATE_TOO_SMALL;
+    }
+    // SAFETY: non-null, and at least four bytes long (checked above): clear the marker first, so
+    // that a refused blob leaves the state not initialised.
+    unsafe { replay.cast::<u32>().write(0) };
+    // SAFETY: non-null, and valid for `blob_len` bytes (the caller's promise).
+    let bytes = unsafe { core::slice::from_raw_parts(blob, blob_len) };
+    // SAFETY: non-null, and points to a `RepriseProfile` (the caller's promise).
+    let profile = unsafe { &*profile };
+    let joints = profile.joints as usize;
+    if !(1..=REPRISE_MAX_JOINTS).contains(&joints) {
+        return REPRISE_ERR_INVALID_PROFILE;
+    }
+    let basis = bytes.get(6).map_or(0, |&b| usize::from(b));
+    let shape_ok = bytes.get(5).is_some_and(|&j| usize::from(j) == joints) && holds(joints, basis);
+    let loaded = if shape_ok {
+        AnyReplay::load(bytes, joints, basis, profile)
+    } else {
+        Err(header_error(bytes, joints))
+    };
+    match loaded {
+        Ok(r) => {
+            let state = State {
+                magic: MAGIC,
+                tick_us: profile.tick_us,
+                replay: r,
+            };
+            // SAFETY: `replay` is valid for `size_of::<RepriseReplay>()` bytes of writes, which
+            // hold a `State<AnyReplay>` with its alignment (checked at compile time).
+            unsafe { replay.cast::<State<AnyReplay>>().write(state) };
+            REPRISE_OK
+        }
+        Err(code) => code,
+    }
+}
+
+/// Write the next setpoint into `out`: the next tick of the movement (`moving` = 1), limited to
+/// the profile; after the last, the hold (`moving` = 0: the joints brake to rest within the
+/// acceleration limit and stay there). Call it once per control tick.
+///
+/// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+///
+/// # Safety
+/// `replay` is null or points to a [`RepriseReplay`]; `out` is null or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_replay_tick(
+    replay: *mut RepriseReplay,
+    out: *mut RepriseSetpoint,
+) -> i32 {
+    if out.is_null() {
+        return REPRISE_ERR_NULL;
+    }
+    // SAFETY: the caller's promise on `replay`.
+    match unsafe { state(replay) } {
+        Ok(s) => {
+            // SAFETY: non-null and valid for writes (the caller's promise).
+            s.replay.tick(unsafe { &mut *out });
+            REPRISE_OK
+        }
+        Err(code) => code,
+    }
+}
+
+/// Write the hold into `out` (`moving` = 0): before the first tick the start posture, after a
+/// tick the last position braked to rest within the acceleration limit. Call it once per control
+/// tick to stop a movement early; [`reprise_replay_tick`] resumes it from where the joints stand.
+///
+/// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+///
+/// # Safety
+/// As [`reprise_replay_tick`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_replay_hold(
+    replay: *mut RepriseReplay,
+    out: *mut RepriseSetpoint,
+) -> i32 {
+    if out.is_null() {
+        return REPRISE_ERR_NULL;
+    }
+    // SAFETY: the caller's promise on `replay`.
+    match unsafe { state(replay) } {
+        Ok(s) => {
+            // SAFETY: non-null and valid for writes (the caller's promise).
+            s.replay.hold(unsafe { &mut *out });
+            REPRISE_OK
+        }
+        Err(code) => code,
+    }
+}
+
+/// Write what the loaded replay is into `out`: shape, tick, ticks, progress.
+///
+/// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+///
+/// # Safety
+/// As [`reprise_replay_tick`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_replay_info(
+    replay: *mut RepriseReplay,
+    out: *mut RepriseInfo,
+) -> i32 {
+    if out.is_null() {
+        return REPRISE_ERR_NULL;
+    }
+    // SAFETY: the caller's promise on `replay`.
+    match unsafe { state(replay) } {
+        Ok(s) => {
+            let info = RepriseInfo {
+                tick_us: s.tick_us,
+                ..s.replay.info()
+            };
+            // SAFETY: non-null and valid for writes (the caller's promise).
+            unsafe { out.write(info) };
+            REPRISE_OK
+        }
+        Err(code) => code,
+    }
+}
+
+/// 1 when this build decodes blobs of `joints` x `basis`, else 0.
+#[unsafe(no_mangle)]
+pub extern "C" fn reprise_shape_supported(joints: u32, basis: u32) -> i32 {
+    i32::from(holds(joints as usize, basis as usize))
+}
+
+/// The length in bytes of a blob of `joints` x `basis` (`20 + 12 J + 4 J B`).
+#[unsafe(no_mangle)]
+pub extern "C" fn reprise_blob_len(joints: u32, basis: u32) -> usize {
+    blob::encoded_len(joints as usize, basis as usize)
+}
+
+#[cfg(not(test))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+    unsafe extern "C" {
+        /// Defined nowhere: a firmware linked with `--gc-sections` fails to link, naming this
+        /// symbol, when a panic path of the library survives optimisation.
+        fn reprise_capi_panic_is_reachable() -> !;
+    }
+    // SAFETY: never defined, so never called: the link fails first.
+    unsafe { reprise_capi_panic_is_reachable() }
+}

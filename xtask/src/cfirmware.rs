@@ -1,0 +1,154 @@
+//! `cargo xtask qemu-c`: the C firmware example (`firmware-example/c`) under QEMU, once per
+//! shipped robot (`reprise_robot::examples`: the planar pusher, the 7-joint arm, the single axis).
+//!
+//! 1. Install the GNU Arm toolchain when missing (Debian's `gcc-arm-none-eabi` and
+//!    `libnewlib-arm-none-eabi`).
+//! 2. Build the C interface for `thumbv7em-none-eabihf` with the examples' shapes only
+//!    (`REPRISE_SHAPES`), in its size-optimised `firmware` profile.
+//! 3. Per robot: write `robot_data.c` (its profile and blob), `make` the firmware (linked with
+//!    `--gc-sections`, so a reachable panic of the library fails the link), run it under QEMU and
+//!    compare its `digest:` with the host's replay of the same blob; then its flash and static RAM
+//!    against 32 KiB and 4 KiB.
+//! 4. A blob with one flipped byte: the firmware must refuse it with the CRC's code (exit 14).
+
+use crate::qemu::{apt_install, ensure_qemu, have, last_digest, run_qemu};
+use crate::size::{footprint, sections};
+use crate::{THUMB, root, run, scratch_dir};
+use anyhow::{Context, Result, ensure};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Flash goal of the C example, newlib included (bytes).
+pub const C_FLASH_GOAL: u64 = 32 * 1024;
+/// Static RAM goal of the C example, newlib included (bytes).
+pub const C_RAM_GOAL: u64 = 4 * 1024;
+
+/// The C firmware's folder.
+pub fn c_firmware_dir() -> PathBuf {
+    root().join("firmware-example").join("c")
+}
+
+/// Install the GNU Arm toolchain (compiler and newlib) when `arm-none-eabi-gcc` is missing.
+///
+/// # Errors
+/// When the install fails.
+pub fn ensure_arm_gcc() -> Result<()> {
+    if !have("arm-none-eabi-gcc") {
+        eprintln!("xtask: arm-none-eabi-gcc is missing, installing it");
+        apt_install(&["gcc-arm-none-eabi", "libnewlib-arm-none-eabi"])?;
+        ensure!(
+            have("arm-none-eabi-gcc"),
+            "arm-none-eabi-gcc still does not run after installing it"
+        );
+    }
+    Ok(())
+}
+
+/// The shipped examples (robot file, blob, host digest).
+///
+/// # Errors
+/// When a robot file or the pusher's blob does not read.
+pub fn examples() -> Result<Vec<reprise_robot::examples::Example>> {
+    let blob_path = root().join("firmware-example").join("skill.bin");
+    let blob = std::fs::read(&blob_path)
+        .with_context(|| format!("cannot read {}", blob_path.display()))?;
+    Ok(reprise_robot::examples::examples(
+        &root().join("host-sim").join("robots"),
+        &blob,
+    )?)
+}
+
+/// Build the C firmware for `source` (a `robot_data.c`) in `out`, linked with `lib`.
+fn make(lib: &Path, source: &Path, out: &Path) -> Result<PathBuf> {
+    run(Command::new("make")
+        .arg("-s")
+        .arg("-C")
+        .arg(c_firmware_dir())
+        .arg(format!("CAPI_LIB={}", lib.display()))
+        .arg(format!("ROBOT_DATA={}", source.display()))
+        .arg(format!("OUT={}", out.display())))?;
+    Ok(out.join("firmware.elf"))
+}
+
+/// Run the C firmware for every example and compare digests; report and check its size.
+///
+/// # Errors
+/// A failed build, a digest that differs from the host's, a refusal not reported, or a size
+/// beyond the goals.
+pub fn qemu_c() -> Result<()> {
+    ensure_qemu()?;
+    ensure_arm_gcc()?;
+    crate::ensure_thumb_target()?;
+    let examples = examples()?;
+    let shapes: Vec<&str> = examples.iter().map(|e| e.shape.as_str()).collect();
+    let lib = crate::capi::build_library("firmware", Some(THUMB), Some(&shapes.join(",")))?;
+    let base = scratch_dir().join("c-firmware");
+    for ex in &examples {
+        let dir = base.join(&ex.robot.name);
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let source = dir.join("robot_data.c");
+        std::fs::write(&source, ex.c_source())
+            .with_context(|| format!("writing {}", source.display()))?;
+        let elf = make(&lib, &source, &dir)?;
+        let got = run_qemu(&elf)?;
+        ensure!(
+            got.code == Some(0),
+            "{}: the C firmware exited with {:?}",
+            ex.robot.name,
+            got.code
+        );
+        let fw = last_digest(&got.stdout)
+            .with_context(|| format!("{}: the C firmware printed no digest", ex.robot.name))?;
+        let host = format!("{:016x}", ex.digest);
+        ensure!(
+            fw == host,
+            "{} ({}): C firmware digest {fw}, host {host}: the setpoints differ",
+            ex.robot.name,
+            ex.shape
+        );
+        let bytes = std::fs::read(&elf).with_context(|| format!("reading {}", elf.display()))?;
+        let (flash, ram) = footprint(&sections(&bytes)?);
+        eprintln!(
+            "xtask: C firmware, {} ({}): digest {fw} == host {host}; flash {flash} bytes, static \
+             RAM {ram} bytes (QEMU {:.2} s)",
+            ex.robot.name,
+            ex.shape,
+            got.elapsed.as_secs_f64()
+        );
+        println!("c_flash_{}: {flash}", ex.robot.name);
+        println!("c_static_ram_{}: {ram}", ex.robot.name);
+        ensure!(
+            flash <= C_FLASH_GOAL,
+            "{}: the C firmware's flash {flash} exceeds {C_FLASH_GOAL}",
+            ex.robot.name
+        );
+        ensure!(
+            ram <= C_RAM_GOAL,
+            "{}: the C firmware's static RAM {ram} exceeds {C_RAM_GOAL}",
+            ex.robot.name
+        );
+    }
+    // One flipped byte in a weight: refused by the CRC (code 4, exit 14), nothing replayed.
+    let mut bad = examples.first().context("no example robot")?.clone();
+    let n = bad.blob.len();
+    if let Some(b) = bad.blob.get_mut(n / 2) {
+        *b ^= 0x10;
+    }
+    let dir = base.join("corrupted");
+    std::fs::create_dir_all(&dir)?;
+    let source = dir.join("robot_data.c");
+    std::fs::write(&source, bad.c_source())?;
+    let elf = make(&lib, &source, &dir)?;
+    let got = run_qemu(&elf)?;
+    ensure!(
+        got.code == Some(14) && got.stdout.contains("blob refused: error code 4"),
+        "the corrupted blob was not refused with the CRC's code 4 (exit 14): exit {:?}",
+        got.code
+    );
+    ensure!(
+        last_digest(&got.stdout).is_none(),
+        "the C firmware replayed a corrupted blob"
+    );
+    eprintln!("xtask: C firmware refuses a corrupted blob with error code 4 (exit 14)");
+    Ok(())
+}
