@@ -38,14 +38,19 @@
 //!   a convex combination of the maximum-likelihood `S / M` (weight `M / (nu + M)`) and the prior
 //!   (weight `nu / (nu + M)`): the same form as linear shrinkage towards a scaled identity (Ledoit and
 //!   Wolf 2004), with the intensity set by `nu`, the prior's strength in demonstrations. It is
-//!   symmetric positive definite for every `M >= 1` (for `M = 1` it is the prior), tends to the
-//!   maximum-likelihood estimate as `nu -> 0`, and keeps the demonstrations' directions while giving
-//!   every other direction the prior's variance. The hyperparameters `nu` (`prior_weight`) and
-//!   `sigma_0^2` (`prior_variance`, rad²) travel with the skill (the host's skill files record them).
+//!   symmetric positive definite for every `M >= 1` (for `M = 1`, where `S = 0`, it is
+//!   `nu / (nu + 1) sigma_0^2 I`, the prior's covariance shrunk by `nu / (nu + 1)`) and tends to the
+//!   maximum-likelihood estimate as `nu -> 0`. It keeps the demonstrations' directions, and every
+//!   direction `v` they did not vary (`v^T S v = 0`; at least `D - M + 1` independent ones) gets the
+//!   variance `nu sigma_0^2 / (nu + M)`, the prior's share, not the prior's `sigma_0^2`. The
+//!   hyperparameters `nu` (`prior_weight`) and `sigma_0^2` (`prior_variance`, rad²) travel with the
+//!   skill (the host's skill files record them).
 //!
 //! The maximum-likelihood estimate is then symmetrised and floored by
 //! [`crate::linalg::symmetrise_with_floor`]. The inverse-Wishart one needs no floor; only if the prior's
-//! share is lost in the rounding of a huge scatter does it get the floor relative to that rounding.
+//! share is lost in the rounding of a scatter far larger than it does it get a floor relative to that
+//! rounding, [`crate::linalg::FLOOR_ULPS`] rounding steps (`epsilon` of the scalar type) of the
+//! estimate's largest diagonal entry.
 //!
 //! **Conditioning on a via-point** `y*` at phase `z` with variance `Sigma*` (Paraschos et al. 2013,
 //! eq. 5):
@@ -164,8 +169,12 @@ impl<T: Real> CovarianceEstimator<T> {
         if let (Self::InverseWishart { .. }, false) = (self, is_spd(&cov)) {
             // Positive definite in exact arithmetic; only a prior share below the rounding of the
             // scatter's largest entries can break the factorisation: then add the floor relative to
-            // that rounding (`linalg::effective_floor`).
-            symmetrise_with_floor(&mut cov, T::default_epsilon());
+            // that rounding, `FLOOR_ULPS` rounding steps of the largest diagonal entry
+            // (`linalg::effective_floor` raises the positive floor given, `1 / T::MAX`, to that;
+            // the given floor itself is only left where the relative one underflows, on a diagonal
+            // below 3e-294 in f64 and 3e-33 in f32, and keeps it positive there).
+            let tiny = T::max_value().map_or(T::zero(), |max| T::one() / max);
+            symmetrise_with_floor(&mut cov, tiny);
         }
         if !is_spd(&cov) {
             return Err(PrompError::NotPositiveDefinite);

@@ -5,7 +5,7 @@
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 use proptest::prelude::*;
-use reprise_core::linalg::is_spd;
+use reprise_core::linalg::{FLOOR_ULPS, is_spd, symmetrise_with_floor};
 use reprise_core::promp::weight_statistics;
 use reprise_core::{CovarianceEstimator, PrompError, Rng};
 
@@ -44,7 +44,7 @@ fn both_estimators_by_hand() {
     assert_eq!(ml, Matrix2::new(1.25, 2.0, 2.0, 4.25));
     let (_, post) = weight_statistics(&ws, &niw(2.0, 0.5)).unwrap();
     assert_eq!(post, Matrix2::new(0.75, 1.0, 1.0, 2.25));
-    // One demonstration: the posterior is the prior.
+    // One demonstration (S = 0): nu / (nu + 1) sigma_0^2 I.
     let (_, one) = weight_statistics(&ws[..1], &niw(3.0, 0.2)).unwrap();
     assert_eq!(one, Matrix2::identity() * (3.0 * 0.2 / 4.0));
 }
@@ -144,4 +144,151 @@ proptest! {
             Err(err) => prop_assert!(matches!(err, PrompError::NonFinite | PrompError::NotPositiveDefinite), "{err:?}"),
         }
     }
+}
+
+/// The scatter of `ws` and the inverse-Wishart estimate before any floor, `S / (nu + M) + nu
+/// sigma_0^2 / (nu + M) I`, computed with the estimator's own operations.
+fn scatter_and_raw<T: reprise_core::Real, const D: usize>(
+    ws: &[SVector<T, D>],
+    nu: T,
+    var: T,
+) -> (SMatrix<T, D, D>, SMatrix<T, D, D>) {
+    let m = T::of(ws.len() as f64);
+    let mut mean = SVector::<T, D>::zeros();
+    for w in ws {
+        mean += w;
+    }
+    mean /= m;
+    let mut s = SMatrix::<T, D, D>::zeros();
+    for w in ws {
+        let d = w - mean;
+        s += d * d.transpose();
+    }
+    let n = nu + m;
+    let mut raw = s / n;
+    let prior = nu * var / n;
+    for i in 0..D {
+        raw[(i, i)] += prior;
+    }
+    (s, raw)
+}
+
+fn largest_diagonal<T: reprise_core::Real, const D: usize>(a: &SMatrix<T, D, D>) -> T {
+    (0..D)
+        .map(|i| a[(i, i)])
+        .fold(T::zero(), |l, d| if d > l { d } else { l })
+}
+
+/// A prior share lost in the rounding of a small scatter: weights of scale 1e-6 (variances near
+/// 2e-12), nu = 1, sigma_0^2 = 1e-30 (a share of 3.3e-31 for M = 2), and in f32 weights of scale 1e-3
+/// with sigma_0^2 = 1e-20. The estimate does not factorise, and the floor that makes it is
+/// `FLOOR_ULPS` rounding steps of its largest diagonal entry (4e-27 in f64, about 2e-12 in f32), not
+/// the scalar's epsilon (2.2e-16 and 1.2e-7: 1e-4 and 0.06 of the largest variances, 6e10 and 6e4
+/// times the relative floor).
+#[test]
+fn a_lost_prior_share_gets_a_floor_relative_to_the_covariance() {
+    fn check<T: reprise_core::Real>(scale: f64, var: f64) {
+        for seed in 0..10 {
+            for m in [2, 3, 5, 10] {
+                let ws: Vec<SVector<T, 18>> = weights(seed, m, scale)
+                    .iter()
+                    .map(|w| w.map(T::of))
+                    .collect();
+                let (nu, var) = (T::of(1.0), T::of(var));
+                let (s, raw) = scatter_and_raw(&ws, nu, var);
+                assert!(!is_spd(&raw), "seed {seed}, M = {m}: no floor needed");
+                let est = CovarianceEstimator::InverseWishart {
+                    prior_weight: nu,
+                    prior_variance: var,
+                };
+                let got = est.estimate(&s, m).unwrap();
+                assert!(is_spd(&got));
+                let floor = T::of(FLOOR_ULPS) * T::default_epsilon() * largest_diagonal(&raw);
+                let mut want = raw;
+                for i in 0..18 {
+                    want[(i, i)] += floor;
+                }
+                assert!(
+                    got == want,
+                    "seed {seed}, M = {m}: added {:?}, not {floor:?}",
+                    got[(0, 0)] - raw[(0, 0)]
+                );
+            }
+        }
+    }
+    check::<f64>(1e-6, 1e-30);
+    check::<f32>(1e-3, 1e-20);
+    // A prior share that underflows to 0 on a zero scatter (one demonstration, nu sigma_0^2 =
+    // 1e-400) leaves no size to be relative to: the estimate still factorises, with the floor
+    // 1 / f64::MAX.
+    let ws = weights(3, 1, 1.0);
+    let (_, cov) = weight_statistics(&ws, &niw(1e-200, 1e-200)).unwrap();
+    assert_eq!(cov, SMatrix::<f64, 18, 18>::identity() * (1.0 / f64::MAX));
+}
+
+/// Where the floor was already relative, covariances of scale 1/8 and more, the estimate keeps its
+/// bits: the floor is the one `symmetrise_with_floor` gives for a floor of the scalar's epsilon (the
+/// relative floor is the larger from a diagonal of 1/8 on). Weights of scale 0.5 to 1e5 in f64, 0.5
+/// to 33 in f32, with a prior share lost in their rounding.
+#[test]
+fn a_floor_on_a_covariance_of_scale_one_eighth_and_more_keeps_its_bits() {
+    fn check<T: reprise_core::Real>(scales: &[f64], var: f64) {
+        let mut floored = 0;
+        for &scale in scales {
+            for seed in 0..10 {
+                for m in [2, 5, 10] {
+                    let ws: Vec<SVector<T, 18>> = weights(seed, m, scale)
+                        .iter()
+                        .map(|w| w.map(T::of))
+                        .collect();
+                    let (nu, var) = (T::of(1.0), T::of(var));
+                    let (s, raw) = scatter_and_raw(&ws, nu, var);
+                    if is_spd(&raw) || largest_diagonal(&raw) < T::of(0.125) {
+                        continue;
+                    }
+                    floored += 1;
+                    let est = CovarianceEstimator::InverseWishart {
+                        prior_weight: nu,
+                        prior_variance: var,
+                    };
+                    let got = est.estimate(&s, m).unwrap();
+                    let mut want = raw;
+                    symmetrise_with_floor(&mut want, T::default_epsilon());
+                    let same = got
+                        .iter()
+                        .zip(want.iter())
+                        .all(|(a, b)| a.f64().to_bits() == b.f64().to_bits());
+                    assert!(same, "scale {scale}, seed {seed}, M = {m}");
+                }
+            }
+        }
+        assert!(floored >= 60, "only {floored} estimates needed a floor");
+    }
+    check::<f64>(&[0.5, 1.0, 1e2, 1e5], 1e-30);
+    check::<f32>(&[0.5, 1.0, 33.0], 1e-14);
+}
+
+/// The doc's claims, exactly: for M = 1 (S = 0) the estimate is nu / (nu + 1) sigma_0^2 I, and a
+/// direction the demonstrations did not vary (`v^T S v = 0`) gets nu sigma_0^2 / (nu + M), not the
+/// prior's sigma_0^2. nu = 2, sigma_0^2 = 0.5, M = 3 demonstrations that vary in the first two of
+/// four weights only: 0.2 there, and 2 * 0.5 / 3 = 1/3 for one demonstration.
+#[test]
+fn undemonstrated_directions_get_the_prior_share() {
+    use nalgebra::{Matrix4, Vector4};
+    let ws = [
+        Vector4::new(0.0, 0.0, 0.7, -0.3),
+        Vector4::new(2.0, 4.0, 0.7, -0.3),
+        Vector4::new(1.0, -1.0, 0.7, -0.3),
+    ];
+    let (_, cov) = weight_statistics(&ws, &niw(2.0, 0.5)).unwrap();
+    for i in 2..4 {
+        assert_eq!(cov[(i, i)], 0.2, "direction {i}");
+        for j in 0..4 {
+            if j != i {
+                assert_eq!(cov[(i, j)], 0.0);
+            }
+        }
+    }
+    let (_, one) = weight_statistics(&ws[..1], &niw(2.0, 0.5)).unwrap();
+    assert_eq!(one, Matrix4::identity() * (2.0 * 0.5 / 3.0));
 }
