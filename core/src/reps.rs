@@ -56,7 +56,8 @@ use crate::Real;
 use crate::linalg::{all_finite, is_spd, symmetrise_with_floor};
 use nalgebra::{SMatrix, SVector};
 
-/// The smallest KL bound [`update`] accepts.
+/// The smallest KL bound [`update`] accepts, compared in the scalar type: `epsilon >= T::of(MIN_EPSILON)`,
+/// so that `MIN_EPSILON` given as `f32` (9.99999997e-7, the nearest `f32`) is accepted too.
 ///
 /// The achieved KL is computed as `sum p a / eta - ln(sum w / S)`, two terms of order `|a| / eta`
 /// whose difference is the KL; near the uniform weighting (small `epsilon`, large `eta`) they cancel
@@ -111,7 +112,8 @@ pub enum RepsError {
     },
     /// `epsilon` is not finite and positive, or the floor is negative.
     BadParameter,
-    /// `epsilon` is positive but below [`MIN_EPSILON`], where the KL cannot be computed accurately.
+    /// `epsilon` is positive but below [`MIN_EPSILON`] (rounded to the scalar type), where the KL
+    /// cannot be computed accurately.
     EpsilonTooSmall {
         /// The `epsilon` given (as `f64`).
         epsilon: f64,
@@ -331,7 +333,7 @@ pub fn update<T: Real, const D: usize>(
     if !(epsilon.finite() && epsilon > T::zero() && floor.finite() && floor >= T::zero()) {
         return Err(RepsError::BadParameter);
     }
-    if epsilon.f64() < MIN_EPSILON {
+    if epsilon < T::of(MIN_EPSILON) {
         return Err(RepsError::EpsilonTooSmall {
             epsilon: epsilon.f64(),
         });
@@ -499,6 +501,39 @@ mod tests {
 
     /// Mutation testing (issue 14): a negative or infinite floor and a bad epsilon are refused, each
     /// alone (a mutant joining the checks with `||` accepted a floor of -1).
+    /// `MIN_EPSILON` itself is accepted in both scalar types, and the next smaller bound refused: in
+    /// f32, 1e-6 rounds to 9.99999997e-7, below the f64 constant.
+    #[test]
+    fn the_minimum_epsilon_is_accepted_in_f32_and_f64() {
+        let (samples, returns) = seed0();
+        let step = update(&samples, &returns, MIN_EPSILON, 1e-8).unwrap();
+        assert!(step.kl > 0.0 && step.kl <= MIN_EPSILON, "kl {}", step.kl);
+        let below = MIN_EPSILON.next_down();
+        assert_eq!(
+            update(&samples, &returns, below, 1e-8),
+            Err(RepsError::EpsilonTooSmall { epsilon: below })
+        );
+
+        let samples: [SVector<f32, 2>; 20] = samples.map(|s| s.map(|v| v as f32));
+        let returns: [f32; 20] = returns.map(|r| r as f32);
+        let min = MIN_EPSILON as f32;
+        assert!(f64::from(min) < MIN_EPSILON);
+        let step = update(&samples, &returns, min, 1e-6).unwrap();
+        assert!(step.kl > 0.0 && step.kl <= min, "kl {}", step.kl);
+        assert!(
+            f64::from(step.kl) >= f64::from(min) * (1.0 - KL_TOLERANCE),
+            "kl {}",
+            step.kl
+        );
+        let below = min.next_down();
+        assert_eq!(
+            update(&samples, &returns, below, 1e-6),
+            Err(RepsError::EpsilonTooSmall {
+                epsilon: f64::from(below)
+            })
+        );
+    }
+
     #[test]
     fn each_bad_parameter_is_refused_alone() {
         let (samples, returns) = seed0();
