@@ -152,3 +152,42 @@ pub fn qemu_c() -> Result<()> {
     eprintln!("xtask: C firmware refuses a corrupted blob with error code 4 (exit 14)");
     Ok(())
 }
+
+/// Build the host C test (`core/capi/tests/host_test.c`) of `ex` in `dir` with the system C
+/// compiler, linked to the host library at opt-level 3 holding `shapes` (`REPRISE_SHAPES`; every
+/// shape when `None`); returns the program.
+///
+/// # Errors
+/// When the library or the program does not build.
+pub fn build_host_test(
+    ex: &reprise_robot::examples::Example,
+    shapes: Option<&str>,
+    dir: &Path,
+) -> Result<PathBuf> {
+    let lib = crate::capi::build_library("release", None, shapes)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let source = dir.join("robot_data.c");
+    std::fs::write(&source, ex.c_source())
+        .with_context(|| format!("writing {}", source.display()))?;
+    let exe = dir.join("host_test");
+    let capi = crate::capi::capi_dir();
+    run(Command::new("cc")
+        .args([
+            "-std=c11",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-ffunction-sections",
+        ])
+        .arg("-I")
+        .arg(capi.join("include"))
+        .arg("-I")
+        .arg(c_firmware_dir())
+        .arg(capi.join("tests").join("host_test.c"))
+        .arg(&source)
+        .arg(&lib)
+        .args(["-lm", "-Wl,--gc-sections", "-o"])
+        .arg(&exe))?;
+    Ok(exe)
+}

@@ -128,9 +128,10 @@ typedef struct reprise_profile_t {
 
 // One tick's command.
 typedef struct reprise_setpoint_t {
-  // Joint positions (rad); 0 beyond `joints`.
+  // Joint positions (rad); the entries beyond `joints` are not written.
   float position[REPRISE_MAX_JOINTS];
-  // Joint velocities (rad/s), the velocity feed-forward; 0 beyond `joints`.
+  // Joint velocities (rad/s), the velocity feed-forward; the entries beyond `joints` are not
+  // written.
   float velocity[REPRISE_MAX_JOINTS];
   // Joints of the skill.
   uint32_t joints;

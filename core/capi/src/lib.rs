@@ -247,9 +247,10 @@ pub struct RepriseProfile {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RepriseSetpoint {
-    /// Joint positions (rad); 0 beyond `joints`.
+    /// Joint positions (rad); the entries beyond `joints` are not written.
     pub position: [f32; REPRISE_MAX_JOINTS],
-    /// Joint velocities (rad/s), the velocity feed-forward; 0 beyond `joints`.
+    /// Joint velocities (rad/s), the velocity feed-forward; the entries beyond `joints` are not
+    /// written.
     pub velocity: [f32; REPRISE_MAX_JOINTS],
     /// Joints of the skill.
     pub joints: u32,
@@ -316,16 +317,13 @@ macro_rules! shapes {
 
             fn tick(&mut self, out: &mut RepriseSetpoint) {
                 match self {
-                    $(Self::$name(r) => match r.tick() {
-                        Some(sp) => write_setpoint(&sp, 1, out),
-                        None => write_setpoint(&r.hold(), 0, out),
-                    },)*
+                    $(Self::$name(r) => tick_shape(r, out),)*
                 }
             }
 
             fn hold(&mut self, out: &mut RepriseSetpoint) {
                 match self {
-                    $(Self::$name(r) => write_setpoint(&r.hold(), 0, out),)*
+                    $(Self::$name(r) => hold_shape(r, out),)*
                 }
             }
 
@@ -401,19 +399,36 @@ fn load<const J: usize, const B: usize>(
     Replay::checked(&skill, &profile).map_err(|e| i32::from(e.code()))
 }
 
+/// One tick of one shape. Not inlined: each shape's tick is then compiled as it would be alone
+/// (inlined into the dispatch over every shape it cost 27 more instructions per tick of the
+/// pusher, `cargo xtask icount`).
+#[inline(never)]
+fn tick_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: &mut RepriseSetpoint) {
+    match r.tick() {
+        Some(sp) => write_setpoint(&sp, 1, out),
+        None => hold_shape(r, out),
+    }
+}
+
+/// The hold of one shape: once per tick after the movement, kept out of the tick's code.
+#[cold]
+#[inline(never)]
+fn hold_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: &mut RepriseSetpoint) {
+    write_setpoint(&r.hold(), 0, out);
+}
+
+/// Copy the `J` joints of `sp` into `out` (the entries beyond them are not written: a controller
+/// reads `joints` of them).
+#[inline(always)]
 fn write_setpoint<const J: usize>(sp: &Setpoint<J>, moving: u32, out: &mut RepriseSetpoint) {
-    *out = RepriseSetpoint {
-        position: [0.0; REPRISE_MAX_JOINTS],
-        velocity: [0.0; REPRISE_MAX_JOINTS],
-        joints: J as u32,
-        moving,
-    };
     for (dst, src) in out.position.iter_mut().zip(&sp.position) {
         *dst = *src;
     }
     for (dst, src) in out.velocity.iter_mut().zip(&sp.velocity) {
         *dst = *src;
     }
+    out.joints = J as u32;
+    out.moving = moving;
 }
 
 /// The error of a blob that no shape of this build decodes: the core's own (a short header, the

@@ -89,8 +89,6 @@ static void replay_and_bounds(uint64_t expected) {
                 fabsf(sp.velocity[j]) > l->max_speed || step > l->max_speed * dt * 1.001f)
                 out_of_bounds++;
         }
-        for (uint32_t j = sp.joints; j < REPRISE_MAX_JOINTS; j++)
-            if (sp.position[j] != 0.0f || sp.velocity[j] != 0.0f) out_of_bounds++;
         prev = sp;
     }
     CHECK(n == info.ticks, "%u movement ticks, the blob has %u", n, info.ticks);
