@@ -78,6 +78,35 @@ fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
     );
 }
 
+/// The sensitivity study of the baseline's `sigma_r` (`docs/results/sensitivity/sigma-S`): each
+/// folder holds only its 100 baseline cells; its `summary.csv` must be what the large library's
+/// committed pack, carried to the folder's plan (`reprise sweep carry … --baseline-spread S`,
+/// which keeps the 600 transfer results), merged with those cells rebuilds, byte for byte.
+#[test]
+fn every_committed_sensitivity_summary_is_rebuilt_byte_for_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let large = results_dir().join("paper").join("large");
+    let mut checked = 0;
+    for dir in subfolders(&results_dir().join("sensitivity")) {
+        let plan: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("sweep.json")).unwrap()).unwrap();
+        let spread = plan["baseline_spread"].as_f64().unwrap().to_string();
+        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        let carried = tmp.path().join(format!("{name}-carried"));
+        ok(&["sweep", "carry", s(&large), "--out", s(&carried), "--baseline-spread", &spread]);
+        let out = tmp.path().join(&name);
+        ok(&["sweep", "merge", "--out", s(&out), s(&carried), s(&dir)]);
+        assert!(
+            std::fs::read(out.join("summary.csv")).unwrap()
+                == std::fs::read(dir.join("summary.csv")).unwrap(),
+            "docs/results/sensitivity/{name}/summary.csv is not what the carry of the large pack \
+             merged with its baseline cells rebuilds"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 1, "no sensitivity folder was checked");
+}
+
 /// The lifelong results (`docs/results/lifelong`, `reprise lifelong --dataset both --orders 3`)
 /// are 96 runs, too many to rebuild here; their first order of dataset B is rebuilt up to its sixth
 /// task, and its rows must equal the committed rows byte for byte. Those six tasks hold the one run
