@@ -31,6 +31,52 @@
 
 pub mod examples;
 
+/// Call the const-generic function `$f::<J, B>(args…)` for the runtime shape `joints` x `basis`:
+/// `Some(result)` for every shape of 1 to [`MAX_JOINTS`] joints and 4 to [`MAX_BASIS`] basis
+/// functions per joint, `None` for any other. The one dispatch from a robot file's shape to the
+/// core's fixed-size types.
+///
+/// ```
+/// fn weights<const J: usize, const B: usize>(scale: usize) -> usize { J * B * scale }
+/// assert_eq!(reprise_robot::by_shape!(7, 8, weights(2)), Some(112));
+/// assert_eq!(reprise_robot::by_shape!(9, 8, weights(2)), None);
+/// assert_eq!(reprise_robot::by_shape!(3, 3, weights(2)), None);
+/// ```
+#[macro_export]
+macro_rules! by_shape {
+    ($joints:expr, $basis:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        match $joints {
+            1 => $crate::by_shape!(@basis 1, $basis, $f, ($($arg),*)),
+            2 => $crate::by_shape!(@basis 2, $basis, $f, ($($arg),*)),
+            3 => $crate::by_shape!(@basis 3, $basis, $f, ($($arg),*)),
+            4 => $crate::by_shape!(@basis 4, $basis, $f, ($($arg),*)),
+            5 => $crate::by_shape!(@basis 5, $basis, $f, ($($arg),*)),
+            6 => $crate::by_shape!(@basis 6, $basis, $f, ($($arg),*)),
+            7 => $crate::by_shape!(@basis 7, $basis, $f, ($($arg),*)),
+            8 => $crate::by_shape!(@basis 8, $basis, $f, ($($arg),*)),
+            _ => None,
+        }
+    };
+    (@basis $j:literal, $basis:expr, $f:ident, ($($arg:expr),*)) => {
+        match $basis {
+            4 => Some($f::<$j, 4>($($arg),*)),
+            5 => Some($f::<$j, 5>($($arg),*)),
+            6 => Some($f::<$j, 6>($($arg),*)),
+            7 => Some($f::<$j, 7>($($arg),*)),
+            8 => Some($f::<$j, 8>($($arg),*)),
+            9 => Some($f::<$j, 9>($($arg),*)),
+            10 => Some($f::<$j, 10>($($arg),*)),
+            11 => Some($f::<$j, 11>($($arg),*)),
+            12 => Some($f::<$j, 12>($($arg),*)),
+            13 => Some($f::<$j, 13>($($arg),*)),
+            14 => Some($f::<$j, 14>($($arg),*)),
+            15 => Some($f::<$j, 15>($($arg),*)),
+            16 => Some($f::<$j, 16>($($arg),*)),
+            _ => None,
+        }
+    };
+}
+
 use reprise_core::blob::{self, SkillBlob};
 use reprise_core::{Basis, RobotProfile};
 use serde::Deserialize;
