@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ],
         )?,
     };
-    let mut replay = Replay::checked(&skill, &PLANAR_PUSHER_F32)?;
+    let mut replay = Replay::new(&skill, &PLANAR_PUSHER_F32)?;
     let mut sink = Fnv1a64::new();
     let mut ticks = 0u32;
     while let Some(sp) = one_tick(&mut replay) {

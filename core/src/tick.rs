@@ -7,7 +7,7 @@
 //! controller calls [`Replay::hold`], which brings the commanded position to rest within the
 //! acceleration limit and then holds it; before the first tick, `hold` gives the start `z = 0`.
 //!
-//! [`Replay::checked`] refuses, at load, a blob that exceeds the profile ([`crate::ProfileError`]):
+//! [`Replay::new`] refuses, at load, a blob that exceeds the profile ([`crate::ProfileError`]):
 //! its tick, tick count and limits, then one unclamped pass over the whole movement for the range
 //! (with the profile's tolerance) and the speed.
 //!
@@ -84,7 +84,7 @@ use crate::profile::{ProfileError, RobotProfile};
 /// Ticks between two exact recomputations of the recurrence variable `q` (see the module docs).
 pub const RESEED: u16 = 32;
 
-/// The relative slack of [`Replay::checked`]'s step check, `|p_n - p_(n-1)| <= max_speed dt (1 +
+/// The relative slack of [`Replay::new`]'s step check, `|p_n - p_(n-1)| <= max_speed dt (1 +
 /// STEP_SLACK)`: the rounding of two `f32` positions of a few rad is below 1e-6 rad, this is 1.2e-5
 /// rad of a 3 rad/s step of 4 ms. A movement whose sampled speeds keep within `max_speed` makes
 /// steps within `max_speed dt` (the mean value theorem), so only motion between the samples, which
@@ -110,8 +110,9 @@ pub trait SetpointSink<const J: usize> {
 
     /// No valid skill is available: hold the safe posture. A real controller keeps every joint at its
     /// currently measured position with zero velocity (brakes engaged where it has them) and never
-    /// starts the movement. The default does nothing, for sinks without actuators.
-    fn safe_hold(&mut self) {}
+    /// starts the movement. There is no default: a sink without actuators says so by doing
+    /// nothing in its own `safe_hold`.
+    fn safe_hold(&mut self);
 }
 
 /// FNV-1a (64 bit) over the little-endian bit patterns of every setpoint, tick by tick: the `J`
@@ -166,6 +167,9 @@ impl<const J: usize> SetpointSink<J> for Fnv1a64 {
         }
         self.count = self.count.wrapping_add(1);
     }
+
+    /// A digest drives no actuator: there is nothing to hold.
+    fn safe_hold(&mut self) {}
 }
 
 /// One power's coefficients of the `2 + 2J` polynomials in `q` (see the module docs), packed densely
@@ -415,8 +419,9 @@ pub struct Replay<const J: usize, const B: usize> {
 impl<const J: usize, const B: usize> Replay<J, B> {
     /// Precompute the coefficients of `blob` (`B + 1` `expf` calls, once) and the limiter of
     /// `profile` (the intersection of the blob's range and velocity limits with the profile's, the
-    /// profile's acceleration and tick). No plausibility check: see [`Replay::checked`].
-    pub fn new(blob: &SkillBlob<J, B>, profile: &RobotProfile<f32, J>) -> Self {
+    /// profile's acceleration and tick), without checking the blob against the profile: for tests
+    /// and for a blob already checked; a controller loads with [`Replay::new`].
+    pub fn new_unchecked(blob: &SkillBlob<J, B>, profile: &RobotProfile<f32, J>) -> Self {
         // `B - 1` below is at least 1: a blob has 2 to 255 basis functions (asserted at compile
         // time where one is made, `blob::decode` and `SkillBlob::new`)
         let h = blob.width();
@@ -490,7 +495,7 @@ impl<const J: usize, const B: usize> Replay<J, B> {
         replay
     }
 
-    /// [`Replay::new`] after checking `blob` against `profile`: the header checks
+    /// The replay of `blob` under `profile`, after checking the blob against the profile: the header checks
     /// ([`RobotProfile::check_header`]), then one unclamped pass over the movement, sample `n = 0 … N`
     /// at phase `z = n / N`: every position within the range widened by the profile's
     /// `range_tolerance`, every speed at most the profile's `max_speed`, and every step between two
@@ -499,12 +504,12 @@ impl<const J: usize, const B: usize> Replay<J, B> {
     ///
     /// # Errors
     /// The first [`ProfileError`] found (joints in index order, samples in time order).
-    pub fn checked(
+    pub fn new(
         blob: &SkillBlob<J, B>,
         profile: &RobotProfile<f32, J>,
     ) -> Result<Self, ProfileError> {
         profile.check_header(blob)?;
-        let mut pass = Self::new(blob, profile);
+        let mut pass = Self::new_unchecked(blob, profile);
         let tol = profile.range_tolerance;
         let check = |n: u16, sp: &Setpoint<J>| {
             let time_s = f32::from(n) * profile.tick_s();
@@ -562,7 +567,7 @@ impl<const J: usize, const B: usize> Replay<J, B> {
             }
             prev = sp;
         }
-        Ok(Self::new(blob, profile))
+        Ok(Self::new_unchecked(blob, profile))
     }
 
     /// Ticks `N` of the movement.
@@ -686,7 +691,7 @@ pub fn digest<const J: usize, const B: usize>(
     profile: &RobotProfile<f32, J>,
 ) -> u64 {
     let mut sink = Fnv1a64::new();
-    Replay::new(blob, profile).run(&mut sink);
+    Replay::new_unchecked(blob, profile).run(&mut sink);
     sink.digest()
 }
 
@@ -742,7 +747,7 @@ mod tests {
             SkillBlob::<3, 6>::new(width as f32, 4000, 1250, [[-1e3, 1e3]; 3], [1e3; 3], w32)
                 .unwrap();
         let basis = Basis::<f64, 6>::new(f64::from(width as f32), 5.0).unwrap();
-        let mut r = Replay::new(&blob, &WIDE);
+        let mut r = Replay::new_unchecked(&blob, &WIDE);
         let (mut ep, mut ev, mut peak) = (0.0f64, 0.0f64, 0.0f64);
         for n in 0..1250 {
             let sp = r.tick_unclamped().unwrap();
@@ -788,8 +793,8 @@ mod tests {
         profile: &RobotProfile<f32, 3>,
         hold: Option<u32>,
     ) -> Result<usize, std::string::String> {
-        let mut r = Replay::new(blob, profile);
-        let mut mean = Replay::new(blob, profile);
+        let mut r = Replay::new_unchecked(blob, profile);
+        let mut mean = Replay::new_unchecked(blob, profile);
         let dt = f64::from(profile.tick_s());
         let mut prev: [f64; 3] = core::array::from_fn(|j| f64::from(r.state[j].p));
         let mut step: [f64; 3] = core::array::from_fn(|j| f64::from(r.state[j].d));
@@ -869,7 +874,7 @@ mod tests {
     /// Whether the unclamped movement keeps every bound of `profile` with a margin of 5 %, and can
     /// brake 1 mrad short of the limits from every tick (in `f64`, from the `f32` stream).
     fn feasible(blob: &SkillBlob<3, 6>, profile: &RobotProfile<f32, 3>) -> bool {
-        let mut r = Replay::new(blob, profile);
+        let mut r = Replay::new_unchecked(blob, profile);
         let s0 = r.evaluate(1.0);
         let mut prev: [f64; 3] = core::array::from_fn(|j| f64::from(s0.position[j]));
         let mut step: [f64; 3] =
@@ -908,7 +913,7 @@ mod tests {
     #[test]
     fn position_setpoints_obey_the_velocity_limit() {
         let blob = pusher_blob(0.2, 0.2, TYPICAL);
-        let mut r = Replay::new(&blob, &PLANAR_PUSHER_F32);
+        let mut r = Replay::new_unchecked(&blob, &PLANAR_PUSHER_F32);
         let mut prev = r.hold().position;
         let mut fastest = 0.0f32;
         while let Some(sp) = r.tick() {
@@ -930,7 +935,7 @@ mod tests {
         let blob = pusher_blob(0.15, 3.0, w);
         assert!(check_bounds(&blob, &PLANAR_PUSHER_F32).unwrap() > 1000);
         assert!(matches!(
-            Replay::checked(&blob, &PLANAR_PUSHER_F32),
+            Replay::new(&blob, &PLANAR_PUSHER_F32),
             Err(ProfileError::OutOfRange { .. })
         ));
     }
@@ -938,7 +943,7 @@ mod tests {
     #[test]
     fn the_hold_starts_at_the_start_and_ends_at_rest() {
         let blob = pusher_blob(0.2, 3.0, TYPICAL);
-        let mut r = Replay::new(&blob, &PLANAR_PUSHER_F32);
+        let mut r = Replay::new_unchecked(&blob, &PLANAR_PUSHER_F32);
         let start = r.hold();
         assert_eq!(start.velocity, [0.0; 3]);
         assert_eq!(
@@ -977,12 +982,12 @@ mod tests {
     fn checked_refuses_blobs_beyond_the_profile() {
         let p = &PLANAR_PUSHER_F32;
         let ok = pusher_blob(0.2, 3.0, TYPICAL);
-        assert!(Replay::checked(&ok, p).is_ok());
+        assert!(Replay::new(&ok, p).is_ok());
         let with = |tick_us, ticks, limits, velocity, weights| {
             SkillBlob::<3, 6>::new(0.2, tick_us, ticks, limits, velocity, weights).unwrap()
         };
         let lim = p.position_limits;
-        let refused = |b: SkillBlob<3, 6>| Replay::checked(&b, p).err().map(|e| e.code());
+        let refused = |b: SkillBlob<3, 6>| Replay::new(&b, p).err().map(|e| e.code());
         assert_eq!(refused(with(1, 1250, lim, [3.0; 3], TYPICAL)), Some(11));
         assert_eq!(refused(with(4000, 2501, lim, [3.0; 3], TYPICAL)), Some(12));
         let huge = [[-3.4e38, 3.4e38]; 3];
@@ -1026,14 +1031,14 @@ mod tests {
             [[0.0, 0.0, 0.0, 0.5, 0.5, 0.5], [0.0; 6], [0.0; 6]],
         )
         .unwrap();
-        let err = Replay::checked(&one, p).unwrap_err();
+        let err = Replay::new(&one, p).unwrap_err();
         assert!(
             matches!(err, ProfileError::TooFast { joint: 0, speed, .. } if speed > 100.0),
             "{err:?}"
         );
         // Joint 0 starts at its limit of 2 rad and rises to 2.2 rad in the middle of the movement.
         let bump = [[2.0, 2.0, 2.3, 2.3, 2.0, 2.0], [0.0; 6], [0.0; 6]];
-        let err = Replay::checked(&with(4000, 1250, lim, [3.0; 3], bump), p).unwrap_err();
+        let err = Replay::new(&with(4000, 1250, lim, [3.0; 3], bump), p).unwrap_err();
         assert!(
             matches!(err, ProfileError::OutOfRange { joint: 0, time_s, position, .. }
                 if time_s > 0.2 && time_s < 2.5 && position > 2.05 && position < 2.06),
@@ -1044,7 +1049,7 @@ mod tests {
             "{err}"
         );
         // Whatever the blob's limits, the replay commands the profile's range.
-        let mut r = Replay::new(&with(4000, 1250, huge, [3.4e38; 3], [[100.0; 6]; 3]), p);
+        let mut r = Replay::new_unchecked(&with(4000, 1250, huge, [3.4e38; 3], [[100.0; 6]; 3]), p);
         while let Some(sp) = r.tick() {
             for j in 0..3 {
                 assert!(sp.position[j] >= lim[j][0] && sp.position[j] <= lim[j][1]);
@@ -1158,7 +1163,7 @@ mod tests {
     #[test]
     fn a_peak_speed_exactly_at_the_limit_is_accepted() {
         let blob = pusher_blob(0.2, 3.0, TYPICAL);
-        let mut pass = Replay::new(&blob, &PLANAR_PUSHER_F32);
+        let mut pass = Replay::new_unchecked(&blob, &PLANAR_PUSHER_F32);
         let mut peak = [0.0f32; 3];
         let first = pass.evaluate(1.0);
         let mut note = |sp: &Setpoint<3>| {
@@ -1177,11 +1182,11 @@ mod tests {
         let below: [f32; 3] = core::array::from_fn(|j| f32::from_bits(peak[j].to_bits() - 1));
         let limits = PLANAR_PUSHER_F32.position_limits;
         let at = SkillBlob::new(0.2, 4000, 1250, limits, below, TYPICAL).unwrap();
-        assert!(Replay::checked(&at, &profile).is_ok(), "peak {peak:?}");
+        assert!(Replay::new(&at, &profile).is_ok(), "peak {peak:?}");
         for j in 0..3 {
             let mut lower = profile;
             lower.max_speed[j] = below[j];
-            let code = Replay::checked(&at, &lower).err().map(|e| e.code());
+            let code = Replay::new(&at, &lower).err().map(|e| e.code());
             assert_eq!(
                 code,
                 Some(16),
@@ -1272,7 +1277,7 @@ mod tests {
             [[0.1; 6]; 3],
         )
         .unwrap();
-        let mut r = Replay::new(&blob, &PLANAR_PUSHER_F32);
+        let mut r = Replay::new_unchecked(&blob, &PLANAR_PUSHER_F32);
         assert_eq!(r.ticks(), 3);
         for n in 0..3u16 {
             assert_eq!(r.next_tick(), n);
@@ -1291,7 +1296,7 @@ mod tests {
         let blob = pusher_blob(0.2, 3.0, TYPICAL);
         let p = &PLANAR_PUSHER_F32;
         let mut by_hand = Fnv1a64::new();
-        let mut r = Replay::new(&blob, p);
+        let mut r = Replay::new_unchecked(&blob, p);
         let mut n = 0u32;
         while let Some(sp) = r.tick() {
             SetpointSink::<3>::setpoint(&mut by_hand, &sp);
@@ -1299,7 +1304,7 @@ mod tests {
         }
         assert_eq!(n, u32::from(blob.ticks()));
         let mut sink = Fnv1a64::new();
-        let mut r = Replay::new(&blob, p);
+        let mut r = Replay::new_unchecked(&blob, p);
         r.tick();
         assert_eq!(r.run(&mut sink), n - 1, "run counts the remaining ticks");
         assert_eq!(sink.count(), n - 1);
@@ -1413,7 +1418,7 @@ mod tests {
             }
             prop_assert!(!profile.is_valid());
             let blob = SkillBlob::new(width, 4000, 1250, profile.position_limits, speed, w).unwrap();
-            let mut r = Replay::new(&blob, &profile);
+            let mut r = Replay::new_unchecked(&blob, &profile);
             for n in 0..1750u32 {
                 let sp = match r.tick() {
                     Some(sp) => sp,

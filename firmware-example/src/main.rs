@@ -4,7 +4,7 @@
 //! it and compares its digest with `reprise replay --digest` on the same blob.
 //!
 //! 1. Decode and verify the embedded blob ([`reprise_core::blob::decode`]), then check it against the
-//!    compiled robot profile ([`PROFILE`], [`Replay::checked`]: tick, tick count, limits, and one pass
+//!    compiled robot profile ([`PROFILE`], [`Replay::new`]: tick, tick count, limits, and one pass
 //!    over the mean trajectory for range and speed). On failure: hold the safe posture
 //!    ([`SetpointSink::safe_hold`]: every joint stays where it is, zero velocity, the movement never
 //!    starts), print `blob rejected: <error> (error code <c>)` or
@@ -228,7 +228,7 @@ fn main() -> ! {
         Ok(s) => s,
         Err(e) => reject(&mut sink, e),
     };
-    let mut replay = match Replay::checked(&skill, &PROFILE) {
+    let mut replay = match Replay::new(&skill, &PROFILE) {
         Ok(r) => r,
         Err(e) => refuse(&mut sink, e),
     };

@@ -62,7 +62,7 @@ fn f32_replay_is_within_1e5_of_the_f64_evaluation() {
     let library = dataset::library_ref(Dataset::A).unwrap();
     let promp = &library[0].promp;
     let mean: &nalgebra::SVector<f64, WEIGHTS> = promp.mean();
-    let mut replay = Replay::checked(&skill, &PLANAR_PUSHER_F32).unwrap();
+    let mut replay = Replay::new(&skill, &PLANAR_PUSHER_F32).unwrap();
     let (mut ep, mut ev) = (0.0f64, 0.0f64);
     for k in 0..TICKS {
         let sp = replay.tick_unclamped().unwrap();
@@ -167,7 +167,7 @@ fn limited_blob() -> SkillBlob<JOINTS, BASIS> {
 #[test]
 fn limited_blob_replays_to_its_golden_digest() {
     let skill = limited_blob();
-    let mut replay = Replay::checked(&skill, &PLANAR_PUSHER_F32).unwrap();
+    let mut replay = Replay::new(&skill, &PLANAR_PUSHER_F32).unwrap();
     let mut prev = replay.hold().position;
     let mut pinned = 0;
     while let Some(sp) = replay.tick() {

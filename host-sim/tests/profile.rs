@@ -31,8 +31,8 @@ fn library_skills_are_admitted_and_unaltered() {
                 .unwrap_or_else(|e| panic!("{dataset}-{}: {e:#}", i + 1));
             let bytes = export::encode(&b);
             let decoded = blob::decode::<JOINTS, BASIS>(&bytes).unwrap();
-            let mut limited = Replay::checked(&decoded, &PLANAR_PUSHER_F32).unwrap();
-            let mut mean = Replay::new(&decoded, &PLANAR_PUSHER_F32);
+            let mut limited = Replay::new(&decoded, &PLANAR_PUSHER_F32).unwrap();
+            let mut mean = Replay::new_unchecked(&decoded, &PLANAR_PUSHER_F32);
             while let Some(sp) = limited.tick() {
                 assert_eq!(Some(sp), mean.tick_unclamped(), "{dataset}-{}", i + 1);
             }

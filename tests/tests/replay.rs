@@ -16,7 +16,7 @@ use reprise_sim::{BASIS, HostProMp, JOINTS, TICKS};
 fn max_position_gap(dataset: Dataset, promp: &HostProMp) -> f64 {
     let bytes = export::encode(&export::blob_of(promp, export::DEFAULT_VELOCITY_LIMIT).unwrap());
     let decoded = blob::decode::<JOINTS, BASIS>(&bytes).unwrap();
-    let mut replay = Replay::checked(&decoded, &PLANAR_PUSHER_F32).unwrap();
+    let mut replay = Replay::new(&decoded, &PLANAR_PUSHER_F32).unwrap();
     let scene = Scene::new(dataset);
     let mut worst = 0.0f64;
     for k in 0..TICKS {

@@ -396,7 +396,7 @@ fn load<const J: usize, const B: usize>(
 ) -> Result<Replay<J, B>, i32> {
     let profile = profile::<J>(p)?;
     let skill: SkillBlob<J, B> = blob::decode(bytes).map_err(|e| i32::from(e.code()))?;
-    Replay::checked(&skill, &profile).map_err(|e| i32::from(e.code()))
+    Replay::new(&skill, &profile).map_err(|e| i32::from(e.code()))
 }
 
 /// One tick of one shape. Not inlined: each shape's tick is then compiled as it would be alone

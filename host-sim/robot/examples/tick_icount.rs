@@ -20,7 +20,7 @@ fn run<const J: usize, const B: usize>(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let skill: SkillBlob<J, B> = blob::decode(&ex.blob)?;
     let profile = ex.robot.profile::<J>("")?.to_f32();
-    let mut replay = Replay::checked(&skill, &profile)?;
+    let mut replay = Replay::new(&skill, &profile)?;
     let mut sink = Fnv1a64::new();
     let mut ticks = 0u32;
     while let Some(sp) = one_tick(&mut replay) {

@@ -63,7 +63,7 @@ fn example<const J: usize, const B: usize>(
 ) -> Result<Example, RobotError> {
     let profile = robot.profile::<J>(path)?.to_f32();
     // The blob must pass the profile's load-time check, as a controller would check it.
-    reprise_core::Replay::checked(skill, &profile).map_err(|e| RobotError::Invalid {
+    reprise_core::Replay::new(skill, &profile).map_err(|e| RobotError::Invalid {
         path: path.to_string(),
         field: "blob".into(),
         why: format!("refused by the robot's profile: {e}"),

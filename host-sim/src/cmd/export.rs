@@ -12,7 +12,7 @@
 //! destination folder, then rename).
 //!
 //! A skill is exported only if the firmware would accept it: the blob is checked against the robot
-//! profile exactly as the firmware checks it at load ([`reprise_core::Replay::checked`]), so a skill
+//! profile exactly as the firmware checks it at load ([`reprise_core::Replay::new`]), so a skill
 //! whose mean trajectory leaves a joint's range (beyond the profile's tolerance) or exceeds its max
 //! speed, or a `--velocity-limit` above the robot's max speed, is refused with a message naming the
 //! joint, the time and the value; so is a `--velocity-limit` that is not finite and positive, or

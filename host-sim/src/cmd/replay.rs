@@ -87,7 +87,7 @@ pub fn load(path: &Path) -> Result<(blob::SkillBlob<JOINTS, BASIS>, Replay<JOINT
             e.code()
         )
     })?;
-    let replay = Replay::checked(&skill, &PLANAR_PUSHER_F32).map_err(|e| {
+    let replay = Replay::new(&skill, &PLANAR_PUSHER_F32).map_err(|e| {
         anyhow!(
             "blob {} refused by the robot profile: {e} (error code {})",
             path.display(),
@@ -151,7 +151,7 @@ fn replay_robot<const J: usize, const B: usize>(
             e.code()
         ),
     })?;
-    let replay = Replay::checked(&skill, &profile).map_err(|e| {
+    let replay = Replay::new(&skill, &profile).map_err(|e| {
         anyhow!(
             "blob {} refused by the profile of robot file {file} ({}): {e} (error code {})",
             path.display(),

@@ -1,6 +1,6 @@
 //! The firmware blob of a skill's mean movement ([`reprise_core::blob`], 128 bytes for 3 joints x 6
 //! basis functions), built and checked against the robot profile exactly as the firmware checks it
-//! at load ([`reprise_core::Replay::checked`]). `reprise export` writes it; the checks of skill
+//! at load ([`reprise_core::Replay::new`]). `reprise export` writes it; the checks of skill
 //! files (`sim::plausible`) use the same check, so a skill the firmware would refuse is refused
 //! when it is read, not only when it is exported.
 //!
@@ -54,14 +54,14 @@ pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
         weights,
     )
     .map_err(|e| anyhow!("the skill does not fit the firmware blob: {e}"))?;
-    Replay::checked(&blob, &PLANAR_PUSHER_F32).map_err(|e| {
+    Replay::new(&blob, &PLANAR_PUSHER_F32).map_err(|e| {
         anyhow!(
             "the skill exceeds the robot profile (error code {}): {e}",
             e.code()
         )
     })?;
     // The mean's peak joint speed, over the ticks the firmware replays (unclamped).
-    let mut pass = Replay::new(&blob, &PLANAR_PUSHER_F32);
+    let mut pass = Replay::new_unchecked(&blob, &PLANAR_PUSHER_F32);
     let (mut peak, mut at) = (0.0f32, (0, 0u16));
     let mut n = 0u16;
     while let Some(sp) = pass.tick_unclamped() {

@@ -494,7 +494,7 @@ impl Scene {
             weights,
         )
         .map_err(|e| e.code())?;
-        Ok(Replay::new(&blob, profile))
+        Ok(Replay::new_unchecked(&blob, profile))
     }
 
     /// Execute `w`, rejecting non-finite weights.
