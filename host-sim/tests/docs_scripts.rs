@@ -116,6 +116,12 @@ const RECORDED: &[Recorded] = &[
         output: "tune-edges.md",
         tables_in_results_md: &[0, 1],
     },
+    Recorded {
+        script: "claims.py",
+        args: &[],
+        output: "claims.md",
+        tables_in_results_md: &[],
+    },
 ];
 
 impl Recorded {
