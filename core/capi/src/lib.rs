@@ -315,13 +315,13 @@ macro_rules! shapes {
                 Err(REPRISE_ERR_UNSUPPORTED_SHAPE)
             }
 
-            fn tick(&mut self, out: &mut RepriseSetpoint) {
+            fn tick(&mut self, out: Out<RepriseSetpoint>) {
                 match self {
                     $(Self::$name(r) => tick_shape(r, out),)*
                 }
             }
 
-            fn hold(&mut self, out: &mut RepriseSetpoint) {
+            fn hold(&mut self, out: Out<RepriseSetpoint>) {
                 match self {
                     $(Self::$name(r) => hold_shape(r, out),)*
                 }
@@ -403,7 +403,7 @@ fn load<const J: usize, const B: usize>(
 /// (inlined into the dispatch over every shape it cost 27 more instructions per tick of the
 /// pusher, `cargo xtask icount`).
 #[inline(never)]
-fn tick_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: &mut RepriseSetpoint) {
+fn tick_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: Out<RepriseSetpoint>) {
     match r.tick() {
         Some(sp) => write_setpoint(&sp, 1, out),
         None => hold_shape(r, out),
@@ -413,22 +413,29 @@ fn tick_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: &mut Re
 /// The hold of one shape: once per tick after the movement, kept out of the tick's code.
 #[cold]
 #[inline(never)]
-fn hold_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: &mut RepriseSetpoint) {
+fn hold_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: Out<RepriseSetpoint>) {
     write_setpoint(&r.hold(), 0, out);
 }
 
 /// Copy the `J` joints of `sp` into `out` (the entries beyond them are not written: a controller
 /// reads `joints` of them).
 #[inline(always)]
-fn write_setpoint<const J: usize>(sp: &Setpoint<J>, moving: u32, out: &mut RepriseSetpoint) {
-    for (dst, src) in out.position.iter_mut().zip(&sp.position) {
-        *dst = *src;
+fn write_setpoint<const J: usize>(sp: &Setpoint<J>, moving: u32, out: Out<RepriseSetpoint>) {
+    const { assert!(J <= REPRISE_MAX_JOINTS) };
+    let p = out.0;
+    // SAFETY: `Out` is non-null and valid for writes of a `RepriseSetpoint`; every write is
+    // through a raw pointer into it (`&raw mut` makes no reference), at an index below `J`, at
+    // most `REPRISE_MAX_JOINTS` (asserted above), the length of its arrays.
+    unsafe {
+        let position = (&raw mut (*p).position).cast::<f32>();
+        let velocity = (&raw mut (*p).velocity).cast::<f32>();
+        for (j, (x, v)) in sp.position.iter().zip(&sp.velocity).enumerate() {
+            position.add(j).write(*x);
+            velocity.add(j).write(*v);
+        }
+        (&raw mut (*p).joints).write(J as u32);
+        (&raw mut (*p).moving).write(moving);
     }
-    for (dst, src) in out.velocity.iter_mut().zip(&sp.velocity) {
-        *dst = *src;
-    }
-    out.joints = J as u32;
-    out.moving = moving;
 }
 
 /// The error of a blob that no shape of this build decodes: the core's own (a short header, the
@@ -464,6 +471,37 @@ unsafe fn state<'a>(replay: *mut RepriseReplay) -> Result<&'a mut State<AnyRepla
     // every later `reprise_replay_init`.
     Ok(unsafe { &mut *replay.cast::<State<AnyReplay>>() })
 }
+
+/// Run `f` on the state behind `replay` and the caller's `out`: [`REPRISE_OK`], or
+/// [`REPRISE_ERR_NULL`] for a null pointer and [`REPRISE_ERR_NOT_INITIALISED`] for a state that
+/// [`reprise_replay_init`] did not write, without calling `f`.
+///
+/// # Safety
+/// `replay` is null or points to a [`RepriseReplay`]; `out` is null or valid for reads and writes
+/// of a `T`.
+#[inline(always)]
+unsafe fn with_state<T>(
+    replay: *mut RepriseReplay,
+    out: *mut T,
+    f: impl FnOnce(&mut State<AnyReplay>, Out<T>),
+) -> i32 {
+    if out.is_null() {
+        return REPRISE_ERR_NULL;
+    }
+    // SAFETY: the caller's promise on `replay`.
+    match unsafe { state(replay) } {
+        Ok(s) => {
+            f(s, Out(out));
+            REPRISE_OK
+        }
+        Err(code) => code,
+    }
+}
+
+/// A caller's output buffer: non-null and valid for writes, but perhaps not initialised, so it is
+/// only ever written through raw pointers (a reference to uninitialised memory would be undefined
+/// behaviour, even for plain numbers).
+struct Out<T>(*mut T);
 
 /// Decode `blob` (`blob_len` bytes), check it against `profile` and write the replay into
 /// `replay` (`replay_size` bytes, at least [`REPRISE_REPLAY_BYTES`]).
@@ -537,18 +575,8 @@ pub unsafe extern "C" fn reprise_replay_tick(
     replay: *mut RepriseReplay,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    if out.is_null() {
-        return REPRISE_ERR_NULL;
-    }
-    // SAFETY: the caller's promise on `replay`.
-    match unsafe { state(replay) } {
-        Ok(s) => {
-            // SAFETY: non-null and valid for writes (the caller's promise).
-            s.replay.tick(unsafe { &mut *out });
-            REPRISE_OK
-        }
-        Err(code) => code,
-    }
+    // SAFETY: the caller's promises, passed on.
+    unsafe { with_state(replay, out, |s, out| s.replay.tick(out)) }
 }
 
 /// Write the hold into `out` (`moving` = 0): before the first tick the start posture, after a
@@ -564,18 +592,8 @@ pub unsafe extern "C" fn reprise_replay_hold(
     replay: *mut RepriseReplay,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    if out.is_null() {
-        return REPRISE_ERR_NULL;
-    }
-    // SAFETY: the caller's promise on `replay`.
-    match unsafe { state(replay) } {
-        Ok(s) => {
-            // SAFETY: non-null and valid for writes (the caller's promise).
-            s.replay.hold(unsafe { &mut *out });
-            REPRISE_OK
-        }
-        Err(code) => code,
-    }
+    // SAFETY: the caller's promises, passed on.
+    unsafe { with_state(replay, out, |s, out| s.replay.hold(out)) }
 }
 
 /// Write what the loaded replay is into `out`: shape, tick, ticks, progress.
@@ -589,22 +607,16 @@ pub unsafe extern "C" fn reprise_replay_info(
     replay: *mut RepriseReplay,
     out: *mut RepriseInfo,
 ) -> i32 {
-    if out.is_null() {
-        return REPRISE_ERR_NULL;
-    }
-    // SAFETY: the caller's promise on `replay`.
-    match unsafe { state(replay) } {
-        Ok(s) => {
-            let info = RepriseInfo {
-                tick_us: s.tick_us,
-                ..s.replay.info()
-            };
-            // SAFETY: non-null and valid for writes (the caller's promise).
-            unsafe { out.write(info) };
-            REPRISE_OK
-        }
-        Err(code) => code,
-    }
+    let write = |s: &mut State<AnyReplay>, out: Out<RepriseInfo>| {
+        let info = RepriseInfo {
+            tick_us: s.tick_us,
+            ..s.replay.info()
+        };
+        // SAFETY: `Out` is non-null and valid for writes.
+        unsafe { out.0.write(info) };
+    };
+    // SAFETY: the caller's promises, passed on.
+    unsafe { with_state(replay, out, write) }
 }
 
 /// 1 when this build decodes blobs of `joints` x `basis`, else 0.
