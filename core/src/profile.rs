@@ -4,7 +4,7 @@
 //! anyone can recompute a checksum. The controller therefore owns the physical limits — per-joint
 //! position range, maximum speed and acceleration, the control tick and the longest movement it
 //! accepts — compiled into the firmware (and used by the host's `reprise replay`), and refuses a blob
-//! that exceeds them ([`ProfileError`], checked by [`crate::tick::Replay::checked`]).
+//! that exceeds them ([`ProfileError`], checked by [`crate::tick::Replay::new`]).
 //!
 //! | check | error | code |
 //! |---|---|---|
@@ -146,7 +146,7 @@ impl<const J: usize> RobotProfile<f32, J> {
 
     /// The cheap checks of a blob against the profile: its tick, tick count, position limits and
     /// velocity limits (the first four rows of the module's table). The trajectory checks are
-    /// [`crate::tick::Replay::checked`]'s.
+    /// [`crate::tick::Replay::new`]'s.
     ///
     /// # Errors
     /// The first [`ProfileError`] found, in the order of the module's table (joints in index order).

@@ -928,7 +928,7 @@ mod tests {
     }
 
     /// Issue 10, item 2: large weights (positions far outside the range, 680 rad/s) stay in the range,
-    /// within the rate and acceleration bounds, and are refused by `checked`.
+    /// within the rate and acceleration bounds, and are refused by `Replay::new`.
     #[test]
     fn wild_weights_stay_within_every_bound() {
         let w = [[300.0, -300.0, 300.0, -300.0, 300.0, -300.0]; 3];
