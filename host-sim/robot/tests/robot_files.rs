@@ -35,7 +35,7 @@ fn every_shipped_robot_reads_and_its_example_passes_its_profile() {
     assert!(ex[0].digest != ex[1].digest && ex[1].digest != ex[2].digest);
     for e in &ex {
         let c = e.c_source();
-        assert!(c.contains(&format!("reprise_blob_len = {}", e.blob.len())));
+        assert!(c.contains(&format!("robot_blob_len = {}", e.blob.len())));
         assert_eq!(c.matches("0x").count(), e.blob.len());
     }
 }
