@@ -93,7 +93,15 @@ fn every_committed_sensitivity_summary_is_rebuilt_byte_for_byte() {
         let spread = plan["baseline_spread"].as_f64().unwrap().to_string();
         let name = dir.file_name().unwrap().to_string_lossy().into_owned();
         let carried = tmp.path().join(format!("{name}-carried"));
-        ok(&["sweep", "carry", s(&large), "--out", s(&carried), "--baseline-spread", &spread]);
+        ok(&[
+            "sweep",
+            "carry",
+            s(&large),
+            "--out",
+            s(&carried),
+            "--baseline-spread",
+            &spread,
+        ]);
         let out = tmp.path().join(&name);
         ok(&["sweep", "merge", "--out", s(&out), s(&carried), s(&dir)]);
         assert!(
