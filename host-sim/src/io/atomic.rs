@@ -1,6 +1,10 @@
 //! Atomic file output: write to a temporary file in the destination's folder, flush it to disk, then
 //! rename it over the destination. A reader (or a resumed run after `kill -9`) sees either the old
 //! file or the complete new one, never a half-written file.
+//!
+//! Only a regular file is ever replaced: an existing destination that is anything else (a device
+//! such as `/dev/null`, a named pipe, a socket, a folder, a symbolic link) is refused before anything
+//! is written, since the rename would put a regular file in its place.
 
 use anyhow::{Context, Result};
 use std::io::Write;
@@ -9,7 +13,8 @@ use std::path::Path;
 /// Write `bytes` to `path` atomically (temp file + fsync + rename).
 ///
 /// # Errors
-/// When the folder does not exist or is not writable, naming the path.
+/// When the folder does not exist or is not writable, or `path` exists and is not a regular file,
+/// naming the path.
 pub fn write(path: &Path, bytes: &[u8]) -> Result<()> {
     write_with(path, bytes, false)
 }
@@ -23,6 +28,7 @@ pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 fn write_with(path: &Path, bytes: &[u8], new: bool) -> Result<()> {
+    refuse_non_regular(path)?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -57,6 +63,47 @@ fn write_with(path: &Path, bytes: &[u8], new: bool) -> Result<()> {
     Ok(())
 }
 
+/// What a file type is, in words, for messages ("a symbolic link", "a named pipe (FIFO)", …).
+pub fn kind_of(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a named pipe (FIFO)";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+        if t.is_block_device() || t.is_char_device() {
+            return "a device";
+        }
+    }
+    if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_dir() {
+        "a folder"
+    } else if t.is_file() {
+        "a regular file"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Refuse an existing `path` that is not a regular file (the link itself is looked at, not what it
+/// points to); an absent `path` is fine.
+fn refuse_non_regular(path: &Path) -> Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(meta) if !meta.file_type().is_file() => anyhow::bail!(
+            "{} is {}, not a regular file: refusing to replace it with an output file",
+            path.display(),
+            kind_of(meta.file_type())
+        ),
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e).with_context(|| format!("cannot inspect {}", path.display())),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -80,6 +127,26 @@ mod tests {
         assert!(write_new(&p, b"two").is_err());
         assert_eq!(std::fs::read(&p).unwrap(), b"one");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn only_a_regular_file_is_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("target");
+        std::fs::write(&target, b"keep").unwrap();
+        let link = dir.path().join("link");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let err = format!("{:#}", write(&link, b"x").unwrap_err());
+        assert!(
+            err.contains("is a symbolic link, not a regular file"),
+            "{err}"
+        );
+        let sub = dir.path().join("sub");
+        std::fs::create_dir(&sub).unwrap();
+        let err = format!("{:#}", write_new(&sub, b"x").unwrap_err());
+        assert!(err.contains("is a folder, not a regular file"), "{err}");
+        assert_eq!(std::fs::read(&target).unwrap(), b"keep");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
     }
 
     #[test]
