@@ -67,6 +67,7 @@ pub fn library_blob(dataset: Dataset, task: usize, velocity_limit: f64) -> Resul
 pub fn run(args: Args) -> Result<()> {
     let (bytes, source) = match (&args.skill, args.dataset, args.task) {
         (Some(path), _, _) => {
+            crate::io::refuse_output_is_input("--out", &args.out, &[path])?;
             let (_, skill) = SkillFile::load(path)?;
             let blob = blob_of(&skill.promp, args.velocity_limit)
                 .with_context(|| format!("exporting {}", path.display()))?;

@@ -146,6 +146,25 @@ pub fn parse_library(
     Ok((tasks, files))
 }
 
+/// The files a `--library` list reads: its skill files, and every entry of its library folders.
+pub fn library_inputs(values: &[String]) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for v in values {
+        let p = Path::new(v);
+        if v.eq_ignore_ascii_case("all") || v.parse::<usize>().is_ok() {
+            continue;
+        }
+        if p.is_dir() {
+            if let Ok(entries) = std::fs::read_dir(p) {
+                out.extend(entries.flatten().map(|e| e.path()));
+            }
+        } else {
+            out.push(p.to_path_buf());
+        }
+    }
+    out
+}
+
 /// Every skill of the library folder `dir`, admitted for `dataset`.
 ///
 /// # Errors
@@ -331,6 +350,10 @@ fn pause(n: usize) -> ! {
 /// Bad arguments, an unwritable or locked folder, or a learning failure.
 pub fn run(args: Args) -> Result<()> {
     let setup = args.setup()?;
+    let mut inputs = library_inputs(&args.library);
+    inputs.extend(args.target_path.clone());
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    crate::io::refuse_input_in_output_folder("--out", &args.out, &experiment::RUN_FILES, &inputs)?;
     let progress = Progress::new(
         setup.iterations,
         &format!("{} {}", setup.target_label(), setup.init),

@@ -265,6 +265,15 @@ pub fn run(args: Args) -> Result<()> {
         let _lock = OutputLock::acquire(&args.out, what)?;
         protocol::serve_client_init(&args.out, s, &mut wire)?
     } else {
+        let mut inputs = super::learn::library_inputs(&args.library);
+        inputs.extend(args.skill.clone());
+        let inputs: Vec<&std::path::Path> = inputs.iter().map(PathBuf::as_path).collect();
+        crate::io::refuse_input_in_output_folder(
+            "--out",
+            &args.out,
+            &protocol::RUN_FILES,
+            &inputs,
+        )?;
         let (s, init) = match (&args.skill, args.dataset) {
             (Some(path), _) => args.run_of_skill(path)?,
             (None, Some(d)) => args.run_of_dataset(d)?,

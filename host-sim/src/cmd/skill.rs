@@ -128,6 +128,12 @@ fn fit(
     name: Option<String>,
     descriptor: Option<&Path>,
 ) -> Result<()> {
+    let inputs: Vec<&Path> = demos
+        .iter()
+        .map(PathBuf::as_path)
+        .chain(descriptor)
+        .collect();
+    crate::io::refuse_output_is_input("--out", out, &inputs)?;
     let demos: Vec<Demonstration> = demos
         .iter()
         .map(|p| csv::read_demo(p, &PLANAR_PUSHER))

@@ -98,3 +98,54 @@ pub fn read_capped(path: &Path, cap: u64, what: &str) -> Result<String> {
     String::from_utf8(read_capped_bytes(path, cap, what)?)
         .with_context(|| format!("cannot read {what} {} (as UTF-8 text)", path.display()))
 }
+
+/// Whether `a` and `b` are the same file (device and inode; links followed). `false` when either
+/// does not exist.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+/// Refuse the output file `out` when it is the same file as one of `inputs` (`what` names the
+/// output's option, e.g. `--out`): writing it would replace the input it is made from.
+///
+/// # Errors
+/// Naming the output and the input.
+pub fn refuse_output_is_input(what: &str, out: &Path, inputs: &[&Path]) -> Result<()> {
+    if let Some(input) = inputs.iter().find(|i| same_file(out, i)) {
+        anyhow::bail!(
+            "{what} {} is the input {}: refusing to write an output over its own input",
+            out.display(),
+            input.display()
+        );
+    }
+    Ok(())
+}
+
+/// Refuse the output folder `dir` when a file the run writes into it (`written`, names in `dir`)
+/// is one of `inputs` (`what` names the folder's option, e.g. `--out`).
+///
+/// # Errors
+/// Naming the folder, the file and the input.
+pub fn refuse_input_in_output_folder(
+    what: &str,
+    dir: &Path,
+    written: &[&str],
+    inputs: &[&Path],
+) -> Result<()> {
+    for name in written {
+        let out = dir.join(name);
+        if let Some(input) = inputs.iter().find(|i| same_file(&out, i)) {
+            anyhow::bail!(
+                "{what} {} would overwrite its own input {} (as {name}): give another output \
+                 folder, or keep the input elsewhere",
+                dir.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}

@@ -59,6 +59,9 @@ pub const MAX_DIMENSION: usize = 64;
 /// The longest line read; a longer one is refused (and skipped).
 pub const MAX_LINE_BYTES: usize = 16 << 20;
 
+/// What a served run writes into its folder.
+pub const RUN_FILES: [&str; 4] = ["serve.json", "checkpoint.json", "skill.json", "curve.csv"];
+
 /// What a served run is: `DIR/serve.json`. A restart must agree with it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
