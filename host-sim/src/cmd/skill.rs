@@ -166,11 +166,14 @@ fn fit(
 
 fn write_demos(dataset: Dataset, task: usize, out: &Path) -> Result<()> {
     let tables = dataset::demonstration_tables(dataset, task)?;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    // on failure, the files and folders made here are removed again: no partial set is left
+    let mut created = crate::io::Created::dir_all(out)?;
     for (i, (t, q)) in tables.iter().enumerate() {
-        csv::write_demo(&out.join(format!("demo-{}.csv", i + 1)), t, q)?;
+        let path = out.join(format!("demo-{}.csv", i + 1));
+        created.file(&path);
+        csv::write_demo(&path, t, q)?;
     }
+    created.keep();
     say!(
         "wrote {} demonstrations of {} to {} (demo-1.csv … demo-{}.csv)",
         tables.len(),

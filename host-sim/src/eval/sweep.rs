@@ -1073,11 +1073,16 @@ pub fn run(
     } else {
         BTreeMap::new()
     };
+    // a sweep that fails before a cell is done removes the folder it made (and its plan)
+    let mut created = Some(crate::io::Created::dir_all(dir)?);
     experiment::prepare_dir(dir)?;
     let _lock = match early_lock {
         Some(l) => l,
         None => OutputLock::acquire(dir, "reprise sweep")?,
     };
+    if let Some(c) = created.as_mut() {
+        c.file(&dir.join("sweep.json"));
+    }
     write_plan(dir, plan)?;
     let mine = owned(&all, shard);
     let mut skipped = 0;
@@ -1092,12 +1097,19 @@ pub fn run(
             continue;
         }
         let cdir = cell_dir(dir, &cell.id);
-        std::fs::create_dir_all(&cdir)
-            .with_context(|| format!("cannot create {}", cdir.display()))?;
+        match created.as_mut() {
+            Some(c) => c.mkdirs(&cdir)?,
+            None => std::fs::create_dir_all(&cdir)
+                .with_context(|| format!("cannot create {}", cdir.display()))?,
+        }
         let run = experiment::run(&cell.setup, Some(&cdir), |_| {})
             .with_context(|| format!("sweep cell {}", cell.id))?;
         let r = CellResult::from_state(&cell.id, &run.state)?;
         result::write(&cdir, &r).with_context(|| format!("sweep cell {}", cell.id))?;
+        // a finished cell is kept, and with it the folder that holds it
+        if let Some(c) = created.take() {
+            c.keep();
+        }
         log(&format!(
             "{tag}: reward of mean {:.4} -> {:.4}",
             r.reward_of_mean[0], r.final_reward

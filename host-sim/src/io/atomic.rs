@@ -10,6 +10,12 @@ use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::Path;
 
+/// How the temporary file of an atomic write is named: `.reprise-` + random characters + `.tmp`,
+/// in the destination's folder.
+pub const TEMP_PREFIX: &str = ".reprise-";
+/// See [`TEMP_PREFIX`].
+pub const TEMP_SUFFIX: &str = ".tmp";
+
 /// Write `bytes` to `path` atomically (temp file + fsync + rename).
 ///
 /// # Errors
@@ -34,8 +40,8 @@ fn write_with(path: &Path, bytes: &[u8], new: bool) -> Result<()> {
         _ => Path::new("."),
     };
     let mut tmp = tempfile::Builder::new()
-        .prefix(".reprise-")
-        .suffix(".tmp")
+        .prefix(TEMP_PREFIX)
+        .suffix(TEMP_SUFFIX)
         .tempfile_in(dir)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     // tempfile creates 0600 files; outputs are ordinary files.
@@ -61,6 +67,49 @@ fn write_with(path: &Path, bytes: &[u8], new: bool) -> Result<()> {
         })?;
     }
     Ok(())
+}
+
+/// Whether `name` is the name of an atomic write's temporary file.
+pub fn is_temporary(name: &str) -> bool {
+    name.len() > TEMP_PREFIX.len() + TEMP_SUFFIX.len()
+        && name.starts_with(TEMP_PREFIX)
+        && name.ends_with(TEMP_SUFFIX)
+}
+
+/// Remove the temporary files that interrupted atomic writes left in `dir` and in the folders
+/// below it, two levels deep (a sweep's `cells/ID/`): regular files named as [`write()`] names
+/// them, nothing else; symbolic links are not followed. Call it only while holding the folder's
+/// lock (the output lock calls it once it holds the folder), so that no running write's file is
+/// removed. Returns how many were removed.
+///
+/// # Errors
+/// When a folder cannot be listed or a temporary file cannot be removed, naming it.
+pub fn remove_stale_temporaries(dir: &Path) -> Result<usize> {
+    fn walk(dir: &Path, depth: usize) -> Result<usize> {
+        let entries = std::fs::read_dir(dir)
+            .with_context(|| format!("cannot list folder {}", dir.display()))?;
+        let mut removed = 0;
+        for entry in entries {
+            let entry = entry.with_context(|| format!("cannot list folder {}", dir.display()))?;
+            let Ok(kind) = entry.file_type() else {
+                continue;
+            };
+            let name = entry.file_name();
+            if kind.is_file() && name.to_str().is_some_and(is_temporary) {
+                std::fs::remove_file(entry.path()).with_context(|| {
+                    format!(
+                        "cannot remove the stale temporary file {}",
+                        entry.path().display()
+                    )
+                })?;
+                removed += 1;
+            } else if kind.is_dir() && depth > 0 {
+                removed += walk(&entry.path(), depth - 1)?;
+            }
+        }
+        Ok(removed)
+    }
+    walk(dir, 2)
 }
 
 /// What a file type is, in words, for messages ("a symbolic link", "a named pipe (FIFO)", …).
@@ -147,6 +196,36 @@ mod tests {
         assert!(err.contains("is a folder, not a regular file"), "{err}");
         assert_eq!(std::fs::read(&target).unwrap(), b"keep");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    }
+
+    #[test]
+    fn only_our_stale_temporaries_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let cell = dir.path().join("cells").join("a");
+        std::fs::create_dir_all(&cell).unwrap();
+        for p in [
+            dir.path().join(".reprise-abc123.tmp"),
+            cell.join(".reprise-XYZ.tmp"),
+        ] {
+            std::fs::write(p, b"partial").unwrap();
+        }
+        let kept = [
+            dir.path().join(".reprise-lock"),
+            dir.path().join("x.tmp"),
+            dir.path().join(".reprise-.tmp"),
+            cell.join("result.json"),
+        ];
+        for p in &kept {
+            std::fs::write(p, b"keep").unwrap();
+        }
+        // a folder and a link with our naming stay
+        std::fs::create_dir(dir.path().join(".reprise-d.tmp")).unwrap();
+        std::os::unix::fs::symlink(&kept[0], dir.path().join(".reprise-l.tmp")).unwrap();
+        assert_eq!(remove_stale_temporaries(dir.path()).unwrap(), 2);
+        assert!(kept.iter().all(|p| p.exists()));
+        assert!(dir.path().join(".reprise-d.tmp").is_dir());
+        assert!(dir.path().join(".reprise-l.tmp").is_symlink());
+        assert!(!cell.join(".reprise-XYZ.tmp").exists());
     }
 
     #[test]

@@ -8,6 +8,8 @@
 //! (process id, command, start time) is in [`HOLDER_FILE`] inside the folder, for the message of the
 //! process that is refused; it is removed when the lock is released. A stale holder file (left by a
 //! killed process) is only read when the lock is held by someone, and overwritten by the next holder.
+//! Once the lock is taken, the temporary files that a killed process's atomic writes left in the
+//! folder are removed ([`crate::io::atomic::remove_stale_temporaries`]).
 //!
 //! ```no_run
 //! # fn main() -> anyhow::Result<()> {
@@ -61,6 +63,8 @@ impl OutputLock {
                 .map_or(0, |d| d.as_secs())
         );
         crate::io::atomic::write(&dir.join(HOLDER_FILE), description.as_bytes())?;
+        // the lock is ours: no write of another reprise process is under way in the folder
+        crate::io::atomic::remove_stale_temporaries(dir)?;
         Ok(Self {
             dir: dir.to_path_buf(),
             _handle: handle,

@@ -31,7 +31,7 @@ pub mod skill_shapes;
 
 use anyhow::{Context, Result, ensure};
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Read the file `path`, at most `cap` bytes of it (`what` names the kind of file in messages). It
 /// must be a regular file (a device such as `/dev/zero` reports no length, and a named pipe blocks
@@ -148,4 +148,84 @@ pub fn refuse_input_in_output_folder(
         }
     }
     Ok(())
+}
+
+/// What a command creates, undone when it fails: the folders it made and the files it wrote that
+/// did not exist before it. Dropped without [`Created::keep`] (the command returned an error), it
+/// removes those files, then those folders if they are empty; what existed before is never
+/// touched. Declare it before the folder's lock, so that the lock (and its holder file) goes
+/// first.
+#[derive(Debug, Default)]
+pub struct Created {
+    dirs: Vec<PathBuf>,
+    files: Vec<PathBuf>,
+    kept: bool,
+}
+
+impl Created {
+    /// Create the folder `dir` and its missing parents, remembering the ones made here.
+    ///
+    /// # Errors
+    /// When a folder cannot be created, naming it.
+    pub fn dir_all(dir: &Path) -> Result<Self> {
+        let mut created = Self::default();
+        created.mkdirs(dir)?;
+        Ok(created)
+    }
+
+    /// Create the folder `dir` and its missing parents, remembering the ones made here.
+    ///
+    /// # Errors
+    /// When a folder cannot be created, naming it.
+    pub fn mkdirs(&mut self, dir: &Path) -> Result<()> {
+        let mut missing = Vec::new();
+        let mut at = Some(dir);
+        while let Some(d) = at.filter(|d| !d.as_os_str().is_empty()) {
+            if std::fs::symlink_metadata(d).is_ok() {
+                break;
+            }
+            missing.push(d.to_path_buf());
+            at = d.parent();
+        }
+        for d in missing.into_iter().rev() {
+            match std::fs::create_dir(&d) {
+                Ok(()) => self.dirs.push(d),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(e) => {
+                    return Err(e)
+                        .with_context(|| format!("cannot create output folder {}", d.display()));
+                }
+            }
+        }
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create output folder {}", dir.display()))
+    }
+
+    /// Before writing `path`: remember it when it does not exist yet (a file that exists is
+    /// replaced by the write and stays when the command fails).
+    pub fn file(&mut self, path: &Path) {
+        if std::fs::symlink_metadata(path).is_err() {
+            self.files.push(path.to_path_buf());
+        }
+    }
+
+    /// The command succeeded: keep everything.
+    pub fn keep(mut self) {
+        self.kept = true;
+    }
+}
+
+impl Drop for Created {
+    fn drop(&mut self) {
+        if self.kept {
+            return;
+        }
+        // best effort: the command's own error is what is reported
+        for f in self.files.iter().rev() {
+            let _ = std::fs::remove_file(f);
+        }
+        for d in self.dirs.iter().rev() {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
 }
