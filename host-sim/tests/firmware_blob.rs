@@ -237,8 +237,8 @@ fn replay_of_a_short_blob_says_it_expects_128_bytes() {
     }
 }
 
-/// A file longer than a blob is refused as oversized with its size, without being read whole: a
-/// stream without end (`/dev/zero`) ends in the same refusal instead of filling the memory.
+/// A file longer than a blob is refused as oversized with its size, without being read whole; a
+/// stream without end (`/dev/zero`) is refused unread, as every file that is not a regular one.
 #[test]
 fn replay_refuses_a_longer_file_without_reading_it_whole() {
     let mut long = committed_blob();
@@ -256,7 +256,7 @@ fn replay_refuses_a_longer_file_without_reading_it_whole() {
     assert!(!out.status.success());
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(
-        err.contains("oversized blob: more than 128 bytes, expected 128 (error code 7)"),
+        err.contains("blob /dev/zero is not a regular file"),
         "{err}"
     );
 }

@@ -23,8 +23,9 @@
 //! Skill files and library folders given to `--library` are admitted by `sim::plausible` (the
 //! robot profile, the dataset, the basis, the table).
 //!
-//! A test hook, not an option: with the environment variable [`PAUSE_AFTER_VAR`] set to `N`, the run
-//! stops after the checkpoint of iteration `N`, says so on stderr and waits to be killed, so that the
+//! A test hook, not an option, and only in debug builds (the tests' binary; a release build ignores
+//! it): with the environment variable [`PAUSE_AFTER_VAR`] set to `N`, the run stops after the
+//! checkpoint of iteration `N`, says so on stderr and waits to be killed, so that the
 //! kill-and-resume test kills it at a known point instead of racing a polling loop (docs/testing.md).
 
 use crate::eval::experiment::{
@@ -333,8 +334,20 @@ impl Progress {
 }
 
 /// The test hook's environment variable (see the module docs): stop after this many iterations are
-/// checkpointed and wait to be killed.
+/// checkpointed and wait to be killed. Read only by debug builds.
 pub const PAUSE_AFTER_VAR: &str = "REPRISE_TEST_PAUSE_AFTER";
+
+/// The test hook's iteration: [`PAUSE_AFTER_VAR`]'s value in a debug build, `None` in a release
+/// build whatever the environment says.
+fn pause_after() -> Option<usize> {
+    if cfg!(debug_assertions) {
+        std::env::var(PAUSE_AFTER_VAR)
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+    } else {
+        None
+    }
+}
 
 /// The test hook: the checkpoint of iteration `n` is on disk; announce it and wait forever.
 fn pause(n: usize) -> ! {
@@ -358,9 +371,7 @@ pub fn run(args: Args) -> Result<()> {
         setup.iterations,
         &format!("{} {}", setup.target_label(), setup.init),
     );
-    let pause_after = std::env::var(PAUSE_AFTER_VAR)
-        .ok()
-        .and_then(|v| v.parse::<usize>().ok());
+    let pause_after = pause_after();
     let result = experiment::run_into(
         &setup,
         &args.out,
@@ -401,4 +412,29 @@ pub fn run(args: Args) -> Result<()> {
         args.out.display()
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The test hook answers its variable only in a debug build (`cargo test --release` checks the
+    /// release side). The variable is set in a child process, not in this one.
+    #[test]
+    fn the_pause_hook_is_a_debug_build_only() {
+        if std::env::var_os("REPRISE_HOOK_PROBE").is_some() {
+            let expected = cfg!(debug_assertions).then_some(7);
+            assert_eq!(super::pause_after(), expected);
+            return;
+        }
+        let exe = std::env::current_exe().unwrap();
+        let status = std::process::Command::new(exe)
+            .args([
+                "--exact",
+                "cmd::learn::tests::the_pause_hook_is_a_debug_build_only",
+            ])
+            .env("REPRISE_HOOK_PROBE", "1")
+            .env(super::PAUSE_AFTER_VAR, "7")
+            .status()
+            .unwrap();
+        assert!(status.success());
+    }
 }

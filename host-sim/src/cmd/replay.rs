@@ -15,7 +15,7 @@
 //! exceeds the robot profile (its `ProfileError`, codes 11-16), with the code in the message.
 
 use crate::{BASIS, JOINTS};
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Result, anyhow};
 use reprise_core::{Fnv1a64, PLANAR_PUSHER_F32, Replay, SetpointSink, blob};
 use std::path::{Path, PathBuf};
 
@@ -39,30 +39,27 @@ pub struct Args {
 /// When the file cannot be read, the blob is rejected or it exceeds the robot profile (the error and
 /// its code, naming the file).
 pub fn load(path: &Path) -> Result<(blob::SkillBlob<JOINTS, BASIS>, Replay<JOINTS, BASIS>)> {
-    // At most one byte more than a blob of this shape has: a longer file is refused as oversized
-    // without being read whole (`/dev/zero`, a FIFO, a huge file).
+    // A regular file longer than a blob of this shape is refused as the firmware refuses it, by
+    // its length, without being read; anything else (a FIFO, a device) is refused unread by the
+    // bounded reader.
     let expected = blob::encoded_len(JOINTS, BASIS);
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| {
-            std::io::Read::read_to_end(&mut std::io::Read::take(f, expected as u64 + 1), &mut bytes)
-        })
-        .with_context(|| format!("cannot read blob {}", path.display()))?;
-    if bytes.len() > expected {
-        let size = std::fs::metadata(path)
-            .ok()
-            .filter(|m| m.is_file())
-            .map_or(format!("more than {expected}"), |m| m.len().to_string());
+    if let Some(len) = std::fs::metadata(path)
+        .ok()
+        .filter(|m| m.is_file())
+        .map(|m| m.len())
+        .filter(|&len| len > expected as u64)
+    {
         let e = blob::BlobError::Oversized {
-            len: bytes.len(),
+            len: usize::try_from(len).unwrap_or(usize::MAX),
             expected,
         };
         anyhow::bail!(
-            "blob {} rejected: oversized blob: {size} bytes, expected {expected} (error code {})",
+            "blob {} rejected: oversized blob: {len} bytes, expected {expected} (error code {})",
             path.display(),
             e.code()
         );
     }
+    let bytes = crate::io::read_capped_bytes(path, expected as u64, "blob")?;
     let skill = blob::decode::<JOINTS, BASIS>(&bytes).map_err(|e| {
         anyhow!(
             "blob {} rejected: {e} (error code {})",

@@ -98,7 +98,7 @@ impl Drop for OutputLock {
 /// How the holder of `dir`'s lock described itself (it may not have written it yet).
 fn holder(dir: &Path) -> String {
     for _ in 0..20 {
-        if let Ok(text) = std::fs::read_to_string(dir.join(HOLDER_FILE)) {
+        if let Ok(text) = crate::io::read_capped(&dir.join(HOLDER_FILE), 4096, "lock holder") {
             let text = text.trim();
             if !text.is_empty() {
                 return format!("held by {text}");

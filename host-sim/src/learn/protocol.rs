@@ -833,13 +833,15 @@ fn spec_path(dir: &Path) -> PathBuf {
     dir.join("serve.json")
 }
 
+/// The longest `serve.json` read.
+const MAX_SPEC_BYTES: u64 = 1 << 20;
+
 fn read_spec(dir: &Path) -> Result<Option<RunSpec>> {
     let p = spec_path(dir);
-    if !p.exists() {
+    if std::fs::symlink_metadata(&p).is_err() {
         return Ok(None);
     }
-    let text =
-        std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
+    let text = crate::io::read_capped(&p, MAX_SPEC_BYTES, "run description")?;
     serde_json::from_str(&text)
         .map(Some)
         .with_context(|| format!("{} is malformed", p.display()))
@@ -849,7 +851,7 @@ fn write_spec(dir: &Path, spec: &RunSpec) -> Result<()> {
     let mut text = serde_json::to_string_pretty(spec).context("cannot serialise serve.json")?;
     text.push('\n');
     let p = spec_path(dir);
-    if std::fs::read_to_string(&p).is_ok_and(|old| old == text) {
+    if crate::io::read_capped(&p, MAX_SPEC_BYTES, "run description").is_ok_and(|old| old == text) {
         return Ok(());
     }
     crate::io::atomic::write(&p, text.as_bytes())
