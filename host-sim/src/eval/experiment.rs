@@ -77,7 +77,8 @@ pub fn check_baseline_spread(spread: f64) -> Result<()> {
     ensure!(
         spread.is_finite() && (0.0..=MAX_BASELINE_SPREAD).contains(&spread),
         "--baseline-spread (sigma_r, rad) must be between 0 and {MAX_BASELINE_SPREAD} (the \
-         widest joint range), got {spread}"
+         widest joint range), got {}",
+        crate::io::short(spread)
     );
     Ok(())
 }
@@ -226,8 +227,9 @@ pub fn check_scale(s: f64) -> Result<()> {
     ensure!(
         s.is_finite() && (REPS_FLOOR..=max_scale()).contains(&s),
         "--scale must be between {REPS_FLOOR:e} (the covariance floor REPS adds at every update) \
-         and {} (rad^2: a standard deviation as wide as the robot's widest joint range), got {s}",
-        max_scale()
+         and {} (rad^2: a standard deviation as wide as the robot's widest joint range), got {}",
+        max_scale(),
+        crate::io::short(s)
     );
     Ok(())
 }
@@ -846,6 +848,20 @@ pub fn check_run_dir(dir: &Path) -> Result<()> {
             && (RUN_FILES.contains(&name) || name.starts_with(".reprise-"))
     })?;
     if let Some(name) = foreign {
+        let kind = std::fs::symlink_metadata(dir.join(&name))
+            .map(|m| m.file_type())
+            .ok()
+            .filter(|t| !t.is_file());
+        if let Some(kind) = kind
+            && (RUN_FILES.contains(&name.as_str()) || name.starts_with(".reprise-"))
+        {
+            bail!(
+                "output folder {} holds {name}, which is {}, not a regular file: a learning run \
+                 writes its {name} as a regular file; remove it or give another folder",
+                dir.display(),
+                crate::io::atomic::kind_of(kind)
+            );
+        }
         bail!(
             "output folder {} holds {name}, which a learning run does not write (it writes {}): \
              give a new or empty folder, or the folder of the same run to resume it",

@@ -37,7 +37,7 @@ pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
     ensure!(
         (ticks - ticks.round()).abs() < 1e-9 && (1.0..=65535.0).contains(&ticks.round()),
         "the movement lasts {} s, not a whole number (1-65535) of {TICK_S} s ticks",
-        basis.duration()
+        crate::io::short(basis.duration())
     );
     let mut weights = [[0.0f32; BASIS]; JOINTS];
     for (j, row) in weights.iter_mut().enumerate() {

@@ -46,6 +46,11 @@ struct Table {
 fn read_table(path: &Path, what: &str) -> Result<Table> {
     let text = crate::io::read_capped(path, MAX_FILE_BYTES, what)?;
     let name = path.display();
+    ensure!(
+        !text.contains('\r') || text.contains('\n'),
+        "{what} {name}: its line endings are CR only (old Mac style), so it reads as one line; \
+         save it with LF or CRLF line endings"
+    );
     let mut header: Option<Vec<String>> = None;
     let mut rows = Vec::new();
     for (n, line) in text.lines().enumerate() {
@@ -55,6 +60,15 @@ fn read_table(path: &Path, what: &str) -> Result<Table> {
             continue;
         }
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() == 1 {
+            for (sep, what_sep) in [('\t', "tabs"), (';', "semicolons")] {
+                ensure!(
+                    !line.contains(sep),
+                    "{what} {name} row {row}: the fields are separated by {what_sep}; this \
+                     format separates them by commas (`t,q1,q2,q3`, `x,y`, docs/formats.md)"
+                );
+            }
+        }
         let Some(h) = &header else {
             header = Some(fields.iter().map(|f| f.to_ascii_lowercase()).collect());
             continue;
@@ -103,8 +117,8 @@ fn check_time(table: &Table, what: &str, path: &Path) -> Result<()> {
             "{what} {} row {row} column 1 (`t`): time {} s does not come after the previous \
              row's {} s (time must increase strictly)",
             path.display(),
-            b[0],
-            a[0]
+            crate::io::short(b[0]),
+            crate::io::short(a[0])
         );
     }
     Ok(())
@@ -213,10 +227,11 @@ pub fn read_demo(path: &Path, profile: &RobotProfile<f64, JOINTS>) -> Result<Dem
             let x = v[j + 1];
             ensure!(
                 (lo..=hi).contains(&x),
-                "{what} {name} row {row} column {} (`q{}`): {x} rad is outside joint {}'s range \
+                "{what} {name} row {row} column {} (`q{}`): {} rad is outside joint {}'s range \
                  [{lo}, {hi}] rad of the robot profile",
                 j + 2,
                 j + 1,
+                crate::io::short(x),
                 j + 1
             );
             q[j] = x;
@@ -348,7 +363,7 @@ pub fn read_path(path: &Path) -> Result<ObjectPath> {
                 (0.0..=DURATION_S).contains(&v[0]),
                 "{what} {name} row {row} column 1 (`t`): {} s is outside the movement's \
                  0-{DURATION_S} s",
-                v[0]
+                crate::io::short(v[0])
             );
         }
         table.rows.iter().map(|(_, v)| v[0]).collect()

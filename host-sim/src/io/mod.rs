@@ -93,10 +93,33 @@ pub fn foreign_entry(
 /// [`read_capped_bytes`] of a text file.
 ///
 /// # Errors
-/// As [`read_capped_bytes`], or not UTF-8, naming the file.
+/// As [`read_capped_bytes`], or not UTF-8, naming the file, and the row (line) and the column
+/// (character on that line, from 1) of the first byte that is not.
 pub fn read_capped(path: &Path, cap: u64, what: &str) -> Result<String> {
-    String::from_utf8(read_capped_bytes(path, cap, what)?)
-        .with_context(|| format!("cannot read {what} {} (as UTF-8 text)", path.display()))
+    String::from_utf8(read_capped_bytes(path, cap, what)?).map_err(|e| {
+        let bytes = e.as_bytes();
+        let at = e.utf8_error().valid_up_to();
+        let before = String::from_utf8_lossy(&bytes[..at]);
+        let row = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        anyhow::anyhow!(
+            "cannot read {what} {} as UTF-8 text: row {row} column {column} (character {column} \
+             of line {row}) holds the byte 0x{:02x}, which is not UTF-8",
+            path.display(),
+            bytes[at]
+        )
+    })
+}
+
+/// `v` for a message: as Rust prints it between 1e-5 and 1e16 in magnitude (and 0, infinities,
+/// NaN), in exponent form outside (`1e308` rather than its 309 digits, `1e-12` rather than
+/// `0.000000000001`).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// Whether `a` and `b` are the same file (device and inode; links followed). `false` when either
