@@ -29,6 +29,7 @@ use crate::io::skill_shapes::Shape;
 use crate::learn::Config;
 use crate::learn::protocol::{self, Encoding, Outcome, PROTOCOL, RunSpec, VERSION, Wire};
 use crate::sim::dataset::Dataset;
+use crate::sim::plausible;
 use crate::{BASIS, DESCRIPTOR_POINTS, HostLibrary, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result};
 use reprise_core::{TransferInit, transfer};
@@ -90,6 +91,65 @@ pub struct Args {
     /// for a Python client to decode).
     #[arg(long, default_value = "numbers")]
     pub encoding: Encoding,
+}
+
+/// The largest magnitude of an entry of a client's initial mean: a sample drawn at the covariance
+/// floor's standard deviation (`sqrt(REPS_FLOOR)`, 1e-4) still differs from it in its last 10 bits
+/// (around 1e308 every sample would equal the mean).
+pub fn max_client_mean() -> f64 {
+    REPS_FLOOR.sqrt() / (f64::EPSILON * 1024.0)
+}
+
+/// A client's `init` as `reprise learn` bounds a start: its largest variance within the scales
+/// `--scale` takes ([`experiment::check_scale_of`]), its mean's entries within
+/// [`max_client_mean`], its duration within the robot profile's longest movement
+/// ([`reprise_core::PLANAR_PUSHER`]'s `max_ticks` ticks of [`crate::TICK_S`]).
+///
+/// # Errors
+/// Naming the field and the bound.
+pub fn check_client_start(init: &protocol::InitMsg) -> Result<()> {
+    let scale = init
+        .cov
+        .iter()
+        .enumerate()
+        .filter_map(|(i, row)| row.get(i).copied())
+        .fold(0.0, f64::max);
+    experiment::check_scale_of("the largest variance of `cov` (the start's scale)", scale)?;
+    let bound = max_client_mean();
+    if let Some((i, m)) = init.mean.iter().enumerate().find(|(_, m)| m.abs() > bound) {
+        anyhow::bail!(
+            "`mean[{i}]` is {}, beyond ±{} (at that magnitude samples drawn at the covariance \
+             floor's standard deviation, 1e-4, would not differ from the mean)",
+            crate::io::short(*m),
+            crate::io::short(bound.round())
+        );
+    }
+    let longest = f64::from(reprise_core::PLANAR_PUSHER.max_ticks) * crate::TICK_S;
+    anyhow::ensure!(
+        init.shape.duration_s <= longest,
+        "`duration_s` is {} s, longer than the robot profile's longest movement, {longest} s \
+         ({} ticks of {} s)",
+        crate::io::short(init.shape.duration_s),
+        reprise_core::PLANAR_PUSHER.max_ticks,
+        crate::TICK_S
+    );
+    Ok(())
+}
+
+/// A final tell's descriptor for a skill of the pusher: on the table and a path the cylinder can
+/// take, as `library add` ([`plausible::admit`]) requires of a skill's descriptor.
+///
+/// # Errors
+/// Naming the point.
+pub fn check_descriptor(d: &[[f64; 2]]) -> Result<()> {
+    let d: crate::HostDescriptor = d.try_into().map_err(|_| {
+        anyhow::anyhow!(
+            "the descriptor has {} points, the pusher's has {DESCRIPTOR_POINTS}",
+            d.len()
+        )
+    })?;
+    plausible::check_descriptor(&d, "descriptor")?;
+    plausible::check_motion(&d, "descriptor")
 }
 
 fn spec(config: Config, source: String, name: String) -> RunSpec {
@@ -250,11 +310,14 @@ pub fn run(args: Args) -> Result<()> {
     let stdout = std::io::stdout();
     let mut output = std::io::BufWriter::new(stdout.lock());
     let mut log = |line: &str| eprintln!("{line}");
+    let pusher_descriptor: protocol::DescriptorCheck<'_> = &check_descriptor;
     let mut wire = Wire {
         input: &mut input,
         output: &mut output,
         log: &mut log,
         encoding: args.encoding,
+        // a run from a skill file or a dataset learns a skill of the pusher
+        check_descriptor: (!args.client_init).then_some(pusher_descriptor),
     };
     // one server per folder: a second one on the same --out could lose an answered tell
     let what = "reprise serve";
@@ -263,7 +326,7 @@ pub fn run(args: Args) -> Result<()> {
         let s = spec(config, "client".into(), "served (client init)".into());
         experiment::prepare_dir(&args.out)?;
         let _lock = OutputLock::acquire(&args.out, what)?;
-        protocol::serve_client_init(&args.out, s, &mut wire)?
+        protocol::serve_client_init(&args.out, s, &mut wire, &check_client_start)?
     } else {
         let mut inputs = super::learn::library_inputs(&args.library);
         inputs.extend(args.skill.clone());

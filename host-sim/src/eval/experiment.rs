@@ -224,9 +224,18 @@ pub fn max_scale() -> f64 {
 /// # Errors
 /// Naming `--scale` and both bounds.
 pub fn check_scale(s: f64) -> Result<()> {
+    check_scale_of("--scale", s)
+}
+
+/// The scale `s` (a variance, rad^2) of an initial search distribution, named `what` in the
+/// message, between [`REPS_FLOOR`] and [`max_scale`]: [`check_scale`]'s rule.
+///
+/// # Errors
+/// Naming `what` and both bounds.
+pub fn check_scale_of(what: &str, s: f64) -> Result<()> {
     ensure!(
         s.is_finite() && (REPS_FLOOR..=max_scale()).contains(&s),
-        "--scale must be between {REPS_FLOOR:e} (the covariance floor REPS adds at every update) \
+        "{what} must be between {REPS_FLOOR:e} (the covariance floor REPS adds at every update) \
          and {} (rad^2: a standard deviation as wide as the robot's widest joint range), got {}",
         max_scale(),
         crate::io::short(s)

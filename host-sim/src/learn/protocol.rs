@@ -178,11 +178,23 @@ enum ServerMsg<'a> {
 
 /// A client's initial distribution and skill shape.
 #[derive(Debug, Clone, PartialEq)]
-struct InitMsg {
-    mean: Vec<f64>,
-    cov: Vec<Vec<f64>>,
-    shape: Shape,
+pub struct InitMsg {
+    /// The initial mean.
+    pub mean: Vec<f64>,
+    /// The initial covariance, row by row.
+    pub cov: Vec<Vec<f64>>,
+    /// The skill's shape.
+    pub shape: Shape,
 }
+
+/// What the caller of [`serve_client_init`] requires of a client's `init` beyond its shapes (the
+/// robot's profile, the learner's bounds), checked before it is accepted: `Err` is sent to the
+/// client as the refusal.
+pub type InitCheck<'a> = &'a dyn Fn(&InitMsg) -> Result<()>;
+
+/// What a final tell's descriptor must satisfy ([`Wire::check_descriptor`]): `Err` is sent to the
+/// client as the refusal.
+pub type DescriptorCheck<'a> = &'a dyn Fn(&[[f64; 2]]) -> Result<()>;
 
 /// Messages of the client.
 #[derive(Debug, Clone, PartialEq)]
@@ -430,6 +442,9 @@ pub struct Wire<'a> {
     pub log: &'a mut dyn FnMut(&str),
     /// How `ask` carries its vectors.
     pub encoding: Encoding,
+    /// What a final tell's descriptor must satisfy beyond its number of points (the scene's
+    /// table, for a skill of the pusher), checked before the tell is accepted; `None`: nothing.
+    pub check_descriptor: Option<DescriptorCheck<'a>>,
 }
 
 impl Wire<'_> {
@@ -753,6 +768,9 @@ impl Session {
                     d.len()
                 );
             }
+            if let Some(check) = wire.check_descriptor {
+                check(d)?;
+            }
         }
         Timing::timed(&mut self.timing.learner, || next.tell(tell))?;
         let mut files = self.timing.files;
@@ -968,11 +986,17 @@ pub fn serve<const D: usize>(
 }
 
 /// Serve a run whose initial distribution the client sends (`init`), with `spec.source` =
-/// `client`. A folder that already holds the run resumes without `init`.
+/// `client`. A folder that already holds the run resumes without `init`. An `init` that `check`
+/// refuses is answered with `error` and changes nothing.
 ///
 /// # Errors
 /// As [`serve`].
-pub fn serve_client_init(dir: &Path, spec: RunSpec, wire: &mut Wire<'_>) -> Result<Outcome> {
+pub fn serve_client_init(
+    dir: &Path,
+    spec: RunSpec,
+    wire: &mut Wire<'_>,
+    check: InitCheck<'_>,
+) -> Result<Outcome> {
     ensure!(
         spec.client_init(),
         "serve: the run's source is not `client`"
@@ -1010,7 +1034,10 @@ pub fn serve_client_init(dir: &Path, spec: RunSpec, wire: &mut Wire<'_>) -> Resu
         };
         match msg {
             ClientMsg::Init(init) => {
-                let full = match complete(&spec, &init) {
+                let full = match complete(&spec, &init).and_then(|full| {
+                    check(&init).context("init")?;
+                    Ok(full)
+                }) {
                     Ok(full) => full,
                     Err(e) => {
                         refuse(wire, &e, None)?;
