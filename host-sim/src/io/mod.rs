@@ -31,7 +31,7 @@ pub mod skill_shapes;
 
 use anyhow::{Context, Result, ensure};
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Read the file `path`, at most `cap` bytes of it (`what` names the kind of file in messages). It
 /// must be a regular file (a device such as `/dev/zero` reports no length, and a named pipe blocks
@@ -93,8 +93,162 @@ pub fn foreign_entry(
 /// [`read_capped_bytes`] of a text file.
 ///
 /// # Errors
-/// As [`read_capped_bytes`], or not UTF-8, naming the file.
+/// As [`read_capped_bytes`], or not UTF-8, naming the file, and the row (line) and the column
+/// (character on that line, from 1) of the first byte that is not.
 pub fn read_capped(path: &Path, cap: u64, what: &str) -> Result<String> {
-    String::from_utf8(read_capped_bytes(path, cap, what)?)
-        .with_context(|| format!("cannot read {what} {} (as UTF-8 text)", path.display()))
+    String::from_utf8(read_capped_bytes(path, cap, what)?).map_err(|e| {
+        let bytes = e.as_bytes();
+        let at = e.utf8_error().valid_up_to();
+        let before = String::from_utf8_lossy(&bytes[..at]);
+        let row = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        anyhow::anyhow!(
+            "cannot read {what} {} as UTF-8 text: row {row} column {column} (character {column} \
+             of line {row}) holds the byte 0x{:02x}, which is not UTF-8",
+            path.display(),
+            bytes[at]
+        )
+    })
+}
+
+/// `v` for a message: as Rust prints it between 1e-5 and 1e16 in magnitude (and 0, infinities,
+/// NaN), in exponent form outside (`1e308` rather than its 309 digits, `1e-12` rather than
+/// `0.000000000001`).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Whether `a` and `b` are the same file (device and inode; links followed). `false` when either
+/// does not exist.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+/// Refuse the output file `out` when it is the same file as one of `inputs` (`what` names the
+/// output's option, e.g. `--out`): writing it would replace the input it is made from.
+///
+/// # Errors
+/// Naming the output and the input.
+pub fn refuse_output_is_input(what: &str, out: &Path, inputs: &[&Path]) -> Result<()> {
+    if let Some(input) = inputs.iter().find(|i| same_file(out, i)) {
+        anyhow::bail!(
+            "{what} {} is the input {}: refusing to write an output over its own input",
+            out.display(),
+            input.display()
+        );
+    }
+    Ok(())
+}
+
+/// Refuse the output folder `dir` when a file the run writes into it (`written`, names in `dir`)
+/// is one of `inputs` (`what` names the folder's option, e.g. `--out`).
+///
+/// # Errors
+/// Naming the folder, the file and the input.
+pub fn refuse_input_in_output_folder(
+    what: &str,
+    dir: &Path,
+    written: &[&str],
+    inputs: &[&Path],
+) -> Result<()> {
+    for name in written {
+        let out = dir.join(name);
+        if let Some(input) = inputs.iter().find(|i| same_file(&out, i)) {
+            anyhow::bail!(
+                "{what} {} would overwrite its own input {} (as {name}): give another output \
+                 folder, or keep the input elsewhere",
+                dir.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// What a command creates, undone when it fails: the folders it made and the files it wrote that
+/// did not exist before it. Dropped without [`Created::keep`] (the command returned an error), it
+/// removes those files, then those folders if they are empty; what existed before is never
+/// touched. Declare it before the folder's lock, so that the lock (and its holder file) goes
+/// first.
+#[derive(Debug, Default)]
+pub struct Created {
+    dirs: Vec<PathBuf>,
+    files: Vec<PathBuf>,
+    kept: bool,
+}
+
+impl Created {
+    /// Create the folder `dir` and its missing parents, remembering the ones made here.
+    ///
+    /// # Errors
+    /// When a folder cannot be created, naming it.
+    pub fn dir_all(dir: &Path) -> Result<Self> {
+        let mut created = Self::default();
+        created.mkdirs(dir)?;
+        Ok(created)
+    }
+
+    /// Create the folder `dir` and its missing parents, remembering the ones made here.
+    ///
+    /// # Errors
+    /// When a folder cannot be created, naming it.
+    pub fn mkdirs(&mut self, dir: &Path) -> Result<()> {
+        let mut missing = Vec::new();
+        let mut at = Some(dir);
+        while let Some(d) = at.filter(|d| !d.as_os_str().is_empty()) {
+            if std::fs::symlink_metadata(d).is_ok() {
+                break;
+            }
+            missing.push(d.to_path_buf());
+            at = d.parent();
+        }
+        for d in missing.into_iter().rev() {
+            match std::fs::create_dir(&d) {
+                Ok(()) => self.dirs.push(d),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(e) => {
+                    return Err(e)
+                        .with_context(|| format!("cannot create output folder {}", d.display()));
+                }
+            }
+        }
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create output folder {}", dir.display()))
+    }
+
+    /// Before writing `path`: remember it when it does not exist yet (a file that exists is
+    /// replaced by the write and stays when the command fails).
+    pub fn file(&mut self, path: &Path) {
+        if std::fs::symlink_metadata(path).is_err() {
+            self.files.push(path.to_path_buf());
+        }
+    }
+
+    /// The command succeeded: keep everything.
+    pub fn keep(mut self) {
+        self.kept = true;
+    }
+}
+
+impl Drop for Created {
+    fn drop(&mut self) {
+        if self.kept {
+            return;
+        }
+        // best effort: the command's own error is what is reported
+        for f in self.files.iter().rev() {
+            let _ = std::fs::remove_file(f);
+        }
+        for d in self.dirs.iter().rev() {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
 }

@@ -59,6 +59,9 @@ pub const MAX_DIMENSION: usize = 64;
 /// The longest line read; a longer one is refused (and skipped).
 pub const MAX_LINE_BYTES: usize = 16 << 20;
 
+/// What a served run writes into its folder.
+pub const RUN_FILES: [&str; 4] = ["serve.json", "checkpoint.json", "skill.json", "curve.csv"];
+
 /// What a served run is: `DIR/serve.json`. A restart must agree with it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -175,11 +178,23 @@ enum ServerMsg<'a> {
 
 /// A client's initial distribution and skill shape.
 #[derive(Debug, Clone, PartialEq)]
-struct InitMsg {
-    mean: Vec<f64>,
-    cov: Vec<Vec<f64>>,
-    shape: Shape,
+pub struct InitMsg {
+    /// The initial mean.
+    pub mean: Vec<f64>,
+    /// The initial covariance, row by row.
+    pub cov: Vec<Vec<f64>>,
+    /// The skill's shape.
+    pub shape: Shape,
 }
+
+/// What the caller of [`serve_client_init`] requires of a client's `init` beyond its shapes (the
+/// robot's profile, the learner's bounds), checked before it is accepted: `Err` is sent to the
+/// client as the refusal.
+pub type InitCheck<'a> = &'a dyn Fn(&InitMsg) -> Result<()>;
+
+/// What a final tell's descriptor must satisfy ([`Wire::check_descriptor`]): `Err` is sent to the
+/// client as the refusal.
+pub type DescriptorCheck<'a> = &'a dyn Fn(&[[f64; 2]]) -> Result<()>;
 
 /// Messages of the client.
 #[derive(Debug, Clone, PartialEq)]
@@ -427,6 +442,9 @@ pub struct Wire<'a> {
     pub log: &'a mut dyn FnMut(&str),
     /// How `ask` carries its vectors.
     pub encoding: Encoding,
+    /// What a final tell's descriptor must satisfy beyond its number of points (the scene's
+    /// table, for a skill of the pusher), checked before the tell is accepted; `None`: nothing.
+    pub check_descriptor: Option<DescriptorCheck<'a>>,
 }
 
 impl Wire<'_> {
@@ -750,6 +768,9 @@ impl Session {
                     d.len()
                 );
             }
+            if let Some(check) = wire.check_descriptor {
+                check(d)?;
+            }
         }
         Timing::timed(&mut self.timing.learner, || next.tell(tell))?;
         let mut files = self.timing.files;
@@ -830,13 +851,15 @@ fn spec_path(dir: &Path) -> PathBuf {
     dir.join("serve.json")
 }
 
+/// The longest `serve.json` read.
+const MAX_SPEC_BYTES: u64 = 1 << 20;
+
 fn read_spec(dir: &Path) -> Result<Option<RunSpec>> {
     let p = spec_path(dir);
-    if !p.exists() {
+    if std::fs::symlink_metadata(&p).is_err() {
         return Ok(None);
     }
-    let text =
-        std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
+    let text = crate::io::read_capped(&p, MAX_SPEC_BYTES, "run description")?;
     serde_json::from_str(&text)
         .map(Some)
         .with_context(|| format!("{} is malformed", p.display()))
@@ -846,7 +869,7 @@ fn write_spec(dir: &Path, spec: &RunSpec) -> Result<()> {
     let mut text = serde_json::to_string_pretty(spec).context("cannot serialise serve.json")?;
     text.push('\n');
     let p = spec_path(dir);
-    if std::fs::read_to_string(&p).is_ok_and(|old| old == text) {
+    if crate::io::read_capped(&p, MAX_SPEC_BYTES, "run description").is_ok_and(|old| old == text) {
         return Ok(());
     }
     crate::io::atomic::write(&p, text.as_bytes())
@@ -963,11 +986,17 @@ pub fn serve<const D: usize>(
 }
 
 /// Serve a run whose initial distribution the client sends (`init`), with `spec.source` =
-/// `client`. A folder that already holds the run resumes without `init`.
+/// `client`. A folder that already holds the run resumes without `init`. An `init` that `check`
+/// refuses is answered with `error` and changes nothing.
 ///
 /// # Errors
 /// As [`serve`].
-pub fn serve_client_init(dir: &Path, spec: RunSpec, wire: &mut Wire<'_>) -> Result<Outcome> {
+pub fn serve_client_init(
+    dir: &Path,
+    spec: RunSpec,
+    wire: &mut Wire<'_>,
+    check: InitCheck<'_>,
+) -> Result<Outcome> {
     ensure!(
         spec.client_init(),
         "serve: the run's source is not `client`"
@@ -1005,7 +1034,10 @@ pub fn serve_client_init(dir: &Path, spec: RunSpec, wire: &mut Wire<'_>) -> Resu
         };
         match msg {
             ClientMsg::Init(init) => {
-                let full = match complete(&spec, &init) {
+                let full = match complete(&spec, &init).and_then(|full| {
+                    check(&init).context("init")?;
+                    Ok(full)
+                }) {
                     Ok(full) => full,
                     Err(e) => {
                         refuse(wire, &e, None)?;
