@@ -11,6 +11,7 @@
 //! | [`gaussian`] | sampling `N(mu, Sigma)` through Cholesky | III.B |
 //! | [`rng`] | the deterministic PCG32 + Box–Muller stream | — |
 //! | [`reps`] | episodic REPS: dual, weights, weighted ML update | III.B |
+//! | [`cmaes`] | CMA-ES, the drop-in for REPS the paper names (Hansen's tutorial) | III.B |
 //! | [`skill`] | skills and the fixed-capacity library | III |
 //! | [`blob`] | the compact binary skill blob for flash (with [`crc32`]) | — |
 //! | [`profile`] | the robot profile a controller checks blobs against | — |
@@ -33,6 +34,7 @@ extern crate std;
 
 pub mod basis;
 pub mod blob;
+pub mod cmaes;
 pub mod crc32;
 pub mod gaussian;
 pub mod linalg;
@@ -50,6 +52,7 @@ mod testing;
 
 pub use basis::{Basis, BasisError};
 pub use blob::{BlobError, SkillBlob};
+pub use cmaes::{CmaError, CmaEs, CmaParams};
 pub use gaussian::{MvNormal, NotPositiveDefinite};
 pub use profile::{PLANAR_PUSHER, PLANAR_PUSHER_F32, ProfileError, RobotProfile};
 pub use promp::{CovarianceEstimator, JointState, ProMp, PrompError};

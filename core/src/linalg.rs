@@ -169,10 +169,92 @@ pub fn all_finite<T: Real, const R: usize, const C: usize>(a: &SMatrix<T, R, C>)
     a.iter().all(|v| v.finite())
 }
 
+/// Sweeps of [`symmetric_eigen`] before it gives up (cyclic Jacobi converges quadratically: a
+/// well-conditioned 128 x 128 matrix takes about 10).
+pub const JACOBI_MAX_SWEEPS: usize = 64;
+
+/// The eigendecomposition `A = V diag(lambda) V^T` of a symmetric matrix by cyclic Jacobi rotations
+/// (Golub & Van Loan, *Matrix Computations*, 4th ed., section 8.5.2; the rotation of Numerical
+/// Recipes, 3rd ed., section 11.1): `(lambda, V)` with `V` orthogonal, its columns the eigenvectors,
+/// eigenvalues in no particular order. Jacobi computes small eigenvalues of a positive-definite
+/// matrix to high relative accuracy, which is what a covariance's inverse square root needs.
+///
+/// `None` when `a` holds a non-finite value or the rotations did not bring the off-diagonal mass
+/// below `eps^2` of the whole in [`JACOBI_MAX_SWEEPS`] sweeps. Only the upper triangle is read.
+pub fn symmetric_eigen<T: Real, const N: usize>(
+    a: &SMatrix<T, N, N>,
+) -> Option<(SVector<T, N>, SMatrix<T, N, N>)> {
+    let mut m = SMatrix::<T, N, N>::zeros();
+    for i in 0..N {
+        for j in i..N {
+            m[(i, j)] = a[(i, j)];
+            m[(j, i)] = a[(i, j)];
+        }
+    }
+    if !all_finite(&m) {
+        return None;
+    }
+    let mut v = SMatrix::<T, N, N>::identity();
+    let eps = T::default_epsilon();
+    let mut total = T::zero();
+    for x in m.iter() {
+        total += *x * *x;
+    }
+    for _ in 0..JACOBI_MAX_SWEEPS {
+        let mut off = T::zero();
+        for p in 0..N {
+            for q in (p + 1)..N {
+                off += m[(p, q)] * m[(p, q)];
+            }
+        }
+        if off <= eps * eps * total {
+            return Some((SVector::from_fn(|i, _| m[(i, i)]), v));
+        }
+        for p in 0..N {
+            for q in (p + 1)..N {
+                let apq = m[(p, q)];
+                if apq == T::zero() {
+                    continue;
+                }
+                let theta = (m[(q, q)] - m[(p, p)]) / (T::of(2.0) * apq);
+                // t = tan of the rotation angle, the smaller root of t^2 + 2 t theta - 1 = 0
+                let t = if theta.abs() > T::of(1e150) {
+                    T::one() / (T::of(2.0) * theta)
+                } else {
+                    let t = T::one() / (theta.abs() + (theta * theta + T::one()).sqrt_());
+                    if theta < T::zero() { -t } else { t }
+                };
+                let c = T::one() / (t * t + T::one()).sqrt_();
+                let s = t * c;
+                for k in 0..N {
+                    let (kp, kq) = (m[(k, p)], m[(k, q)]);
+                    m[(k, p)] = c * kp - s * kq;
+                    m[(k, q)] = s * kp + c * kq;
+                }
+                for k in 0..N {
+                    let (pk, qk) = (m[(p, k)], m[(q, k)]);
+                    m[(p, k)] = c * pk - s * qk;
+                    m[(q, k)] = s * pk + c * qk;
+                }
+                for k in 0..N {
+                    let (kp, kq) = (v[(k, p)], v[(k, q)]);
+                    v[(k, p)] = c * kp - s * kq;
+                    v[(k, q)] = s * kp + c * kq;
+                }
+            }
+        }
+        if !all_finite(&m) {
+            return None;
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::{Matrix3, Vector3};
+    use proptest::prelude::*;
 
     #[test]
     fn cholesky_of_a_hand_example() {
@@ -318,5 +400,47 @@ mod tests {
             .is_err()
         );
         assert_eq!(effective_floor(&SMatrix::<f64, 2, 2>::identity(), 0.0), 0.0);
+    }
+
+    proptest! {
+        #![proptest_config(crate::testing::seeded(64, 0x6a63))]
+        /// `V diag(lambda) V^T` rebuilds the matrix, `V` is orthogonal, and the eigenvalues of a
+        /// covariance `G G^T + d I` are at least `d` (its smallest possible eigenvalue).
+        #[test]
+        fn symmetric_eigen_rebuilds_the_matrix(
+            g in proptest::collection::vec(-3.0f64..3.0, 36),
+            d in 1e-6f64..1.0,
+        ) {
+            let g = SMatrix::<f64, 6, 6>::from_iterator(g);
+            let a = g * g.transpose() + SMatrix::<f64, 6, 6>::identity() * d;
+            let (lambda, v) = symmetric_eigen(&a).unwrap();
+            let rebuilt = v * SMatrix::<f64, 6, 6>::from_diagonal(&lambda) * v.transpose();
+            let scale = max_entry(&a);
+            prop_assert!((rebuilt - a).abs().max() <= 1e-13 * scale, "{}", (rebuilt - a).abs().max());
+            let vtv = v.transpose() * v - SMatrix::<f64, 6, 6>::identity();
+            prop_assert!(vtv.abs().max() <= 1e-14);
+            prop_assert!(lambda.iter().all(|&l| l >= d * (1.0 - 1e-9) - 1e-13 * scale));
+        }
+    }
+
+    /// Hand-derived: `[[2, 1], [1, 2]]` has eigenvalues 1 and 3 with eigenvectors `(1, -1)/sqrt 2`
+    /// and `(1, 1)/sqrt 2`; a diagonal matrix needs no rotation.
+    #[test]
+    fn symmetric_eigen_of_small_matrices() {
+        let a = SMatrix::<f64, 2, 2>::new(2.0, 1.0, 1.0, 2.0);
+        let (l, v) = symmetric_eigen(&a).unwrap();
+        let (lo, hi) = if l[0] < l[1] { (0, 1) } else { (1, 0) };
+        assert!((l[lo] - 1.0).abs() < 1e-15 && (l[hi] - 3.0).abs() < 1e-15);
+        let r = core::f64::consts::FRAC_1_SQRT_2;
+        assert!((v[(0, hi)].abs() - r).abs() < 1e-15);
+        assert!((v[(0, hi)] - v[(1, hi)]).abs() < 1e-15);
+        assert!((v[(0, lo)] + v[(1, lo)]).abs() < 1e-15);
+        let d = SMatrix::<f64, 3, 3>::from_diagonal(&SVector::<f64, 3>::new(4.0, 1e-12, 7.0));
+        let (l, v) = symmetric_eigen(&d).unwrap();
+        assert_eq!(l, SVector::<f64, 3>::new(4.0, 1e-12, 7.0));
+        assert_eq!(v, SMatrix::<f64, 3, 3>::identity());
+        let mut bad = d;
+        bad[(0, 2)] = f64::NAN;
+        assert!(symmetric_eigen(&bad).is_none());
     }
 }

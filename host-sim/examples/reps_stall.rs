@@ -13,9 +13,13 @@
 //! Writes `OUT_DIR/reps-stall.csv` (every iteration of every run) and prints, per task, the median
 //! over the seeds of the final objective at the mean and of the covariance's largest eigenvalue, and
 //! the iteration after which the objective improved by less than 1e-3 of its start over 10 iterations
-//! (where it stalls).
+//! (where it stalls). Beside them, the core's CMA-ES ([`reprise_core::cmaes`]) from the same
+//! start: `f(mean)` at the same budget and 20 samples per update, and, with its default population,
+//! the evaluations until a sample reaches `f >= -1e-8` (`OUT_DIR/cmaes-evals.csv`, which
+//! `host-sim/examples/cmaes_vs_pycma.py` compares with pycma's).
 
 use nalgebra::{SMatrix, SVector};
+use reprise_core::cmaes::{CmaEs, CmaParams, default_population};
 use reprise_core::{MvNormal, Rng, reps};
 use std::fmt::Write as _;
 
@@ -114,46 +118,63 @@ fn run<const D: usize>(
     out
 }
 
-/// The smallest and largest eigenvalue of a symmetric matrix (cyclic Jacobi rotations until the
-/// off-diagonal part is below 1e-14 of the diagonal's, at most 100 sweeps).
+/// The smallest and largest eigenvalue of a symmetric matrix (the core's Jacobi decomposition).
 fn eigen_range<const D: usize>(m: &SMatrix<f64, D, D>) -> (f64, f64) {
-    let mut a = *m;
-    for _ in 0..100 {
-        let off: f64 = (0..D)
-            .flat_map(|i| (0..D).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[(i, j)] * a[(i, j)])
-            .sum();
-        let diag: f64 = (0..D).map(|i| a[(i, i)] * a[(i, i)]).sum();
-        if off <= 1e-28 * diag {
-            break;
-        }
-        for p in 0..D {
-            for q in p + 1..D {
-                if a[(p, q)] == 0.0 {
-                    continue;
-                }
-                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * a[(p, q)]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let (c, s) = (1.0 / (t * t + 1.0).sqrt(), t / (t * t + 1.0).sqrt());
-                for k in 0..D {
-                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
-                    a[(k, p)] = c * akp - s * akq;
-                    a[(k, q)] = s * akp + c * akq;
-                }
-                for k in 0..D {
-                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
-                    a[(p, k)] = c * apk - s * aqk;
-                    a[(q, k)] = s * apk + c * aqk;
-                }
-            }
-        }
-    }
-    let d: Vec<f64> = (0..D).map(|i| a[(i, i)]).collect();
+    let Some((d, _)) = reprise_core::linalg::symmetric_eigen(m) else {
+        return (f64::NAN, f64::NAN);
+    };
     (
         d.iter().copied().fold(f64::INFINITY, f64::min),
         d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     )
+}
+
+/// CMA-ES ([`reprise_core::cmaes`]) from the same start, `lambda` samples per update: `f(mean)`
+/// after `budget` evaluations (whole updates), and the evaluations, counted in whole updates, until
+/// the best sample of an update reaches `target` (`None`: not within `max_evals`).
+fn run_cmaes<const D: usize>(
+    f: fn(&[f64]) -> f64,
+    start: f64,
+    var: f64,
+    seed: u64,
+    lambda: usize,
+    budget: usize,
+    (target, max_evals): (f64, usize),
+) -> (f64, Option<usize>) {
+    let Ok(params) = CmaParams::new(D, lambda) else {
+        return (f64::NAN, None);
+    };
+    let cov = SMatrix::<f64, D, D>::identity() * var;
+    let Ok(mut es) = CmaEs::from_gaussian(SVector::<f64, D>::repeat(start), &cov) else {
+        return (f64::NAN, None);
+    };
+    let mut rng = Rng::from_seed(seed);
+    let (mut at_budget, mut reached) = (f64::NAN, None);
+    let mut evals = 0;
+    while evals < max_evals.max(budget) {
+        if evals >= budget && at_budget.is_nan() {
+            at_budget = f(es.mean.as_slice());
+        }
+        let Ok(dist) = MvNormal::new(es.mean, &es.search_covariance()) else {
+            break;
+        };
+        let samples: Vec<SVector<f64, D>> = (0..lambda).map(|_| dist.sample(&mut rng)).collect();
+        let returns: Vec<f64> = samples.iter().map(|s| f(s.as_slice())).collect();
+        evals += lambda;
+        if reached.is_none() && returns.iter().any(|&r| r >= target) {
+            reached = Some(evals);
+            if evals >= budget {
+                break;
+            }
+        }
+        if es.update(&samples, &returns, &params).is_err() {
+            break;
+        }
+    }
+    if at_budget.is_nan() {
+        at_budget = f(es.mean.as_slice());
+    }
+    (at_budget, reached)
 }
 
 type Task = (&'static str, fn(&[f64]) -> f64, usize, f64, f64);
@@ -164,6 +185,30 @@ fn runs(task: &Task, seed: u64, beta: f64) -> Vec<[f64; 5]> {
         8 => run::<8>(f, start, var, seed, beta),
         15 => run::<15>(f, start, var, seed, beta),
         30 => run::<30>(f, start, var, seed, beta),
+        _ => unreachable!("dimensions 8, 15, 30"),
+    }
+}
+
+/// [`run_cmaes`] for a task: at the toy's budget with its 20 samples, and to `1e-8` with the
+/// default population.
+fn cmaes_runs(task: &Task, seed: u64) -> ((f64, Option<usize>), (f64, Option<usize>)) {
+    let (_, f, d, start, var) = *task;
+    let budget = ITERATIONS * SAMPLES;
+    let to_target = (-1e-8, 200_000);
+    let none = (f64::NAN, 0);
+    match d {
+        8 => (
+            run_cmaes::<8>(f, start, var, seed, SAMPLES, budget, none),
+            run_cmaes::<8>(f, start, var, seed, default_population(8), 0, to_target),
+        ),
+        15 => (
+            run_cmaes::<15>(f, start, var, seed, SAMPLES, budget, none),
+            run_cmaes::<15>(f, start, var, seed, default_population(15), 0, to_target),
+        ),
+        30 => (
+            run_cmaes::<30>(f, start, var, seed, SAMPLES, budget, none),
+            run_cmaes::<30>(f, start, var, seed, default_population(30), 0, to_target),
+        ),
         _ => unreachable!("dimensions 8, 15, 30"),
     }
 }
@@ -192,10 +237,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut csv = String::from("task,dim,beta,seed,iteration,f_mean,ess,eig_min,eig_max\n");
     println!(
-        "| task | dim | f(mean) at 0 | f(mean) after {} evaluations | ESS at the end | largest eigenvalue at the end | stalls after iteration | f(mean), covariance blended (beta 0.2) |",
+        "| task | dim | f(mean) at 0 | f(mean) after {} evaluations | ESS at the end | largest eigenvalue at the end | stalls after iteration | f(mean), covariance blended (beta 0.2) | f(mean), CMA-ES, same budget | CMA-ES evaluations to 1e-8 (default population) |",
         ITERATIONS * SAMPLES
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let mut evals_csv = String::from("task,dim,seed,lambda,evaluations_to_1e-8\n");
     for task in &tasks {
         let (name, _, d, ..) = *task;
         let mut finals = Vec::new();
@@ -204,7 +250,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut eig = Vec::new();
         let mut stalls = Vec::new();
         let mut blend_finals = Vec::new();
+        let mut cma_finals = Vec::new();
+        let mut cma_evals = Vec::new();
         for seed in 1..=seeds {
+            let ((at_budget, _), (_, reached)) = cmaes_runs(task, seed);
+            cma_finals.push(at_budget);
+            // a run that never reaches 1e-8 counts as infinitely long (the median stays defined
+            // while fewer than half fail)
+            cma_evals.push(reached.map_or(f64::INFINITY, |e| e as f64));
+            let _ = writeln!(
+                evals_csv,
+                "{name},{d},{seed},{},{}",
+                default_population(d),
+                reached.map_or(String::from("none"), |e| e.to_string())
+            );
             let r = runs(task, seed, 1.0);
             let blended = runs(task, seed, BLEND);
             for (beta, rows) in [(1.0, &r), (BLEND, &blended)] {
@@ -230,17 +289,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             stalls.push(stall);
         }
         println!(
-            "| {name} | {d} | {:.3e} | {:.3e} | {:.1} | {:.2e} | {:.0} | {:.3e} |",
+            "| {name} | {d} | {:.3e} | {:.3e} | {:.1} | {:.2e} | {:.0} | {:.3e} | {:.3e} | {:.0} |",
             median(starts),
             median(finals),
             median(ess),
             median(eig),
             median(stalls),
-            median(blend_finals)
+            median(blend_finals),
+            median(cma_finals),
+            median(cma_evals)
         );
     }
     std::fs::create_dir_all(&out)?;
     std::fs::write(out.join("reps-stall.csv"), csv)?;
+    std::fs::write(out.join("cmaes-evals.csv"), evals_csv)?;
     // the figure: median over the seeds of log10 of the largest eigenvalue, per iteration
     let mut series = Vec::new();
     for (i, task) in tasks.iter().filter(|t| t.0 != "rosenbrock").enumerate() {
