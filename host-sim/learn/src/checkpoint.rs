@@ -12,7 +12,7 @@
 //! contents must be consistent — one record per iteration numbered `0, 1, …`, matching shapes,
 //! finite values (a temperature `eta` may be `+inf`, written `null`, when all returns of an
 //! iteration were equal), exactly symmetric covariances, and without records the initial
-//! distribution as the current one. [`crate::learn::Learner::from_state`] adds what needs the
+//! distribution as the current one. [`crate::Learner::from_state`] adds what needs the
 //! shape and the run's settings (positive-definite covariances, no more records than iterations, KL
 //! within the bound). Every error names the defect; loading names the file.
 

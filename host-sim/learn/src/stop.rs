@@ -1,7 +1,7 @@
 //! A stopping rule for the learner: stop when the reward of the search mean has gone flat.
 //!
 //! After iteration `t`'s update, with `r_i` the reward of the mean of iteration `i`
-//! ([`crate::learn::IterationRecord::reward_of_mean`]), the rule `(w, tol)` stops the run when
+//! ([`crate::IterationRecord::reward_of_mean`]), the rule `(w, tol)` stops the run when
 //!
 //! ```text
 //! t + 1 >= w   and   max(r_{t-w+1}, …, r_t) - min(r_{t-w+1}, …, r_t) < tol

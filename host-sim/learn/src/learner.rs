@@ -4,7 +4,7 @@
 //! ```text
 //! ask()  -> Ask { iteration i, S samples ~ N(mu_i, Sigma_i), the mean mu_i }
 //! tell(Tell { iteration i, S returns, the return of mu_i })  -> REPS update -> N(mu_i+1, Sigma_i+1)
-//! ...after `iterations` iterations, or earlier when the config's stop rule holds (learn::stop):
+//! ...after `iterations` iterations, or earlier when the config's stop rule holds (crate::stop):
 //! ask()  -> Ask { iteration I, no samples, the learned mean mu_I, is_final }   (evaluate it once)
 //! tell(Tell { iteration I, no returns, the return of mu_I })  -> finished; ask() -> None
 //! ```
@@ -22,7 +22,7 @@
 //! ```
 //! use nalgebra::{SMatrix, SVector};
 //! use reprise_core::TransferInit;
-//! use reprise_sim::learn::{Config, Learner, Tell};
+//! use reprise_learn::{Config, Learner, Tell};
 //!
 //! // maximise -||w - (1, 2)||^2 from N(0, I)
 //! let f = |w: &SVector<f64, 2>| -(w - SVector::<f64, 2>::new(1.0, 2.0)).norm_squared();
@@ -43,8 +43,8 @@
 //! # Ok::<(), anyhow::Error>(())
 //! ```
 
-use crate::learn::checkpoint::{IterationRecord, State, to_rows};
-use crate::learn::stop::StopRule;
+use crate::checkpoint::{IterationRecord, State, to_rows};
+use crate::stop::StopRule;
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::linalg::is_spd;

@@ -11,9 +11,9 @@
 //!
 //! Also here: `curve.csv` and the iterations to 95 % of the improvement.
 
-pub use crate::learn::checkpoint::{IterationRecord, State};
-pub use crate::learn::learner::Config;
-use crate::learn::learner::{Learner, Tell};
+pub use crate::checkpoint::{IterationRecord, State};
+pub use crate::learner::Config;
+use crate::learner::{Learner, Tell};
 use anyhow::{Result, bail, ensure};
 use nalgebra::SVector;
 use reprise_core::TransferInit;

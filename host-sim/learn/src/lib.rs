@@ -1,0 +1,28 @@
+//! # reprise-learn
+//!
+//! The learner: episodic REPS over ProMP weights (section III.B of the paper), reusable for any
+//! objective and any number of weights — the pusher of `reprise-sim` is one objective.
+//!
+//! - [`learner`]: the ask/tell [`Learner`]: [`Learner::ask`] hands out an iteration's samples and
+//!   their mean, [`Learner::tell`] takes their returns and performs the REPS update
+//!   ([`reprise_core::reps::update`]); the shape is a const generic `D`.
+//! - [`stop`]: the optional [`StopRule`] (stop when the reward of the mean goes flat).
+//! - [`checkpoint`]: the learner's [`State`], which is its checkpoint (bit-identical resume).
+//! - [`episodic`]: the loop for an objective in the same process ([`episodic::Objective`],
+//!   [`episodic::run`]: a thin loop over the learner that checkpoints after every tell); learning
+//!   curves and the iterations to 95 % of the improvement.
+//! - [`io`]: what the checkpoint needs of files: atomic writes, reading with a size cap.
+//!
+//! **May use:** `reprise_core`, `nalgebra`, `serde`, `serde_json`, `anyhow`, `tempfile`. It knows
+//! nothing of the pusher, Rapier, datasets, plotting or a command line: its `Cargo.toml` has none of
+//! them, so whoever depends on this crate (`reprise-sim`, the Python module) gets none of them.
+
+pub mod checkpoint;
+pub mod episodic;
+pub mod io;
+pub mod learner;
+pub mod stop;
+
+pub use checkpoint::{IterationRecord, State};
+pub use learner::{Ask, Config, Learner, Tell};
+pub use stop::StopRule;
