@@ -11,6 +11,7 @@
 //! - [`episodic`]: the loop for an objective in the same process ([`episodic::Objective`],
 //!   [`episodic::run`]: a thin loop over the learner that checkpoints after every tell); learning
 //!   curves and the iterations to 95 % of the improvement.
+//! - [`dispatch`]: [`dimensions!`], from a weight count known at run time to the const generic `D`.
 //! - [`io`]: what the checkpoint needs of files: atomic writes, reading with a size cap.
 //!
 //! **May use:** `reprise_core`, `nalgebra`, `serde`, `serde_json`, `anyhow`, `tempfile`. It knows
@@ -18,6 +19,7 @@
 //! them, so whoever depends on this crate (`reprise-sim`, the Python module) gets none of them.
 
 pub mod checkpoint;
+pub mod dispatch;
 pub mod episodic;
 pub mod io;
 pub mod learner;

@@ -36,44 +36,64 @@ pub mod examples;
 /// functions per joint, `None` for any other. The one dispatch from a robot file's shape to the
 /// core's fixed-size types.
 ///
+/// With `weights:` before the shape it calls `$f::<J, B, D>(args…)` with `D = J B`, the third
+/// parameter of the core's ProMP types (`ProMp<T, J, B, D>`), which stable Rust cannot compute
+/// from `J` and `B` inside a generic function.
+///
 /// ```
 /// fn weights<const J: usize, const B: usize>(scale: usize) -> usize { J * B * scale }
 /// assert_eq!(reprise_robot::by_shape!(7, 8, weights(2)), Some(112));
 /// assert_eq!(reprise_robot::by_shape!(9, 8, weights(2)), None);
 /// assert_eq!(reprise_robot::by_shape!(3, 3, weights(2)), None);
+/// fn shape<const J: usize, const B: usize, const D: usize>() -> [usize; 3] { [J, B, D] }
+/// assert_eq!(reprise_robot::by_shape!(weights: 3, 6, shape()), Some([3, 6, 18]));
+/// assert_eq!(reprise_robot::by_shape!(weights: 8, 16, shape()), Some([8, 16, 128]));
+/// assert_eq!(reprise_robot::by_shape!(weights: 0, 6, shape()), None);
 /// ```
 #[macro_export]
 macro_rules! by_shape {
+    (weights: $joints:expr, $basis:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        $crate::by_shape!(@joints [jbd] $joints, $basis, $f, ($($arg),*))
+    };
     ($joints:expr, $basis:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        $crate::by_shape!(@joints [jb] $joints, $basis, $f, ($($arg),*))
+    };
+    (@joints [$m:ident] $joints:expr, $basis:expr, $f:ident, $args:tt) => {
         match $joints {
-            1 => $crate::by_shape!(@basis 1, $basis, $f, ($($arg),*)),
-            2 => $crate::by_shape!(@basis 2, $basis, $f, ($($arg),*)),
-            3 => $crate::by_shape!(@basis 3, $basis, $f, ($($arg),*)),
-            4 => $crate::by_shape!(@basis 4, $basis, $f, ($($arg),*)),
-            5 => $crate::by_shape!(@basis 5, $basis, $f, ($($arg),*)),
-            6 => $crate::by_shape!(@basis 6, $basis, $f, ($($arg),*)),
-            7 => $crate::by_shape!(@basis 7, $basis, $f, ($($arg),*)),
-            8 => $crate::by_shape!(@basis 8, $basis, $f, ($($arg),*)),
+            1 => $crate::by_shape!(@basis [$m] 1, $basis, $f, $args),
+            2 => $crate::by_shape!(@basis [$m] 2, $basis, $f, $args),
+            3 => $crate::by_shape!(@basis [$m] 3, $basis, $f, $args),
+            4 => $crate::by_shape!(@basis [$m] 4, $basis, $f, $args),
+            5 => $crate::by_shape!(@basis [$m] 5, $basis, $f, $args),
+            6 => $crate::by_shape!(@basis [$m] 6, $basis, $f, $args),
+            7 => $crate::by_shape!(@basis [$m] 7, $basis, $f, $args),
+            8 => $crate::by_shape!(@basis [$m] 8, $basis, $f, $args),
             _ => None,
         }
     };
-    (@basis $j:literal, $basis:expr, $f:ident, ($($arg:expr),*)) => {
+    (@basis [$m:ident] $j:literal, $basis:expr, $f:ident, $args:tt) => {
         match $basis {
-            4 => Some($f::<$j, 4>($($arg),*)),
-            5 => Some($f::<$j, 5>($($arg),*)),
-            6 => Some($f::<$j, 6>($($arg),*)),
-            7 => Some($f::<$j, 7>($($arg),*)),
-            8 => Some($f::<$j, 8>($($arg),*)),
-            9 => Some($f::<$j, 9>($($arg),*)),
-            10 => Some($f::<$j, 10>($($arg),*)),
-            11 => Some($f::<$j, 11>($($arg),*)),
-            12 => Some($f::<$j, 12>($($arg),*)),
-            13 => Some($f::<$j, 13>($($arg),*)),
-            14 => Some($f::<$j, 14>($($arg),*)),
-            15 => Some($f::<$j, 15>($($arg),*)),
-            16 => Some($f::<$j, 16>($($arg),*)),
+            4 => Some($crate::by_shape!(@call [$m] $j, 4, $f, $args)),
+            5 => Some($crate::by_shape!(@call [$m] $j, 5, $f, $args)),
+            6 => Some($crate::by_shape!(@call [$m] $j, 6, $f, $args)),
+            7 => Some($crate::by_shape!(@call [$m] $j, 7, $f, $args)),
+            8 => Some($crate::by_shape!(@call [$m] $j, 8, $f, $args)),
+            9 => Some($crate::by_shape!(@call [$m] $j, 9, $f, $args)),
+            10 => Some($crate::by_shape!(@call [$m] $j, 10, $f, $args)),
+            11 => Some($crate::by_shape!(@call [$m] $j, 11, $f, $args)),
+            12 => Some($crate::by_shape!(@call [$m] $j, 12, $f, $args)),
+            13 => Some($crate::by_shape!(@call [$m] $j, 13, $f, $args)),
+            14 => Some($crate::by_shape!(@call [$m] $j, 14, $f, $args)),
+            15 => Some($crate::by_shape!(@call [$m] $j, 15, $f, $args)),
+            16 => Some($crate::by_shape!(@call [$m] $j, 16, $f, $args)),
             _ => None,
         }
+    };
+    (@call [jb] $j:literal, $b:literal, $f:ident, ($($arg:expr),*)) => {
+        $f::<$j, $b>($($arg),*)
+    };
+    (@call [jbd] $j:literal, $b:literal, $f:ident, ($($arg:expr),*)) => {
+        $f::<$j, $b, { $j * $b }>($($arg),*)
     };
 }
 

@@ -54,8 +54,9 @@ use std::time::{Duration, Instant};
 pub const PROTOCOL: &str = "reprise-asktell";
 /// The protocol version.
 pub const VERSION: u32 = 1;
-/// The largest number of weights a client's `init` may have.
-pub const MAX_DIMENSION: usize = 64;
+/// The largest number of weights a client's `init` may have (the learner's dispatch,
+/// [`reprise_learn::dimensions!`]).
+pub use reprise_learn::dispatch::MAX_DIMENSION;
 /// The longest line read; a longer one is refused (and skipped).
 pub const MAX_LINE_BYTES: usize = 16 << 20;
 
@@ -1145,25 +1146,13 @@ fn start_from_client(
     session.run(wire).map(Ok)
 }
 
-macro_rules! dimensions {
-    ($d:expr, $f:ident, $args:tt, [$($n:literal)*]) => {
-        match $d {
-            $($n => $f::<$n> $args,)*
-            d => Err(anyhow!("{d} weights: this server takes 1 to {MAX_DIMENSION}")),
-        }
-    };
-}
-
 /// The learner of `d` weights: one instance of `Learner<D>` per supported `D`.
 fn dispatch(d: usize, dir: &Path, spec: &RunSpec, init: Option<&InitMsg>) -> Result<Started> {
-    dimensions!(
-        d,
-        client_engine,
-        (dir, spec, init),
-        [1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32
-         33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62
-         63 64]
-    )
+    reprise_learn::dimensions!(d, client_engine(dir, spec, init)).unwrap_or_else(|| {
+        Err(anyhow!(
+            "{d} weights: this server takes 1 to {MAX_DIMENSION}"
+        ))
+    })
 }
 
 #[cfg(test)]
