@@ -587,6 +587,7 @@ fn main() {
                         floor: REPS_FLOOR,
                         seed: 1000 * task.id as u64 + seed,
                         stop: None,
+                        learner: Default::default(),
                     };
                     let state =
                         episodic::run(&objective, &init, &config, "tune", None, |_| {}).unwrap();

@@ -153,6 +153,7 @@ fn learn() -> Result<Outcome> {
         floor: 1e-8,
         seed: 1,
         stop: None,
+        learner: Default::default(),
     };
     let b = basis()?;
     let mut learner = Learner::<D>::new(&init, config, "via-point example")?;

@@ -44,6 +44,7 @@ fn config(iterations: usize) -> Config {
         floor: 1e-8,
         seed: 4,
         stop: None,
+        learner: Default::default(),
     }
 }
 

@@ -131,6 +131,7 @@ fn print_the_evidence() {
                     combine: experiment::CombineRule::default(),
                     stop: None,
                     baseline_spread: reprise_sim::eval::experiment::BASELINE_RANDOM_STD,
+                    learner: reprise_sim::learn::Algorithm::Reps,
                 };
                 let result = experiment::run(&setup, None, |_| {}).unwrap();
                 let promp = HostProMp::new(

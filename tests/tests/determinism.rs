@@ -23,6 +23,7 @@ fn setup(seed: u64) -> Setup {
         combine: experiment::CombineRule::default(),
         stop: None,
         baseline_spread: reprise_sim::eval::experiment::BASELINE_RANDOM_STD,
+        learner: reprise_sim::learn::Algorithm::Reps,
     }
 }
 

@@ -32,6 +32,7 @@ proptest! {
                 estimator: experiment::library_estimator(), combine: experiment::CombineRule::default(),
                 stop: None,
                 baseline_spread: reprise_sim::eval::experiment::BASELINE_RANDOM_STD,
+                learner: reprise_sim::learn::Algorithm::Reps,
             };
             let (dist, picked) = initial(&setup, &skills).unwrap();
             prop_assert!(dist.mean.iter().all(|v| v.is_finite()));

@@ -66,6 +66,7 @@ fn a_learned_skill_replays_as_simulated() {
         combine: experiment::CombineRule::default(),
         stop: None,
         baseline_spread: reprise_sim::eval::experiment::BASELINE_RANDOM_STD,
+        learner: reprise_sim::learn::Algorithm::Reps,
     };
     let result = experiment::run(&setup, None, |_| {}).unwrap();
     let cov = result.state.cov().unwrap();

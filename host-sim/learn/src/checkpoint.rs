@@ -66,6 +66,59 @@ pub struct State {
     pub records: Vec<IterationRecord>,
     /// Reward of the final mean, once all iterations are done.
     pub final_reward: Option<f64>,
+    /// The CMA-ES state beside the search distribution, in a CMA-ES run
+    /// ([`crate::learner::Algorithm::CmaEs`]); absent in a REPS run, whose checkpoint it leaves as
+    /// it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cmaes: Option<CmaCheckpoint>,
+}
+
+/// What CMA-ES carries from one update to the next beyond the search distribution
+/// ([`reprise_core::CmaEs`]): `mean` is the state's, the search covariance `sigma^2 C` the state's
+/// `cov`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CmaCheckpoint {
+    /// Step size `sigma`.
+    pub sigma: f64,
+    /// The matrix `C`, row by row.
+    pub c: Vec<Vec<f64>>,
+    /// The step-size path.
+    pub p_s: Vec<f64>,
+    /// The rank-one path.
+    pub p_c: Vec<f64>,
+    /// Updates done (equal to the number of records).
+    pub generation: u64,
+}
+
+impl CmaCheckpoint {
+    /// The checkpoint of `es`.
+    pub fn of<const D: usize>(es: &reprise_core::CmaEs<D>) -> Self {
+        Self {
+            sigma: es.sigma,
+            c: to_rows(&es.c),
+            p_s: es.p_s.iter().copied().collect(),
+            p_c: es.p_c.iter().copied().collect(),
+            generation: es.generation,
+        }
+    }
+
+    /// The state `es` of mean `mean`, checked ([`reprise_core::CmaEs::validate`]).
+    ///
+    /// # Errors
+    /// Another shape than `D`, a non-finite value, or an invalid state.
+    pub fn state<const D: usize>(&self, mean: SVector<f64, D>) -> Result<reprise_core::CmaEs<D>> {
+        let es = reprise_core::CmaEs {
+            mean,
+            sigma: self.sigma,
+            c: matrix(&self.c, "cmaes.c")?,
+            p_s: vector(&self.p_s, "cmaes.p_s")?,
+            p_c: vector(&self.p_c, "cmaes.p_c")?,
+            generation: self.generation,
+        };
+        es.validate()
+            .map_err(|e| anyhow::anyhow!("field `cmaes`: {e}"))?;
+        Ok(es)
+    }
 }
 
 /// `serde_json` writes a non-finite f64 as `null`; the only one a record holds is an infinite `eta`.
@@ -106,6 +159,7 @@ impl State {
             cov: to_rows(&init.cov),
             records: Vec::new(),
             final_reward: None,
+            cmaes: None,
         }
     }
 

@@ -150,6 +150,7 @@ mod tests {
             floor: 1e-8,
             seed: 11,
             stop: None,
+            learner: Default::default(),
         }
     }
 

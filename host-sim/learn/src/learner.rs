@@ -22,13 +22,20 @@
 //! ```
 //! use nalgebra::{SMatrix, SVector};
 //! use reprise_core::TransferInit;
-//! use reprise_learn::{Config, Learner, Tell};
+//! use reprise_learn::{Algorithm, Config, Learner, Tell};
 //!
 //! // maximise -||w - (1, 2)||^2 from N(0, I)
 //! let f = |w: &SVector<f64, 2>| -(w - SVector::<f64, 2>::new(1.0, 2.0)).norm_squared();
 //! let init = TransferInit { mean: SVector::zeros(), cov: SMatrix::<f64, 2, 2>::identity() };
-//! let config =
-//!     Config { iterations: 30, samples: 20, epsilon: 0.5, floor: 1e-8, seed: 7, stop: None };
+//! let config = Config {
+//!     iterations: 30,
+//!     samples: 20,
+//!     epsilon: 0.5,
+//!     floor: 1e-8,
+//!     seed: 7,
+//!     stop: None,
+//!     learner: Algorithm::Reps, // or Algorithm::CmaEs
+//! };
 //! let mut learner = Learner::new(&init, config, "doc example")?;
 //! while let Some(ask) = learner.ask()? {
 //!     learner.tell(&Tell {
@@ -43,16 +50,66 @@
 //! # Ok::<(), anyhow::Error>(())
 //! ```
 
-use crate::checkpoint::{IterationRecord, State, to_rows};
+use crate::checkpoint::{CmaCheckpoint, IterationRecord, State, to_rows};
 use crate::stop::StopRule;
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::linalg::is_spd;
-use reprise_core::{MvNormal, Rng, TransferInit, reps};
+use reprise_core::{CmaEs, CmaParams, MvNormal, Rng, TransferInit, reps};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// REPS settings of one run.
+/// The update a learner performs after each iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Episodic REPS with the config's KL bound and covariance floor, the paper's learner
+    /// ([`reps::update`]).
+    #[default]
+    Reps,
+    /// CMA-ES ([`reprise_core::cmaes`]) with the tutorial's default parameters for the config's
+    /// samples per iteration (its population), started from the initial distribution's scale and
+    /// shape ([`CmaEs::from_gaussian`]); the KL bound and the floor do not apply.
+    CmaEs,
+}
+
+impl Algorithm {
+    /// The paper's learner (a config that leaves it out of its JSON means it).
+    pub fn is_reps(&self) -> bool {
+        *self == Self::Reps
+    }
+
+    /// Every algorithm, by its name.
+    pub const ALL: [(Self, &'static str); 2] = [(Self::Reps, "reps"), (Self::CmaEs, "cma-es")];
+
+    /// Its name, as the command line and the JSON spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Reps => "reps",
+            Self::CmaEs => "cma-es",
+        }
+    }
+}
+
+impl std::fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = anyhow::Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .iter()
+            .find(|(_, name)| *name == s)
+            .map(|(a, _)| *a)
+            .ok_or_else(|| anyhow::anyhow!("unknown learner {s:?}: expected reps or cma-es"))
+    }
+}
+
+/// The learner's settings of one run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Config {
     /// REPS iterations.
@@ -69,6 +126,9 @@ pub struct Config {
     /// every iteration, as the paper does.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop: Option<StopRule>,
+    /// The update: REPS (the paper's, and the default) or CMA-ES.
+    #[serde(default, skip_serializing_if = "Algorithm::is_reps")]
+    pub learner: Algorithm,
 }
 
 impl Config {
@@ -105,11 +165,18 @@ impl Config {
 
 impl std::fmt::Display for Config {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{} iterations of {} samples, epsilon {}, floor {}, seed {}",
-            self.iterations, self.samples, self.epsilon, self.floor, self.seed
-        )?;
+        match self.learner {
+            Algorithm::Reps => write!(
+                f,
+                "{} iterations of {} samples, epsilon {}, floor {}, seed {}",
+                self.iterations, self.samples, self.epsilon, self.floor, self.seed
+            )?,
+            Algorithm::CmaEs => write!(
+                f,
+                "CMA-ES, {} iterations of {} samples, seed {}",
+                self.iterations, self.samples, self.seed
+            )?,
+        }
         match &self.stop {
             Some(rule) => write!(f, ", stopping when {rule}"),
             None => Ok(()),
@@ -151,6 +218,9 @@ pub struct Learner<const D: usize> {
     state: State,
     mean: SVector<f64, D>,
     cov: SMatrix<f64, D, D>,
+    /// The CMA-ES state and parameters of a CMA-ES run (`mean` and `cov` are its search
+    /// distribution `N(m, sigma^2 C)`).
+    cmaes: Option<(CmaEs<D>, CmaParams)>,
     pending: Option<Ask<D>>,
 }
 
@@ -200,10 +270,11 @@ impl<const D: usize> Learner<D> {
                 );
             }
         }
+        let cmaes = cmaes_of(&state, &config, &mean, &cov)?;
         for (i, r) in state.records.iter().enumerate() {
             // REPS never exceeds its bound (the bisection keeps the side with KL <= epsilon)
             ensure!(
-                r.kl <= config.epsilon,
+                !config.learner.is_reps() || r.kl <= config.epsilon,
                 "record {i}: KL {} exceeds the bound {}",
                 r.kl,
                 config.epsilon
@@ -220,6 +291,7 @@ impl<const D: usize> Learner<D> {
             state,
             mean,
             cov,
+            cmaes,
             pending: None,
         };
         if learner.iterating() {
@@ -441,13 +513,33 @@ impl<const D: usize> Learner<D> {
             self.pending = None;
             return Ok(());
         }
-        let step = reps::update(
-            &ask.samples,
-            &tell.returns,
-            self.config.epsilon,
-            self.config.floor,
-        )
-        .map_err(|e| anyhow::anyhow!("iteration {it}: REPS update: {e}"))?;
+        let (mean, cov, eta, kl) = match &mut self.cmaes {
+            None => {
+                let step = reps::update(
+                    &ask.samples,
+                    &tell.returns,
+                    self.config.epsilon,
+                    self.config.floor,
+                )
+                .map_err(|e| anyhow::anyhow!("iteration {it}: REPS update: {e}"))?;
+                (step.mean, step.cov, step.eta, step.kl)
+            }
+            Some((es, params)) => {
+                let mut next = es.clone();
+                next.update(&ask.samples, &tell.returns, params)
+                    .map_err(|e| anyhow::anyhow!("iteration {it}: CMA-ES update: {e}"))?;
+                let cov = next.search_covariance();
+                ensure!(
+                    is_spd(&cov),
+                    "iteration {it}: CMA-ES update: the search covariance sigma^2 C is not \
+                     positive definite"
+                );
+                let mean = next.mean;
+                self.state.cmaes = Some(CmaCheckpoint::of(&next));
+                *es = next;
+                (mean, cov, f64::INFINITY, weights_kl(params))
+            }
+        };
         let returns = &tell.returns;
         let best = returns.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         self.state.records.push(IterationRecord {
@@ -455,14 +547,14 @@ impl<const D: usize> Learner<D> {
             mean_reward: returns.iter().sum::<f64>() / returns.len() as f64,
             reward_of_mean: tell.mean_return,
             best_sample: best,
-            eta: step.eta,
-            kl: step.kl,
+            eta,
+            kl,
             failed: tell.failed,
         });
-        self.state.mean = step.mean.iter().copied().collect();
-        self.state.cov = to_rows(&step.cov);
-        self.mean = step.mean;
-        self.cov = step.cov;
+        self.state.mean = mean.iter().copied().collect();
+        self.state.cov = to_rows(&cov);
+        self.mean = mean;
+        self.cov = cov;
         self.pending = None;
         Ok(())
     }
@@ -473,6 +565,72 @@ impl<const D: usize> Learner<D> {
     /// When the file cannot be written.
     pub fn save(&self, path: &Path) -> Result<()> {
         self.state.save(path)
+    }
+}
+
+/// The KL of CMA-ES's recombination weights (the positive ones, normalised) against the uniform
+/// weighting of the samples, `sum w ln(lambda w)`: what a CMA-ES record holds as its `kl`, beside
+/// `eta = +inf` (no temperature: the weights come from the ranks), so that a record says how greedy
+/// an update was in REPS's own terms. It depends on the population only.
+fn weights_kl(params: &CmaParams) -> f64 {
+    let lambda = params.lambda as f64;
+    (0..params.mu)
+        .map(|r| params.weight(r))
+        .filter(|&w| w > 0.0)
+        .map(|w| w * (lambda * w).ln())
+        .sum()
+}
+
+/// The CMA-ES state of a state loaded for `config`: `None` in a REPS run (which must not carry one);
+/// in a CMA-ES run the state's own, or, before the first iteration, one started from the initial
+/// distribution. The state's search distribution must be the CMA-ES state's, bit for bit.
+fn cmaes_of<const D: usize>(
+    state: &State,
+    config: &Config,
+    mean: &SVector<f64, D>,
+    cov: &SMatrix<f64, D, D>,
+) -> Result<Option<(CmaEs<D>, CmaParams)>> {
+    match (config.learner, &state.cmaes) {
+        (Algorithm::Reps, None) => Ok(None),
+        (Algorithm::Reps, Some(_)) => {
+            bail!("the state holds a CMA-ES state (field `cmaes`), but the run learns with REPS")
+        }
+        (Algorithm::CmaEs, stored) => {
+            let params = CmaParams::new(D, config.samples)
+                .map_err(|e| anyhow::anyhow!("CMA-ES parameters: {e}"))?;
+            let es = match stored {
+                None => {
+                    ensure!(
+                        state.records.is_empty(),
+                        "the state has {} iterations but no CMA-ES state (field `cmaes`): it is \
+                         not a CMA-ES run",
+                        state.records.len()
+                    );
+                    CmaEs::from_gaussian(*mean, cov)
+                        .map_err(|e| anyhow::anyhow!("CMA-ES start: {e}"))?
+                }
+                Some(c) => {
+                    ensure!(
+                        c.generation == state.records.len() as u64,
+                        "field `cmaes.generation` is {}, but the state has {} iterations",
+                        c.generation,
+                        state.records.len()
+                    );
+                    let es = c.state(*mean)?;
+                    let same = es
+                        .search_covariance()
+                        .iter()
+                        .zip(cov.iter())
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                    ensure!(
+                        same,
+                        "field `cov` is not the CMA-ES search covariance sigma^2 C of field `cmaes`"
+                    );
+                    es
+                }
+            };
+            Ok(Some((es, params)))
+        }
     }
 }
 
@@ -495,6 +653,7 @@ mod tests {
             floor: 1e-9,
             seed: 3,
             stop: None,
+            learner: Algorithm::Reps,
         }
     }
 
@@ -820,5 +979,106 @@ mod tests {
         let mut direct = learner(4);
         finish(&mut direct);
         assert_eq!(long.state(), direct.state());
+    }
+
+    fn cmaes_config(iterations: usize) -> Config {
+        Config {
+            learner: Algorithm::CmaEs,
+            ..config(iterations)
+        }
+    }
+
+    fn cmaes_learner(iterations: usize) -> Learner<D> {
+        let init = TransferInit {
+            mean: W::zeros(),
+            cov: SMatrix::<f64, D, D>::identity() * 0.3,
+        };
+        Learner::new(&init, cmaes_config(iterations), "test").unwrap()
+    }
+
+    /// The learner's CMA-ES is the core's, fed the learner's own samples: the same states bit for
+    /// bit, and on the quadratic it ends far above REPS at the same budget.
+    #[test]
+    fn cmaes_is_the_cores_update_of_the_learners_samples() {
+        let mut l = cmaes_learner(40);
+        let params = CmaParams::new(D, 8).unwrap();
+        let mut es = CmaEs::from_gaussian(W::zeros(), &(SMatrix::identity() * 0.3)).unwrap();
+        while let Some(ask) = l.ask().unwrap() {
+            let tell = answer(&ask);
+            l.tell(&tell).unwrap();
+            if !ask.is_final {
+                es.update(&ask.samples, &tell.returns, &params).unwrap();
+                assert_eq!(l.mean(), &es.mean);
+                assert_eq!(l.cov(), &es.search_covariance());
+                assert_eq!(l.state().cmaes, Some(CmaCheckpoint::of(&es)));
+            }
+        }
+        let cma = l.state().final_reward.unwrap();
+        let mut reps = learner(40);
+        finish(&mut reps);
+        let reps = reps.state().final_reward.unwrap();
+        assert!(cma > -1e-6 && cma > 100.0 * reps, "CMA-ES {cma}, REPS {reps}");
+        // a record's kl is the recombination weights' KL against uniform, the same every iteration
+        let r = &l.state().records;
+        assert!(r.iter().all(|x| x.eta == f64::INFINITY && x.kl == r[0].kl && x.kl > 0.0));
+    }
+
+    #[test]
+    fn a_cmaes_run_resumes_bit_identically_from_any_iteration() {
+        let mut full = cmaes_learner(6);
+        finish(&mut full);
+        for at in 0..=6 {
+            let mut l = cmaes_learner(6);
+            for _ in 0..at {
+                let ask = l.ask().unwrap().unwrap();
+                l.tell(&answer(&ask)).unwrap();
+            }
+            // through JSON, as a checkpoint file is
+            let text = serde_json::to_string(l.state()).unwrap();
+            let state: State = serde_json::from_str(&text).unwrap();
+            let mut resumed = Learner::<D>::from_state(state, cmaes_config(6)).unwrap();
+            finish(&mut resumed);
+            assert_eq!(resumed.state(), full.state(), "resumed at {at}");
+        }
+        // a REPS run's checkpoint has no CMA-ES field (its files are what they were)
+        let mut reps = learner(2);
+        finish(&mut reps);
+        assert!(!serde_json::to_string(reps.state()).unwrap().contains("cmaes"));
+    }
+
+    #[test]
+    fn a_state_of_the_other_learner_or_edited_is_refused() {
+        let mut l = cmaes_learner(4);
+        for _ in 0..2 {
+            let ask = l.ask().unwrap().unwrap();
+            l.tell(&answer(&ask)).unwrap();
+        }
+        let err = |state: State, config: Config| {
+            format!("{:#}", Learner::<D>::from_state(state, config).unwrap_err())
+        };
+        let e = err(l.state().clone(), config(4));
+        assert!(e.contains("learns with REPS"), "{e}");
+        let mut reps = learner(4);
+        finish(&mut reps);
+        let e = err(reps.state().clone(), cmaes_config(4));
+        assert!(e.contains("no CMA-ES state"), "{e}");
+        let mut edited = l.state().clone();
+        edited.cov[0][0] *= 1.5;
+        let e = err(edited, cmaes_config(4));
+        assert!(e.contains("is not the CMA-ES search covariance"), "{e}");
+        let mut edited = l.state().clone();
+        if let Some(c) = edited.cmaes.as_mut() {
+            c.generation = 7;
+        }
+        let e = err(edited, cmaes_config(4));
+        assert!(e.contains("`cmaes.generation` is 7"), "{e}");
+        let mut edited = l.state().clone();
+        if let Some(c) = edited.cmaes.as_mut() {
+            c.sigma = -1.0;
+        }
+        let e = err(edited, cmaes_config(4));
+        assert!(e.contains("field `cmaes`"), "{e}");
+        assert_eq!("cma-es".parse::<Algorithm>().unwrap(), Algorithm::CmaEs);
+        assert!("cmaes".parse::<Algorithm>().is_err());
     }
 }

@@ -26,5 +26,5 @@ pub mod learner;
 pub mod stop;
 
 pub use checkpoint::{IterationRecord, State};
-pub use learner::{Ask, Config, Learner, Tell};
+pub use learner::{Algorithm, Ask, Config, Learner, Tell};
 pub use stop::StopRule;

@@ -110,6 +110,7 @@ fn learner_loop(args: &LearnerArgs, checkpoint: Option<&std::path::Path>) -> Res
         floor: 1e-8,
         seed: 1,
         stop: None,
+        learner: Default::default(),
     };
     let f = |w: &HostWeights| -w[0] * w[0];
     let t0 = Instant::now();

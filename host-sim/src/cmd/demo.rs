@@ -57,6 +57,7 @@ pub fn run(args: Args) -> Result<()> {
         combine: d.combine_for(init, 2),
         stop: None,
         baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
+        learner: crate::learn::Algorithm::Reps,
     });
     for s in &setups {
         s.validate()?;

@@ -90,6 +90,10 @@ pub struct Args {
     /// The optional stop rule.
     #[command(flatten)]
     pub stop: StopArgs,
+    /// The learner: reps (episodic REPS, the paper's) or cma-es (CMA-ES started from the same
+    /// distribution; the KL bound does not apply).
+    #[arg(long, default_value = "reps")]
+    pub learner: crate::learn::Algorithm,
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -253,6 +257,7 @@ impl Args {
                 .unwrap_or_else(|| d.combine_for(self.init, self.k)),
             stop: self.stop.rule(),
             baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
+            learner: self.learner,
         };
         setup.validate()?;
         Ok(setup)

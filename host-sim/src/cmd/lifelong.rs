@@ -54,6 +54,9 @@ pub struct Args {
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// The learner: reps (the paper's) or cma-es.
+    #[arg(long, default_value = "reps")]
+    pub learner: crate::learn::Algorithm,
 }
 
 /// The most orders of one measurement.
@@ -97,6 +100,7 @@ impl Args {
             k: self.k,
             iterations: self.iterations,
             samples: self.samples,
+            learner: self.learner,
         };
         plan.validate()?;
         Ok(plan)

@@ -61,6 +61,10 @@ pub struct Args {
     /// The optional stop rule.
     #[command(flatten)]
     pub stop: super::learn::StopArgs,
+    /// The learner: reps (episodic REPS, the paper's) or cma-es (CMA-ES started from the same
+    /// distribution; the KL bound does not apply).
+    #[arg(long, default_value = "reps")]
+    pub learner: crate::learn::Algorithm,
     /// Start from this skill file (the pusher's shape): its mean and covariance.
     #[arg(long)]
     pub skill: Option<PathBuf>,
@@ -200,6 +204,7 @@ impl Args {
             floor: REPS_FLOOR,
             seed: self.seed,
             stop: self.stop.rule(),
+            learner: self.learner,
         };
         c.validate()?;
         Ok(c)
@@ -264,6 +269,7 @@ impl Args {
             combine: d.combine_for(init, self.k),
             stop: self.stop.rule(),
             baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
+            learner: self.learner,
         };
         setup.validate()?;
         let skills = setup.skills()?;

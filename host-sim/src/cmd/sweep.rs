@@ -54,6 +54,9 @@ pub struct Args {
     /// library mean (0.5, the protocol's; other values are a sensitivity study).
     #[arg(long, allow_negative_numbers = true)]
     pub baseline_spread: Option<f64>,
+    /// The learner of every cell: reps (the paper's) or cma-es.
+    #[arg(long)]
+    pub learner: Option<crate::learn::Algorithm>,
     /// Output folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -281,6 +284,7 @@ pub fn run(args: Args) -> Result<()> {
             targets: args.targets,
             stop: args.stop.rule(),
             baseline_spread: args.baseline_spread,
+            learner: args.learner,
         },
     )?;
     if args.dry_run {

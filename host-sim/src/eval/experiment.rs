@@ -36,7 +36,7 @@ use crate::eval::figure;
 use crate::io::library;
 use crate::io::lock::OutputLock;
 use crate::io::skill_file::{Estimator, Provenance, SkillFile, Source};
-use crate::learn::StopRule;
+use crate::learn::{Algorithm, StopRule};
 use crate::learn::episodic::{self, Config, Objective, Outcome, State};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::plausible;
@@ -347,6 +347,10 @@ pub struct Setup {
     /// are for the sensitivity study, and only for the baseline.
     #[serde(skip_serializing_if = "is_protocol_spread")]
     pub baseline_spread: f64,
+    /// The update after each iteration: REPS (the paper's; leaves the fingerprint as it was) or
+    /// CMA-ES ([`Algorithm`]).
+    #[serde(skip_serializing_if = "Algorithm::is_reps")]
+    pub learner: Algorithm,
 }
 
 /// How full transfer combines the selected skills' covariances ([`transfer::Combine`]); on the
@@ -591,7 +595,7 @@ impl Setup {
         )
     }
 
-    /// The REPS configuration.
+    /// The learner's configuration.
     pub fn config(&self) -> Config {
         Config {
             iterations: self.iterations,
@@ -600,6 +604,7 @@ impl Setup {
             floor: REPS_FLOOR,
             seed: self.seed,
             stop: self.stop,
+            learner: self.learner,
         }
     }
 }

@@ -29,6 +29,7 @@
 //! Built on [`experiment::run_into`] (hence on `learn::episodic::run`): the loop does not depend
 //! on how a run is driven.
 
+use crate::learn::Algorithm;
 use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup};
 use crate::eval::level;
 use crate::io::library;
@@ -68,6 +69,9 @@ pub struct Plan {
     pub iterations: usize,
     /// Samples per iteration.
     pub samples: usize,
+    /// The learner of every run (REPS, the paper's, leaves `lifelong.json` as it was).
+    #[serde(default, skip_serializing_if = "Algorithm::is_reps")]
+    pub learner: Algorithm,
 }
 
 /// `n` orders from the PCG32 stream `(seed, 0)`: each draws a start set of `start_size` tasks
@@ -322,6 +326,7 @@ fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup
         combine: d.combine_for(init, plan.k),
         stop: None,
         baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
+        learner: plan.learner,
     }
 }
 

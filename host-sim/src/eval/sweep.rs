@@ -63,7 +63,7 @@ use crate::eval::sweep::result::{CellResult, PACK_FILE, RESULT_FILE};
 use crate::eval::sweep::summary::{Run, SummaryRow};
 use crate::io::lock::OutputLock;
 use crate::io::skill_file::Estimator;
-use crate::learn::StopRule;
+use crate::learn::{Algorithm, StopRule};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::rollout::Scene;
 use anyhow::{Context, Result, bail, ensure};
@@ -171,6 +171,8 @@ pub struct Overrides {
     pub stop: Option<StopRule>,
     /// `--baseline-spread`: the baseline's `sigma_r` (rad).
     pub baseline_spread: Option<f64>,
+    /// `--learner`.
+    pub learner: Option<Algorithm>,
 }
 
 /// What a sweep runs: stored as `sweep.json` in its folder; shards must agree on it.
@@ -203,6 +205,10 @@ pub struct Plan {
         skip_serializing_if = "experiment::is_protocol_spread"
     )]
     pub baseline_spread: f64,
+    /// The learner of every cell ([`Setup::learner`]). REPS, the paper's, leaves `sweep.json` and
+    /// the cell fingerprints as they were.
+    #[serde(default, skip_serializing_if = "Algorithm::is_reps")]
+    pub learner: Algorithm,
 }
 
 fn protocol_spread() -> f64 {
@@ -258,6 +264,7 @@ impl Plan {
             },
             stop: o.stop,
             baseline_spread: o.baseline_spread.unwrap_or(experiment::BASELINE_RANDOM_STD),
+            learner: o.learner.unwrap_or_default(),
         };
         plan.validate()?;
         Ok(plan)
@@ -372,6 +379,9 @@ impl std::fmt::Display for Plan {
                 self.baseline_spread
             )?;
         }
+        if !self.learner.is_reps() {
+            write!(f, ", learning with {}", self.learner)?;
+        }
         match &self.stop {
             Some(rule) => write!(f, ", each run stopping when {rule}"),
             None => Ok(()),
@@ -476,6 +486,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
                 combine: CombineRule::default(),
                 stop: plan.stop,
                 baseline_spread: experiment::BASELINE_RANDOM_STD,
+                learner: plan.learner,
             };
             let nearest = |k: usize| -> Result<Vec<usize>> {
                 let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
@@ -2004,6 +2015,7 @@ mod tests {
             targets,
             stop: None,
             baseline_spread: None,
+            learner: None,
         };
         let err = |o: Overrides| {
             Plan::new(Preset::Quick, &[Dataset::A], &o)

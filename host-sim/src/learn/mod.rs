@@ -25,5 +25,5 @@
 
 pub mod protocol;
 
-pub use reprise_learn::{Ask, Config, IterationRecord, Learner, State, StopRule, Tell};
+pub use reprise_learn::{Algorithm, Ask, Config, IterationRecord, Learner, State, StopRule, Tell};
 pub use reprise_learn::{checkpoint, episodic, learner, stop};

@@ -383,6 +383,7 @@ mod tests {
             cov: vec![vec![0.0; WEIGHTS]; WEIGHTS],
             records: (0..iterations).map(rec).collect(),
             final_reward: Some(-0.1 / 3.0),
+            cmaes: None,
         }
     }
 
