@@ -1017,10 +1017,16 @@ mod tests {
         let mut reps = learner(40);
         finish(&mut reps);
         let reps = reps.state().final_reward.unwrap();
-        assert!(cma > -1e-6 && cma > 100.0 * reps, "CMA-ES {cma}, REPS {reps}");
+        assert!(
+            cma > -1e-6 && cma > 100.0 * reps,
+            "CMA-ES {cma}, REPS {reps}"
+        );
         // a record's kl is the recombination weights' KL against uniform, the same every iteration
         let r = &l.state().records;
-        assert!(r.iter().all(|x| x.eta == f64::INFINITY && x.kl == r[0].kl && x.kl > 0.0));
+        assert!(
+            r.iter()
+                .all(|x| x.eta == f64::INFINITY && x.kl == r[0].kl && x.kl > 0.0)
+        );
     }
 
     #[test]
@@ -1043,7 +1049,11 @@ mod tests {
         // a REPS run's checkpoint has no CMA-ES field (its files are what they were)
         let mut reps = learner(2);
         finish(&mut reps);
-        assert!(!serde_json::to_string(reps.state()).unwrap().contains("cmaes"));
+        assert!(
+            !serde_json::to_string(reps.state())
+                .unwrap()
+                .contains("cmaes")
+        );
     }
 
     #[test]

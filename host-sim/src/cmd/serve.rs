@@ -295,6 +295,7 @@ impl Args {
             sources: experiment::sources(&setup, &selected)?,
             iterations: setup.iterations,
             samples: setup.samples,
+            learner: setup.learner,
             epsilon: setup.epsilon,
             scale: setup.scale,
             seed: setup.seed,

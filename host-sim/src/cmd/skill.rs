@@ -201,10 +201,11 @@ fn describe(file: &SkillFile) -> Vec<String> {
             samples,
             seed,
             final_reward,
+            learner,
             ..
         }) => format!(
-            "provenance: learned for {target} by {init} transfer (k = {k}) from {}; {iterations} \
-             iterations x {samples} samples, seed {seed}; final reward {final_reward:.4}",
+            "provenance: learned for {target} by {init} transfer (k = {k}) from {}; {learner}, \
+             {iterations} iterations x {samples} samples, seed {seed}; final reward {final_reward:.4}",
             if sources.is_empty() {
                 "no sources".to_string()
             } else {

@@ -199,7 +199,7 @@ fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<(
     let cal = sweep::calibrate(plan, &all)?;
     for k in &cal {
         say!(
-            "calibration, dataset {}: {} REPS iterations of cell {} from its partial-transfer \
+            "calibration, dataset {}: {} learner iterations of cell {} from its partial-transfer \
              initialisation, {} rollouts in {:.2} s on {} threads: {:.2} ms per rollout",
             k.dataset,
             sweep::CALIBRATION_ITERATIONS,

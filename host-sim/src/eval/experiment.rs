@@ -36,8 +36,8 @@ use crate::eval::figure;
 use crate::io::library;
 use crate::io::lock::OutputLock;
 use crate::io::skill_file::{Estimator, Provenance, SkillFile, Source};
-use crate::learn::{Algorithm, StopRule};
 use crate::learn::episodic::{self, Config, Objective, Outcome, State};
+use crate::learn::{Algorithm, StopRule};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::plausible;
 use crate::sim::reward::Reward;
@@ -962,6 +962,7 @@ pub fn learned_file(setup: &Setup, result: &RunResult, skill: &HostSkill) -> Res
         // without the rule is the same run
         iterations: result.state.records.len(),
         samples: setup.samples,
+        learner: setup.learner,
         epsilon: setup.epsilon,
         scale: setup.scale,
         seed: setup.seed,

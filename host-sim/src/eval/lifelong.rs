@@ -29,10 +29,10 @@
 //! Built on [`experiment::run_into`] (hence on `learn::episodic::run`): the loop does not depend
 //! on how a run is driven.
 
-use crate::learn::Algorithm;
 use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup};
 use crate::eval::level;
 use crate::io::library;
+use crate::learn::Algorithm;
 use crate::plot::{self, PALETTE, Series};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::plausible;

@@ -43,6 +43,7 @@
 //! symmetric positive-definite covariance, the basis parameters, and the checksum; every error names
 //! the file and the field.
 
+use crate::learn::Algorithm;
 use crate::{BASIS, DESCRIPTOR_POINTS, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
@@ -81,7 +82,7 @@ pub enum Provenance {
         /// How the descriptor was obtained: `executed mean` or the path file it was read from.
         descriptor: String,
     },
-    /// Learned with REPS (`reprise learn`, `reprise lifelong`).
+    /// Learned (`reprise learn`, `reprise serve`, `reprise lifelong`).
     Learned {
         /// The target: `task 3`, or `path FILE (fnv1a64:…)`.
         target: String,
@@ -92,11 +93,14 @@ pub enum Provenance {
         /// The source skills the initial distribution was made from (nearest first; the whole
         /// library for the baseline).
         sources: Vec<Source>,
-        /// REPS iterations.
+        /// Iterations.
         iterations: usize,
         /// Samples per iteration.
         samples: usize,
-        /// KL bound.
+        /// The learner; absent for REPS, the paper's (whose files stay as they were).
+        #[serde(default, skip_serializing_if = "Algorithm::is_reps")]
+        learner: Algorithm,
+        /// REPS's KL bound (recorded, not used, by CMA-ES).
         epsilon: f64,
         /// Initial covariance scale `s`.
         scale: f64,
