@@ -9,6 +9,9 @@
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
 //!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size`, `lifelong`
 //!   and `slurm`.
+//! - `cargo xtask python`: the Python module `reprise` (`clients/python`): format, clippy, `pip
+//!   install ./clients/python` and its pytest tests, installing pip, maturin, pytest and
+//!   movement-primitives when missing ([`python`]).
 //! - `cargo xtask qemu`: the firmware under QEMU: digests against the host replay (committed and
 //!   limited blob), a corrupted blob, CRC-valid implausible blobs and the tick watchdog ([`qemu`]).
 //! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).
@@ -35,6 +38,7 @@ mod icount;
 mod imports;
 mod lifelong;
 mod mutants;
+mod python;
 mod qemu;
 mod size;
 mod slurm;
@@ -45,6 +49,7 @@ fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("ci") => ci(),
+        Some("python") => python::python(),
         Some("qemu") => qemu::qemu(),
         Some("capi") => capi::capi(),
         Some("qemu-c") => cfirmware::qemu_c(),
@@ -61,7 +66,7 @@ fn main() -> Result<()> {
         },
         _ => {
             eprintln!(
-                "usage: cargo xtask ci | capi | qemu | qemu-c | size | icount | slurm | lifelong | mutants | lint-core | lint-imports"
+                "usage: cargo xtask ci | python | capi | qemu | qemu-c | size | icount | slurm | lifelong | mutants | lint-core | lint-imports"
             );
             bail!("unknown or missing task {:?}", args.first());
         }
@@ -206,7 +211,7 @@ fn host_src() -> PathBuf {
 /// the analysis scripts of docs/results use (`host-sim/tests/docs_scripts.rs` runs them): Debian's
 /// packages when they are missing, else numpy from the package index for a `python3` that is not
 /// Debian's (whose site-packages Debian's package does not reach).
-fn ensure_python() -> Result<()> {
+pub fn ensure_python() -> Result<()> {
     if !qemu::have("python3") {
         eprintln!("xtask: python3 is missing, installing it");
         qemu::apt_install(&["python3"])?;
@@ -263,6 +268,7 @@ fn ci() -> Result<()> {
         "warnings",
     ]))?;
     run(cargo().args(["test", "--workspace"]))?;
+    python::python()?;
     // broken or upward intra-doc links fail here (`lint-imports` counts the links that resolve)
     run(cargo()
         .args(["doc", "--workspace", "--no-deps"])
