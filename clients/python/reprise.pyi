@@ -158,3 +158,20 @@ class Learner:
     def config(self) -> Dict[str, Any]: ...
     def state(self) -> str: ...
     def save(self, path: Union[str, PathLike[str]]) -> None: ...
+
+def knn(descriptors: ArrayLike, query: ArrayLike, k: int) -> npt.NDArray[np.int64]:
+    """descriptors (n_skills, n_points, 2), query (n_points, 2) -> (k,) nearest first"""
+
+def partial_transfer(skills: Sequence[ProMP], selected: Sequence[int], scale: float) -> Tuple[Array, Array]:
+    """-> mean (n_weights,), cov (n_weights, n_weights) = scale I"""
+
+def full_transfer(
+    skills: Sequence[ProMP],
+    selected: Sequence[int],
+    scale: float,
+    combine: Union[None, str, int] = None,
+) -> Tuple[Array, Array]:
+    """combine: "mixture" (default), "average" or a percentage 0-100 -> mean, cov"""
+
+def baseline_start(skills: Sequence[ProMP], mu_r: ArrayLike, scale: float) -> Tuple[Array, Array]:
+    """mu_r (n_weights,) -> mean, cov = scale I"""

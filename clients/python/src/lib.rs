@@ -15,6 +15,7 @@ mod learner;
 mod promp;
 mod rng;
 mod shaped;
+mod transfer;
 
 use pyo3::prelude::*;
 
@@ -24,6 +25,10 @@ fn reprise(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<promp::ProMP>()?;
     m.add_class::<rng::Rng>()?;
     m.add_class::<learner::Learner>()?;
+    m.add_function(wrap_pyfunction!(transfer::knn, m)?)?;
+    m.add_function(wrap_pyfunction!(transfer::partial_transfer, m)?)?;
+    m.add_function(wrap_pyfunction!(transfer::full_transfer, m)?)?;
+    m.add_function(wrap_pyfunction!(transfer::baseline_start, m)?)?;
     m.add("MAX_WEIGHTS", reprise_learn::dispatch::MAX_DIMENSION)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

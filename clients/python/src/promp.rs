@@ -50,6 +50,21 @@ fn shape_error(joints: usize, basis: usize) -> PyErr {
 }
 
 impl ProMP {
+    /// The shaped ProMP.
+    pub(crate) fn shaped(&self) -> &dyn Shaped {
+        self.inner.as_ref()
+    }
+
+    /// Joints.
+    pub(crate) fn joints(&self) -> usize {
+        self.inner.joints()
+    }
+
+    /// Basis functions per joint.
+    pub(crate) fn basis_len(&self) -> usize {
+        self.inner.basis_len()
+    }
+
     fn dims(&self) -> usize {
         self.inner.joints()
     }

@@ -59,6 +59,14 @@ pub trait Shaped: Send + Sync {
     fn sample(&self, n: usize, rng: &mut Rng) -> Result<Vec<f64>, String>;
     /// The firmware blob of the mean for the robot file `robot` (read from `path`).
     fn blob(&self, robot: &Robot, path: &str) -> Result<Vec<u8>, String>;
+    /// An initial search distribution `(mean D, cov D x D row-major)` transferred from the library
+    /// of skills `(means[i], covs[i])` of this shape, with this basis ([`crate::transfer`]).
+    fn transfer(
+        &self,
+        means: &[Vec<f64>],
+        covs: &[Vec<f64>],
+        start: &crate::transfer::Start,
+    ) -> Result<(Vec<f64>, Vec<f64>), String>;
 }
 
 /// A new ProMP of shape `J x B` (`D = J B`): `mean` and `cov` default to zeros and the identity,
@@ -245,5 +253,13 @@ impl<const J: usize, const B: usize, const D: usize> Shaped for Fixed<J, B, D> {
         let n = blob.encode(&mut out).map_err(|e| e.to_string())?;
         out.truncate(n);
         Ok(out)
+    }
+    fn transfer(
+        &self,
+        means: &[Vec<f64>],
+        covs: &[Vec<f64>],
+        start: &crate::transfer::Start,
+    ) -> Result<(Vec<f64>, Vec<f64>), String> {
+        crate::transfer::start::<J, B, D>(self.0.basis(), means, covs, start)
     }
 }
