@@ -116,6 +116,7 @@ class Learner:
         checkpoint: Optional[Union[str, PathLike[str]]] = None,
         fingerprint: str = "python",
         progress: bool = True,
+        learner: str = "reps",
     ) -> None: ...
     @staticmethod
     def from_state(
@@ -129,6 +130,7 @@ class Learner:
         failed_reward: Optional[float] = None,
         checkpoint: Optional[Union[str, PathLike[str]]] = None,
         progress: bool = True,
+        learner: str = "reps",
     ) -> "Learner": ...
     def ask(self) -> Array:
         """-> (samples, n_weights); (0, n_weights) for the final evaluation"""

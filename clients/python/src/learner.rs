@@ -10,7 +10,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use reprise_core::TransferInit;
 use reprise_learn::dispatch::MAX_DIMENSION;
-use reprise_learn::{Config, IterationRecord, Learner as RustLearner, State, StopRule, Tell};
+use reprise_learn::{
+    Algorithm, Config, IterationRecord, Learner as RustLearner, State, StopRule, Tell,
+};
 use std::path::{Path, PathBuf};
 
 /// A pending ask: iteration, samples (`S x D` row-major), is it the final evaluation (the mean is
@@ -167,6 +169,10 @@ fn dispatch(
 ///     Names the run in its checkpoint; a checkpoint of another fingerprint is refused.
 /// progress : bool, default True
 ///     A progress line on standard error after every iteration (a bar on a terminal).
+/// learner : str, default "reps"
+///     The update: ``"reps"`` (the paper's) or ``"cma-es"`` (the tutorial's defaults for
+///     ``samples``, started from the scale and shape of ``cov``; ``epsilon`` and ``floor`` do not
+///     apply).
 #[pyclass(module = "reprise")]
 pub struct Learner {
     inner: Box<dyn Dynamic>,
@@ -177,6 +183,7 @@ pub struct Learner {
     progress: bool,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn config_of(
     iterations: usize,
     samples: usize,
@@ -184,7 +191,18 @@ fn config_of(
     floor: f64,
     seed: u64,
     stop: Option<(usize, f64)>,
+    learner: &str,
 ) -> PyResult<Config> {
+    let Some(&(learner, _)) = Algorithm::ALL.iter().find(|(_, name)| *name == learner) else {
+        return Err(value_error(format!(
+            "learner = {learner:?}; expected one of {}",
+            Algorithm::ALL
+                .iter()
+                .map(|(_, n)| format!("{n:?}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    };
     let config = Config {
         iterations,
         samples,
@@ -192,6 +210,7 @@ fn config_of(
         floor,
         seed,
         stop: stop.map(|(window, tol)| StopRule { window, tol }),
+        learner,
     };
     config
         .validate()
@@ -265,7 +284,7 @@ impl Learner {
 #[pymethods]
 impl Learner {
     #[new]
-    #[pyo3(signature = (mean, cov, iterations = 100, samples = 20, epsilon = 0.5, floor = 1e-8, seed = 0, stop = None, failed_reward = None, checkpoint = None, fingerprint = "python", progress = true))]
+    #[pyo3(signature = (mean, cov, iterations = 100, samples = 20, epsilon = 0.5, floor = 1e-8, seed = 0, stop = None, failed_reward = None, checkpoint = None, fingerprint = "python", progress = true, learner = "reps"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         mean: &Bound<'_, PyAny>,
@@ -280,6 +299,7 @@ impl Learner {
         checkpoint: Option<PathBuf>,
         fingerprint: &str,
         progress: bool,
+        learner: &str,
     ) -> PyResult<Self> {
         let m = floats(mean, "mean", &[Dim::Any("n_weights")], Values::Finite)?;
         let d = m.shape[0];
@@ -292,7 +312,7 @@ impl Learner {
         if let Some(r) = failed_reward {
             finite(r, "failed_reward", false)?;
         }
-        let config = config_of(iterations, samples, epsilon, floor, seed, stop)?;
+        let config = config_of(iterations, samples, epsilon, floor, seed, stop, learner)?;
         let how = Start::New {
             mean: &m.data,
             cov: &c.data,
@@ -312,7 +332,7 @@ impl Learner {
     /// A learner continuing from ``state`` (the JSON text of :meth:`state`) with these settings;
     /// ``checkpoint`` as in the constructor is where it saves.
     #[staticmethod]
-    #[pyo3(signature = (state, iterations = 100, samples = 20, epsilon = 0.5, floor = 1e-8, seed = 0, stop = None, failed_reward = None, checkpoint = None, progress = true))]
+    #[pyo3(signature = (state, iterations = 100, samples = 20, epsilon = 0.5, floor = 1e-8, seed = 0, stop = None, failed_reward = None, checkpoint = None, progress = true, learner = "reps"))]
     #[allow(clippy::too_many_arguments)]
     fn from_state(
         state: &str,
@@ -325,13 +345,14 @@ impl Learner {
         failed_reward: Option<f64>,
         checkpoint: Option<PathBuf>,
         progress: bool,
+        learner: &str,
     ) -> PyResult<Self> {
         let state: State = serde_json::from_str(state)
             .map_err(|e| value_error(format!("state is not a learner state: {e}")))?;
         if let Some(r) = failed_reward {
             finite(r, "failed_reward", false)?;
         }
-        let config = config_of(iterations, samples, epsilon, floor, seed, stop)?;
+        let config = config_of(iterations, samples, epsilon, floor, seed, stop, learner)?;
         let fingerprint = state.fingerprint.clone();
         let d = state.mean.len();
         let inner = dispatch(d, Start::State(state), config, &fingerprint)?;
@@ -493,7 +514,7 @@ impl Learner {
     }
 
     /// The settings: a dict of ``iterations``, ``samples``, ``epsilon``, ``floor``, ``seed``,
-    /// ``stop`` and ``fingerprint``.
+    /// ``stop``, ``learner`` and ``fingerprint``.
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -503,6 +524,7 @@ impl Learner {
         d.set_item("floor", self.config.floor)?;
         d.set_item("seed", self.config.seed)?;
         d.set_item("stop", self.config.stop.map(|s| (s.window, s.tol)))?;
+        d.set_item("learner", self.config.learner.name())?;
         d.set_item("fingerprint", &self.fingerprint)?;
         Ok(d)
     }

@@ -120,3 +120,10 @@ def test_progress_goes_to_stderr_and_can_be_turned_off(capfd):
     assert "reprise: [" in err and "5/5" in err
     run(make(iterations=5, progress=False))
     assert capfd.readouterr().err == ""
+
+
+def test_cma_es_is_selectable_and_learns():
+    l = run(make(learner="cma-es", iterations=60))
+    assert l.config["learner"] == "cma-es" and l.final_reward > -0.05
+    with pytest.raises(ValueError, match=r'learner = "cmaes"; expected one of "reps", "cma-es"'):
+        make(learner="cmaes")

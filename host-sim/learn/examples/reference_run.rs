@@ -14,7 +14,7 @@
 use anyhow::{Context, Result};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::{Basis, ProMp, Rng, TransferInit};
-use reprise_learn::{Config, Learner, Tell};
+use reprise_learn::{Algorithm, Config, Learner, Tell};
 
 /// Weights of the reference run.
 const D: usize = 5;
@@ -48,6 +48,7 @@ fn main() -> Result<()> {
         floor: 1e-8,
         seed: 11,
         stop: None,
+        learner: Algorithm::Reps,
     };
     let init = TransferInit {
         mean: SVector::<f64, D>::zeros(),
