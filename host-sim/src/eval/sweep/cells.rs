@@ -1,0 +1,302 @@
+//! A plan's cells: one learning run each (target, source set, initialisation, repeat), their ids
+//! and fingerprints, and the shards (`--shard i/n`) that own them.
+//!
+//! **May use:** [`super::plan`], [`crate::eval::experiment`] (a cell's setup),
+//! [`crate::io::skill_file`] (the covariance estimator).
+
+use super::plan::{Plan, Preset};
+use super::summary;
+use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup};
+use crate::io::skill_file::Estimator;
+use crate::sim::dataset::{self, Dataset};
+use anyhow::{Context, Result, ensure};
+use std::fmt::Write as _;
+
+/// One learning run of the sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    /// Stable identity, also the folder name: `A-t03-full-s1.2-r0`.
+    pub id: String,
+    /// The run.
+    pub setup: Setup,
+    /// Summary labels this cell contributes to, e.g. `large k=2 full`, `small N=2 k=2 full`.
+    pub labels: Vec<String>,
+    /// The repeat, 0-based.
+    pub repeat: usize,
+}
+
+pub(super) fn fnv(s: &str) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325_u64;
+    for b in s.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+pub(super) fn join(ids: &[usize]) -> String {
+    ids.iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(".")
+}
+
+/// The short name of an estimator in cell ids and labels: `ml`, `iw`, `reps`.
+pub fn estimator_tag(e: &Estimator) -> &'static str {
+    match e {
+        Estimator::MaximumLikelihood { .. } => "ml",
+        Estimator::InverseWishart { .. } => "iw",
+        Estimator::Reps => "reps",
+    }
+}
+
+/// The ablation's variants: (estimator, combination rule), the defaults first.
+pub fn ablation_variants() -> [(Estimator, CombineRule); 4] {
+    let iw = experiment::library_estimator();
+    let ml = Estimator::MaximumLikelihood {
+        floor: reprise_core::promp::DEFAULT_FLOOR,
+    };
+    [
+        (iw, CombineRule::Mixture),
+        (iw, CombineRule::Average),
+        (ml, CombineRule::Mixture),
+        (ml, CombineRule::Average),
+    ]
+}
+
+/// The id suffix naming a non-default estimator and combination rule (`""`, `-ml`, `-average`,
+/// `-ml-average`).
+fn variant_suffix(estimator: &Estimator, combine: CombineRule) -> String {
+    let mut s = String::new();
+    if *estimator != experiment::library_estimator() {
+        s.push('-');
+        s.push_str(estimator_tag(estimator));
+    }
+    if combine != CombineRule::default() {
+        let _ = write!(s, "-{combine}");
+    }
+    s
+}
+
+/// Every cell of a plan, in a fixed order, each setup validated.
+///
+/// # Errors
+/// An invalid plan, or when a dataset's library cannot be built (k-NN needs the descriptors).
+pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
+    plan.validate()?;
+    let mut out = Vec::new();
+    for ds in &plan.datasets {
+        let dataset: Dataset = ds.parse()?;
+        let skills = dataset::library_ref(dataset)?;
+        let d = Defaults::for_dataset(dataset);
+        for &target in &plan.targets {
+            let others: Vec<usize> = (1..=skills.len()).filter(|&t| t != target).collect();
+            // k-NN choices from the large library (the descriptors do not depend on the estimator)
+            let probe = Setup {
+                dataset,
+                target,
+                target_path: None,
+                init: Init::Partial,
+                k: 1,
+                library: others.clone(),
+                library_files: Vec::new(),
+                iterations: plan.iterations,
+                samples: plan.samples,
+                epsilon: d.epsilon,
+                scale: d.scale(Init::Partial, 1),
+                seed: 0,
+                estimator: experiment::library_estimator(),
+                combine: CombineRule::default(),
+                stop: plan.stop,
+                baseline_spread: experiment::BASELINE_RANDOM_STD,
+                learner: plan.learner,
+            };
+            let nearest = |k: usize| -> Result<Vec<usize>> {
+                let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
+                sel.sort_unstable();
+                Ok(sel)
+            };
+            let knn1 = nearest(1)?;
+            let knn2 = nearest(2)?;
+            // source sets: (sorted task ids, labels of the transfer runs)
+            let mut sets: Vec<(Vec<usize>, Vec<String>)> = Vec::new();
+            match plan.preset {
+                Preset::Quick | Preset::Large => {
+                    sets.push((knn1.clone(), vec!["large k=1".into()]));
+                    sets.push((knn2.clone(), vec!["large k=2".into()]));
+                    sets.push((others.clone(), vec!["large k=9".into()]));
+                }
+                Preset::Small | Preset::Paper => {
+                    for &a in &others {
+                        let mut l = vec!["small N=1 k=1".to_string()];
+                        if knn1 == [a] {
+                            l.push("large k=1".into());
+                        }
+                        sets.push((vec![a], l));
+                    }
+                    for (i, &a) in others.iter().enumerate() {
+                        for &b in &others[i + 1..] {
+                            let mut l = vec!["small N=2 k=2".to_string()];
+                            if knn2 == [a, b] {
+                                l.push("large k=2".into());
+                            }
+                            sets.push((vec![a, b], l));
+                        }
+                    }
+                    sets.push((others.clone(), vec!["large k=9".into()]));
+                }
+                Preset::Ablation => sets.push((knn2.clone(), vec!["large k=2".into()])),
+            }
+            // (estimator, rule): the ablation names its rules; the other presets use the
+            // dataset's rule where a run has one (`None`: `Defaults::combine_for`)
+            let (inits, variants): (&[Init], Vec<(Estimator, Option<CombineRule>)>) =
+                match plan.preset {
+                    Preset::Ablation => (
+                        &[Init::Full],
+                        ablation_variants()
+                            .iter()
+                            .map(|&(e, c)| (e, Some(c)))
+                            .collect(),
+                    ),
+                    _ => (
+                        &[Init::Partial, Init::Full],
+                        vec![(experiment::library_estimator(), None)],
+                    ),
+                };
+            for repeat in 0..plan.repeats {
+                for (set, labels) in &sets {
+                    for &init in inits {
+                        for &(estimator, rule) in &variants {
+                            let combine = rule.unwrap_or_else(|| d.combine_for(init, set.len()));
+                            let id = format!(
+                                "{dataset}-t{target:02}-{init}-s{}{}-r{repeat}",
+                                join(set),
+                                variant_suffix(&estimator, combine)
+                            );
+                            let setup = Setup {
+                                init,
+                                k: set.len(),
+                                library: set.clone(),
+                                scale: d.scale(init, set.len()),
+                                seed: fnv(&id),
+                                estimator,
+                                combine,
+                                ..probe.clone()
+                            };
+                            let mut labels: Vec<String> = labels
+                                .iter()
+                                .map(|l| match plan.preset {
+                                    Preset::Ablation => format!(
+                                        "{l} {init} [{}, {combine}]",
+                                        estimator_tag(&estimator)
+                                    ),
+                                    _ => format!("{l} {init}"),
+                                })
+                                .collect();
+                            if plan.preset.all_source_sets() {
+                                // Figure 4: every source set of this size, whatever the library
+                                labels.push(format!("all k={} {init}", set.len()));
+                            }
+                            out.push(Cell {
+                                id,
+                                setup,
+                                labels,
+                                repeat,
+                            });
+                        }
+                    }
+                    // The baseline of this source set (large library: only on all nine).
+                    let is_large = set.len() == others.len();
+                    if plan.preset.all_source_sets()
+                        || (is_large && plan.preset != Preset::Ablation)
+                    {
+                        let id =
+                            format!("{dataset}-t{target:02}-baseline-s{}-r{repeat}", join(set));
+                        let setup = Setup {
+                            init: Init::Baseline,
+                            k: set.len(),
+                            library: set.clone(),
+                            scale: d.scale(Init::Baseline, set.len()),
+                            seed: fnv(&id),
+                            baseline_spread: plan.baseline_spread,
+                            ..probe.clone()
+                        };
+                        let mut labels = if is_large {
+                            vec![summary::BASELINE_LABEL.to_string()]
+                        } else {
+                            vec![format!("small N={} baseline", set.len())]
+                        };
+                        if plan.preset.all_source_sets() {
+                            labels.push("all baseline".to_string());
+                        }
+                        out.push(Cell {
+                            id,
+                            setup,
+                            labels,
+                            repeat,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    for c in &out {
+        c.setup
+            .validate()
+            .with_context(|| format!("sweep cell {}", c.id))?;
+    }
+    Ok(out)
+}
+
+/// `i/n`, 1-based.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, 1..=n.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = anyhow::Error;
+    fn from_str(s: &str) -> Result<Self> {
+        let (i, n) = s
+            .split_once('/')
+            .with_context(|| format!("--shard {s:?} is not of the form i/n"))?;
+        let index: usize = i
+            .trim()
+            .parse()
+            .with_context(|| format!("--shard {s:?}: bad i (need 1 <= i <= n)"))?;
+        let count: usize = n
+            .trim()
+            .parse()
+            .with_context(|| format!("--shard {s:?}: bad n (need 1 <= i <= n)"))?;
+        ensure!(
+            count >= 1 && (1..=count).contains(&index),
+            "--shard {s:?}: need 1 <= i <= n"
+        );
+        Ok(Self { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl Shard {
+    /// Whether this shard runs the cell at `position` of the enumeration.
+    pub fn owns(&self, position: usize) -> bool {
+        position % self.count == self.index - 1
+    }
+}
+
+/// The cells of `all` that `shard` runs (all of them without a shard).
+pub fn owned(all: &[Cell], shard: Option<Shard>) -> Vec<&Cell> {
+    all.iter()
+        .enumerate()
+        .filter(|(i, _)| shard.is_none_or(|s| s.owns(*i)))
+        .map(|(_, c)| c)
+        .collect()
+}
