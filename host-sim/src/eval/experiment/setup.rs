@@ -1,0 +1,328 @@
+//! A run's set-up ([`Setup`]): dataset, target (a task or a path), the source library (built-in
+//! skills and files, [`LibraryFile`]), the initialisation and the learner's settings, checked.
+//!
+//! **May use:** [`super::defaults`], [`crate::sim`], [`crate::io`], [`crate::learn`].
+
+use super::defaults::{
+    CombineRule, Init, REPS_FLOOR, check_baseline_spread, check_run_size, check_scale,
+    is_protocol_spread,
+};
+use crate::io::library;
+use crate::io::skill_file::Estimator;
+use crate::learn::episodic::Config;
+use crate::learn::{Algorithm, StopRule};
+use crate::sim::dataset::{self, Dataset};
+use crate::sim::plausible;
+use crate::sim::reward::Reward;
+use crate::{HostDescriptor, HostSkill, LIBRARY_CAPACITY};
+use anyhow::{Context, Result, ensure};
+use serde::Serialize;
+use std::path::Path;
+
+/// A source skill loaded from a skill file and admitted for the pusher ([`plausible::admit`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LibraryFile {
+    /// Where it was loaded from.
+    pub path: String,
+    /// Its checksum (part of the run's fingerprint, so an edited file is not resumed).
+    pub checksum: String,
+    /// Its name (for the provenance of what is learned from it).
+    #[serde(skip)]
+    pub name: String,
+    /// The skill.
+    #[serde(skip)]
+    pub skill: HostSkill,
+}
+
+impl LibraryFile {
+    /// Load a skill file and admit it as a source for `dataset` (robot profile, scene, basis;
+    /// [`plausible::admit`]); a re-projection onto the host's basis is reported on stderr.
+    ///
+    /// # Errors
+    /// Any validation error, naming the file and field.
+    pub fn load(path: &Path, dataset: Dataset) -> Result<Self> {
+        let admitted = plausible::load(path, Some(dataset)).context("--library")?;
+        if let Some(note) = &admitted.note {
+            eprintln!("note: skill file {}: {note}", path.display());
+        }
+        Ok(Self::admitted(&path.display().to_string(), admitted))
+    }
+
+    /// A source made of an admitted skill, known as `path`.
+    pub fn admitted(path: &str, admitted: plausible::Admitted) -> Self {
+        Self {
+            path: path.to_string(),
+            checksum: admitted.file.checksum,
+            name: admitted.file.name,
+            skill: admitted.skill,
+        }
+    }
+}
+
+/// A target given as an object path read from a file (`reprise learn --target-path FILE.csv`),
+/// resampled to the descriptor's points ([`crate::io::csv::read_path`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TargetPath {
+    /// Where it was read from.
+    pub path: String,
+    /// FNV-1a of the resampled points (part of the run's fingerprint).
+    pub checksum: String,
+    /// The resampled path: the target descriptor `T*`.
+    #[serde(skip)]
+    pub descriptor: HostDescriptor,
+}
+
+/// Id of the first skill loaded from a file in `selected` lists.
+pub const FIRST_FILE_ID: usize = 11;
+
+fn display<S: serde::Serializer>(d: &Dataset, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(d)
+}
+
+/// Everything that defines one learning run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Setup {
+    /// Dataset.
+    #[serde(serialize_with = "display")]
+    pub dataset: Dataset,
+    /// Target task, 1..=10; 0 when the target is [`Setup::target_path`].
+    pub target: usize,
+    /// A target given as an object path instead of a task (`reprise learn --target-path`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_path: Option<TargetPath>,
+    /// Initialisation.
+    pub init: Init,
+    /// Source skills chosen by k-NN (ignored by the baseline).
+    pub k: usize,
+    /// The source library: task ids, never containing the target.
+    pub library: Vec<usize>,
+    /// Further source skills from skill files (numbered 11, 12, … after the ten tasks).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub library_files: Vec<LibraryFile>,
+    /// REPS iterations.
+    pub iterations: usize,
+    /// Samples per iteration.
+    pub samples: usize,
+    /// KL bound.
+    pub epsilon: f64,
+    /// Initial covariance scale `s`.
+    pub scale: f64,
+    /// Seed.
+    pub seed: u64,
+    /// How the library skills' covariances were fitted to their demonstrations (a fitting kind:
+    /// maximum likelihood or inverse-Wishart).
+    pub estimator: Estimator,
+    /// How full transfer combines the `k` selected covariances.
+    pub combine: CombineRule,
+    /// Stop before `iterations` when the reward of the mean goes flat (`reprise learn --stop-window
+    /// --stop-tol`); `None` (the paper's fixed budget) leaves the fingerprint as it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StopRule>,
+    /// The baseline's `sigma_r` (rad): `mu_r ~ N(mu_N, sigma_r^2 I)`. The paper gives no value;
+    /// the protocol's is [`BASELINE_RANDOM_STD`], which leaves the fingerprint as it was; others
+    /// are for the sensitivity study, and only for the baseline.
+    #[serde(skip_serializing_if = "is_protocol_spread")]
+    pub baseline_spread: f64,
+    /// The update after each iteration: REPS (the paper's; leaves the fingerprint as it was) or
+    /// CMA-ES ([`Algorithm`]).
+    #[serde(skip_serializing_if = "Algorithm::is_reps")]
+    pub learner: Algorithm,
+}
+
+/// The estimator of the library skills of the experiments ([`dataset::LIBRARY_ESTIMATOR`]).
+pub fn library_estimator() -> Estimator {
+    Estimator::from(dataset::LIBRARY_ESTIMATOR)
+}
+
+impl Setup {
+    /// Check the setup against the dataset; every error names the argument.
+    ///
+    /// # Errors
+    /// Target outside 1-10, a library containing the target or unknown tasks, k out of range.
+    pub fn validate(&self) -> Result<()> {
+        self.library_estimator()?;
+        let n = dataset::tasks(self.dataset).len();
+        match &self.target_path {
+            None => ensure!(
+                (1..=n).contains(&self.target),
+                "--target {} is outside 1-{n}",
+                self.target
+            ),
+            Some(p) => ensure!(
+                self.target == 0,
+                "--target {} and --target-path {} name two targets: give one",
+                self.target,
+                p.path
+            ),
+        }
+        let size = self.library.len() + self.library_files.len();
+        ensure!(size > 0, "--library is empty");
+        ensure!(
+            size <= LIBRARY_CAPACITY,
+            "--library has {size} skills, more than the {LIBRARY_CAPACITY} a run can use"
+        );
+        for &t in &self.library {
+            ensure!(
+                (1..=n).contains(&t),
+                "--library names task {t}, outside 1-{n}"
+            );
+            ensure!(
+                t != self.target,
+                "--library contains the target task {t}: a target is never in its own source library"
+            );
+        }
+        for (i, t) in self.library.iter().enumerate() {
+            ensure!(
+                !self.library[..i].contains(t),
+                "--library names task {t} twice"
+            );
+        }
+        self.check_sources_distinct()?;
+        if self.init != Init::Baseline {
+            ensure!(
+                self.k >= 1 && self.k <= size,
+                "--k {} must be between 1 and the library size {size}",
+                self.k
+            );
+        }
+        check_baseline_spread(self.baseline_spread)?;
+        ensure!(
+            self.init == Init::Baseline || is_protocol_spread(&self.baseline_spread),
+            "--baseline-spread is the baseline's sigma_r: it does not apply to {} transfer",
+            self.init
+        );
+        check_run_size(self.iterations, self.samples)?;
+        // the REPS settings as the learner checks them: epsilon, the stop rule
+        self.config().validate()?;
+        check_scale(self.scale)?;
+        Ok(())
+    }
+
+    /// No skill twice among the sources, and never the target's own: a skill file with the
+    /// checksum of another source, or a descriptor within [`library::DUPLICATE_RMS_M`] of one (as
+    /// `reprise library add` refuses it), counts twice in k-NN and in the "many skills" scale; one
+    /// within it of the target task's own skill is that task's skill, which a target's library
+    /// never holds.
+    fn check_sources_distinct(&self) -> Result<()> {
+        if self.library_files.is_empty() {
+            return Ok(()); // the tasks are distinct (checked above) and metres apart
+        }
+        let skills = self.skills()?;
+        let task = |t: usize| skills.get(t - 1).map(|s| &s.descriptor);
+        let mut sources: Vec<(String, Option<&str>, &HostDescriptor)> = Vec::new();
+        for &t in &self.library {
+            if let Some(d) = task(t) {
+                sources.push((format!("task {t}"), None, d));
+            }
+        }
+        for f in &self.library_files {
+            let label = format!("skill file {}", f.path);
+            if self.target_path.is_none()
+                && let Some(own) = task(self.target)
+            {
+                let d = library::rms_distance(own, &f.skill.descriptor);
+                ensure!(
+                    d >= library::DUPLICATE_RMS_M,
+                    "--library: {label} is the target task {}'s own skill (its descriptor is \
+                     {d:.4} m from the task's, root mean square per point): a target is never in \
+                     its own source library",
+                    self.target
+                );
+            }
+            for (other, checksum, descriptor) in &sources {
+                ensure!(
+                    *checksum != Some(f.checksum.as_str()),
+                    "--library gives one skill twice: {label} and {other} have the same checksum"
+                );
+                let d = library::rms_distance(descriptor, &f.skill.descriptor);
+                ensure!(
+                    d >= library::DUPLICATE_RMS_M,
+                    "--library gives one skill twice: {label} and {other} have descriptors \
+                     {d:.4} m apart (root mean square per point), less than {} m",
+                    library::DUPLICATE_RMS_M
+                );
+            }
+            sources.push((label, Some(f.checksum.as_str()), &f.skill.descriptor));
+        }
+        Ok(())
+    }
+
+    /// The target descriptor `T*`: the path of [`Setup::target_path`], or the descriptor of the
+    /// target task's library skill.
+    ///
+    /// # Errors
+    /// When the target task has no library skill.
+    pub fn target_descriptor(&self, skills: &[HostSkill]) -> Result<HostDescriptor> {
+        match &self.target_path {
+            Some(p) => Ok(p.descriptor),
+            None => self
+                .target
+                .checked_sub(1)
+                .and_then(|i| skills.get(i))
+                .map(|s| s.descriptor)
+                .with_context(|| format!("task {} has no library skill", self.target)),
+        }
+    }
+
+    /// The target in words: `A-3`, or `A path FILE`.
+    pub fn target_label(&self) -> String {
+        match &self.target_path {
+            Some(p) => format!("{} path {}", self.dataset, p.path),
+            None => format!("{}-{}", self.dataset, self.target),
+        }
+    }
+
+    /// The core estimator of the library skills.
+    ///
+    /// # Errors
+    /// When the estimator is not a fitting kind or its hyperparameters are out of range.
+    pub fn library_estimator(&self) -> Result<reprise_core::CovarianceEstimator<f64>> {
+        self.estimator
+            .validate()
+            .context("the library's estimator")?;
+        self.estimator.fitting().with_context(|| {
+            format!(
+                "the library's estimator must fit demonstrations, not {}",
+                self.estimator.kind()
+            )
+        })
+    }
+
+    /// The library skills of the setup's dataset, fitted with its estimator.
+    ///
+    /// # Errors
+    /// As [`Setup::library_estimator`] and [`dataset::library_ref_with`].
+    pub fn skills(&self) -> Result<&'static [HostSkill]> {
+        dataset::library_ref_with(self.dataset, &self.library_estimator()?)
+    }
+
+    /// The fingerprint stored in checkpoints: the setup as JSON, the program version and the
+    /// reward constants, so that a checkpoint of other arguments, another release or calibration
+    /// is not resumed. The version is the crate's, not the build's: a program changed under the
+    /// same version whose start differs is caught by [`crate::learn::Learner::open`] (the
+    /// checkpoint's initial distribution must be this run's, bit for bit); one that changed only
+    /// the bits of some rollouts (as commit d6bfc17 did, docs/results.md) is not.
+    pub fn fingerprint(&self) -> String {
+        let r = Reward::for_dataset(self.dataset);
+        format!(
+            "{} v{} a={} b={}",
+            serde_json::to_string(self).unwrap_or_default(),
+            env!("CARGO_PKG_VERSION"),
+            r.a,
+            r.b
+        )
+    }
+
+    /// The learner's configuration.
+    pub fn config(&self) -> Config {
+        Config {
+            iterations: self.iterations,
+            samples: self.samples,
+            epsilon: self.epsilon,
+            floor: REPS_FLOOR,
+            seed: self.seed,
+            stop: self.stop,
+            learner: self.learner,
+        }
+    }
+}

@@ -1,0 +1,93 @@
+//! The experiment's unit tests: set-ups, defaults, transfer and a run's folder.
+
+use super::defaults::{Defaults, Init, MANY_SKILLS};
+use super::initial::random_parameters;
+use super::*;
+use crate::sim::dataset::{self, Dataset};
+use crate::{HostLibrary, LIBRARY_CAPACITY};
+use reprise_core::transfer;
+
+/// Every rule prints as it parses; a blend above 100 %, without its number or in another
+/// spelling is refused with the expected forms named.
+#[test]
+fn combination_rules_parse_what_they_print() {
+    let mut rules = vec![CombineRule::Mixture, CombineRule::Average];
+    rules.extend((0..=100).map(CombineRule::Blend));
+    for r in rules {
+        assert_eq!(r.to_string().parse::<CombineRule>().unwrap(), r);
+    }
+    assert_eq!(
+        "blend10".parse::<CombineRule>().unwrap(),
+        CombineRule::Blend(10)
+    );
+    for bad in [
+        "blend101", "blend256", "blend", "blend-1", "Mixture", "blend 10", "",
+    ] {
+        let e = bad.parse::<CombineRule>().unwrap_err().to_string();
+        assert!(
+            e.contains(&format!("{bad:?}")) && e.contains("0-100"),
+            "{bad}: {e}"
+        );
+    }
+}
+
+/// Partial and full transfer's scales switch at `MANY_SKILLS`, and full transfer's from one
+/// skill is its own; the baseline's does not depend on `k`.
+#[test]
+fn transfer_from_many_skills_has_its_own_scale() {
+    for d in Dataset::ALL {
+        let x = Defaults::for_dataset(d);
+        assert_ne!(x.scale_partial, x.scale_partial_many, "{d}");
+        assert_ne!(x.scale_full, x.scale_full_many, "{d}");
+        for k in 1..MANY_SKILLS {
+            assert_eq!(x.scale(Init::Partial, k), x.scale_partial);
+        }
+        assert_eq!(x.scale(Init::Full, 1), x.scale_full_one);
+        for k in 2..MANY_SKILLS {
+            assert_eq!(x.scale(Init::Full, k), x.scale_full);
+        }
+        for k in [MANY_SKILLS, 9, LIBRARY_CAPACITY] {
+            assert_eq!(x.scale(Init::Partial, k), x.scale_partial_many);
+            assert_eq!(x.scale(Init::Full, k), x.scale_full_many);
+        }
+        for k in [1, 2, 9] {
+            assert_eq!(x.scale(Init::Baseline, k), x.scale_baseline);
+        }
+    }
+}
+
+/// The dataset's rule applies only where rules differ: full transfer from two or more skills.
+#[test]
+fn the_dataset_rule_applies_to_full_transfer_from_several_skills() {
+    let b = Defaults::for_dataset(Dataset::B);
+    assert_ne!(b.combine, CombineRule::Mixture);
+    assert_eq!(b.combine_for(Init::Full, 2), b.combine);
+    assert_eq!(b.combine_for(Init::Full, 9), b.combine);
+    assert_eq!(b.combine_for(Init::Full, 1), CombineRule::Mixture);
+    assert_eq!(b.combine_for(Init::Partial, 2), CombineRule::Mixture);
+    assert_eq!(b.combine_for(Init::Baseline, 9), CombineRule::Mixture);
+    let a = Defaults::for_dataset(Dataset::A);
+    assert_eq!(a.combine_for(Init::Full, 2), a.combine);
+}
+
+/// The baseline's `mu_r`: exactly `mu_N` at spread 0, the same draw for the same seed, the
+/// noise scaled by the spread, another draw for another seed; an empty library is refused.
+#[test]
+fn random_parameters_scale_one_draw_around_the_library_mean() {
+    let mut lib = HostLibrary::new();
+    for sk in dataset::library_ref(Dataset::B).unwrap() {
+        lib.push(sk.clone()).unwrap();
+    }
+    let all: Vec<usize> = (0..lib.len()).collect();
+    let (mu_n, _) = transfer::combine(&lib, &all, transfer::Combine::Average).unwrap();
+    assert_eq!(random_parameters(&lib, 3, 0.0).unwrap(), mu_n);
+    let one = random_parameters(&lib, 3, 1.0).unwrap() - mu_n;
+    let two = random_parameters(&lib, 3, 2.0).unwrap() - mu_n;
+    assert!(
+        one.norm() > 0.1,
+        "a unit draw in 18 dimensions is far from zero"
+    );
+    assert!((two - one * 2.0).norm() < 1e-12 * two.norm());
+    assert_ne!(random_parameters(&lib, 4, 1.0).unwrap() - mu_n, one);
+    assert!(random_parameters(&HostLibrary::new(), 3, 1.0).is_err());
+}
