@@ -270,6 +270,24 @@ fn trajectory(skill: &HostSkill, n: usize) -> (Vec<f64>, Vec<MeanBand>, [f64; JO
 
 fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
     let (file, skill) = SkillFile::load(path)?;
+    let (times, rows, speed) = trajectory(&skill, 501);
+    say_summary(path, &file, &skill, &rows, &speed)?;
+    let demos = demonstrations_to_draw(&file, demos)?;
+    let written = joint_figures(&file, &skill, &demos, (&times, &rows), out)?;
+    ensure!(!written.is_empty(), "no figure written");
+    say!("  figures: {}", written.join(", "))?;
+    Ok(())
+}
+
+/// What `skill show` prints: the file, its basis, each joint's mean against the robot's limits,
+/// the descriptor, and whether the pusher admits it.
+fn say_summary(
+    path: &Path,
+    file: &SkillFile,
+    skill: &HostSkill,
+    rows: &[MeanBand],
+    speed: &[f64; JOINTS],
+) -> Result<()> {
     say!(
         "skill {}: {:?}, dataset {}, version {}, {}",
         path.display(),
@@ -289,7 +307,6 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
         b.duration(),
         skill.promp.obs_var()
     )?;
-    let (times, rows, speed) = trajectory(&skill, 501);
     for j in 0..JOINTS {
         let (lo, hi) = rows
             .iter()
@@ -325,14 +342,18 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
         .dataset
         .as_deref()
         .and_then(|s| s.parse::<Dataset>().ok());
-    match plausible::admit(file.clone(), &skill, dataset) {
+    match plausible::admit(file.clone(), skill, dataset) {
         Ok(a) => say!(
             "  admitted for the pusher (robot profile, dataset scene, basis, table){}",
             a.note.map(|n| format!("; {n}")).unwrap_or_default()
         )?,
         Err(e) => say!("  refused for the pusher: {e:#}")?,
     }
-    // the demonstrations to draw
+    Ok(())
+}
+
+/// The demonstrations to draw: those named, or else the skill's own (its provenance) that exist.
+fn demonstrations_to_draw(file: &SkillFile, demos: &[PathBuf]) -> Result<Vec<Demonstration>> {
     let named: Vec<PathBuf> = if demos.is_empty() {
         match &file.provenance {
             Some(Provenance::Demonstrations { demos, .. }) => demos
@@ -345,10 +366,20 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
     } else {
         demos.to_vec()
     };
-    let demos: Vec<Demonstration> = named
+    named
         .iter()
         .map(|p| csv::read_demo(p, &PLANAR_PUSHER))
-        .collect::<Result<_>>()?;
+        .collect()
+}
+
+/// One figure per joint in `out`: the mean ±2σ over `times` and the demonstrations; their paths.
+fn joint_figures(
+    file: &SkillFile,
+    skill: &HostSkill,
+    demos: &[Demonstration],
+    (times, rows): (&[f64], &[MeanBand]),
+    out: &Path,
+) -> Result<Vec<String>> {
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
     let base = crate::io::library::slug(&file.name);
@@ -357,7 +388,7 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
         let mut series = vec![Series {
             label: "mean ±2σ".into(),
             color: PALETTE[0],
-            x: times.clone(),
+            x: times.to_vec(),
             mean: rows.iter().map(|r| r[j].0).collect(),
             std: Some(rows.iter().map(|r| r[j].1).collect()),
             dashed: false,
@@ -390,7 +421,5 @@ fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
         )?;
         written.push(fig.display().to_string());
     }
-    ensure!(!written.is_empty(), "no figure written");
-    say!("  figures: {}", written.join(", "))?;
-    Ok(())
+    Ok(written)
 }

@@ -6,6 +6,7 @@
 
 use super::plan::{Plan, Preset};
 use super::summary;
+use crate::HostSkill;
 use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup};
 use crate::io::skill_file::Estimator;
 use crate::sim::dataset::{self, Dataset};
@@ -90,154 +91,7 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
         let skills = dataset::library_ref(dataset)?;
         let d = Defaults::for_dataset(dataset);
         for &target in &plan.targets {
-            let others: Vec<usize> = (1..=skills.len()).filter(|&t| t != target).collect();
-            // k-NN choices from the large library (the descriptors do not depend on the estimator)
-            let probe = Setup {
-                dataset,
-                target,
-                target_path: None,
-                init: Init::Partial,
-                k: 1,
-                library: others.clone(),
-                library_files: Vec::new(),
-                iterations: plan.iterations,
-                samples: plan.samples,
-                epsilon: d.epsilon,
-                scale: d.scale(Init::Partial, 1),
-                seed: 0,
-                estimator: experiment::library_estimator(),
-                combine: CombineRule::default(),
-                stop: plan.stop,
-                baseline_spread: experiment::BASELINE_RANDOM_STD,
-                learner: plan.learner,
-            };
-            let nearest = |k: usize| -> Result<Vec<usize>> {
-                let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
-                sel.sort_unstable();
-                Ok(sel)
-            };
-            let knn1 = nearest(1)?;
-            let knn2 = nearest(2)?;
-            // source sets: (sorted task ids, labels of the transfer runs)
-            let mut sets: Vec<(Vec<usize>, Vec<String>)> = Vec::new();
-            match plan.preset {
-                Preset::Quick | Preset::Large => {
-                    sets.push((knn1.clone(), vec!["large k=1".into()]));
-                    sets.push((knn2.clone(), vec!["large k=2".into()]));
-                    sets.push((others.clone(), vec!["large k=9".into()]));
-                }
-                Preset::Small | Preset::Paper => {
-                    for &a in &others {
-                        let mut l = vec!["small N=1 k=1".to_string()];
-                        if knn1 == [a] {
-                            l.push("large k=1".into());
-                        }
-                        sets.push((vec![a], l));
-                    }
-                    for (i, &a) in others.iter().enumerate() {
-                        for &b in &others[i + 1..] {
-                            let mut l = vec!["small N=2 k=2".to_string()];
-                            if knn2 == [a, b] {
-                                l.push("large k=2".into());
-                            }
-                            sets.push((vec![a, b], l));
-                        }
-                    }
-                    sets.push((others.clone(), vec!["large k=9".into()]));
-                }
-                Preset::Ablation => sets.push((knn2.clone(), vec!["large k=2".into()])),
-            }
-            // (estimator, rule): the ablation names its rules; the other presets use the
-            // dataset's rule where a run has one (`None`: `Defaults::combine_for`)
-            let (inits, variants): (&[Init], Vec<(Estimator, Option<CombineRule>)>) =
-                match plan.preset {
-                    Preset::Ablation => (
-                        &[Init::Full],
-                        ablation_variants()
-                            .iter()
-                            .map(|&(e, c)| (e, Some(c)))
-                            .collect(),
-                    ),
-                    _ => (
-                        &[Init::Partial, Init::Full],
-                        vec![(experiment::library_estimator(), None)],
-                    ),
-                };
-            for repeat in 0..plan.repeats {
-                for (set, labels) in &sets {
-                    for &init in inits {
-                        for &(estimator, rule) in &variants {
-                            let combine = rule.unwrap_or_else(|| d.combine_for(init, set.len()));
-                            let id = format!(
-                                "{dataset}-t{target:02}-{init}-s{}{}-r{repeat}",
-                                join(set),
-                                variant_suffix(&estimator, combine)
-                            );
-                            let setup = Setup {
-                                init,
-                                k: set.len(),
-                                library: set.clone(),
-                                scale: d.scale(init, set.len()),
-                                seed: fnv(&id),
-                                estimator,
-                                combine,
-                                ..probe.clone()
-                            };
-                            let mut labels: Vec<String> = labels
-                                .iter()
-                                .map(|l| match plan.preset {
-                                    Preset::Ablation => format!(
-                                        "{l} {init} [{}, {combine}]",
-                                        estimator_tag(&estimator)
-                                    ),
-                                    _ => format!("{l} {init}"),
-                                })
-                                .collect();
-                            if plan.preset.all_source_sets() {
-                                // Figure 4: every source set of this size, whatever the library
-                                labels.push(format!("all k={} {init}", set.len()));
-                            }
-                            out.push(Cell {
-                                id,
-                                setup,
-                                labels,
-                                repeat,
-                            });
-                        }
-                    }
-                    // The baseline of this source set (large library: only on all nine).
-                    let is_large = set.len() == others.len();
-                    if plan.preset.all_source_sets()
-                        || (is_large && plan.preset != Preset::Ablation)
-                    {
-                        let id =
-                            format!("{dataset}-t{target:02}-baseline-s{}-r{repeat}", join(set));
-                        let setup = Setup {
-                            init: Init::Baseline,
-                            k: set.len(),
-                            library: set.clone(),
-                            scale: d.scale(Init::Baseline, set.len()),
-                            seed: fnv(&id),
-                            baseline_spread: plan.baseline_spread,
-                            ..probe.clone()
-                        };
-                        let mut labels = if is_large {
-                            vec![summary::BASELINE_LABEL.to_string()]
-                        } else {
-                            vec![format!("small N={} baseline", set.len())]
-                        };
-                        if plan.preset.all_source_sets() {
-                            labels.push("all baseline".to_string());
-                        }
-                        out.push(Cell {
-                            id,
-                            setup,
-                            labels,
-                            repeat,
-                        });
-                    }
-                }
-            }
+            target_cells(plan, &d, skills, dataset, target, &mut out)?;
         }
     }
     for c in &out {
@@ -246,6 +100,214 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
             .with_context(|| format!("sweep cell {}", c.id))?;
     }
     Ok(out)
+}
+
+/// What the cells of one target share: the plan, the dataset's defaults, the setup every cell
+/// starts from, and the size of the large library (the other nine skills).
+struct TargetCells<'a> {
+    plan: &'a Plan,
+    d: &'a Defaults,
+    probe: Setup,
+    others: usize,
+}
+
+/// The cells of one target of a dataset, appended to `out` in the plan's order: per repeat and
+/// source set, its transfer runs and its baseline.
+fn target_cells(
+    plan: &Plan,
+    d: &Defaults,
+    skills: &[HostSkill],
+    dataset: Dataset,
+    target: usize,
+    out: &mut Vec<Cell>,
+) -> Result<()> {
+    let others: Vec<usize> = (1..=skills.len()).filter(|&t| t != target).collect();
+    // k-NN choices from the large library (the descriptors do not depend on the estimator)
+    let probe = Setup {
+        dataset,
+        target,
+        target_path: None,
+        init: Init::Partial,
+        k: 1,
+        library: others.clone(),
+        library_files: Vec::new(),
+        iterations: plan.iterations,
+        samples: plan.samples,
+        epsilon: d.epsilon,
+        scale: d.scale(Init::Partial, 1),
+        seed: 0,
+        estimator: experiment::library_estimator(),
+        combine: CombineRule::default(),
+        stop: plan.stop,
+        baseline_spread: experiment::BASELINE_RANDOM_STD,
+        learner: plan.learner,
+    };
+    let nearest = |k: usize| -> Result<Vec<usize>> {
+        let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
+        sel.sort_unstable();
+        Ok(sel)
+    };
+    let sets = source_sets(plan.preset, &nearest(1)?, &nearest(2)?, &others);
+    let (inits, variants) = transfer_variants(plan.preset);
+    let t = TargetCells {
+        plan,
+        d,
+        probe,
+        others: others.len(),
+    };
+    for repeat in 0..plan.repeats {
+        for (set, labels) in &sets {
+            for &init in inits {
+                for &variant in &variants {
+                    out.push(t.transfer(set, labels, init, variant, repeat));
+                }
+            }
+            out.extend(t.baseline(set, repeat));
+        }
+    }
+    Ok(())
+}
+
+/// A preset's source sets of one target: (sorted task ids, labels of the transfer runs), given the
+/// k-NN choices of one and two skills and the large library `others`.
+fn source_sets(
+    preset: Preset,
+    knn1: &[usize],
+    knn2: &[usize],
+    others: &[usize],
+) -> Vec<(Vec<usize>, Vec<String>)> {
+    let mut sets: Vec<(Vec<usize>, Vec<String>)> = Vec::new();
+    match preset {
+        Preset::Quick | Preset::Large => {
+            sets.push((knn1.to_vec(), vec!["large k=1".into()]));
+            sets.push((knn2.to_vec(), vec!["large k=2".into()]));
+            sets.push((others.to_vec(), vec!["large k=9".into()]));
+        }
+        Preset::Small | Preset::Paper => {
+            for &a in others {
+                let mut l = vec!["small N=1 k=1".to_string()];
+                if knn1 == [a] {
+                    l.push("large k=1".into());
+                }
+                sets.push((vec![a], l));
+            }
+            for (i, &a) in others.iter().enumerate() {
+                for &b in &others[i + 1..] {
+                    let mut l = vec!["small N=2 k=2".to_string()];
+                    if knn2 == [a, b] {
+                        l.push("large k=2".into());
+                    }
+                    sets.push((vec![a, b], l));
+                }
+            }
+            sets.push((others.to_vec(), vec!["large k=9".into()]));
+        }
+        Preset::Ablation => sets.push((knn2.to_vec(), vec!["large k=2".into()])),
+    }
+    sets
+}
+
+/// A preset's initialisations and (estimator, rule) variants of a transfer run: the ablation names
+/// its rules; the other presets use the dataset's rule where a run has one (`None`:
+/// `Defaults::combine_for`).
+fn transfer_variants(preset: Preset) -> (&'static [Init], Vec<(Estimator, Option<CombineRule>)>) {
+    match preset {
+        Preset::Ablation => (
+            &[Init::Full],
+            ablation_variants()
+                .iter()
+                .map(|&(e, c)| (e, Some(c)))
+                .collect(),
+        ),
+        _ => (
+            &[Init::Partial, Init::Full],
+            vec![(experiment::library_estimator(), None)],
+        ),
+    }
+}
+
+impl TargetCells<'_> {
+    /// The transfer run of a source set with one initialisation and variant.
+    fn transfer(
+        &self,
+        set: &[usize],
+        labels: &[String],
+        init: Init,
+        (estimator, rule): (Estimator, Option<CombineRule>),
+        repeat: usize,
+    ) -> Cell {
+        let (plan, d, probe) = (self.plan, self.d, &self.probe);
+        let (dataset, target) = (probe.dataset, probe.target);
+        let combine = rule.unwrap_or_else(|| d.combine_for(init, set.len()));
+        let id = format!(
+            "{dataset}-t{target:02}-{init}-s{}{}-r{repeat}",
+            join(set),
+            variant_suffix(&estimator, combine)
+        );
+        let setup = Setup {
+            init,
+            k: set.len(),
+            library: set.to_vec(),
+            scale: d.scale(init, set.len()),
+            seed: fnv(&id),
+            estimator,
+            combine,
+            ..probe.clone()
+        };
+        let mut labels: Vec<String> = labels
+            .iter()
+            .map(|l| match plan.preset {
+                Preset::Ablation => {
+                    format!("{l} {init} [{}, {combine}]", estimator_tag(&estimator))
+                }
+                _ => format!("{l} {init}"),
+            })
+            .collect();
+        if plan.preset.all_source_sets() {
+            // Figure 4: every source set of this size, whatever the library
+            labels.push(format!("all k={} {init}", set.len()));
+        }
+        Cell {
+            id,
+            setup,
+            labels,
+            repeat,
+        }
+    }
+
+    /// The baseline of a source set, where the preset has one (large library: only on all nine).
+    fn baseline(&self, set: &[usize], repeat: usize) -> Option<Cell> {
+        let (plan, d, probe) = (self.plan, self.d, &self.probe);
+        let (dataset, target) = (probe.dataset, probe.target);
+        let is_large = set.len() == self.others;
+        if !(plan.preset.all_source_sets() || (is_large && plan.preset != Preset::Ablation)) {
+            return None;
+        }
+        let id = format!("{dataset}-t{target:02}-baseline-s{}-r{repeat}", join(set));
+        let setup = Setup {
+            init: Init::Baseline,
+            k: set.len(),
+            library: set.to_vec(),
+            scale: d.scale(Init::Baseline, set.len()),
+            seed: fnv(&id),
+            baseline_spread: plan.baseline_spread,
+            ..probe.clone()
+        };
+        let mut labels = if is_large {
+            vec![summary::BASELINE_LABEL.to_string()]
+        } else {
+            vec![format!("small N={} baseline", set.len())]
+        };
+        if plan.preset.all_source_sets() {
+            labels.push("all baseline".to_string());
+        }
+        Some(Cell {
+            id,
+            setup,
+            labels,
+            repeat,
+        })
+    }
 }
 
 /// `i/n`, 1-based.

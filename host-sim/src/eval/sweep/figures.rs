@@ -52,30 +52,112 @@ pub(super) fn figures(
 ) -> Result<Vec<(String, Vec<u8>)>> {
     let mut files = Vec::new();
     for ds in &plan.datasets {
-        let row = |label: &str| rows.iter().find(|r| r.dataset == *ds && r.label == label);
-        let curve = |label: &str, key: &str, role: Role| {
-            row(label).map(|r| Curve {
-                label: key.to_string(),
-                role,
-                points: &r.curve,
-            })
-        };
-        let mean_of = "mean reward of the mean ± 1 std over";
-        // Figure 2: the large library, one panel per k.
-        let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
+        let rows = Rows { rows, ds };
+        for f in [
+            figure2(plan, &rows)?,
+            figure3(plan, &rows)?,
+            figure4(plan, &rows)?,
+            ablation(plan, &rows)?,
+            figure5(plan, all, results, ds)?,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            files.push(f);
+        }
+    }
+    Ok(files)
+}
+
+/// The summary rows of one dataset, looked up by label.
+struct Rows<'a> {
+    rows: &'a [SummaryRow],
+    ds: &'a str,
+}
+
+/// The subtitle's start: what a curve of the sweep's figures shows.
+const MEAN_OF: &str = "mean reward of the mean ± 1 std over";
+
+impl<'a> Rows<'a> {
+    fn row(&self, label: &str) -> Option<&'a SummaryRow> {
+        self.rows
             .iter()
-            .map(|k| CurvePanel {
-                title: format!("k = {k}"),
+            .find(|r| r.dataset == self.ds && r.label == label)
+    }
+
+    /// The curve of the row `label`, keyed `key`.
+    fn curve(&self, label: &str, key: &str, role: Role) -> Option<Curve<'a>> {
+        self.row(label).map(|r| Curve {
+            label: key.to_string(),
+            role,
+            points: &r.curve,
+        })
+    }
+}
+
+/// Figure 2: the large library, one panel per k.
+fn figure2(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
+    let ds = rows.ds;
+    let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
+        .iter()
+        .map(|k| CurvePanel {
+            title: format!("k = {k}"),
+            curves: [
+                rows.curve(
+                    &format!("large k={k} partial"),
+                    "partial transfer",
+                    Role::Partial,
+                ),
+                rows.curve(&format!("large k={k} full"), "full transfer", Role::Full),
+                rows.curve(
+                    summary::BASELINE_LABEL,
+                    "baseline (no transfer)",
+                    Role::Baseline,
+                ),
+            ]
+            .into_iter()
+            .flatten()
+            .collect(),
+        })
+        .filter(|p| p.curves.iter().any(|c| c.role != Role::Baseline))
+        .collect();
+    let (false, Some(r)) = (panels.is_empty(), rows.row("large k=1 partial")) else {
+        return Ok(None);
+    };
+    Ok(Some(svg(
+        format!("fig2-large-library-{ds}.svg"),
+        figure::curve_panels(
+            &format!("Dataset {ds}, large library (N = 9): k-NN picks k of the nine other skills"),
+            &format!("{MEAN_OF} {}", over_runs(plan, r)),
+            &panels,
+            3,
+        )?,
+    )))
+}
+
+/// Figure 3: the small libraries N = k = 1 and N = k = 2.
+fn figure3(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
+    let ds = rows.ds;
+    let panels: Vec<CurvePanel<'_>> = [1, 2]
+        .iter()
+        .filter_map(|k| {
+            let r = rows.row(&format!("small N={k} k={k} partial"))?;
+            Some(CurvePanel {
+                title: format!("N = k = {k}: {} per target", sets_of(r)),
                 curves: [
-                    curve(
-                        &format!("large k={k} partial"),
+                    rows.curve(
+                        &format!("small N={k} k={k} partial"),
                         "partial transfer",
                         Role::Partial,
                     ),
-                    curve(&format!("large k={k} full"), "full transfer", Role::Full),
-                    curve(
-                        summary::BASELINE_LABEL,
-                        "baseline (no transfer)",
+                    rows.curve(
+                        &format!("small N={k} k={k} full"),
+                        "full transfer",
+                        Role::Full,
+                    ),
+                    rows.curve(
+                        &format!("small N={k} baseline"),
+                        "the source set's baseline",
                         Role::Baseline,
                     ),
                 ]
@@ -83,151 +165,114 @@ pub(super) fn figures(
                 .flatten()
                 .collect(),
             })
-            .filter(|p| p.curves.iter().any(|c| c.role != Role::Baseline))
-            .collect();
-        if let (false, Some(r)) = (panels.is_empty(), row("large k=1 partial")) {
-            files.push(svg(
-                format!("fig2-large-library-{ds}.svg"),
-                figure::curve_panels(
-                    &format!(
-                        "Dataset {ds}, large library (N = 9): k-NN picks k of the nine other skills"
+        })
+        .collect();
+    let (false, Some(r)) = (panels.is_empty(), rows.row("small N=1 k=1 partial")) else {
+        return Ok(None);
+    };
+    Ok(Some(svg(
+        format!("fig3-small-library-{ds}.svg"),
+        figure::curve_panels(
+            &format!("Dataset {ds}, small libraries (N = k): no choice of source skills"),
+            &format!(
+                "{MEAN_OF} {} and every source set of the size",
+                over_runs(plan, r)
+            ),
+            &panels,
+            2,
+        )?,
+    )))
+}
+
+/// Figure 4: every source set, by k.
+fn figure4(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
+    let ds = rows.ds;
+    let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
+        .iter()
+        .filter_map(|k| {
+            let r = rows.row(&format!("all k={k} partial"))?;
+            Some(CurvePanel {
+                title: format!("k = {k}: {} per target", sets_of(r)),
+                curves: [
+                    rows.curve(
+                        &format!("all k={k} partial"),
+                        "partial transfer",
+                        Role::Partial,
                     ),
-                    &format!("{mean_of} {}", over_runs(plan, r)),
-                    &panels,
-                    3,
-                )?,
-            ));
-        }
-        // Figure 3: the small libraries N = k = 1 and N = k = 2.
-        let panels: Vec<CurvePanel<'_>> = [1, 2]
-            .iter()
-            .filter_map(|k| {
-                let r = row(&format!("small N={k} k={k} partial"))?;
-                Some(CurvePanel {
-                    title: format!("N = k = {k}: {} per target", sets_of(r)),
-                    curves: [
-                        curve(
-                            &format!("small N={k} k={k} partial"),
-                            "partial transfer",
-                            Role::Partial,
-                        ),
-                        curve(
-                            &format!("small N={k} k={k} full"),
-                            "full transfer",
-                            Role::Full,
-                        ),
-                        curve(
-                            &format!("small N={k} baseline"),
-                            "the source set's baseline",
-                            Role::Baseline,
-                        ),
-                    ]
-                    .into_iter()
-                    .flatten()
-                    .collect(),
-                })
+                    rows.curve(&format!("all k={k} full"), "full transfer", Role::Full),
+                    rows.curve(
+                        "all baseline",
+                        "baseline (every source set's)",
+                        Role::Baseline,
+                    ),
+                ]
+                .into_iter()
+                .flatten()
+                .collect(),
             })
-            .collect();
-        if let (false, Some(r)) = (panels.is_empty(), row("small N=1 k=1 partial")) {
-            files.push(svg(
-                format!("fig3-small-library-{ds}.svg"),
-                figure::curve_panels(
-                    &format!("Dataset {ds}, small libraries (N = k): no choice of source skills"),
-                    &format!(
-                        "{mean_of} {} and every source set of the size",
-                        over_runs(plan, r)
-                    ),
-                    &panels,
-                    2,
-                )?,
-            ));
-        }
-        // Figure 4: every source set, by k.
-        let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
-            .iter()
-            .filter_map(|k| {
-                let r = row(&format!("all k={k} partial"))?;
-                Some(CurvePanel {
-                    title: format!("k = {k}: {} per target", sets_of(r)),
-                    curves: [
-                        curve(
-                            &format!("all k={k} partial"),
-                            "partial transfer",
-                            Role::Partial,
-                        ),
-                        curve(&format!("all k={k} full"), "full transfer", Role::Full),
-                        curve(
-                            "all baseline",
-                            "baseline (every source set's)",
-                            Role::Baseline,
-                        ),
-                    ]
-                    .into_iter()
-                    .flatten()
-                    .collect(),
-                })
-            })
-            .collect();
-        if let (false, Some(r)) = (panels.is_empty(), row("all k=1 partial")) {
-            files.push(svg(
-                format!("fig4-all-source-sets-{ds}.svg"),
-                figure::curve_panels(
-                    &format!("Dataset {ds}, all source sets (N in {{1, 2, 9}}) by k"),
-                    &format!(
-                        "{mean_of} {} and every source set of k skills",
-                        over_runs(plan, r)
-                    ),
-                    &panels,
-                    3,
-                )?,
-            ));
-        }
-        // The ablation: estimator x combination rule.
-        let variants: Vec<(String, String, Role)> = ablation_variants()
-            .iter()
-            .map(|(e, c)| {
-                let tag = estimator_tag(e);
-                let name = match e {
-                    Estimator::MaximumLikelihood { .. } => "maximum likelihood",
-                    _ => "inverse-Wishart",
-                };
-                (
-                    format!("large k=2 full [{tag}, {c}]"),
-                    format!("{name}, {c}"),
-                    Role::Variant {
-                        color: if tag == "ml" { 3 } else { 0 },
-                        dashed: *c == CombineRule::Average,
-                    },
-                )
-            })
-            .collect();
-        let curves: Vec<Curve<'_>> = variants
-            .iter()
-            .filter_map(|(label, key, role)| curve(label, key, *role))
-            .collect();
-        if let Some(first) = variants.iter().find_map(|(l, _, _)| row(l)) {
-            files.push(svg(
-                format!("fig6-ablation-{ds}.svg"),
-                figure::curve_panels(
-                    &format!("Dataset {ds}, ablation: full transfer with k = 2, large library"),
-                    &format!(
-                        "the library's covariance estimator x how the two covariances combine; \
-                         {mean_of} {}",
-                        over_runs(plan, first)
-                    ),
-                    &[CurvePanel {
-                        title: String::new(),
-                        curves,
-                    }],
-                    1,
-                )?,
-            ));
-        }
-        if let Some(f) = figure5(plan, all, results, ds)? {
-            files.push(f);
-        }
-    }
-    Ok(files)
+        })
+        .collect();
+    let (false, Some(r)) = (panels.is_empty(), rows.row("all k=1 partial")) else {
+        return Ok(None);
+    };
+    Ok(Some(svg(
+        format!("fig4-all-source-sets-{ds}.svg"),
+        figure::curve_panels(
+            &format!("Dataset {ds}, all source sets (N in {{1, 2, 9}}) by k"),
+            &format!(
+                "{MEAN_OF} {} and every source set of k skills",
+                over_runs(plan, r)
+            ),
+            &panels,
+            3,
+        )?,
+    )))
+}
+
+/// The ablation: estimator x combination rule.
+fn ablation(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
+    let ds = rows.ds;
+    let variants: Vec<(String, String, Role)> = ablation_variants()
+        .iter()
+        .map(|(e, c)| {
+            let tag = estimator_tag(e);
+            let name = match e {
+                Estimator::MaximumLikelihood { .. } => "maximum likelihood",
+                _ => "inverse-Wishart",
+            };
+            (
+                format!("large k=2 full [{tag}, {c}]"),
+                format!("{name}, {c}"),
+                Role::Variant {
+                    color: if tag == "ml" { 3 } else { 0 },
+                    dashed: *c == CombineRule::Average,
+                },
+            )
+        })
+        .collect();
+    let curves: Vec<Curve<'_>> = variants
+        .iter()
+        .filter_map(|(label, key, role)| rows.curve(label, key, *role))
+        .collect();
+    let Some(first) = variants.iter().find_map(|(l, _, _)| rows.row(l)) else {
+        return Ok(None);
+    };
+    Ok(Some(svg(
+        format!("fig6-ablation-{ds}.svg"),
+        figure::curve_panels(
+            &format!("Dataset {ds}, ablation: full transfer with k = 2, large library"),
+            &format!(
+                "the library's covariance estimator x how the two covariances combine; \
+                 {MEAN_OF} {}",
+                over_runs(plan, first)
+            ),
+            &[CurvePanel {
+                title: String::new(),
+                curves,
+            }],
+            1,
+        )?,
+    )))
 }
 
 fn svg(name: String, text: String) -> (String, Vec<u8>) {

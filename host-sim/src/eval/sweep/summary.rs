@@ -179,67 +179,90 @@ pub fn summarise(
         };
         for label in labels {
             let rs = with(label);
-            let n = rs.len();
-            let start: Vec<f64> = rs.iter().map(|r| r.result.reward_of_mean[0]).collect();
-            let fin: Vec<f64> = rs.iter().map(|r| r.result.final_reward).collect();
-            let it95s: Vec<f64> = rs
-                .iter()
-                .map(|r| it95(&r.result.reward_of_mean, r.result.final_reward) as f64)
-                .collect();
             let reach: Vec<(f64, bool)> = rs.iter().filter_map(|r| to_level(r)).collect();
-            let its: Vec<f64> = reach.iter().map(|(i, _)| *i).collect();
-            let it_to_baseline = mean_std(&its);
-            let reached_baseline = if reach.is_empty() {
-                f64::NAN
-            } else {
-                reach.iter().filter(|(_, ok)| *ok).count() as f64 / reach.len() as f64
-            };
-            let ratio = if baseline_it > 0.0 {
-                it_to_baseline.0 / baseline_it
-            } else {
-                f64::NAN
-            };
-            let curve: Vec<(f64, f64)> = (0..=iterations)
-                .map(|i| {
-                    let xs: Vec<f64> = rs.iter().map(|r| held_at(r.result, i)).collect();
-                    mean_std(&xs)
-                })
-                .collect();
-            let means: Vec<f64> = curve.iter().map(|c| c.0).collect();
-            let curve_it95 = match means.split_last() {
-                Some((last, head)) => it95(head, *last),
-                None => 0,
-            };
-            let failed: usize = rs
-                .iter()
-                .map(|r| r.result.failed.iter().sum::<usize>())
-                .sum();
-            let rollouts = rs.iter().map(|r| r.result.iterations()).sum::<usize>() * (samples + 1);
-            rows.push(SummaryRow {
-                dataset: ds.clone(),
-                label: label.to_string(),
-                runs: n,
-                targets: rs.iter().map(|r| r.target).collect::<BTreeSet<_>>().len(),
-                repeats: rs.iter().map(|r| r.repeat).collect::<BTreeSet<_>>().len(),
-                start: mean_std(&start),
-                final_reward: mean_std(&fin),
-                it95: mean_std(&it95s),
-                it_to_baseline,
-                reached_baseline,
+            rows.push(summary_row(
+                ds,
+                label,
+                &rs,
+                &reach,
                 baseline_it,
-                ratio,
-                saved: 1.0 - ratio,
-                curve_it95,
-                failed_share: if rollouts > 0 {
-                    failed as f64 / rollouts as f64
-                } else {
-                    f64::NAN
-                },
-                curve,
-            });
+                iterations,
+                samples,
+            ));
         }
     }
     rows
+}
+
+/// The row of one setting `label` of dataset `ds` over its runs `rs`: `reach` holds each run's
+/// iterations to its target's baseline level and whether it got there, `baseline_it` the
+/// baseline's own mean.
+fn summary_row(
+    ds: &str,
+    label: &str,
+    rs: &[&Run<'_>],
+    reach: &[(f64, bool)],
+    baseline_it: f64,
+    iterations: usize,
+    samples: usize,
+) -> SummaryRow {
+    let n = rs.len();
+    let start: Vec<f64> = rs.iter().map(|r| r.result.reward_of_mean[0]).collect();
+    let fin: Vec<f64> = rs.iter().map(|r| r.result.final_reward).collect();
+    let it95s: Vec<f64> = rs
+        .iter()
+        .map(|r| it95(&r.result.reward_of_mean, r.result.final_reward) as f64)
+        .collect();
+    let its: Vec<f64> = reach.iter().map(|(i, _)| *i).collect();
+    let it_to_baseline = mean_std(&its);
+    let reached_baseline = if reach.is_empty() {
+        f64::NAN
+    } else {
+        reach.iter().filter(|(_, ok)| *ok).count() as f64 / reach.len() as f64
+    };
+    let ratio = if baseline_it > 0.0 {
+        it_to_baseline.0 / baseline_it
+    } else {
+        f64::NAN
+    };
+    let curve: Vec<(f64, f64)> = (0..=iterations)
+        .map(|i| {
+            let xs: Vec<f64> = rs.iter().map(|r| held_at(r.result, i)).collect();
+            mean_std(&xs)
+        })
+        .collect();
+    let means: Vec<f64> = curve.iter().map(|c| c.0).collect();
+    let curve_it95 = match means.split_last() {
+        Some((last, head)) => it95(head, *last),
+        None => 0,
+    };
+    let failed: usize = rs
+        .iter()
+        .map(|r| r.result.failed.iter().sum::<usize>())
+        .sum();
+    let rollouts = rs.iter().map(|r| r.result.iterations()).sum::<usize>() * (samples + 1);
+    SummaryRow {
+        dataset: ds.to_string(),
+        label: label.to_string(),
+        runs: n,
+        targets: rs.iter().map(|r| r.target).collect::<BTreeSet<_>>().len(),
+        repeats: rs.iter().map(|r| r.repeat).collect::<BTreeSet<_>>().len(),
+        start: mean_std(&start),
+        final_reward: mean_std(&fin),
+        it95: mean_std(&it95s),
+        it_to_baseline,
+        reached_baseline,
+        baseline_it,
+        ratio,
+        saved: 1.0 - ratio,
+        curve_it95,
+        failed_share: if rollouts > 0 {
+            failed as f64 / rollouts as f64
+        } else {
+            f64::NAN
+        },
+        curve,
+    }
 }
 
 /// The header of `summary.csv`: the columns of earlier versions first, the newer ones appended.
