@@ -14,7 +14,7 @@
 //! before anything is written; `--dry-run` prints the plan, its cell and rollout counts and an
 //! estimated wall time from a short calibration, and writes nothing.
 
-use crate::eval::sweep::{self, Overrides, Plan, Preset, Shard};
+use crate::eval::sweep::{self, Cell, Cost, Overrides, Plan, Preset, Shard};
 use crate::sim::dataset::Dataset;
 use anyhow::{Result, bail};
 use std::path::PathBuf;
@@ -137,13 +137,15 @@ pub fn duration(seconds: f64) -> String {
     }
 }
 
-fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<()> {
-    let all = sweep::cells(plan)?;
-    let mine = sweep::owned(&all, shard);
+/// The counts of a dry run: cells (per dataset, and of the shard) and rollouts.
+fn say_counts(
+    plan: &Plan,
+    all: &[Cell],
+    mine: usize,
+    shard: Option<Shard>,
+    c: &Cost,
+) -> Result<()> {
     let aggregate = shard.is_none();
-    let c = sweep::cost(plan, &all, mine.len(), aggregate);
-    say!("plan: {plan}")?;
-    say!("  {}", plan.preset.settings())?;
     let per_ds: Vec<String> = plan
         .datasets
         .iter()
@@ -159,7 +161,7 @@ fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<(
         None => say!("cells: {} ({})", thousands(all.len()), per_ds.join(", "))?,
         Some(s) => say!(
             "cells: {} of the plan's {} ({}) in shard {s}",
-            thousands(mine.len()),
+            thousands(mine),
             thousands(all.len()),
             per_ds.join(", ")
         )?,
@@ -182,6 +184,17 @@ fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<(
              estimates below count every iteration)"
         )?;
     }
+    Ok(())
+}
+
+fn dry_run(plan: &Plan, shard: Option<Shard>, out: Option<&PathBuf>) -> Result<()> {
+    let all = sweep::cells(plan)?;
+    let mine = sweep::owned(&all, shard);
+    let aggregate = shard.is_none();
+    let c = sweep::cost(plan, &all, mine.len(), aggregate);
+    say!("plan: {plan}")?;
+    say!("  {}", plan.preset.settings())?;
+    say_counts(plan, &all, mine.len(), shard, &c)?;
     let mut todo = mine.clone();
     if let Some(dir) = out {
         let done = sweep::finished_cells(dir, plan, &all)?;

@@ -6,7 +6,7 @@
 //! [`crate::eval::level`], [`crate::io::library`], [`crate::sim`].
 
 use super::outputs::write_outputs;
-use super::plan::{Plan, fnv, write_plan};
+use super::plan::{Order, Plan, fnv, write_plan};
 use super::summary::{OrderSummary, TaskResult, summarise};
 use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup};
 use crate::eval::level;
@@ -146,22 +146,7 @@ pub fn run(
                 if joined == Joined::Added {
                     size += 1;
                 }
-                // the baseline run, from the delivered skills
-                let (_, start_files) = sources_of_start(dataset, &order.start)?;
-                let mut base = base_setup(plan, dataset, task, Init::Baseline);
-                base.k = order.start.len();
-                base.library_files = start_files;
-                base.seed = fnv(&format!(
-                    "baseline {ds} start {} task {task}",
-                    order.start_label()
-                )) % 1_000_000;
-                let base_dir = out
-                    .join(ds)
-                    .join("baseline")
-                    .join(format!("s{}", order.start_label()))
-                    .join(format!("t{task:02}"));
-                let blabel = format!("{ds} baseline start {} task {task}", order.start_label());
-                let baseline = run_one(&base, &base_dir, &blabel, &mut progress)?;
+                let baseline = baseline_run(plan, out, (ds, dataset), order, task, &mut progress)?;
                 let r = compare(
                     ds,
                     (o + 1, p + 1, task),
@@ -171,23 +156,7 @@ pub fn run(
                     plan.samples,
                     &joined,
                 );
-                log(&format!(
-                    "{label}: sources {:?} of {}; level {:.4}: lifelong {} rollouts (start {:.4}, \
-                     final {:.4}), baseline {} (start {:.4}, final {:.4}){}",
-                    r.sources,
-                    r.library,
-                    r.level,
-                    r.lifelong_rollouts,
-                    r.lifelong_start,
-                    r.lifelong_final,
-                    r.baseline_rollouts,
-                    r.baseline_start,
-                    r.baseline_final,
-                    match &joined {
-                        Joined::Added => String::new(),
-                        Joined::Refused(why) => format!("; not added to the library: {why}"),
-                    }
-                ));
+                log(&describe_task(&label, &r, &joined));
                 results.push(r);
             }
         }
@@ -195,6 +164,55 @@ pub fn run(
     let summaries = summarise(&results);
     write_outputs(out, plan, &results, &summaries)?;
     Ok((results, summaries))
+}
+
+/// The baseline run of `task` in an order: from the order's delivered skills, its seed from the
+/// start set and the task, in `out/DATASET/baseline/` (shared by the orders of one start set).
+fn baseline_run(
+    plan: &Plan,
+    out: &Path,
+    (ds, dataset): (&str, Dataset),
+    order: &Order,
+    task: usize,
+    progress: &mut impl FnMut(&str, usize, usize),
+) -> Result<RunResult> {
+    let (_, start_files) = sources_of_start(dataset, &order.start)?;
+    let mut base = base_setup(plan, dataset, task, Init::Baseline);
+    base.k = order.start.len();
+    base.library_files = start_files;
+    base.seed = fnv(&format!(
+        "baseline {ds} start {} task {task}",
+        order.start_label()
+    )) % 1_000_000;
+    let base_dir = out
+        .join(ds)
+        .join("baseline")
+        .join(format!("s{}", order.start_label()))
+        .join(format!("t{task:02}"));
+    let blabel = format!("{ds} baseline start {} task {task}", order.start_label());
+    run_one(&base, &base_dir, &blabel, progress)
+}
+
+/// The log line of one task: its sources, the level, both runs, and whether the learned skill
+/// joined the library.
+fn describe_task(label: &str, r: &TaskResult, joined: &Joined) -> String {
+    format!(
+        "{label}: sources {:?} of {}; level {:.4}: lifelong {} rollouts (start {:.4}, \
+         final {:.4}), baseline {} (start {:.4}, final {:.4}){}",
+        r.sources,
+        r.library,
+        r.level,
+        r.lifelong_rollouts,
+        r.lifelong_start,
+        r.lifelong_final,
+        r.baseline_rollouts,
+        r.baseline_start,
+        r.baseline_final,
+        match joined {
+            Joined::Added => String::new(),
+            Joined::Refused(why) => format!("; not added to the library: {why}"),
+        }
+    )
 }
 
 /// The delivered skills of `start` as sources (files, as the lifelong runs see them).

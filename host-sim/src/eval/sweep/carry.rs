@@ -53,33 +53,7 @@ pub fn carry(from: &Path, out: &Path, baseline_spread: Option<f64>) -> Result<Ca
     }
     let all = cells(&plan)?;
     let by_id: HashMap<&str, &Cell> = all.iter().map(|c| (c.id.as_str(), c)).collect();
-    // Every stored result once, by cell: a cell held twice must be the same bytes.
-    let mut stored: BTreeMap<String, (String, CellResult, String)> = BTreeMap::new();
-    for Stored {
-        key,
-        line,
-        result,
-        origin,
-    } in stored_results(from)?
-    {
-        let here = || format!("{}: {origin}", from.display());
-        ensure!(
-            result.cell == key,
-            "{}: holds the result of cell {}, not of cell {key} (copied from another cell's \
-             folder?)",
-            here(),
-            result.cell
-        );
-        if let Some((prev, _, prev_origin)) = stored.get(&key) {
-            ensure!(
-                *prev == line,
-                "{}: cell {key} is held twice with different results ({prev_origin} and {origin})",
-                from.display()
-            );
-        } else {
-            stored.insert(key, (line, result, origin));
-        }
-    }
+    let stored = stored_once(from)?;
     let mut kept: BTreeMap<&str, &str> = BTreeMap::new();
     let mut stale = Vec::new();
     for (key, (line, result, origin)) in &stored {
@@ -136,4 +110,36 @@ pub fn carry(from: &Path, out: &Path, baseline_spread: Option<f64>) -> Result<Ca
         of: all.len(),
         stale,
     })
+}
+
+/// Every stored result of `from` once, by cell: (its line, the result, where it was read); a cell
+/// held twice must be the same bytes, and every result must be filed under its own cell.
+fn stored_once(from: &Path) -> Result<BTreeMap<String, (String, CellResult, String)>> {
+    let mut stored: BTreeMap<String, (String, CellResult, String)> = BTreeMap::new();
+    for Stored {
+        key,
+        line,
+        result,
+        origin,
+    } in stored_results(from)?
+    {
+        let here = || format!("{}: {origin}", from.display());
+        ensure!(
+            result.cell == key,
+            "{}: holds the result of cell {}, not of cell {key} (copied from another cell's \
+             folder?)",
+            here(),
+            result.cell
+        );
+        if let Some((prev, _, prev_origin)) = stored.get(&key) {
+            ensure!(
+                *prev == line,
+                "{}: cell {key} is held twice with different results ({prev_origin} and {origin})",
+                from.display()
+            );
+        } else {
+            stored.insert(key, (line, result, origin));
+        }
+    }
+    Ok(stored)
 }

@@ -131,78 +131,85 @@ pub(super) fn parse(line: &str) -> Result<ClientMsg> {
             only_fields(m, "stop", &[])?;
             Ok(ClientMsg::Stop)
         }
-        "tell" => {
-            only_fields(
-                m,
-                "tell",
-                &[
-                    "iteration",
-                    "returns",
-                    "mean_return",
-                    "failed",
-                    "descriptor",
-                ],
-            )?;
-            let returns = match field(m, "tell", "returns")? {
-                Value::String(b) => base64::decode_f64(b).context("`returns`")?,
-                r => array(r, "returns")?
-                    .iter()
-                    .enumerate()
-                    .map(|(i, r)| number(r, &format!("returns[{i}]")))
-                    .collect::<Result<Vec<f64>>>()?,
-            };
-            let tell = Tell {
-                iteration: count(field(m, "tell", "iteration")?, "iteration")?,
-                returns,
-                mean_return: number(field(m, "tell", "mean_return")?, "mean_return")?,
-                failed: m.get("failed").map_or(Ok(0), |f| count(f, "failed"))?,
-            };
-            let descriptor = m
-                .get("descriptor")
-                .map(|d| points(d, "descriptor"))
-                .transpose()?;
-            Ok(ClientMsg::Tell { tell, descriptor })
-        }
-        "init" => {
-            only_fields(
-                m,
-                "init",
-                &[
-                    "mean",
-                    "cov",
-                    "joints",
-                    "basis_per_joint",
-                    "duration_s",
-                    "basis_width",
-                    "obs_var",
-                ],
-            )?;
-            let mean = array(field(m, "init", "mean")?, "mean")?
-                .iter()
-                .enumerate()
-                .map(|(i, x)| finite(x, &format!("mean[{i}]")))
-                .collect::<Result<Vec<f64>>>()?;
-            let cov = array(field(m, "init", "cov")?, "cov")?
-                .iter()
-                .enumerate()
-                .map(|(r, row)| {
-                    array(row, &format!("cov[{r}]"))?
-                        .iter()
-                        .enumerate()
-                        .map(|(c, x)| finite(x, &format!("cov[{r}][{c}]")))
-                        .collect::<Result<Vec<f64>>>()
-                })
-                .collect::<Result<Vec<Vec<f64>>>>()?;
-            let joints = count(field(m, "init", "joints")?, "joints")?;
-            let basis = count(field(m, "init", "basis_per_joint")?, "basis_per_joint")?;
-            let duration = number(field(m, "init", "duration_s")?, "duration_s")?;
-            let obs_var = m.get("obs_var").map_or(Ok(0.0), |v| number(v, "obs_var"))?;
-            let mut shape = Shape::with_default_width(joints, basis, duration, obs_var);
-            if let Some(w) = m.get("basis_width") {
-                shape.basis_width = number(w, "basis_width")?;
-            }
-            Ok(ClientMsg::Init(InitMsg { mean, cov, shape }))
-        }
+        "tell" => parse_tell(m),
+        "init" => parse_init(m),
         other => bail!("unknown message type {other:?} (a client sends init, ask, tell or stop)"),
     }
+}
+
+/// A `tell`: the iteration, the returns (numbers or base64), their mean's return, failures and
+/// an optional descriptor.
+fn parse_tell(m: &Map<String, Value>) -> Result<ClientMsg> {
+    only_fields(
+        m,
+        "tell",
+        &[
+            "iteration",
+            "returns",
+            "mean_return",
+            "failed",
+            "descriptor",
+        ],
+    )?;
+    let returns = match field(m, "tell", "returns")? {
+        Value::String(b) => base64::decode_f64(b).context("`returns`")?,
+        r => array(r, "returns")?
+            .iter()
+            .enumerate()
+            .map(|(i, r)| number(r, &format!("returns[{i}]")))
+            .collect::<Result<Vec<f64>>>()?,
+    };
+    let tell = Tell {
+        iteration: count(field(m, "tell", "iteration")?, "iteration")?,
+        returns,
+        mean_return: number(field(m, "tell", "mean_return")?, "mean_return")?,
+        failed: m.get("failed").map_or(Ok(0), |f| count(f, "failed"))?,
+    };
+    let descriptor = m
+        .get("descriptor")
+        .map(|d| points(d, "descriptor"))
+        .transpose()?;
+    Ok(ClientMsg::Tell { tell, descriptor })
+}
+
+/// An `init`: the initial mean and covariance, and the skill's shape.
+fn parse_init(m: &Map<String, Value>) -> Result<ClientMsg> {
+    only_fields(
+        m,
+        "init",
+        &[
+            "mean",
+            "cov",
+            "joints",
+            "basis_per_joint",
+            "duration_s",
+            "basis_width",
+            "obs_var",
+        ],
+    )?;
+    let mean = array(field(m, "init", "mean")?, "mean")?
+        .iter()
+        .enumerate()
+        .map(|(i, x)| finite(x, &format!("mean[{i}]")))
+        .collect::<Result<Vec<f64>>>()?;
+    let cov = array(field(m, "init", "cov")?, "cov")?
+        .iter()
+        .enumerate()
+        .map(|(r, row)| {
+            array(row, &format!("cov[{r}]"))?
+                .iter()
+                .enumerate()
+                .map(|(c, x)| finite(x, &format!("cov[{r}][{c}]")))
+                .collect::<Result<Vec<f64>>>()
+        })
+        .collect::<Result<Vec<Vec<f64>>>>()?;
+    let joints = count(field(m, "init", "joints")?, "joints")?;
+    let basis = count(field(m, "init", "basis_per_joint")?, "basis_per_joint")?;
+    let duration = number(field(m, "init", "duration_s")?, "duration_s")?;
+    let obs_var = m.get("obs_var").map_or(Ok(0.0), |v| number(v, "obs_var"))?;
+    let mut shape = Shape::with_default_width(joints, basis, duration, obs_var);
+    if let Some(w) = m.get("basis_width") {
+        shape.basis_width = number(w, "basis_width")?;
+    }
+    Ok(ClientMsg::Init(InitMsg { mean, cov, shape }))
 }
