@@ -322,14 +322,11 @@ impl ObjectPath {
 
     /// FNV-1a 64 of the resampled points' bit patterns, `fnv1a64:…`.
     pub fn checksum(&self) -> String {
-        let mut h = 0xcbf2_9ce4_8422_2325_u64;
+        let mut h = reprise_core::Fnv1a64::new();
         for v in self.descriptor().iter().flatten() {
-            for b in v.to_bits().to_le_bytes() {
-                h ^= u64::from(b);
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
+            h.write(&v.to_bits().to_le_bytes());
         }
-        format!("fnv1a64:{h:016x}")
+        format!("fnv1a64:{:016x}", h.digest())
     }
 }
 

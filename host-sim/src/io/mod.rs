@@ -14,6 +14,8 @@
 //! - [`blob`]: the firmware blob of a skill's mean, checked against the robot profile as the
 //!   firmware checks it.
 //! - [`lock`]: an exclusive lock on an output folder, naming its holder.
+//! - [`fnv1a64`]: the one hash of the host's checksums, seeds and digests (the core's
+//!   [`reprise_core::Fnv1a64`]).
 //!
 //! What a file must satisfy to be used by the pusher (its scene, table, basis) is `sim::plausible`'s:
 //! `io` knows the robot profile of `reprise_core`, not the scene.
@@ -33,6 +35,15 @@ pub use reprise_learn::io::{atomic, read_capped, read_capped_bytes};
 
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
+
+/// FNV-1a (64 bit) of `bytes`, with the core's [`reprise_core::Fnv1a64`]: the hash of every
+/// checksum (`fnv1a64:` and 16 hex digits), of the sweep's and lifelong's seeds, and of the
+/// rollout digests.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h = reprise_core::Fnv1a64::new();
+    h.write(bytes);
+    h.digest()
+}
 
 /// The first entry of the folder `dir` that `ours(name, its file type)` does not accept; `None`
 /// when there is none, or when `dir` is absent or not a folder (whoever creates it says so).

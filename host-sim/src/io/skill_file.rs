@@ -305,13 +305,6 @@ pub struct SkillFile {
     pub checksum: String,
 }
 
-fn fnv1a(hash: &mut u64, bytes: &[u8]) {
-    for &b in bytes {
-        *hash ^= u64::from(b);
-        *hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-}
-
 impl SkillFile {
     /// The file for a skill whose covariance came from `estimator`.
     pub fn from_skill(name: &str, skill: &HostSkill, estimator: Estimator) -> Self {
@@ -375,27 +368,24 @@ impl SkillFile {
 
     /// The checksum of the contents (see the module docs).
     pub fn compute_checksum(&self) -> String {
-        let mut h = 0xcbf2_9ce4_8422_2325_u64;
-        fnv1a(&mut h, self.name.as_bytes());
-        fnv1a(&mut h, &self.joints.to_le_bytes());
-        fnv1a(&mut h, &self.basis_per_joint.to_le_bytes());
+        let mut h = reprise_core::Fnv1a64::new();
+        h.write(self.name.as_bytes());
+        h.write(&self.joints.to_le_bytes());
+        h.write(&self.basis_per_joint.to_le_bytes());
         for v in [self.basis_width, self.duration_s, self.obs_var] {
-            fnv1a(&mut h, &v.to_bits().to_le_bytes());
+            h.write(&v.to_bits().to_le_bytes());
         }
         if let Some(e) = &self.estimator {
-            fnv1a(&mut h, e.kind().as_bytes());
+            h.write(e.kind().as_bytes());
             for v in e.numbers() {
-                fnv1a(&mut h, &v.to_bits().to_le_bytes());
+                h.write(&v.to_bits().to_le_bytes());
             }
         }
         if let Some(d) = &self.dataset {
-            fnv1a(&mut h, d.as_bytes());
+            h.write(d.as_bytes());
         }
         if let Some(p) = &self.provenance {
-            fnv1a(
-                &mut h,
-                serde_json::to_string(p).unwrap_or_default().as_bytes(),
-            );
+            h.write(serde_json::to_string(p).unwrap_or_default().as_bytes());
         }
         let numbers = self
             .mean
@@ -404,9 +394,9 @@ impl SkillFile {
             .chain(self.cov.iter().flatten().copied())
             .chain(self.descriptor.iter().flatten().copied());
         for v in numbers {
-            fnv1a(&mut h, &v.to_bits().to_le_bytes());
+            h.write(&v.to_bits().to_le_bytes());
         }
-        format!("fnv1a64:{h:016x}")
+        format!("fnv1a64:{:016x}", h.digest())
     }
 
     /// Validate and convert to a skill.

@@ -165,27 +165,24 @@ impl Rollout {
     }
 }
 
-/// 64-bit FNV-1a over little-endian words.
+/// 64-bit FNV-1a over little-endian words (the core's [`reprise_core::Fnv1a64`]).
 #[derive(Debug, Clone, Copy)]
-pub struct Fnv(u64);
+pub struct Fnv(reprise_core::Fnv1a64);
 
 impl Fnv {
     /// The FNV offset basis.
     pub fn new() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
+        Self(reprise_core::Fnv1a64::new())
     }
 
     /// Mix in one 64-bit word, byte by byte.
     pub fn add(&mut self, word: u64) {
-        for b in word.to_le_bytes() {
-            self.0 ^= u64::from(b);
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        self.0.write(&word.to_le_bytes());
     }
 
     /// The digest.
     pub fn finish(&self) -> u64 {
-        self.0
+        self.0.digest()
     }
 }
 

@@ -1,4 +1,4 @@
-//! The experiment's unit tests: set-ups, defaults, transfer and a run's folder.
+//! The experiment's unit tests: combination rules, the scale of transfer from many skills, the baseline's random parameters.
 
 use super::defaults::{Defaults, Init, MANY_SKILLS};
 use super::initial::random_parameters;

@@ -192,15 +192,6 @@ impl Plan {
     }
 }
 
-pub(super) fn fnv(s: &str) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325_u64;
-    for b in s.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 pub(super) fn write_plan(out: &Path, plan: &Plan) -> Result<()> {
     let path = out.join("lifelong.json");
     if path.exists() {

@@ -6,10 +6,11 @@
 //! [`crate::eval::level`], [`crate::io::library`], [`crate::sim`].
 
 use super::outputs::write_outputs;
-use super::plan::{Order, Plan, fnv, write_plan};
+use super::plan::{Order, Plan, write_plan};
 use super::summary::{OrderSummary, TaskResult, summarise};
 use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup};
 use crate::eval::level;
+use crate::io::fnv1a64;
 use crate::io::library;
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::plausible;
@@ -180,10 +181,9 @@ fn baseline_run(
     let mut base = base_setup(plan, dataset, task, Init::Baseline);
     base.k = order.start.len();
     base.library_files = start_files;
-    base.seed = fnv(&format!(
-        "baseline {ds} start {} task {task}",
-        order.start_label()
-    )) % 1_000_000;
+    base.seed =
+        fnv1a64(format!("baseline {ds} start {} task {task}", order.start_label()).as_bytes())
+            % 1_000_000;
     let base_dir = out
         .join(ds)
         .join("baseline")

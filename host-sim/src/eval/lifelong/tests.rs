@@ -1,4 +1,4 @@
-//! The lifelong loop's unit tests: orders, plans, comparisons and summaries.
+//! The lifelong loop's unit tests: seeded orders.
 
 use super::plan::seeded_orders;
 

@@ -8,6 +8,7 @@ use super::plan::{Plan, Preset};
 use super::summary;
 use crate::HostSkill;
 use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup};
+use crate::io::fnv1a64;
 use crate::io::skill_file::Estimator;
 use crate::sim::dataset::{self, Dataset};
 use anyhow::{Context, Result, ensure};
@@ -24,15 +25,6 @@ pub struct Cell {
     pub labels: Vec<String>,
     /// The repeat, 0-based.
     pub repeat: usize,
-}
-
-pub(super) fn fnv(s: &str) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325_u64;
-    for b in s.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
 }
 
 pub(super) fn join(ids: &[usize]) -> String {
@@ -249,7 +241,7 @@ impl TargetCells<'_> {
             k: set.len(),
             library: set.to_vec(),
             scale: d.scale(init, set.len()),
-            seed: fnv(&id),
+            seed: fnv1a64(id.as_bytes()),
             estimator,
             combine,
             ..probe.clone()
@@ -289,7 +281,7 @@ impl TargetCells<'_> {
             k: set.len(),
             library: set.to_vec(),
             scale: d.scale(Init::Baseline, set.len()),
-            seed: fnv(&id),
+            seed: fnv1a64(id.as_bytes()),
             baseline_spread: plan.baseline_spread,
             ..probe.clone()
         };

@@ -88,15 +88,6 @@ pub struct CellResult {
     pub checksum: String,
 }
 
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325_u64;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 impl CellResult {
     /// The result of cell `cell` from the final state of its run.
     ///
@@ -143,7 +134,10 @@ impl CellResult {
         let mut blank = self.clone();
         blank.checksum.clear();
         let text = serde_json::to_string(&blank).context("cannot serialise a cell result")?;
-        Ok(format!("fnv1a64:{:016x}", fnv1a64(text.as_bytes())))
+        Ok(format!(
+            "fnv1a64:{:016x}",
+            crate::io::fnv1a64(text.as_bytes())
+        ))
     }
 
     /// The result as its one line of JSON (no newline).

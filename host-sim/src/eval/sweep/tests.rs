@@ -1,7 +1,7 @@
-//! The sweep's unit tests: plans, cells, folders, carry, merge, pack and the outputs.
+//! The sweep's unit tests: presets, overrides, the stop rule and the baseline spread in every cell, shards.
 #![allow(clippy::unwrap_used)]
 
-use super::cells::{Shard, fnv, owned};
+use super::cells::{Shard, owned};
 use super::cost::cost;
 use super::plan::{Overrides, Plan, Preset, ranges};
 use crate::eval::experiment::{self, CombineRule, Init, Setup};
@@ -88,7 +88,10 @@ fn presets_have_the_documented_cells() {
         // ids are unique, and every seed is the hash of its id
         let ids: BTreeSet<&str> = all.iter().map(|c| c.id.as_str()).collect();
         assert_eq!(ids.len(), all.len());
-        assert!(all.iter().all(|c| c.setup.seed == fnv(&c.id)));
+        assert!(
+            all.iter()
+                .all(|c| c.setup.seed == crate::io::fnv1a64(c.id.as_bytes()))
+        );
     }
     let p = plan(Preset::Paper, &[Dataset::A]);
     assert_eq!(super::cells(&p).unwrap().len(), 6900);

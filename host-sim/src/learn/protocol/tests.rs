@@ -1,4 +1,4 @@
-//! The protocol's unit tests: parsing, the wire, the session and the run folder.
+//! The protocol's unit tests: reading client lines (non-finite numbers, bit-exact tells, malformed messages).
 
 use super::message::ClientMsg;
 use super::parse::{parse, quote_non_finite};
