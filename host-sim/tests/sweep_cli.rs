@@ -93,19 +93,19 @@ fn bad_arguments_are_refused_before_anything_is_written() {
         ),
         (
             &["--iterations", "0"],
-            "--iterations must be between 1 and 10000, got 0",
+            "--iterations must be between 1 and 20000, got 0",
         ),
         (
             &["--iterations", "-5"],
-            "--iterations must be between 1 and 10000, got -5",
+            "--iterations must be between 1 and 20000, got -5",
         ),
         (
             &["--samples", "100000000"],
-            "--samples must be between 2 and 1000, got 100000000",
+            "--samples must be between 2 and 10000, got 100000000",
         ),
         (
             &["--samples", "1"],
-            "--samples must be between 2 and 1000, got 1",
+            "--samples must be between 2 and 10000, got 1",
         ),
         (
             &["--targets", "-1", "3"],

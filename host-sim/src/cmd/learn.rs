@@ -28,9 +28,7 @@
 //! checkpoint of iteration `N`, says so on stderr and waits to be killed, so that the
 //! kill-and-resume test kills it at a known point instead of racing a polling loop (docs/testing.md).
 
-use crate::eval::experiment::{
-    self, CombineRule, Defaults, Init, LibraryFile, MAX_ITERATIONS, MAX_SAMPLES, Setup, TargetPath,
-};
+use crate::eval::experiment::{self, CombineRule, Defaults, Init, LibraryFile, Setup, TargetPath};
 use crate::learn::StopRule;
 use crate::learn::episodic::State;
 use crate::sim::dataset::{self, Dataset};
@@ -220,16 +218,7 @@ impl Args {
     /// Invalid arguments, each named.
     pub fn setup(&self) -> Result<Setup> {
         // bounds first: nothing is read or allocated for arguments that cannot run
-        anyhow::ensure!(
-            (1..=MAX_ITERATIONS).contains(&self.iterations),
-            "--iterations must be between 1 and {MAX_ITERATIONS}, got {}",
-            self.iterations
-        );
-        anyhow::ensure!(
-            (2..=MAX_SAMPLES).contains(&self.samples),
-            "--samples must be between 2 and {MAX_SAMPLES}, got {}",
-            self.samples
-        );
+        experiment::check_run_size(self.iterations, self.samples)?;
         let d = Defaults::for_dataset(self.dataset);
         let target_path = self
             .target_path

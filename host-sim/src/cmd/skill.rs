@@ -296,7 +296,7 @@ fn say_summary(
         file.version,
         file.checksum
     )?;
-    for l in describe(&file) {
+    for l in describe(file) {
         say!("  {l}")?;
     }
     let b = skill.promp.basis();

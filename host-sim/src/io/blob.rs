@@ -6,7 +6,7 @@
 //!
 //! **May use:** `reprise_core` and the crate's shapes.
 
-use crate::{BASIS, HostProMp, JOINTS, TICK_S};
+use crate::{BASIS, HostProMp, HostWeights, JOINTS, TICK_S};
 use anyhow::{Result, anyhow, ensure};
 use reprise_core::blob::{SkillBlob, encoded_len};
 use reprise_core::{PLANAR_PUSHER_F32, Replay};
@@ -17,6 +17,19 @@ pub const DEFAULT_VELOCITY_LIMIT: f64 = 3.0;
 
 /// The firmware's blob type: [`JOINTS`] x [`BASIS`].
 pub type HostBlob = SkillBlob<JOINTS, BASIS>;
+
+/// The weights of a blob: the pusher's weight vector `w` (joint-major, `w[j * BASIS + b]`) as the
+/// firmware's `f32` rows, one per joint. The one conversion of `export`, the plausibility check and
+/// the rollouts' controller.
+pub fn blob_weights(w: &HostWeights) -> [[f32; BASIS]; JOINTS] {
+    let mut weights = [[0.0f32; BASIS]; JOINTS];
+    for (j, row) in weights.iter_mut().enumerate() {
+        for (b, x) in row.iter_mut().enumerate() {
+            *x = w[j * BASIS + b] as f32;
+        }
+    }
+    weights
+}
 
 /// The blob of a ProMP's mean: the robot profile's joint limits, `velocity_limit` (rad/s) for every
 /// joint, the control tick [`TICK_S`]; checked against the robot profile as the firmware checks it.
@@ -39,12 +52,7 @@ pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
         "the movement lasts {} s, not a whole number (1-65535) of {TICK_S} s ticks",
         crate::io::short(basis.duration())
     );
-    let mut weights = [[0.0f32; BASIS]; JOINTS];
-    for (j, row) in weights.iter_mut().enumerate() {
-        for (b, w) in row.iter_mut().enumerate() {
-            *w = promp.mean()[j * BASIS + b] as f32;
-        }
-    }
+    let weights = blob_weights(promp.mean());
     let blob = SkillBlob::new(
         basis.width() as f32,
         (TICK_S * 1e6).round() as u16,

@@ -11,7 +11,7 @@
 //! **May use:** `reprise_core` and the crate's shapes.
 
 use crate::io::skill_file::SkillFile;
-use crate::{DESCRIPTOR_POINTS, HostSkill, LIBRARY_CAPACITY};
+use crate::{DESCRIPTOR_POINTS, HostDescriptor, HostSkill, LIBRARY_CAPACITY};
 use anyhow::{Context, Result, bail, ensure};
 use std::path::{Path, PathBuf};
 
@@ -21,6 +21,34 @@ pub const MAX_SKILLS: usize = LIBRARY_CAPACITY;
 /// object path: the simulation's repeatability is far below it, and different tasks are metres
 /// apart (`D_T`), tens of centimetres per point.
 pub const DUPLICATE_RMS_M: f64 = 0.005;
+
+/// Why two skills are one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Duplicate {
+    /// The same checksum.
+    SameChecksum,
+    /// Descriptors this far apart (m, root mean square per point), not [`DUPLICATE_RMS_M`] or more.
+    CloseDescriptors(f64),
+}
+
+/// Whether the skill `new` is the skill `existing` again, each given as its checksum (`None` for a
+/// built-in skill, which has none) and descriptor: the same checksum, or descriptors closer than
+/// [`DUPLICATE_RMS_M`]. The one rule of library folders ([`check_addition`]) and of a run's
+/// sources.
+pub fn duplicate(
+    existing: (Option<&str>, &HostDescriptor),
+    new: (Option<&str>, &HostDescriptor),
+) -> Option<Duplicate> {
+    if existing.0.is_some() && existing.0 == new.0 {
+        return Some(Duplicate::SameChecksum);
+    }
+    let d = rms_distance(existing.1, new.1);
+    if d >= DUPLICATE_RMS_M {
+        None
+    } else {
+        Some(Duplicate::CloseDescriptors(d))
+    }
+}
 
 /// One skill of a library folder.
 #[derive(Debug, Clone, PartialEq)]
@@ -138,20 +166,23 @@ pub fn check_addition(entries: &[Entry], file: &SkillFile, skill: &HostSkill) ->
             e.file.name,
             e.file.dataset.as_deref().unwrap_or("(none)")
         );
-        ensure!(
-            e.file.checksum != file.checksum,
-            "the skill is already in the library as {} ({})",
-            e.id,
-            e.path.display()
-        );
-        let d = rms_distance(&e.skill.descriptor, &skill.descriptor);
-        ensure!(
-            d >= DUPLICATE_RMS_M,
-            "the skill's descriptor duplicates that of skill {} ({}): {d:.4} m apart (root mean \
-             square per point), less than {DUPLICATE_RMS_M} m",
-            e.id,
-            e.file.name
-        );
+        match duplicate(
+            (Some(&e.file.checksum), &e.skill.descriptor),
+            (Some(&file.checksum), &skill.descriptor),
+        ) {
+            Some(Duplicate::SameChecksum) => bail!(
+                "the skill is already in the library as {} ({})",
+                e.id,
+                e.path.display()
+            ),
+            Some(Duplicate::CloseDescriptors(d)) => bail!(
+                "the skill's descriptor duplicates that of skill {} ({}): {d:.4} m apart (root \
+                 mean square per point), less than {DUPLICATE_RMS_M} m",
+                e.id,
+                e.file.name
+            ),
+            None => {}
+        }
     }
     Ok(())
 }

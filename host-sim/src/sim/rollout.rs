@@ -475,12 +475,7 @@ impl Scene {
     /// The code of the [`reprise_core::BlobError`] of a weight beyond `1e6` rad or non-finite in `f32`.
     pub fn controller(&self, w: &SVector<f64, WEIGHTS>) -> Result<Replay<JOINTS, BASIS>, u8> {
         let profile = &PLANAR_PUSHER_F32;
-        let mut weights = [[0.0f32; BASIS]; JOINTS];
-        for (j, row) in weights.iter_mut().enumerate() {
-            for (b, x) in row.iter_mut().enumerate() {
-                *x = w[j * BASIS + b] as f32;
-            }
-        }
+        let weights = crate::io::blob::blob_weights(w);
         let ticks = u16::try_from(TICKS).map_err(|_| 0u8)?;
         let blob = SkillBlob::new(
             self.basis.width() as f32,

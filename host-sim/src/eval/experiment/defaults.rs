@@ -15,9 +15,11 @@ pub const MAX_ITERATIONS: usize = 20_000;
 /// each, so 10 000 samples take about 300 MiB), and REPS needs far fewer than the 18 x 18
 /// covariance's 171 parameters times 10.
 pub const MAX_SAMPLES: usize = 10_000;
+/// The fewest samples per iteration REPS can learn from.
+pub const MIN_SAMPLES: usize = 2;
 
 /// Standard deviation `sigma_r` (rad) of the random parameters `mu_r` of the baseline around
-/// `mu_N`: the protocol's value, fixed before any result was seen ([`Setup::baseline_spread`]).
+/// `mu_N`: the protocol's value, fixed before any result was seen ([`Setup::baseline_spread`](super::Setup::baseline_spread)).
 pub const BASELINE_RANDOM_STD: f64 = 0.5;
 /// The largest `sigma_r` a run accepts (rad): the widest joint range of the pusher.
 pub const MAX_BASELINE_SPREAD: f64 = 5.4;
@@ -150,7 +152,7 @@ impl Defaults {
     }
 }
 
-/// `--iterations` in `1..=MAX_ITERATIONS` and `--samples` in `2..=MAX_SAMPLES`.
+/// `--iterations` in `1..=MAX_ITERATIONS` and `--samples` in `MIN_SAMPLES..=MAX_SAMPLES`.
 ///
 /// # Errors
 /// The argument out of range, named.
@@ -160,8 +162,8 @@ pub fn check_run_size(iterations: usize, samples: usize) -> Result<()> {
         "--iterations must be between 1 and {MAX_ITERATIONS}, got {iterations}"
     );
     ensure!(
-        (2..=MAX_SAMPLES).contains(&samples),
-        "--samples must be between 2 and {MAX_SAMPLES}, got {samples}"
+        (MIN_SAMPLES..=MAX_SAMPLES).contains(&samples),
+        "--samples must be between {MIN_SAMPLES} and {MAX_SAMPLES}, got {samples}"
     );
     Ok(())
 }

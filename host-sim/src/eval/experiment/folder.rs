@@ -11,7 +11,7 @@ use crate::learn::episodic;
 use anyhow::{Context, Result, bail};
 use std::path::Path;
 
-/// What a run writes into its folder ([`run_into`]). With the program's own hidden files
+/// What a run writes into its folder ([`run_into`](super::run_into)). With the program's own hidden files
 /// (`.reprise-*`: the lock's holder, the temporary files of atomic writes that a kill can leave),
 /// they are all that a run's folder may hold.
 pub const RUN_FILES: [&str; 5] = [

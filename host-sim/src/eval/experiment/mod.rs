@@ -8,7 +8,7 @@
 //! ten tasks but none of them), never on the reported targets: per dataset and initialisation the
 //! `s` of `{0.005, 0.01, 0.02, 0.05}` (partial, baseline) and `{0.05, 0.2, 0.5}` (full) with the best
 //! mean final reward. Full transfer's library estimator was chosen in the same grid
-//! ([`dataset::LIBRARY_ESTIMATOR`]); its combination rule for `k >= 2` ([`Defaults::combine`]) on
+//! ([`dataset::LIBRARY_ESTIMATOR`](crate::sim::dataset::LIBRARY_ESTIMATOR)); its combination rule for `k >= 2` ([`Defaults::combine`]) on
 //! the same tasks at 200 iterations (`combine` and `blend` grids, seed 1: the best mean over k = 2
 //! and 9 per dataset, the mixture on A and the average plus 10 % of the spread of the means on B),
 //! then checked on four more validation tasks and two new seeds (`lambda` grid). The two starts far
@@ -31,6 +31,13 @@
 //! (`examples/tune.rs mu-r`).
 //!
 //! **Seeds.** A run's seed defaults to 1; the sweep derives one from the cell's identity.
+//!
+//! **Modules**, each re-exported here: `defaults` (a run's bounds, [`Defaults`], [`Init`],
+//! [`CombineRule`]), `setup` ([`Setup`], [`LibraryFile`], their checks), `objective`
+//! ([`SimObjective`]), `initial` (the source library and k-NN transfer), `run`, `result`
+//! ([`RunResult`]), `folder` (a run's folder and outputs), `provenance` (a learned skill's file).
+//! Uses point one way: `run` → (`folder` → `provenance`, `initial`, `objective`) → `setup` →
+//! `defaults`.
 
 mod defaults;
 mod folder;
@@ -45,8 +52,8 @@ mod tests;
 
 pub use defaults::{
     BASELINE_RANDOM_STD, CombineRule, Defaults, Init, MANY_SKILLS, MAX_BASELINE_SPREAD,
-    MAX_ITERATIONS, MAX_SAMPLES, REPS_FLOOR, check_baseline_spread, check_run_size, check_scale,
-    check_scale_of, is_protocol_spread, max_scale,
+    MAX_ITERATIONS, MAX_SAMPLES, MIN_SAMPLES, REPS_FLOOR, check_baseline_spread, check_run_size,
+    check_scale, check_scale_of, is_protocol_spread, max_scale,
 };
 pub use folder::{RUN_FILES, check_run_dir, prepare_dir, write_outputs};
 pub use initial::{initial, random_parameters, source_library};

@@ -7,7 +7,7 @@ use super::defaults::{
     CombineRule, Init, REPS_FLOOR, check_baseline_spread, check_run_size, check_scale,
     is_protocol_spread,
 };
-use crate::io::library;
+use crate::io::library::{self, Duplicate};
 use crate::io::skill_file::Estimator;
 use crate::learn::episodic::Config;
 use crate::learn::{Algorithm, StopRule};
@@ -15,7 +15,7 @@ use crate::sim::dataset::{self, Dataset};
 use crate::sim::plausible;
 use crate::sim::reward::Reward;
 use crate::{HostDescriptor, HostSkill, LIBRARY_CAPACITY};
-use anyhow::{Context, Result, ensure};
+use anyhow::{Context, Result, bail, ensure};
 use serde::Serialize;
 use std::path::Path;
 
@@ -119,7 +119,7 @@ pub struct Setup {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stop: Option<StopRule>,
     /// The baseline's `sigma_r` (rad): `mu_r ~ N(mu_N, sigma_r^2 I)`. The paper gives no value;
-    /// the protocol's is [`BASELINE_RANDOM_STD`], which leaves the fingerprint as it was; others
+    /// the protocol's is [`BASELINE_RANDOM_STD`](super::BASELINE_RANDOM_STD), which leaves the fingerprint as it was; others
     /// are for the sensitivity study, and only for the baseline.
     #[serde(skip_serializing_if = "is_protocol_spread")]
     pub baseline_spread: f64,
@@ -219,10 +219,10 @@ impl Setup {
             let label = format!("skill file {}", f.path);
             if self.target_path.is_none()
                 && let Some(own) = task(self.target)
+                && let Some(Duplicate::CloseDescriptors(d)) =
+                    library::duplicate((None, own), (None, &f.skill.descriptor))
             {
-                let d = library::rms_distance(own, &f.skill.descriptor);
-                ensure!(
-                    d >= library::DUPLICATE_RMS_M,
+                bail!(
                     "--library: {label} is the target task {}'s own skill (its descriptor is \
                      {d:.4} m from the task's, root mean square per point): a target is never in \
                      its own source library",
@@ -230,17 +230,21 @@ impl Setup {
                 );
             }
             for (other, checksum, descriptor) in &sources {
-                ensure!(
-                    *checksum != Some(f.checksum.as_str()),
-                    "--library gives one skill twice: {label} and {other} have the same checksum"
-                );
-                let d = library::rms_distance(descriptor, &f.skill.descriptor);
-                ensure!(
-                    d >= library::DUPLICATE_RMS_M,
-                    "--library gives one skill twice: {label} and {other} have descriptors \
-                     {d:.4} m apart (root mean square per point), less than {} m",
-                    library::DUPLICATE_RMS_M
-                );
+                match library::duplicate(
+                    (*checksum, descriptor),
+                    (Some(&f.checksum), &f.skill.descriptor),
+                ) {
+                    Some(Duplicate::SameChecksum) => bail!(
+                        "--library gives one skill twice: {label} and {other} have the same \
+                         checksum"
+                    ),
+                    Some(Duplicate::CloseDescriptors(d)) => bail!(
+                        "--library gives one skill twice: {label} and {other} have descriptors \
+                         {d:.4} m apart (root mean square per point), less than {} m",
+                        library::DUPLICATE_RMS_M
+                    ),
+                    None => {}
+                }
             }
             sources.push((label, Some(f.checksum.as_str()), &f.skill.descriptor));
         }

@@ -7,7 +7,7 @@
 //!
 //! **What is counted.** For each task the two runs are compared at one reward level: the lower of
 //! their final rewards (the reward of the learned mean), a level both reach. The rollouts a run
-//! needed until its search mean first reached it are [`level::rollouts_to_level`] (`i (S + 1) + 1`
+//! needed until its search mean first reached it are [`level::rollouts_to_level`](crate::eval::level::rollouts_to_level) (`i (S + 1) + 1`
 //! after `i` updates: 1 when the initial mean already does). Summed over the tasks in the order
 //! they were learned this gives the cumulative rollouts of the lifelong loop and of the baseline;
 //! their ratio (total lifelong / total baseline, per order, then the mean over orders) is the
@@ -26,8 +26,12 @@
 //! `OUT/lifelong-<ds>.svg` (cumulative rollouts over tasks learned, both curves, mean ± std over
 //! orders). Every run folder is resumable, so a killed `reprise lifelong` continues where it stopped.
 //!
-//! Built on [`experiment::run_into`] (hence on `learn::episodic::run`): the loop does not depend
+//! Built on [`experiment::run_into`](crate::eval::experiment::run_into) (hence on `learn::episodic::run`): the loop does not depend
 //! on how a run is driven.
+//!
+//! **Modules**, each re-exported here: `plan` ([`Plan`], [`Order`]s, `lifelong.json`), `run` (the
+//! loop), `summary` ([`TaskResult`], [`OrderSummary`]), `outputs` (`lifelong.csv` and the
+//! figure). Uses point one way: `run` → `outputs` → `summary`, and `run` → `plan`.
 
 mod outputs;
 mod plan;

@@ -168,19 +168,7 @@ impl Plan {
             "--k {} is larger than the smallest start library ({smallest} skills)",
             self.k
         );
-        ensure!(
-            (1..=experiment::MAX_ITERATIONS).contains(&self.iterations),
-            "--iterations must be between 1 and {}, got {}",
-            experiment::MAX_ITERATIONS,
-            self.iterations
-        );
-        ensure!(
-            (2..=experiment::MAX_SAMPLES).contains(&self.samples),
-            "--samples must be between 2 and {}, got {}",
-            experiment::MAX_SAMPLES,
-            self.samples
-        );
-        Ok(())
+        experiment::check_run_size(self.iterations, self.samples)
     }
 
     pub(super) fn init(&self) -> Result<Init> {

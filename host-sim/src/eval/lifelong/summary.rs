@@ -124,7 +124,7 @@ pub struct TaskResult {
     pub baseline_final: f64,
     /// Reward of the task's demonstrated skill on the task.
     pub demo_reward: f64,
-    /// The fixed level ([`fixed_level`]).
+    /// The fixed level ([`fixed_level`](super::fixed_level)).
     pub fixed_level: f64,
     /// Rollouts of the lifelong run until its mean reached the fixed level (`None`: never).
     pub lifelong_fixed: Option<usize>,

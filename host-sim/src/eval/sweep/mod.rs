@@ -49,10 +49,19 @@
 //! the (fixed) enumeration is `i - 1` modulo `n`.
 //!
 //! With a stop rule (`--stop-window W --stop-tol T`, the plan's `stop`; off by default, the paper's
-//! fixed budget) every run ends once the reward of its mean goes flat ([`StopRule`]). The cells keep
+//! fixed budget) every run ends once the reward of its mean goes flat ([`StopRule`](crate::learn::StopRule)). The cells keep
 //! their ids and so their seeds, and carry the rule in their fingerprints: a stopped cell is the
 //! prefix of the same cell run without the rule, and the summary reads it as holding its final
 //! mean for the rest of the budget ([`summary`]).
+//!
+//! ## Modules
+//!
+//! One file per concept, each re-exported here: `plan` (presets, bounds, [`Plan`]), `cells`
+//! ([`Cell`]s, their ids and seeds, [`Shard`]s), `folder` (a sweep folder's plan, results and lock,
+//! audited against a plan), `carry`, `run`, `merge`, `pack`, `outputs` (`runs.csv`, `summary.csv`,
+//! the figures' files), `figures` (what Figures 2-6 show), `cost` (`--dry-run`'s counts and
+//! calibration); [`result`] and [`summary`] are public modules. Uses point one way: `run`, `merge`
+//! → `outputs` → `figures` → `cells` → `plan`, and every file → `folder` where it reads a folder.
 
 pub mod result;
 pub mod summary;

@@ -12,12 +12,8 @@ use serde::{Deserialize, Serialize};
 
 /// The most repeats a plan may ask for.
 pub const MAX_REPEATS: usize = 100;
-/// The most REPS iterations per cell.
-pub const MAX_ITERATIONS: usize = 10_000;
-/// The most samples per iteration (a batch of this many rollouts is held in memory at once).
-pub const MAX_SAMPLES: usize = 1_000;
-/// The fewest samples per iteration REPS can learn from.
-pub const MIN_SAMPLES: usize = 2;
+/// The bounds of one run, as `learn`, `serve` and `lifelong` have them.
+pub use crate::eval::experiment::{MAX_ITERATIONS, MAX_SAMPLES, MIN_SAMPLES};
 /// Samples per iteration of every preset (the paper's 60).
 pub const DEFAULT_SAMPLES: usize = 60;
 
@@ -130,16 +126,16 @@ pub struct Plan {
     /// the cell fingerprints it had before the option existed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop: Option<StopRule>,
-    /// The baseline cells' `sigma_r` (rad, [`Setup::baseline_spread`]), for a sensitivity study.
+    /// The baseline cells' `sigma_r` (rad, [`Setup::baseline_spread`](crate::eval::experiment::Setup::baseline_spread)), for a sensitivity study.
     /// At the protocol's [`experiment::BASELINE_RANDOM_STD`] a plan has the `sweep.json` and the
     /// cell fingerprints it had before the option existed; at another value only the baseline
-    /// cells differ from the protocol's plan ([`carry`] keeps the others).
+    /// cells differ from the protocol's plan ([`carry`](fn@super::carry) keeps the others).
     #[serde(
         default = "protocol_spread",
         skip_serializing_if = "experiment::is_protocol_spread"
     )]
     pub baseline_spread: f64,
-    /// The learner of every cell ([`Setup::learner`]). REPS, the paper's, leaves `sweep.json` and
+    /// The learner of every cell ([`Setup::learner`](crate::eval::experiment::Setup::learner)). REPS, the paper's, leaves `sweep.json` and
     /// the cell fingerprints as they were.
     #[serde(default, skip_serializing_if = "Algorithm::is_reps")]
     pub learner: Algorithm,

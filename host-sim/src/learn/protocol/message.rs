@@ -75,12 +75,12 @@ pub struct InitMsg {
     pub shape: Shape,
 }
 
-/// What the caller of [`serve_client_init`] requires of a client's `init` beyond its shapes (the
+/// What the caller of [`serve_client_init`](super::serve_client_init) requires of a client's `init` beyond its shapes (the
 /// robot's profile, the learner's bounds), checked before it is accepted: `Err` is sent to the
 /// client as the refusal.
 pub type InitCheck<'a> = &'a dyn Fn(&InitMsg) -> Result<()>;
 
-/// What a final tell's descriptor must satisfy ([`Wire::check_descriptor`]): `Err` is sent to the
+/// What a final tell's descriptor must satisfy ([`Wire::check_descriptor`](super::Wire::check_descriptor)): `Err` is sent to the
 /// client as the refusal.
 pub type DescriptorCheck<'a> = &'a dyn Fn(&[[f64; 2]]) -> Result<()>;
 

@@ -32,6 +32,12 @@
 //! from it among `1..=`[`MAX_DIMENSION`]. The session itself sees the learner through a trait
 //! object with the shape erased, so only the learner is compiled once per `D`.
 //!
+//! **Modules**, each re-exported here: `message` (the schema of both sides), `parse` (a client's
+//! line, every field checked), `wire` (JSON lines over a byte stream), `session` (the loop over a
+//! learner of erased shape), `spec` (`serve.json`, a restart's check), `start` (the `hello`, the
+//! shape, resuming). Uses point one way: `start` → `session` → (`wire`, `parse`, `spec`) →
+//! `message`.
+//!
 //! **May use:** [`crate::learn`] (the learner, its state), [`crate::io`] (atomic writes, skill files of
 //! any shape), `serde_json`.
 

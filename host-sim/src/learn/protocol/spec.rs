@@ -14,9 +14,9 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
-    /// Always [`PROTOCOL`].
+    /// Always [`PROTOCOL`](super::PROTOCOL).
     pub protocol: String,
-    /// Always [`VERSION`].
+    /// Always [`VERSION`](super::VERSION).
     pub version: u32,
     /// The program that serves it (`CARGO_PKG_VERSION`): a checkpoint of another build is refused.
     pub program: String,
