@@ -178,11 +178,11 @@ fn overrides_are_validated_and_honoured() {
     );
     assert_eq!(
         err(o(None, Some(0), None, None)),
-        "--iterations must be between 1 and 10000, got 0"
+        "--iterations must be between 1 and 20000, got 0"
     );
     assert_eq!(
         err(o(None, None, Some(100_000_000), None)),
-        "--samples must be between 2 and 1000, got 100000000"
+        "--samples must be between 2 and 10000, got 100000000"
     );
     assert_eq!(
         err(o(None, None, None, Some(vec![1, 1]))),
