@@ -28,8 +28,10 @@
 //!
 //! Uses point one way — `cmd → eval → (learn, sim) → reprise_core`, with `io` and `plot` beneath the
 //! folders that use them — and there is no import circle between modules; `cargo xtask lint-imports`
-//! fails on a circle or on an edge the table does not allow. The pusher's shapes below stay at the
-//! crate root, which uses nothing of the crate. `docs/architecture.md` draws the same map;
+//! fails on a circle or on an edge the table does not allow. [`io`] is the crate `reprise-files`
+//! and [`sim`] the crate `reprise-pusher`, re-exported here, so what they may use is their
+//! `Cargo.toml`'s; the pusher's shapes are defined in `reprise-files` and re-exported at the crate
+//! root. `docs/architecture.md` draws the same map;
 //! `docs/api.md` is the learner's API and protocol for users.
 
 // docs/api.md's `rust` blocks are doc tests of this crate
@@ -39,38 +41,15 @@ pub struct ApiDoc;
 
 pub mod cmd;
 pub mod eval;
-pub mod io;
 pub mod learn;
 pub mod plot;
-pub mod sim;
 
-/// Joints of the planar arm.
-pub const JOINTS: usize = 3;
-/// Basis functions per joint (the paper's 6).
-pub const BASIS: usize = 6;
-/// Weights of a ProMP: `JOINTS * BASIS` (the paper's 18 parameters).
-pub const WEIGHTS: usize = JOINTS * BASIS;
-/// Control period: 4 ms.
-pub const TICK_S: f64 = 0.004;
-/// Ticks per rollout: 1250 (5 s).
-pub const TICKS: usize = 1250;
-/// Movement duration `T = TICKS * TICK_S`.
-pub const DURATION_S: f64 = TICK_S * TICKS as f64;
-/// Points of a stored task descriptor: the object position every 10 ticks (40 ms), 125 points.
-pub const DESCRIPTOR_POINTS: usize = 125;
-/// Ticks between two descriptor points.
-pub const DESCRIPTOR_STRIDE: usize = TICKS / DESCRIPTOR_POINTS;
-/// Skill slots of a host library (ten tasks per dataset, with room to spare).
-pub const LIBRARY_CAPACITY: usize = 16;
-
-/// A weight vector of the host ProMP (`WEIGHTS` entries, joint-major).
-pub type HostWeights = nalgebra::SVector<f64, WEIGHTS>;
-/// The host ProMP type.
-pub type HostProMp = reprise_core::ProMp<f64, JOINTS, BASIS, WEIGHTS>;
-/// The host skill type.
-pub type HostSkill = reprise_core::Skill<f64, JOINTS, BASIS, WEIGHTS, DESCRIPTOR_POINTS>;
-/// The host library type.
-pub type HostLibrary =
-    reprise_core::Library<f64, JOINTS, BASIS, WEIGHTS, DESCRIPTOR_POINTS, LIBRARY_CAPACITY>;
-/// A task descriptor: `DESCRIPTOR_POINTS` object positions `(x, y)` in metres.
-pub type HostDescriptor = reprise_core::skill::Descriptor<f64, DESCRIPTOR_POINTS>;
+/// Files: the crate `reprise-files`.
+pub use reprise_files::io;
+/// The pusher's shapes, defined in `reprise-files`.
+pub use reprise_files::{
+    BASIS, DESCRIPTOR_POINTS, DESCRIPTOR_STRIDE, DURATION_S, HostDescriptor, HostLibrary,
+    HostProMp, HostSkill, HostWeights, JOINTS, LIBRARY_CAPACITY, TICK_S, TICKS, WEIGHTS,
+};
+/// The pusher: the crate `reprise-pusher`.
+pub use reprise_pusher::sim;

@@ -15,6 +15,10 @@
 //!   `learn`).
 //!
 //! Declaring a child (`pub mod rollout;`) is not a use. Each finding names the file and line.
+//!
+//! `io` and `sim` are crates of their own (`reprise-files`, `reprise-pusher`), re-exported at the
+//! root of `host-sim`: Cargo keeps them from naming the folders above them, and the lint checks
+//! their trees ([`HOST_CRATES`]) for circles and the uses into them ([`REEXPORTED`]).
 
 use anyhow::{Context, Result, bail};
 use std::collections::{BTreeMap, BTreeSet};
@@ -32,6 +36,17 @@ pub const LAYERS: &[(&str, &[&str])] = &[
     ("eval", &["", "io", "plot", "learn", "sim"]),
     ("cmd", &["", "io", "plot", "learn", "sim", "eval"]),
 ];
+
+/// Folders of `host-sim/src` that are crates of their own, re-exported at the crate root
+/// (`pub use reprise_files::io`, `pub use reprise_pusher::sim`): a path into one is a use of that
+/// folder, checked against [`LAYERS`] as if its files were there. What they may use themselves Cargo
+/// enforces (their `Cargo.toml`); [`HOST_CRATES`] lints their own trees for circles.
+pub const REEXPORTED: &[&str] = &["io", "sim"];
+
+/// The host crates besides `host-sim` whose trees `cargo xtask lint-imports` lints too, with the
+/// same [`LAYERS`]: `reprise-files` (`io` and the shapes at its root) and `reprise-pusher` (`sim`,
+/// with `io` and the shapes re-exported at its root).
+pub const HOST_CRATES: &[&str] = &["host-sim/files", "host-sim/pusher"];
 
 /// External crates a folder must not name.
 pub const FORBIDDEN_CRATES: &[(&str, &[&str])] = &[(
@@ -69,7 +84,7 @@ pub struct ExternalUse {
 /// Unreadable files, or any finding (all of them, one per line).
 pub fn lint(src: &Path) -> Result<()> {
     let files = read_tree(src)?;
-    let findings = check(&files);
+    let findings = check_with(&files, REEXPORTED);
     if !findings.is_empty() {
         bail!(
             "{} breaks the layering of docs/architecture.md:\n{}",
@@ -91,7 +106,7 @@ pub fn lint(src: &Path) -> Result<()> {
 /// Unreadable files.
 pub fn print_graph(src: &Path) -> Result<()> {
     let files = read_tree(src)?;
-    let modules: BTreeSet<Vec<String>> = files.iter().map(|(f, _)| module_of(f)).collect();
+    let modules = modules_of(&files, REEXPORTED);
     let mut folders = BTreeSet::new();
     let mut edges = BTreeSet::new();
     for (file, text) in &files {
@@ -160,9 +175,23 @@ pub fn module_of(file: &str) -> Vec<String> {
     parts
 }
 
+/// The modules of these files, and the folders `reexported` at the crate root.
+fn modules_of(files: &[(String, String)], reexported: &[&str]) -> BTreeSet<Vec<String>> {
+    let mut modules: BTreeSet<Vec<String>> = files.iter().map(|(f, _)| module_of(f)).collect();
+    modules.extend(reexported.iter().map(|m| vec![(*m).to_string()]));
+    modules
+}
+
 /// Every finding of the lint on these files, as messages naming file and line.
+#[cfg(test)]
 pub fn check(files: &[(String, String)]) -> Vec<String> {
-    let modules: BTreeSet<Vec<String>> = files.iter().map(|(f, _)| module_of(f)).collect();
+    check_with(files, &[])
+}
+
+/// Every finding of the lint on these files, as messages naming file and line, with the folders
+/// `reexported` at the crate root from other crates ([`REEXPORTED`]) as modules.
+pub fn check_with(files: &[(String, String)], reexported: &[&str]) -> Vec<String> {
+    let modules = modules_of(files, reexported);
     let mut edges = Vec::new();
     let mut externals = Vec::new();
     for (file, text) in files {

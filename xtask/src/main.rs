@@ -200,7 +200,11 @@ pub fn check_core_sources() -> Result<()> {
 /// The host crate's module graph: no import circle, only the folder edges of
 /// [`imports::LAYERS`] (see docs/architecture.md).
 pub fn lint_imports() -> Result<()> {
-    imports::lint(&host_src())
+    imports::lint(&host_src())?;
+    for krate in imports::HOST_CRATES {
+        imports::lint(&root().join(krate).join("src"))?;
+    }
+    Ok(())
 }
 
 fn host_src() -> PathBuf {

@@ -28,7 +28,10 @@ pub const HOST_TESTS: [&str; 6] = [
 ];
 
 /// The host modules under mutation.
-pub const HOST_FILES: [&str; 2] = ["host-sim/src/sim/reward.rs", "host-sim/src/sim/rollout.rs"];
+pub const HOST_FILES: [&str; 2] = [
+    "host-sim/pusher/src/sim/reward.rs",
+    "host-sim/pusher/src/sim/rollout.rs",
+];
 
 /// `cargo xtask mutants`.
 pub fn mutants(args: &[String]) -> Result<()> {
@@ -45,7 +48,8 @@ pub fn mutants(args: &[String]) -> Result<()> {
         run_mutants("core", &["--package", "reprise-core"], &[], &extra)?;
     }
     if which == "host" || which == "all" {
-        let mut select = vec!["--package", "reprise-sim"];
+        // the pusher is the crate reprise-pusher; its integration tests are reprise-sim's
+        let mut select = vec!["--package", "reprise-pusher", "--test-workspace=true"];
         for f in HOST_FILES {
             select.extend(["--file", f]);
         }

@@ -13,7 +13,7 @@
 //!
 //! ```no_run
 //! # fn main() -> anyhow::Result<()> {
-//! let _lock = reprise_sim::io::lock::OutputLock::acquire(std::path::Path::new("out"), "reprise learn")?;
+//! let _lock = reprise_files::io::lock::OutputLock::acquire(std::path::Path::new("out"), "reprise learn")?;
 //! // ... write into out/ ...
 //! # Ok(()) }
 //! ```

@@ -10,7 +10,7 @@
 //! ```
 //! use nalgebra::{SMatrix, SVector};
 //! use reprise_core::{Basis, ProMp, Skill};
-//! use reprise_sim::io::skill_shapes;
+//! use reprise_files::io::skill_shapes;
 //!
 //! let basis = Basis::<f64, 4>::with_default_width(1.0)?;
 //! let promp = ProMp::<f64, 2, 4, 8>::new(basis, SVector::zeros(), SMatrix::identity(), 0.0)?;
@@ -20,7 +20,7 @@
 //! skill_shapes::from_skill(
 //!     "two joints",
 //!     &skill,
-//!     reprise_sim::io::skill_file::Estimator::Reps,
+//!     reprise_files::io::skill_file::Estimator::Reps,
 //! )
 //! .save(&path)?;
 //! let (_file, back) = skill_shapes::load::<2, 4, 8, 2>(&path)?;
