@@ -3,7 +3,14 @@
 //! ```text
 //! reprise export --skill SKILL.json --out skill.bin [--velocity-limit RAD_PER_S]
 //! reprise export --dataset A --task 1 --out skill.bin      (a library skill, built on the fly)
+//! reprise export --robot ROBOT.toml --skill SKILL.json --out skill.bin   (any robot's shape)
 //! ```
+//!
+//! With `--robot` (a robot file, `host-sim/robots/*.toml`, [`reprise_robot::Robot`]) the blob is
+//! the robot's: its shape, tick and limits, the velocity limit of each joint its max speed unless
+//! `--velocity-limit` gives one for all. A skill whose joints, basis functions per joint or basis
+//! width differ from the robot's is refused naming both values; so is a movement that is not a
+//! whole number of the robot's ticks or longer than its longest movement, or beyond its limits.
 //!
 //! The blob ([`reprise_core::blob`], 128 bytes for 3 joints x 6 basis functions) holds the basis
 //! width, the control tick ([`crate::TICK_S`]) and tick count, the arm's joint limits (the robot profile's,
@@ -19,11 +26,13 @@
 //! below the skill's peak joint speed (the controller would slow the movement down and reshape it).
 
 use crate::io::skill_file::SkillFile;
+use crate::io::skill_shapes;
 use crate::sim::dataset::{self, Dataset};
-use anyhow::{Context, Result};
-use std::path::PathBuf;
+use anyhow::{Context, Result, ensure};
+use reprise_robot::Robot;
+use std::path::{Path, PathBuf};
 
-pub use crate::io::blob::{DEFAULT_VELOCITY_LIMIT, HostBlob, blob_of, encode};
+pub use crate::io::blob::{DEFAULT_VELOCITY_LIMIT, HostBlob, blob_for, blob_of, encode};
 
 /// Arguments of `reprise export`.
 #[derive(Debug, clap::Args)]
@@ -40,10 +49,14 @@ pub struct Args {
     /// The blob file to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Velocity limit of every joint (rad/s), at most the robot's max speed (3 rad/s) and at least
-    /// the skill's peak joint speed.
-    #[arg(long, default_value_t = DEFAULT_VELOCITY_LIMIT, allow_negative_numbers = true)]
-    pub velocity_limit: f64,
+    /// Velocity limit of every joint (rad/s), at most the robot's max speed and at least the
+    /// skill's peak joint speed (default: the max speed, 3 rad/s for the pusher; each joint's own
+    /// with --robot).
+    #[arg(long, allow_negative_numbers = true)]
+    pub velocity_limit: Option<f64>,
+    /// The robot file whose shape, tick and limits the blob takes (default: the planar pusher).
+    #[arg(long, requires = "skill")]
+    pub robot: Option<PathBuf>,
 }
 
 /// The blob bytes of library task `task` of `dataset` with the default velocity limit (what the
@@ -60,23 +73,88 @@ pub fn library_blob(dataset: Dataset, task: usize, velocity_limit: f64) -> Resul
     Ok(encode(&blob_of(&skill.promp, velocity_limit)?))
 }
 
+/// The blob of the skill file `skill` for the robot file `robot` (see the module docs).
+///
+/// # Errors
+/// An unreadable robot or skill file, a shape this program does not export (1-8 joints, 4-16 basis
+/// functions), a skill whose shape or basis width differs from the robot's (naming both), or a
+/// movement the robot's profile refuses.
+pub fn robot_blob(robot: &Path, skill: &Path, velocity_limit: Option<f64>) -> Result<Vec<u8>> {
+    let r = Robot::read(robot)?;
+    let name = robot.display().to_string();
+    let file = skill_shapes::read(skill)?;
+    let (j, b) = (r.joints.len(), r.skill.basis_per_joint);
+    for (what, ours, theirs) in [
+        ("joints", file.joints as usize, j),
+        (
+            "basis functions per joint",
+            file.basis_per_joint as usize,
+            b,
+        ),
+    ] {
+        ensure!(
+            ours == theirs,
+            "skill file {} has {ours} {what}; robot file {name} ({}) has {theirs}",
+            skill.display(),
+            r.name
+        );
+    }
+    ensure!(
+        file.basis_width == r.skill.width,
+        "skill file {} has the basis width {}; robot file {name} ({}) has {}",
+        skill.display(),
+        file.basis_width,
+        r.name,
+        r.skill.width
+    );
+    reprise_robot::by_shape!(weights: j, b, robot_shape_blob(&r, &name, &file, velocity_limit))
+        .with_context(|| {
+            format!(
+                "robot file {name}: {j} joints x {b} basis functions is not a shape `reprise \
+                 export` writes (1-8 joints, 4-16 basis functions)"
+            )
+        })?
+        .with_context(|| format!("exporting {} for robot file {name}", skill.display()))
+}
+
+fn robot_shape_blob<const J: usize, const B: usize, const D: usize>(
+    robot: &Robot,
+    name: &str,
+    file: &SkillFile,
+    velocity_limit: Option<f64>,
+) -> Result<Vec<u8>> {
+    let profile = robot.profile::<J>(name)?.to_f32();
+    let promp = skill_shapes::to_promp::<J, B, D>(file)?;
+    let limits = match velocity_limit {
+        Some(v) => [v; J],
+        None => profile.max_speed.map(f64::from),
+    };
+    Ok(encode(&blob_for(&promp, &profile, limits)?))
+}
+
 /// Run `reprise export`.
 ///
 /// # Errors
 /// When the skill cannot be loaded or exported, or the blob cannot be written.
 pub fn run(args: Args) -> Result<()> {
+    let limit = args.velocity_limit.unwrap_or(DEFAULT_VELOCITY_LIMIT);
     let (bytes, source) = match (&args.skill, args.dataset, args.task) {
         (Some(path), _, _) => {
             crate::io::refuse_output_is_input("--out", &args.out, &[path])?;
-            let (_, skill) = SkillFile::load(path)?;
-            let blob = blob_of(&skill.promp, args.velocity_limit)
-                .with_context(|| format!("exporting {}", path.display()))?;
-            (encode(&blob), path.display().to_string())
+            match &args.robot {
+                None => {
+                    let (_, skill) = SkillFile::load(path)?;
+                    let blob = blob_of(&skill.promp, limit)
+                        .with_context(|| format!("exporting {}", path.display()))?;
+                    (encode(&blob), path.display().to_string())
+                }
+                Some(robot) => (
+                    robot_blob(robot, path, args.velocity_limit)?,
+                    path.display().to_string(),
+                ),
+            }
         }
-        (None, Some(d), Some(t)) => (
-            library_blob(d, t, args.velocity_limit)?,
-            format!("dataset {d} task {t}"),
-        ),
+        (None, Some(d), Some(t)) => (library_blob(d, t, limit)?, format!("dataset {d} task {t}")),
         _ => anyhow::bail!("give --skill FILE, or --dataset D --task N"),
     };
     crate::io::atomic::write(&args.out, &bytes)?;

@@ -9,7 +9,7 @@
 use crate::{BASIS, HostProMp, JOINTS, TICK_S};
 use anyhow::{Result, anyhow, ensure};
 use reprise_core::blob::{SkillBlob, encoded_len};
-use reprise_core::{PLANAR_PUSHER_F32, Replay};
+use reprise_core::{PLANAR_PUSHER_F32, ProMp, Replay, RobotProfile};
 
 /// Default velocity limit (rad/s) of every joint: the robot profile's max speed, about twice the
 /// library's and learned skills' peak joint speeds (1.45 rad/s).
@@ -19,73 +19,106 @@ pub const DEFAULT_VELOCITY_LIMIT: f64 = 3.0;
 pub type HostBlob = SkillBlob<JOINTS, BASIS>;
 
 /// The blob of a ProMP's mean: the robot profile's joint limits, `velocity_limit` (rad/s) for every
-/// joint, the control tick [`TICK_S`]; checked against the robot profile as the firmware checks it.
+/// joint, the control tick [`TICK_S`]; checked against the robot profile as the firmware checks it
+/// ([`blob_for`] with the pusher's profile).
 ///
 /// # Errors
-/// When the ProMP's duration is not a whole number of ticks (at most 65535), the velocity limit is
-/// not finite and positive, a value does not fit the blob (non-finite, out of range), the blob
-/// exceeds the robot profile (naming the joint, the time and the value), or the velocity limit is
-/// below the mean movement's peak joint speed (the controller would slow the movement down and
-/// reshape it: the blob would not replay the skill; naming the joint and the time).
+/// As [`blob_for`].
 pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
-    ensure!(
-        velocity_limit.is_finite() && velocity_limit > 0.0,
-        "the velocity limit must be finite and positive (rad/s), got {velocity_limit}"
-    );
+    debug_assert_eq!(f64::from(PLANAR_PUSHER_F32.tick_us) / 1e6, TICK_S);
+    blob_for(promp, &PLANAR_PUSHER_F32, [velocity_limit; JOINTS])
+}
+
+/// The blob of a ProMP's mean for any robot: the profile's joint limits and control tick, a velocity
+/// limit (rad/s) per joint; checked against the profile as the firmware checks it at load
+/// ([`Replay::new`]).
+///
+/// # Errors
+/// When the ProMP's duration is not a whole number of the profile's ticks (at most 65535), a
+/// velocity limit is not finite and positive, a value does not fit the blob (non-finite, out of
+/// range), the blob exceeds the robot profile (naming the joint, the time and the value), or a
+/// joint's velocity limit is below the mean movement's peak speed of that joint (the controller
+/// would slow the movement down and reshape it: the blob would not replay the skill; naming the
+/// joint and the time).
+pub fn blob_for<const J: usize, const B: usize, const D: usize>(
+    promp: &ProMp<f64, J, B, D>,
+    profile: &RobotProfile<f32, J>,
+    velocity_limit: [f64; J],
+) -> Result<SkillBlob<J, B>> {
+    for v in velocity_limit {
+        ensure!(
+            v.is_finite() && v > 0.0,
+            "the velocity limit must be finite and positive (rad/s), got {v}"
+        );
+    }
+    let tick_s = f64::from(profile.tick_us) / 1e6;
     let basis = promp.basis();
-    let ticks = basis.duration() / TICK_S;
+    let ticks = basis.duration() / tick_s;
     ensure!(
         (ticks - ticks.round()).abs() < 1e-9 && (1.0..=65535.0).contains(&ticks.round()),
-        "the movement lasts {} s, not a whole number (1-65535) of {TICK_S} s ticks",
+        "the movement lasts {} s, not a whole number (1-65535) of {tick_s} s ticks",
         crate::io::short(basis.duration())
     );
-    let mut weights = [[0.0f32; BASIS]; JOINTS];
+    let mut weights = [[0.0f32; B]; J];
     for (j, row) in weights.iter_mut().enumerate() {
         for (b, w) in row.iter_mut().enumerate() {
-            *w = promp.mean()[j * BASIS + b] as f32;
+            *w = promp.mean()[j * B + b] as f32;
         }
     }
     let blob = SkillBlob::new(
         basis.width() as f32,
-        (TICK_S * 1e6).round() as u16,
+        profile.tick_us,
         ticks.round() as u16,
-        PLANAR_PUSHER_F32.position_limits,
-        [velocity_limit as f32; JOINTS],
+        profile.position_limits,
+        velocity_limit.map(|v| v as f32),
         weights,
     )
     .map_err(|e| anyhow!("the skill does not fit the firmware blob: {e}"))?;
-    Replay::new(&blob, &PLANAR_PUSHER_F32).map_err(|e| {
+    Replay::new(&blob, profile).map_err(|e| {
         anyhow!(
             "the skill exceeds the robot profile (error code {}): {e}",
             e.code()
         )
     })?;
-    // The mean's peak joint speed, over the ticks the firmware replays (unclamped).
-    let mut pass = Replay::new_unchecked(&blob, &PLANAR_PUSHER_F32);
-    let (mut peak, mut at) = (0.0f32, (0, 0u16));
+    // Each joint's peak speed in the mean, over the ticks the firmware replays (unclamped), and the
+    // first tick it is reached.
+    let mut pass = Replay::new_unchecked(&blob, profile);
+    let mut peak = [(0.0f32, 0u16); J];
     let mut n = 0u16;
     while let Some(sp) = pass.tick_unclamped() {
         n += 1;
         for (j, v) in sp.velocity.iter().enumerate() {
-            if v.abs() > peak {
-                (peak, at) = (v.abs(), (j, n));
+            if v.abs() > peak[j].0 {
+                peak[j] = (v.abs(), n);
             }
         }
     }
-    ensure!(
-        peak <= velocity_limit as f32,
-        "the velocity limit {velocity_limit} rad/s is below the skill's peak joint speed {peak:.3} \
-         rad/s (joint {} at t = {:.3} s): the controller would slow the movement down and reshape \
-         it; give at least {peak:.3}",
-        at.0,
-        f64::from(at.1) * TICK_S
-    );
+    // of the joints over their limit, the fastest (the earliest, then the first, on a tie)
+    let over = (0..J)
+        .filter(|&j| peak[j].0 > velocity_limit[j] as f32)
+        .max_by(|&a, &b| {
+            peak[a]
+                .0
+                .total_cmp(&peak[b].0)
+                .then(peak[b].1.cmp(&peak[a].1))
+                .then(b.cmp(&a))
+        });
+    if let Some(j) = over {
+        let (speed, at) = peak[j];
+        anyhow::bail!(
+            "the velocity limit {} rad/s is below the skill's peak joint speed {speed:.3} rad/s \
+             (joint {j} at t = {:.3} s): the controller would slow the movement down and reshape \
+             it; give at least {speed:.3}",
+            velocity_limit[j],
+            f64::from(at) * tick_s
+        );
+    }
     Ok(blob)
 }
 
 /// The bytes of `blob`.
-pub fn encode(blob: &HostBlob) -> Vec<u8> {
-    let mut bytes = vec![0u8; encoded_len(JOINTS, BASIS)];
+pub fn encode<const J: usize, const B: usize>(blob: &SkillBlob<J, B>) -> Vec<u8> {
+    let mut bytes = vec![0u8; encoded_len(J, B)];
     // The buffer has exactly the blob's length, so encoding cannot fail.
     let n = blob.encode(&mut bytes).unwrap_or(0);
     bytes.truncate(n);

@@ -503,17 +503,21 @@ impl SkillFile {
 pub(crate) fn typed<const J: usize, const B: usize, const D: usize, const P: usize>(
     f: &SkillFile,
 ) -> Result<Skill<f64, J, B, D, P>> {
-    ensure!(
-        f.joints as usize == J,
-        "field `joints` is {}, expected {J}",
-        f.joints
-    );
-    ensure!(
-        f.basis_per_joint as usize == B,
-        "field `basis_per_joint` is {}, expected {B}",
-        f.basis_per_joint
-    );
+    check_shape::<J, B>(f)?;
     check_values(f, D, P)?;
+    let promp = typed_promp::<J, B, D>(f)?;
+    let mut descriptor = [[0.0; 2]; P];
+    descriptor.copy_from_slice(&f.descriptor);
+    Ok(Skill { promp, descriptor })
+}
+
+/// The ProMP of a file of `J` joints and `B` basis functions, whatever its descriptor's length:
+/// the shape, the values ([`check_values`]) and the checksum checked.
+pub(crate) fn typed_promp<const J: usize, const B: usize, const D: usize>(
+    f: &SkillFile,
+) -> Result<ProMp<f64, J, B, D>> {
+    check_shape::<J, B>(f)?;
+    check_values(f, D, f.descriptor.len())?;
     let checksum = f.compute_checksum();
     ensure!(
         f.checksum == checksum,
@@ -524,11 +528,22 @@ pub(crate) fn typed<const J: usize, const B: usize, const D: usize, const P: usi
         .map_err(|e| anyhow::anyhow!("fields `basis_width`/`duration_s`: {e}"))?;
     let mean = SVector::<f64, D>::from_iterator(f.mean.iter().copied());
     let cov = SMatrix::<f64, D, D>::from_fn(|r, c| f.cov[r][c]);
-    let promp = ProMp::<f64, J, B, D>::new(basis, mean, cov, f.obs_var)
-        .map_err(|e| anyhow::anyhow!("fields `mean`/`cov`/`obs_var`: {e}"))?;
-    let mut descriptor = [[0.0; 2]; P];
-    descriptor.copy_from_slice(&f.descriptor);
-    Ok(Skill { promp, descriptor })
+    ProMp::<f64, J, B, D>::new(basis, mean, cov, f.obs_var)
+        .map_err(|e| anyhow::anyhow!("fields `mean`/`cov`/`obs_var`: {e}"))
+}
+
+fn check_shape<const J: usize, const B: usize>(f: &SkillFile) -> Result<()> {
+    ensure!(
+        f.joints as usize == J,
+        "field `joints` is {}, expected {J}",
+        f.joints
+    );
+    ensure!(
+        f.basis_per_joint as usize == B,
+        "field `basis_per_joint` is {}, expected {B}",
+        f.basis_per_joint
+    );
+    Ok(())
 }
 
 /// Sizes, finiteness and symmetry of a file of `d` weights and `p` descriptor points (this file

@@ -207,6 +207,38 @@ pub fn load<const J: usize, const B: usize, const D: usize, const P: usize>(
     Ok((file, skill))
 }
 
+/// The largest skill file [`read`] takes: every number of the widest ProMP the robot files allow
+/// (8 joints x 16 basis functions) and a descriptor of 4,096 points, at 64 bytes a number.
+pub const MAX_ANY_SHAPE_BYTES: u64 = 64 * (128 * 128 + 128 + 2 * 4096);
+
+/// Read a skill file of any shape, untyped: parsed, not yet checked against a shape (see
+/// [`to_promp`]).
+///
+/// # Errors
+/// An unreadable file, one over [`MAX_ANY_SHAPE_BYTES`], or one that is not skill JSON.
+pub fn read(path: &Path) -> Result<SkillFile> {
+    let text = crate::io::read_capped(path, MAX_ANY_SHAPE_BYTES, "skill file")?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("skill file {} is not a valid skill JSON", path.display()))
+}
+
+/// The ProMP of a skill file of `J` joints and `B` basis functions (its descriptor of any length),
+/// checked as [`load`] checks a skill: fields, version, values and checksum.
+///
+/// # Errors
+/// A file of another shape (naming the field and both values), or one that fails a check.
+pub fn to_promp<const J: usize, const B: usize, const D: usize>(
+    f: &SkillFile,
+) -> Result<reprise_core::ProMp<f64, J, B, D>> {
+    f.check_fields()?;
+    ensure!(
+        f.version == VERSION,
+        "field `version` is {}, this program reads version {VERSION}",
+        f.version
+    );
+    skill_file::typed_promp(f)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
