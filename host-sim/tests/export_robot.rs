@@ -174,3 +174,40 @@ fn a_skill_that_disagrees_with_the_robot_is_refused_naming_both() {
     ]);
     assert_eq!(std::fs::read(&out).unwrap(), bytes);
 }
+
+#[test]
+fn skill_show_reads_any_robots_skill_and_says_whether_the_robot_takes_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let panda_file = robots().join("panda-7dof.toml");
+    let panda = Robot::read(&panda_file).unwrap();
+    let b = panda.exercise_blob::<7, 8>(3000, 1.0, "panda").unwrap();
+    let mut bytes = vec![0u8; blob::encoded_len(7, 8)];
+    b.encode(&mut bytes).unwrap();
+    let good = tmp.path().join("panda.json");
+    skill_of::<7, 8, 56>(&bytes, &panda, panda.skill.width, 3.0, &good);
+    let (out, _) = ok(&["skill", "show", s(&good), "--robot", s(&panda_file)]);
+    assert!(out.contains("7 joints x 8 basis functions"), "{out}");
+    assert!(out.contains("joint 7: mean from"), "{out}");
+    assert!(
+        out.contains("(robot A7: range [-2.8973, 2.8973], max speed 2.61)"),
+        "{out}"
+    );
+    assert!(out.contains("for robot panda-7dof"), "{out}");
+    assert!(
+        out.contains(&format!("accepted: its blob is {} bytes", bytes.len())),
+        "{out}"
+    );
+    let wide = tmp.path().join("wide.json");
+    skill_of::<7, 8, 56>(&bytes, &panda, 0.2, 3.0, &wide);
+    let (out, _) = ok(&["skill", "show", s(&wide), "--robot", s(&panda_file)]);
+    assert!(
+        out.contains("refused: ") && out.contains("basis width 0.2"),
+        "{out}"
+    );
+    let axis = robots().join("single-axis.toml");
+    let (out, _) = ok(&["skill", "show", s(&good), "--robot", s(&axis)]);
+    assert!(
+        out.contains("refused: the robot is 1 joints x 10 basis functions"),
+        "{out}"
+    );
+}

@@ -59,6 +59,10 @@ pub enum Sub {
     Show {
         /// The skill file.
         skill: PathBuf,
+        /// A robot file (`host-sim/robots/*.toml`): read a skill of that robot's shape and check it
+        /// against its limits, as `reprise export --robot` does (no figure).
+        #[arg(long, conflicts_with = "demos")]
+        robot: Option<PathBuf>,
         /// Demonstrations to draw (default: those named in the skill's provenance, if readable).
         #[arg(long, num_args = 1..)]
         demos: Vec<PathBuf>,
@@ -105,7 +109,14 @@ pub fn run(args: Args) -> Result<()> {
             name,
             descriptor,
         } => fit(dataset, &demos, &out, name, descriptor.as_deref()),
-        Sub::Show { skill, demos, out } => show(&skill, &demos, &out),
+        Sub::Show {
+            skill,
+            robot: Some(robot),
+            ..
+        } => show_robot(&skill, &robot),
+        Sub::Show {
+            skill, demos, out, ..
+        } => show(&skill, &demos, &out),
         Sub::Demos { dataset, task, out } => write_demos(dataset, task, &out),
         Sub::Builtin { dataset, task, out } => {
             let file = dataset::skill_file(dataset, task)?;
@@ -204,8 +215,8 @@ fn describe(file: &SkillFile) -> Vec<String> {
             learner,
             ..
         }) => format!(
-            "provenance: learned for {target} by {init} transfer (k = {k}) from {}; {learner}, \
-             {iterations} iterations x {samples} samples, seed {seed}; final reward {final_reward:.4}",
+            "provenance: learned for {target} by {init} transfer (k = {k}) from {}; {}{iterations} \
+             iterations x {samples} samples, seed {seed}; final reward {final_reward:.4}",
             if sources.is_empty() {
                 "no sources".to_string()
             } else {
@@ -214,6 +225,11 @@ fn describe(file: &SkillFile) -> Vec<String> {
                     .map(|s| format!("{} ({})", s.name, s.checksum))
                     .collect::<Vec<_>>()
                     .join(", ")
+            },
+            if learner.is_reps() {
+                String::new()
+            } else {
+                format!("{learner}, ")
             }
         ),
         Some(Provenance::Reprojected {
@@ -266,6 +282,100 @@ fn trajectory(skill: &HostSkill, n: usize) -> (Vec<f64>, Vec<MeanBand>, [f64; JO
         }));
     }
     (times, rows, speed)
+}
+
+/// `skill show --robot`: a skill of the robot's shape, against the robot's limits.
+fn show_robot(path: &Path, robot_path: &Path) -> Result<()> {
+    let robot = reprise_robot::Robot::read(robot_path)?;
+    let file = crate::io::skill_shapes::read(path)?;
+    let (j, b) = (file.joints as usize, file.basis_per_joint as usize);
+    reprise_robot::by_shape!(weights: j, b, show_shape(path, &file, &robot, robot_path))
+        .with_context(|| {
+            format!(
+                "skill file {}: {j} joints x {b} basis functions is not a shape this program \
+                 reads (1-8 joints, 4-16 basis functions)",
+                path.display()
+            )
+        })?
+}
+
+fn show_shape<const J: usize, const B: usize, const D: usize>(
+    path: &Path,
+    file: &SkillFile,
+    robot: &reprise_robot::Robot,
+    robot_path: &Path,
+) -> Result<()> {
+    let promp = crate::io::skill_shapes::to_promp::<J, B, D>(file)
+        .with_context(|| format!("skill file {} is invalid", path.display()))?;
+    say!(
+        "skill {}: {:?}, {J} joints x {B} basis functions, version {}, {}",
+        path.display(),
+        file.name,
+        file.version,
+        file.checksum
+    )?;
+    for l in describe(file) {
+        say!("  {l}")?;
+    }
+    let basis = promp.basis();
+    say!(
+        "  basis: width {}, over {} s; observation variance {}; descriptor of {} points",
+        basis.width(),
+        basis.duration(),
+        promp.obs_var(),
+        file.descriptor.len()
+    )?;
+    let n = 501;
+    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); J];
+    let mut speed = [0.0f64; J];
+    for k in 0..n {
+        let m = promp.mean_at(k as f64 / (n - 1) as f64);
+        for j in 0..J {
+            range[j] = (range[j].0.min(m.position[j]), range[j].1.max(m.position[j]));
+            speed[j] = speed[j].max(m.velocity[j].abs());
+        }
+    }
+    let (start, end) = (promp.mean_at(0.0), promp.mean_at(1.0));
+    let same_shape = J == robot.joints.len() && B == robot.skill.basis_per_joint;
+    for j in 0..J {
+        let limits = robot
+            .joints
+            .get(j)
+            .filter(|_| same_shape)
+            .map_or_else(String::new, |r| {
+                format!(
+                    " (robot {}: range [{}, {}], max speed {})",
+                    r.name, r.position[0], r.position[1], r.max_speed
+                )
+            });
+        say!(
+            "  joint {}: mean from {:.3} to {:.3} rad (in [{:.3}, {:.3}]), peak speed {:.3} rad/s{limits}",
+            j + 1,
+            start.position[j],
+            end.position[j],
+            range[j].0,
+            range[j].1,
+            speed[j],
+        )?;
+    }
+    let verdict = if same_shape {
+        match crate::cmd::export::robot_blob(robot_path, path, None) {
+            Ok(bytes) => format!("accepted: its blob is {} bytes", bytes.len()),
+            Err(e) => format!("refused: {e:#}"),
+        }
+    } else {
+        format!(
+            "refused: the robot is {} joints x {} basis functions",
+            robot.joints.len(),
+            robot.skill.basis_per_joint
+        )
+    };
+    say!(
+        "  for robot {} ({}): {verdict}",
+        robot.name,
+        robot_path.display()
+    )?;
+    Ok(())
 }
 
 fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
