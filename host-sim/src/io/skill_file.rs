@@ -43,7 +43,7 @@
 //! symmetric positive-definite covariance, the basis parameters, and the checksum; every error names
 //! the file and the field.
 
-use crate::learn::Algorithm;
+use reprise_learn::Algorithm;
 use crate::{BASIS, DESCRIPTOR_POINTS, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
