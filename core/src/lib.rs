@@ -16,6 +16,7 @@
 //! | [`blob`] | the compact binary skill blob for flash (with [`crc32`]) | — |
 //! | [`profile`] | the robot profile a controller checks blobs against | — |
 //! | [`tick`] | the per-tick replay a joint controller runs (limited to the profile), and its digest | — |
+//! | [`subtick`] | setpoints for an inner loop at a multiple of the tick, within the profile | — |
 //! | [`transfer`] | k-NN selection and the initial search distributions | III.C |
 //!
 //! Shapes are const generics: `J` joints, `B` basis functions per joint, `D = J B` weights (checked at
@@ -44,6 +45,7 @@ pub mod real;
 pub mod reps;
 pub mod rng;
 pub mod skill;
+pub mod subtick;
 pub mod tick;
 pub mod transfer;
 
@@ -60,5 +62,6 @@ pub use real::Real;
 pub use reps::{RepsError, RepsUpdate};
 pub use rng::Rng;
 pub use skill::{Library, LibraryError, Skill};
+pub use subtick::{SubTickError, SubTicks};
 pub use tick::{Fnv1a64, Replay, Setpoint, SetpointSink};
 pub use transfer::{Combine, TransferError, TransferInit};

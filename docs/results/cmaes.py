@@ -82,6 +82,7 @@ def main():
     reps2 = runs('docs/results/paper/large/results.jsonl.gz', REPEATS)
     reps5 = runs('docs/results/paper/large/results.jsonl.gz', range(5))
     targets = sorted({t for (_, _, t) in cma})
+    datasets = sorted({d for (d, _, _) in cma})
     idx = draws(targets)
     # resample 0 is the data itself: weights all 1
     weights = np.zeros((RESAMPLES + 1, len(targets)))
@@ -90,7 +91,7 @@ def main():
         weights[i + 1] = np.bincount(row, minlength=len(targets))
     svg_dir = sys.argv[2] if len(sys.argv) > 2 and sys.argv[1] == '--svg' else None
     goal_rows, table_rows, claim_rows = [], [], []
-    for ds in ('A', 'B'):
+    for ds in datasets:
         s = {(lrn, name): Setting(d, ds, name, targets)
              for lrn, d in (('cma', cma), ('reps', reps2), ('reps5', reps5)) for name in SETTINGS}
         fin = {k: v.mean_final(weights) for k, v in s.items()}

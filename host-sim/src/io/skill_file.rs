@@ -43,11 +43,11 @@
 //! symmetric positive-definite covariance, the basis parameters, and the checksum; every error names
 //! the file and the field.
 
-use reprise_learn::Algorithm;
 use crate::{BASIS, DESCRIPTOR_POINTS, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::{Basis, ProMp, Skill};
+use reprise_learn::Algorithm;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
