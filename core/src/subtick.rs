@@ -24,7 +24,7 @@
 //!
 //! The profile with `amax / m` must still be valid ([`RobotProfile::is_valid`]: the acceleration
 //! of one tick at least four `f32` rounding steps of a position), which bounds the rate: 37 for
-//! the planar pusher at 4 ms, 10 for the Panda's limits at 1 ms ([`SubTicks::max_rate`]).
+//! the planar pusher at 4 ms, 7 for the Panda's limits at 1 ms ([`SubTicks::max_rate`]).
 //!
 //! # Example
 //! ```

@@ -211,3 +211,22 @@ fn skill_show_reads_any_robots_skill_and_says_whether_the_robot_takes_it() {
         "{out}"
     );
 }
+
+/// The inner rates docs/firmware.md gives for the shipped robots ("Setpoints between ticks").
+#[test]
+fn the_shipped_robots_largest_inner_rates() {
+    for (name, rate) in [
+        ("planar-pusher", 37),
+        ("panda-7dof", 7),
+        ("single-axis", 13),
+    ] {
+        let r = Robot::read(&robots().join(format!("{name}.toml"))).unwrap();
+        let got = match r.joints.len() {
+            3 => reprise_core::SubTicks::<3, 6>::max_rate(&r.profile::<3>(name).unwrap().to_f32()),
+            7 => reprise_core::SubTicks::<7, 8>::max_rate(&r.profile::<7>(name).unwrap().to_f32()),
+            1 => reprise_core::SubTicks::<1, 10>::max_rate(&r.profile::<1>(name).unwrap().to_f32()),
+            n => panic!("no robot of {n} joints here"),
+        };
+        assert_eq!(got, rate, "{name}");
+    }
+}
