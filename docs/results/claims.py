@@ -1,13 +1,14 @@
 # Every claim of the paper's evaluation and discussion that the committed data can test, each with
 # the figure Reprise measures for it, a 95 % interval and a verdict; then "samples saved" in three
-# readings; then the same readings at the baseline's sigma_r = 1 (a sensitivity study).
+# readings; then the verdicts that rest on the baseline at its sigma_r = 0.25, 0.5, 1 and 2 rad and
+# the three readings at sigma_r = 1 (a sensitivity study).
 #   python3 docs/results/claims.py   (from the repository's root; numpy)
 #
 # Data: the protocol fixed before the results, 200 iterations and the baseline's sigma_r = 0.5 rad:
 # docs/results/paper/large (Figure 2: 10 targets x 5 repeats per setting) and
 # docs/results/paper/small-200-r2 (Figures 3 and 4: targets 2, 4, 9, every source set of N = 1 and
 # N = 2 skills, 2 repeats, each with its own baseline). The sensitivity study takes the 100 baseline
-# cells of docs/results/sensitivity/sigma-1 beside paper/large's 600 transfer cells.
+# cells of each docs/results/sensitivity/sigma-S beside paper/large's 600 transfer cells.
 #
 # Intervals: 95 % percentile intervals of a cluster bootstrap over targets (as goals-ci.py): 10 000
 # resamples of the targets with replacement, each drawn target bringing all its runs (repeats, and
@@ -253,6 +254,12 @@ L3 = large_groups(large_recs, targets=SMALL_TARGETS)
 sigma1_recs = pack('docs/results/sensitivity/sigma-1/results.jsonl.gz')
 assert all(fp['init'] == 'baseline' and fp.get('baseline_spread') == 1.0 for _, fp in sigma1_recs)
 S1 = large_groups(large_recs, base_recs=sigma1_recs)
+# The sensitivity study: {sigma_r: groups}, the protocol's 0.5 being paper/large's own baseline.
+SIGMA_R = {0.5: L, 1.0: S1}
+for _sigma in (0.25, 2.0):
+    _recs = pack('docs/results/sensitivity/sigma-%g/results.jsonl.gz' % _sigma)
+    assert all(fp['init'] == 'baseline' and fp.get('baseline_spread') == _sigma for _, fp in _recs)
+    SIGMA_R[_sigma] = large_groups(large_recs, base_recs=_recs)
 
 TRANSFERS = ['k=%d %s' % (k, i) for k in LARGE_KS for i in INITS]
 
@@ -760,12 +767,24 @@ def claim_more_than_60():
             'more than 60 %% for some transfer on %d of 2 datasets' % n_ok)
 
 
+def claim_fig5_shape():
+    """Full transfer keeps the shape of the known movements (Figure 5, the conclusion's "safer,
+    more predictable"): no metric of shape or of safe exploration is computed from the committed
+    runs, so the claim has no figure and no verdict."""
+    return ('no metric of the movement\'s shape or of the exploration\'s safety is computed from '
+            'the runs; Figure 5 is drawn for one target (target 1)', 'not measured',
+            'a picture of one target is no test of the claim')
+
+
 CLAIMS.append(('Fig. 2', 'Full transfers learn with the least amount of required samples',
                claim_full_fewest_samples))
 CLAIMS.append(('Conclusion', 'A well initialised full transfer saves about 60 % of samples',
                claim_saved))
 CLAIMS.append(('Abstract', 'Required iterations reduced by more than 60 % when past experience '
                'is used', claim_more_than_60))
+CLAIMS.append(('Fig. 5, Conclusion', 'Full transfer keeps the shape of the known movements and '
+               'explores more safely; random and partial initialisations end in chaotic, hitting or '
+               'throwing movements', claim_fig5_shape))
 print('## The paper\'s claims against the committed runs')
 print()
 print('Protocol: 200 iterations, the baseline\'s sigma_r = 0.5 rad; large library: '
@@ -782,7 +801,8 @@ for i, (where, text, fn) in enumerate(CLAIMS, 1):
 print_table(['#', 'where', 'the paper', 'Reprise\'s figure [95 % interval]', 'verdict'], rows)
 print()
 print('Verdicts: ' + ', '.join('%s %d' % (v, counts.get(v, 0))
-                               for v in ('holds', 'mixed', 'does not hold')) + '.')
+                               for v in ('holds', 'mixed', 'does not hold', 'not measured'))
+      + '.')
 print()
 print('How each figure is computed:')
 print()
@@ -866,3 +886,43 @@ print_table(['dataset', 'setting', '(a) paper: 1 − it95 ratio of the mean curv
              'iterations)', '(c) per run, Kaplan-Meier: saved (headline)',
              '(c) KM median iterations (setting vs baseline)',
              '(c) runs reaching the level within 200'], saved_table(S1, W))
+
+
+def sensitivity_rows():
+    """Per dataset and sigma_r, the figures of the claims that compare against the baseline."""
+    rows = []
+    for d in 'AB':
+        for sigma in sorted(SIGMA_R):
+            g = SIGMA_R[sigma]
+            base = g[(d, 'baseline')]
+            n_above = sum(above(final_minus(g, d, s, 'baseline'), 0) for s in TRANSFERS)
+            low = est(np.min(np.stack([g[(d, s)].mean_start(W) for s in TRANSFERS]), 0)
+                      - base.mean_start(W))
+            var = est(base.std_final(W)
+                      - np.max(np.stack([g[(d, s)].std_final(W) for s in TRANSFERS]), 0))
+            p_final = sum(above(final_minus(g, d, 'k=%d partial' % k, 'baseline'), 0)
+                          for k in LARGE_KS)
+            p_start = sum(above(start_minus(g, d, 'k=%d partial' % k, 'baseline'), 0)
+                          for k in LARGE_KS)
+            saved = [fmt(est(saved_km(g, d, s, W)[0]), pct=True)
+                     for s in ('k=2 full', 'k=9 full', 'k=9 partial')]
+            rows.append([d, ('**%g** (protocol)' if sigma == 0.5 else '%g') % sigma,
+                         num(base.mean_start(W[:1])[0]), fmt(est(base.mean_final(W))),
+                         '%d of 6' % n_above, fmt(low, signed=True), fmt(var, signed=True),
+                         '%d / %d of 3' % (p_final, p_start)] + saved)
+    return rows
+
+
+print()
+print('## Sensitivity study: the verdicts against the baseline at sigma_r = 0.25, 0.5, 1, 2 rad')
+print()
+print('The baseline\'s random draw mu_r ~ N(mu_N, sigma_r^2 I); the protocol\'s sigma_r = 0.5 rad '
+      'was fixed before the results, and the verdicts above are on it. Each other value: the 100 '
+      'baseline cells of docs/results/sensitivity/sigma-S beside paper/large\'s 600 transfer cells '
+      '(which do not depend on sigma_r); the same targets and resamples as above.')
+print()
+print_table(['dataset', 'sigma_r (rad)', 'baseline start', 'baseline final [95 %]',
+             'claim 1: transfers above the baseline', 'claim 8: lowest transfer start − baseline '
+             'start', 'claim 9: baseline std − largest transfer std', 'claim 11: partial above '
+             'the baseline, final / start', '(c) saved, full k=2', '(c) saved, full k=9',
+             '(c) saved, partial k=9'], sensitivity_rows())
