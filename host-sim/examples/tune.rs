@@ -287,7 +287,7 @@ fn wide_grid(d: Dataset) -> Vec<Setting> {
 }
 
 /// The `k2` grid: full transfer from the two nearest skills, the one setting whose per-run it95
-/// missed issue 8's 25 iterations, at `s` in {0.2, 0.5 (shipped), 1} and KL bound `epsilon` in
+/// misses the goal of 25 iterations, at `s` in {0.2, 0.5 (shipped), 1} and KL bound `epsilon` in
 /// {0.5 (shipped), 1}, with partial transfer from the same two at its shipped settings (the final
 /// reward full transfer must keep up with), for runs as long as the reported ones.
 fn k2_grid(d: Dataset) -> Vec<Setting> {

@@ -203,7 +203,7 @@ mod tests {
         picked.sort_unstable();
         assert_eq!(picked, [2, 3]);
         assert!(o.start < 0.0);
-        // at least 60 % of the squared error removed (78 % when this was written)
+        // at least 60 % of the squared error removed
         assert!(
             o.learned > 0.4 * o.start,
             "start {} learned {}",

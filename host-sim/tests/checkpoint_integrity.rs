@@ -1,7 +1,7 @@
-//! Issue 10, item 5: a checkpoint edited by hand (a mean moved by 1 rad, a reward of 5, 25 records
-//! for a 20-iteration run, renumbered or emptied records, an asymmetric or indefinite covariance)
-//! was resumed without complaint and flowed into `curve.csv` and `skill.json`. Every test here
-//! resumed before the fix; now each is refused with an error naming the file and the defect.
+//! A checkpoint edited by hand (a mean moved by 1 rad, a reward of 5, 25 records for a 20-iteration
+//! run, renumbered or emptied records, an asymmetric or indefinite covariance) is refused with an
+//! error naming the file and the defect, instead of being resumed into `curve.csv` and
+//! `skill.json`.
 //!
 //! "Edited by hand" changes the JSON text and leaves the checksum as it was; "edited and sealed"
 //! goes through `State::save`, which writes a matching checksum, so only the consistency checks

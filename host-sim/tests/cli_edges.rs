@@ -1,16 +1,16 @@
-//! Issue 10, items 10, 11, 12, 14 and 15: the rough edges a new user hit with `reprise learn`,
-//! `demo` and `lifelong`. `--library all skill.json` failed; `--epsilon -1` was taken for a flag;
-//! `--samples 100000000` tried to allocate 14 GB; a resumed run did not say so, the printed "final"
-//! reward was not `curve.csv`'s last row, the demo's "iters to 95 %" was relative to each run, its
-//! progress lines did not name their run, and its outputs landed unannounced.
+//! The edges a new user meets with `reprise learn`, `demo` and `lifelong`: `--library all
+//! skill.json` works, `--epsilon -1` is a value, not a flag, `--samples 100000000` is refused
+//! before allocating, a resumed run says so, the printed "final" reward is `curve.csv`'s last row,
+//! the demo counts iterations to one common level, names the run of each progress line and says
+//! first where its outputs go. Each check guards against a defect once found.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;
 use common::{fails_with, learn_a3 as learn, ok, s};
 
-/// Item 10: `--library all skill.json` is every task but the target plus the file.
+/// `--library all skill.json` is every task but the target plus the file.
 #[test]
-fn item_10_library_all_and_a_skill_file() {
+fn library_all_and_a_skill_file() {
     let dir = tempfile::tempdir().unwrap();
     let skill = dir.path().join("b.json");
     let learned = dir.path().join("first");
@@ -40,9 +40,9 @@ fn item_10_library_all_and_a_skill_file() {
     assert!(ck.contains("b.json"), "{ck}");
 }
 
-/// Item 11: negative numbers reach validation.
+/// Negative numbers reach validation.
 #[test]
-fn item_11_negative_numbers_reach_validation() {
+fn negative_numbers_reach_validation() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     fails_with(
@@ -61,10 +61,10 @@ fn item_11_negative_numbers_reach_validation() {
     assert!(!out.exists());
 }
 
-/// Item 12: samples, iterations and k are bounded, with messages that state the bound, before
+/// Samples, iterations and k are bounded, with messages that state the bound, before
 /// anything is allocated.
 #[test]
-fn item_12_upper_bounds() {
+fn upper_bounds_are_refused_before_allocating() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let o = s(&out);
@@ -122,10 +122,10 @@ fn item_12_upper_bounds() {
     assert!(!out.exists());
 }
 
-/// Item 14: a resumed run says so; the printed rewards are named for what they are and the last
+/// A resumed run says so; the printed rewards are named for what they are and the last
 /// row of `curve.csv` is among them; progress lines name their run when not on a terminal.
 #[test]
-fn item_14_resume_final_reward_and_progress() {
+fn resume_final_reward_and_progress() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let o = s(&out);
@@ -173,10 +173,10 @@ fn item_14_resume_final_reward_and_progress() {
     );
 }
 
-/// Items 14 and 15: the demo says where its outputs go first, compares the runs at a common reward
+/// The demo says where its outputs go first, compares the runs at a common reward
 /// level, and names the run on every progress line.
 #[test]
-fn item_14_15_demo_outputs_level_and_progress() {
+fn demo_outputs_level_and_progress() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("demo");
     let (stdout, stderr) = ok(&["demo", "--iterations", "2", "--out", s(&out)]);

@@ -1,7 +1,6 @@
-//! Issue 12, items 1-2: no command read demonstrations (`ProMp::fit` was Rust API only) and a
-//! target had to be one of the ten built-in tasks. Now `reprise skill fit` fits CSV demonstrations
-//! exactly as the library is fitted, `reprise skill show` summarises and draws a skill, and
-//! `reprise learn --target-path` learns an object path given as CSV.
+//! Demonstrations and object paths from files: `reprise skill fit` fits CSV demonstrations exactly
+//! as the library is fitted, `reprise skill show` summarises and draws a skill, and `reprise learn
+//! --target-path` learns an object path given as CSV instead of one of the ten built-in tasks.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;
@@ -33,7 +32,7 @@ fn assert_close(a: &reprise_sim::HostSkill, b: &reprise_sim::HostSkill, what: &s
     assert!(dd <= 1e-9, "{what}: descriptor differs by {dd:e} m");
 }
 
-/// The goal of issue 12: the built-in demonstrations written out by Reprise and fitted back give
+/// The built-in demonstrations written out by Reprise and fitted back give
 /// the built-in library skill to 1e-12, for every task of both datasets.
 #[test]
 fn written_demonstrations_fit_back_to_the_library_skills() {

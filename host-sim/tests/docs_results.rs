@@ -117,11 +117,10 @@ fn every_committed_sensitivity_summary_is_rebuilt_byte_for_byte() {
 
 /// The lifelong results (`docs/results/lifelong`, `reprise lifelong --dataset both --orders 3`)
 /// are 96 runs, too many to rebuild here; their first order of dataset B is rebuilt up to its sixth
-/// task, and its rows must equal the committed rows byte for byte. Those six tasks hold the one run
-/// the current code changed when the results were rerun (B, order 1, task 10: its baseline run,
-/// moved by d6bfc17; docs/lifelong.md), and each row depends on the library the order had built
-/// by then, so a change of the rollout, the learner or the lifelong loop that reaches any of them
-/// fails here.
+/// task, and its rows must equal the committed rows byte for byte. Those six tasks hold the run
+/// most sensitive to the order of contact pairs (B, order 1, task 10: its baseline run; the
+/// changelog), and each row depends on the library the order had built by then, so a change of
+/// the rollout, the learner or the lifelong loop that reaches any of them fails here.
 #[test]
 fn the_committed_lifelong_rows_of_dataset_b_order_1_are_rebuilt_byte_for_byte() {
     const TASKS: usize = 6;

@@ -1,4 +1,4 @@
-//! The firmware example's committed blob, the host replay and its accuracy (issue 5).
+//! The firmware example's committed blob, the host replay and its accuracy.
 //!
 //! - `firmware-example/skill.bin` is what `reprise export --dataset A --task 1` writes with the
 //!   current code;
@@ -18,8 +18,8 @@ use reprise_sim::{BASIS, JOINTS, TICKS, WEIGHTS};
 use std::path::PathBuf;
 use std::process::Command;
 
-/// The digest of the committed blob's replay (host and firmware). Unchanged by the robot profile's
-/// limiter (issue 10): library skill A-1 keeps every bound, so its commands are the mean's, bit for bit.
+/// The digest of the committed blob's replay (host and firmware). The robot profile's limiter does
+/// not touch it: library skill A-1 keeps every bound, so its commands are the mean's, bit for bit.
 const GOLDEN_DIGEST: &str = "281900f54d02d97b";
 
 fn committed_blob_path() -> PathBuf {
@@ -223,7 +223,8 @@ fn replay_cli(bytes: &[u8]) -> (bool, String) {
     (out.status.success(), String::from_utf8(out.stderr).unwrap())
 }
 
-/// Issue 10, item 13: `reprise replay` on a short blob said "expected 4" or "expected 8".
+/// `reprise replay` on a short blob names the blob's size, 128 bytes (not the 4 or 8 bytes of the
+/// field it could not read).
 #[test]
 fn replay_of_a_short_blob_says_it_expects_128_bytes() {
     let good = committed_blob();
@@ -261,9 +262,9 @@ fn replay_refuses_a_longer_file_without_reading_it_whole() {
     );
 }
 
-/// Issue 10, item 1: CRC-valid blobs beyond the robot profile used to be replayed as given (limits of
-/// +-3.4e38 commanded tens of thousands of radians and exited 0); `reprise replay` refuses them with
-/// the profile error's code, as the firmware does (`cargo xtask qemu`).
+/// CRC-valid blobs beyond the robot profile (limits of +-3.4e38 would command tens of thousands of
+/// radians) are refused by `reprise replay` with the profile error's code, as the firmware does
+/// (`cargo xtask qemu`), not replayed as given.
 #[test]
 fn replay_refuses_blobs_beyond_the_profile() {
     let b = decode::<JOINTS, BASIS>(&committed_blob()).unwrap();

@@ -1,5 +1,4 @@
-//! Issue 12, item 3: there was no library folder, no way to add a skill to one with validation, and
-//! a learned skill did not record where it came from. Now `reprise library add` validates and adds
+//! Library folders: `reprise library add` validates and adds
 //! atomically, `reprise library list` shows ids, names, sources and distances, `reprise learn
 //! --library DIR` learns from a folder, a learned skill records its provenance, and every refusal
 //! leaves the library folder exactly as it was.

@@ -1,4 +1,4 @@
-//! Issue 12, item 4: nothing measured the lifelong loop. `reprise lifelong` starts from a few
+//! The lifelong loop: `reprise lifelong` starts from a few
 //! demonstrated skills, learns the other tasks one after another from the library as it stands,
 //! adds each learned skill to it, and compares with the baseline; a killed or repeated measurement
 //! resumes, and a folder holding another plan is refused.

@@ -1,6 +1,6 @@
-//! Issue 10, item 6: two `reprise learn` (or `sweep`) processes on the same `--out` both ran, the
-//! last writer winning. Now `learn`, `sweep`, `demo`, `lifelong` and `library add` take an
-//! exclusive lock on their output folder; a second process fails at once, naming the holder.
+//! One writer per output folder: `learn`, `sweep`, `demo`, `lifelong` and `library add` take an
+//! exclusive lock on their output folder, and a second process on it fails at once, naming the
+//! holder, instead of both running with the last writer winning.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;

@@ -1,4 +1,4 @@
-//! The robot profile on the host (issue 10, item 1): the simulation's arm is the profile's robot,
+//! The robot profile on the host: the simulation's arm is the profile's robot,
 //! every library skill is admitted and replayed unaltered, and `reprise export` refuses a skill
 //! whose mean trajectory leaves the profile, naming the joint, the time and the value.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
@@ -11,7 +11,7 @@ use reprise_sim::sim::scene;
 use reprise_sim::{BASIS, HostProMp, HostSkill, JOINTS, TICK_S, TICKS};
 use std::process::Command;
 
-/// The scene's limits are the profile's (until `scene.rs` reads them from the profile).
+/// The scene's limits are the profile's.
 #[test]
 fn the_simulated_arm_is_the_profiles_robot() {
     assert_eq!(scene::JOINT_LIMITS, PLANAR_PUSHER.position_limits);
@@ -84,8 +84,8 @@ fn export_cli(skill: &HostSkill, extra: &[&str]) -> (bool, String) {
     (run.status.success(), String::from_utf8(run.stderr).unwrap())
 }
 
-/// Issue 10, item 1: `reprise export` wrote any skill whose shapes fit, even one whose mean leaves
-/// the joint range; now it refuses it, naming the joint, the time and the value.
+/// `reprise export` refuses a skill whose shapes fit but whose mean leaves the joint range, naming
+/// the joint, the time and the value.
 #[test]
 fn export_refuses_a_skill_that_leaves_the_profile() {
     // A-1's joint 2 ranges over [-1.106, -0.758] rad, starting at -1.106; 1.7 rad lower it starts

@@ -11,9 +11,8 @@ use reprise_sim::sim::rollout::Scene;
 /// something changed, not what is right (the behavioural tests in `sim_scene.rs` and `sim_library.rs`
 /// say that).
 ///
-/// History: regenerated for the position-controlled (kinematic) arm on rapier2d 0.34, commanded by
-/// the controller's own limited replay, with the free links and steps left out (issue 9); before:
-/// `0xc8a6_a0e9_471f_061b` (motor-driven revolute joints, rapier2d 0.36).
+/// The value is that of the position-controlled (kinematic) arm on rapier2d 0.34, commanded by the
+/// controller's own limited replay, with the links out of reach left out of the step.
 const GOLDEN_A1: u64 = 0xba8c_6cc5_c8f8_2201;
 
 fn batch() -> Vec<nalgebra::SVector<f64, { reprise_sim::WEIGHTS }>> {

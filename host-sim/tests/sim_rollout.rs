@@ -4,9 +4,8 @@
 //! keep the robot profile's range, speed and acceleration even when the ProMP asks for more; and a
 //! feasible skill is commanded at phase `(k + 1) / TICKS` in tick `k`.
 //!
-//! (Until issue 9 the arm was motor-driven and a test checked that velocity feed-forward halved the
-//! tracking error. The links are now kinematic, moved exactly to the controller's setpoints, so there
-//! is no feed-forward to check; these tests check what replaced it. docs/testing.md.)
+//! The links are kinematic, moved exactly to the controller's setpoints, so the arm has no tracking
+//! error of its own to check (docs/simulation.md).
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use nalgebra::SVector;

@@ -1,8 +1,8 @@
-//! Issue 10, item 4: skill files whose checksum was recomputed after editing were accepted with a
-//! mean weight of 100 rad, object paths at 1e6 m or a duration of 4 ms; `learn --library` silently
-//! reinterpreted a file's `basis_width` and `duration_s` on the default basis, and took a skill
-//! learned on dataset A into a dataset-B library. Now every such file is refused naming the field
-//! (or, for another basis width, re-projected and said so), and files are capped in size.
+//! Skill files that pass the checksum but are not plausible for the pusher (the checksum recomputed
+//! after an edit): a mean weight of 100 rad, object paths at 1e6 m, a duration of 4 ms, another
+//! `basis_width` or `duration_s` than the default basis's, a skill of dataset A in a dataset-B
+//! library. Each is refused naming the field (another basis width is re-projected and said so),
+//! and files are capped in size.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;

@@ -1,8 +1,7 @@
-//! Regression (issue 10, items 8, 9, 11, 12, and issue 9's dry run): `reprise sweep --samples N`
-//! was parsed and ignored, `--targets 1 1` ran every cell twice, `--repeats 0` and `--iterations 0`
-//! were accepted or refused only after `sweep.json` was written (so the folder then refused a valid
-//! sweep, with a raw `Debug` dump of the plan), negative numbers were taken for flags, and nothing
-//! had an upper bound.
+//! `reprise sweep`'s command line: `--samples N` is used, `--targets 1 1` runs each cell once,
+//! `--repeats 0` and `--iterations 0` are refused before `sweep.json` is written (so the folder
+//! still accepts a valid sweep), negative numbers are values, not flags, every size has an upper
+//! bound, and `--dry-run` states the cost. Each check guards against a defect once found.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use std::path::Path;

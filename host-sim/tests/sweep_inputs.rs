@@ -89,7 +89,7 @@ fn a_file_that_is_not_regular_is_refused_unread() {
     let run = dir.path().join("run");
     sweep(&run, &["--shard", "1/2"]);
     let plan = std::fs::read(run.join("sweep.json")).unwrap();
-    // the pack as /dev/zero: before, read until the memory ran out
+    // the pack as /dev/zero: an endless file, refused instead of read until the memory runs out
     std::os::unix::fs::symlink("/dev/zero", run.join("results.jsonl.gz")).unwrap();
     fails_with(&["sweep", "pack", s(&run)], "is not a regular file");
     std::fs::remove_file(run.join("results.jsonl.gz")).unwrap();

@@ -1,7 +1,7 @@
-//! Regression (issue 10, item 7): `reprise sweep merge` merged whatever a shard folder held — an
-//! edited cell, a cell of another program version or seed, one cell's result copied into another
-//! cell's folder — into `runs.csv`; a refused merge could leave files in its output folder, and an
-//! incomplete array was reported by its first missing cell only.
+//! `reprise sweep merge` takes only what the plan says a shard folder should hold: an edited cell, a
+//! cell of another program version or seed, or one cell's result copied into another cell's folder
+//! is refused, not merged into `runs.csv`; a refused merge leaves no file in its output folder; an
+//! incomplete array is reported with every missing cell, not only the first.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 mod common;

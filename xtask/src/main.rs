@@ -291,8 +291,8 @@ mod tests {
     use std::ffi::OsStr;
     use std::path::Path;
 
-    /// Issue 10, item 15: `cargo xtask` ignored `CARGO_TARGET_DIR` (the firmware and the scratch
-    /// files always went to the repository's `target/` folders).
+    /// `cargo xtask` follows `CARGO_TARGET_DIR` for the firmware and the scratch files, as cargo
+    /// does (empty means unset; a relative path is from the working folder).
     #[test]
     fn the_target_folder_follows_cargo_target_dir() {
         let (root, cwd) = (Path::new("/repo"), Path::new("/work"));

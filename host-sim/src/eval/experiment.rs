@@ -579,7 +579,7 @@ impl Setup {
     /// is not resumed. The version is the crate's, not the build's: a program changed under the
     /// same version whose start differs is caught by [`crate::learn::Learner::open`] (the
     /// checkpoint's initial distribution must be this run's, bit for bit); one that changed only
-    /// the bits of some rollouts (as commit d6bfc17 did, docs/results.md) is not.
+    /// the bits of some rollouts (a change of the contact solver's pair order can do that) is not.
     pub fn fingerprint(&self) -> String {
         let r = Reward::for_dataset(self.dataset);
         format!(

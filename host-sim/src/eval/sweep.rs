@@ -1031,7 +1031,7 @@ pub struct RunReport {
     pub aggregated: bool,
 }
 
-/// The output folder's lock (issue 10, item 6), taken at once when `dir` exists, so that a second
+/// The output folder's lock ([`OutputLock`]), taken at once when `dir` exists, so that a second
 /// process fails before reading or writing anything; `None` for a folder that does not exist yet,
 /// which its writer creates, then locks, only after everything was checked (a refused sweep or merge
 /// leaves no folder behind).

@@ -1,5 +1,5 @@
 //! An exclusive lock on an output folder, so that two `reprise` processes never write into the same
-//! folder (issue 10, item 6): the second one fails at once, naming the holder.
+//! folder: the second one fails at once, naming the holder.
 //!
 //! The lock is the operating system's advisory lock (`flock` on Unix, through
 //! [`std::fs::File::try_lock`]) on the **folder itself**, opened read-only: no lock file is needed to

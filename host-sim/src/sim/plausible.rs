@@ -1,4 +1,4 @@
-//! What the pusher accepts from a file (issue 10, item 4): a skill file is well-formed when
+//! What the pusher accepts from a file: a skill file is well-formed when
 //! `io::skill_file` loads it (shapes, finite numbers, a positive-definite covariance, the checksum);
 //! anyone can recompute a checksum, so before a skill is used here it must also be **plausible**
 //! for this robot and this scene. [`admit`] checks, in order, and each refusal names the field:
