@@ -300,9 +300,10 @@ fn stands_as_figure(figure: &str, text: &str) -> bool {
         let before = text[..at].chars().next_back();
         let after = text[at + figure.len()..].chars().next();
         let after2 = text[at + figure.len()..].chars().nth(1);
-        !before.is_some_and(|c| c.is_ascii_digit() || c == '.')
-            && !after.is_some_and(|c| c.is_ascii_digit())
-            && !(after == Some('.') && after2.is_some_and(|c| c.is_ascii_digit()))
+        let digit_before = before.is_some_and(|c| c.is_ascii_digit() || c == '.');
+        let digit_after = after.is_some_and(|c| c.is_ascii_digit())
+            || (after == Some('.') && after2.is_some_and(|c| c.is_ascii_digit()));
+        !(digit_before || digit_after)
     })
 }
 
