@@ -328,13 +328,15 @@ pub struct Series {
     pub x: Vec<f64>,
     /// Values.
     pub mean: Vec<f64>,
-    /// Optional standard deviations (same length), drawn as a translucent band.
+    /// Optional half-widths of a band around the mean (same length), drawn translucent: a
+    /// standard deviation or a confidence interval's half-width, as the caller says in its key.
     pub std: Option<Vec<f64>>,
     /// Dashed line.
     pub dashed: bool,
 }
 
-/// A line chart of several series with optional ±std bands, written atomically as SVG.
+/// A line chart of several series with optional ±std bands, written atomically as SVG; the axes
+/// span every value.
 ///
 /// # Errors
 /// When a series has mismatched lengths or non-finite values, drawing fails or the file cannot be
@@ -346,6 +348,24 @@ pub fn line_chart_svg(
     y_label: &str,
     series: &[Series],
     size: (u32, u32),
+) -> Result<()> {
+    line_chart_svg_in(path, title, x_label, y_label, series, size, None)
+}
+
+/// [`line_chart_svg`] on the y range `y_range` when given: the series are drawn at full precision
+/// and cut at the plotting area's edges, so a few far values (an early spike) do not squash the
+/// rest; [`focus_range`] gives such a range.
+///
+/// # Errors
+/// As [`line_chart_svg`].
+pub fn line_chart_svg_in(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    size: (u32, u32),
+    y_range: Option<(f64, f64)>,
 ) -> Result<()> {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
@@ -371,7 +391,9 @@ pub fn line_chart_svg(
     }
     let pad = ((hi - lo) * 0.05).max(1e-9);
     let xpad = if xhi > xlo { 0.0 } else { 1.0 };
+    let (ylo, yhi) = y_range.unwrap_or((lo - pad, hi + pad));
     let mut svg = String::new();
+    let mut overlay = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
@@ -380,7 +402,7 @@ pub fn line_chart_svg(
             .margin(10)
             .x_label_area_size(36)
             .y_label_area_size(56)
-            .build_cartesian_2d(xlo..(xhi + xpad), (lo - pad)..(hi + pad))
+            .build_cartesian_2d(xlo..(xhi + xpad), ylo..yhi)
             .map_err(draw_err)?;
         chart
             .configure_mesh()
@@ -388,7 +410,23 @@ pub fn line_chart_svg(
             .y_desc(y_label)
             .draw()
             .map_err(draw_err)?;
-        for s in series {
+        if y_range.is_some() {
+            let frame = Frame::of(chart.plotting_area(), (xlo, xhi + xpad), (ylo, yhi));
+            let refs: Vec<&Series> = series.iter().collect();
+            overlay = frame.draw(0, &refs, 0.2);
+            // the legend from empty series of the same style
+            for s in series.iter().filter(|s| !s.label.is_empty()) {
+                let col = color(s.color);
+                chart
+                    .draw_series(LineSeries::new(std::iter::empty::<(f64, f64)>(), col))
+                    .map_err(draw_err)?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2))
+                    });
+            }
+        }
+        for s in series.iter().filter(|_| y_range.is_none()) {
             let col = color(s.color);
             if let Some(std) = &s.std {
                 let mut band: Vec<(f64, f64)> =
@@ -437,7 +475,136 @@ pub fn line_chart_svg(
         }
         root.present().map_err(draw_err)?;
     }
+    insert_overlay(&mut svg, &overlay);
     crate::io::atomic::write(path, svg.as_bytes())
+}
+
+/// A y range that shows `series` from `from_x` on: the lowest and highest `mean ∓ band` of the
+/// points with `from_x <= x <= to_x`, padded by 4 % of the span. Points before `from_x` (the start
+/// of a learning curve, an early spike) may fall outside it and are cut at the edge.
+pub fn focus_range(series: &[&Series], from_x: f64, to_x: f64) -> Option<(f64, f64)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for s in series {
+        for (i, (&x, &m)) in s.x.iter().zip(&s.mean).enumerate() {
+            let d = s.std.as_ref().map_or(0.0, |d| d[i]);
+            if (from_x..=to_x).contains(&x) && m.is_finite() && d.is_finite() {
+                lo = lo.min(m - d);
+                hi = hi.max(m + d);
+            }
+        }
+    }
+    (lo.is_finite() && hi >= lo).then(|| {
+        let pad = ((hi - lo) * 0.04).max(1e-9);
+        (lo - pad, hi + pad)
+    })
+}
+
+/// A chart's plotting area in SVG pixels and the data ranges it shows: it maps data to SVG
+/// coordinates without rounding (plotters rounds every coordinate to a whole pixel, which draws a
+/// smooth curve as a staircase), with plotters' own convention (`x` from the left pixel to the
+/// right one, `y` from the bottom pixel up to the top one).
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    /// Left and right pixel.
+    px: (f64, f64),
+    /// Bottom and top pixel.
+    py: (f64, f64),
+    /// The x range shown.
+    x: (f64, f64),
+    /// The y range shown.
+    y: (f64, f64),
+}
+
+impl Frame {
+    fn of<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
+        area: &DrawingArea<DB, CT>,
+        x: (f64, f64),
+        y: (f64, f64),
+    ) -> Self {
+        let (xr, yr) = area.get_pixel_range();
+        Self {
+            px: (f64::from(xr.start), f64::from(xr.end - 1)),
+            py: (f64::from(yr.end - 1), f64::from(yr.start)),
+            x,
+            y,
+        }
+    }
+
+    fn map(&self, x: f64, y: f64) -> (f64, f64) {
+        (
+            self.px.0 + (x - self.x.0) / (self.x.1 - self.x.0) * (self.px.1 - self.px.0),
+            self.py.0 + (y - self.y.0) / (self.y.1 - self.y.0) * (self.py.1 - self.py.0),
+        )
+    }
+
+    /// The points of `s` (mean, or mean + `sign` band) inside the x range, with one neighbour on
+    /// each side so that the line reaches the edges, as SVG coordinates.
+    fn points(&self, s: &Series, sign: f64) -> Vec<(f64, f64)> {
+        let n = s.x.len();
+        let inside: Vec<usize> = (0..n)
+            .filter(|&i| s.x[i] >= self.x.0 && s.x[i] <= self.x.1)
+            .collect();
+        let (Some(&first), Some(&last)) = (inside.first(), inside.last()) else {
+            return Vec::new();
+        };
+        (first.saturating_sub(1)..=(last + 1).min(n - 1))
+            .map(|i| {
+                let d = s.std.as_ref().map_or(0.0, |d| d[i]);
+                self.map(s.x[i], s.mean[i] + sign * d)
+            })
+            .collect()
+    }
+
+    /// SVG for `series` in this frame, cut at its edges (clip path `reprise-plot-{id}`): every
+    /// band (opacity `band_opacity`), then every line over them.
+    fn draw(&self, id: usize, series: &[&Series], band_opacity: f64) -> String {
+        let coords = |pts: &[(f64, f64)]| -> String {
+            pts.iter()
+                .map(|(x, y)| format!("{x:.2},{y:.2}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let hex = |c: Rgb| format!("#{:02X}{:02X}{:02X}", c[0], c[1], c[2]);
+        let (x0, x1) = (self.px.0.min(self.px.1), self.px.0.max(self.px.1));
+        let (y0, y1) = (self.py.0.min(self.py.1), self.py.0.max(self.py.1));
+        let mut out = format!(
+            "<defs><clipPath id=\"reprise-plot-{id}\"><rect x=\"{x0}\" y=\"{y0}\" width=\"{}\" \
+             height=\"{}\"/></clipPath></defs>\n<g clip-path=\"url(#reprise-plot-{id})\">\n",
+            x1 - x0,
+            y1 - y0
+        );
+        for s in series.iter().filter(|s| s.std.is_some()) {
+            let mut band = self.points(s, 1.0);
+            band.extend(self.points(s, -1.0).into_iter().rev());
+            out += &format!(
+                "<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"{band_opacity}\" stroke=\"none\"/>\n",
+                coords(&band),
+                hex(s.color)
+            );
+        }
+        for s in series {
+            let dash = if s.dashed {
+                " stroke-dasharray=\"6 4\""
+            } else {
+                ""
+            };
+            out += &format!(
+                "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"2\" \
+                 stroke-linejoin=\"round\"{dash}/>\n",
+                coords(&self.points(s, 0.0)),
+                hex(s.color)
+            );
+        }
+        out + "</g>\n"
+    }
+}
+
+/// Put `overlay` (SVG elements) at the end of the document `svg`, over everything drawn before.
+fn insert_overlay(svg: &mut String, overlay: &str) {
+    if let Some(at) = svg.rfind("</svg>") {
+        svg.insert_str(at, overlay);
+    }
 }
 
 /// The visible region of a workspace panel that shows `points` (and the base at the origin): their
@@ -663,6 +830,10 @@ pub struct PanelChart {
     pub band_opacity: f64,
     /// Ticks of the x axis at integers only (iterations).
     pub integer_x: bool,
+    /// The x range shown (`None`: every value); points outside it are cut at the edge.
+    pub x_range: Option<(f64, f64)>,
+    /// The y range shown (`None`: every value and band); points outside it are cut at the edge.
+    pub y_range: Option<(f64, f64)>,
     /// The key, below the panels.
     pub key: Vec<KeyEntry>,
 }
@@ -929,12 +1100,15 @@ pub fn panel_chart_svg(chart: &PanelChart) -> Result<String> {
     let width = chart.panel_px.0 * cols as u32;
     let all: Vec<&Series> = chart.panels.iter().flat_map(|p| &p.series).collect();
     let (lo, hi, xlo, xhi) = series_range(&all)?;
+    let (lo, hi) = chart.y_range.unwrap_or((lo, hi));
+    let (xlo, xhi) = chart.x_range.unwrap_or((xlo, xhi));
     let (yticks, ydec) = ticks(lo, hi, 10, false);
     let (xticks, xdec) = ticks(xlo, xhi, 8, chart.integer_x);
     let header = header_height(&chart.title, &chart.subtitle, width);
     let key_h = key_height(&chart.key, width);
     let height = header + chart.panel_px.1 * rows as u32 + key_h;
     let mut svg = String::new();
+    let mut overlay = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
@@ -943,10 +1117,11 @@ pub fn panel_chart_svg(chart: &PanelChart) -> Result<String> {
         let (grid, key) = rest.split_vertically(chart.panel_px.1 * rows as u32);
         let y_fmt = move |v: &f64| tick_label(*v, ydec);
         let x_fmt = move |v: &f64| tick_label(*v, xdec);
-        for (panel, area) in chart
+        for (i, (panel, area)) in chart
             .panels
             .iter()
             .zip(grid.split_evenly((rows, cols)).iter())
+            .enumerate()
         {
             let mut c = ChartBuilder::on(area)
                 .caption(&panel.title, ("sans-serif", PANEL_TITLE_FONT))
@@ -969,46 +1144,15 @@ pub fn panel_chart_svg(chart: &PanelChart) -> Result<String> {
                 .axis_desc_style(("sans-serif", AXIS_FONT))
                 .draw()
                 .map_err(draw_err)?;
-            for s in &panel.series {
-                let col = color(s.color);
-                if let Some(std) = &s.std {
-                    let mut band: Vec<(f64, f64)> =
-                        s.x.iter()
-                            .zip(&s.mean)
-                            .zip(std)
-                            .map(|((&x, &m), &d)| (x, m + d))
-                            .collect();
-                    band.extend(
-                        s.x.iter()
-                            .zip(&s.mean)
-                            .zip(std)
-                            .rev()
-                            .map(|((&x, &m), &d)| (x, m - d)),
-                    );
-                    c.draw_series(std::iter::once(Polygon::new(
-                        band,
-                        col.mix(chart.band_opacity).filled(),
-                    )))
-                    .map_err(draw_err)?;
-                }
-            }
-            // the lines over every band
-            for s in &panel.series {
-                let pts: Vec<(f64, f64)> =
-                    s.x.iter().copied().zip(s.mean.iter().copied()).collect();
-                let style = color(s.color).stroke_width(2);
-                if s.dashed {
-                    c.draw_series(DashedLineSeries::new(pts, 6, 4, style))
-                        .map_err(draw_err)?;
-                } else {
-                    c.draw_series(LineSeries::new(pts, style))
-                        .map_err(draw_err)?;
-                }
-            }
+            // bands, then the lines over every band, at full precision and cut at the edges
+            let frame = Frame::of(c.plotting_area(), (xlo, xhi), (lo, hi));
+            let refs: Vec<&Series> = panel.series.iter().collect();
+            overlay += &frame.draw(i, &refs, chart.band_opacity);
         }
         draw_key(&key, &chart.key)?;
         root.present().map_err(draw_err)?;
     }
+    insert_overlay(&mut svg, &overlay);
     Ok(svg)
 }
 
@@ -1224,6 +1368,8 @@ mod tests {
             panel_px: (300, 250),
             band_opacity: 0.12,
             integer_x: true,
+            x_range: None,
+            y_range: None,
             key: vec![
                 KeyEntry::of(&s("partial", false)),
                 KeyEntry::of(&s("full", true)),

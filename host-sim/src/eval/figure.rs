@@ -9,9 +9,10 @@
 //!   initial and the final mean; bottom, the initial search space's standard deviation per parameter
 //!   (bars) and how far learning moved each parameter (dots).
 //! - sweep figures ([`curve_panels`], [`qualitative`]), rendered to SVG text for the sweep to write:
-//!   mean reward per iteration with a light ±1 std band per setting, in panels on one y range with
-//!   the key below them (the paper's Figures 2, 3 and 4), and Figure 5's qualitative picture (every
-//!   repeat of one target, per initialisation, with the initial search space).
+//!   mean reward per iteration with a light band per setting, the 95 % confidence interval of the
+//!   mean (runs clustered by target), in panels on one y range with the key below them (the
+//!   paper's Figures 2, 3 and 4), and Figure 5's qualitative picture (every repeat of one target,
+//!   per initialisation, with the initial search space).
 
 use crate::learn::episodic::{IterationRecord, State};
 use crate::plot::{self, Arm, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
@@ -33,6 +34,11 @@ const QUALITATIVE_PX: (u32, u32) = (520, 840);
 
 fn series(label: &str, color: Rgb, values: impl Iterator<Item = (f64, f64)>) -> Series {
     let (mean, std): (Vec<f64>, Vec<f64>) = values.unzip();
+    // no band where it is undefined (an interval over runs of one target)
+    let std: Vec<f64> = std
+        .into_iter()
+        .map(|d| if d.is_nan() { 0.0 } else { d })
+        .collect();
     let has_band = std.iter().any(|s| *s > 0.0);
     Series {
         label: label.to_string(),
@@ -119,13 +125,15 @@ pub fn run_figures(
     last: &Rollout,
 ) -> Result<()> {
     let title = title.to_string();
-    plot::line_chart_svg(
+    let curves = curve_series(&state.records);
+    plot::line_chart_svg_in(
         &dir.join("curve.svg"),
         &title,
         "iteration",
         "reward (-cost)",
-        &curve_series(&state.records),
+        &curves,
         (800, 500),
+        focus(&curves),
     )?;
     let init = scene.rollout(&state.init_mean()?);
     let fin = last;
@@ -175,14 +183,28 @@ pub fn demo_figure(out: &Path, runs: &[(impl Display, Vec<IterationRecord>)]) ->
             )
         })
         .collect();
-    plot::line_chart_svg(
+    plot::line_chart_svg_in(
         &out.join("curves.svg"),
         "demo: reward of the mean",
         "iteration",
         "reward (-cost)",
         &s,
         (800, 500),
+        focus(&s),
     )
+}
+
+/// The y range of a run's learning-curve chart, as for the sweep's figures: every point from
+/// iteration [`FOCUS_FROM`] on (from a quarter of the run when it is shorter than 40 iterations),
+/// so that the start and an early spike (a wide search's first iterations) do not squash the rest;
+/// earlier points are cut at the chart's edge.
+fn focus(series: &[Series]) -> Option<(f64, f64)> {
+    let last = series
+        .iter()
+        .flat_map(|s| s.x.last().copied())
+        .fold(0.0, f64::max);
+    let refs: Vec<&Series> = series.iter().collect();
+    plot::focus_range(&refs, (FOCUS_FROM as f64).min((last / 4.0).ceil()), last)
 }
 
 /// The role of a curve in a sweep figure; it fixes the colour and the dash, the same in every
@@ -235,12 +257,23 @@ pub struct CurvePanel<'a> {
     pub curves: Vec<Curve<'a>>,
 }
 
-/// Opacity of the ±1 std bands of the sweep's curve figures: light enough to see every mean
+/// Opacity of the confidence bands of the sweep's curve figures: light enough to see every mean
 /// through three overlapping bands.
 pub const BAND_OPACITY: f64 = 0.12;
 
+/// The first iteration whose points the y range of a sweep's curve figure covers: the start and
+/// the first steep iterations of a far start (the mean of nine skills, the baseline) lie far
+/// below the plateaus whose differences the paper's claims are about, and would squash them.
+pub const FOCUS_FROM: usize = 10;
+
+/// The iterations the paper's figures show (it runs 200 and plots 80).
+pub const PAPER_VIEW: usize = 80;
+
 /// A figure of learning-curve panels (the sweep's Figures 2, 3 and 4, and the ablation) as SVG
 /// text: `columns` panels per row on one shared y range, integer iteration ticks, the key below.
+/// The x axis shows iterations `0..=shown` (`None`: every iteration); the y range covers every
+/// curve and band from iteration [`FOCUS_FROM`] to the last shown, and earlier points below it are
+/// cut at the edge.
 ///
 /// # Errors
 /// When a curve holds non-finite values or drawing fails.
@@ -249,6 +282,7 @@ pub fn curve_panels(
     subtitle: &str,
     panels: &[CurvePanel<'_>],
     columns: usize,
+    shown: Option<usize>,
 ) -> Result<String> {
     let mut key: Vec<plot::KeyEntry> = Vec::new();
     let panels: Vec<plot::Panel> = panels
@@ -272,7 +306,7 @@ pub fn curve_panels(
         .collect();
     if !key.is_empty() {
         key.push(plot::KeyEntry {
-            label: "band: ±1 std over the runs".into(),
+            label: "band: 95 % confidence interval of the mean (runs clustered by target)".into(),
             color: [100, 100, 100],
             mark: plot::Mark::Swatch {
                 opacity: BAND_OPACITY * 2.0,
@@ -284,6 +318,15 @@ pub fn curve_panels(
         2 => 560,
         _ => 440,
     };
+    let last = panels
+        .iter()
+        .flat_map(|p| p.series.iter().map(|s| s.x.len()))
+        .max()
+        .unwrap_or(1)
+        .saturating_sub(1);
+    let shown = shown.map_or(last, |n| n.min(last));
+    let all: Vec<&Series> = panels.iter().flat_map(|p| &p.series).collect();
+    let y_range = plot::focus_range(&all, FOCUS_FROM.min(shown) as f64, shown as f64);
     plot::panel_chart_svg(&plot::PanelChart {
         title: title.to_string(),
         subtitle: subtitle.to_string(),
@@ -294,6 +337,8 @@ pub fn curve_panels(
         panel_px: (width, 380),
         band_opacity: BAND_OPACITY,
         integer_x: true,
+        x_range: Some((0.0, shown.max(1) as f64)),
+        y_range,
         key,
     })
 }
@@ -369,7 +414,7 @@ pub fn qualitative(
     let mut columns = Vec::new();
     let mut all_lines = Vec::new();
     for g in groups {
-        let mut lines = vec![Polyline::new(desired.to_vec(), DESIRED).dashed()];
+        let mut lines = Vec::new();
         for _ in distinct(&g.init_means) {
             let ro = next.next().context("missing rollout")?;
             lines.push(Polyline::new(ro.effector, EFFECTOR_INIT).dashed());
@@ -379,6 +424,8 @@ pub fn qualitative(
             lines.push(Polyline::new(ro.effector, EFFECTOR_LEARNED).opacity(0.8));
             lines.push(Polyline::new(ro.object, OBJECT));
         }
+        // the desired path last, over the learned paths that would hide it
+        lines.push(Polyline::new(desired.to_vec(), DESIRED).dashed().width(3));
         all_lines.extend(lines.iter().cloned());
         let marks = (0..WEIGHTS)
             .map(|j| {

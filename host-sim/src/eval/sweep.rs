@@ -1442,7 +1442,7 @@ fn figures(
                 points: &r.curve,
             })
         };
-        let mean_of = "mean reward of the mean ± 1 std over";
+        let mean_of = "mean reward of the search mean over";
         // Figure 2: the large library, one panel per k.
         let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
             .iter()
@@ -1468,17 +1468,16 @@ fn figures(
             .filter(|p| p.curves.iter().any(|c| c.role != Role::Baseline))
             .collect();
         if let (false, Some(r)) = (panels.is_empty(), row("large k=1 partial")) {
-            files.push(svg(
-                format!("fig2-large-library-{ds}.svg"),
-                figure::curve_panels(
-                    &format!(
-                        "Dataset {ds}, large library (N = 9): k-NN picks k of the nine other skills"
-                    ),
-                    &format!("{mean_of} {}", over_runs(plan, r)),
-                    &panels,
-                    3,
-                )?,
-            ));
+            curve_figures(
+                &mut files,
+                &format!("fig2-large-library-{ds}"),
+                &format!(
+                    "Dataset {ds}, large library (N = 9): k-NN picks k of the nine other skills"
+                ),
+                &format!("{mean_of} {}", over_runs(plan, r)),
+                &panels,
+                3,
+            )?;
         }
         // Figure 3: the small libraries N = k = 1 and N = k = 2.
         let panels: Vec<CurvePanel<'_>> = [1, 2]
@@ -1511,18 +1510,17 @@ fn figures(
             })
             .collect();
         if let (false, Some(r)) = (panels.is_empty(), row("small N=1 k=1 partial")) {
-            files.push(svg(
-                format!("fig3-small-library-{ds}.svg"),
-                figure::curve_panels(
-                    &format!("Dataset {ds}, small libraries (N = k): no choice of source skills"),
-                    &format!(
-                        "{mean_of} {} and every source set of the size",
-                        over_runs(plan, r)
-                    ),
-                    &panels,
-                    2,
-                )?,
-            ));
+            curve_figures(
+                &mut files,
+                &format!("fig3-small-library-{ds}"),
+                &format!("Dataset {ds}, small libraries (N = k): no choice of source skills"),
+                &format!(
+                    "{mean_of} {} and every source set of the size",
+                    over_runs(plan, r)
+                ),
+                &panels,
+                2,
+            )?;
         }
         // Figure 4: every source set, by k.
         let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
@@ -1551,18 +1549,17 @@ fn figures(
             })
             .collect();
         if let (false, Some(r)) = (panels.is_empty(), row("all k=1 partial")) {
-            files.push(svg(
-                format!("fig4-all-source-sets-{ds}.svg"),
-                figure::curve_panels(
-                    &format!("Dataset {ds}, all source sets (N in {{1, 2, 9}}) by k"),
-                    &format!(
-                        "{mean_of} {} and every source set of k skills",
-                        over_runs(plan, r)
-                    ),
-                    &panels,
-                    3,
-                )?,
-            ));
+            curve_figures(
+                &mut files,
+                &format!("fig4-all-source-sets-{ds}"),
+                &format!("Dataset {ds}, all source sets (N in {{1, 2, 9}}) by k"),
+                &format!(
+                    "{mean_of} {} and every source set of k skills",
+                    over_runs(plan, r)
+                ),
+                &panels,
+                3,
+            )?;
         }
         // The ablation: estimator x combination rule.
         let variants: Vec<(String, String, Role)> = ablation_variants()
@@ -1588,22 +1585,21 @@ fn figures(
             .filter_map(|(label, key, role)| curve(label, key, *role))
             .collect();
         if let Some(first) = variants.iter().find_map(|(l, _, _)| row(l)) {
-            files.push(svg(
-                format!("fig6-ablation-{ds}.svg"),
-                figure::curve_panels(
-                    &format!("Dataset {ds}, ablation: full transfer with k = 2, large library"),
-                    &format!(
-                        "the library's covariance estimator x how the two covariances combine; \
+            curve_figures(
+                &mut files,
+                &format!("fig6-ablation-{ds}"),
+                &format!("Dataset {ds}, ablation: full transfer with k = 2, large library"),
+                &format!(
+                    "the library's covariance estimator x how the two covariances combine; \
                          {mean_of} {}",
-                        over_runs(plan, first)
-                    ),
-                    &[CurvePanel {
-                        title: String::new(),
-                        curves,
-                    }],
-                    1,
-                )?,
-            ));
+                    over_runs(plan, first)
+                ),
+                &[CurvePanel {
+                    title: String::new(),
+                    curves,
+                }],
+                1,
+            )?;
         }
         if let Some(f) = figure5(plan, all, results, ds)? {
             files.push(f);
@@ -1614,6 +1610,40 @@ fn figures(
 
 fn svg(name: String, text: String) -> (String, Vec<u8>) {
     (name, text.into_bytes())
+}
+
+/// A curve figure twice: `STEM.svg`, the paper's view of the first [`figure::PAPER_VIEW`]
+/// iterations, and `STEM-all.svg`, every iteration of the plan.
+fn curve_figures(
+    files: &mut Vec<(String, Vec<u8>)>,
+    stem: &str,
+    title: &str,
+    subtitle: &str,
+    panels: &[CurvePanel<'_>],
+    columns: usize,
+) -> Result<()> {
+    let view = figure::PAPER_VIEW;
+    files.push(svg(
+        format!("{stem}.svg"),
+        figure::curve_panels(
+            title,
+            &format!("{subtitle}; iterations 0-{view}, as in the paper (all: {stem}-all.svg)"),
+            panels,
+            columns,
+            Some(view),
+        )?,
+    ));
+    files.push(svg(
+        format!("{stem}-all.svg"),
+        figure::curve_panels(
+            title,
+            &format!("{subtitle}; every iteration"),
+            panels,
+            columns,
+            None,
+        )?,
+    ));
+    Ok(())
 }
 
 /// Figure 5's columns: (column name, summary label) per initialisation.

@@ -19,6 +19,9 @@
 //!   (ratio of the means) and `samples_saved_vs_baseline` = `1 - ratio`;
 //! - `curve_it95`: the iteration at which the mean curve (mean over runs of the reward of the mean
 //!   per iteration, its last point the mean final reward) closes 95 % of its own improvement;
+//! - the mean curve's band (figures only, not in `summary.csv`): per iteration, the half-width of
+//!   the 95 % confidence interval of the mean over the runs, the runs clustered by target (the
+//!   repeats and source sets of one target share it), [`ci95_of_mean`];
 //! - `failed_share`: failed rollouts over all rollouts of the runs' iterations.
 //!
 //! A run that a stop rule ended early ([`crate::learn::StopRule`]: fewer iterations than the plan)
@@ -60,6 +63,48 @@ pub fn mean_std(xs: &[f64]) -> (f64, f64) {
     let m = xs.iter().sum::<f64>() / n;
     let v = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n;
     (m, v.sqrt())
+}
+
+/// The two-sided 95 % quantile of Student's t with `df` degrees of freedom; the normal 1.96 above
+/// 30 (NaN for 0).
+pub fn t95(df: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::NAN,
+        1..=30 => T[df - 1],
+        _ => 1.96,
+    }
+}
+
+/// The half-width of the 95 % confidence interval of the mean of the values of `xs` (each with
+/// its cluster, here the target): the cluster-robust standard error of the mean over the `C`
+/// clusters, `sqrt(C / (C - 1) sum_c (S_c - n_c m)^2) / N` with `S_c` a cluster's sum and `n_c` its
+/// count, times [`t95`] of `C - 1` degrees of freedom. With equal clusters this is the standard
+/// error of the clusters' means. NaN with fewer than two clusters.
+pub fn ci95_of_mean(xs: &[(usize, f64)]) -> f64 {
+    let n = xs.len() as f64;
+    let clusters: BTreeSet<usize> = xs.iter().map(|(c, _)| *c).collect();
+    let c = clusters.len();
+    if c < 2 {
+        return f64::NAN;
+    }
+    let m = xs.iter().map(|(_, x)| x).sum::<f64>() / n;
+    let sq: f64 = clusters
+        .iter()
+        .map(|&k| {
+            let (sum, count) = xs
+                .iter()
+                .filter(|(ck, _)| *ck == k)
+                .fold((0.0, 0.0), |(s, n), (_, x)| (s + x, n + 1.0));
+            (sum - count * m).powi(2)
+        })
+        .sum();
+    let cf = c as f64;
+    t95(c - 1) * (cf / (cf - 1.0) * sq).sqrt() / n
 }
 
 /// The first index of `curve` at or above `level`.
@@ -125,7 +170,8 @@ pub struct SummaryRow {
     /// Failed rollouts over all rollouts.
     pub failed_share: f64,
     /// Mean reward of the mean per iteration `0..=iterations` (the last point: the final reward)
-    /// and its std over the runs.
+    /// and the half-width of its 95 % confidence interval, the runs clustered by target
+    /// ([`ci95_of_mean`]; NaN for runs of one target).
     pub curve: Vec<(f64, f64)>,
 }
 
@@ -201,8 +247,12 @@ pub fn summarise(
             };
             let curve: Vec<(f64, f64)> = (0..=iterations)
                 .map(|i| {
-                    let xs: Vec<f64> = rs.iter().map(|r| held_at(r.result, i)).collect();
-                    mean_std(&xs)
+                    let xs: Vec<(usize, f64)> = rs
+                        .iter()
+                        .map(|r| (r.target, held_at(r.result, i)))
+                        .collect();
+                    let values: Vec<f64> = xs.iter().map(|(_, x)| *x).collect();
+                    (mean_std(&values).0, ci95_of_mean(&xs))
                 })
                 .collect();
             let means: Vec<f64> = curve.iter().map(|c| c.0).collect();
@@ -366,6 +416,29 @@ mod tests {
     }
 
     #[test]
+    fn the_band_is_the_clustered_95_percent_interval_of_the_mean() {
+        // two targets of two runs each: cluster means 1 and 3, mean 2; the standard error of the
+        // two cluster means is 1, times t(1 df) = 12.706
+        let xs = [(1, 0.5), (1, 1.5), (2, 2.0), (2, 4.0)];
+        assert!((ci95_of_mean(&xs) - 12.706).abs() < 1e-12);
+        // equal values within each target: only the targets' spread counts
+        let same = [(1, 1.0), (1, 1.0), (2, 3.0), (2, 3.0)];
+        assert!((ci95_of_mean(&same) - 12.706).abs() < 1e-12);
+        // one target: no interval
+        assert!(ci95_of_mean(&[(1, 1.0), (1, 2.0)]).is_nan());
+        // unequal clusters: sqrt(C/(C-1) sum (S_c - n_c m)^2) / N by hand
+        let xs = [(1, 1.0), (2, 2.0), (2, 4.0), (3, 0.0)];
+        let m = 7.0 / 4.0;
+        let sq: f64 = [1.0 - m, 6.0 - 2.0 * m, 0.0 - m]
+            .iter()
+            .map(|d| d * d)
+            .sum();
+        let expected = 4.303 * (1.5 * sq).sqrt() / 4.0;
+        assert!((ci95_of_mean(&xs) - expected).abs() < 1e-12);
+        assert!((t95(9) - 2.262).abs() < 1e-12 && t95(31) == 1.96 && t95(0).is_nan());
+    }
+
+    #[test]
     fn a_label_with_a_comma_or_a_quote_stays_one_field() {
         assert_eq!(csv_field("large k=2 full"), "large k=2 full");
         assert_eq!(csv_field("a, b"), "\"a, b\"");
@@ -479,7 +552,12 @@ mod tests {
         // 95 % of the improvement 0.6 (-1.43) first at iteration 2, as held
         assert_eq!(it95(&stopped.reward_of_mean, stopped.final_reward), 2);
         assert_eq!(s.it95, h.it95);
-        assert_eq!(s.curve, h.curve);
+        // the same curve, bit for bit (the band of runs of one target is NaN in both)
+        let bits = |c: &[(f64, f64)]| -> Vec<(u64, u64)> {
+            c.iter().map(|(m, b)| (m.to_bits(), b.to_bits())).collect()
+        };
+        assert_eq!(bits(&s.curve), bits(&h.curve));
+        assert!(s.curve.iter().all(|(_, b)| b.is_nan()));
         assert_eq!(s.curve_it95, h.curve_it95);
         // its failed rollouts over the rollouts it made: 2 iterations x 4
         assert_eq!(s.failed_share, 2.0 / 8.0);
