@@ -1,7 +1,8 @@
 # Every claim of the paper's evaluation and discussion that the committed data can test, each with
 # the figure Reprise measures for it, a 95 % interval and a verdict; then "samples saved" in three
 # readings; then the verdicts that rest on the baseline at its sigma_r = 0.25, 0.5, 1 and 2 rad and
-# the three readings at sigma_r = 1 (a sensitivity study).
+# the three readings at sigma_r = 1 (a sensitivity study); then the metrics of Figure 5's claim
+# (docs/results/shape-metrics.md) per setting.
 #   python3 docs/results/claims.py   (from the repository's root; numpy)
 #
 # Data: the protocol fixed before the results, 200 iterations and the baseline's sigma_r = 0.5 rad:
@@ -767,13 +768,112 @@ def claim_more_than_60():
             'more than 60 %% for some transfer on %d of 2 datasets' % n_ok)
 
 
+# Figure 5's claim: the metrics of docs/results/shape-metrics.md, fixed before they were computed.
+
+PHASES = 1250
+BASIS = 6
+JOINTS = 3
+
+
+def basis_matrix():
+    """(1250, 6): the host's normalised Gaussian basis at the phases the controller commands,
+    z = (k + 1) / 1250 (centres b / 5, width 0.2, as reprise_core::basis)."""
+    z = (np.arange(PHASES) + 1) / PHASES
+    c = np.arange(BASIS) / (BASIS - 1)
+    g = np.exp(-(z[:, None] - c[None, :]) ** 2 / (2 * 0.2 ** 2))
+    return g / g.sum(1, keepdims=True)
+
+
+PHI = basis_matrix()
+
+
+def trajectory(w):
+    """(1250, 3): the mean trajectory of weights w (joint-major)."""
+    return PHI @ np.asarray(w, float).reshape(JOINTS, BASIS).T
+
+
+def rms(a, b):
+    return float(np.sqrt(np.mean((trajectory(a) - trajectory(b)) ** 2)))
+
+
+SHAPE_METRICS = ('shape_moved', 'shape_known', 'failed_share', 'init_spread')
+
+
+def shape_groups():
+    """{(dataset, setting): {metric: per-target sums (T,)}, 'n': per-target counts} of the large
+    library's runs, in TARGETS order."""
+    nearest = {}
+    for r, fp in large_recs:
+        if fp['init'] != 'baseline' and fp['k'] == 1:
+            nearest[(fp['dataset'], fp['target'])] = r['init_mean']
+    out = {}
+    for r, fp in large_recs:
+        key = (fp['dataset'], 'baseline' if fp['init'] == 'baseline'
+               else 'k=%d %s' % (fp['k'], fp['init']))
+        g = out.setdefault(key, {m: np.zeros(len(TARGETS)) for m in SHAPE_METRICS + ('n',)})
+        t = TARGETS.index(fp['target'])
+        g['n'][t] += 1
+        g['shape_moved'][t] += rms(r['final_mean'], r['init_mean'])
+        g['shape_known'][t] += rms(r['final_mean'], nearest[(fp['dataset'], fp['target'])])
+        g['failed_share'][t] += sum(r['failed']) / (ITERATIONS * (fp['samples'] + 1))
+        g['init_spread'][t] += float(np.sqrt(np.sum(np.square(r['init_std']))))
+    return out
+
+
+SHAPE = shape_groups()
+
+
+def shape_mean(d, s, m, w=W):
+    g = SHAPE[(d, s)]
+    return w @ g[m] / (w @ g['n'])
+
+
+def shape_table():
+    """Per dataset and setting, each metric's mean over the runs with its interval."""
+    rows = []
+    for d in 'AB':
+        for s in ['baseline'] + TRANSFERS:
+            rows.append([d, s] + [fmt(est(shape_mean(d, s, m)), 3 if m != 'failed_share' else 4)
+                                  for m in SHAPE_METRICS])
+    return rows
+
+
+def favours_full(m):
+    """Per dataset and k: (full - partial, full - baseline) of metric m with intervals, and
+    whether both are below 0."""
+    out = []
+    for d in 'AB':
+        for k in LARGE_KS:
+            f = shape_mean(d, 'k=%d full' % k, m)
+            dp = est(f - shape_mean(d, 'k=%d partial' % k, m))
+            db = est(f - shape_mean(d, 'baseline', m))
+            out.append((d, k, dp, db, below(dp, 0) and below(db, 0)))
+    return out
+
+
 def claim_fig5_shape():
-    """Full transfer keeps the shape of the known movements (Figure 5, the conclusion's "safer,
-    more predictable"): no metric of shape or of safe exploration is computed from the committed
-    runs, so the claim has no figure and no verdict."""
-    return ('no metric of the movement\'s shape or of the exploration\'s safety is computed from '
-            'the runs; Figure 5 is drawn for one target (target 1)', 'not measured',
-            'a picture of one target is no test of the claim')
+    """Full transfer keeps the shape of the known movements and explores more safely (Figure 5,
+    section V): docs/results/shape-metrics.md's metrics and rule. Keeps the shape: shape_moved and
+    shape_known favour full transfer (full - partial and full - baseline below 0 with the interval)
+    per dataset and k; safer: failed_share does."""
+    moved, known, failed = (favours_full(m) for m in ('shape_moved', 'shape_known', 'failed_share'))
+    n_shape = sum(a[4] and b[4] for a, b in zip(moved, known))
+    n_safe = sum(x[4] for x in failed)
+    part = lambda n: 'holds' if n == 6 else 'does not hold' if n == 0 else 'mixed'
+    v = ('holds' if n_shape == 6 and n_safe == 6 else
+         'does not hold' if n_shape == 0 and n_safe == 0 else 'mixed')
+    cells = ['%s k=%d %s / %s' % (d, k, fmt(dp, signed=True), fmt(db, signed=True))
+             for d, k, dp, db, _ in known]
+    n_moved, n_known = sum(x[4] for x in moved), sum(x[4] for x in known)
+    no_failure = all(SHAPE[key]['failed_share'].sum() == 0 for key in SHAPE)
+    return ('full − partial / full − baseline, RMS distance (rad) of the learned mean trajectory '
+            'from the nearest known skill: ' + '; '.join(cells) + ' (every metric: the table below)',
+            v, 'keeps the shape (moved from its start and from the known skill both lower) in %d of '
+            '6 dataset-k pairs (%s): nearer the known skill in %d of 6, moved less from its start in '
+            '%d of 6 (its search is wider than partial transfer\'s); fewer failed explored rollouts '
+            'in %d of 6 (%s)%s; "chaotic" end-effector paths are not measured'
+            % (n_shape, part(n_shape), n_known, n_moved, n_safe, part(n_safe),
+               ': no explored rollout of any setting fails' if no_failure else ''))
 
 
 CLAIMS.append(('Fig. 2', 'Full transfers learn with the least amount of required samples',
@@ -926,3 +1026,16 @@ print_table(['dataset', 'sigma_r (rad)', 'baseline start', 'baseline final [95 %
              'start', 'claim 9: baseline std − largest transfer std', 'claim 11: partial above '
              'the baseline, final / start', '(c) saved, full k=2', '(c) saved, full k=9',
              '(c) saved, partial k=9'], sensitivity_rows())
+
+print()
+print('## Figure 5\'s claim: shape and exploration of the large library\'s runs')
+print()
+print('The metrics of docs/results/shape-metrics.md (fixed before they were computed), mean over '
+      'the 50 runs of each setting with its 95 % interval (targets resampled as above): '
+      'shape_moved, the RMS (rad) over the movement and the joints of the learned mean trajectory '
+      'minus the initial one; shape_known, the same against the mean of the target\'s nearest '
+      'library skill; failed_share, the failed rollouts (cylinder off the table, non-finite state) '
+      'over every rollout of the 200 iterations; init_spread, sqrt of the sum over the 18 weights of '
+      'the initial search variance (rad).')
+print()
+print_table(['dataset', 'setting'] + list(SHAPE_METRICS), shape_table())

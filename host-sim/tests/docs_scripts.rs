@@ -127,7 +127,7 @@ const RECORDED: &[Recorded] = &[
         script: "claims.py",
         args: &[],
         output: "claims.md",
-        tables_in: &[(REPORT, &[0, 1, 3])],
+        tables_in: &[(REPORT, &[0, 1, 3, 4])],
     },
 ];
 
