@@ -124,6 +124,12 @@ const RECORDED: &[Recorded] = &[
         tables_in: &[(DETAILS, &[0, 1])],
     },
     Recorded {
+        script: "cmaes.py",
+        args: &[],
+        output: "cmaes.md",
+        tables_in_results_md: &[],
+    },
+    Recorded {
         script: "claims.py",
         args: &[],
         output: "claims.md",
