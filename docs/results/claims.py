@@ -1,13 +1,15 @@
 # Every claim of the paper's evaluation and discussion that the committed data can test, each with
 # the figure Reprise measures for it, a 95 % interval and a verdict; then "samples saved" in three
-# readings; then the same readings at the baseline's sigma_r = 1 (a sensitivity study).
+# readings; then the verdicts that rest on the baseline at its sigma_r = 0.25, 0.5, 1 and 2 rad and
+# the three readings at sigma_r = 1 (a sensitivity study); then the metrics of Figure 5's claim
+# (docs/results/shape-metrics.md) per setting.
 #   python3 docs/results/claims.py   (from the repository's root; numpy)
 #
 # Data: the protocol fixed before the results, 200 iterations and the baseline's sigma_r = 0.5 rad:
 # docs/results/paper/large (Figure 2: 10 targets x 5 repeats per setting) and
 # docs/results/paper/small-200-r2 (Figures 3 and 4: targets 2, 4, 9, every source set of N = 1 and
 # N = 2 skills, 2 repeats, each with its own baseline). The sensitivity study takes the 100 baseline
-# cells of docs/results/sensitivity/sigma-1 beside paper/large's 600 transfer cells.
+# cells of each docs/results/sensitivity/sigma-S beside paper/large's 600 transfer cells.
 #
 # Intervals: 95 % percentile intervals of a cluster bootstrap over targets (as goals-ci.py): 10 000
 # resamples of the targets with replacement, each drawn target bringing all its runs (repeats, and
@@ -253,6 +255,12 @@ L3 = large_groups(large_recs, targets=SMALL_TARGETS)
 sigma1_recs = pack('docs/results/sensitivity/sigma-1/results.jsonl.gz')
 assert all(fp['init'] == 'baseline' and fp.get('baseline_spread') == 1.0 for _, fp in sigma1_recs)
 S1 = large_groups(large_recs, base_recs=sigma1_recs)
+# The sensitivity study: {sigma_r: groups}, the protocol's 0.5 being paper/large's own baseline.
+SIGMA_R = {0.5: L, 1.0: S1}
+for _sigma in (0.25, 2.0):
+    _recs = pack('docs/results/sensitivity/sigma-%g/results.jsonl.gz' % _sigma)
+    assert all(fp['init'] == 'baseline' and fp.get('baseline_spread') == _sigma for _, fp in _recs)
+    SIGMA_R[_sigma] = large_groups(large_recs, base_recs=_recs)
 
 TRANSFERS = ['k=%d %s' % (k, i) for k in LARGE_KS for i in INITS]
 
@@ -760,12 +768,123 @@ def claim_more_than_60():
             'more than 60 %% for some transfer on %d of 2 datasets' % n_ok)
 
 
+# Figure 5's claim: the metrics of docs/results/shape-metrics.md, fixed before they were computed.
+
+PHASES = 1250
+BASIS = 6
+JOINTS = 3
+
+
+def basis_matrix():
+    """(1250, 6): the host's normalised Gaussian basis at the phases the controller commands,
+    z = (k + 1) / 1250 (centres b / 5, width 0.2, as reprise_core::basis)."""
+    z = (np.arange(PHASES) + 1) / PHASES
+    c = np.arange(BASIS) / (BASIS - 1)
+    g = np.exp(-(z[:, None] - c[None, :]) ** 2 / (2 * 0.2 ** 2))
+    return g / g.sum(1, keepdims=True)
+
+
+PHI = basis_matrix()
+
+
+def trajectory(w):
+    """(1250, 3): the mean trajectory of weights w (joint-major)."""
+    return PHI @ np.asarray(w, float).reshape(JOINTS, BASIS).T
+
+
+def rms(a, b):
+    return float(np.sqrt(np.mean((trajectory(a) - trajectory(b)) ** 2)))
+
+
+SHAPE_METRICS = ('shape_moved', 'shape_known', 'failed_share', 'init_spread')
+
+
+def shape_groups():
+    """{(dataset, setting): {metric: per-target sums (T,)}, 'n': per-target counts} of the large
+    library's runs, in TARGETS order."""
+    nearest = {}
+    for r, fp in large_recs:
+        if fp['init'] != 'baseline' and fp['k'] == 1:
+            nearest[(fp['dataset'], fp['target'])] = r['init_mean']
+    out = {}
+    for r, fp in large_recs:
+        key = (fp['dataset'], 'baseline' if fp['init'] == 'baseline'
+               else 'k=%d %s' % (fp['k'], fp['init']))
+        g = out.setdefault(key, {m: np.zeros(len(TARGETS)) for m in SHAPE_METRICS + ('n',)})
+        t = TARGETS.index(fp['target'])
+        g['n'][t] += 1
+        g['shape_moved'][t] += rms(r['final_mean'], r['init_mean'])
+        g['shape_known'][t] += rms(r['final_mean'], nearest[(fp['dataset'], fp['target'])])
+        g['failed_share'][t] += sum(r['failed']) / (ITERATIONS * (fp['samples'] + 1))
+        g['init_spread'][t] += float(np.sqrt(np.sum(np.square(r['init_std']))))
+    return out
+
+
+SHAPE = shape_groups()
+
+
+def shape_mean(d, s, m, w=W):
+    g = SHAPE[(d, s)]
+    return w @ g[m] / (w @ g['n'])
+
+
+def shape_table():
+    """Per dataset and setting, each metric's mean over the runs with its interval."""
+    rows = []
+    for d in 'AB':
+        for s in ['baseline'] + TRANSFERS:
+            rows.append([d, s] + [fmt(est(shape_mean(d, s, m)), 3 if m != 'failed_share' else 4)
+                                  for m in SHAPE_METRICS])
+    return rows
+
+
+def favours_full(m):
+    """Per dataset and k: (full - partial, full - baseline) of metric m with intervals, and
+    whether both are below 0."""
+    out = []
+    for d in 'AB':
+        for k in LARGE_KS:
+            f = shape_mean(d, 'k=%d full' % k, m)
+            dp = est(f - shape_mean(d, 'k=%d partial' % k, m))
+            db = est(f - shape_mean(d, 'baseline', m))
+            out.append((d, k, dp, db, below(dp, 0) and below(db, 0)))
+    return out
+
+
+def claim_fig5_shape():
+    """Full transfer keeps the shape of the known movements and explores more safely (Figure 5,
+    section V): docs/results/shape-metrics.md's metrics and rule. Keeps the shape: shape_moved and
+    shape_known favour full transfer (full - partial and full - baseline below 0 with the interval)
+    per dataset and k; safer: failed_share does."""
+    moved, known, failed = (favours_full(m) for m in ('shape_moved', 'shape_known', 'failed_share'))
+    n_shape = sum(a[4] and b[4] for a, b in zip(moved, known))
+    n_safe = sum(x[4] for x in failed)
+    part = lambda n: 'holds' if n == 6 else 'does not hold' if n == 0 else 'mixed'
+    v = ('holds' if n_shape == 6 and n_safe == 6 else
+         'does not hold' if n_shape == 0 and n_safe == 0 else 'mixed')
+    cells = ['%s k=%d %s / %s' % (d, k, fmt(dp, signed=True), fmt(db, signed=True))
+             for d, k, dp, db, _ in known]
+    n_moved, n_known = sum(x[4] for x in moved), sum(x[4] for x in known)
+    no_failure = all(SHAPE[key]['failed_share'].sum() == 0 for key in SHAPE)
+    return ('full − partial / full − baseline, RMS distance (rad) of the learned mean trajectory '
+            'from the nearest known skill: ' + '; '.join(cells) + ' (every metric: the table below)',
+            v, 'keeps the shape (moved from its start and from the known skill both lower) in %d of '
+            '6 dataset-k pairs (%s): nearer the known skill in %d of 6, moved less from its start in '
+            '%d of 6 (its search is wider than partial transfer\'s); fewer failed explored rollouts '
+            'in %d of 6 (%s)%s; "chaotic" end-effector paths are not measured'
+            % (n_shape, part(n_shape), n_known, n_moved, n_safe, part(n_safe),
+               ': no explored rollout of any setting fails' if no_failure else ''))
+
+
 CLAIMS.append(('Fig. 2', 'Full transfers learn with the least amount of required samples',
                claim_full_fewest_samples))
 CLAIMS.append(('Conclusion', 'A well initialised full transfer saves about 60 % of samples',
                claim_saved))
 CLAIMS.append(('Abstract', 'Required iterations reduced by more than 60 % when past experience '
                'is used', claim_more_than_60))
+CLAIMS.append(('Fig. 5, Conclusion', 'Full transfer keeps the shape of the known movements and '
+               'explores more safely; random and partial initialisations end in chaotic, hitting or '
+               'throwing movements', claim_fig5_shape))
 print('## The paper\'s claims against the committed runs')
 print()
 print('Protocol: 200 iterations, the baseline\'s sigma_r = 0.5 rad; large library: '
@@ -782,7 +901,8 @@ for i, (where, text, fn) in enumerate(CLAIMS, 1):
 print_table(['#', 'where', 'the paper', 'Reprise\'s figure [95 % interval]', 'verdict'], rows)
 print()
 print('Verdicts: ' + ', '.join('%s %d' % (v, counts.get(v, 0))
-                               for v in ('holds', 'mixed', 'does not hold')) + '.')
+                               for v in ('holds', 'mixed', 'does not hold', 'not measured'))
+      + '.')
 print()
 print('How each figure is computed:')
 print()
@@ -866,3 +986,56 @@ print_table(['dataset', 'setting', '(a) paper: 1 − it95 ratio of the mean curv
              'iterations)', '(c) per run, Kaplan-Meier: saved (headline)',
              '(c) KM median iterations (setting vs baseline)',
              '(c) runs reaching the level within 200'], saved_table(S1, W))
+
+
+def sensitivity_rows():
+    """Per dataset and sigma_r, the figures of the claims that compare against the baseline."""
+    rows = []
+    for d in 'AB':
+        for sigma in sorted(SIGMA_R):
+            g = SIGMA_R[sigma]
+            base = g[(d, 'baseline')]
+            n_above = sum(above(final_minus(g, d, s, 'baseline'), 0) for s in TRANSFERS)
+            low = est(np.min(np.stack([g[(d, s)].mean_start(W) for s in TRANSFERS]), 0)
+                      - base.mean_start(W))
+            var = est(base.std_final(W)
+                      - np.max(np.stack([g[(d, s)].std_final(W) for s in TRANSFERS]), 0))
+            p_final = sum(above(final_minus(g, d, 'k=%d partial' % k, 'baseline'), 0)
+                          for k in LARGE_KS)
+            p_start = sum(above(start_minus(g, d, 'k=%d partial' % k, 'baseline'), 0)
+                          for k in LARGE_KS)
+            saved = [fmt(est(saved_km(g, d, s, W)[0]), pct=True)
+                     for s in ('k=2 full', 'k=9 full', 'k=9 partial')]
+            rows.append([d, ('**%g** (protocol)' if sigma == 0.5 else '%g') % sigma,
+                         num(base.mean_start(W[:1])[0]), fmt(est(base.mean_final(W))),
+                         '%d of 6' % n_above, fmt(low, signed=True), fmt(var, signed=True),
+                         '%d / %d of 3' % (p_final, p_start)] + saved)
+    return rows
+
+
+print()
+print('## Sensitivity study: the verdicts against the baseline at sigma_r = 0.25, 0.5, 1, 2 rad')
+print()
+print('The baseline\'s random draw mu_r ~ N(mu_N, sigma_r^2 I); the protocol\'s sigma_r = 0.5 rad '
+      'was fixed before the results, and the verdicts above are on it. Each other value: the 100 '
+      'baseline cells of docs/results/sensitivity/sigma-S beside paper/large\'s 600 transfer cells '
+      '(which do not depend on sigma_r); the same targets and resamples as above.')
+print()
+print_table(['dataset', 'sigma_r (rad)', 'baseline start', 'baseline final [95 %]',
+             'claim 1: transfers above the baseline', 'claim 8: lowest transfer start − baseline '
+             'start', 'claim 9: baseline std − largest transfer std', 'claim 11: partial above '
+             'the baseline, final / start', '(c) saved, full k=2', '(c) saved, full k=9',
+             '(c) saved, partial k=9'], sensitivity_rows())
+
+print()
+print('## Figure 5\'s claim: shape and exploration of the large library\'s runs')
+print()
+print('The metrics of docs/results/shape-metrics.md (fixed before they were computed), mean over '
+      'the 50 runs of each setting with its 95 % interval (targets resampled as above): '
+      'shape_moved, the RMS (rad) over the movement and the joints of the learned mean trajectory '
+      'minus the initial one; shape_known, the same against the mean of the target\'s nearest '
+      'library skill; failed_share, the failed rollouts (cylinder off the table, non-finite state) '
+      'over every rollout of the 200 iterations; init_spread, sqrt of the sum over the 18 weights of '
+      'the initial search variance (rad).')
+print()
+print_table(['dataset', 'setting'] + list(SHAPE_METRICS), shape_table())

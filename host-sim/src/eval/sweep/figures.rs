@@ -53,18 +53,11 @@ pub(super) fn figures(
     let mut files = Vec::new();
     for ds in &plan.datasets {
         let rows = Rows { rows, ds };
-        for f in [
-            figure2(plan, &rows)?,
-            figure3(plan, &rows)?,
-            figure4(plan, &rows)?,
-            ablation(plan, &rows)?,
-            figure5(plan, all, results, ds)?,
-        ]
-        .into_iter()
-        .flatten()
-        {
-            files.push(f);
-        }
+        files.extend(figure2(plan, &rows)?);
+        files.extend(figure3(plan, &rows)?);
+        files.extend(figure4(plan, &rows)?);
+        files.extend(ablation(plan, &rows)?);
+        files.extend(figure5(plan, all, results, ds)?);
     }
     Ok(files)
 }
@@ -76,7 +69,7 @@ struct Rows<'a> {
 }
 
 /// The subtitle's start: what a curve of the sweep's figures shows.
-const MEAN_OF: &str = "mean reward of the mean ± 1 std over";
+const MEAN_OF: &str = "mean reward of the search mean over";
 
 impl<'a> Rows<'a> {
     fn row(&self, label: &str) -> Option<&'a SummaryRow> {
@@ -96,7 +89,7 @@ impl<'a> Rows<'a> {
 }
 
 /// Figure 2: the large library, one panel per k.
-fn figure2(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
+fn figure2(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
     let ds = rows.ds;
     let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
         .iter()
@@ -122,21 +115,19 @@ fn figure2(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
         .filter(|p| p.curves.iter().any(|c| c.role != Role::Baseline))
         .collect();
     let (false, Some(r)) = (panels.is_empty(), rows.row("large k=1 partial")) else {
-        return Ok(None);
+        return Ok(Vec::new());
     };
-    Ok(Some(svg(
-        format!("fig2-large-library-{ds}.svg"),
-        figure::curve_panels(
-            &format!("Dataset {ds}, large library (N = 9): k-NN picks k of the nine other skills"),
-            &format!("{MEAN_OF} {}", over_runs(plan, r)),
-            &panels,
-            3,
-        )?,
-    )))
+    curve_figures(
+        &format!("fig2-large-library-{ds}"),
+        &format!("Dataset {ds}, large library (N = 9): k-NN picks k of the nine other skills"),
+        &format!("{MEAN_OF} {}", over_runs(plan, r)),
+        &panels,
+        3,
+    )
 }
 
 /// Figure 3: the small libraries N = k = 1 and N = k = 2.
-fn figure3(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
+fn figure3(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
     let ds = rows.ds;
     let panels: Vec<CurvePanel<'_>> = [1, 2]
         .iter()
@@ -168,24 +159,22 @@ fn figure3(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
         })
         .collect();
     let (false, Some(r)) = (panels.is_empty(), rows.row("small N=1 k=1 partial")) else {
-        return Ok(None);
+        return Ok(Vec::new());
     };
-    Ok(Some(svg(
-        format!("fig3-small-library-{ds}.svg"),
-        figure::curve_panels(
-            &format!("Dataset {ds}, small libraries (N = k): no choice of source skills"),
-            &format!(
-                "{MEAN_OF} {} and every source set of the size",
-                over_runs(plan, r)
-            ),
-            &panels,
-            2,
-        )?,
-    )))
+    curve_figures(
+        &format!("fig3-small-library-{ds}"),
+        &format!("Dataset {ds}, small libraries (N = k): no choice of source skills"),
+        &format!(
+            "{MEAN_OF} {} and every source set of the size",
+            over_runs(plan, r)
+        ),
+        &panels,
+        2,
+    )
 }
 
 /// Figure 4: every source set, by k.
-fn figure4(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
+fn figure4(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
     let ds = rows.ds;
     let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
         .iter()
@@ -213,24 +202,22 @@ fn figure4(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
         })
         .collect();
     let (false, Some(r)) = (panels.is_empty(), rows.row("all k=1 partial")) else {
-        return Ok(None);
+        return Ok(Vec::new());
     };
-    Ok(Some(svg(
-        format!("fig4-all-source-sets-{ds}.svg"),
-        figure::curve_panels(
-            &format!("Dataset {ds}, all source sets (N in {{1, 2, 9}}) by k"),
-            &format!(
-                "{MEAN_OF} {} and every source set of k skills",
-                over_runs(plan, r)
-            ),
-            &panels,
-            3,
-        )?,
-    )))
+    curve_figures(
+        &format!("fig4-all-source-sets-{ds}"),
+        &format!("Dataset {ds}, all source sets (N in {{1, 2, 9}}) by k"),
+        &format!(
+            "{MEAN_OF} {} and every source set of k skills",
+            over_runs(plan, r)
+        ),
+        &panels,
+        3,
+    )
 }
 
 /// The ablation: estimator x combination rule.
-fn ablation(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
+fn ablation(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
     let ds = rows.ds;
     let variants: Vec<(String, String, Role)> = ablation_variants()
         .iter()
@@ -255,28 +242,60 @@ fn ablation(plan: &Plan, rows: &Rows<'_>) -> Result<Option<(String, Vec<u8>)>> {
         .filter_map(|(label, key, role)| rows.curve(label, key, *role))
         .collect();
     let Some(first) = variants.iter().find_map(|(l, _, _)| rows.row(l)) else {
-        return Ok(None);
+        return Ok(Vec::new());
     };
-    Ok(Some(svg(
-        format!("fig6-ablation-{ds}.svg"),
-        figure::curve_panels(
-            &format!("Dataset {ds}, ablation: full transfer with k = 2, large library"),
-            &format!(
-                "the library's covariance estimator x how the two covariances combine; \
-                 {MEAN_OF} {}",
-                over_runs(plan, first)
-            ),
-            &[CurvePanel {
-                title: String::new(),
-                curves,
-            }],
-            1,
-        )?,
-    )))
+    curve_figures(
+        &format!("fig6-ablation-{ds}"),
+        &format!("Dataset {ds}, ablation: full transfer with k = 2, large library"),
+        &format!(
+            "the library's covariance estimator x how the two covariances combine; \
+             {MEAN_OF} {}",
+            over_runs(plan, first)
+        ),
+        &[CurvePanel {
+            title: String::new(),
+            curves,
+        }],
+        1,
+    )
 }
 
 fn svg(name: String, text: String) -> (String, Vec<u8>) {
     (name, text.into_bytes())
+}
+
+/// A curve figure twice: `STEM.svg`, the paper's view of the first [`figure::PAPER_VIEW`]
+/// iterations, and `STEM-all.svg`, every iteration of the plan.
+fn curve_figures(
+    stem: &str,
+    title: &str,
+    subtitle: &str,
+    panels: &[CurvePanel<'_>],
+    columns: usize,
+) -> Result<Vec<(String, Vec<u8>)>> {
+    let view = figure::PAPER_VIEW;
+    Ok(vec![
+        svg(
+            format!("{stem}.svg"),
+            figure::curve_panels(
+                title,
+                &format!("{subtitle}; iterations 0-{view}, as in the paper (all: {stem}-all.svg)"),
+                panels,
+                columns,
+                Some(view),
+            )?,
+        ),
+        svg(
+            format!("{stem}-all.svg"),
+            figure::curve_panels(
+                title,
+                &format!("{subtitle}; every iteration"),
+                panels,
+                columns,
+                None,
+            )?,
+        ),
+    ])
 }
 
 /// Figure 5's columns: (column name, summary label) per initialisation.
