@@ -127,7 +127,7 @@ const RECORDED: &[Recorded] = &[
         script: "cmaes.py",
         args: &[],
         output: "cmaes.md",
-        tables_in_results_md: &[],
+        tables_in: &[],
     },
     Recorded {
         script: "claims.py",
@@ -203,6 +203,30 @@ fn comparable(text: &str) -> Vec<String> {
         .collect()
 }
 
+/// Every recorded script's output, in `RECORDED`'s order, the scripts run in parallel.
+fn run_all() -> Vec<String> {
+    let workers = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let out: Vec<std::sync::Mutex<Option<String>>> = RECORDED
+        .iter()
+        .map(|_| std::sync::Mutex::new(None))
+        .collect();
+    std::thread::scope(|scope| {
+        for _ in 0..workers.min(RECORDED.len()) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(r) = RECORDED.get(i) else { break };
+                    *out[i].lock().unwrap() = Some(run(r));
+                }
+            });
+        }
+    });
+    out.into_iter()
+        .map(|m| m.into_inner().unwrap().unwrap())
+        .collect()
+}
+
 /// The committed output of every recorded script, each once.
 fn recorded_outputs() -> Vec<(&'static str, String)> {
     let mut out: Vec<(&'static str, String)> = Vec::new();
@@ -217,9 +241,11 @@ fn recorded_outputs() -> Vec<(&'static str, String)> {
 
 #[test]
 fn every_recorded_script_output_is_what_the_script_prints_and_the_pages_copy_its_tables() {
-    for r in RECORDED {
+    // The scripts run side by side, as many at a time as there are cores (each is one Python
+    // process with numpy): the test takes the time of the slowest few, not of all of them.
+    let printed = run_all();
+    for (r, printed) in RECORDED.iter().zip(printed) {
         let shown = r.command();
-        let printed = run(r);
         let recorded = std::fs::read_to_string(root().join("docs/results").join(r.output)).unwrap();
         assert!(
             printed == recorded,
