@@ -583,7 +583,7 @@ mod tests {
                 expected: 128
             })
         );
-        // Issue 10, item 13: a blob shorter than its header said "expected 4" or "expected 8".
+        // A blob shorter than its header once said "expected 4" or "expected 8".
         for len in [0, 3, 5, 7] {
             assert_eq!(
                 decode::<3, 6>(&good[..len]),

@@ -90,7 +90,7 @@ mod tests {
         );
     }
 
-    /// Issue 10, item 19: `MvNormal::new` read only the lower triangle and accepted a matrix that
+    /// `MvNormal::new` once read only the lower triangle and accepted a matrix that
     /// `ProMp::new` (through `is_spd`) refuses; both now apply the exact-symmetry rule.
     #[test]
     fn a_non_symmetric_covariance_is_refused_like_promp_new() {

@@ -313,7 +313,7 @@ mod tests {
         );
     }
 
-    /// The floor as it was added before issue 10, item 17: `floor` itself, always.
+    /// The floor as it was added before it became relative: `floor` itself, always.
     fn old_symmetrise_with_floor<T: Real, const N: usize>(a: &mut SMatrix<T, N, N>, floor: T) {
         let half = T::of(0.5);
         for i in 0..N {
@@ -340,7 +340,7 @@ mod tests {
         c.map(T::of)
     }
 
-    /// Issue 10, item 17, the other half: on ordinary inputs (largest diagonal entry 1e-4 to 1, floor
+    /// The other half of the relative floor: on ordinary inputs (largest diagonal entry 1e-4 to 1, floor
     /// 1e-8 or 1e-6 in f64, 1e-6 in f32) the data-relative floor is the requested floor, so every
     /// result is bit for bit what it was.
     #[test]
@@ -373,7 +373,7 @@ mod tests {
         }
     }
 
-    /// Issue 10, item 17: the floor of a maximum-likelihood covariance of 5 samples of 18 parameters
+    /// The floor of a maximum-likelihood covariance of 5 samples of 18 parameters
     /// of scale 1e5 was lost in rounding (1e-8 against entries of 1e10), and the estimate failed.
     #[test]
     fn weight_statistics_keep_a_floor_on_large_parameters() {

@@ -61,7 +61,7 @@ use nalgebra::{SMatrix, SVector};
 ///
 /// The achieved KL is computed as `sum p a / eta - ln(sum w / S)`, two terms of order `|a| / eta`
 /// whose difference is the KL; near the uniform weighting (small `epsilon`, large `eta`) they cancel
-/// and the rounding of `ln(sum w / S)` leaves an absolute error of about 1e-16 (issue 10, item 16).
+/// and the rounding of `ln(sum w / S)` leaves an absolute error of about 1e-16.
 /// Measured on 20 random returns, against a centred `expm1`/`log1p` evaluation of the same KL: the
 /// relative error is 3e-10 at `epsilon = 1e-6`, 1e-7 at 1e-9, 1e-3 at 1e-13, 0.3 at 1e-15, and from
 /// 1e-16 on the computed KL rounds to 0 while the true KL of the returned weights exceeds the bound
@@ -454,7 +454,7 @@ mod tests {
     use crate::Rng;
     use crate::linalg::is_spd;
 
-    /// The reproducing input of issue 10, item 16: 20 samples and returns from seed 0.
+    /// The input that reproduces a too-small KL bound: 20 samples and returns from seed 0.
     fn seed0() -> ([SVector<f64, 2>; 20], [f64; 20]) {
         let mut rng = Rng::from_seed(0);
         let samples = core::array::from_fn(|_| SVector::from_fn(|_, _| rng.gaussian()));
@@ -462,7 +462,7 @@ mod tests {
         (samples, returns)
     }
 
-    /// Issue 10, item 16: with `epsilon = 1e-16` the update used to report `kl = 0` while the KL of
+    /// With `epsilon = 1e-16` the update used to report `kl = 0` while the KL of
     /// its weights was 1.7e-16, above the bound. Bounds below `MIN_EPSILON` are refused; the minimum
     /// itself works and keeps its bound.
     #[test]
@@ -499,7 +499,7 @@ mod tests {
         assert!((step.kl - libm::log(20.0)).abs() < 1e-9, "kl {}", step.kl);
     }
 
-    /// Mutation testing (issue 14): a negative or infinite floor and a bad epsilon are refused, each
+    /// Mutation testing: a negative or infinite floor and a bad epsilon are refused, each
     /// alone (a mutant joining the checks with `||` accepted a floor of -1).
     /// `MIN_EPSILON` itself is accepted in both scalar types, and the next smaller bound refused: in
     /// f32, 1e-6 rounds to 9.99999997e-7, below the f64 constant.
@@ -583,7 +583,7 @@ mod tests {
         }
     }
 
-    /// Issue 10, item 17: returns of +-1e308 overflow their range; this was reported as a covariance
+    /// Returns of +-1e308 overflow their range; this was reported as a covariance
     /// that is not positive definite.
     #[test]
     fn returns_whose_range_overflows_name_the_cause() {
@@ -608,7 +608,7 @@ mod tests {
         );
     }
 
-    /// Issue 10, item 17: a floor below the rounding step of the covariance's largest entry was lost,
+    /// A floor below the rounding step of the covariance's largest entry was lost,
     /// so few samples of large parameters (f64: D = 18, 5 samples of scale 1e5; f32: D = 18, 8 samples
     /// of standard deviation 33) gave `NotPositiveDefinite` although a floor was asked for.
     #[test]

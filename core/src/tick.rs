@@ -908,7 +908,7 @@ mod tests {
         true
     }
 
-    /// Issue 10, item 2: with a velocity limit of 0.2 rad/s the positions of this skill (peak speed
+    /// With a velocity limit of 0.2 rad/s the positions of this skill (peak speed
     /// 0.58 rad/s) used to move at up to 0.58 rad/s (only the velocity feed-forward was clamped).
     #[test]
     fn position_setpoints_obey_the_velocity_limit() {
@@ -927,7 +927,7 @@ mod tests {
         assert!(check_bounds(&blob, &PLANAR_PUSHER_F32).unwrap() > 0);
     }
 
-    /// Issue 10, item 2: large weights (positions far outside the range, 680 rad/s) stay in the range,
+    /// Large weights (positions far outside the range, 680 rad/s) stay in the range,
     /// within the rate and acceleration bounds, and are refused by `Replay::new`.
     #[test]
     fn wild_weights_stay_within_every_bound() {
@@ -976,7 +976,7 @@ mod tests {
         assert!(r.tick().is_none());
     }
 
-    /// Issue 10, item 1: a CRC-valid blob whose limits, tick, tick count or weights exceed the robot
+    /// A CRC-valid blob whose limits, tick, tick count or weights exceed the robot
     /// profile used to be replayed as given (limits of +-3.4e38 commanded tens of thousands of rad).
     #[test]
     fn checked_refuses_blobs_beyond_the_profile() {
@@ -1321,7 +1321,7 @@ mod tests {
 
     proptest! {
         #![proptest_config(crate::testing::seeded(512, 10))]
-        /// Issue 10, item 2: whatever the weights (here +-5 rad, far outside the range, and speeds
+        /// Whatever the weights (here +-5 rad, far outside the range, and speeds
         /// far above the limit) and the blob's velocity limit, every command stays in the range,
         /// within the rate and acceleration bounds, with no outward velocity at a limit, through the
         /// movement and the hold until rest.
@@ -1337,7 +1337,7 @@ mod tests {
             }
         }
 
-        /// Issue 10, item 2: a movement that keeps every bound with a margin of 5 % (and 1 mrad of
+        /// A movement that keeps every bound with a margin of 5 % (and 1 mrad of
         /// braking room from the limits) is commanded exactly as the unclamped mean, bit for bit.
         #[test]
         fn a_feasible_movement_is_not_altered(

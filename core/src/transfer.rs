@@ -191,7 +191,7 @@ pub fn knn<
         return Err(TransferError::BadInput);
     }
     // Distances as `distance` computes them; when one overflows, all of them in the units of one
-    // common power-of-two scale, so that the order is still exact (issue 10, item 18: infinite
+    // common power-of-two scale, so that the order is still exact (infinite
     // distances tied, and the lower index won even when it was the farther skill).
     let overflow = library
         .skills()
@@ -558,7 +558,7 @@ mod tests {
         let l1 = lambda[1];
         assert!((init.mean[1] - (l1 + (1.0 - l1) * 10.0)).abs() < 1e-12);
         assert_eq!(init.cov, Matrix2::identity() * 0.1);
-        // Two joints: weight j B + b mixes with lambda_b (mutation testing, issue 14).
+        // Two joints: weight j B + b mixes with lambda_b (mutation testing).
         let mut l2 = Library::<f64, 2, 2, 4, 1, 4>::new();
         let promp = ProMp::new(
             b,
@@ -631,7 +631,7 @@ mod tests {
         lib
     }
 
-    /// Issue 10, item 18: means of +-1e200 combined into `Ok` with an infinite covariance, and the
+    /// Means of +-1e200 combined into `Ok` with an infinite covariance, and the
     /// baseline of two means of 1e308 had a non-finite mean.
     #[test]
     fn overflowing_combinations_are_errors() {
@@ -658,7 +658,7 @@ mod tests {
         );
     }
 
-    /// Issue 10, item 18: distances whose squares overflow were all infinite, so k-NN took the lower
+    /// Distances whose squares overflow were all infinite, so k-NN took the lower
     /// index although it was the farther skill.
     #[test]
     fn huge_descriptors_are_ranked_by_their_true_distance() {
@@ -670,7 +670,7 @@ mod tests {
         assert_eq!(distance(&[[-1e308, 0.0]], &[[1e308, 0.0]]), f64::INFINITY);
         let d: f64 = distance(&[[3e200, 4e200]], &[[0.0, 0.0]]);
         assert!((d / 5e200 - 1.0).abs() < 1e-15, "{d:e}");
-        // Both coordinates of both descriptors are scaled alike (mutation testing, issue 14).
+        // Both coordinates of both descriptors are scaled alike (mutation testing).
         let d: f64 = distance(&[[3e200, 0.0]], &[[0.0, 4e200]]);
         assert!((d / 5e200 - 1.0).abs() < 1e-15, "{d:e}");
         // Eight squares of coordinates near 6e307: the scale must bring each below 1/4 (a scale of

@@ -1,4 +1,4 @@
-//! The covariance estimators of `reprise_core::promp` (issue 8): maximum likelihood and the
+//! The covariance estimators of `reprise_core::promp`: maximum likelihood and the
 //! Normal-inverse-Wishart posterior mean. Reference values derived by hand; property tests with a
 //! fixed seed (`SEED`; `REPRISE_PROPTEST_SEED` explores other cases).
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test

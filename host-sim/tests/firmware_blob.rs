@@ -162,7 +162,7 @@ fn limited_blob() -> SkillBlob<JOINTS, BASIS> {
     .unwrap()
 }
 
-/// Issue 10, item 2: the limiter's golden digest. Position steps stay within 0.2 rad/s x 4 ms, and
+/// The limiter's golden digest. Position steps stay within 0.2 rad/s x 4 ms, and
 /// joint 1 is braked into its limit and pinned there with zero velocity.
 #[test]
 fn limited_blob_replays_to_its_golden_digest() {
