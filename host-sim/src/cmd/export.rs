@@ -81,8 +81,22 @@ pub fn library_blob(dataset: Dataset, task: usize, velocity_limit: f64) -> Resul
 /// movement the robot's profile refuses.
 pub fn robot_blob(robot: &Path, skill: &Path, velocity_limit: Option<f64>) -> Result<Vec<u8>> {
     let r = Robot::read(robot)?;
-    let name = robot.display().to_string();
     let file = skill_shapes::read(skill)?;
+    file_blob(&r, robot, &file, skill, velocity_limit)
+}
+
+/// [`robot_blob`] of a robot and a skill file already read (`robot` and `skill` name them).
+///
+/// # Errors
+/// As [`robot_blob`], but for reading the files.
+pub fn file_blob(
+    r: &Robot,
+    robot: &Path,
+    file: &SkillFile,
+    skill: &Path,
+    velocity_limit: Option<f64>,
+) -> Result<Vec<u8>> {
+    let name = robot.display().to_string();
     let (j, b) = (r.joints.len(), r.skill.basis_per_joint);
     for (what, ours, theirs) in [
         ("joints", file.joints as usize, j),
@@ -107,7 +121,7 @@ pub fn robot_blob(robot: &Path, skill: &Path, velocity_limit: Option<f64>) -> Re
         r.name,
         r.skill.width
     );
-    reprise_robot::by_shape!(weights: j, b, robot_shape_blob(&r, &name, &file, velocity_limit))
+    reprise_robot::by_shape!(weights: j, b, robot_shape_blob(r, &name, file, velocity_limit))
         .with_context(|| {
             format!(
                 "robot file {name}: {j} joints x {b} basis functions is not a shape `reprise \

@@ -359,7 +359,7 @@ fn show_shape<const J: usize, const B: usize, const D: usize>(
         )?;
     }
     let verdict = if same_shape {
-        match crate::cmd::export::robot_blob(robot_path, path, None) {
+        match crate::cmd::export::file_blob(robot, robot_path, file, path, None) {
             Ok(bytes) => format!("accepted: its blob is {} bytes", bytes.len()),
             Err(e) => format!("refused: {e:#}"),
         }
