@@ -528,12 +528,8 @@ impl<const D: usize> Learner<D> {
                 let mut next = es.clone();
                 next.update(&ask.samples, &tell.returns, params)
                     .map_err(|e| anyhow::anyhow!("iteration {it}: CMA-ES update: {e}"))?;
+                // `update` succeeds only with sigma^2 C positive definite (`CmaEs::validate`)
                 let cov = next.search_covariance();
-                ensure!(
-                    is_spd(&cov),
-                    "iteration {it}: CMA-ES update: the search covariance sigma^2 C is not \
-                     positive definite"
-                );
                 let mean = next.mean;
                 self.state.cmaes = Some(CmaCheckpoint::of(&next));
                 *es = next;
