@@ -50,7 +50,7 @@
 
 use crate::blob::SkillBlob;
 use crate::profile::{ProfileError, RobotProfile};
-use crate::tick::{Replay, Setpoint};
+use crate::tick::{Replay, Setpoint, clamp, min};
 
 /// Why a sub-tick replay was refused.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -143,8 +143,7 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
         let start = replay.hold().position;
         let mut vmax = [0.0f32; J];
         for (j, v) in vmax.iter_mut().enumerate() {
-            let (p, b) = (profile.max_speed[j], blob.velocity_limits()[j]);
-            *v = if p < b { p } else { b };
+            *v = min(profile.max_speed[j], blob.velocity_limits()[j]);
         }
         Ok(Self {
             replay,
@@ -190,15 +189,8 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
         let mut out = self.to;
         for j in 0..J {
             let (a, b) = (self.from[j], self.to.position[j]);
-            let q = a + frac * (b - a);
             let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-            out.position[j] = if q < lo {
-                lo
-            } else if q > hi {
-                hi
-            } else {
-                q
-            };
+            out.position[j] = clamp(a + frac * (b - a), lo, hi);
             out.velocity[j] = self.velocity(j);
         }
         Some(out)
@@ -206,15 +198,8 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
 
     /// The current tick's step over the tick, clamped to the speed bound.
     fn velocity(&self, j: usize) -> f32 {
-        let v = (self.to.position[j] - self.from[j]) * self.inv_dt;
         let m = self.vmax[j];
-        if v > m {
-            m
-        } else if v < -m {
-            -m
-        } else {
-            v
-        }
+        clamp((self.to.position[j] - self.from[j]) * self.inv_dt, -m, m)
     }
 
     /// The setpoint when there is no sub-tick to give: [`Replay::hold`] once per skill tick (the

@@ -223,7 +223,7 @@ fn set_lane<const J: usize>(lanes: &mut Lanes<J>, l: usize, x: f32) {
 /// comparisons, not `f32::min`/`max`/`clamp`: their NaN rules cost instructions and `clamp`
 /// panics on a crossed or NaN bound, and the replay's values are finite by construction.
 #[inline(always)]
-fn min(a: f32, b: f32) -> f32 {
+pub(crate) fn min(a: f32, b: f32) -> f32 {
     if b < a { b } else { a }
 }
 
@@ -236,7 +236,7 @@ fn max(a: f32, b: f32) -> f32 {
 /// `x` clamped to `[lo, hi]`: `lo` if `x < lo`, else `hi` if `x > hi`, else `x` (so `lo` wins
 /// if the bounds cross, and a NaN `x` stays NaN).
 #[inline(always)]
-fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
+pub(crate) fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
     if x < lo { lo } else { min(x, hi) }
 }
 
