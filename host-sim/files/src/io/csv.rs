@@ -1,8 +1,9 @@
 //! Demonstrations and object paths as CSV (the formats of `docs/formats.md`).
 //!
-//! - A **demonstration** ([`read_demo`]): a header `t,q1,…,qJ` (here `J` = [`JOINTS`] = 3), then one
-//!   row per sample: the time in seconds and the joint angles in radians. Any number of samples (at
-//!   least [`MIN_DEMO_SAMPLES`]) and any duration; time strictly increasing. It is resampled to
+//! - A **demonstration** ([`read_demo`]): a header `t,q1,…,qJ` (`J` the robot profile's joints:
+//!   [`JOINTS`] = 3 for the pusher), then one row per sample: the time in seconds and the joint
+//!   angles in radians. Any number of samples (at least [`MIN_DEMO_SAMPLES`]) and any duration; time
+//!   strictly increasing. It is resampled to
 //!   phase, `z = (t - t_0) / (t_N - t_0)`, at `n` evenly spaced phases ([`Demonstration::resampled`],
 //!   linear interpolation), the form `reprise_core::ProMp::fit` takes.
 //! - An **object path** ([`read_path`]): a header `x,y` (points evenly spaced in time over the
@@ -124,27 +125,57 @@ fn check_time(table: &Table, what: &str, path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The header of a demonstration: `t,q1,…,qJ`.
+/// The header of a demonstration of the pusher: `t,q1,q2,q3`.
 pub fn demo_header() -> String {
+    demo_header_of(JOINTS)
+}
+
+/// The header of a demonstration of `joints` joints: `t,q1,…,qJ`.
+pub fn demo_header_of(joints: usize) -> String {
     let mut h = String::from("t");
-    for j in 1..=JOINTS {
+    for j in 1..=joints {
         let _ = write!(h, ",q{j}");
     }
     h
 }
 
-/// A recorded demonstration: sample times (s) and joint angles (rad).
+/// A recorded demonstration of `J` joints (the pusher's 3 unless said): sample times (s) and joint
+/// angles (rad).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Demonstration {
+pub struct Demonstration<const J: usize = JOINTS> {
     /// Where it was read from.
     pub path: String,
     /// Sample times, strictly increasing.
     pub times: Vec<f64>,
     /// Joint angles per sample.
-    pub joints: Vec<[f64; JOINTS]>,
+    pub joints: Vec<[f64; J]>,
 }
 
-impl Demonstration {
+/// How close (rad, at every resampled phase and joint) two demonstrations are when they are the
+/// same movement given twice.
+pub const DUPLICATE_TOL: f64 = 1e-9;
+
+/// The first demonstration given twice, as `(earlier, later)` indices: a copy, or a copy with its
+/// time column shifted or rescaled, would count as independent evidence and narrow a fitted
+/// covariance. Two demonstrations are the same movement when their joint samples are equal
+/// whatever their times, or when their resampled positions (`resampled[i]`, one per
+/// demonstration) agree to within [`DUPLICATE_TOL`] (a shifted time column moves the phases by
+/// rounding only).
+pub fn first_duplicate<const J: usize>(
+    demos: &[Demonstration<J>],
+    resampled: &[Vec<SVector<f64, J>>],
+) -> Option<(usize, usize)> {
+    let same = |i: usize, j: usize| {
+        demos[i].joints == demos[j].joints
+            || resampled[i]
+                .iter()
+                .zip(&resampled[j])
+                .all(|(a, b)| (a - b).amax() <= DUPLICATE_TOL)
+    };
+    (0..demos.len().min(resampled.len())).find_map(|i| (0..i).find(|&j| same(i, j)).map(|j| (j, i)))
+}
+
+impl<const J: usize> Demonstration<J> {
     /// `t_N - t_0` (s).
     pub fn duration(&self) -> f64 {
         match (self.times.first(), self.times.last()) {
@@ -156,7 +187,7 @@ impl Demonstration {
     /// The demonstration at `n >= 2` evenly spaced phases `z_k = k / (n - 1)`, interpolated
     /// linearly in phase `z = (t - t_0) / (t_N - t_0)`; a sample that falls on a phase is taken
     /// as it is.
-    pub fn resampled(&self, n: usize) -> Vec<SVector<f64, JOINTS>> {
+    pub fn resampled(&self, n: usize) -> Vec<SVector<f64, J>> {
         let t0 = self.times.first().copied().unwrap_or(0.0);
         let span = self.duration();
         let phases: Vec<f64> = self.times.iter().map(|t| (t - t0) / span).collect();
@@ -170,7 +201,7 @@ impl Demonstration {
                 }
                 let (za, zb) = (phases[seg], phases[seg + 1]);
                 let (a, b) = (&self.joints[seg], &self.joints[seg + 1]);
-                SVector::<f64, JOINTS>::from_fn(|j, _| {
+                SVector::<f64, J>::from_fn(|j, _| {
                     if z == za {
                         a[j]
                     } else if z == zb {
@@ -185,18 +216,21 @@ impl Demonstration {
     }
 }
 
-/// Read and validate a demonstration (see the module docs): every joint angle within `profile`'s
-/// position range.
+/// Read and validate a demonstration of `profile`'s `J` joints (see the module docs): every joint
+/// angle within `profile`'s position range.
 ///
 /// # Errors
 /// Naming the file, row and column: a wrong header, a ragged row, a field that is not a finite
 /// number, time that does not increase strictly or spans no finite duration, fewer than
 /// [`MIN_DEMO_SAMPLES`] samples, a joint angle outside the robot profile's range.
-pub fn read_demo(path: &Path, profile: &RobotProfile<f64, JOINTS>) -> Result<Demonstration> {
+pub fn read_demo<const J: usize>(
+    path: &Path,
+    profile: &RobotProfile<f64, J>,
+) -> Result<Demonstration<J>> {
     let what = "demonstration";
     let table = read_table(path, what)?;
     let name = path.display();
-    let expected = demo_header();
+    let expected = demo_header_of(J);
     ensure!(
         table.header.join(",") == expected,
         "{what} {name}: the header is `{}`, expected `{expected}` (time in s, joint angles in rad)",
@@ -221,8 +255,8 @@ pub fn read_demo(path: &Path, profile: &RobotProfile<f64, JOINTS>) -> Result<Dem
     }
     let mut joints = Vec::with_capacity(table.rows.len());
     for (row, v) in &table.rows {
-        let mut q = [0.0; JOINTS];
-        for j in 0..JOINTS {
+        let mut q = [0.0; J];
+        for j in 0..J {
             let [lo, hi] = profile.position_limits[j];
             let x = v[j + 1];
             ensure!(

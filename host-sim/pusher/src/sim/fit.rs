@@ -26,10 +26,6 @@ pub enum DescriptorSource {
     Path(csv::ObjectPath),
 }
 
-/// How close (rad, at every resampled phase and joint) two demonstrations are when they are the
-/// same movement given twice.
-pub const DUPLICATE_TOL: f64 = 1e-9;
-
 /// A skill of `dataset` named `name`, fitted to recorded demonstrations (`reprise skill fit`)
 /// exactly as the library skills are to their scripted ones: each demonstration resampled to
 /// [`DEMO_SAMPLES`] phases, ridge weights on the host's basis ([`DEFAULT_RIDGE`]), the covariance by
@@ -50,30 +46,16 @@ pub fn fit_demonstrations(
     }
     let resampled: Vec<Vec<SVector<f64, JOINTS>>> =
         demos.iter().map(|d| d.resampled(DEMO_SAMPLES)).collect();
-    // A demonstration given twice (the same file, a copy, a copy with its time column shifted or
-    // rescaled) would count as independent evidence and narrow the covariance: refused, naming
-    // both. The same joint samples whatever their times, or resampled positions that agree to
-    // within DUPLICATE_TOL, are the same movement (a shifted time column moves the phases by
-    // rounding only).
-    let same = |i: usize, j: usize| {
-        demos[i].joints == demos[j].joints
-            || resampled[i]
-                .iter()
-                .zip(&resampled[j])
-                .all(|(a, b)| (a - b).amax() <= DUPLICATE_TOL)
-    };
-    for i in 0..resampled.len() {
-        if let Some(j) = (0..i).find(|&j| same(i, j)) {
-            bail!(
-                "demonstrations {} and {} ({} and {}) are the same movement: give each \
-                 demonstration once (a repeated one would count as independent evidence and \
-                 narrow the skill's covariance)",
-                j + 1,
-                i + 1,
-                demos[j].path,
-                demos[i].path
-            );
-        }
+    if let Some((j, i)) = csv::first_duplicate(demos, &resampled) {
+        bail!(
+            "demonstrations {} and {} ({} and {}) are the same movement: give each \
+             demonstration once (a repeated one would count as independent evidence and \
+             narrow the skill's covariance)",
+            j + 1,
+            i + 1,
+            demos[j].path,
+            demos[i].path
+        );
     }
     let refs: Vec<&[SVector<f64, JOINTS>]> = resampled.iter().map(Vec::as_slice).collect();
     let promp: HostProMp = ProMp::fit(
