@@ -45,6 +45,22 @@ pub fn blob_of(promp: &HostProMp, velocity_limit: f64) -> Result<HostBlob> {
     blob_for(promp, &PLANAR_PUSHER_F32, [velocity_limit; JOINTS])
 }
 
+/// The number of ticks of `tick_us` microseconds a movement of `duration_s` seconds lasts, as a blob
+/// holds it: a whole number (to 1e-9 of a tick) from 1 to 65535.
+///
+/// # Errors
+/// A duration that is not such a number of ticks.
+pub fn ticks_of(duration_s: f64, tick_us: u16) -> Result<u16> {
+    let tick_s = f64::from(tick_us) / 1e6;
+    let ticks = duration_s / tick_s;
+    ensure!(
+        (ticks - ticks.round()).abs() < 1e-9 && (1.0..=65535.0).contains(&ticks.round()),
+        "the movement lasts {} s, not a whole number (1-65535) of {tick_s} s ticks",
+        crate::io::short(duration_s)
+    );
+    Ok(ticks.round() as u16)
+}
+
 /// The blob of a ProMP's mean for any robot: the profile's joint limits and control tick, a velocity
 /// limit (rad/s) per joint; checked against the profile as the firmware checks it at load
 /// ([`Replay::new`]).
@@ -67,19 +83,13 @@ pub fn blob_for<const J: usize, const B: usize, const D: usize>(
             "the velocity limit must be finite and positive (rad/s), got {v}"
         );
     }
-    let tick_s = f64::from(profile.tick_us) / 1e6;
     let basis = promp.basis();
-    let ticks = basis.duration() / tick_s;
-    ensure!(
-        (ticks - ticks.round()).abs() < 1e-9 && (1.0..=65535.0).contains(&ticks.round()),
-        "the movement lasts {} s, not a whole number (1-65535) of {tick_s} s ticks",
-        crate::io::short(basis.duration())
-    );
+    let ticks = ticks_of(basis.duration(), profile.tick_us)?;
     let weights = blob_weights::<J, B, D>(promp.mean());
     let blob = SkillBlob::new(
         basis.width() as f32,
         profile.tick_us,
-        ticks.round() as u16,
+        ticks,
         profile.position_limits,
         velocity_limit.map(|v| v as f32),
         weights,
@@ -121,7 +131,7 @@ pub fn blob_for<const J: usize, const B: usize, const D: usize>(
              (joint {j} at t = {:.3} s): the controller would slow the movement down and reshape \
              it; give at least {speed:.3}",
             velocity_limit[j],
-            f64::from(at) * tick_s
+            f64::from(at) * f64::from(profile.tick_us) / 1e6
         );
     }
     Ok(blob)
