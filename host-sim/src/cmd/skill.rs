@@ -2,7 +2,9 @@
 //!
 //! ```text
 //! reprise skill fit --dataset A|B --demos FILE.csv... --out SKILL.json [--name NAME] [--descriptor PATH.csv]
+//! reprise skill fit --robot ROBOT.toml --demos FILE.csv... --out SKILL.json [--name NAME] [--descriptor PATH.csv]
 //! reprise skill show SKILL.json [--demos FILE.csv...] [--out DIR]
+//! reprise skill show --robot ROBOT.toml SKILL.json
 //! reprise skill demos --dataset A|B --task N --out DIR      (the built-in scripted demonstrations as CSV)
 //! reprise skill builtin --dataset A|B --task N --out SKILL.json   (a built-in library skill as a file)
 //! ```
@@ -14,6 +16,7 @@
 //! in the dataset's scene (or reads `--descriptor`); the skill must pass `sim::plausible`. `show`
 //! prints a summary and writes `NAME-q1.svg`, `NAME-q2.svg`, `NAME-q3.svg`: each joint's mean ±2σ
 //! over time with the demonstrations (those named in the skill's provenance, or `--demos`) on top.
+//! With `--robot`, both work for any robot file's shape instead ([`super::skill_robot`]).
 
 use crate::io::csv::{self, Demonstration};
 use crate::io::skill_file::{Estimator, Provenance, SkillFile};
@@ -37,11 +40,15 @@ pub struct Args {
 /// The subcommands of `reprise skill`.
 #[derive(Debug, clap::Subcommand)]
 pub enum Sub {
-    /// Fit a skill to demonstrations (CSV `t,q1,q2,q3`).
+    /// Fit a skill to demonstrations (CSV `t,q1,q2,q3`; `t,q1,…,qJ` with --robot).
     Fit {
-        /// The dataset whose scene the demonstrations were made in.
-        #[arg(long)]
-        dataset: Dataset,
+        /// The dataset whose scene the demonstrations were made in (the pusher's).
+        #[arg(long, required_unless_present = "robot")]
+        dataset: Option<Dataset>,
+        /// A robot file (`host-sim/robots/*.toml`): fit a skill of that robot's shape, checked
+        /// against its limits, instead of a skill of the pusher in a dataset's scene.
+        #[arg(long, conflicts_with = "dataset")]
+        robot: Option<PathBuf>,
         /// Demonstration files.
         #[arg(long, required = true, num_args = 1..)]
         demos: Vec<PathBuf>,
@@ -103,17 +110,33 @@ pub enum Sub {
 pub fn run(args: Args) -> Result<()> {
     match args.command {
         Sub::Fit {
-            dataset,
+            robot: Some(robot),
             demos,
             out,
             name,
             descriptor,
+            ..
+        } => super::skill_robot::fit(&super::skill_robot::FitRequest {
+            robot: &robot,
+            demos: &demos,
+            name: name.unwrap_or_else(|| stem(&out)),
+            out: &out,
+            descriptor: descriptor.as_deref(),
+        }),
+        Sub::Fit {
+            dataset: Some(dataset),
+            demos,
+            out,
+            name,
+            descriptor,
+            ..
         } => fit(dataset, &demos, &out, name, descriptor.as_deref()),
+        Sub::Fit { .. } => anyhow::bail!("skill fit needs --dataset or --robot"),
         Sub::Show {
             skill,
             robot: Some(robot),
             ..
-        } => show_robot(&skill, &robot),
+        } => super::skill_robot::show(&skill, &robot),
         Sub::Show {
             skill, demos, out, ..
         } => show(&skill, &demos, &out),
@@ -195,7 +218,8 @@ fn write_demos(dataset: Dataset, task: usize, out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn describe(file: &SkillFile) -> Vec<String> {
+/// The provenance and estimator lines of `skill show`.
+pub(super) fn describe(file: &SkillFile) -> Vec<String> {
     let mut lines = Vec::new();
     lines.push(match &file.provenance {
         Some(Provenance::Demonstrations { demos, descriptor }) => format!(
@@ -282,100 +306,6 @@ fn trajectory(skill: &HostSkill, n: usize) -> (Vec<f64>, Vec<MeanBand>, [f64; JO
         }));
     }
     (times, rows, speed)
-}
-
-/// `skill show --robot`: a skill of the robot's shape, against the robot's limits.
-fn show_robot(path: &Path, robot_path: &Path) -> Result<()> {
-    let robot = reprise_robot::Robot::read(robot_path)?;
-    let file = crate::io::skill_shapes::read(path)?;
-    let (j, b) = (file.joints as usize, file.basis_per_joint as usize);
-    reprise_robot::by_shape!(weights: j, b, show_shape(path, &file, &robot, robot_path))
-        .with_context(|| {
-            format!(
-                "skill file {}: {j} joints x {b} basis functions is not a shape this program \
-                 reads (1-8 joints, 4-16 basis functions)",
-                path.display()
-            )
-        })?
-}
-
-fn show_shape<const J: usize, const B: usize, const D: usize>(
-    path: &Path,
-    file: &SkillFile,
-    robot: &reprise_robot::Robot,
-    robot_path: &Path,
-) -> Result<()> {
-    let promp = crate::io::skill_shapes::to_promp::<J, B, D>(file)
-        .with_context(|| format!("skill file {} is invalid", path.display()))?;
-    say!(
-        "skill {}: {:?}, {J} joints x {B} basis functions, version {}, {}",
-        path.display(),
-        file.name,
-        file.version,
-        file.checksum
-    )?;
-    for l in describe(file) {
-        say!("  {l}")?;
-    }
-    let basis = promp.basis();
-    say!(
-        "  basis: width {}, over {} s; observation variance {}; descriptor of {} points",
-        basis.width(),
-        basis.duration(),
-        promp.obs_var(),
-        file.descriptor.len()
-    )?;
-    let n = 501;
-    let mut range = [(f64::INFINITY, f64::NEG_INFINITY); J];
-    let mut speed = [0.0f64; J];
-    for k in 0..n {
-        let m = promp.mean_at(k as f64 / (n - 1) as f64);
-        for j in 0..J {
-            range[j] = (range[j].0.min(m.position[j]), range[j].1.max(m.position[j]));
-            speed[j] = speed[j].max(m.velocity[j].abs());
-        }
-    }
-    let (start, end) = (promp.mean_at(0.0), promp.mean_at(1.0));
-    let same_shape = J == robot.joints.len() && B == robot.skill.basis_per_joint;
-    for j in 0..J {
-        let limits = robot
-            .joints
-            .get(j)
-            .filter(|_| same_shape)
-            .map_or_else(String::new, |r| {
-                format!(
-                    " (robot {}: range [{}, {}], max speed {})",
-                    r.name, r.position[0], r.position[1], r.max_speed
-                )
-            });
-        say!(
-            "  joint {}: mean from {:.3} to {:.3} rad (in [{:.3}, {:.3}]), peak speed {:.3} rad/s{limits}",
-            j + 1,
-            start.position[j],
-            end.position[j],
-            range[j].0,
-            range[j].1,
-            speed[j],
-        )?;
-    }
-    let verdict = if same_shape {
-        match crate::cmd::export::file_blob(robot, robot_path, file, path, None) {
-            Ok(bytes) => format!("accepted: its blob is {} bytes", bytes.len()),
-            Err(e) => format!("refused: {e:#}"),
-        }
-    } else {
-        format!(
-            "refused: the robot is {} joints x {} basis functions",
-            robot.joints.len(),
-            robot.skill.basis_per_joint
-        )
-    };
-    say!(
-        "  for robot {} ({}): {verdict}",
-        robot.name,
-        robot_path.display()
-    )?;
-    Ok(())
 }
 
 fn show(path: &Path, demos: &[PathBuf], out: &Path) -> Result<()> {
