@@ -1,5 +1,5 @@
 //! `reprise.Learner`: the ask/tell REPS learner of `reprise-learn` on numpy arrays, one instance
-//! of `Learner<D>` per weight count ([`reprise_learn::dimensions!`], 1 to 64). A NaN reward is a
+//! of `Learner<D>` per weight count ([`reprise_learn::dimensions!`], 1 to 128). A NaN reward is a
 //! failed episode, replaced as the pusher replaces a failed rollout: by a finite worst reward, and
 //! counted in the iteration's `failed`.
 
@@ -144,7 +144,7 @@ fn dispatch(
 /// Parameters
 /// ----------
 /// mean : array, shape (n_weights,)
-///     Initial search mean (1 to 64 weights).
+///     Initial search mean (1 to 128 weights).
 /// cov : array, shape (n_weights, n_weights)
 ///     Initial search covariance, exactly symmetric positive definite.
 /// iterations : int, default 100

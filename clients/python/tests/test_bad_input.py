@@ -49,8 +49,8 @@ def test_bad_settings_are_value_errors(p):
         p.imitate(None, [np.zeros((5, 3))], covariance="em")
     with pytest.raises(ValueError, match="samples must be at least 2"):
         reprise.Learner(np.zeros(2), np.eye(2), samples=1)
-    with pytest.raises(ValueError, match="65 weights"):
-        reprise.Learner(np.zeros(65), np.eye(65))
+    with pytest.raises(ValueError, match="129 weights"):
+        reprise.Learner(np.zeros(129), np.eye(129))
     with pytest.raises(ValueError, match="positive definite"):
         reprise.Learner(np.zeros(2), np.array([[1.0, 2.0], [2.0, 1.0]]))
     with pytest.raises(ValueError, match="positive definite"):

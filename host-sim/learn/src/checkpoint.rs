@@ -24,7 +24,7 @@ use std::path::Path;
 
 /// The largest checkpoint [`State::load`] reads (bytes). A record is under 300 bytes of JSON, so
 /// the longest run (20,000 iterations, `reprise learn`'s bound) writes under 6 MB of records, and
-/// the two covariances of the widest `reprise serve` run (64 weights) under 0.3 MB: 64 MiB is ten
+/// the two covariances of the widest `reprise serve` run (128 weights) about 1 MB: 64 MiB is ten
 /// times that, and a file past it (or `/dev/zero`) is refused before it is read, not held in
 /// memory.
 pub const MAX_CHECKPOINT_BYTES: u64 = 64 << 20;
