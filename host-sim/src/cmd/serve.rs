@@ -7,7 +7,8 @@
 //!               [--encoding numbers|base64] [--stop-window W --stop-tol T]
 //!               ( --skill SKILL.json [--scale s]
 //!               | --dataset A|B --target N --init baseline|partial|full [--k K] [--library ...] [--scale s]
-//!               | --client-init )
+//!               | --client-init
+//!               | --robot ROBOT.toml (--skill SKILL.json | --client-init) )
 //! ```
 //!
 //! The initial search distribution comes from a skill file (its mean and covariance, or with
@@ -17,6 +18,14 @@
 //! `checkpoint.json` after every tell, and at the end `skill.json` and `curve.csv`. Started again on
 //! the same DIR with the same arguments, it resumes. Nothing but protocol messages is written to
 //! stdout; stderr says what the server does.
+//!
+//! With `--robot` (a robot file, `host-sim/robots/*.toml`) the run learns a skill of that robot:
+//! `--skill` names a skill file of the robot's shape that the robot replays (checked as `reprise
+//! export --robot` checks it: shape, basis width, whole ticks, limits), or the client's `init` must
+//! have the robot's joints, basis functions per joint and width and last a whole number of its
+//! ticks within its longest movement; each refusal names both values. `serve.json` records the
+//! robot's name and checksum, so a restart with another robot file is refused. The learned skill
+//! is exported for the robot with `reprise export --robot`.
 //!
 //! With `--stop-window W --stop-tol T` the final ask comes as soon as the rewards of the mean of
 //! the last `W` iterations span less than `T` ([`crate::learn::StopRule`]), as with `reprise
@@ -33,7 +42,8 @@ use crate::sim::plausible;
 use crate::{BASIS, DESCRIPTOR_POINTS, HostLibrary, HostSkill, JOINTS, WEIGHTS};
 use anyhow::{Context, Result};
 use reprise_core::{TransferInit, transfer};
-use std::path::PathBuf;
+use reprise_robot::Robot;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `reprise serve`.
 #[derive(Debug, clap::Args)]
@@ -91,6 +101,11 @@ pub struct Args {
     /// The client sends the initial distribution and the skill's shape (`init` message).
     #[arg(long)]
     pub client_init: bool,
+    /// A robot file (`host-sim/robots/*.toml`): learn a skill of that robot's shape, from a skill
+    /// file of that shape (--skill) or the client's init (--client-init), checked against the
+    /// robot. Not with --dataset (a dataset is the pusher's scene) or --scale.
+    #[arg(long, conflicts_with_all = ["dataset", "scale"])]
+    pub robot: Option<PathBuf>,
     /// How `ask` carries samples and mean: JSON numbers, or base64 of little-endian f64 (faster
     /// for a Python client to decode).
     #[arg(long, default_value = "numbers")]
@@ -112,6 +127,65 @@ pub fn max_client_mean() -> f64 {
 /// # Errors
 /// Naming the field and the bound.
 pub fn check_client_start(init: &protocol::InitMsg) -> Result<()> {
+    check_start_values(init)?;
+    let longest = f64::from(reprise_core::PLANAR_PUSHER.max_ticks) * crate::TICK_S;
+    anyhow::ensure!(
+        init.shape.duration_s <= longest,
+        "`duration_s` is {} s, longer than the robot profile's longest movement, {longest} s \
+         ({} ticks of {} s)",
+        crate::io::short(init.shape.duration_s),
+        reprise_core::PLANAR_PUSHER.max_ticks,
+        crate::TICK_S
+    );
+    Ok(())
+}
+
+/// A client's `init` for a robot file's skill: the values as [`check_client_start`] bounds them,
+/// the robot's joints, basis functions per joint and basis width, and a duration of a whole
+/// number of the robot's ticks within its longest movement.
+///
+/// # Errors
+/// Naming the field, its value and the robot's.
+pub fn check_robot_start(init: &protocol::InitMsg, robot: &RobotRun) -> Result<()> {
+    check_start_values(init)?;
+    let (r, name) = (&robot.robot, robot.path.display());
+    let shape = &init.shape;
+    for (field, ours, theirs) in [
+        ("joints", shape.joints, r.joints.len()),
+        (
+            "basis_per_joint",
+            shape.basis_per_joint,
+            r.skill.basis_per_joint,
+        ),
+    ] {
+        anyhow::ensure!(
+            ours == theirs,
+            "`{field}` is {ours}; robot file {name} ({}) has {theirs}",
+            r.name
+        );
+    }
+    anyhow::ensure!(
+        shape.basis_width == r.skill.width,
+        "`basis_width` is {}; robot file {name} ({}) has {}",
+        crate::io::short(shape.basis_width),
+        r.name,
+        r.skill.width
+    );
+    let ticks = crate::io::blob::ticks_of(shape.duration_s, r.tick_us)
+        .with_context(|| format!("`duration_s`, for robot file {name} ({})", r.name))?;
+    anyhow::ensure!(
+        ticks <= r.max_ticks,
+        "`duration_s` is {} s, {ticks} ticks; robot file {name} ({}) moves for at most {} ticks",
+        crate::io::short(shape.duration_s),
+        r.name,
+        r.max_ticks
+    );
+    Ok(())
+}
+
+/// The bounds of [`check_client_start`] every start meets: its largest variance within the scales
+/// `--scale` takes, its mean's entries within [`max_client_mean`].
+fn check_start_values(init: &protocol::InitMsg) -> Result<()> {
     let scale = init
         .cov
         .iter()
@@ -128,15 +202,6 @@ pub fn check_client_start(init: &protocol::InitMsg) -> Result<()> {
             crate::io::short(bound.round())
         );
     }
-    let longest = f64::from(reprise_core::PLANAR_PUSHER.max_ticks) * crate::TICK_S;
-    anyhow::ensure!(
-        init.shape.duration_s <= longest,
-        "`duration_s` is {} s, longer than the robot profile's longest movement, {longest} s \
-         ({} ticks of {} s)",
-        crate::io::short(init.shape.duration_s),
-        reprise_core::PLANAR_PUSHER.max_ticks,
-        crate::TICK_S
-    );
     Ok(())
 }
 
@@ -156,6 +221,36 @@ pub fn check_descriptor(d: &[[f64; 2]]) -> Result<()> {
     plausible::check_motion(&d, "descriptor")
 }
 
+/// A robot file read for `serve --robot`: the robot, where it was read, and what `serve.json`
+/// records of it (its name and the FNV-1a 64 checksum of its bytes).
+pub struct RobotRun {
+    /// The robot.
+    pub robot: Robot,
+    /// The robot file.
+    pub path: PathBuf,
+    /// `NAME (fnv1a64:…)`.
+    pub tag: String,
+}
+
+impl RobotRun {
+    /// Read and check a robot file.
+    ///
+    /// # Errors
+    /// As [`Robot::read`]: an unreadable file, or a field that is wrong (naming it).
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = crate::io::read_capped(path, reprise_robot::MAX_FILE_BYTES, "robot file")?;
+        let robot = Robot::parse(&text, &path.display().to_string())?;
+        let mut h = reprise_core::Fnv1a64::new();
+        h.write(text.as_bytes());
+        let tag = format!("{} (fnv1a64:{:016x})", robot.name, h.digest());
+        Ok(Self {
+            robot,
+            path: path.to_path_buf(),
+            tag,
+        })
+    }
+}
+
 fn spec(config: Config, source: String, name: String) -> RunSpec {
     RunSpec {
         protocol: PROTOCOL.into(),
@@ -170,6 +265,7 @@ fn spec(config: Config, source: String, name: String) -> RunSpec {
         default_descriptor: Vec::new(),
         dataset: None,
         provenance: None,
+        robot: None,
     }
 }
 
@@ -245,6 +341,36 @@ impl Args {
         Ok((s, init))
     }
 
+    /// Serve a run from a skill file of a robot file's shape (`--robot` with `--skill`): the skill
+    /// is checked as `reprise export --robot` checks it (shape, values, checksum, limits), then
+    /// served in its `D = J B` weights.
+    fn serve_robot_skill(
+        &self,
+        robot: &RobotRun,
+        path: &Path,
+        wire: &mut Wire<'_>,
+    ) -> Result<Outcome> {
+        let file = crate::io::skill_shapes::read(path).context("--skill")?;
+        super::export::file_blob(&robot.robot, &robot.path, &file, path, None).with_context(
+            || {
+                format!(
+                    "--skill {} is not a skill robot {} replays",
+                    path.display(),
+                    robot.tag
+                )
+            },
+        )?;
+        let d = file.mean.len();
+        reprise_learn::dimensions!(d, serve_robot_weights(self, robot, &file, path, wire))
+            .unwrap_or_else(|| {
+                Err(anyhow::anyhow!(
+                    "--skill {}: {d} weights; this server takes 1 to {}",
+                    path.display(),
+                    protocol::MAX_DIMENSION
+                ))
+            })
+    }
+
     /// A run from a dataset target's transfer.
     fn run_of_dataset(&self, dataset: Dataset) -> Result<(RunSpec, TransferInit<f64, WEIGHTS>)> {
         let (Some(target), Some(init)) = (self.target, self.init) else {
@@ -306,6 +432,40 @@ impl Args {
     }
 }
 
+fn serve_robot_weights<const D: usize>(
+    args: &Args,
+    robot: &RobotRun,
+    file: &SkillFile,
+    path: &Path,
+    wire: &mut Wire<'_>,
+) -> Result<Outcome> {
+    let init = TransferInit {
+        mean: nalgebra::SVector::<f64, D>::from_iterator(file.mean.iter().copied()),
+        cov: nalgebra::SMatrix::<f64, D, D>::from_fn(|r, c| file.cov[r][c]),
+    };
+    let config = args.config(args.epsilon.unwrap_or(0.5))?;
+    let source = format!(
+        "skill file {} ({}), its mean and covariance",
+        path.display(),
+        file.checksum
+    );
+    let name = format!("served from {} seed={}", file.name, args.seed);
+    let mut s = spec(config, source, name);
+    s.shape = Some(Shape {
+        joints: file.joints as usize,
+        basis_per_joint: file.basis_per_joint as usize,
+        basis_width: file.basis_width,
+        duration_s: file.duration_s,
+        obs_var: 0.0,
+    });
+    s.dimension = Some(D);
+    s.default_descriptor.clone_from(&file.descriptor);
+    s.robot = Some(robot.tag.clone());
+    experiment::prepare_dir(&args.out)?;
+    let _lock = OutputLock::acquire(&args.out, "reprise serve")?;
+    protocol::serve(&args.out, s, &init, wire)
+}
+
 /// Run `reprise serve`.
 ///
 /// # Errors
@@ -328,12 +488,27 @@ pub fn run(args: Args) -> Result<()> {
     };
     // one server per folder: a second one on the same --out could lose an answered tell
     let what = "reprise serve";
+    let robot = args.robot.as_deref().map(RobotRun::read).transpose()?;
     let outcome = if args.client_init {
         let config = args.config(args.epsilon.unwrap_or(0.5))?;
-        let s = spec(config, "client".into(), "served (client init)".into());
+        let mut s = spec(config, "client".into(), "served (client init)".into());
+        s.robot = robot.as_ref().map(|r| r.tag.clone());
         experiment::prepare_dir(&args.out)?;
         let _lock = OutputLock::acquire(&args.out, what)?;
-        protocol::serve_client_init(&args.out, s, &mut wire, &check_client_start)?
+        match &robot {
+            None => protocol::serve_client_init(&args.out, s, &mut wire, &check_client_start)?,
+            Some(r) => protocol::serve_client_init(&args.out, s, &mut wire, &|init| {
+                check_robot_start(init, r)
+            })?,
+        }
+    } else if let (Some(r), Some(path)) = (&robot, &args.skill) {
+        crate::io::refuse_input_in_output_folder(
+            "--out",
+            &args.out,
+            &protocol::RUN_FILES,
+            &[path.as_path(), r.path.as_path()],
+        )?;
+        args.serve_robot_skill(r, path, &mut wire)?
     } else {
         let mut inputs = super::learn::library_inputs(&args.library);
         inputs.extend(args.skill.clone());

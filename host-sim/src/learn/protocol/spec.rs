@@ -43,6 +43,11 @@ pub struct RunSpec {
     /// the run's final return as its `final_reward`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<Provenance>,
+    /// The robot file whose shape and limits the run's skill has (`reprise serve --robot`): its
+    /// name and the FNV-1a 64 checksum of its bytes, so that a restart with another or an edited
+    /// robot file is refused; `None` for the pusher.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
 }
 
 impl RunSpec {
@@ -118,6 +123,7 @@ fn differences(a: &RunSpec, b: &RunSpec) -> Vec<&'static str> {
             a.descriptor_points != b.descriptor_points
                 || a.default_descriptor != b.default_descriptor,
         ),
+        ("robot file", a.robot != b.robot),
     ]
     .into_iter()
     .filter(|(_, differs)| *differs)
