@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
 use reprise_core::promp;
-use reprise_sim::eval::experiment::{self, Defaults, Init, Setup};
+use reprise_sim::eval::experiment::{self, Defaults, Init, Setup, Target};
 use reprise_sim::sim::dataset::{Dataset, library};
 use reprise_sim::{BASIS, HostProMp, JOINTS, TICK_S, TICKS, WEIGHTS};
 
@@ -116,8 +116,7 @@ fn print_the_evidence() {
             for init in [Init::Full, Init::Partial, Init::Baseline] {
                 let setup = Setup {
                     dataset,
-                    target,
-                    target_path: None,
+                    target: Target::Task(target),
                     init,
                     k: 2,
                     library: (1..=10).filter(|&t| t != target).collect(),

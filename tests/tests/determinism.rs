@@ -2,14 +2,13 @@
 //! and 2 threads and across runs, and depends on its seed.
 #![allow(clippy::unwrap_used)]
 
-use reprise_sim::eval::experiment::{self, Init, Setup};
+use reprise_sim::eval::experiment::{self, Init, Setup, Target};
 use reprise_sim::sim::dataset::Dataset;
 
 fn setup(seed: u64) -> Setup {
     Setup {
         dataset: Dataset::A,
-        target: 5,
-        target_path: None,
+        target: Target::Task(5),
         init: Init::Full,
         k: 2,
         library: (1..=10).filter(|&t| t != 5).collect(),

@@ -7,7 +7,7 @@ use proptest::prelude::*;
 #[path = "../../core/src/testing.rs"]
 mod testing;
 use reprise_core::linalg::is_spd;
-use reprise_sim::eval::experiment::{self, Init, Setup, initial};
+use reprise_sim::eval::experiment::{self, Init, Setup, Target, initial};
 use reprise_sim::io::skill_file::SkillFile;
 use reprise_sim::sim::dataset::{Dataset, library};
 
@@ -27,7 +27,7 @@ proptest! {
         let k = 1 + (k_raw - 1) % lib.len();
         for init in [Init::Partial, Init::Full, Init::Baseline] {
             let setup = Setup {
-                dataset, target, target_path: None, init, k, library: lib.clone(), library_files: Vec::new(),
+                dataset, target: Target::Task(target), init, k, library: lib.clone(), library_files: Vec::new(),
                 iterations: 1, samples: 2, epsilon: 0.5, scale: 0.05, seed,
                 estimator: experiment::library_estimator(), combine: experiment::CombineRule::default(),
                 stop: None,

@@ -7,7 +7,7 @@
 
 use reprise_core::{PLANAR_PUSHER_F32, Replay, blob};
 use reprise_sim::cmd::export;
-use reprise_sim::eval::experiment::{self, Init, Setup};
+use reprise_sim::eval::experiment::{self, Init, Setup, Target};
 use reprise_sim::sim::dataset::{Dataset, library};
 use reprise_sim::sim::rollout::Scene;
 use reprise_sim::{BASIS, HostProMp, JOINTS, TICKS};
@@ -51,8 +51,7 @@ fn library_skills_replay_as_simulated() {
 fn a_learned_skill_replays_as_simulated() {
     let setup = Setup {
         dataset: Dataset::B,
-        target: 6,
-        target_path: None,
+        target: Target::Task(6),
         init: Init::Partial,
         k: 2,
         library: (1..=10).filter(|&t| t != 6).collect(),

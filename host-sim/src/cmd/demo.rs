@@ -42,8 +42,7 @@ pub fn run(args: Args) -> Result<()> {
     let library: Vec<usize> = (1..=10).filter(|&t| t != args.target).collect();
     let setups = [Init::Full, Init::Partial, Init::Baseline].map(|init| Setup {
         dataset,
-        target: args.target,
-        target_path: None,
+        target: experiment::Target::Task(args.target),
         init,
         k: 2,
         library: library.clone(),

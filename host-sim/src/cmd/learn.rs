@@ -28,7 +28,9 @@
 //! checkpoint of iteration `N`, says so on stderr and waits to be killed, so that the
 //! kill-and-resume test kills it at a known point instead of racing a polling loop (docs/testing.md).
 
-use crate::eval::experiment::{self, CombineRule, Defaults, Init, LibraryFile, Setup, TargetPath};
+use crate::eval::experiment::{
+    self, CombineRule, Defaults, Init, LibraryFile, Setup, Target, TargetPath,
+};
 use crate::learn::StopRule;
 use crate::learn::episodic::State;
 use crate::sim::dataset::{self, Dataset};
@@ -118,7 +120,7 @@ impl StopArgs {
     }
 }
 
-/// Parse `--library`: `all` (every task but `target`), task ids, skill files and library folders
+/// Parse `--library`: `all` (every task but the target task, if the target is one), task ids, skill files and library folders
 /// (every skill file in them), in any mix; every file is admitted for `dataset`.
 ///
 /// # Errors
@@ -126,14 +128,14 @@ impl StopArgs {
 pub fn parse_library(
     values: &[String],
     dataset: Dataset,
-    target: usize,
+    target: Option<usize>,
 ) -> Result<(Vec<usize>, Vec<LibraryFile>)> {
     let mut tasks = Vec::new();
     let mut files = Vec::new();
     for v in values {
         if v.eq_ignore_ascii_case("all") {
             let n = dataset::tasks(dataset).len();
-            for t in (1..=n).filter(|&t| t != target) {
+            for t in (1..=n).filter(|&t| Some(t) != target) {
                 if !tasks.contains(&t) {
                     tasks.push(t);
                 }
@@ -220,17 +222,15 @@ impl Args {
         // bounds first: nothing is read or allocated for arguments that cannot run
         experiment::check_run_size(self.iterations, self.samples)?;
         let d = Defaults::for_dataset(self.dataset);
-        let target_path = self
-            .target_path
-            .as_deref()
-            .map(read_target_path)
-            .transpose()?;
-        let target = self.target.unwrap_or(0);
-        let (library, library_files) = parse_library(&self.library, self.dataset, target)?;
+        let target = match (&self.target_path, self.target) {
+            (Some(path), _) => Target::Path(Box::new(read_target_path(path)?)),
+            (None, Some(t)) => Target::Task(t),
+            (None, None) => anyhow::bail!("give --target or --target-path"),
+        };
+        let (library, library_files) = parse_library(&self.library, self.dataset, target.task())?;
         let setup = Setup {
             dataset: self.dataset,
             target,
-            target_path,
             init: self.init,
             k: self.k,
             library,

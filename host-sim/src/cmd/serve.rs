@@ -251,11 +251,10 @@ impl Args {
             anyhow::bail!("--dataset needs --target and --init");
         };
         let d = Defaults::for_dataset(dataset);
-        let (library, library_files) = super::learn::parse_library(&self.library, dataset, target)?;
+        let (library, library_files) = super::learn::parse_library(&self.library, dataset, Some(target))?;
         let setup = Setup {
             dataset,
-            target,
-            target_path: None,
+            target: experiment::Target::Task(target),
             init,
             k: self.k,
             library,

@@ -4,7 +4,7 @@
 //! **May use:** [`super::setup`], [`crate::io::skill_file`].
 
 use super::result::RunResult;
-use super::setup::{FIRST_FILE_ID, Setup};
+use super::setup::{FIRST_FILE_ID, Setup, Target};
 use crate::HostSkill;
 use crate::io::skill_file::{Estimator, Provenance, SkillFile, Source};
 use crate::sim::dataset;
@@ -17,8 +17,8 @@ use std::path::Path;
 /// # Errors
 /// When a source's file cannot be made (a built-in task that does not exist).
 pub fn learned_file(setup: &Setup, result: &RunResult, skill: &HostSkill) -> Result<SkillFile> {
-    let (target, short) = match &setup.target_path {
-        Some(p) => {
+    let (target, short) = match &setup.target {
+        Target::Path(p) => {
             let stem = Path::new(&p.path)
                 .file_stem()
                 .map_or_else(|| p.path.clone(), |s| s.to_string_lossy().into_owned());
@@ -27,7 +27,7 @@ pub fn learned_file(setup: &Setup, result: &RunResult, skill: &HostSkill) -> Res
                 format!("{}-{stem}", setup.dataset),
             )
         }
-        None => (format!("task {}", setup.target), setup.target_label()),
+        Target::Task(t) => (format!("task {t}"), setup.target_label()),
     };
     let name = format!(
         "learned {short} {} k={} seed={}",

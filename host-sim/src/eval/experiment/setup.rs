@@ -75,21 +75,39 @@ pub struct TargetPath {
 /// Id of the first skill loaded from a file in `selected` lists.
 pub const FIRST_FILE_ID: usize = 11;
 
+/// What a run learns: a task of its dataset, or an object path given instead.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Target {
+    /// Task 1..=10 of the dataset; `T*` is the descriptor of its library skill, which is never a
+    /// source of the run.
+    Task(usize),
+    /// An object path read from a file (`reprise learn --target-path`); every task may be a source.
+    Path(Box<TargetPath>),
+}
+
+impl Target {
+    /// The task, when the target is one.
+    pub fn task(&self) -> Option<usize> {
+        match self {
+            Self::Task(t) => Some(*t),
+            Self::Path(_) => None,
+        }
+    }
+}
+
 fn display<S: serde::Serializer>(d: &Dataset, s: S) -> Result<S::Ok, S::Error> {
     s.collect_str(d)
 }
 
-/// Everything that defines one learning run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// Everything that defines one learning run. Its JSON (part of [`Setup::fingerprint`]) keeps the
+/// form it has always had: a task target is `"target": N`, a path target `"target": 0` and
+/// `"target_path"`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Setup {
     /// Dataset.
-    #[serde(serialize_with = "display")]
     pub dataset: Dataset,
-    /// Target task, 1..=10; 0 when the target is [`Setup::target_path`].
-    pub target: usize,
-    /// A target given as an object path instead of a task (`reprise learn --target-path`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub target_path: Option<TargetPath>,
+    /// The target: a task or an object path.
+    pub target: Target,
     /// Initialisation.
     pub init: Init,
     /// Source skills chosen by k-NN (ignored by the baseline).
@@ -97,7 +115,6 @@ pub struct Setup {
     /// The source library: task ids, never containing the target.
     pub library: Vec<usize>,
     /// Further source skills from skill files (numbered 11, 12, … after the ten tasks).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub library_files: Vec<LibraryFile>,
     /// REPS iterations.
     pub iterations: usize,
@@ -116,17 +133,74 @@ pub struct Setup {
     pub combine: CombineRule,
     /// Stop before `iterations` when the reward of the mean goes flat (`reprise learn --stop-window
     /// --stop-tol`); `None` (the paper's fixed budget) leaves the fingerprint as it was.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub stop: Option<StopRule>,
     /// The baseline's `sigma_r` (rad): `mu_r ~ N(mu_N, sigma_r^2 I)`. The paper gives no value;
     /// the protocol's is [`BASELINE_RANDOM_STD`](super::BASELINE_RANDOM_STD), which leaves the fingerprint as it was; others
     /// are for the sensitivity study, and only for the baseline.
-    #[serde(skip_serializing_if = "is_protocol_spread")]
     pub baseline_spread: f64,
     /// The update after each iteration: REPS (the paper's; leaves the fingerprint as it was) or
     /// CMA-ES ([`Algorithm`]).
-    #[serde(skip_serializing_if = "Algorithm::is_reps")]
     pub learner: Algorithm,
+}
+
+/// A setup as its JSON has it, in checkpoints' fingerprints and in the sweep's packs: the fields
+/// in this order, a task target as `"target": N`, a path target as `"target": 0` and
+/// `"target_path"`, and the optional parts left out at their defaults. Earlier runs resume and
+/// committed packs rebuild because this form does not change.
+#[derive(Serialize)]
+struct SetupJson<'a> {
+    #[serde(serialize_with = "display")]
+    dataset: Dataset,
+    target: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    target_path: Option<&'a TargetPath>,
+    init: Init,
+    k: usize,
+    library: &'a [usize],
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    library_files: &'a [LibraryFile],
+    iterations: usize,
+    samples: usize,
+    epsilon: f64,
+    scale: f64,
+    seed: u64,
+    estimator: Estimator,
+    combine: CombineRule,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stop: Option<StopRule>,
+    #[serde(skip_serializing_if = "is_protocol_spread")]
+    baseline_spread: f64,
+    #[serde(skip_serializing_if = "Algorithm::is_reps")]
+    learner: Algorithm,
+}
+
+impl Serialize for Setup {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let (target, target_path) = match &self.target {
+            Target::Task(t) => (*t, None),
+            Target::Path(p) => (0, Some(&**p)),
+        };
+        SetupJson {
+            dataset: self.dataset,
+            target,
+            target_path,
+            init: self.init,
+            k: self.k,
+            library: &self.library,
+            library_files: &self.library_files,
+            iterations: self.iterations,
+            samples: self.samples,
+            epsilon: self.epsilon,
+            scale: self.scale,
+            seed: self.seed,
+            estimator: self.estimator,
+            combine: self.combine,
+            stop: self.stop,
+            baseline_spread: self.baseline_spread,
+            learner: self.learner,
+        }
+        .serialize(s)
+    }
 }
 
 /// The estimator of the library skills of the experiments ([`dataset::LIBRARY_ESTIMATOR`]).
@@ -142,18 +216,9 @@ impl Setup {
     pub fn validate(&self) -> Result<()> {
         self.library_estimator()?;
         let n = dataset::tasks(self.dataset).len();
-        match &self.target_path {
-            None => ensure!(
-                (1..=n).contains(&self.target),
-                "--target {} is outside 1-{n}",
-                self.target
-            ),
-            Some(p) => ensure!(
-                self.target == 0,
-                "--target {} and --target-path {} name two targets: give one",
-                self.target,
-                p.path
-            ),
+        if let Target::Task(t) = &self.target {
+            let t = *t;
+            ensure!((1..=n).contains(&t), "--target {t} is outside 1-{n}");
         }
         let size = self.library.len() + self.library_files.len();
         ensure!(size > 0, "--library is empty");
@@ -167,7 +232,7 @@ impl Setup {
                 "--library names task {t}, outside 1-{n}"
             );
             ensure!(
-                t != self.target,
+                self.target != Target::Task(t),
                 "--library contains the target task {t}: a target is never in its own source library"
             );
         }
@@ -217,16 +282,15 @@ impl Setup {
         }
         for f in &self.library_files {
             let label = format!("skill file {}", f.path);
-            if self.target_path.is_none()
-                && let Some(own) = task(self.target)
+            if let Target::Task(target) = &self.target
+                && let Some(own) = task(*target)
                 && let Some(Duplicate::CloseDescriptors(d)) =
                     library::duplicate((None, own), (None, &f.skill.descriptor))
             {
                 bail!(
-                    "--library: {label} is the target task {}'s own skill (its descriptor is \
+                    "--library: {label} is the target task {target}'s own skill (its descriptor is \
                      {d:.4} m from the task's, root mean square per point): a target is never in \
-                     its own source library",
-                    self.target
+                     its own source library"
                 );
             }
             for (other, checksum, descriptor) in &sources {
@@ -251,28 +315,27 @@ impl Setup {
         Ok(())
     }
 
-    /// The target descriptor `T*`: the path of [`Setup::target_path`], or the descriptor of the
-    /// target task's library skill.
+    /// The target descriptor `T*`: the target's path, or the descriptor of the target task's
+    /// library skill.
     ///
     /// # Errors
     /// When the target task has no library skill.
     pub fn target_descriptor(&self, skills: &[HostSkill]) -> Result<HostDescriptor> {
-        match &self.target_path {
-            Some(p) => Ok(p.descriptor),
-            None => self
-                .target
+        match &self.target {
+            Target::Path(p) => Ok(p.descriptor),
+            Target::Task(t) => t
                 .checked_sub(1)
                 .and_then(|i| skills.get(i))
                 .map(|s| s.descriptor)
-                .with_context(|| format!("task {} has no library skill", self.target)),
+                .with_context(|| format!("task {t} has no library skill")),
         }
     }
 
     /// The target in words: `A-3`, or `A path FILE`.
     pub fn target_label(&self) -> String {
-        match &self.target_path {
-            Some(p) => format!("{} path {}", self.dataset, p.path),
-            None => format!("{}-{}", self.dataset, self.target),
+        match &self.target {
+            Target::Path(p) => format!("{} path {}", self.dataset, p.path),
+            Target::Task(t) => format!("{}-{t}", self.dataset),
         }
     }
 

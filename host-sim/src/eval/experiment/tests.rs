@@ -91,3 +91,65 @@ fn random_parameters_scale_one_draw_around_the_library_mean() {
     assert_ne!(random_parameters(&lib, 4, 1.0).unwrap() - mu_n, one);
     assert!(random_parameters(&HostLibrary::new(), 3, 1.0).is_err());
 }
+
+/// A setup of every optional part: a target path, a skill file among the sources, a stop rule,
+/// CMA-ES; and one of none of them.
+fn fingerprint_setups() -> [Setup; 2] {
+    let skill = dataset::library_ref(Dataset::A).unwrap()[2].clone();
+    let task = Setup {
+        dataset: Dataset::A,
+        target: Target::Task(4),
+        init: Init::Full,
+        k: 2,
+        library: vec![1, 2, 3],
+        library_files: Vec::new(),
+        iterations: 40,
+        samples: 12,
+        epsilon: 0.5,
+        scale: 0.2,
+        seed: 9,
+        estimator: library_estimator(),
+        combine: CombineRule::Blend(10),
+        stop: None,
+        baseline_spread: BASELINE_RANDOM_STD,
+        learner: crate::learn::Algorithm::Reps,
+    };
+    let path = Setup {
+        target: Target::Path(Box::new(TargetPath {
+            path: "goal.csv".into(),
+            checksum: "00ff".into(),
+            descriptor: skill.descriptor,
+        })),
+        library: vec![1, 2],
+        library_files: vec![LibraryFile {
+            path: "lib/001-x.json".into(),
+            checksum: "abcd".into(),
+            name: "x".into(),
+            skill,
+        }],
+        stop: Some(crate::learn::StopRule {
+            window: 20,
+            tol: 0.002,
+        }),
+        learner: crate::learn::Algorithm::CmaEs,
+        ..task.clone()
+    };
+    [task, path]
+}
+
+/// The fingerprint (the setup's JSON) keeps its form: checkpoints and sweep cells of earlier runs
+/// resume, and the committed packs' fingerprints rebuild. A task target is `"target":N`; a path
+/// target is `"target":0` and its `target_path`.
+#[test]
+fn the_fingerprint_keeps_its_form() {
+    let [task, path] = fingerprint_setups();
+    let json = |s: &Setup| serde_json::to_string(s).unwrap();
+    assert_eq!(
+        json(&task),
+        r#"{"dataset":"A","target":4,"init":"full","k":2,"library":[1,2,3],"iterations":40,"samples":12,"epsilon":0.5,"scale":0.2,"seed":9,"estimator":{"kind":"inverse-wishart","prior_weight":8.0,"prior_variance":0.01},"combine":{"blend":10}}"#
+    );
+    assert_eq!(
+        json(&path),
+        r#"{"dataset":"A","target":0,"target_path":{"path":"goal.csv","checksum":"00ff"},"init":"full","k":2,"library":[1,2],"library_files":[{"path":"lib/001-x.json","checksum":"abcd"}],"iterations":40,"samples":12,"epsilon":0.5,"scale":0.2,"seed":9,"estimator":{"kind":"inverse-wishart","prior_weight":8.0,"prior_variance":0.01},"combine":{"blend":10},"stop":{"window":20,"tol":0.002},"learner":"cma-es"}"#
+    );
+}

@@ -8,7 +8,7 @@
 use super::outputs::write_outputs;
 use super::plan::{Order, Plan, write_plan};
 use super::summary::{OrderSummary, TaskResult, summarise};
-use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup};
+use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup, Target};
 use crate::eval::level;
 use crate::io::fnv1a64;
 use crate::io::library;
@@ -21,8 +21,7 @@ fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup
     let d = Defaults::for_dataset(dataset);
     Setup {
         dataset,
-        target,
-        target_path: None,
+        target: Target::Task(target),
         init,
         k: plan.k,
         library: Vec::new(),

@@ -7,7 +7,7 @@
 use super::plan::{Plan, Preset};
 use super::summary;
 use crate::HostSkill;
-use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup};
+use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup, Target};
 use crate::io::fnv1a64;
 use crate::io::skill_file::Estimator;
 use crate::sim::dataset::{self, Dataset};
@@ -19,6 +19,8 @@ use std::fmt::Write as _;
 pub struct Cell {
     /// Stable identity, also the folder name: `A-t03-full-s1.2-r0`.
     pub id: String,
+    /// The target task (the setup's target).
+    pub target: usize,
     /// The run.
     pub setup: Setup,
     /// Summary labels this cell contributes to, e.g. `large k=2 full`, `small N=2 k=2 full`.
@@ -95,10 +97,11 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
 }
 
 /// What the cells of one target share: the plan, the dataset's defaults, the setup every cell
-/// starts from, and the size of the large library (the other nine skills).
+/// starts from (for the target task), and the size of the large library (the other nine skills).
 struct TargetCells<'a> {
     plan: &'a Plan,
     d: &'a Defaults,
+    target: usize,
     probe: Setup,
     others: usize,
 }
@@ -117,8 +120,7 @@ fn target_cells(
     // k-NN choices from the large library (the descriptors do not depend on the estimator)
     let probe = Setup {
         dataset,
-        target,
-        target_path: None,
+        target: Target::Task(target),
         init: Init::Partial,
         k: 1,
         library: others.clone(),
@@ -144,6 +146,7 @@ fn target_cells(
     let t = TargetCells {
         plan,
         d,
+        target,
         probe,
         others: others.len(),
     };
@@ -229,7 +232,7 @@ impl TargetCells<'_> {
         repeat: usize,
     ) -> Cell {
         let (plan, d, probe) = (self.plan, self.d, &self.probe);
-        let (dataset, target) = (probe.dataset, probe.target);
+        let (dataset, target) = (probe.dataset, self.target);
         let combine = rule.unwrap_or_else(|| d.combine_for(init, set.len()));
         let id = format!(
             "{dataset}-t{target:02}-{init}-s{}{}-r{repeat}",
@@ -261,6 +264,7 @@ impl TargetCells<'_> {
         }
         Cell {
             id,
+            target,
             setup,
             labels,
             repeat,
@@ -270,7 +274,7 @@ impl TargetCells<'_> {
     /// The baseline of a source set, where the preset has one (large library: only on all nine).
     fn baseline(&self, set: &[usize], repeat: usize) -> Option<Cell> {
         let (plan, d, probe) = (self.plan, self.d, &self.probe);
-        let (dataset, target) = (probe.dataset, probe.target);
+        let (dataset, target) = (probe.dataset, self.target);
         let is_large = set.len() == self.others;
         if !(plan.preset.all_source_sets() || (is_large && plan.preset != Preset::Ablation)) {
             return None;
@@ -295,6 +299,7 @@ impl TargetCells<'_> {
         }
         Some(Cell {
             id,
+            target,
             setup,
             labels,
             repeat,

@@ -334,7 +334,7 @@ fn figure5_cells(plan: &Plan, all: &[Cell], ds: &str) -> Vec<(String, Vec<usize>
                 .enumerate()
                 .filter(|(_, c)| {
                     dataset_name(c.setup.dataset) == ds
-                        && c.setup.target == target
+                        && c.target == target
                         && c.labels.contains(&label)
                 })
                 .map(|(i, _)| i)

@@ -53,7 +53,7 @@ fn runs_csv(all: &[Cell], results: &[&CellResult]) -> String {
                 runs,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 s.dataset,
-                s.target,
+                cell.target,
                 cell.id,
                 s.init,
                 s.k,
@@ -89,7 +89,7 @@ pub(super) fn outputs(
         .zip(results)
         .map(|(c, r)| Run {
             dataset: dataset_name(c.setup.dataset),
-            target: c.setup.target,
+            target: c.target,
             repeat: c.repeat,
             labels: &c.labels,
             result: r,
