@@ -36,7 +36,7 @@ fn a_library_grows_and_keeps_its_history() {
         ok(&["library", "add", s(&lib), s(&p)]);
     }
     let run = dir.path().join("run");
-    ok(&[
+    let (said, _) = ok(&[
         "learn",
         "--dataset",
         "A",
@@ -55,6 +55,11 @@ fn a_library_grows_and_keeps_its_history() {
         "--out",
         s(&run),
     ]);
+    // the sources are named by their ids in the library, as `library list` numbers them
+    for id in [1, 2] {
+        let named = format!("skill {id} of {}", lib.display());
+        assert!(said.contains(&named), "{named:?} missing from {said}");
+    }
     let learned = run.join("skill.json");
     let (file, _) = SkillFile::load(&learned).unwrap();
     let entries = library::list(&lib).unwrap();

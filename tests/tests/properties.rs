@@ -39,7 +39,7 @@ proptest! {
             prop_assert!(is_spd(&dist.cov), "{init} not SPD");
             if init != Init::Baseline {
                 prop_assert_eq!(picked.len(), k);
-                prop_assert!(picked.iter().all(|p| lib.contains(p)));
+                prop_assert!(picked.iter().all(|p| lib.iter().any(|&t| *p == experiment::SourceId::Task(t))));
                 let mut sorted = picked.clone();
                 sorted.sort_unstable();
                 sorted.dedup();

@@ -107,10 +107,14 @@ pub fn run(args: Args) -> Result<()> {
         let sel = if *init == Init::Baseline {
             "-".to_string()
         } else {
+            // the demo's sources are tasks
             result
                 .selected
                 .iter()
-                .map(ToString::to_string)
+                .map(|id| match id {
+                    experiment::SourceId::Task(t) => t.to_string(),
+                    experiment::SourceId::File(n) => format!("file {n}"),
+                })
                 .collect::<Vec<_>>()
                 .join(",")
         };

@@ -182,10 +182,7 @@ pub fn load_library_dir(dir: &Path, dataset: Dataset) -> Result<Vec<LibraryFile>
         .map(|e| {
             let admitted = plausible::admit(e.file, &e.skill, Some(dataset))
                 .with_context(|| format!("--library: skill file {}", e.path.display()))?;
-            Ok(LibraryFile::admitted(
-                &e.path.display().to_string(),
-                admitted,
-            ))
+            Ok(LibraryFile::admitted(&e.path.display().to_string(), admitted).in_library(e.id))
         })
         .collect()
 }
@@ -394,12 +391,12 @@ pub fn run(args: Args) -> Result<()> {
         )?;
     }
     say!(
-        "learned {} with {} (sources {:?}): reward of the initial mean {:.4}, of the learned mean \
+        "learned {} with {} (sources {}): reward of the initial mean {:.4}, of the learned mean \
          {:.4} (after the last update; curve.csv's last row, iteration {}, is the mean before it: \
          {last_row:.4}); outputs in {}",
         setup.target_label(),
         setup.init,
-        result.selected,
+        setup.sources_label(&result.selected),
         result.start_reward(),
         result.final_reward(),
         result.state.records.len().saturating_sub(1),

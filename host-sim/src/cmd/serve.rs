@@ -274,7 +274,11 @@ impl Args {
         let skills = setup.skills()?;
         let (start, selected) = experiment::initial(&setup, skills)?;
         let target_skill = &skills[target - 1];
-        let source = format!("{} (sources {selected:?})", setup.fingerprint());
+        let source = format!(
+            "{} (sources {:?})",
+            setup.fingerprint(),
+            recorded_sources(&selected)
+        );
         let name = format!(
             "served {dataset}-{target} {init} k={} seed={}",
             setup.k, setup.seed
@@ -303,6 +307,21 @@ impl Args {
         });
         Ok((s, start))
     }
+}
+
+/// The sources as `serve.json`'s `source` records them, which a restart compares: task ids, and
+/// 11, 12, … for the first, second, … skill file. The numbers stay so that the folders of earlier
+/// served runs resume; everything else names the sources as [`Setup::source_label`] does.
+fn recorded_sources(selected: &[experiment::SourceId]) -> Vec<usize> {
+    /// The number of the first skill file.
+    const FIRST_FILE: usize = 11;
+    selected
+        .iter()
+        .map(|id| match *id {
+            experiment::SourceId::Task(t) => t,
+            experiment::SourceId::File(n) => FIRST_FILE + n - 1,
+        })
+        .collect()
 }
 
 /// Run `reprise serve`.

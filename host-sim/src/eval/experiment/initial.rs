@@ -4,7 +4,7 @@
 //! **May use:** [`super::defaults`], [`super::setup`], [`crate::sim`], `reprise_core::transfer`.
 
 use super::defaults::Init;
-use super::setup::{FIRST_FILE_ID, Setup};
+use super::setup::{Setup, SourceId};
 use crate::{HostLibrary, HostSkill, HostWeights, WEIGHTS};
 use anyhow::{Context, Result};
 use reprise_core::{Rng, TransferError, TransferInit, transfer};
@@ -29,14 +29,15 @@ pub fn source_library(setup: &Setup, skills: &[HostSkill]) -> Result<HostLibrary
     Ok(lib)
 }
 
-/// The initial search distribution and the selected source tasks (task ids, nearest first).
+/// The initial search distribution and the selected sources (nearest first; the baseline's are
+/// the whole library).
 ///
 /// # Errors
 /// Transfer errors (k too large, covariance not positive definite), naming the setup.
 pub fn initial(
     setup: &Setup,
     skills: &[HostSkill],
-) -> Result<(TransferInit<f64, WEIGHTS>, Vec<usize>)> {
+) -> Result<(TransferInit<f64, WEIGHTS>, Vec<SourceId>)> {
     setup.validate()?;
     let lib = source_library(setup, skills)?;
     let target = &setup.target_descriptor(skills)?;
@@ -87,11 +88,10 @@ pub fn random_parameters(
     }))
 }
 
-/// The id of source-library slot `i`: a task id, or [`FIRST_FILE_ID`] + n for the n-th file.
-fn source_id(setup: &Setup, i: usize) -> usize {
-    setup
-        .library
-        .get(i)
-        .copied()
-        .unwrap_or(FIRST_FILE_ID + i - setup.library.len())
+/// The source of source-library slot `i` ([`source_library`]'s order: the tasks, then the files).
+fn source_id(setup: &Setup, i: usize) -> SourceId {
+    match setup.library.get(i) {
+        Some(&t) => SourceId::Task(t),
+        None => SourceId::File(i - setup.library.len() + 1),
+    }
 }

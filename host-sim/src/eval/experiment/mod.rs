@@ -61,4 +61,4 @@ pub use objective::SimObjective;
 pub use provenance::{learned_file, sources};
 pub use result::RunResult;
 pub use run::{resume_point, run, run_into};
-pub use setup::{FIRST_FILE_ID, LibraryFile, Setup, Target, TargetPath, library_estimator};
+pub use setup::{LibraryFile, Setup, SourceId, Target, TargetPath, library_estimator};

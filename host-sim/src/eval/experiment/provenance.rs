@@ -4,7 +4,7 @@
 //! **May use:** [`super::setup`], [`crate::io::skill_file`].
 
 use super::result::RunResult;
-use super::setup::{FIRST_FILE_ID, Setup, Target};
+use super::setup::{Setup, SourceId, Target};
 use crate::HostSkill;
 use crate::io::skill_file::{Estimator, Provenance, SkillFile, Source};
 use crate::sim::dataset;
@@ -53,22 +53,20 @@ pub fn learned_file(setup: &Setup, result: &RunResult, skill: &HostSkill) -> Res
         .with_provenance(provenance))
 }
 
-/// The source skills of `selected` ids (task ids, or [`FIRST_FILE_ID`] + n for the n-th file) as
-/// names and checksums.
+/// The source skills `selected` as names and checksums.
 ///
 /// # Errors
 /// When a built-in task's skill file cannot be made, or an id names no source.
-pub fn sources(setup: &Setup, selected: &[usize]) -> Result<Vec<Source>> {
+pub fn sources(setup: &Setup, selected: &[SourceId]) -> Result<Vec<Source>> {
     selected
         .iter()
-        .map(|&id| {
-            if id < FIRST_FILE_ID {
-                Ok(dataset::skill_file(setup.dataset, id)?.source())
-            } else {
-                let f = setup
-                    .library_files
-                    .get(id - FIRST_FILE_ID)
-                    .with_context(|| format!("source {id} is not in the library"))?;
+        .map(|&id| match id {
+            SourceId::Task(t) => Ok(dataset::skill_file(setup.dataset, t)?.source()),
+            SourceId::File(n) => {
+                let f = n
+                    .checked_sub(1)
+                    .and_then(|i| setup.library_files.get(i))
+                    .with_context(|| format!("skill file {n} is not in the library"))?;
                 Ok(Source {
                     name: f.name.clone(),
                     checksum: f.checksum.clone(),

@@ -8,8 +8,8 @@ use crate::learn::episodic::{self, State};
 pub struct RunResult {
     /// The REPS state after the last iteration.
     pub state: State,
-    /// Source tasks used (nearest first; the whole library for the baseline).
-    pub selected: Vec<usize>,
+    /// The sources used (nearest first; the whole library for the baseline).
+    pub selected: Vec<super::SourceId>,
 }
 
 impl RunResult {

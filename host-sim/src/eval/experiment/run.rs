@@ -8,7 +8,7 @@ use super::folder::{check_run_dir, prepare_dir, write_outputs};
 use super::initial::initial;
 use super::objective::SimObjective;
 use super::result::RunResult;
-use super::setup::Setup;
+use super::setup::{Setup, SourceId};
 use crate::eval::figure;
 use crate::io::lock::OutputLock;
 use crate::learn::episodic::{self, State};
@@ -47,10 +47,10 @@ pub fn run_into(
     let last = scene.rollout(&result.state.mean()?);
     write_outputs(dir, setup, &result, &last)?;
     let title = format!(
-        "{} {} (sources {:?})",
+        "{} {} (sources {})",
         setup.target_label(),
         setup.init,
-        result.selected
+        setup.sources_label(&result.selected)
     );
     let target = setup.target_descriptor(dataset::library_ref(setup.dataset)?)?;
     figure::run_figures(dir, &title, &target, &result.state, &scene, &last)?;
@@ -82,7 +82,7 @@ pub fn run(setup: &Setup, dir: Option<&Path>, progress: impl FnMut(&State)) -> R
 fn run_from(
     setup: &Setup,
     skills: &[HostSkill],
-    (init, selected): (TransferInit<f64, WEIGHTS>, Vec<usize>),
+    (init, selected): (TransferInit<f64, WEIGHTS>, Vec<SourceId>),
     dir: Option<&Path>,
     progress: impl FnMut(&State),
 ) -> Result<RunResult> {

@@ -29,6 +29,9 @@ pub struct LibraryFile {
     /// Its name (for the provenance of what is learned from it).
     #[serde(skip)]
     pub name: String,
+    /// Its id in the library folder it was read from (`reprise library list`'s id), if any.
+    #[serde(skip)]
+    pub library_id: Option<usize>,
     /// The skill.
     #[serde(skip)]
     pub skill: HostSkill,
@@ -54,7 +57,17 @@ impl LibraryFile {
             path: path.to_string(),
             checksum: admitted.file.checksum,
             name: admitted.file.name,
+            library_id: None,
             skill: admitted.skill,
+        }
+    }
+
+    /// The same source, as skill `id` of a library folder.
+    #[must_use]
+    pub fn in_library(self, id: usize) -> Self {
+        Self {
+            library_id: Some(id),
+            ..self
         }
     }
 }
@@ -72,8 +85,15 @@ pub struct TargetPath {
     pub descriptor: HostDescriptor,
 }
 
-/// Id of the first skill loaded from a file in `selected` lists.
-pub const FIRST_FILE_ID: usize = 11;
+/// One skill of a run's source library: a task's library skill or one of the skill files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum SourceId {
+    /// The library skill of this task of the run's dataset, 1..=10 ([`Setup::library`]).
+    Task(usize),
+    /// The n-th skill file of [`Setup::library_files`], 1-based, in the order `--library` gave
+    /// them (a library folder's in the order of its ids).
+    File(usize),
+}
 
 /// What a run learns: a task of its dataset, or an object path given instead.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,7 +134,7 @@ pub struct Setup {
     pub k: usize,
     /// The source library: task ids, never containing the target.
     pub library: Vec<usize>,
-    /// Further source skills from skill files (numbered 11, 12, … after the ten tasks).
+    /// Further source skills from skill files ([`SourceId::File`] 1, 2, …).
     pub library_files: Vec<LibraryFile>,
     /// REPS iterations.
     pub iterations: usize,
@@ -329,6 +349,34 @@ impl Setup {
                 .map(|s| s.descriptor)
                 .with_context(|| format!("task {t} has no library skill")),
         }
+    }
+
+    /// The source `id` in words: `task 3`, `skill 2 of LIBRARY` (its id in `reprise library
+    /// list`), or `PATH` for a skill file given alone.
+    pub fn source_label(&self, id: SourceId) -> String {
+        match id {
+            SourceId::Task(t) => format!("task {t}"),
+            SourceId::File(n) => match n.checked_sub(1).and_then(|i| self.library_files.get(i)) {
+                Some(LibraryFile {
+                    path,
+                    library_id: Some(lib_id),
+                    ..
+                }) => {
+                    let folder = Path::new(path)
+                        .parent()
+                        .map_or_else(String::new, |p| p.display().to_string());
+                    format!("skill {lib_id} of {folder}")
+                }
+                Some(f) => f.path.clone(),
+                None => format!("file {n} (not in the library)"),
+            },
+        }
+    }
+
+    /// The sources `ids` in words, as [`Setup::source_label`] gives each: `[task 3, task 7]`.
+    pub fn sources_label(&self, ids: &[SourceId]) -> String {
+        let words: Vec<String> = ids.iter().map(|&id| self.source_label(id)).collect();
+        format!("[{}]", words.join(", "))
     }
 
     /// The target in words: `A-3`, or `A path FILE`.

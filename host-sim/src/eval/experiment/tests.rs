@@ -125,6 +125,7 @@ fn fingerprint_setups() -> [Setup; 2] {
             path: "lib/001-x.json".into(),
             checksum: "abcd".into(),
             name: "x".into(),
+            library_id: Some(1),
             skill,
         }],
         stop: Some(crate::learn::StopRule {
@@ -152,4 +153,40 @@ fn the_fingerprint_keeps_its_form() {
         json(&path),
         r#"{"dataset":"A","target":0,"target_path":{"path":"goal.csv","checksum":"00ff"},"init":"full","k":2,"library":[1,2],"library_files":[{"path":"lib/001-x.json","checksum":"abcd"}],"iterations":40,"samples":12,"epsilon":0.5,"scale":0.2,"seed":9,"estimator":{"kind":"inverse-wishart","prior_weight":8.0,"prior_variance":0.01},"combine":{"blend":10},"stop":{"window":20,"tol":0.002},"learner":"cma-es"}"#
     );
+}
+
+/// The sources of a run are numbered per kind: tasks by their ids, skill files from 1 in the
+/// order given, and a library folder's skill is named by its id there, as `reprise library list`
+/// shows it.
+#[test]
+fn sources_are_named_as_the_library_names_them() {
+    let [_, setup] = fingerprint_setups();
+    let setup = Setup {
+        init: Init::Baseline,
+        learner: crate::learn::Algorithm::Reps,
+        ..setup
+    };
+    let skills = setup.skills().unwrap();
+    let (_, selected) = initial(&setup, skills).unwrap();
+    assert_eq!(
+        selected,
+        [SourceId::Task(1), SourceId::Task(2), SourceId::File(1)]
+    );
+    assert_eq!(
+        setup.sources_label(&selected),
+        "[task 1, task 2, skill 1 of lib]"
+    );
+    let alone = Setup {
+        library_files: vec![LibraryFile {
+            library_id: None,
+            ..setup.library_files[0].clone()
+        }],
+        ..setup.clone()
+    };
+    assert_eq!(alone.source_label(SourceId::File(1)), "lib/001-x.json");
+    assert_eq!(
+        sources(&setup, &selected).unwrap()[2].checksum,
+        setup.library_files[0].checksum
+    );
+    assert!(sources(&setup, &[SourceId::File(2)]).is_err());
 }

@@ -52,7 +52,7 @@ fn sources_of(dir: &Path, dataset: Dataset, size: usize) -> Result<(Vec<usize>, 
             .file_name()
             .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         ids.push(e.id);
-        files.push(LibraryFile::admitted(&format!("library/{rel}"), admitted));
+        files.push(LibraryFile::admitted(&format!("library/{rel}"), admitted).in_library(e.id));
     }
     ensure!(
         ids.len() == size,
@@ -296,7 +296,11 @@ fn compare(
         sources: life
             .selected
             .iter()
-            .map(|&s| ids.get(s - experiment::FIRST_FILE_ID).copied().unwrap_or(s))
+            .map(|id| match *id {
+                experiment::SourceId::Task(t) => t,
+                // the n-th skill file of the run is the library's n-th skill
+                experiment::SourceId::File(n) => ids.get(n - 1).copied().unwrap_or(0),
+            })
             .collect(),
         level,
         lifelong_rollouts: count(life),

@@ -137,9 +137,17 @@ fn target_cells(
         learner: plan.learner,
     };
     let nearest = |k: usize| -> Result<Vec<usize>> {
-        let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
-        sel.sort_unstable();
-        Ok(sel)
+        let (_, sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
+        // a cell's sources are tasks
+        let mut tasks: Vec<usize> = sel
+            .iter()
+            .filter_map(|id| match id {
+                experiment::SourceId::Task(t) => Some(*t),
+                experiment::SourceId::File(_) => None,
+            })
+            .collect();
+        tasks.sort_unstable();
+        Ok(tasks)
     };
     let sets = source_sets(plan.preset, &nearest(1)?, &nearest(2)?, &others);
     let (inits, variants) = transfer_variants(plan.preset);
