@@ -65,8 +65,8 @@ pub struct Args {
     pub k: usize,
     /// Source library: `all` (every task but the target), task ids, skill JSON files and/or
     /// library folders, in any mix (`all skill.json`).
-    #[arg(long, num_args = 1.., default_values_t = ["all".to_string()])]
-    pub library: Vec<String>,
+    #[arg(long, num_args = 1.., default_values_t = [LibrarySpec::All])]
+    pub library: Vec<LibrarySpec>,
     /// REPS iterations (1-20000).
     #[arg(long, default_value_t = 200)]
     pub iterations: usize,
@@ -120,51 +120,88 @@ impl StopArgs {
     }
 }
 
-/// Parse `--library`: `all` (every task but the target task, if the target is one), task ids, skill files and library folders
-/// (every skill file in them), in any mix; every file is admitted for `dataset`.
+/// One value of `--library` (`reprise learn` and `reprise serve`), parsed here and nowhere else:
+/// `all` (any case), a task id (digits), or else a path. A path names a library folder when it is
+/// a folder (every skill file in it) and a skill file otherwise.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LibrarySpec {
+    /// Every task of the dataset but the target task.
+    All,
+    /// A task's library skill.
+    Task(usize),
+    /// A skill file or a library folder.
+    Path(PathBuf),
+}
+
+impl std::str::FromStr for LibrarySpec {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("all") {
+            Ok(Self::All)
+        } else if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) {
+            s.parse()
+                .map(Self::Task)
+                .map_err(|_| format!("task {s} is not a task id"))
+        } else if s.is_empty() {
+            Err("an empty value is neither `all`, a task id nor a path".into())
+        } else {
+            Ok(Self::Path(PathBuf::from(s)))
+        }
+    }
+}
+
+impl std::fmt::Display for LibrarySpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::All => f.write_str("all"),
+            Self::Task(t) => write!(f, "{t}"),
+            Self::Path(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+/// Read `--library` for `dataset` and the target task (`None`: a path target): the task ids, and
+/// the skill files of the files and folders given, each admitted for `dataset`.
 ///
 /// # Errors
 /// An invalid skill file or library folder (naming file and field).
 pub fn parse_library(
-    values: &[String],
+    values: &[LibrarySpec],
     dataset: Dataset,
     target: Option<usize>,
 ) -> Result<(Vec<usize>, Vec<LibraryFile>)> {
     let mut tasks = Vec::new();
     let mut files = Vec::new();
     for v in values {
-        if v.eq_ignore_ascii_case("all") {
-            let n = dataset::tasks(dataset).len();
-            for t in (1..=n).filter(|&t| Some(t) != target) {
-                if !tasks.contains(&t) {
-                    tasks.push(t);
+        match v {
+            LibrarySpec::All => {
+                let n = dataset::tasks(dataset).len();
+                for t in (1..=n).filter(|&t| Some(t) != target) {
+                    if !tasks.contains(&t) {
+                        tasks.push(t);
+                    }
                 }
             }
-        } else if let Ok(t) = v.parse::<usize>() {
-            tasks.push(t);
-        } else if Path::new(v).is_dir() {
-            files.extend(load_library_dir(Path::new(v), dataset)?);
-        } else {
-            files.push(LibraryFile::load(Path::new(v), dataset)?);
+            LibrarySpec::Task(t) => tasks.push(*t),
+            LibrarySpec::Path(p) if p.is_dir() => files.extend(load_library_dir(p, dataset)?),
+            LibrarySpec::Path(p) => files.push(LibraryFile::load(p, dataset)?),
         }
     }
     Ok((tasks, files))
 }
 
 /// The files a `--library` list reads: its skill files, and every entry of its library folders.
-pub fn library_inputs(values: &[String]) -> Vec<PathBuf> {
+pub fn library_inputs(values: &[LibrarySpec]) -> Vec<PathBuf> {
     let mut out = Vec::new();
     for v in values {
-        let p = Path::new(v);
-        if v.eq_ignore_ascii_case("all") || v.parse::<usize>().is_ok() {
-            continue;
-        }
-        if p.is_dir() {
-            if let Ok(entries) = std::fs::read_dir(p) {
-                out.extend(entries.flatten().map(|e| e.path()));
+        match v {
+            LibrarySpec::All | LibrarySpec::Task(_) => {}
+            LibrarySpec::Path(p) if p.is_dir() => {
+                if let Ok(entries) = std::fs::read_dir(p) {
+                    out.extend(entries.flatten().map(|e| e.path()));
+                }
             }
-        } else {
-            out.push(p.to_path_buf());
+            LibrarySpec::Path(p) => out.push(p.clone()),
         }
     }
     out
@@ -407,6 +444,31 @@ pub fn run(args: Args) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use super::LibrarySpec;
+    use std::path::PathBuf;
+
+    /// `--library` values parse into one kind each and print as they parse.
+    #[test]
+    fn library_values_parse_into_one_kind_each() {
+        let cases = [
+            ("all", LibrarySpec::All),
+            ("ALL", LibrarySpec::All),
+            ("7", LibrarySpec::Task(7)),
+            ("007", LibrarySpec::Task(7)),
+            ("lib", LibrarySpec::Path(PathBuf::from("lib"))),
+            ("3.json", LibrarySpec::Path(PathBuf::from("3.json"))),
+            ("-1", LibrarySpec::Path(PathBuf::from("-1"))),
+        ];
+        for (text, want) in cases {
+            let got: LibrarySpec = text.parse().unwrap();
+            assert_eq!(got, want, "{text}");
+            assert_eq!(got.to_string().parse::<LibrarySpec>().unwrap(), want);
+        }
+        for bad in ["", "99999999999999999999999"] {
+            assert!(bad.parse::<LibrarySpec>().is_err(), "{bad:?}");
+        }
+    }
+
     /// The test hook answers its variable only in a debug build (`cargo test --release` checks the
     /// release side). The variable is set in a child process, not in this one.
     #[test]

@@ -81,8 +81,8 @@ pub struct Args {
     #[arg(long, default_value_t = 2, requires = "dataset")]
     pub k: usize,
     /// Source library (with --dataset): `all`, task ids, skill JSON files and/or library folders.
-    #[arg(long, num_args = 1.., default_values_t = ["all".to_string()], requires = "dataset")]
-    pub library: Vec<String>,
+    #[arg(long, num_args = 1.., default_values_t = [super::learn::LibrarySpec::All], requires = "dataset")]
+    pub library: Vec<super::learn::LibrarySpec>,
     /// Covariance scale s: of the transfer (with --dataset; default per dataset), or with --skill
     /// the skill's covariance rescaled to `s / max(Sigma) Sigma` (not with --client-init, whose
     /// client sends the search distribution).
