@@ -4,8 +4,8 @@
 //! **May use:** [`super::plan`], [`crate::eval::experiment`] (a cell's setup),
 //! [`crate::io::skill_file`] (the covariance estimator).
 
+use super::label::{Label, Library};
 use super::plan::{Plan, Preset};
-use super::summary;
 use crate::HostSkill;
 use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup, Target};
 use crate::io::fnv1a64;
@@ -24,7 +24,7 @@ pub struct Cell {
     /// The run.
     pub setup: Setup,
     /// Summary labels this cell contributes to, e.g. `large k=2 full`, `small N=2 k=2 full`.
-    pub labels: Vec<String>,
+    pub labels: Vec<Label>,
     /// The repeat, 0-based.
     pub repeat: usize,
 }
@@ -159,10 +159,10 @@ fn target_cells(
         others: others.len(),
     };
     for repeat in 0..plan.repeats {
-        for (set, labels) in &sets {
+        for (set, libraries) in &sets {
             for &init in inits {
                 for &variant in &variants {
-                    out.push(t.transfer(set, labels, init, variant, repeat));
+                    out.push(t.transfer(set, libraries, init, variant, repeat));
                 }
             }
             out.extend(t.baseline(set, repeat));
@@ -171,41 +171,41 @@ fn target_cells(
     Ok(())
 }
 
-/// A preset's source sets of one target: (sorted task ids, labels of the transfer runs), given the
-/// k-NN choices of one and two skills and the large library `others`.
+/// A preset's source sets of one target: (sorted task ids, the libraries whose labels its transfer
+/// runs carry), given the k-NN choices of one and two skills and the large library `others`.
 fn source_sets(
     preset: Preset,
     knn1: &[usize],
     knn2: &[usize],
     others: &[usize],
-) -> Vec<(Vec<usize>, Vec<String>)> {
-    let mut sets: Vec<(Vec<usize>, Vec<String>)> = Vec::new();
+) -> Vec<(Vec<usize>, Vec<Library>)> {
+    let mut sets: Vec<(Vec<usize>, Vec<Library>)> = Vec::new();
     match preset {
         Preset::Quick | Preset::Large => {
-            sets.push((knn1.to_vec(), vec!["large k=1".into()]));
-            sets.push((knn2.to_vec(), vec!["large k=2".into()]));
-            sets.push((others.to_vec(), vec!["large k=9".into()]));
+            sets.push((knn1.to_vec(), vec![Library::Large]));
+            sets.push((knn2.to_vec(), vec![Library::Large]));
+            sets.push((others.to_vec(), vec![Library::Large]));
         }
         Preset::Small | Preset::Paper => {
             for &a in others {
-                let mut l = vec!["small N=1 k=1".to_string()];
+                let mut l = vec![Library::Small(1)];
                 if knn1 == [a] {
-                    l.push("large k=1".into());
+                    l.push(Library::Large);
                 }
                 sets.push((vec![a], l));
             }
             for (i, &a) in others.iter().enumerate() {
                 for &b in &others[i + 1..] {
-                    let mut l = vec!["small N=2 k=2".to_string()];
+                    let mut l = vec![Library::Small(2)];
                     if knn2 == [a, b] {
-                        l.push("large k=2".into());
+                        l.push(Library::Large);
                     }
                     sets.push((vec![a, b], l));
                 }
             }
-            sets.push((others.to_vec(), vec!["large k=9".into()]));
+            sets.push((others.to_vec(), vec![Library::Large]));
         }
-        Preset::Ablation => sets.push((knn2.to_vec(), vec!["large k=2".into()])),
+        Preset::Ablation => sets.push((knn2.to_vec(), vec![Library::Large])),
     }
     sets
 }
@@ -234,7 +234,7 @@ impl TargetCells<'_> {
     fn transfer(
         &self,
         set: &[usize],
-        labels: &[String],
+        libraries: &[Library],
         init: Init,
         (estimator, rule): (Estimator, Option<CombineRule>),
         repeat: usize,
@@ -257,18 +257,19 @@ impl TargetCells<'_> {
             combine,
             ..probe.clone()
         };
-        let mut labels: Vec<String> = labels
+        let mut labels: Vec<Label> = libraries
             .iter()
-            .map(|l| match plan.preset {
-                Preset::Ablation => {
-                    format!("{l} {init} [{}, {combine}]", estimator_tag(&estimator))
+            .map(|&l| {
+                let label = Label::transfer(l, set.len(), init);
+                match plan.preset {
+                    Preset::Ablation => label.with_variant(estimator_tag(&estimator), combine),
+                    _ => label,
                 }
-                _ => format!("{l} {init}"),
             })
             .collect();
         if plan.preset.all_source_sets() {
             // Figure 4: every source set of this size, whatever the library
-            labels.push(format!("all k={} {init}", set.len()));
+            labels.push(Label::transfer(Library::All, set.len(), init));
         }
         Cell {
             id,
@@ -298,12 +299,12 @@ impl TargetCells<'_> {
             ..probe.clone()
         };
         let mut labels = if is_large {
-            vec![summary::BASELINE_LABEL.to_string()]
+            vec![Label::LARGE_BASELINE]
         } else {
-            vec![format!("small N={} baseline", set.len())]
+            vec![Label::baseline(Library::Small(set.len()))]
         };
         if plan.preset.all_source_sets() {
-            labels.push("all baseline".to_string());
+            labels.push(Label::baseline(Library::All));
         }
         Some(Cell {
             id,

@@ -5,8 +5,8 @@
 //! [`crate::eval::figure`], [`crate::sim`].
 
 use super::cells::{Cell, ablation_variants, estimator_tag};
+use super::label::{Label, Library};
 use super::plan::{Plan, Preset, plural};
-use super::summary;
 use crate::eval::experiment::{CombineRule, Init};
 use crate::eval::figure::{self, Curve, CurvePanel, QualitativeGroup, Role};
 use crate::eval::sweep::result::CellResult;
@@ -72,14 +72,15 @@ struct Rows<'a> {
 const MEAN_OF: &str = "mean reward of the search mean over";
 
 impl<'a> Rows<'a> {
-    fn row(&self, label: &str) -> Option<&'a SummaryRow> {
+    fn row(&self, label: &Label) -> Option<&'a SummaryRow> {
+        let label = label.to_string();
         self.rows
             .iter()
             .find(|r| r.dataset == self.ds && r.label == label)
     }
 
     /// The curve of the row `label`, keyed `key`.
-    fn curve(&self, label: &str, key: &str, role: Role) -> Option<Curve<'a>> {
+    fn curve(&self, label: &Label, key: &str, role: Role) -> Option<Curve<'a>> {
         self.row(label).map(|r| Curve {
             label: key.to_string(),
             role,
@@ -97,13 +98,17 @@ fn figure2(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
             title: format!("k = {k}"),
             curves: [
                 rows.curve(
-                    &format!("large k={k} partial"),
+                    &Label::transfer(Library::Large, *k, Init::Partial),
                     "partial transfer",
                     Role::Partial,
                 ),
-                rows.curve(&format!("large k={k} full"), "full transfer", Role::Full),
                 rows.curve(
-                    summary::BASELINE_LABEL,
+                    &Label::transfer(Library::Large, *k, Init::Full),
+                    "full transfer",
+                    Role::Full,
+                ),
+                rows.curve(
+                    &Label::LARGE_BASELINE,
                     "baseline (no transfer)",
                     Role::Baseline,
                 ),
@@ -114,7 +119,10 @@ fn figure2(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
         })
         .filter(|p| p.curves.iter().any(|c| c.role != Role::Baseline))
         .collect();
-    let (false, Some(r)) = (panels.is_empty(), rows.row("large k=1 partial")) else {
+    let (false, Some(r)) = (
+        panels.is_empty(),
+        rows.row(&Label::transfer(Library::Large, 1, Init::Partial)),
+    ) else {
         return Ok(Vec::new());
     };
     curve_figures(
@@ -132,22 +140,23 @@ fn figure3(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
     let panels: Vec<CurvePanel<'_>> = [1, 2]
         .iter()
         .filter_map(|k| {
-            let r = rows.row(&format!("small N={k} k={k} partial"))?;
+            let (k, small) = (*k, Library::Small(*k));
+            let r = rows.row(&Label::transfer(small, k, Init::Partial))?;
             Some(CurvePanel {
                 title: format!("N = k = {k}: {} per target", sets_of(r)),
                 curves: [
                     rows.curve(
-                        &format!("small N={k} k={k} partial"),
+                        &Label::transfer(small, k, Init::Partial),
                         "partial transfer",
                         Role::Partial,
                     ),
                     rows.curve(
-                        &format!("small N={k} k={k} full"),
+                        &Label::transfer(small, k, Init::Full),
                         "full transfer",
                         Role::Full,
                     ),
                     rows.curve(
-                        &format!("small N={k} baseline"),
+                        &Label::baseline(small),
                         "the source set's baseline",
                         Role::Baseline,
                     ),
@@ -158,7 +167,10 @@ fn figure3(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
             })
         })
         .collect();
-    let (false, Some(r)) = (panels.is_empty(), rows.row("small N=1 k=1 partial")) else {
+    let (false, Some(r)) = (
+        panels.is_empty(),
+        rows.row(&Label::transfer(Library::Small(1), 1, Init::Partial)),
+    ) else {
         return Ok(Vec::new());
     };
     curve_figures(
@@ -179,18 +191,22 @@ fn figure4(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
     let panels: Vec<CurvePanel<'_>> = [1, 2, 9]
         .iter()
         .filter_map(|k| {
-            let r = rows.row(&format!("all k={k} partial"))?;
+            let r = rows.row(&Label::transfer(Library::All, *k, Init::Partial))?;
             Some(CurvePanel {
                 title: format!("k = {k}: {} per target", sets_of(r)),
                 curves: [
                     rows.curve(
-                        &format!("all k={k} partial"),
+                        &Label::transfer(Library::All, *k, Init::Partial),
                         "partial transfer",
                         Role::Partial,
                     ),
-                    rows.curve(&format!("all k={k} full"), "full transfer", Role::Full),
                     rows.curve(
-                        "all baseline",
+                        &Label::transfer(Library::All, *k, Init::Full),
+                        "full transfer",
+                        Role::Full,
+                    ),
+                    rows.curve(
+                        &Label::baseline(Library::All),
                         "baseline (every source set's)",
                         Role::Baseline,
                     ),
@@ -201,7 +217,10 @@ fn figure4(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
             })
         })
         .collect();
-    let (false, Some(r)) = (panels.is_empty(), rows.row("all k=1 partial")) else {
+    let (false, Some(r)) = (
+        panels.is_empty(),
+        rows.row(&Label::transfer(Library::All, 1, Init::Partial)),
+    ) else {
         return Ok(Vec::new());
     };
     curve_figures(
@@ -219,7 +238,7 @@ fn figure4(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
 /// The ablation: estimator x combination rule.
 fn ablation(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
     let ds = rows.ds;
-    let variants: Vec<(String, String, Role)> = ablation_variants()
+    let variants: Vec<(Label, String, Role)> = ablation_variants()
         .iter()
         .map(|(e, c)| {
             let tag = estimator_tag(e);
@@ -228,7 +247,7 @@ fn ablation(plan: &Plan, rows: &Rows<'_>) -> Result<Vec<(String, Vec<u8>)>> {
                 _ => "inverse-Wishart",
             };
             (
-                format!("large k=2 full [{tag}, {c}]"),
+                Label::transfer(Library::Large, 2, Init::Full).with_variant(tag, *c),
                 format!("{name}, {c}"),
                 Role::Variant {
                     color: if tag == "ml" { 3 } else { 0 },
@@ -299,25 +318,23 @@ fn curve_figures(
 }
 
 /// Figure 5's columns: (column name, summary label) per initialisation.
-fn figure5_groups(plan: &Plan) -> Vec<(String, String)> {
+fn figure5_groups(plan: &Plan) -> Vec<(String, Label)> {
+    let large = |init| Label::transfer(Library::Large, 2, init);
     match plan.preset {
         Preset::Ablation => ablation_variants()
             .iter()
             .map(|(e, c)| {
                 (
                     format!("full k=2, {}, {c}", estimator_tag(e)),
-                    format!("large k=2 full [{}, {c}]", estimator_tag(e)),
+                    large(Init::Full).with_variant(estimator_tag(e), *c),
                 )
             })
             .collect(),
-        _ => [
-            ("baseline", summary::BASELINE_LABEL),
-            ("partial k=2", "large k=2 partial"),
-            ("full k=2", "large k=2 full"),
-        ]
-        .iter()
-        .map(|(a, b)| (a.to_string(), b.to_string()))
-        .collect(),
+        _ => vec![
+            ("baseline".to_string(), Label::LARGE_BASELINE),
+            ("partial k=2".to_string(), large(Init::Partial)),
+            ("full k=2".to_string(), large(Init::Full)),
+        ],
     }
 }
 

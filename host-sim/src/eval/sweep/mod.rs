@@ -28,10 +28,11 @@
 //! ablation's inverse-Wishart, mixture cell is the same run (same id, seed and result) as the large
 //! preset's k = 2 full cell; the other variants' ids end in `-ml`, `-average` or `-ml-average`.
 //!
-//! Summary labels: `large k=K INIT` (the k-NN choice from all nine), `large baseline`, `small N=K k=K
-//! INIT` (every source set of size K) and `small N=K baseline`, in the `small` and `paper` presets
-//! `all k=K INIT` and `all baseline` (every run with K sources, the paper's Figure 4), and in the
-//! ablation `large k=2 full [ESTIMATOR, COMBINE]` (`[ml, average]`, …).
+//! Summary labels ([`label::Label`], printed and parsed in [`label`]): `large k=K INIT` (the k-NN
+//! choice from all nine), `large baseline`, `small N=K k=K INIT` (every source set of size K) and
+//! `small N=K baseline`, in the `small` and `paper` presets `all k=K INIT` and `all baseline` (every
+//! run with K sources, the paper's Figure 4), and in the ablation `large k=2 full [ESTIMATOR,
+//! COMBINE]` (`[ml, average]`, …).
 //!
 //! ## Files
 //!
@@ -60,9 +61,10 @@
 //! ([`Cell`]s, their ids and seeds, [`Shard`]s), `folder` (a sweep folder's plan, results and lock,
 //! audited against a plan), `carry`, `run`, `merge`, `pack`, `outputs` (`runs.csv`, `summary.csv`,
 //! the figures' files), `figures` (what Figures 2-6 show), `cost` (`--dry-run`'s counts and
-//! calibration); [`result`] and [`summary`] are public modules. Uses point one way: `run`, `merge`
+//! calibration); [`label`], [`result`] and [`summary`] are public modules. Uses point one way: `run`, `merge`
 //! → `outputs` → `figures` → `cells` → `plan`, and every file → `folder` where it reads a folder.
 
+pub mod label;
 pub mod result;
 pub mod summary;
 

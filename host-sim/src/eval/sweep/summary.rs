@@ -11,7 +11,7 @@
 //!   [`crate::learn::episodic::iterations_to_95`] computes); mean ± std;
 //! - `it_to_baseline`: per run, the first iteration whose reward of the mean reaches the *baseline
 //!   level* of its target, the mean final reward (after the last iteration) of the
-//!   [`BASELINE_LABEL`] runs of that target, i.e. over the baseline's repeats; a run that never does
+//!   [`Label::LARGE_BASELINE`] runs of that target, i.e. over the baseline's repeats; a run that never does
 //!   counts as the plan's budget of iterations (a stopped run's too). Mean ± std, and the share
 //!   of runs that reached it;
 //! - `baseline_it_to_baseline`: the same for the baseline runs themselves, the baseline's own
@@ -29,15 +29,13 @@
 //! `it95`, the iterations to the baseline level and the mean curve read it as they read a run of
 //! the whole budget (and as `docs/results/stop-rule.py` reads runs it holds).
 //!
-//! **Uses:** [`crate::eval::sweep::result`]; nothing of `eval::sweep` itself.
+//! **Uses:** [`crate::eval::sweep::result`], [`crate::eval::sweep::label`]; nothing else of
+//! `eval::sweep`.
 
+use crate::eval::sweep::label::Label;
 use crate::eval::sweep::result::CellResult;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
-
-/// The label of the runs that define each target's baseline level: the baseline on the large
-/// library.
-pub const BASELINE_LABEL: &str = "large baseline";
 
 /// One finished cell as the summary sees it.
 #[derive(Debug, Clone, Copy)]
@@ -49,7 +47,7 @@ pub struct Run<'a> {
     /// Repeat, 0-based.
     pub repeat: usize,
     /// Summary labels of the cell.
-    pub labels: &'a [String],
+    pub labels: &'a [Label],
     /// Its compact result.
     pub result: &'a CellResult,
 }
@@ -141,7 +139,7 @@ pub fn it95(curve: &[f64], final_reward: f64) -> usize {
 pub struct SummaryRow {
     /// Dataset.
     pub dataset: String,
-    /// Setting label.
+    /// Setting label, as [`Label`] prints it.
     pub label: String,
     /// Runs aggregated.
     pub runs: usize,
@@ -175,7 +173,7 @@ pub struct SummaryRow {
     pub curve: Vec<(f64, f64)>,
 }
 
-/// The summary rows, per dataset (in the order given) and setting label (sorted).
+/// The summary rows, per dataset (in the order given) and setting label (sorted as printed).
 /// `iterations` and `samples` are the plan's.
 pub fn summarise(
     datasets: &[String],
@@ -186,14 +184,14 @@ pub fn summarise(
     let mut rows = Vec::new();
     for ds in datasets {
         let of_ds: Vec<&Run<'_>> = runs.iter().filter(|r| r.dataset == ds).collect();
-        let labels: BTreeSet<&str> = of_ds
+        let labels: BTreeMap<String, Label> = of_ds
             .iter()
-            .flat_map(|r| r.labels.iter().map(String::as_str))
+            .flat_map(|r| r.labels.iter().map(|l| (l.to_string(), *l)))
             .collect();
         let level = |target: usize| -> f64 {
             let xs: Vec<f64> = of_ds
                 .iter()
-                .filter(|r| r.target == target && r.labels.iter().any(|l| l == BASELINE_LABEL))
+                .filter(|r| r.target == target && r.labels.contains(&Label::LARGE_BASELINE))
                 .map(|r| r.result.final_reward)
                 .collect();
             mean_std(&xs).0
@@ -208,27 +206,27 @@ pub fn summarise(
                 }
             })
         };
-        let with = |label: &str| -> Vec<&Run<'_>> {
+        let with = |label: &Label| -> Vec<&Run<'_>> {
             of_ds
                 .iter()
                 .copied()
-                .filter(|r| r.labels.iter().any(|l| l == label))
+                .filter(|r| r.labels.contains(label))
                 .collect()
         };
         let baseline_it = {
-            let xs: Vec<f64> = with(BASELINE_LABEL)
+            let xs: Vec<f64> = with(&Label::LARGE_BASELINE)
                 .iter()
                 .filter_map(|r| to_level(r))
                 .map(|(i, _)| i)
                 .collect();
             mean_std(&xs).0
         };
-        for label in labels {
+        for (text, label) in &labels {
             let rs = with(label);
             let reach: Vec<(f64, bool)> = rs.iter().filter_map(|r| to_level(r)).collect();
             rows.push(summary_row(
                 ds,
-                label,
+                text,
                 &rs,
                 &reach,
                 baseline_it,
@@ -368,6 +366,8 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use crate::WEIGHTS;
+    use crate::eval::experiment::Init;
+    use crate::eval::sweep::label::Library;
     use crate::learn::episodic::{self, IterationRecord};
 
     fn result(curve: &[f64], final_reward: f64, failed: usize) -> CellResult {
@@ -497,8 +497,8 @@ mod tests {
 
     #[test]
     fn statistics_by_hand() {
-        let lb = vec![BASELINE_LABEL.to_string()];
-        let lp = vec!["large k=1 partial".to_string()];
+        let lb = vec![Label::LARGE_BASELINE];
+        let lp = vec![Label::transfer(Library::Large, 1, Init::Partial)];
         // baseline of target 1: finals -1.0 and -2.0 -> level -1.5
         let b0 = result(&[-3.0, -2.0, -1.6, -1.4], -1.0, 1);
         let b1 = result(&[-3.0, -2.5, -2.2, -2.1], -2.0, 0);
@@ -521,7 +521,7 @@ mod tests {
         let rows = summarise(&["A".to_string()], 4, 3, &runs);
         assert_eq!(rows.len(), 2);
         let (base, part) = (&rows[0], &rows[1]);
-        assert_eq!(base.label, BASELINE_LABEL);
+        assert_eq!(base.label, "large baseline");
         // baseline runs: -1.4 >= -1.5 at iteration 3; the other never -> 4
         assert_eq!(base.it_to_baseline, (3.5, 0.5));
         assert_eq!(base.baseline_it, 3.5);
@@ -550,8 +550,8 @@ mod tests {
     /// budget that holds its final mean: its curve padded with its final reward, by hand.
     #[test]
     fn a_stopped_run_reads_as_the_held_run() {
-        let lb = vec![BASELINE_LABEL.to_string()];
-        let lp = vec!["large k=1 partial".to_string()];
+        let lb = vec![Label::LARGE_BASELINE];
+        let lp = vec![Label::transfer(Library::Large, 1, Init::Partial)];
         let base = result(&[-3.0, -2.0, -1.8, -1.7, -1.6, -1.55], -1.5, 0);
         // stopped after iteration 1: its mean then reaches -1.4, the baseline level -1.5 (its
         // final), which the curve itself never does

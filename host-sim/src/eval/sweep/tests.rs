@@ -124,7 +124,7 @@ fn the_ablation_names_its_variants() {
     let large = super::cells(&large).unwrap();
     let base = &large
         .iter()
-        .find(|c| c.labels.contains(&"large k=2 full".to_string()))
+        .find(|c| c.labels.iter().any(|l| l.to_string() == "large k=2 full"))
         .unwrap();
     assert_eq!(ids.len(), 4);
     assert_eq!(
@@ -141,7 +141,8 @@ fn the_ablation_names_its_variants() {
         ids[3],
         format!("{}-ml-average-r0", base.id.trim_end_matches("-r0"))
     );
-    assert_eq!(all[3].labels, ["large k=2 full [ml, average]".to_string()]);
+    let printed: Vec<String> = all[3].labels.iter().map(ToString::to_string).collect();
+    assert_eq!(printed, ["large k=2 full [ml, average]"]);
     assert_eq!(
         all[3].setup.estimator,
         Estimator::MaximumLikelihood {
