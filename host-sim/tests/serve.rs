@@ -683,7 +683,7 @@ fn a_skill_file_starts_a_served_run() {
     let served = tempfile::tempdir().unwrap();
     let done = pusher_client(
         served.path(),
-        &["--skill", path.to_str().unwrap(), "--scale", "0.2"],
+        &["--skill", path.to_str().unwrap(), "--skill-scale", "0.2"],
     );
     assert_eq!(done["type"], "done");
     let spec = std::fs::read_to_string(served.path().join("serve.json")).unwrap();
@@ -695,4 +695,46 @@ fn a_skill_file_starts_a_served_run() {
     .unwrap();
     let init: Vec<f64> = serde_json::from_value(ck["init_mean"].clone()).unwrap();
     assert_eq!(init, skill.promp.mean().iter().copied().collect::<Vec<_>>());
+    // `--scale` is the transfer's s of a dataset run only: with a skill it is refused, naming the
+    // option that rescales the skill, before anything is written; `--skill-scale` needs a skill
+    let out = served.path().join("other");
+    let o = out.to_str().unwrap();
+    serve_refuses(
+        &[
+            "--out",
+            o,
+            "--skill",
+            path.to_str().unwrap(),
+            "--scale",
+            "0.2",
+        ],
+        "give --skill-scale 0.2",
+    );
+    serve_refuses(
+        &[
+            "--out",
+            o,
+            "--skill",
+            path.to_str().unwrap(),
+            "--skill-scale",
+            "1e9",
+        ],
+        "--skill-scale must be between",
+    );
+    serve_refuses(
+        &[
+            "--out",
+            o,
+            "--dataset",
+            "A",
+            "--target",
+            "3",
+            "--init",
+            "full",
+            "--skill-scale",
+            "0.2",
+        ],
+        "a --dataset run's transfer takes --scale",
+    );
+    assert!(!out.exists(), "a refused serve wrote {o}");
 }

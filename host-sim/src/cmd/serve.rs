@@ -5,13 +5,13 @@
 //! ```text
 //! reprise serve --out DIR [--iterations I] [--samples S] [--epsilon E] [--seed X]
 //!               [--encoding numbers|base64] [--stop-window W --stop-tol T]
-//!               ( --skill SKILL.json [--scale s]
+//!               ( --skill SKILL.json [--skill-scale s]
 //!               | --dataset A|B --target N --init baseline|partial|full [--k K] [--library ...] [--scale s]
 //!               | --client-init )
 //! ```
 //!
 //! The initial search distribution comes from a skill file (its mean and covariance, or with
-//! `--scale` its full transfer `s / max(Sigma) Sigma`), from a dataset target's k-NN transfer exactly
+//! `--skill-scale s` its full transfer `s / max(Sigma) Sigma`), from a dataset target's k-NN transfer exactly
 //! as `reprise learn` makes it, or from the client's `init` message (any ProMP shape up to
 //! [`crate::learn::protocol::MAX_DIMENSION`] weights). DIR receives `serve.json` (what the run is),
 //! `checkpoint.json` after every tell, and at the end `skill.json` and `curve.csv`. Started again on
@@ -83,11 +83,14 @@ pub struct Args {
     /// Source library (with --dataset): `all`, task ids, skill JSON files and/or library folders.
     #[arg(long, num_args = 1.., default_values_t = [super::learn::LibrarySpec::All], requires = "dataset")]
     pub library: Vec<super::learn::LibrarySpec>,
-    /// Covariance scale s: of the transfer (with --dataset; default per dataset), or with --skill
-    /// the skill's covariance rescaled to `s / max(Sigma) Sigma` (not with --client-init, whose
-    /// client sends the search distribution).
+    /// The transfer's covariance scale s (with --dataset; default per dataset and initialisation),
+    /// as `reprise learn --scale`.
     #[arg(long, allow_negative_numbers = true, conflicts_with = "client_init")]
     pub scale: Option<f64>,
+    /// The skill's covariance rescaled to `s / max(Sigma) Sigma`, its full transfer (with --skill;
+    /// without it the skill's own covariance).
+    #[arg(long, allow_negative_numbers = true)]
+    pub skill_scale: Option<f64>,
     /// The client sends the initial distribution and the skill's shape (`init` message).
     #[arg(long)]
     pub client_init: bool,
@@ -215,9 +218,15 @@ impl Args {
         &self,
         path: &std::path::Path,
     ) -> Result<(RunSpec, TransferInit<f64, WEIGHTS>)> {
+        if let Some(s) = self.scale {
+            anyhow::bail!(
+                "--scale is the transfer's s of a --dataset run; to rescale the skill's covariance \
+                 to s / max(Sigma) Sigma give --skill-scale {s}"
+            );
+        }
         let (file, skill) = SkillFile::load(path).context("--skill")?;
         let config = self.config(self.epsilon.unwrap_or(0.5))?;
-        let (init, how) = match self.scale {
+        let (init, how) = match self.skill_scale {
             None => (
                 TransferInit {
                     mean: *skill.promp.mean(),
@@ -226,12 +235,12 @@ impl Args {
                 "its mean and covariance".to_string(),
             ),
             Some(s) => {
-                experiment::check_scale(s)?;
+                experiment::check_scale_of("--skill-scale", s)?;
                 let mut lib = HostLibrary::new();
                 lib.push(skill.clone())
                     .map_err(|e| anyhow::anyhow!("--skill: {e}"))?;
                 let init = transfer::full(&lib, &[0], s, transfer::Combine::Mixture)
-                    .map_err(|e| anyhow::anyhow!("--skill with --scale {s}: {e}"))?;
+                    .map_err(|e| anyhow::anyhow!("--skill with --skill-scale {s}: {e}"))?;
                 (init, format!("full transfer s = {s}"))
             }
         };
@@ -251,7 +260,8 @@ impl Args {
             anyhow::bail!("--dataset needs --target and --init");
         };
         let d = Defaults::for_dataset(dataset);
-        let (library, library_files) = super::learn::parse_library(&self.library, dataset, Some(target))?;
+        let (library, library_files) =
+            super::learn::parse_library(&self.library, dataset, Some(target))?;
         let setup = Setup {
             dataset,
             target: experiment::Target::Task(target),
@@ -330,6 +340,12 @@ fn recorded_sources(selected: &[experiment::SourceId]) -> Vec<usize> {
 /// Bad arguments, an unwritable folder, a folder of another run, an edited checkpoint, or a broken
 /// stdin/stdout.
 pub fn run(args: Args) -> Result<()> {
+    if let (Some(s), None) = (args.skill_scale, &args.skill) {
+        anyhow::bail!(
+            "--skill-scale {s} rescales the covariance of a --skill start; a --dataset run's \
+             transfer takes --scale"
+        );
+    }
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
     let stdout = std::io::stdout();
