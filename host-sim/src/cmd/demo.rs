@@ -42,8 +42,7 @@ pub fn run(args: Args) -> Result<()> {
     let library: Vec<usize> = (1..=10).filter(|&t| t != args.target).collect();
     let setups = [Init::Full, Init::Partial, Init::Baseline].map(|init| Setup {
         dataset,
-        target: args.target,
-        target_path: None,
+        target: experiment::Target::Task(args.target),
         init,
         k: 2,
         library: library.clone(),
@@ -108,10 +107,14 @@ pub fn run(args: Args) -> Result<()> {
         let sel = if *init == Init::Baseline {
             "-".to_string()
         } else {
+            // the demo's sources are tasks
             result
                 .selected
                 .iter()
-                .map(ToString::to_string)
+                .map(|id| match id {
+                    experiment::SourceId::Task(t) => t.to_string(),
+                    experiment::SourceId::File(n) => format!("file {n}"),
+                })
                 .collect::<Vec<_>>()
                 .join(",")
         };

@@ -5,14 +5,14 @@
 //! ```text
 //! reprise serve --out DIR [--iterations I] [--samples S] [--epsilon E] [--seed X]
 //!               [--encoding numbers|base64] [--stop-window W --stop-tol T]
-//!               ( --skill SKILL.json [--scale s]
+//!               ( --skill SKILL.json [--skill-scale s]
 //!               | --dataset A|B --target N --init baseline|partial|full [--k K] [--library ...] [--scale s]
 //!               | --client-init
 //!               | --robot ROBOT.toml (--skill SKILL.json | --client-init) )
 //! ```
 //!
 //! The initial search distribution comes from a skill file (its mean and covariance, or with
-//! `--scale` its full transfer `s / max(Sigma) Sigma`), from a dataset target's k-NN transfer exactly
+//! `--skill-scale s` its full transfer `s / max(Sigma) Sigma`), from a dataset target's k-NN transfer exactly
 //! as `reprise learn` makes it, or from the client's `init` message (any ProMP shape up to
 //! [`crate::learn::protocol::MAX_DIMENSION`] weights). DIR receives `serve.json` (what the run is),
 //! `checkpoint.json` after every tell, and at the end `skill.json` and `curve.csv`. Started again on
@@ -91,20 +91,23 @@ pub struct Args {
     #[arg(long, default_value_t = 2, requires = "dataset")]
     pub k: usize,
     /// Source library (with --dataset): `all`, task ids, skill JSON files and/or library folders.
-    #[arg(long, num_args = 1.., default_values_t = ["all".to_string()], requires = "dataset")]
-    pub library: Vec<String>,
-    /// Covariance scale s: of the transfer (with --dataset; default per dataset), or with --skill
-    /// the skill's covariance rescaled to `s / max(Sigma) Sigma` (not with --client-init, whose
-    /// client sends the search distribution).
+    #[arg(long, num_args = 1.., default_values_t = [super::learn::LibrarySpec::All], requires = "dataset")]
+    pub library: Vec<super::learn::LibrarySpec>,
+    /// The transfer's covariance scale s (with --dataset; default per dataset and initialisation),
+    /// as `reprise learn --scale`.
     #[arg(long, allow_negative_numbers = true, conflicts_with = "client_init")]
     pub scale: Option<f64>,
+    /// The skill's covariance rescaled to `s / max(Sigma) Sigma`, its full transfer (with --skill;
+    /// without it the skill's own covariance).
+    #[arg(long, allow_negative_numbers = true)]
+    pub skill_scale: Option<f64>,
     /// The client sends the initial distribution and the skill's shape (`init` message).
     #[arg(long)]
     pub client_init: bool,
     /// A robot file (`host-sim/robots/*.toml`): learn a skill of that robot's shape, from a skill
     /// file of that shape (--skill) or the client's init (--client-init), checked against the
-    /// robot. Not with --dataset (a dataset is the pusher's scene) or --scale.
-    #[arg(long, conflicts_with_all = ["dataset", "scale"])]
+    /// robot. Not with --dataset (a dataset is the pusher's scene), --scale or --skill-scale.
+    #[arg(long, conflicts_with_all = ["dataset", "scale", "skill_scale"])]
     pub robot: Option<PathBuf>,
     /// How `ask` carries samples and mean: JSON numbers, or base64 of little-endian f64 (faster
     /// for a Python client to decode).
@@ -311,9 +314,15 @@ impl Args {
         &self,
         path: &std::path::Path,
     ) -> Result<(RunSpec, TransferInit<f64, WEIGHTS>)> {
+        if let Some(s) = self.scale {
+            anyhow::bail!(
+                "--scale is the transfer's s of a --dataset run; to rescale the skill's covariance \
+                 to s / max(Sigma) Sigma give --skill-scale {s}"
+            );
+        }
         let (file, skill) = SkillFile::load(path).context("--skill")?;
         let config = self.config(self.epsilon.unwrap_or(0.5))?;
-        let (init, how) = match self.scale {
+        let (init, how) = match self.skill_scale {
             None => (
                 TransferInit {
                     mean: *skill.promp.mean(),
@@ -322,12 +331,12 @@ impl Args {
                 "its mean and covariance".to_string(),
             ),
             Some(s) => {
-                experiment::check_scale(s)?;
+                experiment::check_scale_of("--skill-scale", s)?;
                 let mut lib = HostLibrary::new();
                 lib.push(skill.clone())
                     .map_err(|e| anyhow::anyhow!("--skill: {e}"))?;
                 let init = transfer::full(&lib, &[0], s, transfer::Combine::Mixture)
-                    .map_err(|e| anyhow::anyhow!("--skill with --scale {s}: {e}"))?;
+                    .map_err(|e| anyhow::anyhow!("--skill with --skill-scale {s}: {e}"))?;
                 (init, format!("full transfer s = {s}"))
             }
         };
@@ -377,11 +386,11 @@ impl Args {
             anyhow::bail!("--dataset needs --target and --init");
         };
         let d = Defaults::for_dataset(dataset);
-        let (library, library_files) = super::learn::parse_library(&self.library, dataset, target)?;
+        let (library, library_files) =
+            super::learn::parse_library(&self.library, dataset, Some(target))?;
         let setup = Setup {
             dataset,
-            target,
-            target_path: None,
+            target: experiment::Target::Task(target),
             init,
             k: self.k,
             library,
@@ -401,7 +410,11 @@ impl Args {
         let skills = setup.skills()?;
         let (start, selected) = experiment::initial(&setup, skills)?;
         let target_skill = &skills[target - 1];
-        let source = format!("{} (sources {selected:?})", setup.fingerprint());
+        let source = format!(
+            "{} (sources {:?})",
+            setup.fingerprint(),
+            recorded_sources(&selected)
+        );
         let name = format!(
             "served {dataset}-{target} {init} k={} seed={}",
             setup.k, setup.seed
@@ -466,12 +479,33 @@ fn serve_robot_weights<const D: usize>(
     protocol::serve(&args.out, s, &init, wire)
 }
 
+/// The sources as `serve.json`'s `source` records them, which a restart compares: task ids, and
+/// 11, 12, … for the first, second, … skill file. The numbers stay so that the folders of earlier
+/// served runs resume; everything else names the sources as [`Setup::source_label`] does.
+fn recorded_sources(selected: &[experiment::SourceId]) -> Vec<usize> {
+    /// The number of the first skill file.
+    const FIRST_FILE: usize = 11;
+    selected
+        .iter()
+        .map(|id| match *id {
+            experiment::SourceId::Task(t) => t,
+            experiment::SourceId::File(n) => FIRST_FILE + n - 1,
+        })
+        .collect()
+}
+
 /// Run `reprise serve`.
 ///
 /// # Errors
 /// Bad arguments, an unwritable folder, a folder of another run, an edited checkpoint, or a broken
 /// stdin/stdout.
 pub fn run(args: Args) -> Result<()> {
+    if let (Some(s), None) = (args.skill_scale, &args.skill) {
+        anyhow::bail!(
+            "--skill-scale {s} rescales the covariance of a --skill start; a --dataset run's \
+             transfer takes --scale"
+        );
+    }
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
     let stdout = std::io::stdout();

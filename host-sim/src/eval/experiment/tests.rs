@@ -91,3 +91,102 @@ fn random_parameters_scale_one_draw_around_the_library_mean() {
     assert_ne!(random_parameters(&lib, 4, 1.0).unwrap() - mu_n, one);
     assert!(random_parameters(&HostLibrary::new(), 3, 1.0).is_err());
 }
+
+/// A setup of every optional part: a target path, a skill file among the sources, a stop rule,
+/// CMA-ES; and one of none of them.
+fn fingerprint_setups() -> [Setup; 2] {
+    let skill = dataset::library_ref(Dataset::A).unwrap()[2].clone();
+    let task = Setup {
+        dataset: Dataset::A,
+        target: Target::Task(4),
+        init: Init::Full,
+        k: 2,
+        library: vec![1, 2, 3],
+        library_files: Vec::new(),
+        iterations: 40,
+        samples: 12,
+        epsilon: 0.5,
+        scale: 0.2,
+        seed: 9,
+        estimator: library_estimator(),
+        combine: CombineRule::Blend(10),
+        stop: None,
+        baseline_spread: BASELINE_RANDOM_STD,
+        learner: crate::learn::Algorithm::Reps,
+    };
+    let path = Setup {
+        target: Target::Path(Box::new(TargetPath {
+            path: "goal.csv".into(),
+            checksum: "00ff".into(),
+            descriptor: skill.descriptor,
+        })),
+        library: vec![1, 2],
+        library_files: vec![LibraryFile {
+            path: "lib/001-x.json".into(),
+            checksum: "abcd".into(),
+            name: "x".into(),
+            library_id: Some(1),
+            skill,
+        }],
+        stop: Some(crate::learn::StopRule {
+            window: 20,
+            tol: 0.002,
+        }),
+        learner: crate::learn::Algorithm::CmaEs,
+        ..task.clone()
+    };
+    [task, path]
+}
+
+/// The fingerprint (the setup's JSON) keeps its form: checkpoints and sweep cells of earlier runs
+/// resume, and the committed packs' fingerprints rebuild. A task target is `"target":N`; a path
+/// target is `"target":0` and its `target_path`.
+#[test]
+fn the_fingerprint_keeps_its_form() {
+    let [task, path] = fingerprint_setups();
+    let json = |s: &Setup| serde_json::to_string(s).unwrap();
+    assert_eq!(
+        json(&task),
+        r#"{"dataset":"A","target":4,"init":"full","k":2,"library":[1,2,3],"iterations":40,"samples":12,"epsilon":0.5,"scale":0.2,"seed":9,"estimator":{"kind":"inverse-wishart","prior_weight":8.0,"prior_variance":0.01},"combine":{"blend":10}}"#
+    );
+    assert_eq!(
+        json(&path),
+        r#"{"dataset":"A","target":0,"target_path":{"path":"goal.csv","checksum":"00ff"},"init":"full","k":2,"library":[1,2],"library_files":[{"path":"lib/001-x.json","checksum":"abcd"}],"iterations":40,"samples":12,"epsilon":0.5,"scale":0.2,"seed":9,"estimator":{"kind":"inverse-wishart","prior_weight":8.0,"prior_variance":0.01},"combine":{"blend":10},"stop":{"window":20,"tol":0.002},"learner":"cma-es"}"#
+    );
+}
+
+/// The sources of a run are numbered per kind: tasks by their ids, skill files from 1 in the
+/// order given, and a library folder's skill is named by its id there, as `reprise library list`
+/// shows it.
+#[test]
+fn sources_are_named_as_the_library_names_them() {
+    let [_, setup] = fingerprint_setups();
+    let setup = Setup {
+        init: Init::Baseline,
+        learner: crate::learn::Algorithm::Reps,
+        ..setup
+    };
+    let skills = setup.skills().unwrap();
+    let (_, selected) = initial(&setup, skills).unwrap();
+    assert_eq!(
+        selected,
+        [SourceId::Task(1), SourceId::Task(2), SourceId::File(1)]
+    );
+    assert_eq!(
+        setup.sources_label(&selected),
+        "[task 1, task 2, skill 1 of lib]"
+    );
+    let alone = Setup {
+        library_files: vec![LibraryFile {
+            library_id: None,
+            ..setup.library_files[0].clone()
+        }],
+        ..setup.clone()
+    };
+    assert_eq!(alone.source_label(SourceId::File(1)), "lib/001-x.json");
+    assert_eq!(
+        sources(&setup, &selected).unwrap()[2].checksum,
+        setup.library_files[0].checksum
+    );
+    assert!(sources(&setup, &[SourceId::File(2)]).is_err());
+}

@@ -8,7 +8,7 @@
 use super::outputs::write_outputs;
 use super::plan::{Order, Plan, write_plan};
 use super::summary::{OrderSummary, TaskResult, summarise};
-use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup};
+use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup, Target};
 use crate::eval::level;
 use crate::io::fnv1a64;
 use crate::io::library;
@@ -21,8 +21,7 @@ fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup
     let d = Defaults::for_dataset(dataset);
     Setup {
         dataset,
-        target,
-        target_path: None,
+        target: Target::Task(target),
         init,
         k: plan.k,
         library: Vec::new(),
@@ -53,7 +52,7 @@ fn sources_of(dir: &Path, dataset: Dataset, size: usize) -> Result<(Vec<usize>, 
             .file_name()
             .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         ids.push(e.id);
-        files.push(LibraryFile::admitted(&format!("library/{rel}"), admitted));
+        files.push(LibraryFile::admitted(&format!("library/{rel}"), admitted).in_library(e.id));
     }
     ensure!(
         ids.len() == size,
@@ -297,7 +296,11 @@ fn compare(
         sources: life
             .selected
             .iter()
-            .map(|&s| ids.get(s - experiment::FIRST_FILE_ID).copied().unwrap_or(s))
+            .map(|id| match *id {
+                experiment::SourceId::Task(t) => t,
+                // the n-th skill file of the run is the library's n-th skill
+                experiment::SourceId::File(n) => ids.get(n - 1).copied().unwrap_or(0),
+            })
             .collect(),
         level,
         lifelong_rollouts: count(life),

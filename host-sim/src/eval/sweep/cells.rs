@@ -4,10 +4,10 @@
 //! **May use:** [`super::plan`], [`crate::eval::experiment`] (a cell's setup),
 //! [`crate::io::skill_file`] (the covariance estimator).
 
+use super::label::{Label, Library};
 use super::plan::{Plan, Preset};
-use super::summary;
 use crate::HostSkill;
-use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup};
+use crate::eval::experiment::{self, CombineRule, Defaults, Init, Setup, Target};
 use crate::io::fnv1a64;
 use crate::io::skill_file::Estimator;
 use crate::sim::dataset::{self, Dataset};
@@ -19,10 +19,12 @@ use std::fmt::Write as _;
 pub struct Cell {
     /// Stable identity, also the folder name: `A-t03-full-s1.2-r0`.
     pub id: String,
+    /// The target task (the setup's target).
+    pub target: usize,
     /// The run.
     pub setup: Setup,
     /// Summary labels this cell contributes to, e.g. `large k=2 full`, `small N=2 k=2 full`.
-    pub labels: Vec<String>,
+    pub labels: Vec<Label>,
     /// The repeat, 0-based.
     pub repeat: usize,
 }
@@ -95,10 +97,11 @@ pub fn cells(plan: &Plan) -> Result<Vec<Cell>> {
 }
 
 /// What the cells of one target share: the plan, the dataset's defaults, the setup every cell
-/// starts from, and the size of the large library (the other nine skills).
+/// starts from (for the target task), and the size of the large library (the other nine skills).
 struct TargetCells<'a> {
     plan: &'a Plan,
     d: &'a Defaults,
+    target: usize,
     probe: Setup,
     others: usize,
 }
@@ -117,8 +120,7 @@ fn target_cells(
     // k-NN choices from the large library (the descriptors do not depend on the estimator)
     let probe = Setup {
         dataset,
-        target,
-        target_path: None,
+        target: Target::Task(target),
         init: Init::Partial,
         k: 1,
         library: others.clone(),
@@ -135,23 +137,32 @@ fn target_cells(
         learner: plan.learner,
     };
     let nearest = |k: usize| -> Result<Vec<usize>> {
-        let (_, mut sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
-        sel.sort_unstable();
-        Ok(sel)
+        let (_, sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;
+        // a cell's sources are tasks
+        let mut tasks: Vec<usize> = sel
+            .iter()
+            .filter_map(|id| match id {
+                experiment::SourceId::Task(t) => Some(*t),
+                experiment::SourceId::File(_) => None,
+            })
+            .collect();
+        tasks.sort_unstable();
+        Ok(tasks)
     };
     let sets = source_sets(plan.preset, &nearest(1)?, &nearest(2)?, &others);
     let (inits, variants) = transfer_variants(plan.preset);
     let t = TargetCells {
         plan,
         d,
+        target,
         probe,
         others: others.len(),
     };
     for repeat in 0..plan.repeats {
-        for (set, labels) in &sets {
+        for (set, libraries) in &sets {
             for &init in inits {
                 for &variant in &variants {
-                    out.push(t.transfer(set, labels, init, variant, repeat));
+                    out.push(t.transfer(set, libraries, init, variant, repeat));
                 }
             }
             out.extend(t.baseline(set, repeat));
@@ -160,41 +171,41 @@ fn target_cells(
     Ok(())
 }
 
-/// A preset's source sets of one target: (sorted task ids, labels of the transfer runs), given the
-/// k-NN choices of one and two skills and the large library `others`.
+/// A preset's source sets of one target: (sorted task ids, the libraries whose labels its transfer
+/// runs carry), given the k-NN choices of one and two skills and the large library `others`.
 fn source_sets(
     preset: Preset,
     knn1: &[usize],
     knn2: &[usize],
     others: &[usize],
-) -> Vec<(Vec<usize>, Vec<String>)> {
-    let mut sets: Vec<(Vec<usize>, Vec<String>)> = Vec::new();
+) -> Vec<(Vec<usize>, Vec<Library>)> {
+    let mut sets: Vec<(Vec<usize>, Vec<Library>)> = Vec::new();
     match preset {
         Preset::Quick | Preset::Large => {
-            sets.push((knn1.to_vec(), vec!["large k=1".into()]));
-            sets.push((knn2.to_vec(), vec!["large k=2".into()]));
-            sets.push((others.to_vec(), vec!["large k=9".into()]));
+            sets.push((knn1.to_vec(), vec![Library::Large]));
+            sets.push((knn2.to_vec(), vec![Library::Large]));
+            sets.push((others.to_vec(), vec![Library::Large]));
         }
         Preset::Small | Preset::Paper => {
             for &a in others {
-                let mut l = vec!["small N=1 k=1".to_string()];
+                let mut l = vec![Library::Small(1)];
                 if knn1 == [a] {
-                    l.push("large k=1".into());
+                    l.push(Library::Large);
                 }
                 sets.push((vec![a], l));
             }
             for (i, &a) in others.iter().enumerate() {
                 for &b in &others[i + 1..] {
-                    let mut l = vec!["small N=2 k=2".to_string()];
+                    let mut l = vec![Library::Small(2)];
                     if knn2 == [a, b] {
-                        l.push("large k=2".into());
+                        l.push(Library::Large);
                     }
                     sets.push((vec![a, b], l));
                 }
             }
-            sets.push((others.to_vec(), vec!["large k=9".into()]));
+            sets.push((others.to_vec(), vec![Library::Large]));
         }
-        Preset::Ablation => sets.push((knn2.to_vec(), vec!["large k=2".into()])),
+        Preset::Ablation => sets.push((knn2.to_vec(), vec![Library::Large])),
     }
     sets
 }
@@ -223,13 +234,13 @@ impl TargetCells<'_> {
     fn transfer(
         &self,
         set: &[usize],
-        labels: &[String],
+        libraries: &[Library],
         init: Init,
         (estimator, rule): (Estimator, Option<CombineRule>),
         repeat: usize,
     ) -> Cell {
         let (plan, d, probe) = (self.plan, self.d, &self.probe);
-        let (dataset, target) = (probe.dataset, probe.target);
+        let (dataset, target) = (probe.dataset, self.target);
         let combine = rule.unwrap_or_else(|| d.combine_for(init, set.len()));
         let id = format!(
             "{dataset}-t{target:02}-{init}-s{}{}-r{repeat}",
@@ -246,21 +257,23 @@ impl TargetCells<'_> {
             combine,
             ..probe.clone()
         };
-        let mut labels: Vec<String> = labels
+        let mut labels: Vec<Label> = libraries
             .iter()
-            .map(|l| match plan.preset {
-                Preset::Ablation => {
-                    format!("{l} {init} [{}, {combine}]", estimator_tag(&estimator))
+            .map(|&l| {
+                let label = Label::transfer(l, set.len(), init);
+                match plan.preset {
+                    Preset::Ablation => label.with_variant(estimator_tag(&estimator), combine),
+                    _ => label,
                 }
-                _ => format!("{l} {init}"),
             })
             .collect();
         if plan.preset.all_source_sets() {
             // Figure 4: every source set of this size, whatever the library
-            labels.push(format!("all k={} {init}", set.len()));
+            labels.push(Label::transfer(Library::All, set.len(), init));
         }
         Cell {
             id,
+            target,
             setup,
             labels,
             repeat,
@@ -270,7 +283,7 @@ impl TargetCells<'_> {
     /// The baseline of a source set, where the preset has one (large library: only on all nine).
     fn baseline(&self, set: &[usize], repeat: usize) -> Option<Cell> {
         let (plan, d, probe) = (self.plan, self.d, &self.probe);
-        let (dataset, target) = (probe.dataset, probe.target);
+        let (dataset, target) = (probe.dataset, self.target);
         let is_large = set.len() == self.others;
         if !(plan.preset.all_source_sets() || (is_large && plan.preset != Preset::Ablation)) {
             return None;
@@ -286,15 +299,16 @@ impl TargetCells<'_> {
             ..probe.clone()
         };
         let mut labels = if is_large {
-            vec![summary::BASELINE_LABEL.to_string()]
+            vec![Label::LARGE_BASELINE]
         } else {
-            vec![format!("small N={} baseline", set.len())]
+            vec![Label::baseline(Library::Small(set.len()))]
         };
         if plan.preset.all_source_sets() {
-            labels.push("all baseline".to_string());
+            labels.push(Label::baseline(Library::All));
         }
         Some(Cell {
             id,
+            target,
             setup,
             labels,
             repeat,
