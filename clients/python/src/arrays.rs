@@ -3,8 +3,9 @@
 
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArrayDyn};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyInt;
 
 /// One axis of an expected shape: its name, and its length when it is fixed.
 #[derive(Debug, Clone, Copy)]
@@ -191,6 +192,92 @@ pub fn finite(value: f64, name: &str, positive: bool) -> PyResult<f64> {
         )));
     }
     Ok(value)
+}
+
+/// A size, count or seed argument as Python gave it: any int, negative or beyond 64 bits included,
+/// so that [`Count::at_least`] and [`Count::seed`] refuse a bad one with a `ValueError` naming the
+/// argument. (A `usize` or `u64` argument would raise `OverflowError` for a negative int.) What is
+/// not an int at all is a `TypeError`, as for any other argument.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Count {
+    /// An int from `-2**63` to `2**64 - 1`.
+    Int(i128),
+    /// An int beyond those bounds, below (`negative`) or above.
+    Huge {
+        /// Below `-2**63`.
+        negative: bool,
+    },
+}
+
+impl Count {
+    /// The count `n` (an argument's default).
+    pub const fn of(n: usize) -> Self {
+        Self::Int(n as i128)
+    }
+
+    /// The value as a `usize` from `min` on.
+    ///
+    /// # Errors
+    /// `ValueError` naming `name` when the int is below `min` or beyond `usize`.
+    pub fn at_least(self, name: &str, min: usize) -> PyResult<usize> {
+        let refuse = |shown: String| {
+            value_error(format!(
+                "{name} is {shown}; expected an integer from {min} to {}",
+                usize::MAX
+            ))
+        };
+        match self {
+            Self::Int(v) => match usize::try_from(v) {
+                Ok(n) if n >= min => Ok(n),
+                _ => Err(refuse(v.to_string())),
+            },
+            Self::Huge { negative: true } => Err(refuse("below -2**63".into())),
+            Self::Huge { negative: false } => Err(refuse("beyond 2**64 - 1".into())),
+        }
+    }
+
+    /// The value as a seed, `0` to `2**64 - 1`.
+    ///
+    /// # Errors
+    /// `ValueError` naming `name` when the int is negative or beyond 64 bits.
+    pub fn seed(self, name: &str) -> PyResult<u64> {
+        match self {
+            Self::Int(v) => u64::try_from(v).ok(),
+            Self::Huge { .. } => None,
+        }
+        .ok_or_else(|| {
+            let shown = match self {
+                Self::Int(v) => v.to_string(),
+                Self::Huge { negative: true } => "below -2**63".into(),
+                Self::Huge { negative: false } => "beyond 2**64 - 1".into(),
+            };
+            value_error(format!(
+                "{name} is {shown}; expected a seed, an integer from 0 to 2**64 - 1"
+            ))
+        })
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Count {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if let Ok(v) = obj.extract::<i64>() {
+            return Ok(Self::Int(i128::from(v)));
+        }
+        if let Ok(v) = obj.extract::<u64>() {
+            return Ok(Self::Int(i128::from(v)));
+        }
+        if obj.is_instance_of::<PyInt>() {
+            return Ok(Self::Huge {
+                negative: obj.lt(0)?,
+            });
+        }
+        Err(PyTypeError::new_err(format!(
+            "expected an integer, not {}",
+            obj.get_type().name()?
+        )))
+    }
 }
 
 /// `data` as a numpy array of `shape` (C order).
