@@ -82,6 +82,8 @@ class ProMP:
         """T (n_steps,) -> (n_steps, n_dims)"""
     def cov_positions(self, T: ArrayLike) -> Array:
         """T (n_steps,) -> (n_steps, n_dims, n_dims)"""
+    def cov_trajectory(self, T: ArrayLike) -> Array:
+        """T (n_steps,) -> (n_dims * n_steps, n_dims * n_steps), joint-major"""
     def condition_position(
         self,
         y_mean: ArrayLike,

@@ -3,7 +3,7 @@
 //! failed episode, replaced as the pusher replaces a failed rollout: by a finite worst reward, and
 //! counted in the iteration's `failed`.
 
-use crate::arrays::{Dim, Values, finite, floats, to_numpy, value_error};
+use crate::arrays::{Count, Dim, Values, finite, floats, to_numpy, value_error};
 use nalgebra::{SMatrix, SVector};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
@@ -185,14 +185,21 @@ pub struct Learner {
 
 #[allow(clippy::too_many_arguments)]
 fn config_of(
-    iterations: usize,
-    samples: usize,
+    iterations: Count,
+    samples: Count,
     epsilon: f64,
     floor: f64,
-    seed: u64,
-    stop: Option<(usize, f64)>,
+    seed: Count,
+    stop: Option<(Count, f64)>,
     learner: &str,
 ) -> PyResult<Config> {
+    let iterations = iterations.at_least("iterations", 0)?;
+    let samples = samples.at_least("samples", 0)?;
+    let seed = seed.seed("seed")?;
+    let stop = match stop {
+        Some((window, tol)) => Some((window.at_least("stop's window", 0)?, tol)),
+        None => None,
+    };
     let Some(&(learner, _)) = Algorithm::ALL.iter().find(|(_, name)| *name == learner) else {
         return Err(value_error(format!(
             "learner = {learner:?}; expected one of {}",
@@ -284,17 +291,17 @@ impl Learner {
 #[pymethods]
 impl Learner {
     #[new]
-    #[pyo3(signature = (mean, cov, iterations = 100, samples = 20, epsilon = 0.5, floor = 1e-8, seed = 0, stop = None, failed_reward = None, checkpoint = None, fingerprint = "python", progress = true, learner = "reps"))]
+    #[pyo3(signature = (mean, cov, iterations = Count::of(100), samples = Count::of(20), epsilon = 0.5, floor = 1e-8, seed = Count::of(0), stop = None, failed_reward = None, checkpoint = None, fingerprint = "python", progress = true, learner = "reps"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         mean: &Bound<'_, PyAny>,
         cov: &Bound<'_, PyAny>,
-        iterations: usize,
-        samples: usize,
+        iterations: Count,
+        samples: Count,
         epsilon: f64,
         floor: f64,
-        seed: u64,
-        stop: Option<(usize, f64)>,
+        seed: Count,
+        stop: Option<(Count, f64)>,
         failed_reward: Option<f64>,
         checkpoint: Option<PathBuf>,
         fingerprint: &str,
@@ -332,16 +339,16 @@ impl Learner {
     /// A learner continuing from ``state`` (the JSON text of :meth:`state`) with these settings;
     /// ``checkpoint`` as in the constructor is where it saves.
     #[staticmethod]
-    #[pyo3(signature = (state, iterations = 100, samples = 20, epsilon = 0.5, floor = 1e-8, seed = 0, stop = None, failed_reward = None, checkpoint = None, progress = true, learner = "reps"))]
+    #[pyo3(signature = (state, iterations = Count::of(100), samples = Count::of(20), epsilon = 0.5, floor = 1e-8, seed = Count::of(0), stop = None, failed_reward = None, checkpoint = None, progress = true, learner = "reps"))]
     #[allow(clippy::too_many_arguments)]
     fn from_state(
         state: &str,
-        iterations: usize,
-        samples: usize,
+        iterations: Count,
+        samples: Count,
         epsilon: f64,
         floor: f64,
-        seed: u64,
-        stop: Option<(usize, f64)>,
+        seed: Count,
+        stop: Option<(Count, f64)>,
         failed_reward: Option<f64>,
         checkpoint: Option<PathBuf>,
         progress: bool,

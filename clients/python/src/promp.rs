@@ -1,7 +1,7 @@
 //! `reprise.ProMP`: a ProMP of any supported shape, named and shaped as movement_primitives'
 //! `ProMP` where the operation is the same.
 
-use crate::arrays::{Dim, Values, finite, floats, to_numpy, value_error};
+use crate::arrays::{Count, Dim, Values, finite, floats, to_numpy, value_error};
 use crate::rng::Rng;
 use crate::shaped::{Shaped, new_shape};
 use numpy::PyArrayDyn;
@@ -180,14 +180,16 @@ impl ProMP {
 #[pymethods]
 impl ProMP {
     #[new]
-    #[pyo3(signature = (n_dims, n_weights_per_dim = 10, width = None, duration = 1.0, obs_var = 0.0))]
+    #[pyo3(signature = (n_dims, n_weights_per_dim = Count::of(10), width = None, duration = 1.0, obs_var = 0.0))]
     fn new(
-        n_dims: usize,
-        n_weights_per_dim: usize,
+        n_dims: Count,
+        n_weights_per_dim: Count,
         width: Option<f64>,
         duration: f64,
         obs_var: f64,
     ) -> PyResult<Self> {
+        let n_dims = n_dims.at_least("n_dims", 0)?;
+        let n_weights_per_dim = n_weights_per_dim.at_least("n_weights_per_dim", 0)?;
         if let Some(w) = width {
             finite(w, "width", true)?;
         }
@@ -437,6 +439,48 @@ impl ProMP {
         to_numpy(py, out, &[zs.len(), j, j])
     }
 
+    /// The covariance of the whole trajectory at times ``T`` (shape ``(n_steps,)``), every joint
+    /// at every time against every other: ``Psi^T Sigma Psi + obs_var I``, shape ``(n_dims *
+    /// n_steps, n_dims * n_steps)``, joint-major (row ``j * n_steps + s`` is joint ``j`` at
+    /// ``T[s]``), as movement_primitives' ``cov_trajectory``. Its diagonal, reshaped to
+    /// ``(n_dims, n_steps)`` and transposed, is :meth:`var_trajectory`.
+    fn cov_trajectory<'py>(
+        &self,
+        py: Python<'py>,
+        T: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let zs = self.phases(T, "T")?;
+        let (j, b, n) = (self.dims(), self.inner.basis_len(), zs.len());
+        let d = j * b;
+        let cov = self.inner.cov(); // row-major (d, d)
+        let psi: Vec<Vec<f64>> = zs.iter().map(|&z| self.inner.psi(z).0).collect();
+        // rows[(i, s)] = Psi_(i, s)^T Sigma: row i*B..(i+1)*B of Sigma weighted by psi(T[s])
+        let mut rows = vec![0.0; j * n * d];
+        for i in 0..j {
+            for (s, p) in psi.iter().enumerate() {
+                let row = &mut rows[(i * n + s) * d..(i * n + s + 1) * d];
+                for (a, pa) in p.iter().enumerate() {
+                    let c = &cov[(i * b + a) * d..(i * b + a + 1) * d];
+                    for (r, x) in row.iter_mut().zip(c) {
+                        *r += pa * x;
+                    }
+                }
+            }
+        }
+        let m = j * n;
+        let mut out = vec![0.0; m * m];
+        for (r, row) in rows.chunks_exact(d).enumerate() {
+            for k in 0..j {
+                for (u, p) in psi.iter().enumerate() {
+                    let w = &row[k * b..(k + 1) * b];
+                    out[r * m + k * n + u] = w.iter().zip(p).map(|(x, y)| x * y).sum();
+                }
+            }
+            out[r * m + r] += self.inner.obs_var();
+        }
+        to_numpy(py, out, &[m, m])
+    }
+
     /// The ProMP conditioned on the via-point ``y_mean`` (shape ``(n_dims,)``) with covariance
     /// ``y_cov`` (shape ``(n_dims, n_dims)``, default zero) at time ``t`` of a movement of
     /// ``t_max`` seconds (default ``duration``); the covariance is floored by ``floor`` afterwards
@@ -480,9 +524,10 @@ impl ProMP {
     fn sample_weights<'py>(
         &self,
         py: Python<'py>,
-        n_samples: usize,
+        n_samples: Count,
         random_state: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n_samples = n_samples.at_least("n_samples", 0)?;
         let mut rng = Self::rng_of(random_state)?;
         let w = self
             .inner
@@ -498,9 +543,10 @@ impl ProMP {
         &self,
         py: Python<'py>,
         T: &Bound<'py, PyAny>,
-        n_samples: usize,
+        n_samples: Count,
         random_state: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n_samples = n_samples.at_least("n_samples", 0)?;
         let zs = self.phases(T, "T")?;
         let mut rng = Self::rng_of(random_state)?;
         let w = self

@@ -1,7 +1,7 @@
 //! `reprise.Rng`: the core's PRNG (PCG32 with Box–Muller Gaussians), so that a seed gives the same
 //! numbers in Python as in Rust.
 
-use crate::arrays::to_numpy;
+use crate::arrays::{Count, to_numpy};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 
@@ -20,12 +20,13 @@ pub struct Rng {
 impl Rng {
     #[new]
     #[pyo3(signature = (seed, stream = None))]
-    fn new(seed: u64, stream: Option<u64>) -> Self {
+    fn new(seed: Count, stream: Option<Count>) -> PyResult<Self> {
+        let seed = seed.seed("seed")?;
         let inner = match stream {
-            Some(s) => reprise_core::Rng::with_stream(seed, s),
+            Some(s) => reprise_core::Rng::with_stream(seed, s.seed("stream")?),
             None => reprise_core::Rng::from_seed(seed),
         };
-        Self { inner }
+        Ok(Self { inner })
     }
 
     /// The next raw 32-bit output.
@@ -34,13 +35,15 @@ impl Rng {
     }
 
     /// ``n`` uniform variates in (0, 1], shape ``(n,)``.
-    fn uniform<'py>(&mut self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn uniform<'py>(&mut self, py: Python<'py>, n: Count) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = n.at_least("n", 0)?;
         let v = (0..n).map(|_| self.inner.uniform()).collect();
         to_numpy(py, v, &[n])
     }
 
     /// ``n`` standard normal variates, shape ``(n,)``.
-    fn normal<'py>(&mut self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn normal<'py>(&mut self, py: Python<'py>, n: Count) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = n.at_least("n", 0)?;
         let v = (0..n).map(|_| self.inner.gaussian()).collect();
         to_numpy(py, v, &[n])
     }

@@ -7,7 +7,7 @@
 //! distance, so the distances and the order are the core's bit for bit) in a library whose
 //! skills carry nothing else. The starts read only the ProMPs: their library has no descriptors.
 
-use crate::arrays::{Dim, Values, finite, floats, to_numpy, value_error};
+use crate::arrays::{Count, Dim, Values, finite, floats, to_numpy, value_error};
 use crate::promp::ProMP;
 use nalgebra::{SMatrix, SVector};
 use numpy::PyArrayDyn;
@@ -102,8 +102,9 @@ pub fn knn<'py>(
     py: Python<'py>,
     descriptors: &Bound<'py, PyAny>,
     query: &Bound<'py, PyAny>,
-    k: usize,
+    k: Count,
 ) -> PyResult<Bound<'py, PyArrayDyn<i64>>> {
+    let k = k.at_least("k", 0)?;
     let lib = floats(
         descriptors,
         "descriptors",

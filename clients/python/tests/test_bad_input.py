@@ -65,6 +65,39 @@ def test_bad_settings_are_value_errors(p):
         reprise.Learner.from_state("{}")
 
 
+def test_negative_and_huge_sizes_counts_and_seeds_are_value_errors_naming_the_argument(p):
+    """Not OverflowError: every size, count or seed is refused by name, with the range expected."""
+    D = np.random.RandomState(0).randn(3, 5, 2)
+    cases = [
+        (lambda: reprise.ProMP(-1, 6), r"^n_dims is -1; expected an integer from 0 to \d+$"),
+        (lambda: reprise.ProMP(3, -6), r"^n_weights_per_dim is -6; expected an integer from 0"),
+        (lambda: reprise.ProMP(2**70), r"^n_dims is beyond 2\*\*64 - 1; expected an integer from 0"),
+        (lambda: reprise.ProMP(-(2**70)), r"^n_dims is below -2\*\*63; expected"),
+        (lambda: p.sample_weights(-1, 0), r"^n_samples is -1; expected"),
+        (lambda: p.sample_trajectories([0.0, 0.5], -2, 0), r"^n_samples is -2; expected"),
+        (lambda: reprise.Rng(-1), r"^seed is -1; expected a seed, an integer from 0 to 2\*\*64 - 1$"),
+        (lambda: reprise.Rng(2**64), r"^seed is beyond 2\*\*64 - 1; expected a seed"),
+        (lambda: reprise.Rng(1, -3), r"^stream is -3; expected a seed"),
+        (lambda: reprise.Rng(0).normal(-1), r"^n is -1; expected"),
+        (lambda: reprise.Rng(0).uniform(-4), r"^n is -4; expected"),
+        (lambda: reprise.Learner(np.zeros(2), np.eye(2), iterations=-1), r"^iterations is -1; expected"),
+        (lambda: reprise.Learner(np.zeros(2), np.eye(2), samples=-20), r"^samples is -20; expected"),
+        (lambda: reprise.Learner(np.zeros(2), np.eye(2), seed=-7), r"^seed is -7; expected a seed"),
+        (lambda: reprise.Learner(np.zeros(2), np.eye(2), stop=(-3, 0.1)), r"^stop's window is -3; expected"),
+        (lambda: reprise.Learner.from_state(reprise.Learner(np.zeros(2), np.eye(2), progress=False).state(),
+                                            iterations=-2), r"^iterations is -2; expected"),
+        (lambda: reprise.knn(D, D[0], -1), r"^k is -1; expected"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ValueError, match=message):
+            call()
+    # ints of every kind still work, floats are still a TypeError
+    assert reprise.ProMP(np.int64(3), np.uint8(6)).n_weights == 18
+    assert reprise.Rng(2**64 - 1, 2**63).normal(2).shape == (2,)
+    with pytest.raises(TypeError):
+        reprise.ProMP(3.0, 6)
+
+
 BAD = [np.nan, np.inf, -np.inf, 1e308, -1e308, 0.0, -1.0, 1e-320]
 
 

@@ -1,5 +1,6 @@
 """Equal to movement_primitives (0.9.1) to 1e-12 on the operations both have: basis, per
-demonstration fit (its `weights`), mean and variance trajectories and velocities, conditioning.
+demonstration fit (its `weights`), mean and variance trajectories and velocities, the
+trajectory covariance, conditioning.
 Skipped when movement_primitives is not installed (`pip install --no-deps movement-primitives`
 with numpy and scipy)."""
 
@@ -60,6 +61,7 @@ def test_mean_and_variance_trajectories_and_velocities():
     t = np.linspace(0.0, 1.0, 57)
     np.testing.assert_allclose(ours.mean_trajectory(t), theirs.mean_trajectory(t.copy()), rtol=0, atol=TOL)
     np.testing.assert_allclose(ours.var_trajectory(t), theirs.var_trajectory(t.copy()), rtol=0, atol=TOL)
+    np.testing.assert_allclose(ours.cov_trajectory(t), theirs.cov_trajectory(t.copy()), rtol=0, atol=TOL)
     np.testing.assert_allclose(ours.mean_velocities(t), theirs.mean_velocities(t.copy()), rtol=0, atol=1e-10)
     np.testing.assert_allclose(ours.var_velocities(t), theirs.var_velocities(t.copy()), rtol=1e-10, atol=1e-10)
 

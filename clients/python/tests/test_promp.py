@@ -87,6 +87,17 @@ def test_mean_variance_and_velocities_follow_the_basis():
         np.testing.assert_allclose(p.var_trajectory(t)[:, j], var, rtol=1e-12, atol=1e-14)
         dvar = np.einsum("nb,bc,nc->n", dpsi, blk, dpsi)
         np.testing.assert_allclose(p.var_velocities(t)[:, j], dvar, rtol=1e-12, atol=1e-14)
+    # the whole trajectory's covariance: Psi^T Sigma Psi + obs_var I, joint-major, its diagonal the
+    # variance trajectory; Psi the block-diagonal (n_weights, n_dims * n_steps) basis matrix
+    n = len(t)
+    Psi = np.zeros((21, 3 * n))
+    for j in range(3):
+        Psi[7 * j:7 * j + 7, n * j:n * j + n] = psi.T
+    full = p.cov_trajectory(t)
+    assert full.shape == (3 * n, 3 * n)
+    np.testing.assert_allclose(full, Psi.T @ C @ Psi + 1e-3 * np.eye(3 * n), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(np.diag(full).reshape(3, n).T, p.var_trajectory(t), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(full, full.T, rtol=1e-12, atol=1e-14)  # symmetric to rounding
     # velocities are per second: the finite difference of the mean over time
     fine = np.linspace(0.5, 0.5 + 1e-6, 2)
     y = p.mean_trajectory(fine)
@@ -147,3 +158,21 @@ def test_blob_export_checks_the_robot(root):
         far.to_blob(robot)
     with pytest.raises(ValueError, match="whole number"):
         reprise.ProMP(3, 6, duration=5.001).from_weight_distribution(mean, np.eye(18)).to_blob(robot)
+
+
+def test_the_module_carries_no_rapier():
+    """A user who wants ProMPs and the learner imports no Rapier: none of its code is linked into
+    the module (its panic locations would name rapier2d), and importing it imports no pusher."""
+    import pathlib
+    import subprocess
+    import sys
+
+    lib = next(pathlib.Path(reprise.__file__).parent.glob("reprise*.so"), None)
+    if lib is None:
+        pytest.skip("no shared library beside the module (not a Linux build)")
+    assert b"rapier2d" not in lib.read_bytes()
+    done = subprocess.run(
+        [sys.executable, "-c", "import sys, reprise; print(sorted(m for m in sys.modules if 'pusher' in m))"],
+        capture_output=True, text=True, check=True,
+    )
+    assert done.stdout.strip() == "[]"
