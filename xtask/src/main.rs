@@ -9,9 +9,9 @@
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
 //!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size`, `lifelong`
 //!   and `slurm`.
-//! - `cargo xtask python`: the Python module `reprise` (`clients/python`): format, clippy, `pip
-//!   install ./clients/python` and its pytest tests, installing pip, maturin, pytest and
-//!   movement-primitives when missing ([`python`]).
+//! - `cargo xtask python`: the Python modules `reprise` (`clients/python`) and `reprise_pusher`
+//!   (`clients/python/pusher`): format, clippy, `pip install` of each and their pytest tests,
+//!   installing pip, maturin, pytest and movement-primitives when missing ([`python`]).
 //! - `cargo xtask qemu`: the firmware under QEMU: digests against the host replay (committed and
 //!   limited blob), a corrupted blob, CRC-valid implausible blobs and the tick watchdog ([`qemu`]).
 //! - `cargo xtask size`: the firmware's flash and static RAM ([`size`]).

@@ -1,6 +1,7 @@
-//! `cargo xtask python`: the Python module `reprise` (`clients/python`): its format and lints, the
-//! wheel built and installed with pip (`pip install ./clients/python`, what the README tells a
-//! user), and its pytest tests. Installs what it needs when missing: pip, maturin and pytest, and
+//! `cargo xtask python`: the Python modules `reprise` (`clients/python`) and `reprise_pusher`
+//! (`clients/python/pusher`, the Rapier pusher): their format and lints, the wheels built and
+//! installed with pip (`pip install ./clients/python ./clients/python/pusher`, what the README tells
+//! a user), and their pytest tests. Installs what it needs when missing: pip, maturin and pytest, and
 //! movement-primitives (`--no-deps`, with scipy) for the equality tests; without the latter those
 //! tests are skipped, and say so.
 
@@ -80,29 +81,18 @@ fn ensure_tools() -> Result<()> {
     Ok(())
 }
 
-/// Lint, build, install and test the Python module.
-///
-/// # Errors
-/// A failed step (format, clippy, the build, a test).
-pub fn python() -> Result<()> {
-    crate::ensure_python()?;
-    ensure_tools()?;
-    let dir = python_dir();
-    let manifest = dir.join("Cargo.toml");
-    // its own workspace and target folder (clients/python/Cargo.toml says why)
-    let target = target_dir().join("python");
-    run(cargo()
-        .args(["fmt", "--check", "--manifest-path"])
-        .arg(&manifest))?;
-    run(cargo()
-        .args(["clippy", "--all-targets", "--manifest-path"])
-        .arg(&manifest)
-        .arg("--target-dir")
-        .arg(&target)
-        .args(["--", "-D", "warnings"]))?;
-    // what the README tells a user, with the build's folder kept between runs
-    run(Command::new("python3")
-        .args([
+/// The pusher's Python project (`reprise_pusher`, Rapier inside): a package of its own, so that
+/// `reprise` stays free of Rapier.
+pub fn pusher_dir() -> PathBuf {
+    python_dir().join("pusher")
+}
+
+/// `pip install DIR` as the README tells a user, with the build's folder `target` kept between
+/// runs (again with `--break-system-packages` for an externally managed interpreter).
+fn pip_install_project(dir: &std::path::Path, target: &std::path::Path) -> Result<()> {
+    let install = |extra: &[&str]| {
+        let mut c = Command::new("python3");
+        c.args([
             "-m",
             "pip",
             "install",
@@ -111,34 +101,54 @@ pub fn python() -> Result<()> {
             "--force-reinstall",
             "--no-deps",
         ])
-        .arg(&dir)
-        .env("CARGO_TARGET_DIR", &target))
-    .or_else(|_| {
+        .args(extra)
+        .arg(dir)
+        .env("CARGO_TARGET_DIR", target);
+        c
+    };
+    run(&mut install(&[]))
+        .or_else(|_| run(&mut install(&["--break-system-packages"])))
+        .with_context(|| format!("pip install {} failed", dir.display()))
+}
+
+/// Lint, build, install and test the Python modules: `reprise` (`clients/python`) and
+/// `reprise_pusher` (`clients/python/pusher`).
+///
+/// # Errors
+/// A failed step (format, clippy, the build, a test).
+pub fn python() -> Result<()> {
+    crate::ensure_python()?;
+    ensure_tools()?;
+    // each its own workspace (clients/python/Cargo.toml says why), one target folder for both
+    let target = target_dir().join("python");
+    let projects = [("reprise", python_dir()), ("reprise_pusher", pusher_dir())];
+    for (module, dir) in &projects {
+        let manifest = dir.join("Cargo.toml");
+        run(cargo()
+            .args(["fmt", "--check", "--manifest-path"])
+            .arg(&manifest))?;
+        run(cargo()
+            .args(["clippy", "--all-targets", "--manifest-path"])
+            .arg(&manifest)
+            .arg("--target-dir")
+            .arg(&target)
+            .args(["--", "-D", "warnings"]))?;
+        pip_install_project(dir, &target)?;
+        ensure!(
+            imports(module),
+            "python3 cannot import {module} after installing it"
+        );
+    }
+    // from the repository root, so that the modules are the installed ones; the identity tests
+    // build their Rust references with cargo in the workspace's target folder. One pytest run per
+    // project: each test folder has its own helpers.
+    for (module, dir) in &projects {
         run(Command::new("python3")
-            .args([
-                "-m",
-                "pip",
-                "install",
-                "--disable-pip-version-check",
-                "--no-build-isolation",
-                "--force-reinstall",
-                "--no-deps",
-                "--break-system-packages",
-            ])
-            .arg(&dir)
-            .env("CARGO_TARGET_DIR", &target))
-    })
-    .context("pip install ./clients/python failed")?;
-    ensure!(
-        imports("reprise"),
-        "python3 cannot import reprise after installing it"
-    );
-    // from the repository root, so that `reprise` is the installed module; the identity test
-    // builds its Rust reference with cargo in the workspace's target folder
-    run(Command::new("python3")
-        .args(["-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider"])
-        .arg(dir.join("tests"))
-        .current_dir(root())
-        .env("CARGO_TARGET_DIR", target_dir()))
-    .context("the Python module's tests failed")
+            .args(["-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider"])
+            .arg(dir.join("tests"))
+            .current_dir(root())
+            .env("CARGO_TARGET_DIR", target_dir()))
+        .with_context(|| format!("the tests of the Python module {module} failed"))?;
+    }
+    Ok(())
 }
