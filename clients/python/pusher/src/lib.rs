@@ -113,6 +113,9 @@ fn target_of(
     }
 }
 
+/// A batch's results before they become arrays: rewards, descriptors (flat), failed.
+type Columns = (Vec<f64>, Vec<f64>, Vec<bool>);
+
 type Batch<'py> = (
     Bound<'py, PyArrayDyn<f64>>,
     Bound<'py, PyArrayDyn<f64>>,
@@ -185,7 +188,7 @@ fn rollouts<'py>(
         .map(SVector::from_column_slice)
         .collect();
     let n = ws.len();
-    let run = move || -> Result<(Vec<f64>, Vec<f64>, Vec<bool>), String> {
+    let run = move || -> Result<Columns, String> {
         let scene = Scene::new(d);
         let batch = || scene.rollout_batch(&ws);
         let rolled = match threads {
