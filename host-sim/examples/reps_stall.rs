@@ -327,13 +327,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             });
         }
     }
-    reprise_sim::plot::line_chart_svg(
-        &out.join("reps-stall.svg"),
+    let svg = reprise_sim::plot::line_chart_svg(
         "REPS (20 samples, KL 0.5): the search covariance collapses",
         "iteration",
         "log10 largest eigenvalue (median of 20 seeds)",
         &series,
         (900, 560),
     )?;
-    Ok(())
+    reprise_sim::io::atomic::write(&out.join("reps-stall.svg"), svg.as_bytes())
 }

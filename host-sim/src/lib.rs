@@ -14,24 +14,19 @@
 //!        learn::episodic::run asks, eval::experiment::SimObjective (sim::rollout, sim::reward) tells
 //! ```
 //!
-//! | folder | holds | may use |
+//! | path | holds | is |
 //! |---|---|---|
-//! | [`learn`] | the reusable learner: ask/tell REPS over any number of weights, its checkpoint, the in-process loop, the protocol of `reprise serve`, curve statistics | core, [`io`] |
-//! | [`sim`] | the pusher: scene, kinematics, Rapier rollouts, datasets A/B, reward | core, [`io`] |
-//! | [`eval`] | the paper's experiment: run setup and transfer, the sweep, figures | [`learn`], [`sim`], [`io`], [`plot`] |
-//! | [`io`] | files: atomic writes, skill files | core |
-//! | [`plot`] | generic SVG drawing: workspace panels, line charts, bars | [`io`] |
-//! | [`cmd`] | the subcommands of `reprise`, one module each | everything |
+//! | [`learn`] | the reusable learner: ask/tell REPS over any number of weights, its checkpoint, the in-process loop, curve statistics; [`learn::protocol`], the protocol of `reprise serve` | the crates `reprise-learn` and `reprise-protocol` |
+//! | [`sim`] | the pusher: scene, kinematics, Rapier rollouts, datasets A/B, reward | the crate `reprise-pusher` |
+//! | [`io`] | files: atomic writes, skill files, CSV, library folders, locks, blobs | the crate `reprise-files` |
+//! | [`plot`] | SVG pictures from plain data: workspace panels, line charts, bars, paper figures | the crate `reprise-plot` |
+//! | [`eval`] | the paper's experiment: run setup and transfer, the sweep, figures, lifelong | a folder: may use all of the above |
+//! | [`cmd`] | the subcommands of `reprise`, one module each | a folder: may use everything |
 //!
-//! ("core" is `reprise_core`; every folder but `plot` and `learn` may use the shapes below: the
-//! learner takes its shape as a const generic.)
-//!
-//! Uses point one way — `cmd → eval → (learn, sim) → reprise_core`, with `io` and `plot` beneath the
-//! folders that use them — and there is no import circle between modules; `cargo xtask lint-imports`
-//! fails on a circle or on an edge the table does not allow. [`io`] is the crate `reprise-files`
-//! and [`sim`] the crate `reprise-pusher`, re-exported here, so what they may use is their
-//! `Cargo.toml`'s; the pusher's shapes are defined in `reprise-files` and re-exported at the crate
-//! root. `docs/architecture.md` draws the same map;
+//! What a crate may use is its `Cargo.toml`'s, and Cargo refuses anything else; the pusher's shapes
+//! are defined in `reprise-files` and re-exported at the crate root (the learner takes its shape as
+//! a const generic). Of the two folders, `cmd` uses `eval` and never the other way;
+//! `cargo xtask lint-layers` checks that one rule. `docs/architecture.md` draws the same map;
 //! `docs/api.md` is the learner's API and protocol for users.
 
 // docs/api.md's `rust` blocks are doc tests of this crate
@@ -42,7 +37,9 @@ pub struct ApiDoc;
 pub mod cmd;
 pub mod eval;
 pub mod learn;
-pub mod plot;
+
+/// SVG pictures rendered to text: the crate `reprise-plot`.
+pub use reprise_plot as plot;
 
 /// Files: the crate `reprise-files`.
 pub use reprise_files::io;

@@ -1,7 +1,8 @@
-//! The generic SVG helpers: a workspace picture and a line chart with a ±std band, written
-//! atomically; bad series are errors.
+//! The generic SVG pictures: a workspace picture and a line chart with a ±std band, rendered to
+//! text and written atomically; bad series are errors.
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
+use reprise_sim::io::atomic;
 use reprise_sim::plot::{self, Arm, Polyline, Series, Workspace};
 
 #[test]
@@ -24,7 +25,8 @@ fn workspace_and_chart_are_written() {
         view: None,
     };
     let p = dir.path().join("ws.svg");
-    plot::workspace_svg(&p, &[ws.clone(), ws], 2, (400, 300)).unwrap();
+    let svg = plot::workspace_svg(&[ws.clone(), ws], 2, (400, 300)).unwrap();
+    atomic::write(&p, svg.as_bytes()).unwrap();
     assert!(std::fs::read_to_string(&p).unwrap().starts_with("<svg"));
 
     let s = Series {
@@ -36,8 +38,7 @@ fn workspace_and_chart_are_written() {
         dashed: false,
     };
     let p = dir.path().join("chart.svg");
-    plot::line_chart_svg(
-        &p,
+    let svg = plot::line_chart_svg(
         "curve",
         "iteration",
         "cost",
@@ -45,6 +46,7 @@ fn workspace_and_chart_are_written() {
         (500, 300),
     )
     .unwrap();
+    atomic::write(&p, svg.as_bytes()).unwrap();
     assert!(std::fs::read_to_string(&p).unwrap().contains("<polygon"));
     // nothing but the two pictures: no temporary file left behind
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
@@ -53,22 +55,18 @@ fn workspace_and_chart_are_written() {
         mean: vec![1.0],
         ..s.clone()
     };
-    assert!(
-        plot::line_chart_svg(&dir.path().join("bad.svg"), "", "", "", &[bad], (100, 100)).is_err()
-    );
+    assert!(plot::line_chart_svg("", "", "", &[bad], (100, 100)).is_err());
     let nan = Series {
         mean: vec![1.0, f64::NAN, 2.0],
         ..s
     };
-    let err = plot::line_chart_svg(&dir.path().join("nan.svg"), "", "", "", &[nan], (100, 100))
-        .unwrap_err();
+    let err = plot::line_chart_svg("", "", "", &[nan], (100, 100)).unwrap_err();
     assert!(err.to_string().contains("non-finite"), "{err}");
+    let empty = plot::workspace_svg(&[], 1, (10, 10)).unwrap();
     assert!(
-        plot::workspace_svg(
+        atomic::write(
             std::path::Path::new("/nonexistent-reprise/x.svg"),
-            &[],
-            1,
-            (10, 10)
+            empty.as_bytes()
         )
         .is_err()
     );

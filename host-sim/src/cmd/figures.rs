@@ -101,7 +101,8 @@ pub fn dataset_figure(dataset: Dataset, path: &Path) -> Result<()> {
     }
     ws.circles
         .push((dataset.object_start(), OBJECT_RADIUS, [0, 0, 0]));
-    plot::workspace_svg(path, &[ws], 1, (900, 720))
+    let svg = plot::workspace_svg(&[ws], 1, (900, 720))?;
+    crate::io::atomic::write(path, svg.as_bytes())
 }
 
 fn calibrations() -> Result<Vec<Calibration>> {

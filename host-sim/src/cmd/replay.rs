@@ -266,14 +266,14 @@ fn write_setpoints<const J: usize>(
                 dashed: false,
             })
             .collect();
-        plot::line_chart_svg(
-            path,
+        let svg = plot::line_chart_svg(
             &format!("{robot}: commanded {what} per joint"),
             "time (s)",
             unit,
             &series,
             (900, 500),
         )?;
+        crate::io::atomic::write(path, svg.as_bytes())?;
     }
     Ok(())
 }

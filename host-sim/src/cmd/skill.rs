@@ -521,14 +521,14 @@ fn joint_figures(
             });
         }
         let fig = out.join(format!("{base}-q{}.svg", j + 1));
-        plot::line_chart_svg(
-            &fig,
+        let svg = plot::line_chart_svg(
             &format!("{}: joint {} (mean ±2σ)", file.name, j + 1),
             "time (s; demonstrations in phase)",
             &format!("q{} (rad)", j + 1),
             &series,
             (800, 450),
         )?;
+        crate::io::atomic::write(&fig, svg.as_bytes())?;
         written.push(fig.display().to_string());
     }
     Ok(written)

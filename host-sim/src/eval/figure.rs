@@ -14,6 +14,7 @@
 //!   paper's Figures 2, 3 and 4), and Figure 5's qualitative picture (every repeat of one target,
 //!   per initialisation, with the initial search space).
 
+use crate::io::atomic;
 use crate::learn::episodic::{IterationRecord, State};
 use crate::plot::{self, Arm, Bars, PALETTE, Polyline, Rgb, Series, Workspace};
 use crate::sim::rollout::{Rollout, Scene};
@@ -126,8 +127,7 @@ pub fn run_figures(
 ) -> Result<()> {
     let title = title.to_string();
     let curves = curve_series(&state.records);
-    plot::line_chart_svg_in(
-        &dir.join("curve.svg"),
+    let curve = plot::line_chart_svg_in(
         &title,
         "iteration",
         "reward (-cost)",
@@ -135,6 +135,7 @@ pub fn run_figures(
         (800, 500),
         focus(&curves),
     )?;
+    atomic::write(&dir.join("curve.svg"), curve.as_bytes())?;
     let init = scene.rollout(&state.init_mean()?);
     let fin = last;
     let lines = vec![
@@ -164,7 +165,8 @@ pub fn run_figures(
         values: stds(state)?,
         marks: moved,
     };
-    plot::workspace_bars_svg(&dir.join("workspace.svg"), &[(ws, bars)], WORKSPACE_PX)
+    let svg = plot::workspace_bars_svg(&[(ws, bars)], WORKSPACE_PX)?;
+    atomic::write(&dir.join("workspace.svg"), svg.as_bytes())
 }
 
 /// The demo's combined learning curve: one labelled run per entry.
@@ -183,15 +185,15 @@ pub fn demo_figure(out: &Path, runs: &[(impl Display, Vec<IterationRecord>)]) ->
             )
         })
         .collect();
-    plot::line_chart_svg_in(
-        &out.join("curves.svg"),
+    let svg = plot::line_chart_svg_in(
         "demo: reward of the mean",
         "iteration",
         "reward (-cost)",
         &s,
         (800, 500),
         focus(&s),
-    )
+    )?;
+    atomic::write(&out.join("curves.svg"), svg.as_bytes())
 }
 
 /// The y range of a run's learning-curve chart, as for the sweep's figures: every point from

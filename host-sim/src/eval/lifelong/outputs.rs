@@ -114,8 +114,7 @@ fn figure(out: &Path, ds: &str, plan: &Plan, results: &[TaskResult]) -> Result<P
     let (lm, ls) = curve(&|r| r.lifelong_rollouts);
     let (bm, bs) = curve(&|r| r.baseline_rollouts);
     let path = out.join(format!("lifelong-{}.svg", ds.to_ascii_lowercase()));
-    plot::line_chart_svg(
-        &path,
+    let svg = plot::line_chart_svg(
         &format!(
             "dataset {ds}: cumulative rollouts to each task's common reward level ({} orders)",
             plan.orders.len()
@@ -145,5 +144,6 @@ fn figure(out: &Path, ds: &str, plan: &Plan, results: &[TaskResult]) -> Result<P
         ],
         (900, 520),
     )?;
+    crate::io::atomic::write(&path, svg.as_bytes())?;
     Ok(path)
 }

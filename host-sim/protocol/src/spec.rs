@@ -1,12 +1,12 @@
 //! A served run's folder: [`RunSpec`] (`DIR/serve.json`, what the run is) and the check that a
 //! restart agrees with it.
 //!
-//! **May use:** [`crate::io`], [`crate::learn`] (the learner's settings).
+//! **May use:** `reprise_files::io`, `reprise_learn` (the learner's settings).
 
-use crate::io::skill_file::Provenance;
-use crate::io::skill_shapes::Shape;
-use crate::learn::learner::Config;
 use anyhow::{Context, Result, ensure};
+use reprise_files::io::skill_file::Provenance;
+use reprise_files::io::skill_shapes::Shape;
+use reprise_learn::learner::Config;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -78,7 +78,7 @@ fn read_spec(dir: &Path) -> Result<Option<RunSpec>> {
     if std::fs::symlink_metadata(&p).is_err() {
         return Ok(None);
     }
-    let text = crate::io::read_capped(&p, MAX_SPEC_BYTES, "run description")?;
+    let text = reprise_files::io::read_capped(&p, MAX_SPEC_BYTES, "run description")?;
     serde_json::from_str(&text)
         .map(Some)
         .with_context(|| format!("{} is malformed", p.display()))
@@ -88,10 +88,12 @@ pub(super) fn write_spec(dir: &Path, spec: &RunSpec) -> Result<()> {
     let mut text = serde_json::to_string_pretty(spec).context("cannot serialise serve.json")?;
     text.push('\n');
     let p = spec_path(dir);
-    if crate::io::read_capped(&p, MAX_SPEC_BYTES, "run description").is_ok_and(|old| old == text) {
+    if reprise_files::io::read_capped(&p, MAX_SPEC_BYTES, "run description")
+        .is_ok_and(|old| old == text)
+    {
         return Ok(());
     }
-    crate::io::atomic::write(&p, text.as_bytes())
+    reprise_files::io::atomic::write(&p, text.as_bytes())
 }
 
 /// The fields of two specs' arguments that differ, by name.

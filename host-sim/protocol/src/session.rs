@@ -1,21 +1,21 @@
 //! A run's session: the loop that answers every client message, over a learner whose shape is
 //! erased behind a trait object, checkpointing after every accepted tell.
 //!
-//! **May use:** [`super::message`], [`super::wire`], [`super::spec`], [`crate::learn`].
+//! **May use:** [`super::message`], [`super::wire`], [`super::spec`], `reprise_learn`.
 
 use super::message::{ClientMsg, Outcome, ServerMsg};
 use super::message::{Encoding, TimingMsg, Vectors};
 use super::parse::parse;
 use super::spec::{RunSpec, write_spec};
 use super::wire::Wire;
-use crate::io::base64;
-use crate::io::skill_file::Provenance;
-use crate::io::skill_shapes;
-use crate::learn::checkpoint::State;
-use crate::learn::episodic::curve_csv;
-use crate::learn::learner::{Ask, Learner, Tell};
 use anyhow::{Context, Result, ensure};
 use reprise_core::TransferInit;
+use reprise_files::io::base64;
+use reprise_files::io::skill_file::Provenance;
+use reprise_files::io::skill_shapes;
+use reprise_learn::checkpoint::State;
+use reprise_learn::episodic::curve_csv;
+use reprise_learn::learner::{Ask, Learner, Tell};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -311,7 +311,7 @@ impl Session {
             &s.mean,
             &s.cov,
             descriptor.unwrap_or(&self.spec.default_descriptor),
-            crate::io::skill_file::Estimator::Reps,
+            reprise_files::io::skill_file::Estimator::Reps,
         )
         .context("the learned skill")?;
         if self.spec.dataset.is_some() || self.spec.provenance.is_some() {
@@ -325,7 +325,7 @@ impl Session {
             file.checksum = file.compute_checksum();
         }
         file.save(&self.dir.join("skill.json"))?;
-        crate::io::atomic::write(
+        reprise_files::io::atomic::write(
             &self.dir.join("curve.csv"),
             curve_csv(&s.records).as_bytes(),
         )

@@ -4,10 +4,10 @@
 //! **May use:** [`super::message`], `serde_json`.
 
 use super::message::{ClientMsg, InitMsg};
-use crate::io::base64;
-use crate::io::skill_shapes::Shape;
-use crate::learn::learner::Tell;
 use anyhow::{Context, Result, bail, ensure};
+use reprise_files::io::base64;
+use reprise_files::io::skill_shapes::Shape;
+use reprise_learn::learner::Tell;
 use serde_json::{Map, Value};
 
 /// Bare `NaN`, `Infinity` and `-Infinity` (which Python's `json` writes) outside strings become the

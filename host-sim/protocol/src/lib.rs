@@ -38,7 +38,7 @@
 //! shape, resuming). Uses point one way: `start` → `session` → (`wire`, `parse`, `spec`) →
 //! `message`.
 //!
-//! **May use:** [`crate::learn`] (the learner, its state), [`crate::io`] (atomic writes, skill files of
+//! **May use:** `reprise_learn` (the learner, its state), `reprise_files::io` (atomic writes, skill files of
 //! any shape), `serde_json`.
 
 mod message;

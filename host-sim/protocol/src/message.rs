@@ -1,11 +1,11 @@
 //! The protocol's messages: what the server sends ([`ServerMsg`]), what a client sends
 //! ([`ClientMsg`], [`InitMsg`]), the checks a server applies to an `init`, and how a run ends.
 //!
-//! **May use:** [`crate::io::skill_file`] (a skill's provenance), `serde`.
+//! **May use:** [`reprise_files::io::skill_file`] (a skill's provenance), `serde`.
 
-use crate::io::skill_shapes::Shape;
-use crate::learn::learner::Tell;
 use anyhow::Result;
+use reprise_files::io::skill_shapes::Shape;
+use reprise_learn::learner::Tell;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -123,7 +123,7 @@ pub enum Encoding {
     /// JSON arrays of numbers (read back bit-exactly).
     #[default]
     Numbers,
-    /// Base64 of the little-endian f64 bytes, samples row by row ([`crate::io::base64`]): about
+    /// Base64 of the little-endian f64 bytes, samples row by row ([`reprise_files::io::base64`]): about
     /// 30 times faster for a Python client to decode.
     Base64,
 }

@@ -2,7 +2,7 @@
 //! client's `init` ([`serve_client_init`]), and resuming from the folder's checkpoint.
 //!
 //! **May use:** [`super::message`], [`super::wire`], [`super::session`], [`super::spec`],
-//! [`crate::learn`], [`crate::io::skill_shapes`].
+//! `reprise_learn`, [`reprise_files::io::skill_shapes`].
 
 use super::message::{ClientMsg, InitCheck, InitMsg, Outcome, ServerMsg};
 use super::parse::parse;
@@ -10,11 +10,11 @@ use super::session::{Engine, Next, Session, engine, refuse};
 use super::spec::{RunSpec, check_folder};
 use super::wire::Wire;
 use super::{MAX_DIMENSION, PROTOCOL, VERSION};
-use crate::learn::checkpoint::State;
-use crate::learn::learner::Learner;
 use anyhow::{Context, Result, anyhow, ensure};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::TransferInit;
+use reprise_learn::checkpoint::State;
+use reprise_learn::learner::Learner;
 use std::path::Path;
 
 fn hello(wire: &mut Wire<'_>, spec: &RunSpec, state: Option<&State>, finished: bool) -> Result<()> {

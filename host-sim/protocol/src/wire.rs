@@ -1,7 +1,7 @@
 //! The transport: JSON lines over a byte stream, bounded line length, and how vectors travel
 //! ([`Encoding`]: JSON numbers or base64).
 //!
-//! **May use:** [`super::message`], [`super::parse`], [`crate::io::base64`].
+//! **May use:** [`super::message`], [`super::parse`], [`reprise_files::io::base64`].
 
 use super::MAX_LINE_BYTES;
 use super::message::Encoding;
