@@ -3,8 +3,8 @@
 //! - `cargo xtask ci`: everything CI checks, installing what it needs first (rustfmt and clippy when
 //!   missing, the thumb target, qemu-system-arm, the GNU Arm toolchain, slurm-wlm and munge), the
 //!   C interface's format, lints and header (`core/capi`), a scan of `core/src` for
-//!   `mul_add`, `alloc` and std maths ([`check_core_sources`]), and the host crate's module graph
-//!   ([`imports`]).
+//!   `mul_add`, `alloc` and std maths ([`check_core_sources`]), and the two layer rules of the
+//!   host side that are not crate boundaries ([`layers`]).
 //!   Steps: `cargo fmt --check`, `cargo clippy --workspace --all-targets -- -D warnings`,
 //!   `cargo test --workspace`, and the `thumbv7em-none-eabihf` release build of `reprise-core`,
 //!   then `cargo fmt --check` and `cargo clippy` of the firmware crate, `qemu`, `size`, `lifelong`
@@ -25,8 +25,7 @@
 //! - `cargo xtask icount`: instructions per control tick under callgrind ([`icount`]).
 //! - `cargo xtask mutants [core | host | all]`: mutation testing with cargo-mutants, a benchmark of
 //!   the tests, not part of `ci` ([`mutants`], docs/testing.md).
-//! - `cargo xtask lint-core`, `cargo xtask lint-imports [SRC_DIR | --graph]`: the two source scans
-//!   alone (`--graph` prints the host crate's module edges).
+//! - `cargo xtask lint-core`, `cargo xtask lint-layers`: the two source scans alone.
 
 use anyhow::{Context, Result, bail, ensure};
 use std::path::PathBuf;
@@ -35,7 +34,7 @@ use std::process::Command;
 mod capi;
 mod cfirmware;
 mod icount;
-mod imports;
+mod layers;
 mod lifelong;
 mod mutants;
 mod python;
@@ -59,14 +58,10 @@ fn main() -> Result<()> {
         Some("lifelong") => lifelong::lifelong(),
         Some("mutants") => mutants::mutants(&args[1..]),
         Some("lint-core") => check_core_sources(),
-        Some("lint-imports") => match args.get(1).map(String::as_str) {
-            Some("--graph") => imports::print_graph(&host_src()),
-            Some(dir) => imports::lint(std::path::Path::new(dir)),
-            None => lint_imports(),
-        },
+        Some("lint-layers") => lint_layers(),
         _ => {
             eprintln!(
-                "usage: cargo xtask ci | python | capi | qemu | qemu-c | size | icount | slurm | lifelong | mutants | lint-core | lint-imports"
+                "usage: cargo xtask ci | python | capi | qemu | qemu-c | size | icount | slurm | lifelong | mutants | lint-core | lint-layers"
             );
             bail!("unknown or missing task {:?}", args.first());
         }
@@ -197,18 +192,15 @@ pub fn check_core_sources() -> Result<()> {
     Ok(())
 }
 
-/// The host crate's module graph: no import circle, only the folder edges of
-/// [`imports::LAYERS`] (see docs/architecture.md).
-pub fn lint_imports() -> Result<()> {
-    imports::lint(&host_src())?;
-    for krate in imports::HOST_CRATES {
-        imports::lint(&root().join(krate).join("src"))?;
-    }
-    Ok(())
-}
-
-fn host_src() -> PathBuf {
-    root().join("host-sim").join("src")
+/// The two layer rules of the host side that are not crate boundaries: the experiment
+/// (`host-sim/src/eval`) never uses the program (`cmd`), the protocol never the pusher's shapes
+/// (docs/architecture.md).
+pub fn lint_layers() -> Result<()> {
+    let host = root().join("host-sim");
+    layers::lint(
+        &host.join("src").join("eval"),
+        &host.join("protocol").join("src"),
+    )
 }
 
 /// `python3`, which the end-to-end test of `reprise serve`'s Python client runs, and numpy, which
@@ -247,7 +239,7 @@ pub fn ensure_python() -> Result<()> {
 fn ci() -> Result<()> {
     ensure_components()?;
     check_core_sources()?;
-    lint_imports()?;
+    lint_layers()?;
     ensure_thumb_target()?;
     ensure_python()?;
     run(cargo().args(["fmt", "--all", "--check"]))?;
@@ -273,7 +265,7 @@ fn ci() -> Result<()> {
     ]))?;
     run(cargo().args(["test", "--workspace"]))?;
     python::python()?;
-    // broken or upward intra-doc links fail here (`lint-imports` counts the links that resolve)
+    // broken intra-doc links fail here
     run(cargo()
         .args(["doc", "--workspace", "--no-deps"])
         .env("RUSTDOCFLAGS", "-D warnings"))?;
