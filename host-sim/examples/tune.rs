@@ -33,19 +33,23 @@
 //! or `edges` (the scales shipped at the edge of the grid that chose them, revisited at 200
 //! iterations: partial transfer from one or two skills, full transfer from one, B's baseline).
 //! The last column of both outputs is the baseline's `sigma_r` (files written before the `mu-r`
-//! grid lack it).
-//! The chosen
-//! values and the tables are in `docs/results.md`.
+//! grid lack it). `REPRISE_TUNE_INITS=baseline,partial` runs only those initialisations of a grid.
+//!
+//! Each run is the shipped one: a [`Setup`] as `reprise learn --target-path` makes it (the
+//! validation task's object path as the target, the dataset's ten skills as the library) run by
+//! `experiment::run`, so the transfer, the baseline's `mu_r` (drawn from the run's seed, `1000 task
+//! + seed`) and the REPS settings are the program's own. The chosen values and the tables are in
+//! `docs/results.md`.
 #![allow(clippy::unwrap_used)] // an example: a failed unwrap is a failed run
 
-use reprise_core::{CovarianceEstimator, TransferInit, transfer};
+use reprise_core::CovarianceEstimator;
+use reprise_sim::HostDescriptor;
 use reprise_sim::eval::experiment::{
-    self, BASELINE_RANDOM_STD, Defaults, Init, REPS_FLOOR, SimObjective,
+    self, BASELINE_RANDOM_STD, CombineRule, Defaults, Init, Setup, TargetPath,
 };
-use reprise_sim::learn::episodic::{self, Config, iterations_to_95};
+use reprise_sim::learn::episodic::iterations_to_95;
 use reprise_sim::sim::dataset::{self, Dataset, Shape, Task};
-use reprise_sim::sim::rollout::{Scene, basis};
-use reprise_sim::{HostDescriptor, HostLibrary, WEIGHTS};
+use reprise_sim::sim::rollout::Scene;
 
 /// The validation tasks: other headings, lengths and shapes than the ten tasks (ids 11-14 give them
 /// their own demonstration streams).
@@ -122,9 +126,10 @@ struct Setting {
     init: Init,
     k: usize,
     estimator: CovarianceEstimator<f64>,
-    combine: transfer::Combine,
-    /// `Some(lambda)`: the `blend` grid's `Sigma_k = Average + lambda (Mixture - Average)`.
-    between: Option<f64>,
+    /// How full transfer combines the covariances; the `blend` and `lambda` grids'
+    /// `Sigma_k = Average + lambda (Mixture - Average)` is [`CombineRule::Blend`] with `lambda` in
+    /// percent.
+    combine: CombineRule,
     scale: f64,
     epsilon: f64,
     /// The baseline's spread of `mu_r` around `mu_N` (rad); the shipped [`BASELINE_RANDOM_STD`]
@@ -134,21 +139,14 @@ struct Setting {
 
 impl Setting {
     /// A setting at the shipped values of dataset `d` (its `Defaults`, the shipped library): the
-    /// initialisation's scale and the KL bound, with `combine` and `between` as given.
-    fn shipped(
-        d: Dataset,
-        init: Init,
-        k: usize,
-        combine: transfer::Combine,
-        between: Option<f64>,
-    ) -> Self {
+    /// initialisation's scale and the KL bound, with `combine` as given.
+    fn shipped(d: Dataset, init: Init, k: usize, combine: CombineRule) -> Self {
         let defaults = Defaults::for_dataset(d);
         Self {
             init,
             k,
             estimator: dataset::LIBRARY_ESTIMATOR,
             combine,
-            between,
             scale: defaults.scale(init, k),
             epsilon: defaults.epsilon,
             random_std: BASELINE_RANDOM_STD,
@@ -175,15 +173,9 @@ fn niw(prior_weight: f64, prior_variance: f64) -> CovarianceEstimator<f64> {
 fn combine_grid(d: Dataset) -> Vec<Setting> {
     let mut out = Vec::new();
     for k in [2, 9] {
-        out.push(Setting::shipped(
-            d,
-            Init::Partial,
-            k,
-            transfer::Combine::Mixture,
-            None,
-        ));
-        for combine in [transfer::Combine::Mixture, transfer::Combine::Average] {
-            out.push(Setting::shipped(d, Init::Full, k, combine, None));
+        out.push(Setting::shipped(d, Init::Partial, k, CombineRule::Mixture));
+        for combine in [CombineRule::Mixture, CombineRule::Average] {
+            out.push(Setting::shipped(d, Init::Full, k, combine));
         }
     }
     out
@@ -195,13 +187,7 @@ fn blend_grid(d: Dataset) -> Vec<Setting> {
     let mut out = Vec::new();
     for k in [2, 9] {
         for lambda in [0.1, 0.3] {
-            out.push(Setting::shipped(
-                d,
-                Init::Full,
-                k,
-                transfer::Combine::Mixture,
-                Some(lambda),
-            ));
+            out.push(Setting::shipped(d, Init::Full, k, blend(lambda)));
         }
     }
     out
@@ -219,22 +205,10 @@ fn lambda_grid(d: Dataset) -> Vec<Setting> {
     let mut out = Vec::new();
     for k in [2, 9] {
         if d == Dataset::B {
-            out.push(Setting::shipped(
-                d,
-                Init::Partial,
-                k,
-                transfer::Combine::Mixture,
-                None,
-            ));
+            out.push(Setting::shipped(d, Init::Partial, k, CombineRule::Mixture));
         }
         for &lambda in shares {
-            out.push(Setting::shipped(
-                d,
-                Init::Full,
-                k,
-                transfer::Combine::Mixture,
-                Some(lambda),
-            ));
+            out.push(Setting::shipped(d, Init::Full, k, blend(lambda)));
         }
     }
     out
@@ -247,7 +221,7 @@ fn lambda_grid(d: Dataset) -> Vec<Setting> {
 fn scales_grid(d: Dataset) -> Vec<Setting> {
     let at = |init, k, scale| Setting {
         scale,
-        ..Setting::shipped(d, init, k, transfer::Combine::Mixture, None)
+        ..Setting::shipped(d, init, k, CombineRule::Mixture)
     };
     let mut out: Vec<Setting> = [0.005, 0.02, 0.05, 0.2, 0.5]
         .into_iter()
@@ -266,13 +240,13 @@ fn scales_grid(d: Dataset) -> Vec<Setting> {
 /// and the baseline at its shipped `s` (the level the others must reach), for runs as long as the
 /// reported ones: does a wider search from the library's average reach the baseline's level sooner?
 fn wide_grid(d: Dataset) -> Vec<Setting> {
-    let combine = Defaults::for_dataset(d).combine.into();
+    let combine = Defaults::for_dataset(d).combine;
     let mut out = Vec::new();
     for scale in [0.5, 1.0, 2.0] {
         for init in [Init::Partial, Init::Full] {
             out.push(Setting {
                 scale,
-                ..Setting::shipped(d, init, 9, combine, None)
+                ..Setting::shipped(d, init, 9, combine)
             });
         }
     }
@@ -280,8 +254,7 @@ fn wide_grid(d: Dataset) -> Vec<Setting> {
         d,
         Init::Baseline,
         10,
-        transfer::Combine::Mixture,
-        None,
+        CombineRule::Mixture,
     ));
     out
 }
@@ -291,20 +264,14 @@ fn wide_grid(d: Dataset) -> Vec<Setting> {
 /// {0.5 (shipped), 1}, with partial transfer from the same two at its shipped settings (the final
 /// reward full transfer must keep up with), for runs as long as the reported ones.
 fn k2_grid(d: Dataset) -> Vec<Setting> {
-    let combine = Defaults::for_dataset(d).combine.into();
-    let mut out = vec![Setting::shipped(
-        d,
-        Init::Partial,
-        2,
-        transfer::Combine::Mixture,
-        None,
-    )];
+    let combine = Defaults::for_dataset(d).combine;
+    let mut out = vec![Setting::shipped(d, Init::Partial, 2, CombineRule::Mixture)];
     for epsilon in [0.5, 1.0] {
         for scale in [0.2, 0.5, 1.0] {
             out.push(Setting {
                 scale,
                 epsilon,
-                ..Setting::shipped(d, Init::Full, 2, combine, None)
+                ..Setting::shipped(d, Init::Full, 2, combine)
             });
         }
     }
@@ -315,10 +282,10 @@ fn k2_grid(d: Dataset) -> Vec<Setting> {
 /// `k2` grid chose for two skills, `epsilon = 1` (the `wide` grid ran it at 0.5): could one KL
 /// bound serve full transfer from any number of skills?
 fn k9eps_grid(d: Dataset) -> Vec<Setting> {
-    let combine = Defaults::for_dataset(d).combine.into();
+    let combine = Defaults::for_dataset(d).combine;
     vec![Setting {
         epsilon: 1.0,
-        ..Setting::shipped(d, Init::Full, 9, combine, None)
+        ..Setting::shipped(d, Init::Full, 9, combine)
     }]
 }
 
@@ -334,16 +301,10 @@ fn mu_r_grid(d: Dataset) -> Vec<Setting> {
         .into_iter()
         .map(|random_std| Setting {
             random_std,
-            ..Setting::shipped(d, Init::Baseline, 10, transfer::Combine::Mixture, None)
+            ..Setting::shipped(d, Init::Baseline, 10, CombineRule::Mixture)
         })
         .collect();
-    out.push(Setting::shipped(
-        d,
-        Init::Partial,
-        9,
-        transfer::Combine::Mixture,
-        None,
-    ));
+    out.push(Setting::shipped(d, Init::Partial, 9, CombineRule::Mixture));
     out
 }
 
@@ -362,7 +323,7 @@ fn mu_r_grid(d: Dataset) -> Vec<Setting> {
 fn edges_grid(d: Dataset) -> Vec<Setting> {
     let at = |init, k, scale| Setting {
         scale,
-        ..Setting::shipped(d, init, k, transfer::Combine::Mixture, None)
+        ..Setting::shipped(d, init, k, CombineRule::Mixture)
     };
     let partial: &[f64] = match d {
         Dataset::A => &[0.001, 0.002, 0.005, 0.01, 0.02],
@@ -410,7 +371,6 @@ fn grid(name: &str) -> Vec<Setting> {
             k,
             estimator,
             combine,
-            between: None,
             scale,
             epsilon,
             random_std: BASELINE_RANDOM_STD,
@@ -454,14 +414,14 @@ fn grid(name: &str) -> Vec<Setting> {
                     Init::Partial,
                     k,
                     ml(),
-                    transfer::Combine::Mixture,
+                    CombineRule::Mixture,
                     s,
                     epsilon,
                 );
             }
             for &e in &estimators {
-                for combine in [transfer::Combine::Mixture, transfer::Combine::Average] {
-                    if k == 1 && combine == transfer::Combine::Average {
+                for combine in [CombineRule::Mixture, CombineRule::Average] {
+                    if k == 1 && combine == CombineRule::Average {
                         continue; // the same as the mixture for one skill
                     }
                     for &s in scales_full {
@@ -476,7 +436,7 @@ fn grid(name: &str) -> Vec<Setting> {
                 Init::Baseline,
                 10,
                 ml(),
-                transfer::Combine::Mixture,
+                CombineRule::Mixture,
                 s,
                 epsilon,
             );
@@ -497,39 +457,55 @@ fn validation_target(d: Dataset, task: &Task) -> HostDescriptor {
     r.descriptor()
 }
 
-fn initial(
-    lib: &HostLibrary,
-    target: &HostDescriptor,
-    s: &Setting,
+/// The combination rule of the `blend` and `lambda` grids: the average plus a share `lambda` (in
+/// `[0, 1]`, a whole percent) of the spread of the means, as the shipped [`CombineRule::Blend`].
+fn blend(lambda: f64) -> CombineRule {
+    CombineRule::Blend((lambda * 100.0).round() as u8)
+}
+
+/// The combination rule as the CSV names it: `Mixture`, `Average`, or `Blend{lambda}`.
+fn combine_label(c: CombineRule) -> String {
+    match c {
+        CombineRule::Mixture => "Mixture".into(),
+        CombineRule::Average => "Average".into(),
+        CombineRule::Blend(p) => format!("Blend{}", f64::from(p) / 100.0),
+    }
+}
+
+/// The run of `setting` towards a validation task, as `reprise learn --target-path` sets it up:
+/// the target is the task's object path, the source library the dataset's ten skills fitted
+/// with the setting's estimator, the run's seed `1000 task + seed` (REPS and the baseline's
+/// `mu_r` alike).
+fn setup(
+    d: Dataset,
+    task: &Task,
+    target: HostDescriptor,
+    setting: &Setting,
+    iterations: usize,
     seed: u64,
-) -> TransferInit<f64, WEIGHTS> {
-    match s.init {
-        Init::Baseline => {
-            let mu_r = experiment::random_parameters(lib, seed, s.random_std).unwrap();
-            transfer::baseline(lib, &basis(), &mu_r, s.scale).unwrap()
-        }
-        Init::Partial | Init::Full => {
-            let picked = transfer::knn(lib, target, s.k).unwrap();
-            match s.init {
-                Init::Partial => transfer::partial(lib, &picked, s.scale).unwrap(),
-                _ => match s.between {
-                    None => transfer::full(lib, &picked, s.scale, s.combine).unwrap(),
-                    Some(lambda) => {
-                        let (mean, mix) =
-                            transfer::combine(lib, &picked, transfer::Combine::Mixture).unwrap();
-                        let (_, avg) =
-                            transfer::combine(lib, &picked, transfer::Combine::Average).unwrap();
-                        let mut cov = avg + (mix - avg) * lambda;
-                        reprise_core::linalg::symmetrise_with_floor(&mut cov, 0.0);
-                        let top = reprise_core::linalg::max_entry(&cov);
-                        TransferInit {
-                            mean,
-                            cov: cov * (s.scale / top),
-                        }
-                    }
-                },
-            }
-        }
+) -> Setup {
+    Setup {
+        dataset: d,
+        target: 0,
+        target_path: Some(TargetPath {
+            path: format!("validation task {}", task.id),
+            checksum: String::new(),
+            descriptor: target,
+        }),
+        init: setting.init,
+        k: setting.k,
+        library: (1..=dataset::tasks(d).len()).collect(),
+        library_files: Vec::new(),
+        iterations,
+        samples: 60,
+        epsilon: setting.epsilon,
+        scale: setting.scale,
+        seed: 1000 * task.id as u64 + seed,
+        estimator: setting.estimator.into(),
+        combine: setting.combine,
+        stop: None,
+        baseline_spread: setting.random_std,
+        learner: Default::default(),
     }
 }
 
@@ -550,6 +526,9 @@ fn main() {
     let scales: Option<Vec<f64>> = std::env::var("REPRISE_TUNE_SCALES")
         .ok()
         .map(|v| v.split(',').map(|x| x.trim().parse().unwrap()).collect());
+    // Only these initialisations (REPRISE_TUNE_INITS=baseline,partial), default all.
+    let inits =
+        std::env::var("REPRISE_TUNE_INITS").unwrap_or_else(|_| "baseline,partial,full".into());
     println!(
         "dataset,task,init,k,estimator,nu,prior_var,combine,scale,epsilon,seed,start,final,mean_curve,it95,random_std"
     );
@@ -569,28 +548,14 @@ fn main() {
         for &task in &tasks {
             let target = validation_target(d, task);
             for setting in settings_of(d) {
-                if !scales.as_ref().is_none_or(|v| v.contains(&setting.scale)) {
+                if !scales.as_ref().is_none_or(|v| v.contains(&setting.scale))
+                    || !inits.contains(&setting.init.to_string())
+                {
                     continue;
                 }
-                let lib_skills = dataset::library_ref_with(d, &setting.estimator).unwrap();
-                let mut lib = HostLibrary::new();
-                for sk in lib_skills {
-                    lib.push(sk.clone()).unwrap();
-                }
                 for seed in first..first + seeds {
-                    let init = initial(&lib, &target, &setting, seed);
-                    let objective = SimObjective::new(d, target);
-                    let config = Config {
-                        iterations,
-                        samples: 60,
-                        epsilon: setting.epsilon,
-                        floor: REPS_FLOOR,
-                        seed: 1000 * task.id as u64 + seed,
-                        stop: None,
-                        learner: Default::default(),
-                    };
-                    let state =
-                        episodic::run(&objective, &init, &config, "tune", None, |_| {}).unwrap();
+                    let setup = setup(d, task, target, &setting, iterations, seed);
+                    let state = experiment::run(&setup, None, |_| {}).unwrap().state;
                     let fin = state.final_reward.unwrap();
                     let curve: f64 = state.records.iter().map(|r| r.reward_of_mean).sum::<f64>()
                         / state.records.len() as f64;
@@ -628,9 +593,7 @@ fn main() {
                         task.id,
                         setting.init,
                         setting.k,
-                        setting
-                            .between
-                            .map_or(format!("{:?}", setting.combine), |l| format!("Blend{l}")),
+                        combine_label(setting.combine),
                         setting.scale,
                         setting.epsilon,
                         state.records[0].reward_of_mean,
