@@ -334,5 +334,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &series,
         (900, 560),
     )?;
-    reprise_sim::io::atomic::write(&out.join("reps-stall.svg"), svg.as_bytes())
+    reprise_sim::io::atomic::write(&out.join("reps-stall.svg"), svg.as_bytes())?;
+    Ok(())
 }
