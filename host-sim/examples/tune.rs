@@ -45,7 +45,7 @@
 use reprise_core::CovarianceEstimator;
 use reprise_sim::HostDescriptor;
 use reprise_sim::eval::experiment::{
-    self, BASELINE_RANDOM_STD, CombineRule, Defaults, Init, Setup, TargetPath,
+    self, BASELINE_RANDOM_STD, CombineRule, Defaults, Init, Setup, Target, TargetPath,
 };
 use reprise_sim::learn::episodic::iterations_to_95;
 use reprise_sim::sim::dataset::{self, Dataset, Shape, Task};
@@ -486,12 +486,11 @@ fn setup(
 ) -> Setup {
     Setup {
         dataset: d,
-        target: 0,
-        target_path: Some(TargetPath {
+        target: Target::Path(Box::new(TargetPath {
             path: format!("validation task {}", task.id),
             checksum: String::new(),
             descriptor: target,
-        }),
+        })),
         init: setting.init,
         k: setting.k,
         library: (1..=dataset::tasks(d).len()).collect(),
