@@ -254,24 +254,21 @@ fn pack(path: &Path) -> Result<HashMap<String, CellResult>> {
     Ok(out)
 }
 
-/// Where the reward of the mean flattens: the first iteration after which the next
-/// [`FLAT_WINDOW`] improve the best reward of the mean so far by less than [`FLAT_TOL`]
-/// (`None`: never within the run).
-fn flattens(rows: &[Row]) -> Option<usize> {
-    let mut best = Vec::with_capacity(rows.len());
-    let mut b = f64::NEG_INFINITY;
-    for r in rows {
-        b = b.max(r.reward_of_mean);
-        best.push(b);
+/// Where the reward of the mean flattens: the first iteration whose reward of the mean closes 95 %
+/// of the gap between the start and the last iteration (the paper's "slope" criterion, as
+/// `episodic::iterations_to_95`); the last iteration when the run got worse.
+fn flattens(rows: &[Row]) -> usize {
+    let (Some(first), Some(last)) = (rows.first(), rows.last()) else {
+        return 0;
+    };
+    let goal = first.reward_of_mean + 0.95 * (last.reward_of_mean - first.reward_of_mean);
+    if last.reward_of_mean <= first.reward_of_mean {
+        return rows.len() - 1;
     }
-    (0..rows.len().saturating_sub(FLAT_WINDOW))
-        .find(|&i| best[i + FLAT_WINDOW] - best[i] < FLAT_TOL)
+    rows.iter()
+        .position(|r| r.reward_of_mean >= goal)
+        .unwrap_or(rows.len() - 1)
 }
-
-/// Iterations over which [`flattens`] looks ahead.
-const FLAT_WINDOW: usize = 20;
-/// The improvement of the reward (its range on the pusher is about 0.1-1) that counts as flat.
-const FLAT_TOL: f64 = 1e-3;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.retain(|x| x.is_finite());
@@ -544,7 +541,7 @@ fn report(out: &Path, runs: &[((String, &'static str), Vec<Row>)]) -> Result<()>
     }
     println!();
     println!(
-        "| learner | setting | runs | reward flattens after iteration | log10 largest eigenvalue: start, there, end | log10 smallest: start, there, end | ESS there | final reward of the mean |"
+        "| learner | setting | runs | 95 % of the reward's gain at iteration | log10 largest eigenvalue: start, there, end | log10 smallest: start, there, end | ESS there | reward of the mean, last iteration |"
     );
     println!("|---|---|---|---|---|---|---|---|");
     for ((label, setting), rows) in runs {
@@ -558,7 +555,7 @@ fn report(out: &Path, runs: &[((String, &'static str), Vec<Row>)]) -> Result<()>
             }
         }
         let at = |f: &dyn Fn(&[Row]) -> f64| median(split.iter().map(|r| f(r)).collect());
-        let flat = |r: &[Row]| flattens(r).map_or(r.len() - 1, |i| i);
+        let flat = flattens;
         println!(
             "| {label} | {setting} | {} | {:.0} | {:.2}, {:.2}, {:.2} | {:.2}, {:.2}, {:.2} | {:.1} | {:.4} |",
             split.len(),
