@@ -7,7 +7,6 @@
 mod common;
 use common::{fails_with, ok, s, snapshot};
 use reprise_sim::io::library;
-use reprise_sim::io::lock::OutputLock;
 use reprise_sim::io::skill_file::{Provenance, SkillFile};
 use reprise_sim::sim::dataset::{self, Dataset};
 use std::path::{Path, PathBuf};
@@ -159,14 +158,14 @@ fn every_refusal_leaves_the_library_as_it_was() {
         );
     }
     // a locked library
-    let lock = OutputLock::acquire(&lib, "a test holding the library").unwrap();
+    let lock = common::HeldLock::acquire(&lib, "a test holding the library");
     let a1 = write(
         dir.path(),
         "a1.json",
         &dataset::skill_file(Dataset::A, 1).unwrap(),
     );
     fails_with(&["library", "add", s(&lib), s(&a1)], "held by pid");
-    drop(lock);
+    lock.release();
     assert_eq!(
         snapshot(&lib),
         before,

@@ -5,7 +5,6 @@
 
 mod common;
 use common::{fails_with, s, snapshot};
-use reprise_sim::io::lock::OutputLock;
 
 #[test]
 fn a_second_process_on_a_locked_folder_fails_at_once_naming_the_holder() {
@@ -14,7 +13,7 @@ fn a_second_process_on_a_locked_folder_fails_at_once_naming_the_holder() {
     std::fs::create_dir(&out).unwrap();
     let skill = dir.path().join("a1.json");
     common::builtin("1", &skill);
-    let lock = OutputLock::acquire(&out, "the test's own run").unwrap();
+    let lock = common::HeldLock::acquire(&out, "the test's own run");
     let holder = format!("held by pid {}: the test's own run", std::process::id());
     let commands: Vec<Vec<&str>> = vec![
         common::learn_a3(s(&out), &["--iterations", "50"]),
@@ -60,7 +59,7 @@ fn a_second_process_on_a_locked_folder_fails_at_once_naming_the_holder() {
             "{args:?} wrote into the locked folder"
         );
     }
-    drop(lock);
+    lock.release();
     // released: the holder file is gone and the folder can be used
     assert!(!out.join(reprise_sim::io::lock::HOLDER_FILE).exists());
     common::ok(&["library", "add", s(&out), s(&skill)]);

@@ -174,14 +174,14 @@ fn pack_waits_for_no_one_and_writes_nothing_into_a_held_folder() {
     let run = dir.path().join("run");
     sweep(&run, &[]);
     // another process (here the test) holds the folder, as a running sweep does
-    let lock = reprise_sim::io::lock::OutputLock::acquire(&run, "the test's own sweep").unwrap();
+    let lock = common::HeldLock::acquire(&run, "the test's own sweep");
     let before = snapshot(&run);
     fails_with(
         &["sweep", "pack", s(&run)],
         "is in use by another reprise process",
     );
     assert_eq!(snapshot(&run), before);
-    drop(lock);
+    lock.release();
     ok(&["sweep", "pack", s(&run)]);
     assert!(run.join("results.jsonl.gz").exists());
 }

@@ -1,20 +1,75 @@
 //! Helpers shared by the CLI regression tests: run `reprise`, check success or a failure message,
-//! snapshot a folder, the tiny sweep plan and the reading and forging of its cell results.
+//! snapshot a folder, hold a folder lock in the test process without racing its other threads'
+//! children, the tiny sweep plan and the reading and forging of its cell results.
 #![allow(clippy::unwrap_used, dead_code)] // test helpers; not every test file uses every helper
 
 use reprise_sim::eval::sweep::result::CellResult;
+use reprise_sim::io::lock::OutputLock;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::RwLock;
 
 /// The `reprise` binary under test.
 pub fn reprise() -> Command {
     Command::new(env!("CARGO_BIN_EXE_reprise"))
 }
 
-/// Run `reprise args`.
+/// Spawning a child and releasing a folder lock this process holds ([`HeldLock`]) exclude each
+/// other. A child gets a copy of every open file of the test process between its fork and its
+/// exec, the directory handle that holds a lock among them, and the kernel keeps the lock while
+/// any copy is open; a test thread that releases its lock while another test's child is in that
+/// window (long on a loaded machine) would see the next `reprise` refused as "in use". `spawn`
+/// returns once the child has exec'd (its copies of the close-on-exec handles are closed), so
+/// holding the read side over `spawn` and the write side over the release makes the release exact.
+static SPAWNING: RwLock<()> = RwLock::new(());
+
+/// Spawn `cmd` with no other thread of the test process releasing a [`HeldLock`] meanwhile.
+pub fn spawn(cmd: &mut Command) -> Child {
+    let _guard = SPAWNING
+        .read()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    cmd.spawn().unwrap()
+}
+
+/// A folder lock held by the test process itself (as a running `reprise` holds one), released
+/// by [`HeldLock::release`] or on drop, never while another thread's child is being spawned
+/// ([`SPAWNING`]).
+pub struct HeldLock(Option<OutputLock>);
+
+impl HeldLock {
+    /// Lock `dir` for `what`.
+    pub fn acquire(dir: &Path, what: &str) -> Self {
+        Self(Some(OutputLock::acquire(dir, what).unwrap()))
+    }
+
+    /// Release the lock: once this returns no copy of its handle is left in any child.
+    pub fn release(mut self) {
+        self.release_now();
+    }
+
+    fn release_now(&mut self) {
+        let _guard = SPAWNING
+            .write()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        drop(self.0.take());
+    }
+}
+
+impl Drop for HeldLock {
+    fn drop(&mut self) {
+        self.release_now();
+    }
+}
+
+/// Run `reprise args` (stdin empty, stdout and stderr captured, as [`Command::output`]).
 pub fn run(args: &[&str]) -> Output {
-    reprise().args(args).output().unwrap()
+    let mut cmd = reprise();
+    cmd.args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    spawn(&mut cmd).wait_with_output().unwrap()
 }
 
 /// Stdout of a run that must succeed.
@@ -77,16 +132,16 @@ pub fn s(path: &Path) -> &str {
 /// kills it at that fixed point (no polling, no clock).
 pub fn paused_after(args: &[&str], iteration: u32) -> std::process::Child {
     use std::io::BufRead;
-    let mut child = reprise()
-        .args(args)
-        .env(
-            reprise_sim::cmd::learn::PAUSE_AFTER_VAR,
-            iteration.to_string(),
-        )
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(
+        reprise()
+            .args(args)
+            .env(
+                reprise_sim::cmd::learn::PAUSE_AFTER_VAR,
+                iteration.to_string(),
+            )
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped()),
+    );
     let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
     let line = format!("paused after iteration {iteration}");
     let paused = stderr
