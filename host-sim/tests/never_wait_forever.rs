@@ -13,7 +13,13 @@ fn mkfifo(path: &Path) {
     assert!(status.success(), "mkfifo {}", path.display());
 }
 
-/// Run `cmd`, killing it (and failing) if it is still running after a minute: a blocked reader.
+/// How long a refusal may take before the test calls the command blocked. The pass condition is
+/// exact (the command exits, refusing); the bound only ends a test that would otherwise hang, so it
+/// is far above anything a loaded machine needs to start a debug binary and refuse (seconds).
+const BLOCKED_AFTER: Duration = Duration::from_secs(600);
+
+/// Run `cmd`, killing it (and failing) if it is still running after [`BLOCKED_AFTER`]: a blocked
+/// reader.
 fn finishes(mut cmd: Command) -> Output {
     let mut child = cmd
         .stdin(Stdio::null())
@@ -23,10 +29,10 @@ fn finishes(mut cmd: Command) -> Output {
         .unwrap();
     let start = Instant::now();
     while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(60) {
+        if start.elapsed() > BLOCKED_AFTER {
             child.kill().unwrap();
             child.wait().unwrap();
-            panic!("{cmd:?} still waits after a minute");
+            panic!("{cmd:?} still waits after {BLOCKED_AFTER:?}");
         }
         std::thread::sleep(Duration::from_millis(50));
     }
