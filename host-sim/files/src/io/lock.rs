@@ -95,9 +95,15 @@ impl Drop for OutputLock {
     }
 }
 
-/// How the holder of `dir`'s lock described itself (it may not have written it yet).
+/// How long a refused process waits for the holder's description: the holder writes it right after
+/// taking the lock, but a loaded machine can keep it from running for a while in between. The wait
+/// happens only in that window (a described holder is read at once).
+const HOLDER_WAIT_STEPS: u32 = 200;
+
+/// How the holder of `dir`'s lock described itself (it may not have written it yet: up to
+/// [`HOLDER_WAIT_STEPS`] x 10 ms are given to it).
 fn holder(dir: &Path) -> String {
-    for _ in 0..20 {
+    for _ in 0..HOLDER_WAIT_STEPS {
         if let Ok(text) = crate::io::read_capped(&dir.join(HOLDER_FILE), 4096, "lock holder") {
             let text = text.trim();
             if !text.is_empty() {
