@@ -50,6 +50,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 type Cov = SMatrix<f64, WEIGHTS, WEIGHTS>;
+/// The runs of each (learner, setting), in the order they were made.
+type Runs = Vec<((String, &'static str), Vec<Row>)>;
 
 /// The simulated objective, keeping the costs of its last batch.
 struct Traced {
@@ -334,10 +336,10 @@ fn args() -> Result<Args> {
 const HEADER: &str = "learner,setting,target,repeat,cell,iteration,reward_of_mean,best_sample,eta,kl,ess,eig_min,eig_q25,eig_median,eig_q75,eig_max,trace,entropy,sigma,c_eig_min,c_eig_max\n";
 
 /// The runs of a CSV this example wrote, grouped by (learner, setting) in the order they appear.
-fn read_csv(path: &Path) -> Result<Vec<((String, &'static str), Vec<Row>)>> {
+fn read_csv(path: &Path) -> Result<Runs> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut runs: Vec<((String, &'static str), Vec<Row>)> = Vec::new();
+    let mut runs: Runs = Vec::new();
     for (n, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         ensure!(
@@ -404,7 +406,7 @@ fn main() -> Result<()> {
     std::fs::create_dir_all(&a.out)?;
     let mut csv = String::from(HEADER);
     // (learner label, setting) -> runs
-    let mut runs: Vec<((String, &'static str), Vec<Row>)> = Vec::new();
+    let mut runs: Runs = Vec::new();
     // each learner's cells of the plan: the same ids and seeds, in the same order
     let mut plans = Vec::new();
     for (learner, _) in &packs {
