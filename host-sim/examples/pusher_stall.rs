@@ -463,7 +463,10 @@ fn main() -> Result<()> {
                     let _ = writeln!(
                         csv,
                         "{label},{setting},{},{},{},{},{:e},{:e},{:e},{:e},{:.3},{:e},{:e},{:e},{:e},{:e},{:e},{:.4},{:e},{:e},{:e}",
-                        cell.setup.target,
+                        cell.setup
+                            .target
+                            .task()
+                            .map_or_else(|| "path".to_string(), |t| t.to_string()),
                         cell.repeat,
                         cell.id,
                         r.iteration,
@@ -573,29 +576,38 @@ fn report(out: &Path, runs: &[((String, &'static str), Vec<Row>)]) -> Result<()>
         );
     }
     let size = (900, 560);
-    reprise_sim::plot::line_chart_svg(
+    reprise_sim::io::atomic::write(
         &out.join("pusher-stall-eig.svg"),
-        "Pusher, dataset A: eigenvalues of the search covariance (median over runs)",
-        "iteration",
-        "log10 eigenvalue (largest solid, smallest dashed)",
-        &eig,
-        size,
+        reprise_sim::plot::line_chart_svg(
+            "Pusher, dataset A: eigenvalues of the search covariance (median over runs)",
+            "iteration",
+            "log10 eigenvalue (largest solid, smallest dashed)",
+            &eig,
+            size,
+        )?
+        .as_bytes(),
     )?;
-    reprise_sim::plot::line_chart_svg(
+    reprise_sim::io::atomic::write(
         &out.join("pusher-stall-ess.svg"),
-        "Pusher, dataset A: effective sample size of the update's weights (of 60)",
-        "iteration",
-        "ESS (median over runs; CMA-ES: mu_eff)",
-        &ess_series,
-        size,
+        reprise_sim::plot::line_chart_svg(
+            "Pusher, dataset A: effective sample size of the update's weights (of 60)",
+            "iteration",
+            "ESS (median over runs; CMA-ES: mu_eff)",
+            &ess_series,
+            size,
+        )?
+        .as_bytes(),
     )?;
-    reprise_sim::plot::line_chart_svg(
+    reprise_sim::io::atomic::write(
         &out.join("pusher-stall-reward.svg"),
-        "Pusher, dataset A: reward of the search mean (median over runs)",
-        "iteration",
-        "reward of the mean",
-        &reward,
-        size,
+        reprise_sim::plot::line_chart_svg(
+            "Pusher, dataset A: reward of the search mean (median over runs)",
+            "iteration",
+            "reward of the mean",
+            &reward,
+            size,
+        )?
+        .as_bytes(),
     )?;
     Ok(())
 }
