@@ -315,11 +315,17 @@ pub fn fit_view(
         y0 = y0.min(p[1]);
         y1 = y1.max(p[1]);
     }
-    let (mut w, mut h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
-    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
     // the plotting area is the panel minus its label areas, roughly
     let aspect =
         f64::from(px.0.saturating_sub(60).max(1)) / f64::from(px.1.saturating_sub(60).max(1));
+    square_view([[x0, x1], [y0, y1]], pad, aspect)
+}
+
+/// The box `[[x0, x1], [y0, y1]]` padded by `pad` on every side and widened about its centre to
+/// the aspect ratio `aspect` (width over height), so that metres are square.
+fn square_view([[x0, x1], [y0, y1]]: [[f64; 2]; 2], pad: f64, aspect: f64) -> [[f64; 2]; 2] {
+    let (mut w, mut h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
     if w / h < aspect {
         w = h * aspect;
     } else {
@@ -354,14 +360,7 @@ pub fn fit_path_view(
     if !(x0.is_finite() && y0.is_finite()) {
         (x0, x1, y0, y1) = (-0.5, 0.5, 0.0, 1.0);
     }
-    let (mut w, mut h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
-    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
     let aspect =
         f64::from(px.0.saturating_sub(88).max(1)) / f64::from(px.1.saturating_sub(80).max(1));
-    if w / h < aspect {
-        w = h * aspect;
-    } else {
-        h = w / aspect;
-    }
-    [[cx - w / 2.0, cx + w / 2.0], [cy - h / 2.0, cy + h / 2.0]]
+    square_view([[x0, x1], [y0, y1]], pad, aspect)
 }
