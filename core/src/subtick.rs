@@ -80,6 +80,17 @@ impl core::fmt::Display for SubTickError {
     }
 }
 
+impl SubTickError {
+    /// A small integer for a firmware to report: 17 for [`SubTickError::Rate`], the profile's
+    /// own code (11-16, [`ProfileError::code`]) for [`SubTickError::Profile`].
+    pub const fn code(&self) -> u8 {
+        match self {
+            Self::Rate { .. } => 17,
+            Self::Profile(e) => e.code(),
+        }
+    }
+}
+
 impl core::error::Error for SubTickError {}
 
 impl From<ProfileError> for SubTickError {
@@ -164,6 +175,22 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
         self.rate
     }
 
+    /// Ticks of the movement (skill ticks, not sub-ticks).
+    pub fn ticks(&self) -> u16 {
+        self.replay.ticks()
+    }
+
+    /// The index of the next skill tick to start (`ticks()` once the movement is over).
+    pub fn next_tick(&self) -> u16 {
+        self.replay.next_tick()
+    }
+
+    /// `true` when the last sub-tick left every joint at rest: the slowed tick replay is at rest
+    /// ([`Replay::at_rest`]) and the current tick's interpolation stands still or is over.
+    pub fn at_rest(&self) -> bool {
+        self.replay.at_rest() && (self.i > self.rate || self.from == self.to.position)
+    }
+
     /// The next sub-tick's setpoint, `None` after the last (then command [`SubTicks::hold`] at
     /// every sub-tick).
     #[allow(clippy::should_implement_trait)] // a fallible state machine, as `Replay::tick`
@@ -172,48 +199,70 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
             return self.replay.tick();
         }
         if self.i > self.rate {
-            self.from = self.to.position;
-            self.to = self.replay.tick()?;
-            self.i = 1;
+            let to = self.replay.tick()?;
+            self.begin(to);
         }
+        Some(self.sub_tick())
+    }
+
+    /// The setpoint when there is no sub-tick of the movement to give (before its start, after
+    /// its end, or to stop it early): before the first tick the start posture (zero velocity, the
+    /// movement not delayed); after a tick [`Replay::hold`] of the slowed replay once per skill
+    /// tick, interpolated over its sub-ticks as the movement's are, so the joints brake to rest
+    /// within the same bounds. A tick already begun (of the movement or of the hold) is finished
+    /// first, by `hold` or by [`SubTicks::next`], so that the positions stay continuous. At rate 1
+    /// it is [`Replay::hold`].
+    pub fn hold(&mut self) -> Setpoint<J> {
+        if self.rate == 1 {
+            return self.replay.hold();
+        }
+        if self.i > self.rate {
+            if self.replay.next_tick() == 0 {
+                return Setpoint {
+                    position: self.to.position,
+                    velocity: [0.0; J],
+                };
+            }
+            let to = self.replay.hold();
+            self.begin(to);
+        }
+        self.sub_tick()
+    }
+
+    /// Start interpolating towards the next tick's setpoint.
+    fn begin(&mut self, to: Setpoint<J>) {
+        self.from = self.to.position;
+        self.to = to;
+        self.i = 1;
+    }
+
+    /// The current sub-tick of the current tick: the tick's end position at its last sub-tick,
+    /// the linear interpolation (clamped between the tick's ends) before; the tick's step over the
+    /// tick as velocity.
+    fn sub_tick(&mut self) -> Setpoint<J> {
         let i = self.i;
         self.i += 1;
-        if i == self.rate {
-            let mut end = self.to;
+        let mut out = self.to;
+        if i >= self.rate {
             for j in 0..J {
-                end.velocity[j] = self.velocity(j);
+                out.velocity[j] = self.velocity(j);
             }
-            return Some(end);
+            return out;
         }
         let frac = f32::from(i) / f32::from(self.rate);
-        let mut out = self.to;
         for j in 0..J {
             let (a, b) = (self.from[j], self.to.position[j]);
             let (lo, hi) = if a < b { (a, b) } else { (b, a) };
             out.position[j] = clamp(a + frac * (b - a), lo, hi);
             out.velocity[j] = self.velocity(j);
         }
-        Some(out)
+        out
     }
 
     /// The current tick's step over the tick, clamped to the speed bound.
     fn velocity(&self, j: usize) -> f32 {
         let m = self.vmax[j];
         clamp((self.to.position[j] - self.from[j]) * self.inv_dt, -m, m)
-    }
-
-    /// The setpoint when there is no sub-tick to give: [`Replay::hold`] once per skill tick (the
-    /// joints come to rest within the slowed acceleration bound), its position held in between.
-    pub fn hold(&mut self) -> Setpoint<J> {
-        if self.i > self.rate {
-            self.from = self.to.position;
-            self.to = self.replay.hold();
-            self.i = 1;
-        }
-        self.i += 1;
-        let mut out = self.to;
-        out.velocity = [0.0; J];
-        out
     }
 }
 
@@ -284,10 +333,11 @@ mod tests {
 
     proptest! {
         #![proptest_config(crate::testing::seeded(96, 0x5b71c))]
-        /// At rate 1 every setpoint is the tick's, bit for bit; at any allowed rate every sub-tick
-        /// keeps the range, the speed (positions' steps and the velocity) and the acceleration (the
-        /// change of step and of velocity), both to the rounding of the positions (two last bits of
-        /// the widest limit per position), and every tick's end is the slowed tick replay's position.
+        /// At rate 1 every setpoint is the tick's, bit for bit, the hold's too; at any allowed rate
+        /// every sub-tick of the movement and of the hold until rest keeps the range, the speed
+        /// (positions' steps and the velocity) and the acceleration (the change of step and of
+        /// velocity), both to the rounding of the positions (two last bits of the widest limit per
+        /// position), and every tick's end is the slowed tick replay's position.
         #[test]
         fn every_sub_tick_keeps_the_profile((blob, profile) in blob_strategy(), pick in 0.0f64..1.0) {
             prop_assume!(profile.is_valid() && Replay::new(&blob, &profile).is_ok());
@@ -299,6 +349,11 @@ mod tests {
                 prop_assert_eq!(a.velocity.map(f32::to_bits), b.velocity.map(f32::to_bits));
             }
             prop_assert!(one.next().is_none());
+            for _ in 0..8 {
+                let (a, b) = (plain.hold(), one.hold());
+                prop_assert_eq!(a.position.map(f32::to_bits), b.position.map(f32::to_bits));
+                prop_assert_eq!(a.velocity.map(f32::to_bits), b.velocity.map(f32::to_bits));
+            }
             let max = SubTicks::<2, 5>::max_rate(&profile);
             prop_assume!(max >= 2);
             let rate = 2 + ((f64::from(max - 2)) * pick) as u16;
@@ -310,13 +365,7 @@ mod tests {
             let mut prev = inner.replay.clone().hold();
             let mut prev_step = [None::<f32>; 2];
             let mut prev_vel = [None::<f32>; 2];
-            let mut n = 0u32;
-            while let Some(sp) = inner.next() {
-                n += 1;
-                if n.is_multiple_of(u32::from(rate)) {
-                    let t = ticks.tick().unwrap();
-                    prop_assert_eq!(t.position, sp.position);
-                }
+            let mut check = |sp: &Setpoint<2>, n: usize| -> Result<(), TestCaseError> {
                 for j in 0..2 {
                     let (q, v) = (sp.position[j], sp.velocity[j]);
                     let [lo, hi] = profile.position_limits[j];
@@ -343,9 +392,35 @@ mod tests {
                     prev_step[j] = Some(step);
                     prev_vel[j] = Some(v);
                 }
-                prev = sp;
+                prev = *sp;
+                Ok(())
+            };
+            let mut n = 0usize;
+            while let Some(sp) = inner.next() {
+                n += 1;
+                if n.is_multiple_of(usize::from(rate)) {
+                    let t = ticks.tick().unwrap();
+                    prop_assert_eq!(t.position, sp.position);
+                }
+                check(&sp, n)?;
             }
-            prop_assert_eq!(n, u32::from(rate) * u32::from(blob.ticks()));
+            prop_assert_eq!(n, usize::from(rate) * usize::from(blob.ticks()));
+            // The hold after the movement, within the same bounds, until rest: braking from the
+            // largest speed at the slowed acceleration takes at most vmax / (amax / rate), so
+            // within that (and a few ticks) the joints are at rest; at most 4000 ticks are run.
+            let stop_ticks = profile.max_speed[0] * f32::from(rate)
+                / profile.max_acceleration[0]
+                / profile.tick_s();
+            let window = 4000usize;
+            let mut held = 0usize;
+            while !inner.at_rest() && held < window * usize::from(rate) {
+                let sp = inner.hold();
+                held += 1;
+                check(&sp, n + held)?;
+            }
+            if (stop_ticks as usize) + 4 < window {
+                prop_assert!(inner.at_rest(), "no rest after {} hold sub-ticks", held);
+            }
         }
     }
 

@@ -1,7 +1,11 @@
-//! Reprise firmware example: replays a learned skill at the 4 ms control tick on a Cortex-M4F.
+//! Reprise firmware example: replays a learned skill at its robot's control tick on a Cortex-M4F.
 //!
 //! Runs on QEMU's `mps2-an386` machine (see `.cargo/config.toml`); `cargo xtask qemu` builds and runs
-//! it and compares its digest with `reprise replay --digest` on the same blob.
+//! it for every shipped robot (the planar pusher at 4 ms, the 7-joint arm and the single axis at
+//! 1 ms) and compares its digest with `reprise replay --digest` on the same blob.
+//!
+//! The robot is a robot file (`host-sim/robots/*.toml`, `REPRISE_ROBOT` at build time, default the
+//! pusher's), compiled in by `build.rs` as [`JOINTS`], [`BASIS`] and [`PROFILE`].
 //!
 //! 1. Decode and verify the embedded blob ([`reprise_core::blob::decode`]), then check it against the
 //!    compiled robot profile ([`PROFILE`], [`Replay::new`]: tick, tick count, limits, and one pass
@@ -23,8 +27,8 @@
 //!    holds until told otherwise), then print `digest: <hex>` (the movement's ticks only, as the host
 //!    computes it) as the last line and exit 0.
 //!
-//! The blob is `skill.bin` beside `Cargo.toml`, embedded with `include_bytes!` by way of `build.rs`,
-//! which takes another file when `REPRISE_BLOB` is set at build time. `REPRISE_TICK_WORK=<cycles>` at
+//! The blob is `skill.bin` beside `Cargo.toml` (the pusher's), embedded with `include_bytes!` by way
+//! of `build.rs`, which takes another file when `REPRISE_BLOB` is set at build time. `REPRISE_TICK_WORK=<cycles>` at
 //! build time adds that much busy work to every tick ([`INJECTED_TICK_WORK`], none by default), or to
 //! the one tick `REPRISE_TICK_WORK_AT=<n>` ([`INJECTED_TICK_WORK_AT`]): how `cargo xtask qemu`
 //! checks the watchdog.
@@ -36,19 +40,16 @@ use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use reprise_core::blob::{self, BlobError};
-use reprise_core::{
-    Fnv1a64, PLANAR_PUSHER_F32, ProfileError, Replay, RobotProfile, Setpoint, SetpointSink,
-};
+use reprise_core::{Fnv1a64, ProfileError, Replay, RobotProfile, Setpoint, SetpointSink};
 use semihosting::{println, process};
 
 /// The core clock that drives SysTick (`SystClkSource::Core`): QEMU's mps2-an386 models the board's
 /// 25 MHz SYSCLK. Every timing of the firmware derives from this one constant and the blob's tick.
 pub const CORE_CLOCK_HZ: u32 = 25_000_000;
-/// Joints this firmware drives (the blob must match).
-pub const JOINTS: usize = 3;
-/// Basis functions per joint (the blob must match).
-pub const BASIS: usize = 6;
-/// Ticks to hold the final setpoint before exiting under QEMU (100 ms at 4 ms).
+// `JOINTS`, `BASIS` and `PROFILE`: the robot file's (build.rs, from `REPRISE_ROBOT`).
+include!(concat!(env!("OUT_DIR"), "/robot.rs"));
+
+/// Ticks to hold the final setpoint before exiting under QEMU (100 ms at 4 ms, 25 ms at 1 ms).
 pub const HOLD_TICKS: u32 = 25;
 /// Print every n-th setpoint over semihosting.
 pub const PRINT_EVERY: u32 = 250;
@@ -59,12 +60,11 @@ pub const EXIT_BLOB_REJECTED: i32 = 10;
 pub const EXIT_WATCHDOG: i32 = 30;
 /// Tick overruns tolerated per run; one more trips the watchdog (safe hold, [`EXIT_WATCHDOG`]). An
 /// overrun is a tick raised while a tick's work still runs, i.e. a period missed by work longer than
-/// the 4 ms period (the replay needs about 0.2 % of it); a few missed periods delay the movement by
-/// 4 ms each, more mean the controller cannot keep its rate.
+/// the tick (the pusher's replay needs under 0.4 % of its 4 ms); a few missed periods delay the
+/// movement by a tick each, more mean the controller cannot keep its rate.
 pub const OVERRUN_BUDGET: u32 = 3;
-/// The robot profile this controller enforces (compiled in; the blob's limits never widen it).
-pub const PROFILE: RobotProfile<f32, JOINTS> = PLANAR_PUSHER_F32;
-/// SysTick reload for the profile's tick: `CORE_CLOCK_HZ * tick - 1` (99 999 for 4 ms at 25 MHz).
+/// SysTick reload for the profile's tick: `CORE_CLOCK_HZ * tick - 1` (99 999 for 4 ms at 25 MHz,
+/// 24 999 for 1 ms).
 pub const RELOAD: u32 = {
     let cycles = CORE_CLOCK_HZ as u64 * PROFILE.tick_us as u64 / 1_000_000;
     assert!(
@@ -101,17 +101,42 @@ impl SetpointSink<JOINTS> for QemuSink {
         self.seen = self.seen.wrapping_add(1);
         if self.seen.is_multiple_of(PRINT_EVERY) {
             // Integers in micro-units: float formatting would add about 10 KiB of flash.
-            let [p0, p1, p2] = sp.position.map(micro);
-            let [v0, v1, v2] = sp.velocity.map(micro);
-            println!(
-                "tick {}: q = [{}, {}, {}] urad, qd = [{}, {}, {}] urad/s",
-                self.seen, p0, p1, p2, v0, v1, v2
-            );
+            let (q, qd) = (sp.position.map(micro), sp.velocity.map(micro));
+            match (q.as_slice(), qd.as_slice()) {
+                // Three joints (the pusher) by one format string: 440 bytes less flash than the
+                // loop below, which the compiler then leaves out (`JOINTS` is a constant).
+                (&[q0, q1, q2], &[v0, v1, v2]) => println!(
+                    "tick {}: q = [{}, {}, {}] urad, qd = [{}, {}, {}] urad/s",
+                    self.seen, q0, q1, q2, v0, v1, v2
+                ),
+                _ => println!(
+                    "tick {}: q = {} urad, qd = {} urad/s",
+                    self.seen,
+                    Micro(&q),
+                    Micro(&qd)
+                ),
+            }
         }
     }
 
     fn safe_hold(&mut self) {
         println!("safe posture: holding every joint at its current position, zero velocity");
+    }
+}
+
+/// Joint values in micro-units, printed as `[a, b, c]`.
+struct Micro<'a>(&'a [i32; JOINTS]);
+
+impl core::fmt::Display for Micro<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("[")?;
+        for (j, x) in self.0.iter().enumerate() {
+            if j > 0 {
+                f.write_str(", ")?;
+            }
+            write!(f, "{x}")?;
+        }
+        f.write_str("]")
     }
 }
 

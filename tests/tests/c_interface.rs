@@ -4,7 +4,9 @@
 //! panic path left in the library fails the link (its panic handler calls an undefined symbol),
 //! and runs it: the digest of its replay must be the host's (`reprise_core::tick::digest`, the
 //! code of `reprise replay --digest`), every setpoint within the profile, and every refusal the
-//! error code the header names.
+//! error code the header names; the sub-tick calls likewise (the digest of Rust's `SubTicks` at
+//! `SUBTICK_RATE`, every sub-tick within the profile at the inner rate, at rate 1 bit for bit the
+//! tick's, their refusals).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
@@ -70,6 +72,7 @@ fn the_c_interface_replays_every_shipped_robot_as_the_host_does() {
         );
         let run = Command::new(&exe)
             .arg(format!("{:016x}", ex.digest))
+            .arg(format!("{:016x}", ex.subtick_digest))
             .output()
             .unwrap();
         let stdout = String::from_utf8_lossy(&run.stdout);

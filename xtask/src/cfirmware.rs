@@ -58,6 +58,48 @@ pub fn examples() -> Result<Vec<reprise_robot::examples::Example>> {
     )?)
 }
 
+/// The pinned digest of the shipped robot `name` (`reprise_robot::examples::PINNED_DIGESTS`, in
+/// the order of [`examples`]).
+///
+/// # Errors
+/// A robot that is not one of the examples.
+pub fn pinned_digest(name: &str) -> Result<&'static str> {
+    let examples = examples()?;
+    let i = examples
+        .iter()
+        .position(|e| e.robot.name == name)
+        .with_context(|| format!("{name} is not a shipped example robot"))?;
+    reprise_robot::examples::PINNED_DIGESTS
+        .get(i)
+        .copied()
+        .with_context(|| format!("no pinned digest for {name}"))
+}
+
+/// Build the C firmware of every example robot (the library with the examples' shapes, in its
+/// `firmware` profile), each in its own folder under the scratch folder: (example, ELF).
+///
+/// # Errors
+/// A failed build.
+pub fn build_all() -> Result<Vec<(reprise_robot::examples::Example, PathBuf)>> {
+    ensure_arm_gcc()?;
+    crate::ensure_thumb_target()?;
+    let examples = examples()?;
+    let shapes: Vec<&str> = examples.iter().map(|e| e.shape.as_str()).collect();
+    let lib = crate::capi::build_library("firmware", Some(THUMB), Some(&shapes.join(",")))?;
+    let base = scratch_dir().join("c-firmware");
+    let mut out = Vec::new();
+    for ex in examples {
+        let dir = base.join(&ex.robot.name);
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let source = dir.join("robot_data.c");
+        std::fs::write(&source, ex.c_source())
+            .with_context(|| format!("writing {}", source.display()))?;
+        let elf = make(&lib, &source, &dir)?;
+        out.push((ex, elf));
+    }
+    Ok(out)
+}
+
 /// Build the C firmware for `source` (a `robot_data.c`) in `out`, linked with `lib`.
 fn make(lib: &Path, source: &Path, out: &Path) -> Result<PathBuf> {
     run(Command::new("make")
@@ -105,6 +147,13 @@ pub fn qemu_c() -> Result<()> {
             "{} ({}): C firmware digest {fw}, host {host}: the setpoints differ",
             ex.robot.name,
             ex.shape
+        );
+        // The pinned digest, which `cargo xtask qemu` checks the Rust firmware against.
+        let pinned = pinned_digest(&ex.robot.name)?;
+        ensure!(
+            fw == pinned,
+            "{}: C firmware digest {fw}, pinned (and the Rust firmware's) {pinned}",
+            ex.robot.name
         );
         let bytes = std::fs::read(&elf).with_context(|| format!("reading {}", elf.display()))?;
         let (flash, ram) = footprint(&sections(&bytes)?);

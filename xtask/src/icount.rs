@@ -8,7 +8,9 @@
 //!
 //! Then per shipped robot ([`per_robot`]): the Rust tick of its example blob and the C call
 //! `reprise_replay_tick` of the same blob, one line each, `instructions_per_tick_ROBOT: rust R, c C
-//! (…)`.
+//! (…)`; and the sub-tick call at `reprise_robot::examples::SUBTICK_RATE` per tick,
+//! `instructions_per_sub_tick_ROBOT: rust R, c C (…)` (`SubTicks::next`,
+//! `reprise_subticks_next`).
 
 use crate::qemu::{apt_install, firmware_dir, have};
 use crate::{cargo, root, run};
@@ -124,6 +126,30 @@ fn per_robot() -> Result<()> {
         };
         let c = c_call(Some(&shapes), "firmware-shapes")?;
         let c_all = c_call(None, "all-shapes")?;
+        // The sub-tick call at the examples' rate, from C and from Rust.
+        let rate = reprise_robot::examples::SUBTICK_RATE;
+        let c_sub = per_tick(
+            &dir.join("firmware-shapes").join(name).join("host_test"),
+            &["--subloop", "1"],
+            "reprise_subticks_next",
+            &dir.join(format!("c-sub-{name}.out")),
+        )?;
+        let r_sub = per_tick(
+            &rust,
+            &[
+                &robots.to_string_lossy(),
+                &pusher.to_string_lossy(),
+                name,
+                "subticks",
+            ],
+            "*one_sub_tick*",
+            &dir.join(format!("rust-sub-{name}.out")),
+        )?;
+        println!(
+            "instructions_per_sub_tick_{name}: rust {r_sub}, c {c_sub} ({:+.1} %), at {rate} \
+             sub-ticks per tick",
+            100.0 * (c_sub as f64 / r_sub as f64 - 1.0)
+        );
         let ratio = c as f64 / r as f64;
         let pct = |x: u64| 100.0 * (x as f64 / r as f64 - 1.0);
         println!(

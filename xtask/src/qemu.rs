@@ -23,10 +23,16 @@
 //!    so the run ends normally with `overruns: 2` and the host's digest (the movement is delayed, the
 //!    setpoints are the same), no setpoint served in a burst (`largest backlog: 1`); and a longer
 //!    one ([`LONG_STALL`], 5 periods): five missed periods in one stall trip the watchdog.
+//! 9. Every shipped robot (the pusher, the 7-joint arm, the single axis; [`robots`]): the firmware
+//!    built from its robot file (`REPRISE_ROBOT`) with its example blob; its digest must equal
+//!    `reprise replay --robot FILE --blob BLOB --digest` and the pinned digest
+//!    (`reprise_robot::examples::PINNED_DIGESTS`) that `cargo xtask qemu-c` checks the C firmware
+//!    against: host = Rust firmware = C firmware.
 
 use crate::{cargo, ensure_thumb_target, root, run, scratch_dir, target_dir};
 use anyhow::{Context, Result, anyhow, bail, ensure};
 use reprise_core::blob::{SkillBlob, decode, encoded_len};
+use reprise_robot::examples::PINNED_DIGESTS;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -185,9 +191,24 @@ pub fn firmware_elf() -> PathBuf {
     firmware_target_dir().join("thumbv7em-none-eabihf/release/reprise-firmware-example")
 }
 
-/// Build the firmware (release), embedding `blob` (default: the committed `skill.bin`), with
-/// `tick_work` busy cycles injected into every tick (0: none), or into tick `at` only.
+/// Build the firmware (release) for the pusher, embedding `blob` (default: the committed
+/// `skill.bin`), with `tick_work` busy cycles injected into every tick (0: none), or into tick `at`
+/// only.
 pub fn build_firmware_with(
+    blob: Option<&Path>,
+    tick_work: u32,
+    at: Option<u32>,
+) -> Result<PathBuf> {
+    build_firmware_full(None, blob, tick_work, at)
+}
+
+/// Build the firmware (release) for the robot file `robot` (`REPRISE_ROBOT`), embedding `blob`.
+pub fn build_firmware_for(robot: &Path, blob: &Path) -> Result<PathBuf> {
+    build_firmware_full(Some(robot), Some(blob), 0, None)
+}
+
+fn build_firmware_full(
+    robot: Option<&Path>,
     blob: Option<&Path>,
     tick_work: u32,
     at: Option<u32>,
@@ -202,6 +223,10 @@ pub fn build_firmware_with(
     match blob {
         Some(b) => cmd.env("REPRISE_BLOB", b),
         None => cmd.env_remove("REPRISE_BLOB"),
+    };
+    match robot {
+        Some(r) => cmd.env("REPRISE_ROBOT", r),
+        None => cmd.env_remove("REPRISE_ROBOT"),
     };
     if tick_work > 0 {
         cmd.env("REPRISE_TICK_WORK", tick_work.to_string());
@@ -230,6 +255,7 @@ pub fn check_firmware() -> Result<()> {
     run(cargo()
         .current_dir(firmware_dir())
         .env_remove("REPRISE_BLOB")
+        .env_remove("REPRISE_ROBOT")
         .env_remove("REPRISE_TICK_WORK")
         .env_remove("REPRISE_TICK_WORK_AT")
         .args(["clippy", "--release", "--target-dir"])
@@ -316,6 +342,12 @@ pub fn last_digest(text: &str) -> Option<String> {
 
 /// `reprise replay --blob BLOB --digest` on the host: (exit success, stdout, stderr).
 fn host_replay(blob: &Path) -> Result<(bool, String, String)> {
+    host_replay_robot(None, blob)
+}
+
+/// `reprise replay [--robot ROBOT] --blob BLOB --digest` on the host: (exit success, stdout,
+/// stderr).
+fn host_replay_robot(robot: Option<&Path>, blob: &Path) -> Result<(bool, String, String)> {
     let mut cmd = cargo();
     cmd.current_dir(root()).args([
         "run",
@@ -330,6 +362,9 @@ fn host_replay(blob: &Path) -> Result<(bool, String, String)> {
         "--blob",
     ]);
     cmd.arg(blob);
+    if let Some(r) = robot {
+        cmd.arg("--robot").arg(r);
+    }
     eprintln!("xtask: running {cmd:?}");
     let out = cmd
         .output()
@@ -497,9 +532,80 @@ pub fn qemu() -> Result<()> {
     eprintln!(
         "xtask: one stall of 2.5 periods: 2 overruns, the host's digest; of 5.5 periods: the watchdog"
     );
+    // Every shipped robot: the firmware built from its robot file, the host's replay of the
+    // same blob under the same file, and the pinned digest that the C firmware prints too.
+    robots(&dir)?;
     // Leave the default build in place again for `cargo run` and `cargo xtask size`.
     build_firmware(None)?;
     eprintln!("xtask: qemu passed");
+    Ok(())
+}
+
+/// The robot file of a shipped robot.
+pub fn robot_file(name: &str) -> PathBuf {
+    root()
+        .join("host-sim")
+        .join("robots")
+        .join(format!("{name}.toml"))
+}
+
+/// Per shipped robot (`reprise_robot::examples`): build the firmware for its robot file with its
+/// blob (written into `dir`), run it under QEMU, and check that its digest equals `reprise replay
+/// --robot FILE --blob BLOB --digest` and the pinned digest (which `cargo xtask qemu-c` checks
+/// the C firmware against).
+fn robots(dir: &Path) -> Result<()> {
+    let examples = crate::cfirmware::examples()?;
+    ensure!(
+        examples.len() == PINNED_DIGESTS.len(),
+        "{} example robots, {} pinned digests",
+        examples.len(),
+        PINNED_DIGESTS.len()
+    );
+    for (ex, pinned) in examples.iter().zip(PINNED_DIGESTS) {
+        let name = ex.robot.name.as_str();
+        let file = robot_file(name);
+        let blob = dir.join(format!("robot-{name}.bin"));
+        write(&blob, &ex.blob)?;
+        let elf = build_firmware_for(&file, &blob)?;
+        let got = run_qemu(&elf)?;
+        ensure!(
+            got.code == Some(0),
+            "{name}: the firmware exited with {:?}",
+            got.code
+        );
+        ensure!(
+            got.stdout.contains("overruns: 0"),
+            "{name}: the firmware reported tick overruns (or none at all)"
+        );
+        let fw = last_digest(&got.stdout)
+            .with_context(|| format!("{name}: the firmware printed no final `digest:` line"))?;
+        let (ok, out, err) = host_replay_robot(Some(&file), &blob)?;
+        ensure!(ok, "{name}: reprise replay --robot failed: {err}");
+        let host = last_digest(&out).context("reprise replay printed no `digest:` line")?;
+        ensure!(
+            fw == host && host == pinned,
+            "{name} ({}): firmware digest {fw}, host {host}, pinned (and the C firmware's) \
+             {pinned}",
+            ex.shape
+        );
+        let bytes = std::fs::read(&elf).with_context(|| format!("reading {}", elf.display()))?;
+        let (flash, ram) = crate::size::footprint(&crate::size::sections(&bytes)?);
+        let ns = got
+            .stdout
+            .lines()
+            .find_map(|l| l.strip_prefix("tick work: "))
+            .and_then(|l| l.split_whitespace().next())
+            .unwrap_or("?");
+        eprintln!(
+            "xtask: {name} ({}): Rust firmware digest {fw} == host {host} == C firmware's \
+             (pinned); flash {flash} bytes, static RAM {ram} bytes, {ns} ns of tick work (QEMU \
+             {:.2} s)",
+            ex.shape,
+            got.elapsed.as_secs_f64()
+        );
+        println!("firmware_digest_{name}: {fw}");
+        println!("firmware_tick_instructions_{name}: {ns}");
+    }
     Ok(())
 }
 

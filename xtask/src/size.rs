@@ -7,8 +7,13 @@
 //! A section counts as RAM when it is writable, as flash when it occupies file space (not NOBITS);
 //! `.data` is both. The ELF32 little-endian section headers are parsed here directly, so the task needs
 //! no binutils. Fails when the goals (32 KiB flash, 8 KiB RAM, 128-byte blob) are exceeded.
+//!
+//! Then the same for the Rust firmware built for the other shipped robots (their robot files and
+//! example blobs), and for the C firmware example of every shipped robot (newlib included; goals
+//! 32 KiB flash and 4 KiB static RAM), which installs the GNU Arm toolchain when missing.
 
-use crate::qemu::{build_firmware, firmware_dir};
+use crate::cfirmware::{C_FLASH_GOAL, C_RAM_GOAL};
+use crate::qemu::{build_firmware, build_firmware_for, firmware_dir, robot_file};
 use anyhow::{Context, Result, ensure};
 
 /// Flash goal (bytes).
@@ -114,7 +119,47 @@ pub fn size() -> Result<()> {
     ensure!(flash <= FLASH_GOAL, "flash {flash} exceeds {FLASH_GOAL}");
     ensure!(ram <= RAM_GOAL, "static RAM {ram} exceeds {RAM_GOAL}");
     ensure!(blob_len <= BLOB_GOAL, "blob {blob_len} exceeds {BLOB_GOAL}");
+
+    // The Rust firmware for the other shipped robots.
+    let dir = crate::scratch_dir();
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    for ex in crate::cfirmware::examples()?.iter().skip(1) {
+        let name = &ex.robot.name;
+        let blob = dir.join(format!("robot-{name}.bin"));
+        std::fs::write(&blob, &ex.blob)
+            .with_context(|| format!("cannot write {}", blob.display()))?;
+        let elf = build_firmware_for(&robot_file(name), &blob)?;
+        let (flash, ram) = elf_footprint(&elf)?;
+        println!(
+            "flash_{name}: {flash} bytes, static_ram_{name}: {ram} bytes, blob {} bytes ({})",
+            ex.blob.len(),
+            ex.shape
+        );
+        ensure!(flash <= FLASH_GOAL, "{name}: flash {flash} exceeds {FLASH_GOAL}");
+        ensure!(ram <= RAM_GOAL, "{name}: static RAM {ram} exceeds {RAM_GOAL}");
+    }
+    // The C firmware example, per robot.
+    for (ex, elf) in crate::cfirmware::build_all()? {
+        let name = &ex.robot.name;
+        let (flash, ram) = elf_footprint(&elf)?;
+        println!(
+            "c_flash_{name}: {flash} bytes (goal {C_FLASH_GOAL}), c_static_ram_{name}: {ram} \
+             bytes (goal {C_RAM_GOAL})"
+        );
+        ensure!(flash <= C_FLASH_GOAL, "{name}: C flash {flash} exceeds {C_FLASH_GOAL}");
+        ensure!(ram <= C_RAM_GOAL, "{name}: C static RAM {ram} exceeds {C_RAM_GOAL}");
+    }
+    // Leave the default build in place again for `cargo run`.
+    build_firmware(None)?;
     Ok(())
+}
+
+/// `(flash, ram)` of the ELF file at `path`.
+fn elf_footprint(path: &std::path::Path) -> Result<(u64, u64)> {
+    let elf = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(footprint(
+        &sections(&elf).with_context(|| format!("parsing {}", path.display()))?,
+    ))
 }
 
 #[cfg(test)]

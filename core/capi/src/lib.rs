@@ -35,7 +35,7 @@
 
 use core::mem::{align_of, size_of};
 use reprise_core::blob::{self, BlobError, SkillBlob};
-use reprise_core::{Replay, RobotProfile, Setpoint};
+use reprise_core::{Replay, RobotProfile, Setpoint, SubTickError, SubTicks};
 
 /// The most joints a profile or a setpoint holds.
 pub const REPRISE_MAX_JOINTS: usize = 8;
@@ -46,6 +46,11 @@ pub const REPRISE_MAX_BASIS: usize = 16;
 pub const REPRISE_REPLAY_BYTES: usize = 2688;
 /// [`REPRISE_REPLAY_BYTES`] in 8-byte words.
 pub const REPRISE_REPLAY_WORDS: usize = 336;
+/// The size of [`RepriseSubTicks`] in bytes: room for the sub-tick state of the largest shape
+/// ([`REPRISE_MAX_JOINTS`] x [`REPRISE_MAX_BASIS`]), whatever shapes a build holds.
+pub const REPRISE_SUBTICKS_BYTES: usize = 2824;
+/// [`REPRISE_SUBTICKS_BYTES`] in 8-byte words.
+pub const REPRISE_SUBTICKS_WORDS: usize = 353;
 
 /// Success.
 pub const REPRISE_OK: i32 = 0;
@@ -79,16 +84,21 @@ pub const REPRISE_ERR_VELOCITY_LIMIT: i32 = 14;
 pub const REPRISE_ERR_OUT_OF_RANGE: i32 = 15;
 /// The mean movement is faster than the profile's speed ([`reprise_core::ProfileError::TooFast`]).
 pub const REPRISE_ERR_TOO_FAST: i32 = 16;
+/// The sub-tick rate is 0 or above what the profile allows ([`SubTickError::Rate`],
+/// [`reprise_subticks_max_rate`]).
+pub const REPRISE_ERR_RATE: i32 = 17;
 /// A pointer argument is null.
 pub const REPRISE_ERR_NULL: i32 = 40;
-/// The state buffer is smaller than [`REPRISE_REPLAY_BYTES`] (a header of another build).
+/// The state buffer is smaller than [`REPRISE_REPLAY_BYTES`] (or [`REPRISE_SUBTICKS_BYTES`]; a
+/// header of another build).
 pub const REPRISE_ERR_STATE_TOO_SMALL: i32 = 41;
 /// The profile is invalid: joints outside 1-[`REPRISE_MAX_JOINTS`], a tick above 65535 us or 0,
 /// more than 65535 ticks, or limits that [`RobotProfile::is_valid`] refuses.
 pub const REPRISE_ERR_INVALID_PROFILE: i32 = 42;
 /// The blob's shape is not one this build holds ([`reprise_shape_supported`]).
 pub const REPRISE_ERR_UNSUPPORTED_SHAPE: i32 = 43;
-/// The state was not written by a successful [`reprise_replay_init`].
+/// The state was not written by a successful [`reprise_replay_init`] (or, for the sub-tick
+/// calls, [`reprise_subticks_init`]).
 pub const REPRISE_ERR_NOT_INITIALISED: i32 = 44;
 
 // The C codes are the Rust ones (checked at compile time for every variant).
@@ -192,6 +202,10 @@ const _: () = {
             .code(),
         ),
         (
+            REPRISE_ERR_RATE,
+            SubTickError::Rate { rate: 0, max: 0 }.code(),
+        ),
+        (
             REPRISE_ERR_TOO_FAST,
             P::TooFast {
                 joint: 0,
@@ -274,6 +288,9 @@ pub struct RepriseInfo {
     pub next_tick: u32,
     /// 1 when the last command left every joint at rest.
     pub at_rest: u32,
+    /// Setpoints per control tick: 1 for a replay ([`reprise_replay_info`]), the inner loop's
+    /// rate for sub-ticks ([`reprise_subticks_info`]).
+    pub rate: u32,
 }
 
 /// The caller-owned replay state: [`REPRISE_REPLAY_BYTES`] bytes, 8-byte aligned, written by
@@ -284,8 +301,19 @@ pub struct RepriseReplay {
     pub opaque: [u64; REPRISE_REPLAY_WORDS],
 }
 
+/// The caller-owned sub-tick state: [`REPRISE_SUBTICKS_BYTES`] bytes, 8-byte aligned, written by
+/// [`reprise_subticks_init`]. Its contents are private.
+#[repr(C)]
+pub struct RepriseSubTicks {
+    /// Private: written and read by this library only (public so that C can size the type).
+    pub opaque: [u64; REPRISE_SUBTICKS_WORDS],
+}
+
 /// Marks a state written by a successful [`reprise_replay_init`].
 const MAGIC: u32 = 0x5250_5253; // "RPRS"
+/// Marks a state written by a successful [`reprise_subticks_init`] (another marker: a replay
+/// state handed to a sub-tick call, or the other way round, is not initialised for it).
+const MAGIC_SUB: u32 = 0x5250_5355; // "RPSU"
 
 macro_rules! shapes {
     ($($name:ident = ($j:literal, $b:literal)),* $(,)?) => {
@@ -336,6 +364,56 @@ macro_rules! shapes {
                         ticks: u32::from(r.ticks()),
                         next_tick: u32::from(r.next_tick()),
                         at_rest: u32::from(r.at_rest()),
+                        rate: 1,
+                    },)*
+                }
+            }
+        }
+
+        /// The sub-tick replay of one blob, of any shape this build holds.
+        #[allow(clippy::large_enum_variant)] // one value, in the caller's fixed-size buffer
+        enum AnySubTicks {
+            $($name(SubTicks<$j, $b>),)*
+        }
+
+        impl AnySubTicks {
+            /// Decode `bytes` as a blob of `joints` x `basis`, check it against `profile` and
+            /// set it up at `rate` setpoints per tick.
+            fn load(
+                bytes: &[u8],
+                joints: usize,
+                basis: usize,
+                profile: &RepriseProfile,
+                rate: u16,
+            ) -> Result<Self, i32> {
+                $(if joints == $j && basis == $b {
+                    return load_sub::<$j, $b>(bytes, profile, rate).map(Self::$name);
+                })*
+                Err(REPRISE_ERR_UNSUPPORTED_SHAPE)
+            }
+
+            fn next(&mut self, out: Out<RepriseSetpoint>) {
+                match self {
+                    $(Self::$name(s) => next_shape(s, out),)*
+                }
+            }
+
+            fn hold(&mut self, out: Out<RepriseSetpoint>) {
+                match self {
+                    $(Self::$name(s) => sub_hold_shape(s, out),)*
+                }
+            }
+
+            fn info(&self) -> RepriseInfo {
+                match self {
+                    $(Self::$name(s) => RepriseInfo {
+                        joints: $j,
+                        basis: $b,
+                        tick_us: 0,
+                        ticks: u32::from(s.ticks()),
+                        next_tick: u32::from(s.next_tick()),
+                        at_rest: u32::from(s.at_rest()),
+                        rate: u32::from(s.rate()),
                     },)*
                 }
             }
@@ -361,6 +439,21 @@ const _: () = {
     );
     assert!(align_of::<State<AnyReplay>>() <= align_of::<RepriseReplay>());
     assert!(size_of::<RepriseReplay>() == REPRISE_REPLAY_BYTES);
+    assert!(
+        size_of::<State<AnySubTicks>>() <= size_of::<RepriseSubTicks>(),
+        "REPRISE_SUBTICKS_BYTES is too small for a shape built"
+    );
+    assert!(align_of::<State<AnySubTicks>>() <= align_of::<RepriseSubTicks>());
+    assert!(size_of::<RepriseSubTicks>() == REPRISE_SUBTICKS_BYTES);
+    // The largest shape's states fit exactly (to the next 8 bytes): the sizes are not padded.
+    assert!(
+        size_of::<State<Replay<REPRISE_MAX_JOINTS, REPRISE_MAX_BASIS>>>().div_ceil(8) * 8
+            == REPRISE_REPLAY_BYTES
+    );
+    assert!(
+        size_of::<State<SubTicks<REPRISE_MAX_JOINTS, REPRISE_MAX_BASIS>>>().div_ceil(8) * 8
+            == REPRISE_SUBTICKS_BYTES
+    );
 };
 
 /// The core's profile of `J` joints from the caller's, validated.
@@ -388,6 +481,35 @@ fn profile<const J: usize>(p: &RepriseProfile) -> Result<RobotProfile<f32, J>, i
         }
     }
     if out.is_valid() { Ok(out) } else { Err(bad) }
+}
+
+fn load_sub<const J: usize, const B: usize>(
+    bytes: &[u8],
+    p: &RepriseProfile,
+    rate: u16,
+) -> Result<SubTicks<J, B>, i32> {
+    let profile = profile::<J>(p)?;
+    let skill: SkillBlob<J, B> = blob::decode(bytes).map_err(|e| i32::from(e.code()))?;
+    SubTicks::new(&skill, &profile, rate).map_err(|e| i32::from(e.code()))
+}
+
+/// One sub-tick of one shape (not inlined, as [`tick_shape`]).
+#[inline(never)]
+fn next_shape<const J: usize, const B: usize>(s: &mut SubTicks<J, B>, out: Out<RepriseSetpoint>) {
+    match s.next() {
+        Some(sp) => write_setpoint(&sp, 1, out),
+        None => sub_hold_shape(s, out),
+    }
+}
+
+/// The sub-tick hold of one shape.
+#[cold]
+#[inline(never)]
+fn sub_hold_shape<const J: usize, const B: usize>(
+    s: &mut SubTicks<J, B>,
+    out: Out<RepriseSetpoint>,
+) {
+    write_setpoint(&s.hold(), 0, out);
 }
 
 fn load<const J: usize, const B: usize>(
@@ -452,44 +574,61 @@ fn header_error(bytes: &[u8], joints: usize) -> i32 {
     }
 }
 
-/// The state behind `replay`, if [`reprise_replay_init`] wrote it.
-///
-/// # Safety
-/// `replay` is null or points to a [`RepriseReplay`] valid for reads and writes.
-unsafe fn state<'a>(replay: *mut RepriseReplay) -> Result<&'a mut State<AnyReplay>, i32> {
-    if replay.is_null() {
-        return Err(REPRISE_ERR_NULL);
-    }
-    // SAFETY: `replay` is non-null and points to a `RepriseReplay` (the caller's promise), whose
-    // first four bytes are initialised memory (`[u64; _]`) and aligned for `u32`.
-    let magic = unsafe { replay.cast::<u32>().read() };
-    if magic != MAGIC {
-        return Err(REPRISE_ERR_NOT_INITIALISED);
-    }
-    // SAFETY: the marker is written only by `reprise_replay_init`, together with a valid
-    // `State<AnyReplay>` (size and alignment checked at compile time), and cleared first by
-    // every later `reprise_replay_init`.
-    Ok(unsafe { &mut *replay.cast::<State<AnyReplay>>() })
+/// A caller-owned buffer and the state it holds once initialised.
+trait Buffer {
+    /// The state written into the buffer after [`State`]'s marker.
+    type Held;
+    /// The marker of an initialised buffer.
+    const MAGIC: u32;
 }
 
-/// Run `f` on the state behind `replay` and the caller's `out`: [`REPRISE_OK`], or
-/// [`REPRISE_ERR_NULL`] for a null pointer and [`REPRISE_ERR_NOT_INITIALISED`] for a state that
-/// [`reprise_replay_init`] did not write, without calling `f`.
+impl Buffer for RepriseReplay {
+    type Held = AnyReplay;
+    const MAGIC: u32 = MAGIC;
+}
+
+impl Buffer for RepriseSubTicks {
+    type Held = AnySubTicks;
+    const MAGIC: u32 = MAGIC_SUB;
+}
+
+/// The state behind `buf`, if its init call wrote it.
 ///
 /// # Safety
-/// `replay` is null or points to a [`RepriseReplay`]; `out` is null or valid for reads and writes
-/// of a `T`.
+/// `buf` is null or points to an `S` valid for reads and writes.
+unsafe fn state<'a, S: Buffer>(buf: *mut S) -> Result<&'a mut State<S::Held>, i32> {
+    if buf.is_null() {
+        return Err(REPRISE_ERR_NULL);
+    }
+    // SAFETY: `buf` is non-null and points to an `S` (the caller's promise), a `[u64; _]`
+    // whose first four bytes are initialised memory aligned for `u32`.
+    let magic = unsafe { buf.cast::<u32>().read() };
+    if magic != S::MAGIC {
+        return Err(REPRISE_ERR_NOT_INITIALISED);
+    }
+    // SAFETY: the marker is written only by the buffer's init call, together with a valid
+    // `State<S::Held>` (size and alignment checked at compile time), and cleared first by every
+    // later init call.
+    Ok(unsafe { &mut *buf.cast::<State<S::Held>>() })
+}
+
+/// Run `f` on the state behind `buf` and the caller's `out`: [`REPRISE_OK`], or
+/// [`REPRISE_ERR_NULL`] for a null pointer and [`REPRISE_ERR_NOT_INITIALISED`] for a state that
+/// its init call did not write, without calling `f`.
+///
+/// # Safety
+/// `buf` is null or points to an `S`; `out` is null or valid for reads and writes of a `T`.
 #[inline(always)]
-unsafe fn with_state<T>(
-    replay: *mut RepriseReplay,
+unsafe fn with_state<S: Buffer, T>(
+    buf: *mut S,
     out: *mut T,
-    f: impl FnOnce(&mut State<AnyReplay>, Out<T>),
+    f: impl FnOnce(&mut State<S::Held>, Out<T>),
 ) -> i32 {
     if out.is_null() {
         return REPRISE_ERR_NULL;
     }
-    // SAFETY: the caller's promise on `replay`.
-    match unsafe { state(replay) } {
+    // SAFETY: the caller's promise on `buf`.
+    match unsafe { state(buf) } {
         Ok(s) => {
             f(s, Out(out));
             REPRISE_OK
@@ -502,6 +641,60 @@ unsafe fn with_state<T>(
 /// only ever written through raw pointers (a reference to uninitialised memory would be undefined
 /// behaviour, even for plain numbers).
 struct Out<T>(*mut T);
+
+/// The checks and the write shared by the init calls: null pointers, the buffer's size, the
+/// profile's joints and the blob's shape, then `load(bytes, joints, basis, profile)`; on success
+/// the state with its marker.
+///
+/// # Safety
+/// As [`reprise_replay_init`], for a buffer `S`.
+unsafe fn init<S: Buffer>(
+    buf: *mut S,
+    buf_size: usize,
+    blob: *const u8,
+    blob_len: usize,
+    profile: *const RepriseProfile,
+    load: impl FnOnce(&[u8], usize, usize, &RepriseProfile) -> Result<S::Held, i32>,
+) -> i32 {
+    if buf.is_null() || blob.is_null() || profile.is_null() {
+        return REPRISE_ERR_NULL;
+    }
+    if buf_size < size_of::<S>() {
+        return REPRISE_ERR_STATE_TOO_SMALL;
+    }
+    // SAFETY: non-null, and at least four bytes long (every `S` is, checked at compile time):
+    // clear the marker first, so that a refused blob leaves the state not initialised.
+    unsafe { buf.cast::<u32>().write(0) };
+    // SAFETY: non-null, and valid for `blob_len` bytes (the caller's promise).
+    let bytes = unsafe { core::slice::from_raw_parts(blob, blob_len) };
+    // SAFETY: non-null, and points to a `RepriseProfile` (the caller's promise).
+    let profile = unsafe { &*profile };
+    let joints = profile.joints as usize;
+    if !(1..=REPRISE_MAX_JOINTS).contains(&joints) {
+        return REPRISE_ERR_INVALID_PROFILE;
+    }
+    let basis = bytes.get(6).map_or(0, |&b| usize::from(b));
+    let shape_ok = bytes.get(5).is_some_and(|&j| usize::from(j) == joints) && holds(joints, basis);
+    let loaded = if shape_ok {
+        load(bytes, joints, basis, profile)
+    } else {
+        Err(header_error(bytes, joints))
+    };
+    match loaded {
+        Ok(r) => {
+            let state = State {
+                magic: S::MAGIC,
+                tick_us: profile.tick_us,
+                replay: r,
+            };
+            // SAFETY: `buf` is valid for `size_of::<S>()` bytes of writes, which hold a
+            // `State<S::Held>` with its alignment (checked at compile time).
+            unsafe { buf.cast::<State<S::Held>>().write(state) };
+            REPRISE_OK
+        }
+        Err(code) => code,
+    }
+}
 
 /// Decode `blob` (`blob_len` bytes), check it against `profile` and write the replay into
 /// `replay` (`replay_size` bytes, at least [`REPRISE_REPLAY_BYTES`]).
@@ -522,44 +715,8 @@ pub unsafe extern "C" fn reprise_replay_init(
     blob_len: usize,
     profile: *const RepriseProfile,
 ) -> i32 {
-    if replay.is_null() || blob.is_null() || profile.is_null() {
-        return REPRISE_ERR_NULL;
-    }
-    if replay_size < size_of::<RepriseReplay>() {
-        return REPRISE_ERR_STATE_TOO_SMALL;
-    }
-    // SAFETY: non-null, and at least four bytes long (checked above): clear the marker first, so
-    // that a refused blob leaves the state not initialised.
-    unsafe { replay.cast::<u32>().write(0) };
-    // SAFETY: non-null, and valid for `blob_len` bytes (the caller's promise).
-    let bytes = unsafe { core::slice::from_raw_parts(blob, blob_len) };
-    // SAFETY: non-null, and points to a `RepriseProfile` (the caller's promise).
-    let profile = unsafe { &*profile };
-    let joints = profile.joints as usize;
-    if !(1..=REPRISE_MAX_JOINTS).contains(&joints) {
-        return REPRISE_ERR_INVALID_PROFILE;
-    }
-    let basis = bytes.get(6).map_or(0, |&b| usize::from(b));
-    let shape_ok = bytes.get(5).is_some_and(|&j| usize::from(j) == joints) && holds(joints, basis);
-    let loaded = if shape_ok {
-        AnyReplay::load(bytes, joints, basis, profile)
-    } else {
-        Err(header_error(bytes, joints))
-    };
-    match loaded {
-        Ok(r) => {
-            let state = State {
-                magic: MAGIC,
-                tick_us: profile.tick_us,
-                replay: r,
-            };
-            // SAFETY: `replay` is valid for `size_of::<RepriseReplay>()` bytes of writes, which
-            // hold a `State<AnyReplay>` with its alignment (checked at compile time).
-            unsafe { replay.cast::<State<AnyReplay>>().write(state) };
-            REPRISE_OK
-        }
-        Err(code) => code,
-    }
+    // SAFETY: the caller's promises, passed on.
+    unsafe { init(replay, replay_size, blob, blob_len, profile, AnyReplay::load) }
 }
 
 /// Write the next setpoint into `out`: the next tick of the movement (`moving` = 1), limited to
@@ -617,6 +774,139 @@ pub unsafe extern "C" fn reprise_replay_info(
     };
     // SAFETY: the caller's promises, passed on.
     unsafe { with_state(replay, out, write) }
+}
+
+/// Decode `blob` (`blob_len` bytes), check it against `profile` and write into `subticks`
+/// (`subticks_size` bytes, at least [`REPRISE_SUBTICKS_BYTES`]) its replay for an inner loop at
+/// `rate` setpoints per control tick ([`SubTicks`]: the tick replay with the acceleration bound
+/// divided by `rate`, its positions interpolated linearly over the `rate` sub-ticks; every
+/// sub-tick setpoint keeps the profile's range, speed and acceleration at the inner period
+/// `tick_us / rate`). At `rate` 1 the setpoints are [`reprise_replay_tick`]'s, bit for bit.
+///
+/// Returns [`REPRISE_OK`], or the first error: as [`reprise_replay_init`] (with
+/// [`REPRISE_SUBTICKS_BYTES`] for the size), and [`REPRISE_ERR_RATE`] for a rate of 0 or above
+/// [`reprise_subticks_max_rate`], checked before the profile's refusal (11-16).
+///
+/// # Safety
+/// As [`reprise_replay_init`], `subticks` for `subticks_size` bytes of writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_subticks_init(
+    subticks: *mut RepriseSubTicks,
+    subticks_size: usize,
+    blob: *const u8,
+    blob_len: usize,
+    profile: *const RepriseProfile,
+    rate: u32,
+) -> i32 {
+    let load = |bytes: &[u8], joints, basis, profile: &RepriseProfile| {
+        // Above u16::MAX no profile allows it: the core's own refusal, with its code.
+        let rate = u16::try_from(rate).map_err(|_| REPRISE_ERR_RATE)?;
+        AnySubTicks::load(bytes, joints, basis, profile, rate)
+    };
+    // SAFETY: the caller's promises, passed on.
+    unsafe { init(subticks, subticks_size, blob, blob_len, profile, load) }
+}
+
+/// Write the next sub-tick's setpoint into `out` (`moving` = 1), within the profile at the inner
+/// rate; after the movement's last, the hold (`moving` = 0: the joints brake to rest within the
+/// bounds and stay there). Call it once per inner period (`tick_us / rate`).
+///
+/// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+///
+/// # Safety
+/// `subticks` is null or points to a [`RepriseSubTicks`]; `out` is null or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_subticks_next(
+    subticks: *mut RepriseSubTicks,
+    out: *mut RepriseSetpoint,
+) -> i32 {
+    // SAFETY: the caller's promises, passed on.
+    unsafe { with_state(subticks, out, |s, out| s.replay.next(out)) }
+}
+
+/// Write the hold's sub-tick into `out` (`moving` = 0): the control tick under way is finished,
+/// then the joints brake to rest within the bounds at the inner rate and stay there. Call it once
+/// per inner period to stop a movement early; [`reprise_subticks_next`] resumes it.
+///
+/// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+///
+/// # Safety
+/// As [`reprise_subticks_next`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_subticks_hold(
+    subticks: *mut RepriseSubTicks,
+    out: *mut RepriseSetpoint,
+) -> i32 {
+    // SAFETY: the caller's promises, passed on.
+    unsafe { with_state(subticks, out, |s, out| s.replay.hold(out)) }
+}
+
+/// Write what the loaded sub-tick replay is into `out`: shape, control tick, ticks (control
+/// ticks, not sub-ticks), the next control tick, whether at rest, and the rate.
+///
+/// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+///
+/// # Safety
+/// As [`reprise_subticks_next`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_subticks_info(
+    subticks: *mut RepriseSubTicks,
+    out: *mut RepriseInfo,
+) -> i32 {
+    let write = |s: &mut State<AnySubTicks>, out: Out<RepriseInfo>| {
+        let info = RepriseInfo {
+            tick_us: s.tick_us,
+            ..s.replay.info()
+        };
+        // SAFETY: `Out` is non-null and valid for writes.
+        unsafe { out.0.write(info) };
+    };
+    // SAFETY: the caller's promises, passed on.
+    unsafe { with_state(subticks, out, write) }
+}
+
+/// Write into `rate` the largest sub-tick rate `profile` allows ([`SubTicks::max_rate`]: the
+/// largest `m` for which the acceleration bound divided by `m` still makes a valid profile).
+///
+/// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_INVALID_PROFILE`].
+///
+/// # Safety
+/// `profile` is null or points to a [`RepriseProfile`]; `rate` is null or valid for writes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn reprise_subticks_max_rate(
+    profile: *const RepriseProfile,
+    rate: *mut u32,
+) -> i32 {
+    if profile.is_null() || rate.is_null() {
+        return REPRISE_ERR_NULL;
+    }
+    // SAFETY: non-null, and points to a `RepriseProfile` (the caller's promise).
+    let p = unsafe { &*profile };
+    let max = match p.joints {
+        1 => max_rate::<1>(p),
+        2 => max_rate::<2>(p),
+        3 => max_rate::<3>(p),
+        4 => max_rate::<4>(p),
+        5 => max_rate::<5>(p),
+        6 => max_rate::<6>(p),
+        7 => max_rate::<7>(p),
+        8 => max_rate::<8>(p),
+        _ => Err(REPRISE_ERR_INVALID_PROFILE),
+    };
+    match max {
+        Ok(m) => {
+            // SAFETY: non-null, and valid for writes (the caller's promise).
+            unsafe { rate.write(u32::from(m)) };
+            REPRISE_OK
+        }
+        Err(code) => code,
+    }
+}
+
+/// [`SubTicks::max_rate`] of the caller's profile of `J` joints (it does not depend on the basis).
+fn max_rate<const J: usize>(p: &RepriseProfile) -> Result<u16, i32> {
+    const { assert!(J <= REPRISE_MAX_JOINTS) };
+    profile::<J>(p).map(|p| SubTicks::<J, 2>::max_rate(&p))
 }
 
 /// 1 when this build decodes blobs of `joints` x `basis`, else 0.

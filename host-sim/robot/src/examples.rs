@@ -12,9 +12,14 @@
 
 use crate::{Robot, RobotError};
 use reprise_core::blob::{self, SkillBlob, encoded_len};
-use reprise_core::tick;
+use reprise_core::{Fnv1a64, SetpointSink, SubTicks, tick};
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// The digests of [`examples`] in their order (pusher, 7-joint arm, single axis): what the host's
+/// replay, the Rust firmware and the C firmware print for them (`cargo xtask qemu` and `cargo xtask
+/// qemu-c` check their firmware against these; a test checks the host's).
+pub const PINNED_DIGESTS: [&str; 3] = ["281900f54d02d97b", "3e2f0e12963fcf9c", "e99761b5f5f4dec5"];
 
 /// One robot and a blob for it.
 #[derive(Debug, Clone)]
@@ -27,7 +32,14 @@ pub struct Example {
     pub digest: u64,
     /// `J x B`, as `REPRISE_SHAPES` names it.
     pub shape: String,
+    /// The digest of the movement's sub-tick setpoints at [`SUBTICK_RATE`] per tick
+    /// ([`reprise_core::SubTicks`]), what the C interface's sub-tick calls must give.
+    pub subtick_digest: u64,
 }
+
+/// The inner rate of [`Example::subtick_digest`]: 4 setpoints per tick (a 1 kHz loop under the
+/// pusher's 250 Hz skill, 4 kHz under the 1 kHz robots), within every shipped robot's largest.
+pub const SUBTICK_RATE: u16 = 4;
 
 impl Example {
     /// The C source of this example: the robot's name and profile and the blob, as
@@ -74,11 +86,22 @@ fn example<const J: usize, const B: usize>(
         field: "blob".into(),
         why: e.to_string(),
     })?;
+    let mut inner =
+        SubTicks::new(skill, &profile, SUBTICK_RATE).map_err(|e| RobotError::Invalid {
+            path: path.to_string(),
+            field: "blob".into(),
+            why: format!("no sub-ticks at rate {SUBTICK_RATE}: {e}"),
+        })?;
+    let mut sub = Fnv1a64::new();
+    while let Some(sp) = inner.next() {
+        sub.setpoint(&sp);
+    }
     Ok(Example {
         robot,
         blob: bytes,
         digest: tick::digest(skill, &profile),
         shape: format!("{J}x{B}"),
+        subtick_digest: sub.digest(),
     })
 }
 

@@ -429,6 +429,35 @@ impl Robot {
         Basis::new(self.skill.width, duration_s)
     }
 
+    /// The robot as a Rust constant expression of type `reprise_core::RobotProfile<f32, J>` (`J`
+    /// its joints), every limit rounded to `f32` as [`RobotProfile::to_f32`] rounds it: what the
+    /// Rust firmware example compiles in for a robot file (`firmware-example/build.rs`).
+    pub fn rust_profile(&self) -> String {
+        let list = |f: &dyn Fn(&Joint) -> String| {
+            self.joints.iter().map(f).collect::<Vec<_>>().join(", ")
+        };
+        format!(
+            "RobotProfile {{\n    \
+             position_limits: [{}],\n    \
+             max_speed: [{}],\n    \
+             max_acceleration: [{}],\n    \
+             range_tolerance: {},\n    \
+             tick_us: {},\n    \
+             max_ticks: {},\n\
+             }}",
+            list(&|j| format!(
+                "[{}, {}]",
+                rust_float(j.position[0]),
+                rust_float(j.position[1])
+            )),
+            list(&|j| rust_float(j.max_speed)),
+            list(&|j| rust_float(j.max_acceleration)),
+            rust_float(self.range_tolerance),
+            self.tick_us,
+            self.max_ticks
+        )
+    }
+
     /// The robot as the C initialiser of a `reprise_profile_t` (`core/capi/include/reprise.h`),
     /// every limit rounded to `f32` as the core's [`RobotProfile::to_f32`] rounds it.
     pub fn c_profile(&self) -> String {
@@ -457,6 +486,17 @@ impl Robot {
         let _ = write!(s, "    }},\n}}");
         s
     }
+}
+
+/// `x` rounded to `f32`, written as a Rust `f32` literal that reads back to the same bits (the
+/// shortest round-trip form, with a `.0` where it has no point or exponent).
+fn rust_float(x: f64) -> String {
+    let f = x as f32;
+    let mut s = format!("{f:?}");
+    if !s.contains(['.', 'e']) {
+        s.push_str(".0");
+    }
+    s
 }
 
 /// `x` rounded to `f32`, written as a C `float` literal that reads back to the same bits (Rust's

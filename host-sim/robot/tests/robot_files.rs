@@ -49,3 +49,50 @@ fn a_robot_file_that_is_not_a_regular_file_is_refused() {
         .to_string();
     assert!(err.contains("cannot read robot file"), "{err}");
 }
+
+/// The Rust constant the firmware example compiles in for the pusher's file is the core's
+/// `PLANAR_PUSHER_F32`, number for number (so a firmware built from the file replays as one built
+/// on the compiled-in profile).
+#[test]
+fn the_pusher_rust_profile_is_the_core_f32_profile() {
+    let r = Robot::read(&robots().join("planar-pusher.toml")).unwrap();
+    let p = reprise_core::PLANAR_PUSHER_F32;
+    let f = |x: f32| {
+        let s = format!("{x:?}");
+        if s.contains(['.', 'e']) { s } else { s + ".0" }
+    };
+    let list = |xs: &[f32]| xs.iter().map(|&x| f(x)).collect::<Vec<_>>().join(", ");
+    let limits: Vec<String> = p
+        .position_limits
+        .iter()
+        .map(|[a, b]| format!("[{}, {}]", f(*a), f(*b)))
+        .collect();
+    let expected = format!(
+        "RobotProfile {{\n    position_limits: [{}],\n    max_speed: [{}],\n    \
+         max_acceleration: [{}],\n    range_tolerance: {},\n    tick_us: {},\n    max_ticks: {},\n}}",
+        limits.join(", "),
+        list(&p.max_speed),
+        list(&p.max_acceleration),
+        f(p.range_tolerance),
+        p.tick_us,
+        p.max_ticks
+    );
+    assert_eq!(r.rust_profile(), expected);
+    let panda = Robot::read(&robots().join("panda-7dof.toml")).unwrap();
+    assert_eq!(panda.rust_profile().matches("], [").count(), 6, "seven joints' ranges");
+}
+
+/// The digests of the shipped examples, which the host replay, the Rust firmware (`cargo xtask
+/// qemu`) and the C firmware (`cargo xtask qemu-c`) must all print. A change of the core's
+/// arithmetic, of a robot file or of the bring-up movement changes them: if that is intended,
+/// set the new values here and in docs/firmware.md.
+#[test]
+fn the_example_digests_are_pinned() {
+    let blob = std::fs::read(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../firmware-example/skill.bin"),
+    )
+    .unwrap();
+    let ex = examples::examples(&robots(), &blob).unwrap();
+    let got: Vec<String> = ex.iter().map(|e| format!("{:016x}", e.digest)).collect();
+    assert_eq!(got, examples::PINNED_DIGESTS);
+}
