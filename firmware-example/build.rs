@@ -52,8 +52,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(p) => PathBuf::from(p),
         None => dir.join("skill.bin"),
     };
-    let bytes =
-        fs::read(&blob).map_err(|e| format!("cannot read the skill blob {}: {e}", blob.display()))?;
+    let bytes = fs::read(&blob)
+        .map_err(|e| format!("cannot read the skill blob {}: {e}", blob.display()))?;
     // A blob of another robot is a build mistake, not a test of the firmware's refusal: say so
     // here (a blob whose header is damaged still reaches the firmware, which refuses it).
     if let (Some(b"RPRS"), Some(&j), Some(&b)) = (bytes.get(..4), bytes.get(5), bytes.get(6))

@@ -135,8 +135,14 @@ pub fn size() -> Result<()> {
             ex.blob.len(),
             ex.shape
         );
-        ensure!(flash <= FLASH_GOAL, "{name}: flash {flash} exceeds {FLASH_GOAL}");
-        ensure!(ram <= RAM_GOAL, "{name}: static RAM {ram} exceeds {RAM_GOAL}");
+        ensure!(
+            flash <= FLASH_GOAL,
+            "{name}: flash {flash} exceeds {FLASH_GOAL}"
+        );
+        ensure!(
+            ram <= RAM_GOAL,
+            "{name}: static RAM {ram} exceeds {RAM_GOAL}"
+        );
     }
     // The C firmware example, per robot.
     for (ex, elf) in crate::cfirmware::build_all()? {
@@ -146,8 +152,14 @@ pub fn size() -> Result<()> {
             "c_flash_{name}: {flash} bytes (goal {C_FLASH_GOAL}), c_static_ram_{name}: {ram} \
              bytes (goal {C_RAM_GOAL})"
         );
-        ensure!(flash <= C_FLASH_GOAL, "{name}: C flash {flash} exceeds {C_FLASH_GOAL}");
-        ensure!(ram <= C_RAM_GOAL, "{name}: C static RAM {ram} exceeds {C_RAM_GOAL}");
+        ensure!(
+            flash <= C_FLASH_GOAL,
+            "{name}: C flash {flash} exceeds {C_FLASH_GOAL}"
+        );
+        ensure!(
+            ram <= C_RAM_GOAL,
+            "{name}: C static RAM {ram} exceeds {C_RAM_GOAL}"
+        );
     }
     // Leave the default build in place again for `cargo run`.
     build_firmware(None)?;

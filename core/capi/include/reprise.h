@@ -2,10 +2,12 @@
  * reprise.h: the C interface of reprise-core (docs/firmware.md, "Link it from C").
  *
  * Decode and check a skill blob against the robot profile the firmware gives, then call
- * reprise_replay_tick once per control tick for the next setpoint, limited to that profile.
- * The state is caller-owned (REPRISE_REPLAY_BYTES, no malloc); every call returns REPRISE_OK or
- * an error code: 1-9 the blob's decoding, 11-16 the profile's refusal (the Rust core's codes),
- * 40-44 this interface's own.
+ * reprise_replay_tick once per control tick for the next setpoint, limited to that profile; or,
+ * for a position loop at an integer multiple of the tick, reprise_subticks_next once per inner
+ * period. The state is caller-owned (REPRISE_REPLAY_BYTES, REPRISE_SUBTICKS_BYTES, no malloc);
+ * every call returns REPRISE_OK or an error code: 1-9 the blob's decoding, 11-16 the profile's
+ * refusal, 17 a sub-tick rate the profile does not allow (the Rust core's codes), 40-44 this
+ * interface's own.
  */
 
 #ifndef REPRISE_H
@@ -28,6 +30,13 @@
 
 // [`REPRISE_REPLAY_BYTES`] in 8-byte words.
 #define REPRISE_REPLAY_WORDS 336
+
+// The size of [`RepriseSubTicks`] in bytes: room for the sub-tick state of the largest shape
+// ([`REPRISE_MAX_JOINTS`] x [`REPRISE_MAX_BASIS`]), whatever shapes a build holds.
+#define REPRISE_SUBTICKS_BYTES 2824
+
+// [`REPRISE_SUBTICKS_BYTES`] in 8-byte words.
+#define REPRISE_SUBTICKS_WORDS 353
 
 // Success.
 #define REPRISE_OK 0
@@ -76,10 +85,15 @@
 // The mean movement is faster than the profile's speed ([`reprise_core::ProfileError::TooFast`]).
 #define REPRISE_ERR_TOO_FAST 16
 
+// The sub-tick rate is 0 or above what the profile allows ([`SubTickError::Rate`],
+// [`reprise_subticks_max_rate`]).
+#define REPRISE_ERR_RATE 17
+
 // A pointer argument is null.
 #define REPRISE_ERR_NULL 40
 
-// The state buffer is smaller than [`REPRISE_REPLAY_BYTES`] (a header of another build).
+// The state buffer is smaller than [`REPRISE_REPLAY_BYTES`] (or [`REPRISE_SUBTICKS_BYTES`]; a
+// header of another build).
 #define REPRISE_ERR_STATE_TOO_SMALL 41
 
 // The profile is invalid: joints outside 1-[`REPRISE_MAX_JOINTS`], a tick above 65535 us or 0,
@@ -89,7 +103,8 @@
 // The blob's shape is not one this build holds ([`reprise_shape_supported`]).
 #define REPRISE_ERR_UNSUPPORTED_SHAPE 43
 
-// The state was not written by a successful [`reprise_replay_init`].
+// The state was not written by a successful [`reprise_replay_init`] (or, for the sub-tick
+// calls, [`reprise_subticks_init`]).
 #define REPRISE_ERR_NOT_INITIALISED 44
 
 // The caller-owned replay state: [`REPRISE_REPLAY_BYTES`] bytes, 8-byte aligned, written by
@@ -153,7 +168,17 @@ typedef struct reprise_info_t {
   uint32_t next_tick;
   // 1 when the last command left every joint at rest.
   uint32_t at_rest;
+  // Setpoints per control tick: 1 for a replay ([`reprise_replay_info`]), the inner loop's
+  // rate for sub-ticks ([`reprise_subticks_info`]).
+  uint32_t rate;
 } reprise_info_t;
+
+// The caller-owned sub-tick state: [`REPRISE_SUBTICKS_BYTES`] bytes, 8-byte aligned, written by
+// [`reprise_subticks_init`]. Its contents are private.
+typedef struct reprise_subticks_t {
+  // Private: written and read by this library only (public so that C can size the type).
+  uint64_t opaque[REPRISE_SUBTICKS_WORDS];
+} reprise_subticks_t;
 
 #ifdef __cplusplus
 extern "C" {
@@ -203,6 +228,64 @@ int32_t reprise_replay_hold(struct reprise_replay_t *replay, struct reprise_setp
 // # Safety
 // As [`reprise_replay_tick`].
 int32_t reprise_replay_info(struct reprise_replay_t *replay, struct reprise_info_t *out);
+
+// Decode `blob` (`blob_len` bytes), check it against `profile` and write into `subticks`
+// (`subticks_size` bytes, at least [`REPRISE_SUBTICKS_BYTES`]) its replay for an inner loop at
+// `rate` setpoints per control tick ([`SubTicks`]: the tick replay with the acceleration bound
+// divided by `rate`, its positions interpolated linearly over the `rate` sub-ticks; every
+// sub-tick setpoint keeps the profile's range, speed and acceleration at the inner period
+// `tick_us / rate`). At `rate` 1 the setpoints are [`reprise_replay_tick`]'s, bit for bit.
+//
+// Returns [`REPRISE_OK`], or the first error: as [`reprise_replay_init`] (with
+// [`REPRISE_SUBTICKS_BYTES`] for the size), and [`REPRISE_ERR_RATE`] for a rate of 0 or above
+// [`reprise_subticks_max_rate`], checked before the profile's refusal (11-16).
+//
+// # Safety
+// As [`reprise_replay_init`], `subticks` for `subticks_size` bytes of writes.
+int32_t reprise_subticks_init(struct reprise_subticks_t *subticks,
+                              size_t subticks_size,
+                              const uint8_t *blob,
+                              size_t blob_len,
+                              const struct reprise_profile_t *profile,
+                              uint32_t rate);
+
+// Write the next sub-tick's setpoint into `out` (`moving` = 1), within the profile at the inner
+// rate; after the movement's last, the hold (`moving` = 0: the joints brake to rest within the
+// bounds and stay there). Call it once per inner period (`tick_us / rate`).
+//
+// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+//
+// # Safety
+// `subticks` is null or points to a [`RepriseSubTicks`]; `out` is null or valid for writes.
+int32_t reprise_subticks_next(struct reprise_subticks_t *subticks, struct reprise_setpoint_t *out);
+
+// Write the hold's sub-tick into `out` (`moving` = 0): the control tick under way is finished,
+// then the joints brake to rest within the bounds at the inner rate and stay there. Call it once
+// per inner period to stop a movement early; [`reprise_subticks_next`] resumes it.
+//
+// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+//
+// # Safety
+// As [`reprise_subticks_next`].
+int32_t reprise_subticks_hold(struct reprise_subticks_t *subticks, struct reprise_setpoint_t *out);
+
+// Write what the loaded sub-tick replay is into `out`: shape, control tick, ticks (control
+// ticks, not sub-ticks), the next control tick, whether at rest, and the rate.
+//
+// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_NOT_INITIALISED`].
+//
+// # Safety
+// As [`reprise_subticks_next`].
+int32_t reprise_subticks_info(struct reprise_subticks_t *subticks, struct reprise_info_t *out);
+
+// Write into `rate` the largest sub-tick rate `profile` allows ([`SubTicks::max_rate`]: the
+// largest `m` for which the acceleration bound divided by `m` still makes a valid profile).
+//
+// Returns [`REPRISE_OK`], [`REPRISE_ERR_NULL`] or [`REPRISE_ERR_INVALID_PROFILE`].
+//
+// # Safety
+// `profile` is null or points to a [`RepriseProfile`]; `rate` is null or valid for writes.
+int32_t reprise_subticks_max_rate(const struct reprise_profile_t *profile, uint32_t *rate);
 
 // 1 when this build decodes blobs of `joints` x `basis`, else 0.
 int32_t reprise_shape_supported(uint32_t joints, uint32_t basis);

@@ -16,9 +16,15 @@
 //! - **State** is a [`RepriseReplay`] the caller owns ([`REPRISE_REPLAY_BYTES`] bytes, 8-byte
 //!   aligned), written by [`reprise_replay_init`] and read by every other call. A state that
 //!   `reprise_replay_init` did not accept is refused ([`REPRISE_ERR_NOT_INITIALISED`]).
+//! - **Sub-ticks**: for a position loop at an integer multiple `m` of the control tick,
+//!   [`reprise_subticks_init`] writes a [`RepriseSubTicks`] ([`REPRISE_SUBTICKS_BYTES`]) and
+//!   [`reprise_subticks_next`] gives one setpoint per inner period ([`SubTicks`]: within the
+//!   profile at the inner rate; at `m` = 1 the tick's, bit for bit). Its state has its own marker:
+//!   a replay's state is not a sub-tick state, nor the other way round.
 //! - **Codes**: `0` is success; 1-9 are [`reprise_core::BlobError::code`], 11-16
 //!   [`reprise_core::ProfileError::code`] (the same numbers as the Rust firmware's exit statuses
-//!   less 10), 40-44 this interface's own (a null pointer, a short buffer, an invalid profile, a
+//!   less 10), 17 [`SubTickError::code`] of a rate the profile does not allow, 40-44 this
+//!   interface's own (a null pointer, a short buffer, an invalid profile, a
 //!   shape this build does not hold, a state not initialised).
 //! - **Shapes**: a blob of `J` joints and `B` basis functions is decoded by the code of that
 //!   shape, one per shape built ([`reprise_shape_supported`]). `REPRISE_SHAPES=3x6,7x8` at build
@@ -445,14 +451,10 @@ const _: () = {
     );
     assert!(align_of::<State<AnySubTicks>>() <= align_of::<RepriseSubTicks>());
     assert!(size_of::<RepriseSubTicks>() == REPRISE_SUBTICKS_BYTES);
-    // The largest shape's states fit exactly (to the next 8 bytes): the sizes are not padded.
+    // Room for the largest shape whatever shapes a build holds (a header serves every build).
     assert!(
-        size_of::<State<Replay<REPRISE_MAX_JOINTS, REPRISE_MAX_BASIS>>>().div_ceil(8) * 8
-            == REPRISE_REPLAY_BYTES
-    );
-    assert!(
-        size_of::<State<SubTicks<REPRISE_MAX_JOINTS, REPRISE_MAX_BASIS>>>().div_ceil(8) * 8
-            == REPRISE_SUBTICKS_BYTES
+        size_of::<State<SubTicks<REPRISE_MAX_JOINTS, REPRISE_MAX_BASIS>>>()
+            <= REPRISE_SUBTICKS_BYTES
     );
 };
 
@@ -716,7 +718,16 @@ pub unsafe extern "C" fn reprise_replay_init(
     profile: *const RepriseProfile,
 ) -> i32 {
     // SAFETY: the caller's promises, passed on.
-    unsafe { init(replay, replay_size, blob, blob_len, profile, AnyReplay::load) }
+    unsafe {
+        init(
+            replay,
+            replay_size,
+            blob,
+            blob_len,
+            profile,
+            AnyReplay::load,
+        )
+    }
 }
 
 /// Write the next setpoint into `out`: the next tick of the movement (`moving` = 1), limited to

@@ -19,9 +19,7 @@ fn one_tick<const J: usize, const B: usize>(replay: &mut Replay<J, B>) -> Option
 
 /// One sub-tick's work: the next sub-tick setpoint, interpolated from the slowed tick replay.
 #[inline(never)]
-fn one_sub_tick<const J: usize, const B: usize>(
-    inner: &mut SubTicks<J, B>,
-) -> Option<Setpoint<J>> {
+fn one_sub_tick<const J: usize, const B: usize>(inner: &mut SubTicks<J, B>) -> Option<Setpoint<J>> {
     black_box(inner).next()
 }
 

@@ -433,9 +433,8 @@ impl Robot {
     /// its joints), every limit rounded to `f32` as [`RobotProfile::to_f32`] rounds it: what the
     /// Rust firmware example compiles in for a robot file (`firmware-example/build.rs`).
     pub fn rust_profile(&self) -> String {
-        let list = |f: &dyn Fn(&Joint) -> String| {
-            self.joints.iter().map(f).collect::<Vec<_>>().join(", ")
-        };
+        let list =
+            |f: &dyn Fn(&Joint) -> String| self.joints.iter().map(f).collect::<Vec<_>>().join(", ");
         format!(
             "RobotProfile {{\n    \
              position_limits: [{}],\n    \

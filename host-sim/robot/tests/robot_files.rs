@@ -79,7 +79,11 @@ fn the_pusher_rust_profile_is_the_core_f32_profile() {
     );
     assert_eq!(r.rust_profile(), expected);
     let panda = Robot::read(&robots().join("panda-7dof.toml")).unwrap();
-    assert_eq!(panda.rust_profile().matches("], [").count(), 6, "seven joints' ranges");
+    assert_eq!(
+        panda.rust_profile().matches("], [").count(),
+        6,
+        "seven joints' ranges"
+    );
 }
 
 /// The digests of the shipped examples, which the host replay, the Rust firmware (`cargo xtask
