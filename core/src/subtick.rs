@@ -110,6 +110,8 @@ pub struct SubTicks<const J: usize, const B: usize> {
     to: Setpoint<J>,
     /// The sub-tick of the current tick to give next, 1..=rate; `rate + 1`: take the next tick.
     i: u16,
+    /// Whether the current tick is one of the hold's (not of the movement).
+    holding: bool,
     inv_dt: f32,
     vmax: [f32; J],
 }
@@ -165,6 +167,7 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
                 velocity: [0.0; J],
             },
             i: rate + 1,
+            holding: false,
             inv_dt: 1.0 / profile.tick_s(),
             vmax,
         })
@@ -200,7 +203,10 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
         }
         if self.i > self.rate {
             let to = self.replay.tick()?;
-            self.begin(to);
+            self.begin(to, false);
+        } else if self.holding && self.replay.finished() {
+            // The hold's tick under way after the movement: `hold` finishes it.
+            return None;
         }
         Some(self.sub_tick())
     }
@@ -224,16 +230,17 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
                 };
             }
             let to = self.replay.hold();
-            self.begin(to);
+            self.begin(to, true);
         }
         self.sub_tick()
     }
 
     /// Start interpolating towards the next tick's setpoint.
-    fn begin(&mut self, to: Setpoint<J>) {
+    fn begin(&mut self, to: Setpoint<J>, holding: bool) {
         self.from = self.to.position;
         self.to = to;
         self.i = 1;
+        self.holding = holding;
     }
 
     /// The current sub-tick of the current tick: the tick's end position at its last sub-tick,
@@ -417,6 +424,8 @@ mod tests {
                 let sp = inner.hold();
                 held += 1;
                 check(&sp, n + held)?;
+                // After the movement `next` gives nothing, also amid a tick of the hold.
+                prop_assert!(inner.next().is_none(), "a sub-tick after the movement's end");
             }
             if (stop_ticks as usize) + 4 < window {
                 prop_assert!(inner.at_rest(), "no rest after {} hold sub-ticks", held);
