@@ -23,7 +23,7 @@ use crate::io::csv::{self, Demonstration};
 use crate::io::skill_file::{Estimator, Provenance, SkillFile};
 use crate::io::skill_shapes::{self, Shape};
 use crate::sim::dataset::{DEMO_SAMPLES, LIBRARY_ESTIMATOR, OBS_VAR};
-use anyhow::{Context, Result, anyhow, bail, ensure};
+use anyhow::{Context, Result, anyhow, ensure};
 use nalgebra::SVector;
 use reprise_core::ProMp;
 use reprise_core::promp::DEFAULT_RIDGE;
@@ -100,10 +100,12 @@ fn duration(robot: &Robot, durations: &[f64], robot_path: &Path) -> Result<f64> 
     Ok(ticks * tick_s)
 }
 
-fn fit_shape<const J: usize, const B: usize, const D: usize>(
+/// The demonstrations of `req` for the robot, checked (its joints and ranges, two samples per basis
+/// function, none given twice), and each resampled to [`DEMO_SAMPLES`] phases.
+fn read_demos<const J: usize, const B: usize>(
     robot: &Robot,
     req: &FitRequest<'_>,
-) -> Result<SkillFile> {
+) -> Result<(Vec<Demonstration<J>>, Vec<Vec<SVector<f64, J>>>)> {
     let robot_name = req.robot.display().to_string();
     let profile = robot.profile::<J>(&robot_name)?;
     ensure!(!req.demos.is_empty(), "no demonstrations given");
@@ -128,17 +130,16 @@ fn fit_shape<const J: usize, const B: usize, const D: usize>(
     }
     let resampled: Vec<Vec<SVector<f64, J>>> =
         demos.iter().map(|d| d.resampled(DEMO_SAMPLES)).collect();
-    if let Some((a, z)) = csv::first_duplicate(&demos, &resampled) {
-        bail!(
-            "demonstrations {} and {} ({} and {}) are the same movement: give each demonstration \
-             once (a repeated one would count as independent evidence and narrow the skill's \
-             covariance)",
-            a + 1,
-            z + 1,
-            demos[a].path,
-            demos[z].path
-        );
-    }
+    csv::refuse_duplicates(&demos, &resampled)?;
+    Ok((demos, resampled))
+}
+
+fn fit_shape<const J: usize, const B: usize, const D: usize>(
+    robot: &Robot,
+    req: &FitRequest<'_>,
+) -> Result<SkillFile> {
+    let robot_name = req.robot.display().to_string();
+    let (demos, resampled) = read_demos::<J, B>(robot, req)?;
     let durations: Vec<f64> = demos.iter().map(Demonstration::duration).collect();
     let duration_s = duration(robot, &durations, req.robot)?;
     let basis = robot

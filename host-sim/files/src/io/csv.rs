@@ -175,6 +175,28 @@ pub fn first_duplicate<const J: usize>(
     (0..demos.len().min(resampled.len())).find_map(|i| (0..i).find(|&j| same(i, j)).map(|j| (j, i)))
 }
 
+/// Refuse demonstrations of which one is given twice ([`first_duplicate`]), naming both.
+///
+/// # Errors
+/// The first pair that is the same movement.
+pub fn refuse_duplicates<const J: usize>(
+    demos: &[Demonstration<J>],
+    resampled: &[Vec<SVector<f64, J>>],
+) -> Result<()> {
+    if let Some((a, z)) = first_duplicate(demos, resampled) {
+        bail!(
+            "demonstrations {} and {} ({} and {}) are the same movement: give each demonstration \
+             once (a repeated one would count as independent evidence and narrow the skill's \
+             covariance)",
+            a + 1,
+            z + 1,
+            demos[a].path,
+            demos[z].path
+        );
+    }
+    Ok(())
+}
+
 impl<const J: usize> Demonstration<J> {
     /// `t_N - t_0` (s).
     pub fn duration(&self) -> f64 {

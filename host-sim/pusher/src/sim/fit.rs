@@ -46,17 +46,7 @@ pub fn fit_demonstrations(
     }
     let resampled: Vec<Vec<SVector<f64, JOINTS>>> =
         demos.iter().map(|d| d.resampled(DEMO_SAMPLES)).collect();
-    if let Some((j, i)) = csv::first_duplicate(demos, &resampled) {
-        bail!(
-            "demonstrations {} and {} ({} and {}) are the same movement: give each \
-             demonstration once (a repeated one would count as independent evidence and \
-             narrow the skill's covariance)",
-            j + 1,
-            i + 1,
-            demos[j].path,
-            demos[i].path
-        );
-    }
+    csv::refuse_duplicates(demos, &resampled)?;
     let refs: Vec<&[SVector<f64, JOINTS>]> = resampled.iter().map(Vec::as_slice).collect();
     let promp: HostProMp = ProMp::fit(
         rollout::basis(),
