@@ -100,12 +100,15 @@ fn duration(robot: &Robot, durations: &[f64], robot_path: &Path) -> Result<f64> 
     Ok(ticks * tick_s)
 }
 
+/// Demonstrations of `J` joints and each resampled to [`DEMO_SAMPLES`] phases.
+type Demonstrations<const J: usize> = (Vec<Demonstration<J>>, Vec<Vec<SVector<f64, J>>>);
+
 /// The demonstrations of `req` for the robot, checked (its joints and ranges, two samples per basis
 /// function, none given twice), and each resampled to [`DEMO_SAMPLES`] phases.
 fn read_demos<const J: usize, const B: usize>(
     robot: &Robot,
     req: &FitRequest<'_>,
-) -> Result<(Vec<Demonstration<J>>, Vec<Vec<SVector<f64, J>>>)> {
+) -> Result<Demonstrations<J>> {
     let robot_name = req.robot.display().to_string();
     let profile = robot.profile::<J>(&robot_name)?;
     ensure!(!req.demos.is_empty(), "no demonstrations given");
