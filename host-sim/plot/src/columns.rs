@@ -1,7 +1,7 @@
 //! Columns of a workspace panel above a bar chart, for a paper (the sweep's Figure 5).
 //!
 //! **May use:** the crate root, [`crate::workspace`], [`crate::bars`], [`crate::key`],
-//! `crate::title`, [`crate::ticks`].
+//! `crate::title`, [`crate::ticks`](mod@crate::ticks).
 
 use crate::bars::Bars;
 use crate::key::{KeyEntry, draw_key, key_height};

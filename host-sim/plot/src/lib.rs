@@ -16,7 +16,7 @@
 //! A file per concept: [`workspace`] (panels of the table, their view), [`chart`] (series and the
 //! line chart of a run), [`bars`] (a workspace over a bar chart), [`panels`] and [`columns`] (the
 //! figures of a sweep), [`key`] (the key strip), and the helpers they share: `frame` (unrounded
-//! curves over a chart), `title` (wrapped titles), [`ticks`] (round tick values).
+//! curves over a chart), `title` (wrapped titles), [`ticks`](mod@ticks) (round tick values).
 //!
 //! **May use:** `plotters` (SVG backend only) and `anyhow`; nothing of Reprise — no files, no
 //! simulation, no learner.

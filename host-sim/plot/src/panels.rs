@@ -2,7 +2,7 @@
 //! below (the sweep's Figures 2-4).
 //!
 //! **May use:** the crate root, [`crate::chart`], `crate::frame`, [`crate::key`], `crate::title`,
-//! [`crate::ticks`].
+//! [`crate::ticks`](mod@crate::ticks).
 
 use crate::chart::{Series, bounds};
 use crate::frame::{Frame, insert_overlay};

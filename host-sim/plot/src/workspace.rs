@@ -2,7 +2,7 @@
 //! points in metres; and the view (the visible region) that fits a set of points with square
 //! metres.
 //!
-//! **May use:** the crate root (colours, fonts, the drawing area) and [`crate::ticks`].
+//! **May use:** the crate root (colours, fonts, the drawing area) and [`crate::ticks`](mod@crate::ticks).
 
 use crate::ticks::{Ticked, tick_label, ticks};
 use crate::{AXIS_FONT, Area, PANEL_TITLE_FONT, Rgb, TICK_FONT, color, draw_err};

@@ -42,5 +42,5 @@ pub mod lifelong;
 pub mod replay;
 pub mod serve;
 pub mod skill;
-mod skill_robot;
+pub mod skill_robot;
 pub mod sweep;
