@@ -35,13 +35,19 @@
 //!   firmware linked with `--gc-sections` fails to link if any panic path survives optimisation
 //!   (checked by the host C test and `cargo xtask qemu`).
 //!
-//! Every `unsafe` block of the workspace's C door is in this file: the raw pointers of the C
-//! calls, each checked for null (and lengths for size) before it is read.
+//! Every `unsafe` block of the workspace's C door is in this crate (this file and its modules
+//! `buffer` and `shape`): the raw pointers of the C calls, each checked for null (and lengths for
+//! size) before it is read.
 #![no_std]
 
 use core::mem::{align_of, size_of};
 use reprise_core::blob::{self, BlobError, SkillBlob};
 use reprise_core::{Replay, RobotProfile, Setpoint, SubTickError, SubTicks};
+
+mod buffer;
+mod shape;
+use buffer::*;
+use shape::*;
 
 /// The most joints a profile or a setpoint holds.
 pub const REPRISE_MAX_JOINTS: usize = 8;
@@ -427,15 +433,6 @@ macro_rules! shapes {
     };
 }
 
-/// What the caller's buffer holds: the marker first (read alone before anything else), then the
-/// replay and the tick.
-#[repr(C)]
-struct State<R> {
-    magic: u32,
-    tick_us: u32,
-    replay: R,
-}
-
 include!(concat!(env!("OUT_DIR"), "/shapes.rs"));
 
 const _: () = {
@@ -457,246 +454,6 @@ const _: () = {
             <= REPRISE_SUBTICKS_BYTES
     );
 };
-
-/// The core's profile of `J` joints from the caller's, validated.
-fn profile<const J: usize>(p: &RepriseProfile) -> Result<RobotProfile<f32, J>, i32> {
-    let bad = REPRISE_ERR_INVALID_PROFILE;
-    let tick_us = u16::try_from(p.tick_us).map_err(|_| bad)?;
-    let max_ticks = u16::try_from(p.max_ticks).map_err(|_| bad)?;
-    let mut out = RobotProfile {
-        position_limits: [[0.0; 2]; J],
-        max_speed: [0.0; J],
-        max_acceleration: [0.0; J],
-        range_tolerance: p.range_tolerance,
-        tick_us,
-        max_ticks,
-    };
-    for (j, l) in p.limits.iter().take(J).enumerate() {
-        if let (Some(range), Some(v), Some(a)) = (
-            out.position_limits.get_mut(j),
-            out.max_speed.get_mut(j),
-            out.max_acceleration.get_mut(j),
-        ) {
-            *range = [l.min, l.max];
-            *v = l.max_speed;
-            *a = l.max_acceleration;
-        }
-    }
-    if out.is_valid() { Ok(out) } else { Err(bad) }
-}
-
-fn load_sub<const J: usize, const B: usize>(
-    bytes: &[u8],
-    p: &RepriseProfile,
-    rate: u16,
-) -> Result<SubTicks<J, B>, i32> {
-    let profile = profile::<J>(p)?;
-    let skill: SkillBlob<J, B> = blob::decode(bytes).map_err(|e| i32::from(e.code()))?;
-    SubTicks::new(&skill, &profile, rate).map_err(|e| i32::from(e.code()))
-}
-
-/// One sub-tick of one shape (not inlined, as [`tick_shape`]).
-#[inline(never)]
-fn next_shape<const J: usize, const B: usize>(s: &mut SubTicks<J, B>, out: Out<RepriseSetpoint>) {
-    match s.next() {
-        Some(sp) => write_setpoint(&sp, 1, out),
-        None => sub_hold_shape(s, out),
-    }
-}
-
-/// The sub-tick hold of one shape.
-#[cold]
-#[inline(never)]
-fn sub_hold_shape<const J: usize, const B: usize>(
-    s: &mut SubTicks<J, B>,
-    out: Out<RepriseSetpoint>,
-) {
-    write_setpoint(&s.hold(), 0, out);
-}
-
-fn load<const J: usize, const B: usize>(
-    bytes: &[u8],
-    p: &RepriseProfile,
-) -> Result<Replay<J, B>, i32> {
-    let profile = profile::<J>(p)?;
-    let skill: SkillBlob<J, B> = blob::decode(bytes).map_err(|e| i32::from(e.code()))?;
-    Replay::new(&skill, &profile).map_err(|e| i32::from(e.code()))
-}
-
-/// One tick of one shape. Not inlined: each shape's tick is then compiled as it would be alone
-/// (inlined into the dispatch over every shape it cost 27 more instructions per tick of the
-/// pusher, `cargo xtask icount`).
-#[inline(never)]
-fn tick_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: Out<RepriseSetpoint>) {
-    match r.tick() {
-        Some(sp) => write_setpoint(&sp, 1, out),
-        None => hold_shape(r, out),
-    }
-}
-
-/// The hold of one shape: once per tick after the movement, kept out of the tick's code.
-#[cold]
-#[inline(never)]
-fn hold_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: Out<RepriseSetpoint>) {
-    write_setpoint(&r.hold(), 0, out);
-}
-
-/// Copy the `J` joints of `sp` into `out` (the entries beyond them are not written: a controller
-/// reads `joints` of them).
-#[inline(always)]
-fn write_setpoint<const J: usize>(sp: &Setpoint<J>, moving: u32, out: Out<RepriseSetpoint>) {
-    const { assert!(J <= REPRISE_MAX_JOINTS) };
-    let p = out.0;
-    // SAFETY: `Out` is non-null and valid for writes of a `RepriseSetpoint`; every write is
-    // through a raw pointer into it (`&raw mut` makes no reference), at an index below `J`, at
-    // most `REPRISE_MAX_JOINTS` (asserted above), the length of its arrays.
-    unsafe {
-        let position = (&raw mut (*p).position).cast::<f32>();
-        let velocity = (&raw mut (*p).velocity).cast::<f32>();
-        for (j, (x, v)) in sp.position.iter().zip(&sp.velocity).enumerate() {
-            position.add(j).write(*x);
-            velocity.add(j).write(*v);
-        }
-        (&raw mut (*p).joints).write(J as u32);
-        (&raw mut (*p).moving).write(moving);
-    }
-}
-
-/// The error of a blob that no shape of this build decodes: the core's own (a short header, the
-/// magic, the version), a joint count other than the profile's, or a shape not built.
-fn header_error(bytes: &[u8], joints: usize) -> i32 {
-    // The core's decoder checks the header before the shape: any shape gives the same errors.
-    match blob::decode::<1, 2>(bytes) {
-        Err(e @ (BlobError::Truncated { .. } | BlobError::BadMagic { .. }))
-        | Err(e @ BlobError::UnknownVersion { .. }) => i32::from(e.code()),
-        _ => match bytes.get(5) {
-            Some(&j) if usize::from(j) != joints => REPRISE_ERR_SHAPE_MISMATCH,
-            _ => REPRISE_ERR_UNSUPPORTED_SHAPE,
-        },
-    }
-}
-
-/// A caller-owned buffer and the state it holds once initialised.
-trait Buffer {
-    /// The state written into the buffer after [`State`]'s marker.
-    type Held;
-    /// The marker of an initialised buffer.
-    const MAGIC: u32;
-}
-
-impl Buffer for RepriseReplay {
-    type Held = AnyReplay;
-    const MAGIC: u32 = MAGIC;
-}
-
-impl Buffer for RepriseSubTicks {
-    type Held = AnySubTicks;
-    const MAGIC: u32 = MAGIC_SUB;
-}
-
-/// The state behind `buf`, if its init call wrote it.
-///
-/// # Safety
-/// `buf` is null or points to an `S` valid for reads and writes.
-unsafe fn state<'a, S: Buffer>(buf: *mut S) -> Result<&'a mut State<S::Held>, i32> {
-    if buf.is_null() {
-        return Err(REPRISE_ERR_NULL);
-    }
-    // SAFETY: `buf` is non-null and points to an `S` (the caller's promise), a `[u64; _]`
-    // whose first four bytes are initialised memory aligned for `u32`.
-    let magic = unsafe { buf.cast::<u32>().read() };
-    if magic != S::MAGIC {
-        return Err(REPRISE_ERR_NOT_INITIALISED);
-    }
-    // SAFETY: the marker is written only by the buffer's init call, together with a valid
-    // `State<S::Held>` (size and alignment checked at compile time), and cleared first by every
-    // later init call.
-    Ok(unsafe { &mut *buf.cast::<State<S::Held>>() })
-}
-
-/// Run `f` on the state behind `buf` and the caller's `out`: [`REPRISE_OK`], or
-/// [`REPRISE_ERR_NULL`] for a null pointer and [`REPRISE_ERR_NOT_INITIALISED`] for a state that
-/// its init call did not write, without calling `f`.
-///
-/// # Safety
-/// `buf` is null or points to an `S`; `out` is null or valid for reads and writes of a `T`.
-#[inline(always)]
-unsafe fn with_state<S: Buffer, T>(
-    buf: *mut S,
-    out: *mut T,
-    f: impl FnOnce(&mut State<S::Held>, Out<T>),
-) -> i32 {
-    if out.is_null() {
-        return REPRISE_ERR_NULL;
-    }
-    // SAFETY: the caller's promise on `buf`.
-    match unsafe { state(buf) } {
-        Ok(s) => {
-            f(s, Out(out));
-            REPRISE_OK
-        }
-        Err(code) => code,
-    }
-}
-
-/// A caller's output buffer: non-null and valid for writes, but perhaps not initialised, so it is
-/// only ever written through raw pointers (a reference to uninitialised memory would be undefined
-/// behaviour, even for plain numbers).
-struct Out<T>(*mut T);
-
-/// The checks and the write shared by the init calls: null pointers, the buffer's size, the
-/// profile's joints and the blob's shape, then `load(bytes, joints, basis, profile)`; on success
-/// the state with its marker.
-///
-/// # Safety
-/// As [`reprise_replay_init`], for a buffer `S`.
-unsafe fn init<S: Buffer>(
-    buf: *mut S,
-    buf_size: usize,
-    blob: *const u8,
-    blob_len: usize,
-    profile: *const RepriseProfile,
-    load: impl FnOnce(&[u8], usize, usize, &RepriseProfile) -> Result<S::Held, i32>,
-) -> i32 {
-    if buf.is_null() || blob.is_null() || profile.is_null() {
-        return REPRISE_ERR_NULL;
-    }
-    if buf_size < size_of::<S>() {
-        return REPRISE_ERR_STATE_TOO_SMALL;
-    }
-    // SAFETY: non-null, and at least four bytes long (every `S` is, checked at compile time):
-    // clear the marker first, so that a refused blob leaves the state not initialised.
-    unsafe { buf.cast::<u32>().write(0) };
-    // SAFETY: non-null, and valid for `blob_len` bytes (the caller's promise).
-    let bytes = unsafe { core::slice::from_raw_parts(blob, blob_len) };
-    // SAFETY: non-null, and points to a `RepriseProfile` (the caller's promise).
-    let profile = unsafe { &*profile };
-    let joints = profile.joints as usize;
-    if !(1..=REPRISE_MAX_JOINTS).contains(&joints) {
-        return REPRISE_ERR_INVALID_PROFILE;
-    }
-    let basis = bytes.get(6).map_or(0, |&b| usize::from(b));
-    let shape_ok = bytes.get(5).is_some_and(|&j| usize::from(j) == joints) && holds(joints, basis);
-    let loaded = if shape_ok {
-        load(bytes, joints, basis, profile)
-    } else {
-        Err(header_error(bytes, joints))
-    };
-    match loaded {
-        Ok(r) => {
-            let state = State {
-                magic: S::MAGIC,
-                tick_us: profile.tick_us,
-                replay: r,
-            };
-            // SAFETY: `buf` is valid for `size_of::<S>()` bytes of writes, which hold a
-            // `State<S::Held>` with its alignment (checked at compile time).
-            unsafe { buf.cast::<State<S::Held>>().write(state) };
-            REPRISE_OK
-        }
-        Err(code) => code,
-    }
-}
 
 /// Decode `blob` (`blob_len` bytes), check it against `profile` and write the replay into
 /// `replay` (`replay_size` bytes, at least [`REPRISE_REPLAY_BYTES`]).
@@ -914,11 +671,6 @@ pub unsafe extern "C" fn reprise_subticks_max_rate(
     }
 }
 
-/// [`SubTicks::max_rate`] of the caller's profile of `J` joints (it does not depend on the basis).
-fn max_rate<const J: usize>(p: &RepriseProfile) -> Result<u16, i32> {
-    const { assert!(J <= REPRISE_MAX_JOINTS) };
-    profile::<J>(p).map(|p| SubTicks::<J, 2>::max_rate(&p))
-}
 
 /// 1 when this build decodes blobs of `joints` x `basis`, else 0.
 #[unsafe(no_mangle)]
