@@ -47,7 +47,7 @@ fn written_demonstrations_fit_back_to_the_library_skills() {
                 .map(|(i, (t, q))| {
                     let p = dir.path().join(format!("{d}-{task}-{i}.csv"));
                     csv::write_demo(&p, t, q).unwrap();
-                    csv::read_demo(&p, &PLANAR_PUSHER).unwrap()
+                    csv::read_demo(&p, &PLANAR_PUSHER, reprise_sim::BASIS).unwrap()
                 })
                 .collect();
             let (file, skill) =

@@ -170,7 +170,11 @@ fn demonstrations_the_robot_refuses_are_refused_and_nothing_is_written() {
     fit(&axis, &[wide], "column 2 (`q1`)");
     // 12 samples for 10 basis functions
     let short = demo(dir, 5, &[0.0], 12, 2.0, 0.0, 0.3);
-    fit(&axis, &[short], "need at least 20 (two per basis function)");
+    fit(
+        &axis,
+        &[short],
+        "12 samples, at least 20 are needed (two per basis function)",
+    );
     // 40 s: longer than the axis's 30,000 ticks of 1 ms
     let long = demo(dir, 6, &[0.0], 60, 40.0, 0.0, 0.3);
     fit(&axis, &[long], "moves for at most 30000 ticks");

@@ -170,7 +170,7 @@ fn fit(
     crate::io::refuse_output_is_input("--out", out, &inputs)?;
     let demos: Vec<Demonstration> = demos
         .iter()
-        .map(|p| csv::read_demo(p, &PLANAR_PUSHER))
+        .map(|p| csv::read_demo(p, &PLANAR_PUSHER, crate::BASIS))
         .collect::<Result<_>>()?;
     let how = match descriptor {
         Some(p) => {
@@ -408,7 +408,7 @@ fn demonstrations_to_draw(file: &SkillFile, demos: &[PathBuf]) -> Result<Vec<Dem
     };
     named
         .iter()
-        .map(|p| csv::read_demo(p, &PLANAR_PUSHER))
+        .map(|p| csv::read_demo(p, &PLANAR_PUSHER, crate::BASIS))
         .collect()
 }
 

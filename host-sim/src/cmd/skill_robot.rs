@@ -116,21 +116,10 @@ fn read_demos<const J: usize, const B: usize>(
         .demos
         .iter()
         .map(|p| {
-            csv::read_demo(p, &profile)
+            csv::read_demo(p, &profile, B)
                 .with_context(|| format!("for robot file {robot_name} ({})", robot.name))
         })
         .collect::<Result<_>>()?;
-    for d in &demos {
-        ensure!(
-            d.times.len() >= 2 * B,
-            "demonstration {}: {} samples; robot file {robot_name} ({}) has {B} basis functions \
-             per joint, which need at least {} (two per basis function)",
-            d.path,
-            d.times.len(),
-            robot.name,
-            2 * B
-        );
-    }
     let resampled: Vec<Vec<SVector<f64, J>>> =
         demos.iter().map(|d| d.resampled(DEMO_SAMPLES)).collect();
     csv::refuse_duplicates(&demos, &resampled)?;

@@ -2,7 +2,8 @@
 //!
 //! - A **demonstration** ([`read_demo`]): a header `t,q1,…,qJ` (`J` the robot profile's joints:
 //!   [`JOINTS`] = 3 for the pusher), then one row per sample: the time in seconds and the joint
-//!   angles in radians. Any number of samples (at least [`MIN_DEMO_SAMPLES`]) and any duration; time
+//!   angles in radians. Any number of samples (at least two per basis function of the skill it is
+//!   for: [`MIN_DEMO_SAMPLES`] for the pusher's) and any duration; time
 //!   strictly increasing. It is resampled to
 //!   phase, `z = (t - t_0) / (t_N - t_0)`, at `n` evenly spaced phases ([`Demonstration::resampled`],
 //!   linear interpolation), the form `reprise_core::ProMp::fit` takes.
@@ -35,8 +36,15 @@ use std::path::Path;
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
 /// The most data rows of a CSV file.
 pub const MAX_ROWS: usize = 1_000_000;
-/// The fewest samples of a demonstration: two per basis function.
-pub const MIN_DEMO_SAMPLES: usize = 2 * crate::BASIS;
+/// The fewest samples of a demonstration for a skill of `basis` basis functions per joint: two per
+/// basis function.
+pub const fn min_demo_samples(basis: usize) -> usize {
+    2 * basis
+}
+
+/// The fewest samples of a demonstration for the pusher's skills ([`min_demo_samples`] of
+/// [`crate::BASIS`]).
+pub const MIN_DEMO_SAMPLES: usize = min_demo_samples(crate::BASIS);
 
 /// A table of numbers read from a CSV file: each row with its line number.
 struct Table {
@@ -238,16 +246,17 @@ impl<const J: usize> Demonstration<J> {
     }
 }
 
-/// Read and validate a demonstration of `profile`'s `J` joints (see the module docs): every joint
-/// angle within `profile`'s position range.
+/// Read and validate a demonstration of `profile`'s `J` joints for a skill of `basis` basis
+/// functions per joint (see the module docs): every joint angle within `profile`'s position range.
 ///
 /// # Errors
 /// Naming the file, row and column: a wrong header, a ragged row, a field that is not a finite
 /// number, time that does not increase strictly or spans no finite duration, fewer than
-/// [`MIN_DEMO_SAMPLES`] samples, a joint angle outside the robot profile's range.
+/// [`min_demo_samples`] samples, a joint angle outside the robot profile's range.
 pub fn read_demo<const J: usize>(
     path: &Path,
     profile: &RobotProfile<f64, J>,
+    basis: usize,
 ) -> Result<Demonstration<J>> {
     let what = "demonstration";
     let table = read_table(path, what)?;
@@ -258,9 +267,10 @@ pub fn read_demo<const J: usize>(
         "{what} {name}: the header is `{}`, expected `{expected}` (time in s, joint angles in rad)",
         table.header.join(",")
     );
+    let min = min_demo_samples(basis);
     ensure!(
-        table.rows.len() >= MIN_DEMO_SAMPLES,
-        "{what} {name}: {} samples, at least {MIN_DEMO_SAMPLES} are needed (two per basis function)",
+        table.rows.len() >= min,
+        "{what} {name}: {} samples, at least {min} are needed (two per basis function)",
         table.rows.len()
     );
     check_time(&table, what, path)?;
@@ -478,7 +488,8 @@ mod tests {
     fn demonstrations_are_refused_naming_file_row_and_column() {
         let dir = tempfile::tempdir().unwrap();
         let d = dir.path();
-        let read = |name: &str, text: &str| read_demo(&write(d, name, text), &PLANAR_PUSHER);
+        let read =
+            |name: &str, text: &str| read_demo(&write(d, name, text), &PLANAR_PUSHER, crate::BASIS);
         assert!(read("ok.csv", &demo_text(20)).is_ok());
         // ragged: row 4 (line 4) has two columns
         let e = err(read(
@@ -522,7 +533,7 @@ mod tests {
             .map(|k| [0.3f64.sin() * k as f64 / 300.0, 1.0 / 3.0, -0.1])
             .collect();
         write_demo(&p, &times, &joints).unwrap();
-        let d = read_demo(&p, &PLANAR_PUSHER).unwrap();
+        let d = read_demo(&p, &PLANAR_PUSHER, crate::BASIS).unwrap();
         assert_eq!(d.times, times);
         assert_eq!(d.joints, joints);
         for (k, q) in d.resampled(n).iter().enumerate() {
