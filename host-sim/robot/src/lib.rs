@@ -110,6 +110,33 @@ pub const MAX_BASIS: usize = 16;
 /// The largest robot file read (bytes).
 pub const MAX_FILE_BYTES: u64 = 64 << 10;
 
+/// How a skill's shape differs from a robot's ([`Robot::shape_difference`]): the skill's value and
+/// the robot's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShapeDifference {
+    /// The number of joints.
+    Joints {
+        /// The skill's.
+        skill: usize,
+        /// The robot's.
+        robot: usize,
+    },
+    /// The basis functions per joint.
+    Basis {
+        /// The skill's.
+        skill: usize,
+        /// The robot's.
+        robot: usize,
+    },
+    /// The basis width (phase units).
+    Width {
+        /// The skill's.
+        skill: f64,
+        /// The robot's.
+        robot: f64,
+    },
+}
+
 /// Why a robot file is refused.
 #[derive(Debug, thiserror::Error)]
 pub enum RobotError {
@@ -416,6 +443,34 @@ impl Robot {
             field: "skill".into(),
             why: format!("the bring-up blob is refused: {e}"),
         })
+    }
+
+    /// The first way a skill of `joints` joints and `basis` basis functions per joint of width
+    /// `width` differs from the robot's skill shape, in that order; `None` when it is the robot's.
+    pub fn shape_difference(
+        &self,
+        joints: usize,
+        basis: usize,
+        width: f64,
+    ) -> Option<ShapeDifference> {
+        if joints != self.joints.len() {
+            Some(ShapeDifference::Joints {
+                skill: joints,
+                robot: self.joints.len(),
+            })
+        } else if basis != self.skill.basis_per_joint {
+            Some(ShapeDifference::Basis {
+                skill: basis,
+                robot: self.skill.basis_per_joint,
+            })
+        } else if width != self.skill.width {
+            Some(ShapeDifference::Width {
+                skill: width,
+                robot: self.skill.width,
+            })
+        } else {
+            None
+        }
     }
 
     /// The basis of the robot's skills for a movement of `duration_s` seconds.

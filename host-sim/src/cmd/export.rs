@@ -28,7 +28,7 @@
 use crate::io::skill_file::SkillFile;
 use crate::io::skill_shapes;
 use crate::sim::dataset::{self, Dataset};
-use anyhow::{Context, Result, ensure};
+use anyhow::{Context, Result};
 use reprise_robot::Robot;
 use std::path::{Path, PathBuf};
 
@@ -98,29 +98,23 @@ pub fn file_blob(
 ) -> Result<Vec<u8>> {
     let name = robot.display().to_string();
     let (j, b) = (r.joints.len(), r.skill.basis_per_joint);
-    for (what, ours, theirs) in [
-        ("joints", file.joints as usize, j),
-        (
-            "basis functions per joint",
-            file.basis_per_joint as usize,
-            b,
-        ),
-    ] {
-        ensure!(
-            ours == theirs,
-            "skill file {} has {ours} {what}; robot file {name} ({}) has {theirs}",
+    use reprise_robot::ShapeDifference as S;
+    let basis = file.basis_per_joint as usize;
+    if let Some(d) = r.shape_difference(file.joints as usize, basis, file.basis_width) {
+        let (ours, theirs) = match d {
+            S::Joints { skill, robot } => (format!("{skill} joints"), robot.to_string()),
+            S::Basis { skill, robot } => (
+                format!("{skill} basis functions per joint"),
+                robot.to_string(),
+            ),
+            S::Width { skill, robot } => (format!("the basis width {skill}"), robot.to_string()),
+        };
+        anyhow::bail!(
+            "skill file {} has {ours}; robot file {name} ({}) has {theirs}",
             skill.display(),
             r.name
         );
     }
-    ensure!(
-        file.basis_width == r.skill.width,
-        "skill file {} has the basis width {}; robot file {name} ({}) has {}",
-        skill.display(),
-        file.basis_width,
-        r.name,
-        r.skill.width
-    );
     reprise_robot::by_shape!(weights: j, b, robot_shape_blob(r, &name, file, velocity_limit))
         .with_context(|| {
             format!(

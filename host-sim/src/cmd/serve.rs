@@ -153,27 +153,20 @@ pub fn check_robot_start(init: &protocol::InitMsg, robot: &RobotRun) -> Result<(
     check_start_values(init)?;
     let (r, name) = (&robot.robot, robot.path.display());
     let shape = &init.shape;
-    for (field, ours, theirs) in [
-        ("joints", shape.joints, r.joints.len()),
-        (
-            "basis_per_joint",
-            shape.basis_per_joint,
-            r.skill.basis_per_joint,
-        ),
-    ] {
-        anyhow::ensure!(
-            ours == theirs,
+    use reprise_robot::ShapeDifference as S;
+    if let Some(d) = r.shape_difference(shape.joints, shape.basis_per_joint, shape.basis_width) {
+        let (field, ours, theirs) = match d {
+            S::Joints { skill, robot } => ("joints", skill.to_string(), robot.to_string()),
+            S::Basis { skill, robot } => ("basis_per_joint", skill.to_string(), robot.to_string()),
+            S::Width { skill, robot } => {
+                ("basis_width", crate::io::short(skill), robot.to_string())
+            }
+        };
+        anyhow::bail!(
             "`{field}` is {ours}; robot file {name} ({}) has {theirs}",
             r.name
         );
     }
-    anyhow::ensure!(
-        shape.basis_width == r.skill.width,
-        "`basis_width` is {}; robot file {name} ({}) has {}",
-        crate::io::short(shape.basis_width),
-        r.name,
-        r.skill.width
-    );
     let ticks = crate::io::blob::ticks_of(shape.duration_s, r.tick_us)
         .with_context(|| format!("`duration_s`, for robot file {name} ({})", r.name))?;
     anyhow::ensure!(
