@@ -89,15 +89,19 @@ pub fn build_all() -> Result<Vec<(reprise_robot::examples::Example, PathBuf)>> {
     let base = scratch_dir().join("c-firmware");
     let mut out = Vec::new();
     for ex in examples {
-        let dir = base.join(&ex.robot.name);
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        let source = dir.join("robot_data.c");
-        std::fs::write(&source, ex.c_source())
-            .with_context(|| format!("writing {}", source.display()))?;
-        let elf = make(&lib, &source, &dir)?;
+        let elf = build_in(&lib, &base.join(&ex.robot.name), &ex)?;
         out.push((ex, elf));
     }
     Ok(out)
+}
+
+/// Build the C firmware of `ex` (its `robot_data.c`, written there) in `dir`, linked with `lib`.
+fn build_in(lib: &Path, dir: &Path, ex: &reprise_robot::examples::Example) -> Result<PathBuf> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let source = dir.join("robot_data.c");
+    std::fs::write(&source, ex.c_source())
+        .with_context(|| format!("writing {}", source.display()))?;
+    make(lib, &source, dir)
 }
 
 /// Build the C firmware for `source` (a `robot_data.c`) in `out`, linked with `lib`.
@@ -126,12 +130,7 @@ pub fn qemu_c() -> Result<()> {
     let lib = crate::capi::build_library("firmware", Some(THUMB), Some(&shapes.join(",")))?;
     let base = scratch_dir().join("c-firmware");
     for ex in &examples {
-        let dir = base.join(&ex.robot.name);
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        let source = dir.join("robot_data.c");
-        std::fs::write(&source, ex.c_source())
-            .with_context(|| format!("writing {}", source.display()))?;
-        let elf = make(&lib, &source, &dir)?;
+        let elf = build_in(&lib, &base.join(&ex.robot.name), ex)?;
         let got = run_qemu(&elf)?;
         ensure!(
             got.code == Some(0),
@@ -183,11 +182,7 @@ pub fn qemu_c() -> Result<()> {
     if let Some(b) = bad.blob.get_mut(n / 2) {
         *b ^= 0x10;
     }
-    let dir = base.join("corrupted");
-    std::fs::create_dir_all(&dir)?;
-    let source = dir.join("robot_data.c");
-    std::fs::write(&source, bad.c_source())?;
-    let elf = make(&lib, &source, &dir)?;
+    let elf = build_in(&lib, &base.join("corrupted"), &bad)?;
     let got = run_qemu(&elf)?;
     ensure!(
         got.code == Some(14) && got.stdout.contains("blob refused: error code 4"),
