@@ -222,3 +222,43 @@ fn demonstrations_the_robot_refuses_are_refused_and_nothing_is_written() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("--dataset"));
     assert!(!out.exists());
 }
+
+#[test]
+fn two_samples_per_basis_function_are_enough_whatever_the_robots_basis() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // 4 basis functions: 8 samples suffice (fewer than the pusher's 12)
+    let robot = robot_file(dir, 3, 4);
+    let mids = middles(&robot);
+    let demos: Vec<PathBuf> = (0..3)
+        .map(|k| demo(dir, k, &mids, 8, 2.0, 0.0, 0.3))
+        .collect();
+    let out = dir.join("skill.json");
+    let mut args = vec![
+        "skill",
+        "fit",
+        "--robot",
+        s(&robot),
+        "--out",
+        s(&out),
+        "--demos",
+    ];
+    args.extend(demos.iter().map(|p| s(p)));
+    ok(&args);
+    assert_eq!(skill_shapes::read(&out).unwrap().basis_per_joint, 4);
+    // 7 samples are one short
+    let short = demo(dir, 5, &mids, 7, 2.0, 0.0, 0.3);
+    std::fs::remove_file(&out).unwrap();
+    let mut args = vec![
+        "skill",
+        "fit",
+        "--robot",
+        s(&robot),
+        "--out",
+        s(&out),
+        "--demos",
+    ];
+    args.push(s(&short));
+    fails_with(&args, "7 samples, at least 8 are needed");
+    assert!(!out.exists());
+}
