@@ -671,7 +671,6 @@ pub unsafe extern "C" fn reprise_subticks_max_rate(
     }
 }
 
-
 /// 1 when this build decodes blobs of `joints` x `basis`, else 0.
 #[unsafe(no_mangle)]
 pub extern "C" fn reprise_shape_supported(joints: u32, basis: u32) -> i32 {

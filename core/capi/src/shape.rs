@@ -43,7 +43,10 @@ pub(crate) fn load_sub<const J: usize, const B: usize>(
 
 /// One sub-tick of one shape (not inlined, as [`tick_shape`]).
 #[inline(never)]
-pub(crate) fn next_shape<const J: usize, const B: usize>(s: &mut SubTicks<J, B>, out: Out<RepriseSetpoint>) {
+pub(crate) fn next_shape<const J: usize, const B: usize>(
+    s: &mut SubTicks<J, B>,
+    out: Out<RepriseSetpoint>,
+) {
     match s.next() {
         Some(sp) => write_setpoint(&sp, 1, out),
         None => sub_hold_shape(s, out),
@@ -73,7 +76,10 @@ pub(crate) fn load<const J: usize, const B: usize>(
 /// (inlined into the dispatch over every shape it cost 27 more instructions per tick of the
 /// pusher, `cargo xtask icount`).
 #[inline(never)]
-pub(crate) fn tick_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: Out<RepriseSetpoint>) {
+pub(crate) fn tick_shape<const J: usize, const B: usize>(
+    r: &mut Replay<J, B>,
+    out: Out<RepriseSetpoint>,
+) {
     match r.tick() {
         Some(sp) => write_setpoint(&sp, 1, out),
         None => hold_shape(r, out),
@@ -83,14 +89,21 @@ pub(crate) fn tick_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, o
 /// The hold of one shape: once per tick after the movement, kept out of the tick's code.
 #[cold]
 #[inline(never)]
-pub(crate) fn hold_shape<const J: usize, const B: usize>(r: &mut Replay<J, B>, out: Out<RepriseSetpoint>) {
+pub(crate) fn hold_shape<const J: usize, const B: usize>(
+    r: &mut Replay<J, B>,
+    out: Out<RepriseSetpoint>,
+) {
     write_setpoint(&r.hold(), 0, out);
 }
 
 /// Copy the `J` joints of `sp` into `out` (the entries beyond them are not written: a controller
 /// reads `joints` of them).
 #[inline(always)]
-pub(crate) fn write_setpoint<const J: usize>(sp: &Setpoint<J>, moving: u32, out: Out<RepriseSetpoint>) {
+pub(crate) fn write_setpoint<const J: usize>(
+    sp: &Setpoint<J>,
+    moving: u32,
+    out: Out<RepriseSetpoint>,
+) {
     const { assert!(J <= REPRISE_MAX_JOINTS) };
     let p = out.0;
     // SAFETY: `Out` is non-null and valid for writes of a `RepriseSetpoint`; every write is
