@@ -380,8 +380,28 @@ fn host_replay_robot(robot: Option<&Path>, blob: &Path) -> Result<(bool, String,
 pub fn qemu() -> Result<()> {
     ensure_qemu()?;
     let blob = firmware_dir().join("skill.bin");
+    let committed_digest = committed_blob(&blob)?;
+    let dir = scratch_dir();
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let committed =
+        std::fs::read(&blob).with_context(|| format!("cannot read {}", blob.display()))?;
+    limited_blob(&dir, &committed)?;
+    corrupted_blob(&dir, &blob, &committed)?;
+    implausible_blobs(&dir, &committed)?;
+    watchdog()?;
+    stalls(&committed_digest)?;
+    // Every shipped robot: the firmware built from its robot file, the host's replay of the
+    // same blob under the same file, and the pinned digest that the C firmware prints too.
+    robots(&dir)?;
+    // Leave the default build in place again for `cargo run` and `cargo xtask size`.
+    build_firmware(None)?;
+    eprintln!("xtask: qemu passed");
+    Ok(())
+}
 
-    // The committed blob: firmware and host must agree bit for bit.
+/// The committed blob: firmware and host must agree bit for bit, with no tick overrun. Returns
+/// the digest.
+fn committed_blob(blob: &Path) -> Result<String> {
     let elf = build_firmware(None)?;
     let good = run_qemu(&elf)?;
     ensure!(
@@ -394,7 +414,7 @@ pub fn qemu() -> Result<()> {
         good.stdout.contains("overruns: 0"),
         "the firmware reported tick overruns (or none at all)"
     );
-    let (ok, out, err) = host_replay(&blob)?;
+    let (ok, out, err) = host_replay(blob)?;
     ensure!(ok, "reprise replay failed on {}: {err}", blob.display());
     let host = last_digest(&out).context("reprise replay printed no `digest:` line")?;
     ensure!(
@@ -405,16 +425,13 @@ pub fn qemu() -> Result<()> {
         "xtask: firmware digest {fw} == host digest {host} (QEMU run {:.2} s)",
         good.elapsed.as_secs_f64()
     );
-    let committed_digest = host;
+    Ok(host)
+}
 
-    let dir = scratch_dir();
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let committed =
-        std::fs::read(&blob).with_context(|| format!("cannot read {}", blob.display()))?;
-
-    // A blob the limiter reshapes (rate and braking into a limit): still bit for bit on both sides.
+/// A blob the limiter reshapes (rate and braking into a limit): still bit for bit on both sides.
+fn limited_blob(dir: &Path, committed: &[u8]) -> Result<()> {
     let limited = dir.join("skill-limited.bin");
-    write(&limited, &limited_variant(&committed)?)?;
+    write(&limited, &limited_variant(committed)?)?;
     let elf = build_firmware(Some(&limited))?;
     let lim = run_qemu(&elf)?;
     ensure!(
@@ -431,10 +448,13 @@ pub fn qemu() -> Result<()> {
         "limited blob: firmware digest {fw}, host {host}: the limiter differs between the targets"
     );
     eprintln!("xtask: limited blob: firmware digest {fw} == host digest {host}");
+    Ok(())
+}
 
-    // A corrupted copy: one flipped bit must be caught by the CRC, on both sides.
+/// A corrupted copy: one flipped bit must be caught by the CRC, on both sides.
+fn corrupted_blob(dir: &Path, blob: &Path, committed: &[u8]) -> Result<()> {
     let corrupt = dir.join("skill-corrupt.bin");
-    let mut bytes = committed.clone();
+    let mut bytes = committed.to_vec();
     let byte = bytes
         .get_mut(CORRUPT_BYTE)
         .with_context(|| format!("{} is too short to corrupt", blob.display()))?;
@@ -460,9 +480,12 @@ pub fn qemu() -> Result<()> {
         "xtask: corrupted blob rejected by firmware (exit code {:?}) and host: bad CRC",
         bad.code
     );
+    Ok(())
+}
 
-    // CRC-valid but implausible blobs: refused by the robot profile, with its code, on both sides.
-    for (i, (name, bytes, code)) in implausible_variants(&committed)?.into_iter().enumerate() {
+/// CRC-valid but implausible blobs: refused by the robot profile, with its code, on both sides.
+fn implausible_blobs(dir: &Path, committed: &[u8]) -> Result<()> {
+    for (i, (name, bytes, code)) in implausible_variants(committed)?.into_iter().enumerate() {
         let path = dir.join(format!("skill-implausible-{i}.bin"));
         write(&path, &bytes)?;
         let elf = build_firmware(Some(&path))?;
@@ -486,8 +509,11 @@ pub fn qemu() -> Result<()> {
         );
         eprintln!("xtask: {name}: refused by firmware (exit code {exit}) and host {tag}");
     }
+    Ok(())
+}
 
-    // The tick watchdog: every tick overruns, so the run must end in the safe hold, non-zero.
+/// The tick watchdog: every tick overruns, so the run must end in the safe hold, non-zero.
+fn watchdog() -> Result<()> {
     let elf = build_firmware_with(None, WATCHDOG_TICK_WORK, None)?;
     let wd = run_qemu(&elf)?;
     ensure!(
@@ -501,8 +527,13 @@ pub fn qemu() -> Result<()> {
         "the firmware's output does not report the watchdog and the safe hold"
     );
     eprintln!("xtask: overrunning ticks tripped the watchdog (exit code {EXIT_WATCHDOG})");
+    Ok(())
+}
 
-    // One stall: every period it misses is an overrun, none is served late in a burst.
+/// One stall: every period it misses is an overrun, none is served late in a burst, and the
+/// setpoints stay the host's (`committed_digest`); a stall of more than the watchdog's overruns
+/// trips it.
+fn stalls(committed_digest: &str) -> Result<()> {
     let elf = build_firmware_with(None, SHORT_STALL, Some(STALL_AT))?;
     let short = run_qemu(&elf)?;
     ensure!(
@@ -518,7 +549,7 @@ pub fn qemu() -> Result<()> {
         short.stdout
     );
     ensure!(
-        last_digest(&short.stdout).as_deref() == Some(committed_digest.as_str()),
+        last_digest(&short.stdout).as_deref() == Some(committed_digest),
         "the stalled run's setpoints differ from the host's"
     );
     let elf = build_firmware_with(None, LONG_STALL, Some(STALL_AT))?;
@@ -532,12 +563,6 @@ pub fn qemu() -> Result<()> {
     eprintln!(
         "xtask: one stall of 2.5 periods: 2 overruns, the host's digest; of 5.5 periods: the watchdog"
     );
-    // Every shipped robot: the firmware built from its robot file, the host's replay of the
-    // same blob under the same file, and the pinned digest that the C firmware prints too.
-    robots(&dir)?;
-    // Leave the default build in place again for `cargo run` and `cargo xtask size`.
-    build_firmware(None)?;
-    eprintln!("xtask: qemu passed");
     Ok(())
 }
 
