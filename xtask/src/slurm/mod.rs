@@ -32,7 +32,7 @@ mod cluster;
 mod observe;
 
 use crate::{cargo, root};
-use anyhow::{Context, Result, bail, ensure};
+use anyhow::{Context, Result, ensure};
 use cluster::{Cluster, ensure_slurm, show, tail, wait_until};
 use observe::{Observations, Seen, observe, restart_would_be_seen};
 use std::collections::BTreeMap;
@@ -226,22 +226,7 @@ fn sharded_run_with_requeue(cluster: &Cluster, script: &Path) -> Result<ShardedR
             ),
         ],
     )?;
-    // The script's default output root is a folder under $SCRATCH; find it by its first shard.
-    let mut shard_root = None;
-    let appeared = wait_until(Duration::from_secs(120), Duration::from_millis(10), || {
-        shard_root = std::fs::read_dir(&scratch)?
-            .flatten()
-            .map(|e| e.path())
-            .find(|p| p.join("shard-1").is_dir());
-        Ok(shard_root.is_some())
-    })?;
-    let Some(shard_root) = shard_root.filter(|_| appeared) else {
-        bail!(
-            "task 1 made no shard-1 folder under {} within 2 minutes\n{}",
-            scratch.display(),
-            tail(&cluster.task_log(&job, 1), 15)
-        );
-    };
+    let shard_root = find_shard_root(cluster, &scratch, &job)?;
     let shard1 = shard_root.join("shard-1");
 
     let obs = Mutex::new(Observations::default());
@@ -268,12 +253,47 @@ fn sharded_run_with_requeue(cluster: &Cluster, script: &Path) -> Result<ShardedR
         .into_inner()
         .map_err(|_| anyhow::anyhow!("observer lock poisoned"))?;
 
-    // Every task finished; task 1 ran twice.
-    let tasks = cluster.tasks(&job)?;
+    check_tasks(cluster, &job)?;
+    check_resumed(&killed, &obs, requeued_at)?;
+
+    let unsharded = Instant::now();
+    let order = merge_equals_unsharded(cluster, &shard_root)?;
+    Ok(ShardedRun {
+        order,
+        array,
+        restart_delay,
+        unsharded: unsharded.elapsed(),
+    })
+}
+
+/// The output root of the array's tasks: the script's default is a folder under `scratch`
+/// (`$SCRATCH`), found by its first shard.
+fn find_shard_root(cluster: &Cluster, scratch: &Path, job: &str) -> Result<PathBuf> {
+    let mut shard_root = None;
+    let appeared = wait_until(Duration::from_secs(120), Duration::from_millis(10), || {
+        shard_root = std::fs::read_dir(scratch)?
+            .flatten()
+            .map(|e| e.path())
+            .find(|p| p.join("shard-1").is_dir());
+        Ok(shard_root.is_some())
+    })?;
+    shard_root.filter(|_| appeared).with_context(|| {
+        format!(
+            "task 1 made no shard-1 folder under {} within 2 minutes\n{}",
+            scratch.display(),
+            tail(&cluster.task_log(job, 1), 15)
+        )
+    })
+}
+
+/// Every task of the array finished; task 1 ran twice, and its log shows the requeue followed by
+/// a finished sweep.
+fn check_tasks(cluster: &Cluster, job: &str) -> Result<()> {
+    let tasks = cluster.tasks(job)?;
     ensure!(
         tasks.len() == TASKS && tasks.iter().all(|t| t.state == "COMPLETED"),
         "not every task of job {job} completed: {tasks:?}\n{}",
-        tail(&cluster.task_log(&job, 1), 15)
+        tail(&cluster.task_log(job, 1), 15)
     );
     ensure!(
         tasks[0].restarts == 1,
@@ -281,7 +301,7 @@ fn sharded_run_with_requeue(cluster: &Cluster, script: &Path) -> Result<ShardedR
         tasks[0].restarts
     );
     let log =
-        std::fs::read_to_string(cluster.task_log(&job, 1)).context("cannot read task 1's log")?;
+        std::fs::read_to_string(cluster.task_log(job, 1)).context("cannot read task 1's log")?;
     ensure!(
         log.contains("DUE TO JOB REQUEUE")
             && log
@@ -292,10 +312,13 @@ fn sharded_run_with_requeue(cluster: &Cluster, script: &Path) -> Result<ShardedR
         "task 1's log does not show the requeue followed by a finished sweep \
          (is --open-mode=append in the script?):\n{log}"
     );
-    check_resumed(&killed, &obs, requeued_at)?;
+    Ok(())
+}
 
-    // The same plan unsharded, and the merge of what the array left.
-    let unsharded = Instant::now();
+/// The same plan unsharded, and the merge of what the array left under `shard_root`: each shard
+/// holds exactly the cells it owns, and the merge equals the unsharded run byte for byte. Returns
+/// the sweep's cell enumeration.
+fn merge_equals_unsharded(cluster: &Cluster, shard_root: &Path) -> Result<Vec<String>> {
     let whole = cluster.dir.join("whole");
     let mut args: Vec<String> = vec!["sweep".into()];
     args.extend(PLAN.split_whitespace().map(String::from));
@@ -303,7 +326,7 @@ fn sharded_run_with_requeue(cluster: &Cluster, script: &Path) -> Result<ShardedR
     cluster.reprise(&args)?;
     let runs = std::fs::read_to_string(whole.join("runs.csv")).context("no unsharded runs.csv")?;
     let order = cell_order(&runs)?;
-    let shards = shard_dirs(&shard_root)?;
+    let shards = shard_dirs(shard_root)?;
     ensure!(
         shards.len() == TASKS,
         "{} holds {} shard folders, expected {TASKS}",
@@ -340,12 +363,7 @@ fn sharded_run_with_requeue(cluster: &Cluster, script: &Path) -> Result<ShardedR
         "xtask: the merged array equals the unsharded run byte for byte: {}",
         compared.join(", ")
     );
-    Ok(ShardedRun {
-        order,
-        array,
-        restart_delay,
-        unsharded: unsharded.elapsed(),
-    })
+    Ok(order)
 }
 
 /// The checkpoints of the requeued task at the moment it was killed.
