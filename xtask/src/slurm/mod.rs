@@ -33,7 +33,7 @@ mod observe;
 
 use crate::{cargo, root};
 use anyhow::{Context, Result, ensure};
-use cluster::{Cluster, ensure_slurm, show, tail, wait_until};
+use cluster::{Cluster, TaskRecord, ensure_slurm, show, tail, wait_until};
 use observe::{Observations, Seen, observe, restart_would_be_seen};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -627,11 +627,27 @@ fn failure_mode(cluster: &Cluster, script: &Path, order: &[String]) -> Result<()
         log.contains(blocked.as_str()) && log.contains("cannot create"),
         "the failed task's log does not name the cell it could not write:\n{log}"
     );
+    merge_refuses_incomplete(cluster, &out, blocked, &tasks[1])?;
+    // What a lab does next: remove the cause, run the failed task alone (the shard count then
+    // comes from SWEEP_SHARDS, the array being of size 1) and merge again.
+    std::fs::remove_file(cells.join(blocked))
+        .with_context(|| format!("cannot remove {}", cells.join(blocked).display()))?;
+    rerun_failed_task(cluster, script, &out, order)
+}
+
+/// `sweep merge` of the failure array's shards under `out` refuses, naming the `blocked` cell
+/// of the failed task (`failed`), and writes no summary.
+fn merge_refuses_incomplete(
+    cluster: &Cluster,
+    out: &Path,
+    blocked: &str,
+    failed: &TaskRecord,
+) -> Result<()> {
     let merged = cluster.dir.join("fail-merged");
     let mut cmd = cluster.command(&cluster.bin.join("reprise"));
     cmd.args(["sweep", "merge", "--out"])
         .arg(&merged)
-        .args(shard_dirs(&out)?);
+        .args(shard_dirs(out)?);
     eprintln!("xtask: running {} (must refuse)", show(&cmd));
     let res = cmd
         .output()
@@ -650,18 +666,20 @@ fn failure_mode(cluster: &Cluster, script: &Path, order: &[String]) -> Result<()
     );
     eprintln!(
         "xtask: task 2 failed ({}, exit code {}); merge refused the incomplete array: {}",
-        tasks[1].state,
-        tasks[1].exit_code,
+        failed.state,
+        failed.exit_code,
         err.lines()
             .find(|l| l.contains(&expected))
             .unwrap_or("")
             .trim()
     );
 
-    // What a lab does next: remove the cause, run the failed task alone (the shard count then
-    // comes from SWEEP_SHARDS, the array being of size 1) and merge again.
-    std::fs::remove_file(cells.join(blocked))
-        .with_context(|| format!("cannot remove {}", cells.join(blocked).display()))?;
+    Ok(())
+}
+
+/// The failed task 2 run alone (the shard count then comes from `SWEEP_SHARDS`, the array being
+/// of size 1), and the merge of `out` that then holds every cell of `order`.
+fn rerun_failed_task(cluster: &Cluster, script: &Path, out: &Path, order: &[String]) -> Result<()> {
     let rerun = cluster.submit(
         script,
         &[
@@ -687,7 +705,7 @@ fn failure_mode(cluster: &Cluster, script: &Path, order: &[String]) -> Result<()
         "--out".into(),
         merged.display().to_string(),
     ];
-    args.extend(shard_dirs(&out)?.iter().map(|p| p.display().to_string()));
+    args.extend(shard_dirs(out)?.iter().map(|p| p.display().to_string()));
     cluster.reprise(&args)?;
     let runs = std::fs::read_to_string(merged.join("runs.csv")).context("no merged runs.csv")?;
     ensure!(
