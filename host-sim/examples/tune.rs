@@ -484,27 +484,21 @@ fn setup(
     iterations: usize,
     seed: u64,
 ) -> Setup {
+    let target = Target::Path(Box::new(TargetPath {
+        path: format!("validation task {}", task.id),
+        checksum: String::new(),
+        descriptor: target,
+    }));
     Setup {
-        dataset: d,
-        target: Target::Path(Box::new(TargetPath {
-            path: format!("validation task {}", task.id),
-            checksum: String::new(),
-            descriptor: target,
-        })),
-        init: setting.init,
-        k: setting.k,
         library: (1..=dataset::tasks(d).len()).collect(),
-        library_files: Vec::new(),
         iterations,
-        samples: 60,
         epsilon: setting.epsilon,
         scale: setting.scale,
         seed: 1000 * task.id as u64 + seed,
         estimator: setting.estimator.into(),
         combine: setting.combine,
-        stop: None,
         baseline_spread: setting.random_std,
-        learner: Default::default(),
+        ..Setup::defaults(d, target, setting.init, setting.k)
     }
 }
 

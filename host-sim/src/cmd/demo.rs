@@ -7,7 +7,7 @@
 //! reached it (0: the initial mean already did; [`crate::eval::level`]). Where the outputs go is
 //! printed first; the folder is locked while the demo runs.
 
-use crate::eval::experiment::{self, Defaults, Init, Setup};
+use crate::eval::experiment::{self, Init, Setup};
 use crate::eval::level;
 use crate::io::lock::OutputLock;
 use crate::sim::dataset::Dataset;
@@ -30,7 +30,7 @@ pub struct Args {
 }
 
 /// Samples per iteration of the demo's runs.
-pub const SAMPLES: usize = 60;
+pub const SAMPLES: usize = experiment::SAMPLES;
 
 /// Run `reprise demo`.
 ///
@@ -38,25 +38,12 @@ pub const SAMPLES: usize = 60;
 /// Bad arguments, an unwritable or locked folder, or a learning failure.
 pub fn run(args: Args) -> Result<()> {
     let dataset = Dataset::A;
-    let d = Defaults::for_dataset(dataset);
     let library: Vec<usize> = (1..=10).filter(|&t| t != args.target).collect();
     let setups = [Init::Full, Init::Partial, Init::Baseline].map(|init| Setup {
-        dataset,
-        target: experiment::Target::Task(args.target),
-        init,
-        k: 2,
         library: library.clone(),
-        library_files: Vec::new(),
         iterations: args.iterations,
         samples: SAMPLES,
-        epsilon: d.epsilon,
-        scale: d.scale(init, 2),
-        seed: 1,
-        estimator: experiment::library_estimator(),
-        combine: d.combine_for(init, 2),
-        stop: None,
-        baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
-        learner: crate::learn::Algorithm::Reps,
+        ..Setup::defaults(dataset, experiment::Target::Task(args.target), init, 2)
     });
     for s in &setups {
         s.validate()?;
@@ -89,6 +76,12 @@ pub fn run(args: Args) -> Result<()> {
         results.push((init, result));
     }
     crate::eval::figure::demo_figure(&args.out, &curves)?;
+    print_table(&results, started.elapsed())
+}
+
+/// The demo's table: per initialisation its sources, start and final rewards, and the updates
+/// to the lowest final reward (which every run reaches).
+fn print_table(results: &[(Init, experiment::RunResult)], took: std::time::Duration) -> Result<()> {
     let common = results
         .iter()
         .map(|(_, r)| r.final_reward())
@@ -103,7 +96,7 @@ pub fn run(args: Args) -> Result<()> {
         column,
         w = column.len()
     )?;
-    for (init, result) in &results {
+    for (init, result) in results {
         let sel = if *init == Init::Baseline {
             "-".to_string()
         } else {
@@ -133,7 +126,7 @@ pub fn run(args: Args) -> Result<()> {
         "rewards are -cost (higher is better); start: the initial mean, final: the learned mean; \
          R >= {common:.4}: the lowest final reward, reached by every run, after that many updates \
          ({:.1} s)",
-        started.elapsed().as_secs_f64()
+        took.as_secs_f64()
     )?;
     Ok(())
 }

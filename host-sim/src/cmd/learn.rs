@@ -28,9 +28,7 @@
 //! checkpoint of iteration `N`, says so on stderr and waits to be killed, so that the
 //! kill-and-resume test kills it at a known point instead of racing a polling loop (docs/testing.md).
 
-use crate::eval::experiment::{
-    self, CombineRule, Defaults, Init, LibraryFile, Setup, Target, TargetPath,
-};
+use crate::eval::experiment::{self, CombineRule, Init, LibraryFile, Setup, Target, TargetPath};
 use crate::learn::StopRule;
 use crate::learn::episodic::State;
 use crate::sim::dataset::{self, Dataset};
@@ -68,10 +66,10 @@ pub struct Args {
     #[arg(long, num_args = 1.., default_values_t = [LibrarySpec::All])]
     pub library: Vec<LibrarySpec>,
     /// REPS iterations (1-20000).
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = experiment::ITERATIONS)]
     pub iterations: usize,
     /// Samples per iteration (2-10000).
-    #[arg(long, default_value_t = 60)]
+    #[arg(long, default_value_t = experiment::SAMPLES)]
     pub samples: usize,
     /// KL bound epsilon (default: per dataset).
     #[arg(long)]
@@ -255,32 +253,25 @@ impl Args {
     pub fn setup(&self) -> Result<Setup> {
         // bounds first: nothing is read or allocated for arguments that cannot run
         experiment::check_run_size(self.iterations, self.samples)?;
-        let d = Defaults::for_dataset(self.dataset);
         let target = match (&self.target_path, self.target) {
             (Some(path), _) => Target::Path(Box::new(read_target_path(path)?)),
             (None, Some(t)) => Target::Task(t),
             (None, None) => anyhow::bail!("give --target or --target-path"),
         };
         let (library, library_files) = parse_library(&self.library, self.dataset, target.task())?;
+        let base = Setup::defaults(self.dataset, target, self.init, self.k);
         let setup = Setup {
-            dataset: self.dataset,
-            target,
-            init: self.init,
-            k: self.k,
             library,
             library_files,
             iterations: self.iterations,
             samples: self.samples,
-            epsilon: self.epsilon.unwrap_or(d.epsilon),
-            scale: self.scale.unwrap_or(d.scale(self.init, self.k)),
+            epsilon: self.epsilon.unwrap_or(base.epsilon),
+            scale: self.scale.unwrap_or(base.scale),
             seed: self.seed,
-            estimator: experiment::library_estimator(),
-            combine: self
-                .combine
-                .unwrap_or_else(|| d.combine_for(self.init, self.k)),
+            combine: self.combine.unwrap_or(base.combine),
             stop: self.stop.rule(),
-            baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
             learner: self.learner,
+            ..base
         };
         setup.validate()?;
         Ok(setup)

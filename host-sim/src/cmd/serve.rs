@@ -31,7 +31,7 @@
 //! the last `W` iterations span less than `T` ([`crate::learn::StopRule`]), as with `reprise
 //! learn`.
 
-use crate::eval::experiment::{self, Defaults, Init, REPS_FLOOR, Setup};
+use crate::eval::experiment::{self, Init, REPS_FLOOR, Setup};
 use crate::io::lock::OutputLock;
 use crate::io::skill_file::{Provenance, SkillFile};
 use crate::io::skill_shapes::Shape;
@@ -57,10 +57,10 @@ pub struct Args {
     #[arg(long)]
     pub out: PathBuf,
     /// REPS iterations.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = experiment::ITERATIONS)]
     pub iterations: usize,
     /// Samples per iteration.
-    #[arg(long, default_value_t = 60)]
+    #[arg(long, default_value_t = experiment::SAMPLES)]
     pub samples: usize,
     /// KL bound epsilon (default: the dataset's, else 0.5).
     #[arg(long, allow_negative_numbers = true)]
@@ -378,26 +378,20 @@ impl Args {
         let (Some(target), Some(init)) = (self.target, self.init) else {
             anyhow::bail!("--dataset needs --target and --init");
         };
-        let d = Defaults::for_dataset(dataset);
         let (library, library_files) =
             super::learn::parse_library(&self.library, dataset, Some(target))?;
+        let base = Setup::defaults(dataset, experiment::Target::Task(target), init, self.k);
         let setup = Setup {
-            dataset,
-            target: experiment::Target::Task(target),
-            init,
-            k: self.k,
             library,
             library_files,
             iterations: self.iterations,
             samples: self.samples,
-            epsilon: self.epsilon.unwrap_or(d.epsilon),
-            scale: self.scale.unwrap_or(d.scale(init, self.k)),
+            epsilon: self.epsilon.unwrap_or(base.epsilon),
+            scale: self.scale.unwrap_or(base.scale),
             seed: self.seed,
-            estimator: experiment::library_estimator(),
-            combine: d.combine_for(init, self.k),
             stop: self.stop.rule(),
-            baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
             learner: self.learner,
+            ..base
         };
         setup.validate()?;
         let skills = setup.skills()?;

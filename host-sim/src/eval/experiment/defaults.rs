@@ -8,6 +8,12 @@ use anyhow::{Context, Result, ensure};
 use reprise_core::transfer;
 use serde::Serialize;
 
+/// The protocol's iterations per run (the paper's budget): the default of `learn`, `serve` and the
+/// paper's sweep presets.
+pub const ITERATIONS: usize = 200;
+/// The protocol's samples per iteration: the default of every command that learns.
+pub const SAMPLES: usize = 60;
+
 /// The most REPS iterations of one run: 100 times the paper's 200 (a checkpoint keeps one record
 /// per iteration, about 150 bytes each).
 pub const MAX_ITERATIONS: usize = 20_000;

@@ -51,9 +51,9 @@ mod setup;
 mod tests;
 
 pub use defaults::{
-    BASELINE_RANDOM_STD, CombineRule, Defaults, Init, MANY_SKILLS, MAX_BASELINE_SPREAD,
-    MAX_ITERATIONS, MAX_SAMPLES, MIN_SAMPLES, REPS_FLOOR, check_baseline_spread, check_run_size,
-    check_scale, check_scale_of, is_protocol_spread, max_scale,
+    BASELINE_RANDOM_STD, CombineRule, Defaults, ITERATIONS, Init, MANY_SKILLS, MAX_BASELINE_SPREAD,
+    MAX_ITERATIONS, MAX_SAMPLES, MIN_SAMPLES, REPS_FLOOR, SAMPLES, check_baseline_spread,
+    check_run_size, check_scale, check_scale_of, is_protocol_spread, max_scale,
 };
 pub use folder::{RUN_FILES, check_run_dir, prepare_dir, write_outputs};
 pub use initial::{initial, random_parameters, source_library};

@@ -4,8 +4,8 @@
 //! **May use:** [`super::defaults`], [`crate::sim`], [`crate::io`], [`crate::learn`].
 
 use super::defaults::{
-    CombineRule, Init, REPS_FLOOR, check_baseline_spread, check_run_size, check_scale,
-    is_protocol_spread,
+    BASELINE_RANDOM_STD, CombineRule, Defaults, ITERATIONS, Init, REPS_FLOOR, SAMPLES,
+    check_baseline_spread, check_run_size, check_scale, is_protocol_spread,
 };
 use crate::io::library::{self, Duplicate};
 use crate::io::skill_file::Estimator;
@@ -229,6 +229,33 @@ pub fn library_estimator() -> Estimator {
 }
 
 impl Setup {
+    /// The protocol's run of `init` from `k` sources for `target` on `dataset`, with every default
+    /// resolved here, once, for every command: the dataset's [`Defaults`] (the KL bound, the scale
+    /// `s` of `init` from `k` skills, the combination rule), [`ITERATIONS`] x [`SAMPLES`], seed 1,
+    /// the library's estimator, no stop rule, the protocol's `sigma_r` and REPS. The library is
+    /// empty: a command sets it, and what it overrides, with `Setup { library, ..defaults }`.
+    pub fn defaults(dataset: Dataset, target: Target, init: Init, k: usize) -> Self {
+        let d = Defaults::for_dataset(dataset);
+        Self {
+            dataset,
+            target,
+            init,
+            k,
+            library: Vec::new(),
+            library_files: Vec::new(),
+            iterations: ITERATIONS,
+            samples: SAMPLES,
+            epsilon: d.epsilon,
+            scale: d.scale(init, k),
+            seed: 1,
+            estimator: library_estimator(),
+            combine: d.combine_for(init, k),
+            stop: None,
+            baseline_spread: BASELINE_RANDOM_STD,
+            learner: Algorithm::Reps,
+        }
+    }
+
     /// Check the setup against the dataset; every error names the argument.
     ///
     /// # Errors

@@ -8,7 +8,7 @@
 use super::outputs::write_outputs;
 use super::plan::{Order, Plan, write_plan};
 use super::summary::{OrderSummary, TaskResult, summarise};
-use crate::eval::experiment::{self, Defaults, Init, LibraryFile, RunResult, Setup, Target};
+use crate::eval::experiment::{self, Init, LibraryFile, RunResult, Setup, Target};
 use crate::eval::level;
 use crate::io::fnv1a64;
 use crate::io::library;
@@ -18,24 +18,11 @@ use anyhow::{Context, Result, bail, ensure};
 use std::path::Path;
 
 fn base_setup(plan: &Plan, dataset: Dataset, target: usize, init: Init) -> Setup {
-    let d = Defaults::for_dataset(dataset);
     Setup {
-        dataset,
-        target: Target::Task(target),
-        init,
-        k: plan.k,
-        library: Vec::new(),
-        library_files: Vec::new(),
         iterations: plan.iterations,
         samples: plan.samples,
-        epsilon: d.epsilon,
-        scale: d.scale(init, plan.k),
-        seed: 1,
-        estimator: experiment::library_estimator(),
-        combine: d.combine_for(init, plan.k),
-        stop: None,
-        baseline_spread: crate::eval::experiment::BASELINE_RANDOM_STD,
         learner: plan.learner,
+        ..Setup::defaults(dataset, Target::Task(target), init, plan.k)
     }
 }
 

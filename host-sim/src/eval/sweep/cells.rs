@@ -119,22 +119,13 @@ fn target_cells(
     let others: Vec<usize> = (1..=skills.len()).filter(|&t| t != target).collect();
     // k-NN choices from the large library (the descriptors do not depend on the estimator)
     let probe = Setup {
-        dataset,
-        target: Target::Task(target),
-        init: Init::Partial,
-        k: 1,
         library: others.clone(),
-        library_files: Vec::new(),
         iterations: plan.iterations,
         samples: plan.samples,
-        epsilon: d.epsilon,
-        scale: d.scale(Init::Partial, 1),
         seed: 0,
-        estimator: experiment::library_estimator(),
-        combine: CombineRule::default(),
         stop: plan.stop,
-        baseline_spread: experiment::BASELINE_RANDOM_STD,
         learner: plan.learner,
+        ..Setup::defaults(dataset, Target::Task(target), Init::Partial, 1)
     };
     let nearest = |k: usize| -> Result<Vec<usize>> {
         let (_, sel) = experiment::initial(&Setup { k, ..probe.clone() }, skills)?;

@@ -15,7 +15,7 @@ pub const MAX_REPEATS: usize = 100;
 /// The bounds of one run, as `learn`, `serve` and `lifelong` have them.
 pub use crate::eval::experiment::{MAX_ITERATIONS, MAX_SAMPLES, MIN_SAMPLES};
 /// Samples per iteration of every preset (the paper's 60).
-pub const DEFAULT_SAMPLES: usize = 60;
+pub const DEFAULT_SAMPLES: usize = experiment::SAMPLES;
 
 /// A sweep preset (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -52,9 +52,9 @@ impl Preset {
         let all = (1..=10).collect();
         match self {
             Self::Quick => (1, 40, all),
-            Self::Large | Self::Paper => (5, 200, all),
+            Self::Large | Self::Paper => (5, experiment::ITERATIONS, all),
             Self::Small => (1, 60, vec![2, 4, 9]),
-            Self::Ablation => (2, 200, all),
+            Self::Ablation => (2, experiment::ITERATIONS, all),
         }
     }
 
