@@ -200,6 +200,53 @@ fn a_client_init_of_the_robots_shape_is_served_and_others_are_refused_naming_bot
     assert_eq!(std::fs::read(out.join("checkpoint.json")).unwrap(), before);
 }
 
+/// A run whose learned skill the robot would refuse (its mean holds the axis at 5 rad, beyond its
+/// range of ±3.14159 rad) ends in an error naming the skill, the robot file and the limit; the
+/// skill file is kept, and `export --robot` refuses it too.
+#[test]
+fn a_learned_skill_beyond_the_robots_limits_fails_the_run_and_is_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let axis = robot("single-axis");
+    let mut child = reprise()
+        .arg("serve")
+        .args(args(&out, &axis, &["--client-init"]))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdin = child.stdin.take().unwrap();
+    let stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut d = Driver {
+        child,
+        stdin,
+        stdout,
+        hello: Value::Null,
+    };
+    assert_eq!(read(&mut d.stdout)["type"], "hello");
+    let mut start: Value = serde_json::from_str(&init(1, 10, 0.125, 2.0)).unwrap();
+    start["mean"] = json!(vec![5.0; 10]);
+    let ask = d.send(&start.to_string());
+    d.run_to_done(ask);
+    drop(d.stdin);
+    let o = d.child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "the run succeeded: {err}");
+    for needle in ["skill.json (kept)", "single-axis.toml", "refused"] {
+        assert!(err.contains(needle), "{err:?} does not say {needle:?}");
+    }
+    assert!(out.join("skill.json").is_file());
+    let o = reprise()
+        .args(["export", "--robot", s(&axis), "--skill"])
+        .arg(out.join("skill.json"))
+        .args(["--out", s(&tmp.path().join("skill.bin"))])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(!tmp.path().join("skill.bin").exists());
+}
+
 /// A skill file of the single axis: a constant position of 0.2 rad over 2 s.
 fn axis_skill(path: &Path) {
     let basis = Basis::<f64, 10>::new(0.125, 2.0).unwrap();

@@ -25,7 +25,8 @@
 //! have the robot's joints, basis functions per joint and width and last a whole number of its
 //! ticks within its longest movement; each refusal names both values. `serve.json` records the
 //! robot's name and checksum, so a restart with another robot file is refused. The learned skill
-//! is exported for the robot with `reprise export --robot`.
+//! is checked against the robot's profile as `reprise export --robot` checks it: a refused one is
+//! kept in `skill.json`, and the run fails naming the limit.
 //!
 //! With `--stop-window W --stop-tol T` the final ask comes as soon as the rewards of the mean of
 //! the last `W` iterations span less than `T` ([`crate::learn::StopRule`]), as with `reprise
@@ -549,7 +550,7 @@ pub fn run(args: Args) -> Result<()> {
         let _lock = OutputLock::acquire(&args.out, what)?;
         protocol::serve(&args.out, s, &init, &mut wire)?
     };
-    match outcome {
+    match &outcome {
         Outcome::Done {
             skill,
             final_return,
@@ -560,5 +561,29 @@ pub fn run(args: Args) -> Result<()> {
         Outcome::Stopped => eprintln!("reprise serve: stopped by the client; resumable"),
         Outcome::EndOfInput => eprintln!("reprise serve: the client went away; resumable"),
     }
+    if let (Outcome::Done { skill, .. }, Some(r)) = (&outcome, &robot) {
+        check_learned_skill(skill, r)?;
+    }
+    Ok(())
+}
+
+/// The learned skill of a `--robot` run, checked as `reprise export --robot` checks it: its blob
+/// must pass the robot's profile (range, speed, acceleration, duration). A refused skill is kept
+/// (it is what was learned, and the checkpoint holds the run), but the run fails, so that no
+/// pipeline flashes what the robot would refuse.
+///
+/// # Errors
+/// The profile's refusal, naming the skill file, the robot file and the limit.
+fn check_learned_skill(skill: &Path, robot: &RobotRun) -> Result<()> {
+    let file = crate::io::skill_shapes::read(skill)?;
+    super::export::file_blob(&robot.robot, &robot.path, &file, skill, None).with_context(|| {
+        format!(
+            "the learned skill {} (kept) is refused by robot file {} ({}): `reprise export \
+             --robot` refuses it too",
+            skill.display(),
+            robot.path.display(),
+            robot.robot.name
+        )
+    })?;
     Ok(())
 }
