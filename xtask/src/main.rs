@@ -236,54 +236,83 @@ pub fn ensure_python() -> Result<()> {
     Ok(())
 }
 
+/// Time one step of `cargo xtask ci` and say how long it took, so that a slow CI run shows where
+/// its minutes went.
+fn step(name: &str, f: impl FnOnce() -> Result<()>) -> Result<()> {
+    let started = std::time::Instant::now();
+    let result = f();
+    eprintln!(
+        "xtask: step {name} took {:.0} s",
+        started.elapsed().as_secs_f64()
+    );
+    result
+}
+
 fn ci() -> Result<()> {
-    ensure_components()?;
-    check_core_sources()?;
-    lint_layers()?;
-    ensure_thumb_target()?;
-    ensure_python()?;
-    run(cargo().args(["fmt", "--all", "--check"]))?;
-    // the C interface is its own workspace (core/capi/Cargo.toml says why)
-    let capi_manifest = capi::capi_dir().join("Cargo.toml");
-    run(cargo()
-        .args(["fmt", "--check", "--manifest-path"])
-        .arg(&capi_manifest))?;
-    run(cargo()
-        .args(["clippy", "--manifest-path"])
-        .arg(&capi_manifest)
-        .arg("--target-dir")
-        .arg(target_dir().join("capi").join("clippy"))
-        .args(["--", "-D", "warnings"]))?;
-    capi::check_header()?;
-    run(cargo().args([
-        "clippy",
-        "--workspace",
-        "--all-targets",
-        "--",
-        "-D",
-        "warnings",
-    ]))?;
-    run(cargo().args(["test", "--workspace"]))?;
-    python::python()?;
+    let started = std::time::Instant::now();
+    step("install", || {
+        ensure_components()?;
+        check_core_sources()?;
+        lint_layers()?;
+        ensure_thumb_target()?;
+        ensure_python()
+    })?;
+    step("fmt", || {
+        run(cargo().args(["fmt", "--all", "--check"]))?;
+        // the C interface is its own workspace (core/capi/Cargo.toml says why)
+        run(cargo()
+            .args(["fmt", "--check", "--manifest-path"])
+            .arg(capi::capi_dir().join("Cargo.toml")))
+    })?;
+    step("capi clippy and header", || {
+        run(cargo()
+            .args(["clippy", "--manifest-path"])
+            .arg(capi::capi_dir().join("Cargo.toml"))
+            .arg("--target-dir")
+            .arg(target_dir().join("capi").join("clippy"))
+            .args(["--", "-D", "warnings"]))?;
+        capi::check_header()
+    })?;
+    step("clippy", || {
+        run(cargo().args([
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ]))
+    })?;
+    step("test", || run(cargo().args(["test", "--workspace"])))?;
+    step("python", python::python)?;
     // broken intra-doc links fail here
-    run(cargo()
-        .args(["doc", "--workspace", "--no-deps"])
-        .env("RUSTDOCFLAGS", "-D warnings"))?;
-    run(cargo().args([
-        "build",
-        "-p",
-        "reprise-core",
-        "--target",
-        THUMB,
-        "--release",
-    ]))?;
-    qemu::check_firmware()?;
-    qemu::qemu()?;
-    cfirmware::qemu_c()?;
-    size::size()?;
-    lifelong::lifelong()?;
-    slurm::slurm()?;
-    eprintln!("xtask: ci passed");
+    step("doc", || {
+        run(cargo()
+            .args(["doc", "--workspace", "--no-deps"])
+            .env("RUSTDOCFLAGS", "-D warnings"))
+    })?;
+    step("thumb build", || {
+        run(cargo().args([
+            "build",
+            "-p",
+            "reprise-core",
+            "--target",
+            THUMB,
+            "--release",
+        ]))
+    })?;
+    step("qemu", || {
+        qemu::check_firmware()?;
+        qemu::qemu()
+    })?;
+    step("qemu-c", cfirmware::qemu_c)?;
+    step("size", size::size)?;
+    step("lifelong", lifelong::lifelong)?;
+    step("slurm", slurm::slurm)?;
+    eprintln!(
+        "xtask: ci passed in {:.0} s",
+        started.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 
