@@ -228,6 +228,7 @@ fn sharded_sweep_merges_bit_identically() {
     for f in [
         "runs.csv",
         "summary.csv",
+        "settings.csv",
         "fig2-large-library-A.svg",
         "fig5-qualitative-A.svg",
     ] {

@@ -19,7 +19,8 @@
 //! 5. Waits for the array (`squeue` until empty: without accounting there is no `sacct`), checks
 //!    every task `COMPLETED` and every shard folder holding exactly its cells, runs
 //!    `reprise sweep merge` over the shard folders and the same plan unsharded, and compares every
-//!    output file (`runs.csv`, `summary.csv`, the figures, `sweep.json`) byte for byte.
+//!    output file (`runs.csv`, `summary.csv`, `settings.csv`, the figures, `sweep.json`) byte for
+//!    byte.
 //! 6. Failure mode: a second array ([`FAIL_PLAN`], 2 tasks) in which one cell's output folder cannot
 //!    be created (a regular file stands in its place: unwritable even for root) makes task 2 fail
 //!    partway; `merge` must then refuse, naming exactly that cell, and write no summary. Then what a
@@ -554,7 +555,7 @@ fn compare_outputs(a: &Path, b: &Path) -> Result<Vec<String>> {
     };
     let (fa, fb) = (files(a)?, files(b)?);
     ensure!(fa == fb, "the unsharded run wrote {fa:?}, the merge {fb:?}");
-    for want in ["runs.csv", "summary.csv", "sweep.json"] {
+    for want in ["runs.csv", "summary.csv", "settings.csv", "sweep.json"] {
         ensure!(fa.iter().any(|f| f == want), "no {want} in {}", a.display());
     }
     ensure!(

@@ -73,10 +73,9 @@ const MEAN_OF: &str = "mean reward of the search mean over";
 
 impl<'a> Rows<'a> {
     fn row(&self, label: &Label) -> Option<&'a SummaryRow> {
-        let label = label.to_string();
         self.rows
             .iter()
-            .find(|r| r.dataset == self.ds && r.label == label)
+            .find(|r| r.dataset == self.ds && r.label == *label)
     }
 
     /// The curve of the row `label`, keyed `key`.

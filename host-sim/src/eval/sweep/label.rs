@@ -8,8 +8,10 @@
 //! large k=2 full [ml, average]   the ablation: the library's estimator and the combination rule
 //! ```
 //!
-//! The printed form is `summary.csv`'s `setting` column, which the committed summaries and the
-//! analysis scripts of `docs/results` read: it does not change.
+//! The printed form is `summary.csv`'s `setting` column, which the committed summaries hold: it
+//! does not change. Beside it a sweep writes `settings.csv`, each label with its parts as typed
+//! columns ([`COLUMNS`], [`Label::columns`]), which the analysis scripts of `docs/results` select
+//! rows by: no one but this module prints or parses a label.
 //!
 //! **May use:** [`crate::eval::experiment`] (`Init`, `CombineRule`).
 
@@ -55,6 +57,17 @@ pub struct Label {
 /// The estimator tags a label may carry.
 const TAGS: [&str; 3] = ["ml", "iw", "reps"];
 
+/// The typed columns of a label in `settings.csv`, after the label itself (its `setting`), in
+/// the order [`Label::columns`] gives their values.
+pub const COLUMNS: [&str; 6] = [
+    "library",
+    "library_size",
+    "k",
+    "init",
+    "estimator",
+    "combine",
+];
+
 impl Label {
     /// The runs that define each target's baseline level: the baseline on the large library.
     pub const LARGE_BASELINE: Self = Self::baseline(Library::Large);
@@ -93,6 +106,37 @@ impl Label {
             },
             Setting::Baseline => self,
         }
+    }
+}
+
+impl Label {
+    /// The label's values of [`COLUMNS`]: the library (`large`, `small` or `all`), the size N of a
+    /// small library, the skills transferred `k`, the start (`baseline`, `partial` or `full`), and
+    /// the ablation variant's estimator tag (`ml`, `iw`) and combination rule (`mixture`,
+    /// `average`, `blendP`). A value the label does not name is empty: the size of the large
+    /// library and of `all`, a baseline's `k`, the variant of a label without one (its runs use
+    /// the plan's estimator and the dataset's rule).
+    pub fn columns(&self) -> [String; 6] {
+        let (library, size) = match self.library {
+            Library::Large => ("large", String::new()),
+            Library::Small(n) => ("small", n.to_string()),
+            Library::All => ("all", String::new()),
+        };
+        let (k, init, estimator, combine) = match self.setting {
+            Setting::Baseline => (String::new(), "baseline".to_string(), "", String::new()),
+            Setting::Transfer { k, init, variant } => {
+                let (tag, rule) = variant.map_or(("", String::new()), |(t, c)| (t, c.to_string()));
+                (k.to_string(), init.to_string(), tag, rule)
+            }
+        };
+        [
+            library.to_string(),
+            size,
+            k,
+            init,
+            estimator.to_string(),
+            combine,
+        ]
     }
 }
 
@@ -205,6 +249,50 @@ mod tests {
             assert_eq!(label.to_string(), text);
             assert_eq!(text.parse::<Label>().unwrap(), label, "{text}");
         }
+    }
+
+    /// The typed columns of every kind of label, and no two labels with the same columns.
+    #[test]
+    fn labels_have_their_parts_as_columns() {
+        let full2 = Label::transfer(Library::Large, 2, Init::Full);
+        let cases = [
+            (Label::LARGE_BASELINE, ["large", "", "", "baseline", "", ""]),
+            (
+                Label::baseline(Library::Small(2)),
+                ["small", "2", "", "baseline", "", ""],
+            ),
+            (
+                Label::baseline(Library::All),
+                ["all", "", "", "baseline", "", ""],
+            ),
+            (
+                Label::transfer(Library::Large, 9, Init::Partial),
+                ["large", "", "9", "partial", "", ""],
+            ),
+            (
+                Label::transfer(Library::Small(1), 1, Init::Full),
+                ["small", "1", "1", "full", "", ""],
+            ),
+            (
+                Label::transfer(Library::All, 2, Init::Full),
+                ["all", "", "2", "full", "", ""],
+            ),
+            (full2, ["large", "", "2", "full", "", ""]),
+            (
+                full2.with_variant("iw", CombineRule::Average),
+                ["large", "", "2", "full", "iw", "average"],
+            ),
+            (
+                full2.with_variant("ml", CombineRule::Blend(10)),
+                ["large", "", "2", "full", "ml", "blend10"],
+            ),
+        ];
+        let mut seen = std::collections::HashSet::new();
+        for (label, columns) in cases {
+            assert_eq!(label.columns(), columns.map(String::from), "{label}");
+            assert!(seen.insert(label.columns()), "{label}: columns taken");
+        }
+        assert_eq!(COLUMNS.len(), Label::LARGE_BASELINE.columns().len());
     }
 
     /// A text that is no label is refused, naming it.

@@ -1,6 +1,6 @@
 //! The paper's evaluation protocol (section IV.B) as a list of independent cells, and what a sweep
 //! writes: per-cell checkpoints and compact results, packs, the merge of shards, `runs.csv`,
-//! `summary.csv` and the figures.
+//! `summary.csv`, `settings.csv` and the figures.
 //!
 //! For every target of a dataset, the other nine skills form the library. A *cell* is one learning
 //! run: a target, a source set, an initialisation (and, in the ablation, the library's covariance
@@ -32,7 +32,9 @@
 //! choice from all nine), `large baseline`, `small N=K k=K INIT` (every source set of size K) and
 //! `small N=K baseline`, in the `small` and `paper` presets `all k=K INIT` and `all baseline` (every
 //! run with K sources, the paper's Figure 4), and in the ablation `large k=2 full [ESTIMATOR,
-//! COMBINE]` (`[ml, average]`, …).
+//! COMBINE]` (`[ml, average]`, …). `settings.csv` holds each label of the summary with its parts as
+//! typed columns ([`label::COLUMNS`]: library, library_size, k, init, estimator, combine), by which
+//! the analysis scripts of `docs/results` select rows instead of printing or parsing labels.
 //!
 //! ## Files
 //!
@@ -40,7 +42,7 @@
 //! every iteration, to resume) and, once finished, `cells/<id>/result.json` (the compact result,
 //! [`result`]), optionally the pack `results.jsonl.gz` of its results ([`pack`]; [`carry`] starts a
 //! folder from the still-current results of another), and after the last cell `runs.csv`,
-//! `summary.csv` ([`summary`]) and the figures. Every output is computed from the
+//! `summary.csv` and `settings.csv` ([`summary`]) and the figures. Every output is computed from the
 //! compact results alone, so that an unsharded run, a merge of shard folders and a merge of packs
 //! give byte-identical files. Every result is checked against the plan's cell of its id (its
 //! fingerprint: setup, seed, program version, reward constants) wherever it is read.
@@ -60,8 +62,8 @@
 //! One file per concept, each re-exported here: `plan` (presets, bounds, [`Plan`]), `cells`
 //! ([`Cell`]s, their ids and seeds, [`Shard`]s), `folder` (a sweep folder's plan, results and lock,
 //! audited against a plan), `carry`, `run`, `merge`, `pack`, `outputs` (`runs.csv`, `summary.csv`,
-//! the figures' files), `figures` (what Figures 2-6 show), `cost` (`--dry-run`'s counts and
-//! calibration); [`label`], [`result`] and [`summary`] are public modules. Uses point one way: `run`, `merge`
+//! `settings.csv`, the figures' files), `figures` (what Figures 2-6 show), `cost` (`--dry-run`'s
+//! counts and calibration); [`label`], [`result`] and [`summary`] are public modules. Uses point one way: `run`, `merge`
 //! → `outputs` → `figures` → `cells` → `plan`, and every file → `folder` where it reads a folder.
 
 pub mod label;

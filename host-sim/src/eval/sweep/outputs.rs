@@ -1,5 +1,5 @@
-//! What a finished sweep writes from its compact results alone: `runs.csv`, `summary.csv` and the
-//! figures ([`aggregate`]).
+//! What a finished sweep writes from its compact results alone: `runs.csv`, `summary.csv`,
+//! `settings.csv` and the figures ([`aggregate`]).
 //!
 //! **May use:** [`super::plan`], [`super::cells`], [`super::folder`], [`super::figures`],
 //! [`super::summary`], [`super::result`].
@@ -15,8 +15,8 @@ use anyhow::{Result, ensure};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Aggregate a finished sweep folder from its compact results: `runs.csv`, `summary.csv`, and the
-/// figures.
+/// Aggregate a finished sweep folder from its compact results: `runs.csv`, `summary.csv`,
+/// `settings.csv` and the figures.
 ///
 /// # Errors
 /// A missing or invalid cell result, or a file that cannot be written.
@@ -101,6 +101,10 @@ pub(super) fn outputs(
         (
             "summary.csv".to_string(),
             summary::summary_csv(&rows).into_bytes(),
+        ),
+        (
+            "settings.csv".to_string(),
+            summary::settings_csv(&rows).into_bytes(),
         ),
     ];
     files.extend(figures(plan, all, results, &rows)?);

@@ -1,5 +1,6 @@
 //! The summary statistics of a sweep, per dataset and setting label, computed from the compact cell
-//! results only ([`crate::eval::sweep::result`]), and `summary.csv`.
+//! results only ([`crate::eval::sweep::result`]), `summary.csv`, and `settings.csv` (each label of
+//! the summary with its typed columns, [`Label::columns`]).
 //!
 //! For a setting (a summary label such as `large k=2 full`) and its runs (every cell carrying the
 //! label: targets × repeats, and source sets for the small-library labels):
@@ -32,7 +33,7 @@
 //! **Uses:** [`crate::eval::sweep::result`], [`crate::eval::sweep::label`]; nothing else of
 //! `eval::sweep`.
 
-use crate::eval::sweep::label::Label;
+use crate::eval::sweep::label::{self, Label};
 use crate::eval::sweep::result::CellResult;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -139,8 +140,8 @@ pub fn it95(curve: &[f64], final_reward: f64) -> usize {
 pub struct SummaryRow {
     /// Dataset.
     pub dataset: String,
-    /// Setting label, as [`Label`] prints it.
-    pub label: String,
+    /// Setting label.
+    pub label: Label,
     /// Runs aggregated.
     pub runs: usize,
     /// Distinct targets among them.
@@ -221,12 +222,12 @@ pub fn summarise(
                 .collect();
             mean_std(&xs).0
         };
-        for (text, label) in &labels {
+        for label in labels.values() {
             let rs = with(label);
             let reach: Vec<(f64, bool)> = rs.iter().filter_map(|r| to_level(r)).collect();
             rows.push(summary_row(
                 ds,
-                text,
+                *label,
                 &rs,
                 &reach,
                 baseline_it,
@@ -243,7 +244,7 @@ pub fn summarise(
 /// baseline's own mean.
 fn summary_row(
     ds: &str,
-    label: &str,
+    label: Label,
     rs: &[&Run<'_>],
     reach: &[(f64, bool)],
     baseline_it: f64,
@@ -291,7 +292,7 @@ fn summary_row(
     let rollouts = rs.iter().map(|r| r.result.iterations()).sum::<usize>() * (samples + 1);
     SummaryRow {
         dataset: ds.to_string(),
-        label: label.to_string(),
+        label,
         runs: n,
         targets: rs.iter().map(|r| r.target).collect::<BTreeSet<_>>().len(),
         repeats: rs.iter().map(|r| r.repeat).collect::<BTreeSet<_>>().len(),
@@ -338,7 +339,7 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
             csv,
             "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3},{:.3},{:.4},{},{},{:.3},{:.4},{:.3},{:.4},{},{:.6}",
             csv_field(&r.dataset),
-            csv_field(&r.label),
+            csv_field(&r.label.to_string()),
             r.runs,
             r.start.0,
             r.start.1,
@@ -361,12 +362,31 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
     csv
 }
 
+/// `settings.csv`: every setting label of `rows` once, sorted as printed (the order of a
+/// dataset's rows in `summary.csv`), with its typed columns ([`label::COLUMNS`]).
+pub fn settings_csv(rows: &[SummaryRow]) -> String {
+    let labels: BTreeMap<String, Label> = rows
+        .iter()
+        .map(|r| (r.label.to_string(), r.label))
+        .collect();
+    let mut csv = format!("setting,{}\n", label::COLUMNS.join(","));
+    for (text, label) in &labels {
+        let mut line = csv_field(text).into_owned();
+        for value in label.columns() {
+            line.push(',');
+            line.push_str(&csv_field(&value));
+        }
+        let _ = writeln!(csv, "{line}");
+    }
+    csv
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use crate::WEIGHTS;
-    use crate::eval::experiment::Init;
+    use crate::eval::experiment::{CombineRule, Init};
     use crate::eval::sweep::label::Library;
     use crate::learn::episodic::{self, IterationRecord};
 
@@ -466,9 +486,9 @@ mod tests {
         assert_eq!(csv_field("large k=2 full"), "large k=2 full");
         assert_eq!(csv_field("a, b"), "\"a, b\"");
         assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
-        let row = |label: &str| SummaryRow {
+        let row = |label: Label| SummaryRow {
             dataset: "A".into(),
-            label: label.into(),
+            label,
             runs: 2,
             targets: 1,
             repeats: 2,
@@ -484,15 +504,73 @@ mod tests {
             failed_share: 0.0,
             curve: vec![(-2.0, 0.1), (-1.0, 0.2)],
         };
-        let labels = ["large k=2 full [iw, average]", "odd \"label\", too"];
-        let csv = summary_csv(&[row(labels[0]), row(labels[1])]);
+        let full2 = Label::transfer(Library::Large, 2, Init::Full);
+        let labels = [
+            full2.with_variant("iw", CombineRule::Average),
+            full2.with_variant("ml", CombineRule::Mixture),
+        ];
+        let rows = [row(labels[0]), row(labels[1])];
+        let csv = summary_csv(&rows);
         let columns = SUMMARY_HEADER.split(',').count();
         for (line, label) in csv.lines().skip(1).zip(labels) {
             let fields = rfc4180_fields(line);
             assert_eq!(fields.len(), columns, "{line}");
-            assert_eq!(fields[1], label);
+            assert_eq!(fields[1], label.to_string());
             assert_eq!(fields[2], "2");
         }
+        // and settings.csv: the label in one field, then its columns
+        let settings = settings_csv(&rows);
+        assert_eq!(
+            settings,
+            "setting,library,library_size,k,init,estimator,combine\n\
+             \"large k=2 full [iw, average]\",large,,2,full,iw,average\n\
+             \"large k=2 full [ml, mixture]\",large,,2,full,ml,mixture\n"
+        );
+    }
+
+    /// `settings.csv` holds each label of the summary once, in the summary's order of a dataset,
+    /// whichever datasets hold it.
+    #[test]
+    fn settings_hold_each_label_of_the_summary_once() {
+        let lb = vec![Label::LARGE_BASELINE];
+        let lp = vec![
+            Label::transfer(Library::Large, 1, Init::Partial),
+            Label::transfer(Library::Small(1), 1, Init::Partial),
+        ];
+        let (b, p) = (
+            result(&[-3.0, -2.0], -1.0, 0),
+            result(&[-2.0, -1.5], -1.2, 0),
+        );
+        let run = |dataset, labels, result| Run {
+            dataset,
+            target: 1,
+            repeat: 0,
+            labels,
+            result,
+        };
+        let runs = [
+            run("A", &lb, &b),
+            run("A", &lp, &p),
+            run("B", &lb, &b),
+            run("B", &lp, &p),
+        ];
+        let rows = summarise(&["A".to_string(), "B".to_string()], 2, 3, &runs);
+        assert_eq!(rows.len(), 6);
+        assert_eq!(
+            settings_csv(&rows),
+            "setting,library,library_size,k,init,estimator,combine\n\
+             large baseline,large,,,baseline,,\n\
+             large k=1 partial,large,,1,partial,,\n\
+             small N=1 k=1 partial,small,1,1,partial,,\n"
+        );
+        let summary_order: Vec<String> = rows[..3].iter().map(|r| r.label.to_string()).collect();
+        let settings = settings_csv(&rows);
+        let settings_order: Vec<&str> = settings
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap())
+            .collect();
+        assert_eq!(summary_order, settings_order);
     }
 
     #[test]
@@ -521,7 +599,7 @@ mod tests {
         let rows = summarise(&["A".to_string()], 4, 3, &runs);
         assert_eq!(rows.len(), 2);
         let (base, part) = (&rows[0], &rows[1]);
-        assert_eq!(base.label, "large baseline");
+        assert_eq!(base.label, Label::LARGE_BASELINE);
         // baseline runs: -1.4 >= -1.5 at iteration 3; the other never -> 4
         assert_eq!(base.it_to_baseline, (3.5, 0.5));
         assert_eq!(base.baseline_it, 3.5);

@@ -301,3 +301,48 @@ fn shards_partition_the_enumeration() {
         assert!(bad.parse::<Shard>().is_err(), "{bad}");
     }
 }
+
+/// `settings.csv`'s columns of every label of every preset name that label alone, and agree with
+/// the setup of every cell carrying it: its start, its k, a small library's size (its k) and an
+/// ablation variant's estimator and rule.
+#[test]
+fn every_label_has_columns_its_cells_agree_with() {
+    use super::label::Label;
+    use std::collections::BTreeMap;
+    let mut columns: BTreeMap<[String; 6], Label> = BTreeMap::new();
+    for preset in [
+        Preset::Quick,
+        Preset::Large,
+        Preset::Small,
+        Preset::Ablation,
+        Preset::Paper,
+    ] {
+        for cell in super::cells(&plan(preset, &[Dataset::A, Dataset::B])).unwrap() {
+            let s = &cell.setup;
+            for label in &cell.labels {
+                let c = label.columns();
+                assert_eq!(*columns.entry(c.clone()).or_insert(*label), *label, "{c:?}");
+                let [library, size, k, init, estimator, combine] = &c;
+                assert_eq!(*init, s.init.to_string(), "{label}: {}", cell.id);
+                if s.init == Init::Baseline {
+                    assert!(k.is_empty(), "{label}");
+                } else {
+                    assert_eq!(*k, s.k.to_string(), "{label}: {}", cell.id);
+                }
+                if library == "small" {
+                    assert_eq!(*size, s.k.to_string(), "{label}: {}", cell.id);
+                } else {
+                    assert!(size.is_empty(), "{label}");
+                }
+                if preset == Preset::Ablation {
+                    assert_eq!(*estimator, super::estimator_tag(&s.estimator), "{label}");
+                    assert_eq!(*combine, s.combine.to_string(), "{label}");
+                } else {
+                    assert!(estimator.is_empty() && combine.is_empty(), "{label}");
+                }
+            }
+        }
+    }
+    // 20 labels of the small and paper presets, 4 of the ablation
+    assert_eq!(columns.len(), 24);
+}
