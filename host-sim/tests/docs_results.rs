@@ -1,8 +1,9 @@
 //! The committed results of `docs/results/paper` are what `reprise sweep merge` rebuilds from their
-//! committed packs with the current code: every `summary.csv` and figure beside a pack, byte for
-//! byte. The tables and figures of `docs/results.md` are read from these files, so a change of the
-//! summary, the figures or the Figure 5 rollouts that would alter them fails here rather than leaving
-//! the page stale. If it fails on purpose, rerun the merge the message names and commit its output.
+//! committed packs with the current code: every `summary.csv`, the `settings.csv` beside it (the
+//! typed columns of its labels, by which the scripts of `docs/results` select rows) and every
+//! figure beside a pack, byte for byte. The tables and figures of `docs/results.md` are read from
+//! these files, so a change of the summary, its labels, the figures or the Figure 5 rollouts that
+//! would alter them fails here rather than leaving the page stale. If it fails on purpose, rerun the merge the message names and commit its output.
 //! The lifelong results are rebuilt in part (one order of dataset B up to its sixth task).
 #![allow(clippy::unwrap_used)] // tests: a failed unwrap is a failed test
 
@@ -55,6 +56,12 @@ fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
             continue; // packs kept only for `same-prefix.py` (large-60, ablation-60)
         }
         let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            expected.iter().any(|(n, _)| n == "summary.csv")
+                == expected.iter().any(|(n, _)| n == "settings.csv"),
+            "docs/results/paper/{name} holds one of summary.csv and settings.csv without the other \
+             (`reprise sweep merge` writes both)"
+        );
         let out = tmp.path().join(&name);
         let inputs = shards(&dir);
         let mut args = vec!["sweep", "merge", "--out", s(&out)];
@@ -70,18 +77,19 @@ fn every_committed_summary_and_figure_is_rebuilt_byte_for_byte() {
             checked += 1;
         }
     }
-    // large (summary, 4 figures), ablation (summary, 4), small, small-200 and small-200-r2 (summary,
-    // 4 each), large-stop and ablation-stop (summary)
+    // large (summary, settings, 6 figures), ablation (summary, settings, 6), small, small-200 and
+    // small-200-r2 (summary, settings, 8 each), the four *-stop folders (summary, settings)
     assert!(
-        checked >= 20,
+        checked >= 50,
         "only {checked} committed files were compared"
     );
 }
 
 /// The sensitivity study of the baseline's `sigma_r` (`docs/results/sensitivity/sigma-S`): each
-/// folder holds only its 100 baseline cells; its `summary.csv` must be what the large library's
-/// committed pack, carried to the folder's plan (`reprise sweep carry … --baseline-spread S`,
-/// which keeps the 600 transfer results), merged with those cells rebuilds, byte for byte.
+/// folder holds only its 100 baseline cells; its `summary.csv` and `settings.csv` must be what the
+/// large library's committed pack, carried to the folder's plan (`reprise sweep carry …
+/// --baseline-spread S`, which keeps the 600 transfer results), merged with those cells rebuilds,
+/// byte for byte.
 #[test]
 fn every_committed_sensitivity_summary_is_rebuilt_byte_for_byte() {
     let tmp = tempfile::tempdir().unwrap();
@@ -104,15 +112,16 @@ fn every_committed_sensitivity_summary_is_rebuilt_byte_for_byte() {
         ]);
         let out = tmp.path().join(&name);
         ok(&["sweep", "merge", "--out", s(&out), s(&carried), s(&dir)]);
-        assert!(
-            std::fs::read(out.join("summary.csv")).unwrap()
-                == std::fs::read(dir.join("summary.csv")).unwrap(),
-            "docs/results/sensitivity/{name}/summary.csv is not what the carry of the large pack \
-             merged with its baseline cells rebuilds"
-        );
-        checked += 1;
+        for file in ["summary.csv", "settings.csv"] {
+            assert!(
+                std::fs::read(out.join(file)).unwrap() == std::fs::read(dir.join(file)).unwrap(),
+                "docs/results/sensitivity/{name}/{file} is not what the carry of the large pack \
+                 merged with its baseline cells rebuilds"
+            );
+            checked += 1;
+        }
     }
-    assert!(checked >= 1, "no sensitivity folder was checked");
+    assert!(checked >= 2, "no sensitivity folder was checked");
 }
 
 /// The lifelong results (`docs/results/lifelong`, `reprise lifelong --dataset both --orders 3`)
