@@ -9,9 +9,9 @@
 # per run, one decimal. The test `docs_scripts` checks the output against the page.
 import statistics as st
 
-from common import it95, num, pack, print_table, read_summary
+from common import find, it95, num, pack, print_table, read_summary
 
-ablation = read_summary('docs/results/paper/ablation/summary.csv', 'large k=2 full ')
+ablation = read_summary('docs/results/paper/ablation/summary.csv')
 
 large = {}  # (dataset, init, rule) -> [(final, it95)] over repeats 1-2
 for r, fp in pack('docs/results/paper/large/results.jsonl.gz'):
@@ -36,7 +36,8 @@ for est, label, comb, clabel in [('ml', 'maximum likelihood', 'mixture', 'mixtur
                                  ('iw', 'inverse-Wishart (shipped)', 'mixture',
                                   'mixture (shipped on A)'),
                                  ('iw', 'inverse-Wishart', 'average', 'average')]:
-    both = [ablation[(d, '[%s, %s]' % (est, comb))] for d in 'AB']
+    both = [find(ablation, dataset=d, library='large', k=2, init='full', estimator=est,
+                 combine=comb) for d in 'AB']
     finals = ['%s ± %.3f' % (num(float(r['final_mean'])), float(r['final_std'])) for r in both]
     its = ' / '.join('%.1f' % float(r['it95_mean']) for r in both)
     rows.append([label, clabel, finals[0], finals[1], its])
@@ -49,7 +50,8 @@ print('Partial transfer with k = 2 (the large library, same 10 targets x 2 repea
       % (from_large('A', 'partial', 'mixture')[0], from_large('B', 'partial', 'mixture')[0]))
 # On A the ablation's inverse-Wishart/mixture cells are the large library's full k = 2 cells (the
 # same identity, so the same result): check it.
-a = ablation[('A', '[iw, mixture]')]
+a = find(ablation, dataset='A', library='large', k=2, init='full', estimator='iw',
+         combine='mixture')
 fin, its = from_large('A', 'full', 'mixture')
 assert fin == '%s ± %.3f' % (num(float(a['final_mean'])), float(a['final_std'])), fin
 assert abs(its - float(a['it95_mean'])) < 1e-9, its

@@ -6,22 +6,27 @@
 #   python3 docs/results/before-after.py extract   (once: writes the "before" extracts from git)
 #
 # The "before" packs live in git history only (2.7 MB each), so `extract` keeps of each what the
-# tables need: its summary.csv as it was committed, and one row per run (dataset, setting, target,
-# repeat, s, final reward), in docs/results/before-after/. The "after" figures are read from the
-# committed pack and summary.csv. "Below the baseline" and "within 0.02 of partial" pair each run
-# with the run of the same target and repeat, as the claims table counts them.
+# tables need: its summary.csv as it was committed, and one row per run (dataset, init, k (none
+# for a baseline), target, repeat, s, final reward), in docs/results/before-after/. The "after"
+# figures are read from the committed pack and summary.csv. An old summary's settings are today's
+# large library's, typed by docs/results/paper/large/settings.csv. "Below the baseline" and "within
+# 0.02 of partial" pair each run with the run of the same target and repeat, as the claims table
+# counts them.
 import csv, gzip, os, subprocess, sys
-from common import num, pack, pm, print_table, read_summary, records, setting
+from common import find, name, num, pack, pm, print_table, read_summary, records, start
 
 BEFORE = {'scales': '6710a62', 'k9': 'd5c4f10', 'k1': '802ccf2'}
 PACK = 'docs/results/paper/large/results.jsonl.gz'
 SUMMARY = 'docs/results/paper/large/summary.csv'
+SETTINGS = 'docs/results/paper/large/settings.csv'
 OUT = 'docs/results/before-after'
+# A setting: its (init, k), as settings.csv types it (common.start), k None for the baseline.
+BASELINE = ('baseline', None)
 
 
 def per_run(runs):
     """(dataset, setting, target, repeat) -> (s, final) of a pack's (record, setup) pairs."""
-    return {(fp['dataset'], setting(fp), fp['target'], int(r['cell'].rsplit('-r', 1)[1])):
+    return {(fp['dataset'], start(fp), fp['target'], int(r['cell'].rsplit('-r', 1)[1])):
             (fp['scale'], r['final_reward']) for r, fp in runs}
 
 
@@ -33,9 +38,10 @@ def extract():
         runs = per_run(records(gzip.decompress(old).decode().splitlines()))
         with open('%s/large-%s-finals.csv' % (OUT, commit), 'w', newline='') as f:
             w = csv.writer(f, lineterminator='\n')
-            w.writerow(['dataset', 'setting', 'target', 'repeat', 'scale', 'final_reward'])
+            w.writerow(['dataset', 'init', 'k', 'target', 'repeat', 'scale', 'final_reward'])
             for key in sorted(runs):
-                w.writerow([*key, repr(runs[key][0]), repr(runs[key][1])])
+                (d, (init, k), t, rep) = key
+                w.writerow([d, init, k, t, rep, repr(runs[key][0]), repr(runs[key][1])])
         summary = subprocess.run(['git', 'show', '%s:%s' % (commit, SUMMARY)], check=True,
                                  capture_output=True).stdout
         with open('%s/large-%s-summary.csv' % (OUT, commit), 'wb') as f:
@@ -44,8 +50,19 @@ def extract():
 
 def read_finals(commit):
     with open('%s/large-%s-finals.csv' % (OUT, commit)) as f:
-        return {(r['dataset'], r['setting'], int(r['target']), int(r['repeat'])):
-                (float(r['scale']), float(r['final_reward'])) for r in csv.DictReader(f)}
+        return {(r['dataset'], (r['init'], int(r['k']) if r['k'] else None), int(r['target']),
+                 int(r['repeat'])): (float(r['scale']), float(r['final_reward']))
+                for r in csv.DictReader(f)}
+
+
+def summary(path):
+    """A large-library summary.csv, typed by today's settings of the large library."""
+    return read_summary(path, SETTINGS)
+
+
+def row(summary, d, setting):
+    """The summary row of dataset d's setting (init, k)."""
+    return find(summary, dataset=d, library='large', init=setting[0], k=setting[1])
 
 
 def scale_of(runs, d, setting):
@@ -70,43 +87,43 @@ if sys.argv[1:] == ['extract']:
     sys.exit()
 
 now = per_run(pack(PACK))
-after = read_summary(SUMMARY, 'large ')
+after = read_summary(SUMMARY)
 # The rescaled starts: baseline and partial k = 9, before at 6710a62.
 old = read_finals(BEFORE['scales'])
-was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['scales']), 'large ')
+was = summary('%s/large-%s-summary.csv' % (OUT, BEFORE['scales']))
 rows = []
 for d in 'AB':
-    for setting, name in [('baseline', 'baseline'), ('k=9 partial', 'partial k = 9')]:
+    for setting, shown in [(BASELINE, 'baseline'), (('partial', 9), 'partial k = 9')]:
         s0, s1 = scale_of(old, d, setting), scale_of(now, d, setting)
-        b0, b1 = was[(d, setting)], after[(d, setting)]
+        b0, b1 = row(was, d, setting), row(after, d, setting)
         runs_below = '—'
-        if setting != 'baseline':
-            (n0, of0), (n1, of1) = [below(r, d, setting, 'baseline') for r in (old, now)]
+        if setting != BASELINE:
+            (n0, of0), (n1, of1) = [below(r, d, setting, BASELINE) for r in (old, now)]
             runs_below = '%d of %d → %d of %d' % (n0, of0, n1, of1)
-        rows.append([d, name, '%g → %g' % (s0, s1),
+        rows.append([d, shown, '%g → %g' % (s0, s1),
                      '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')), runs_below])
 print_table(['dataset', 'setting', '`s` before → after', 'final (200) before → after',
              'below the baseline (runs), before → after'], rows)
 # The rescale's own "after" is d5c4f10 (full k = 9 was widened after it): its baseline and
 # partial k = 9 runs are today's, and its "saved" figures are the rescale's effect.
 mid = read_finals(BEFORE['k9'])
-assert all(mid[k][1] == now[k][1] for k in now if k[1] in ('baseline', 'k=9 partial'))
-rescaled = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']), 'large ')
+assert all(mid[k][1] == now[k][1] for k in now if k[1] in (BASELINE, ('partial', 9)))
+rescaled = summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']))
 print()
 print('"Saved" against the baseline, before (6710a62) → after the rescale (d5c4f10):')
 for d in 'AB':
-    for s in ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]:
+    for s in [(i, k) for k in (1, 2, 9) for i in ('full', 'partial')]:
         print('  %s %s: %.1f %% → %.1f %%' % (
-            d, s, 100 * float(was[(d, s)]['samples_saved_vs_baseline']),
-            100 * float(rescaled[(d, s)]['samples_saved_vs_baseline'])))
+            d, name(*s), 100 * float(row(was, d, s)['samples_saved_vs_baseline']),
+            100 * float(row(rescaled, d, s)['samples_saved_vs_baseline'])))
 print()
 
 # The wider search of full k = 9, before at d5c4f10.
 old = read_finals(BEFORE['k9'])
-was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']), 'large ')
+was = summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k9']))
 rows = []
 for d in 'AB':
-    b0, b1 = was[(d, 'k=9 full')], after[(d, 'k=9 full')]
+    b0, b1 = row(was, d, ('full', 9)), row(after, d, ('full', 9))
     to = lambda r: '%.1f ± %.1f' % (float(r['it_to_baseline_final']),
                                     float(r['it_to_baseline_std']))
     reached = lambda r: round(float(r['reached_baseline']) * int(r['runs']))
@@ -120,18 +137,18 @@ print_table(['dataset', 'final (200) before → after', 'it95 per run (mean curv
 print()
 print('Full k = 9 within 0.02 of partial k = 9 or above (runs), before (d5c4f10) → after:')
 for d in 'AB':
-    (n0, of0), (n1, of1) = [below(r, d, 'k=9 full', 'k=9 partial', 0.02) for r in (old, now)]
+    (n0, of0), (n1, of1) = [below(r, d, ('full', 9), ('partial', 9), 0.02) for r in (old, now)]
     print('  %s: %d of %d → %d of %d' % (d, of0 - n0, of0, of1 - n1, of1))
 print()
 
 # A's wider search of full k = 1 (the `edges` grid), before at 802ccf2; B's did not change.
 old = read_finals(BEFORE['k1'])
-was = read_summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k1']), 'large ')
-assert all(old[k] == now[k] for k in now if k[:2] != ('A', 'k=1 full')), \
+was = summary('%s/large-%s-summary.csv' % (OUT, BEFORE['k1']))
+assert all(old[k] == now[k] for k in now if k[:2] != ('A', ('full', 1))), \
     'more than A full k = 1 moved'
-b0, b1 = was[('A', 'k=1 full')], after[('A', 'k=1 full')]
-(n0, of0), (n1, of1) = [below(r, 'A', 'k=1 full', 'k=1 partial', 0.02) for r in (old, now)]
-rows = [['A', '%g → %g' % (scale_of(old, 'A', 'k=1 full'), scale_of(now, 'A', 'k=1 full')),
+b0, b1 = row(was, 'A', ('full', 1)), row(after, 'A', ('full', 1))
+(n0, of0), (n1, of1) = [below(r, 'A', ('full', 1), ('partial', 1), 0.02) for r in (old, now)]
+rows = [['A', '%g → %g' % (scale_of(old, 'A', ('full', 1)), scale_of(now, 'A', ('full', 1))),
          '%s → %s' % (pm(b0, 'final'), pm(b1, 'final')),
          '%s → %s' % (it95_of_row(b0), it95_of_row(b1)),
          '%d of %d → %d of %d' % (of0 - n0, of0, of1 - n1, of1),
@@ -142,4 +159,4 @@ print_table(['dataset', '`s` before → after', 'final (200) before → after',
              'saved vs baseline'], rows)
 print()
 print('partial k = 1 (unchanged): final %s, it95 per run (mean curve) %s' % (
-    pm(after[('A', 'k=1 partial')], 'final'), it95_of_row(after[('A', 'k=1 partial')])))
+    pm(row(after, 'A', ('partial', 1)), 'final'), it95_of_row(row(after, 'A', ('partial', 1)))))

@@ -3,6 +3,7 @@
 import csv
 import gzip
 import json
+import os
 
 
 def num(x, digits=3):
@@ -58,17 +59,60 @@ def setting(setup):
     return 'baseline' if setup['init'] == 'baseline' else 'k=%d %s' % (setup['k'], setup['init'])
 
 
-def read_summary(path, prefix=''):
-    """{(dataset, setting): row} of a sweep's `summary.csv`, each setting label without `prefix`."""
+def start(setup):
+    """The setting of a run's setup as `settings.csv` types it: (init, k), k None for a baseline
+    (a baseline's label names no k; its runs have as many sources as their library)."""
+    return setup['init'], None if setup['init'] == 'baseline' else setup['k']
+
+
+def name(init, k):
+    """How the tables name a start: `baseline`, `k=2 full`. A page's text only: rows are found by
+    their columns (`find`), never by a name."""
+    return 'baseline' if init == 'baseline' else 'k=%d %s' % (k, init)
+
+
+# The typed columns of a setting in settings.csv (`reprise sweep merge` writes them beside
+# summary.csv, from host-sim/src/eval/sweep/label.rs, the one place that prints and parses a
+# label), and how each reads: a number, a name, or None where the label names none (the size of
+# the large library and of `all`, a baseline's k, the estimator and rule of a label without the
+# ablation's variant).
+SETTING_COLUMNS = {'library': str, 'library_size': int, 'k': int, 'init': str, 'estimator': str,
+                   'combine': str}
+
+
+def read_settings(path):
+    """{setting label: its typed columns} of a `settings.csv`."""
     with open(path) as f:
-        return {(r['dataset'], r['setting'].removeprefix(prefix)): r for r in csv.DictReader(f)}
+        rows = list(csv.DictReader(f))
+    assert rows and list(rows[0]) == ['setting', *SETTING_COLUMNS], path
+    return {r['setting']: {c: t(r[c]) if r[c] else None for c, t in SETTING_COLUMNS.items()}
+            for r in rows}
 
 
-def small_label(n, init):
-    """The summary label of a small-library setting: `small N=2 k=2 full`, `small N=1 baseline`."""
-    return 'small N=%d ' % n + ('baseline' if init == 'baseline' else 'k=%d %s' % (n, init))
+def read_summary(path, settings=None):
+    """The rows of a sweep's `summary.csv` (each a dict of its columns, as text), each with its
+    setting's typed columns (`SETTING_COLUMNS`) from the `settings.csv` beside it, or from the
+    file `settings` (another summary's, for an old summary that has none beside it). Every label
+    of the summary must be there."""
+    typed = read_settings(settings or os.path.join(os.path.dirname(path), 'settings.csv'))
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        assert not set(SETTING_COLUMNS) & set(r), path
+        assert r['setting'] in typed, '%s: %r is not in its settings' % (path, r['setting'])
+        r.update(typed[r['setting']])
+    return rows
+
+
+def find(rows, **want):
+    """The one row of `rows` (`read_summary`'s) whose columns equal `want`, e.g.
+    `find(summary, dataset='A', library='large', init='full', k=2)`; none or several fail."""
+    found = [r for r in rows if all(r[c] == v for c, v in want.items())]
+    assert len(found) == 1, '%d rows with %s' % (len(found), want)
+    return found[0]
 
 
 def estimator_tag(setup):
-    """The short name of a run's library estimator, as the ablation's labels give it: `ml`, `iw`."""
+    """The short name of a run's library estimator, as runs.csv and settings.csv give it: `ml`,
+    `iw`."""
     return {'maximum-likelihood': 'ml', 'inverse-wishart': 'iw'}[setup['estimator']['kind']]

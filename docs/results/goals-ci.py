@@ -12,14 +12,16 @@
 # not independent: they share the target, the source skills and the start). Seeded: the same
 # output on every run.
 import numpy as np
-from common import pack, read_summary, setting
+from common import find, name, pack, read_summary, start
 
 RESAMPLES = 10_000
 SEED = 8
 
-runs = {}  # (dataset, label) -> {target: [(curve, final), ...]}
+# A setting: its (init, k), as settings.csv types it (common.start), k None for the baseline.
+BASELINE = ('baseline', None)
+runs = {}  # (dataset, setting) -> {target: [(curve, final), ...]}
 for r, fp in pack('docs/results/paper/large/results.jsonl.gz'):
-    runs.setdefault((fp['dataset'], setting(fp)), {}).setdefault(fp['target'], []).append(
+    runs.setdefault((fp['dataset'], start(fp)), {}).setdefault(fp['target'], []).append(
         (np.array(r['reward_of_mean']), r['final_reward']))
 
 
@@ -42,24 +44,24 @@ def to_level(curve, level):
 
 # Each target's baseline level (the mean final reward of its baseline runs) and the baseline runs'
 # own iterations to it: the same for every resample, so computed once.
-level = {(d, t): np.mean([f for _, f in base]) for (d, l), by in runs.items() if l == 'baseline'
+level = {(d, t): np.mean([f for _, f in base]) for (d, s), by in runs.items() if s == BASELINE
          for t, base in by.items()}
-own_its = {(d, t): [to_level(c, level[(d, t)]) for c, _ in runs[(d, 'baseline')][t]]
+own_its = {(d, t): [to_level(c, level[(d, t)]) for c, _ in runs[(d, BASELINE)][t]]
            for (d, t) in level}
 
 
 # Per (dataset, setting, target): its runs' curves, finals, it95s and iterations to the target's
 # baseline level, each computed once (a resample only regroups them: the same figures, faster).
-per_target = {(d, label, t): (np.array([c for c, _ in rs]), [f for _, f in rs],
-                              [it95(c, f) for c, f in rs],
-                              [to_level(c, level[(d, t)]) for c, _ in rs])
-              for (d, label), by in runs.items() for t, rs in by.items()}
+per_target = {(d, s, t): (np.array([c for c, _ in rs]), [f for _, f in rs],
+                          [it95(c, f) for c, f in rs],
+                          [to_level(c, level[(d, t)]) for c, _ in rs])
+              for (d, s), by in runs.items() for t, rs in by.items()}
 
 
-def figures(d, label, targets):
+def figures(d, setting, targets):
     """The goal figures of one setting over a multiset of targets (the bootstrap's resample)."""
     own = np.mean([i for t in targets for i in own_its[(d, t)]])
-    parts = [per_target[(d, label, t)] for t in targets]
+    parts = [per_target[(d, setting, t)] for t in targets]
     finals = [f for p in parts for f in p[1]]
     curve = np.mean(np.concatenate([p[0] for p in parts]), axis=0)
     return {
@@ -71,23 +73,23 @@ def figures(d, label, targets):
 
 
 summary = read_summary('docs/results/paper/large/summary.csv')
-targets = sorted(runs[('A', 'baseline')])
-labels = ['baseline'] + ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]
+targets = sorted(runs[('A', BASELINE)])
+settings = [BASELINE] + [(i, k) for k in (1, 2, 9) for i in ('full', 'partial')]
 rng = np.random.default_rng(SEED)
 draws = [rng.choice(targets, size=len(targets), replace=True) for _ in range(RESAMPLES)]
 
 point, boot = {}, {}
 for d in 'AB':
-    for label in labels:
-        p = figures(d, label, targets)
-        s = summary[(d, 'large ' + label)]
-        assert abs(p['final'] - float(s['final_mean'])) < 1e-6, (d, label)
-        assert abs(p['it95'] - float(s['it95_mean'])) < 1e-3, (d, label)
-        assert p['curve_it95'] == int(s['curve_it95']), (d, label)
-        if label != 'baseline':
-            assert abs(p['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, label)
-        point[(d, label)] = p
-        boot[(d, label)] = [figures(d, label, t) for t in draws]
+    for setting in settings:
+        p = figures(d, setting, targets)
+        s = find(summary, dataset=d, library='large', init=setting[0], k=setting[1])
+        assert abs(p['final'] - float(s['final_mean'])) < 1e-6, (d, setting)
+        assert abs(p['it95'] - float(s['it95_mean'])) < 1e-3, (d, setting)
+        assert p['curve_it95'] == int(s['curve_it95']), (d, setting)
+        if setting != BASELINE:
+            assert abs(p['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, setting)
+        point[(d, setting)] = p
+        boot[(d, setting)] = [figures(d, setting, t) for t in draws]
 
 
 def ci(xs):
@@ -108,29 +110,29 @@ print('| dataset | goal | figure | 95 % interval (targets resampled) '
 print('|---|---|---|---|---|')
 for d in 'AB':
     for k in (2, 9):
-        f, p = point[(d, 'k=%d full' % k)], point[(d, 'k=%d partial' % k)]
-        bf, bp = boot[(d, 'k=%d full' % k)], boot[(d, 'k=%d partial' % k)]
+        f, p = point[(d, ('full', k))], point[(d, ('partial', k))]
+        bf, bp = boot[(d, ('full', k))], boot[(d, ('partial', k))]
         diff = [a['final'] - b['final'] for a, b in zip(bf, bp)]
         print('| %s | full k = %d final − partial k = %d final ≥ −0.02 | %s | %s | %s |' % (
             d, k, k, fmt(f['final'] - p['final']), ci(diff), share(diff, lambda x: x >= -0.02)))
     for k in (2, 9):
-        b = boot[(d, 'k=%d full' % k)]
+        b = boot[(d, ('full', k))]
         xs = [x['it95'] for x in b]
         print('| %s | full k = %d it95 per run ≤ 25 | %s | %s | %s |' % (
-            d, k, fmt(point[(d, 'k=%d full' % k)]['it95']), ci(xs), share(xs, lambda x: x <= 25)))
+            d, k, fmt(point[(d, ('full', k))]['it95']), ci(xs), share(xs, lambda x: x <= 25)))
         xs = [x['curve_it95'] for x in b]
         print('| %s | full k = %d it95 of the mean curve ≤ 25 | %d | %s | %s |' % (
-            d, k, point[(d, 'k=%d full' % k)]['curve_it95'], ci(xs), share(xs, lambda x: x <= 25)))
-    for label in labels[1:]:
-        xs = [x['saved'] for x in boot[(d, label)]]
+            d, k, point[(d, ('full', k))]['curve_it95'], ci(xs), share(xs, lambda x: x <= 25)))
+    for setting in settings[1:]:
+        xs = [x['saved'] for x in boot[(d, setting)]]
         print('| %s | %s saved ≥ 60 %% | %.1f %% | [%.1f %%, %.1f %%] | %s |' % (
-            d, label, 100 * point[(d, label)]['saved'],
+            d, name(*setting), 100 * point[(d, setting)]['saved'],
             *np.percentile(100 * np.array(xs), [2.5, 97.5]), share(xs, lambda x: x >= 0.6)))
     for k in (1, 2, 9):
-        partial = 'k=%d partial' % k
-        diff = [a['final'] - b['final'] for a, b in zip(boot[(d, partial)], boot[(d, 'baseline')])]
+        partial = ('partial', k)
+        diff = [a['final'] - b['final'] for a, b in zip(boot[(d, partial)], boot[(d, BASELINE)])]
         print('| %s | partial k = %d final − baseline final > 0 | %s | %s | %s |' % (
-            d, k, fmt(point[(d, partial)]['final'] - point[(d, 'baseline')]['final']), ci(diff),
+            d, k, fmt(point[(d, partial)]['final'] - point[(d, BASELINE)]['final']), ci(diff),
             share(diff, lambda x: x > 0)))
 
 # What keeps a run's it95 past 25 iterations: per setting, the median per-run it95, the runs past
@@ -142,15 +144,15 @@ print('| dataset | setting | it95 per run: mean / median | runs past 25 '
       '| its share of their improvement (median) |')
 print('|---|---|---|---|---|---|')
 for d in 'AB':
-    for label in ('k=2 full', 'k=2 partial', 'k=9 full', 'k=9 partial'):
-        rs = [(c, f) for t in targets for c, f in runs[(d, label)][t]]
+    for setting in (('full', 2), ('partial', 2), ('full', 9), ('partial', 9)):
+        rs = [(c, f) for t in targets for c, f in runs[(d, setting)][t]]
         its = np.array([it95(c, f) for c, f in rs])
         late = np.array([f - c[25] for (c, f), i in zip(rs, its) if i > 25])
         whole = np.array([f - c[0] for (c, f), i in zip(rs, its) if i > 25])
         gain = '%.3f (%.3f)' % (np.median(late), late.max()) if late.size else '—'
         part = '%.1f %%' % (100 * np.median(late / whole)) if late.size else '—'
         print('| %s | %s | %.1f / %.1f | %d of %d | %s | %s |' % (
-            d, label, its.mean(), np.median(its), (its > 25).sum(), its.size, gain, part))
+            d, name(*setting), its.mean(), np.median(its), (its > 25).sum(), its.size, gain, part))
 
 # "Saved" read off the mean curves, as the paper reads its figures (and as `curve_it95` reads it95):
 # the level is the mean final reward of all 50 baseline runs, and each setting's mean curve over its
@@ -161,13 +163,14 @@ print('| dataset | baseline level (mean of its 50 finals) | baseline mean curve 
       '| setting | its mean curve reaches it at | saved on the mean curves |')
 print('|---|---|---|---|---|---|')
 for d in 'AB':
-    base = [(c, f) for t in targets for c, f in runs[(d, 'baseline')][t]]
+    base = [(c, f) for t in targets for c, f in runs[(d, BASELINE)][t]]
     pooled = np.mean([f for _, f in base])
     own = to_level(np.mean([c for c, _ in base], axis=0), pooled)
-    for label in labels[1:]:
-        at = to_level(np.mean([c for t in targets for c, _ in runs[(d, label)][t]], axis=0), pooled)
+    for setting in settings[1:]:
+        at = to_level(np.mean([c for t in targets for c, _ in runs[(d, setting)][t]], axis=0),
+                      pooled)
         print('| %s | %.3f | %d | %s | %d | %.1f %% |' % (
-            d, pooled, own, label, at, 100 * (1 - at / own)))
+            d, pooled, own, name(*setting), at, 100 * (1 - at / own)))
 
 # How much of "saved" is the budget that a run never reaching its target's level counts as. A
 # target's level is the mean final reward of its own baseline runs, so about a third of those runs
@@ -182,12 +185,12 @@ print('| dataset | setting | runs reaching the level | mean iterations (of it fr
 print('|---|---|---|---|---|---|---|---|')
 for d in 'AB':
     base = [i for t in targets for i in own_its[(d, t)]]
-    for label in labels:
-        its = np.array([i for t in targets for i in per_target[(d, label, t)][3]])
+    for setting in settings:
+        its = np.array([i for t in targets for i in per_target[(d, setting, t)][3]])
         never = its >= 200
-        row = [d, label, '%d of %d' % ((~never).sum(), its.size),
+        row = [d, name(*setting), '%d of %d' % ((~never).sum(), its.size),
                '%.1f (%.1f)' % (its.mean(), 200 * never.mean())]
-        if label == 'baseline':
+        if setting == BASELINE:
             print('| ' + ' | '.join(row + ['—', '—', '%.1f' % np.median(its), '—']) + ' |')
             continue
         b = np.array(base)

@@ -8,14 +8,15 @@
 #   python3 docs/results/small-pairs.py docs/results/paper/small-200-r2   (2 repeats: the table over
 #       both, then one per repeat; a run is paired with the baseline of its own repeat)
 # (from the repository's root; numpy). The folder holds a pack (results.jsonl.gz, or one in each
-# shard subfolder) and the merge's summary.csv; every mean and std of the final rewards (population
-# std, as summary.csv) is checked against summary.csv's `small N=...` rows first. Whether those
+# shard subfolder) and the merge's summary.csv and settings.csv; every mean and std of the final
+# rewards (population std, as summary.csv) is checked against summary.csv's small-library rows
+# first. Whether those
 # runs after 60 iterations equal an earlier 60-iteration run bit for bit:
 # docs/results/same-prefix.py. Its last table: how soon each setting converges (the paper's
 # "shortest slope" of full transfer).
 import glob, gzip, json, sys
 import numpy as np
-from common import it95, read_summary, small_label
+from common import find, it95, read_summary
 
 folder = sys.argv[1]
 
@@ -63,11 +64,10 @@ def table(cells, check):
             for init in ('partial', 'full', 'baseline'):
                 v = np.array([cells[(d, n, t, lib, init, r)] for t, lib, r in keys])
                 if check:
-                    label = small_label(n, init)
-                    s = summary[(d, label)]
-                    assert int(s['runs']) == len(v), (d, label)
-                    assert abs(float(s['final_mean']) - v.mean()) < 1e-6, (d, label)
-                    assert abs(float(s['final_std']) - v.std()) < 1e-6, (d, label)
+                    s = find(summary, dataset=d, library='small', library_size=n, init=init)
+                    assert int(s['runs']) == len(v), (d, n, init)
+                    assert abs(float(s['final_mean']) - v.mean()) < 1e-6, (d, n, init)
+                    assert abs(float(s['final_std']) - v.std()) < 1e-6, (d, n, init)
                 col[init] = ('%.3f ± %.3f' % (v.mean(), v.std())).replace('-', '−')
             for init in ('partial', 'full'):
                 above[init] = sum(
@@ -105,12 +105,11 @@ def slope_table():
             keys = sorted({(t, lib, r) for (dd, nn, t, lib, _, r) in runs if (dd, nn) == (d, n)})
             col = []
             for init in ('partial', 'full', 'baseline'):
-                label = small_label(n, init)
-                s = summary[(d, label)]
+                s = find(summary, dataset=d, library='small', library_size=n, init=init)
                 its = np.array([it95(c, f) for f, c in (runs[(d, n, t, lib, init, r)]
                                                         for t, lib, r in keys)])
-                assert abs(float(s['it95_mean']) - its.mean()) < 1e-3, (d, label)
-                assert abs(float(s['it95_std']) - its.std()) < 1e-3, (d, label)
+                assert abs(float(s['it95_mean']) - its.mean()) < 1e-3, (d, n, init)
+                assert abs(float(s['it95_std']) - its.std()) < 1e-3, (d, n, init)
                 col.append('%.1f (%s)' % (its.mean(), s['curve_it95']))
             print('| %s | N = %d (%d runs) | %s | %s | %s |' % (d, n, len(keys), *col))
 

@@ -30,8 +30,8 @@
 # there is chosen by it.
 import glob, gzip, random, statistics as st
 from collections import namedtuple
-from common import (estimator_tag, it95, num, pack, print_table, read_summary, setting,
-                    small_label, to_level)
+from common import (estimator_tag, find, it95, name, num, pack, print_table, read_summary, start,
+                    to_level)
 
 WINDOWS = [10, 20, 30]
 TOLS = [0.001, 0.002, 0.005, 0.01]
@@ -121,35 +121,37 @@ print_table(['dataset', 'setting', 'runs', 'final (200)', 'final (stopped)', 'it
 # from its committed pack. Every figure is first recomputed without the rule, as `reprise sweep
 # merge` does, and checked against summary.csv; the baseline's level of a target is the mean final
 # reward of its (stopped) baseline runs, so the level the others must reach moves with the rule.
+# A setting: its (init, k), as settings.csv types it (common.start), k None for the baseline.
+BASELINE = ('baseline', None)
 large = {}  # (dataset, setting) -> {target: [(curve, final)]}
 PACK = pack('docs/results/paper/large/results.jsonl.gz')
 for r, fp in PACK:
-    large.setdefault((fp['dataset'], setting(fp)), {}).setdefault(fp['target'], []).append(
+    large.setdefault((fp['dataset'], start(fp)), {}).setdefault(fp['target'], []).append(
         (r['reward_of_mean'], r['final_reward']))
-LABELS = ['baseline'] + ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('full', 'partial')]
-TARGETS = sorted(large[('A', 'baseline')])
+LARGE = [BASELINE] + [(i, k) for k in (1, 2, 9) for i in ('full', 'partial')]
+TARGETS = sorted(large[('A', BASELINE)])
 # one run, held: its curve, final reward, iterations run, it95, iterations to its target's level
 Run = namedtuple('Run', 'curve final ran it95 to_level')
 
 
 def runs_of(d, rule):
     """(setting, target) -> [Run] of dataset d, with the rule (w, tol) or without it (None)."""
-    held_runs = {(label, t): [held(c, f, *rule) if rule else (c, f, len(c)) for c, f in rs]
-                 for label in LABELS for t, rs in large[(d, label)].items()}
-    level = {t: st.mean(f for _, f, _ in held_runs[('baseline', t)]) for t in TARGETS}
-    return {(label, t): [Run(c, f, n, it95(c, f), to_level(c, level[t])) for c, f, n in rs]
-            for (label, t), rs in held_runs.items()}
+    held_runs = {(setting, t): [held(c, f, *rule) if rule else (c, f, len(c)) for c, f in rs]
+                 for setting in LARGE for t, rs in large[(d, setting)].items()}
+    level = {t: st.mean(f for _, f, _ in held_runs[(BASELINE, t)]) for t in TARGETS}
+    return {(setting, t): [Run(c, f, n, it95(c, f), to_level(c, level[t])) for c, f, n in rs]
+            for (setting, t), rs in held_runs.items()}
 
 
 def figures(runs):
     """setting -> the summary's figures of one dataset's runs (`runs_of`)."""
-    own = st.mean(x.to_level for t in TARGETS for x in runs[('baseline', t)])
+    own = st.mean(x.to_level for t in TARGETS for x in runs[(BASELINE, t)])
     out = {}
-    for label in LABELS:
-        rs = [x for t in TARGETS for x in runs[(label, t)]]
+    for setting in LARGE:
+        rs = [x for t in TARGETS for x in runs[(setting, t)]]
         finals = [x.final for x in rs]
         curve = [st.fmean(x.curve[i] for x in rs) for i in range(BUDGET)]
-        out[label] = {
+        out[setting] = {
             'final': st.mean(finals),
             'it95': st.mean(x.it95 for x in rs),
             'curve_it95': it95(curve, st.fmean(finals)),
@@ -169,32 +171,34 @@ rows, goals, ran, stopped = [], [], [], {}
 for d in 'AB':
     stopped[d] = runs_of(d, (W, TOL))
     before, after = figures(runs_of(d, None)), figures(stopped[d])
-    for label in LABELS:
-        b, a, s = before[label], after[label], summary[(d, 'large ' + label)]
-        assert abs(b['final'] - float(s['final_mean'])) < 1e-6, (d, label)
-        assert abs(b['it95'] - float(s['it95_mean'])) < 1e-3, (d, label)
-        assert b['curve_it95'] == int(s['curve_it95']), (d, label)
-        assert abs(b['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, label)
-        rows.append([d, label, '%s → %s' % (num(b['final']), num(a['final'])),
+    for setting in LARGE:
+        b, a = before[setting], after[setting]
+        s = find(summary, dataset=d, library='large', init=setting[0], k=setting[1])
+        assert abs(b['final'] - float(s['final_mean'])) < 1e-6, (d, setting)
+        assert abs(b['it95'] - float(s['it95_mean'])) < 1e-3, (d, setting)
+        assert b['curve_it95'] == int(s['curve_it95']), (d, setting)
+        assert abs(b['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, setting)
+        rows.append([d, name(*setting), '%s → %s' % (num(b['final']), num(a['final'])),
                      '%.1f → %.1f' % (b['it95'], a['it95']),
                      '%d → %d' % (b['curve_it95'], a['curve_it95']),
                      '%d → %d of %d' % (b['runs_le_25'], a['runs_le_25'], a['runs']),
-                     '' if label == 'baseline' else
+                     '' if setting == BASELINE else
                      '%.1f %% → %.1f %%' % (100 * b['saved'], 100 * a['saved']),
                      '%.1f' % a['iterations']])
     def goal(text, fig):
         goals.append([d, text, fig(before), fig(after)])
     for k in (2, 9):
-        full, part = 'k=%d full' % k, 'k=%d partial' % k
+        full, part = ('full', k), ('partial', k)
         goal('full k = %d final − partial k = %d final ≥ −0.02' % (k, k),
              lambda x: num(x[full]['final'] - x[part]['final']))
         goal('full k = %d it95 per run ≤ 25' % k, lambda x: '%.1f' % x[full]['it95'])
-    for label in LABELS[1:]:
-        goal('%s saved ≥ 60 %%' % label, lambda x: '%.1f %%' % (100 * x[label]['saved']))
+    for setting in LARGE[1:]:
+        goal('%s saved ≥ 60 %%' % name(*setting),
+             lambda x: '%.1f %%' % (100 * x[setting]['saved']))
     for k in (1, 2, 9):
         goal('partial k = %d final − baseline final > 0' % k,
-             lambda x: num(x['k=%d partial' % k]['final'] - x['baseline']['final']))
-    ran.append(sum(after[x]['iterations'] * after[x]['runs'] for x in LABELS))
+             lambda x: num(x[('partial', k)]['final'] - x[BASELINE]['final']))
+    ran.append(sum(after[x]['iterations'] * after[x]['runs'] for x in LARGE))
 print_table(['dataset', 'setting', 'final', 'it95 per run', 'it95 of the mean curve',
              'runs with it95 ≤ 25', 'saved vs the baseline', 'iterations run (with)'], rows)
 print()
@@ -212,17 +216,18 @@ swept = read_summary(STOPPED + '/summary.csv')
 made = {}
 for r, fp in pack(STOPPED + '/results.jsonl.gz'):
     assert fp['stop'] == {'window': W, 'tol': TOL}, fp
-    made.setdefault((fp['dataset'], setting(fp)), []).append(len(r['reward_of_mean']))
+    made.setdefault((fp['dataset'], start(fp)), []).append(len(r['reward_of_mean']))
 for d in 'AB':
     after = figures(stopped[d])
-    for label in LABELS:
-        a, s = after[label], swept[(d, 'large ' + label)]
-        assert abs(a['final'] - float(s['final_mean'])) < 1e-6, (d, label)
-        assert abs(a['it95'] - float(s['it95_mean'])) < 1e-3, (d, label)
-        assert a['curve_it95'] == int(s['curve_it95']), (d, label)
-        if label != 'baseline':
-            assert abs(a['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, label)
-        assert abs(a['iterations'] - st.fmean(made[(d, label)])) < 1e-9, (d, label)
+    for setting in LARGE:
+        a = after[setting]
+        s = find(swept, dataset=d, library='large', init=setting[0], k=setting[1])
+        assert abs(a['final'] - float(s['final_mean'])) < 1e-6, (d, setting)
+        assert abs(a['it95'] - float(s['it95_mean'])) < 1e-3, (d, setting)
+        assert a['curve_it95'] == int(s['curve_it95']), (d, setting)
+        if setting != BASELINE:
+            assert abs(a['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, setting)
+        assert abs(a['iterations'] - st.fmean(made[(d, setting)])) < 1e-9, (d, setting)
 print()
 print('The sweep with the rule (%s, %d runs): final, it95 per run and of the mean curve, saved and'
       ' the iterations run of every setting as above' % (STOPPED, sum(map(len, made.values()))))
@@ -239,10 +244,10 @@ rows = []
 for d in 'AB':
     runs = stopped[d]
     goals = [('full k = 2 it95 per run ≤ 25', lambda ts: st.fmean(
-                 x.it95 for t in ts for x in runs[('k=2 full', t)]), lambda x: x <= 25, '%.1f'),
+                 x.it95 for t in ts for x in runs[(('full', 2), t)]), lambda x: x <= 25, '%.1f'),
              ('k=9 partial saved ≥ 60 %', lambda ts: 100 - 100 * st.fmean(
-                 x.to_level for t in ts for x in runs[('k=9 partial', t)]) / st.fmean(
-                 x.to_level for t in ts for x in runs[('baseline', t)]), lambda x: x >= 60,
+                 x.to_level for t in ts for x in runs[(('partial', 9), t)]) / st.fmean(
+                 x.to_level for t in ts for x in runs[(BASELINE, t)]), lambda x: x >= 60,
               '%.1f %%')]
     for name, fig, ok, fmt in goals:
         xs = sorted(fig(ts) for ts in draws)
@@ -284,12 +289,11 @@ for d in 'AB':
         figs = {(init, rule): held_figures([small[(d, n, init)][k] for k in keys], rule)
                 for init in ('partial', 'full', 'baseline') for rule in (None, (W, TOL))}
         for init in ('partial', 'full', 'baseline'):
-            label = small_label(n, init)
-            s = small_summary[(d, label)]
+            s = find(small_summary, dataset=d, library='small', library_size=n, init=init)
             b, a = figs[(init, None)], figs[(init, (W, TOL))]
-            assert len(b) == int(s['runs']), (d, label)
-            assert abs(st.fmean(x.final for x in b) - float(s['final_mean'])) < 1e-6, (d, label)
-            assert abs(st.fmean(x.it95 for x in b) - float(s['it95_mean'])) < 1e-3, (d, label)
+            assert len(b) == int(s['runs']), (d, n, init)
+            assert abs(st.fmean(x.final for x in b) - float(s['final_mean'])) < 1e-6, (d, n, init)
+            assert abs(st.fmean(x.it95 for x in b) - float(s['it95_mean'])) < 1e-3, (d, n, init)
             above = ['' if init == 'baseline' else '%d' % sum(
                 x.final > y.final for x, y in zip(figs[(init, rule)], figs[('baseline', rule)]))
                 for rule in (None, (W, TOL))]
@@ -325,7 +329,7 @@ for folder, repeats in [('docs/results/paper/small-stop', {'0'}),
                     len(r['reward_of_mean']))
     for (d, n, init), runs in sorted(small.items()):
         these = held_figures([v for k, v in sorted(runs.items()) if k[2] in repeats], (W, TOL))
-        s = swept[(d, small_label(n, init))]
+        s = find(swept, dataset=d, library='small', library_size=n, init=init)
         assert len(these) == int(s['runs']) == len(made[(d, n, init)]), (d, n, init)
         assert abs(st.fmean(x.final for x in these) - float(s['final_mean'])) < 1e-6, (d, n, init)
         assert abs(st.fmean(x.it95 for x in these) - float(s['it95_mean'])) < 1e-3, (d, n, init)
@@ -337,16 +341,17 @@ for folder, repeats in [('docs/results/paper/small-stop', {'0'}),
               sum(map(len, made.values()))))
 
 def ablation_runs(folder, stop=None):
-    """(dataset, 'ESTIMATOR, COMBINE') -> [(curve, final)] of an ablation folder's pack, each run
+    """(dataset, (estimator, combine)) -> [(curve, final)] of an ablation folder's pack, each run
     made with the stop rule `stop` (a setup's `stop`; None: without one), and the folder's
-    summary.csv by the same keys."""
+    summary rows (full transfer from the large library's k = 2) by the same keys."""
     runs = {}
     for r, fp in pack(folder + '/results.jsonl.gz'):
         assert fp.get('stop') == stop, fp
-        runs.setdefault((fp['dataset'], '%s, %s' % (estimator_tag(fp), fp['combine'])), []).append(
+        runs.setdefault((fp['dataset'], (estimator_tag(fp), fp['combine'])), []).append(
             (r['reward_of_mean'], r['final_reward']))
-    rows = read_summary(folder + '/summary.csv', 'large k=2 full [')
-    return runs, {(d, label.removesuffix(']')): r for (d, label), r in rows.items()}
+    rows = read_summary(folder + '/summary.csv')
+    return runs, {key: find(rows, dataset=key[0], library='large', k=2, init='full',
+                            estimator=key[1][0], combine=key[1][1]) for key in runs}
 
 
 ablation, ablation_summary = ablation_runs('docs/results/paper/ablation')
@@ -369,7 +374,7 @@ for key in sorted(ablation):
     assert abs(st.fmean(x.final for x in a) - float(swept['final_mean'])) < 1e-6, key
     assert abs(st.fmean(x.it95 for x in a) - float(swept['it95_mean'])) < 1e-3, key
     assert st.fmean(x.ran for x in a) == st.fmean(len(c) for c, _ in ablation_made[key]), key
-    rows.append([key[0], key[1], '%d' % len(b),
+    rows.append([key[0], '%s, %s' % key[1], '%d' % len(b),
                  '%s → %s' % (num(st.fmean(x.final for x in b)), num(st.fmean(x.final for x in a))),
                  '%.1f → %.1f' % (st.fmean(x.it95 for x in b), st.fmean(x.it95 for x in a)),
                  '%d → %d' % (sum(x.it95 <= 25 for x in b), sum(x.it95 <= 25 for x in a)),
