@@ -22,7 +22,7 @@ import gzip
 import json
 
 import numpy as np
-from common import num, pack, print_table, records
+from common import name, num, pack, print_table, records, start
 
 RESAMPLES = 10_000
 SEED = 65799662
@@ -33,6 +33,9 @@ ABOUT_60 = (40, 80)     # "about 60 iterations": 60 +- 20 (the paper plots 80 it
 ALMOST_PERFECT = 0.95   # "almost perfect initialisation": the start covers 95 % of the way to the best final
 LARGE_KS = (1, 2, 9)
 INITS = ('partial', 'full')
+# A setting of the large library: its (init, k), as settings.csv types it (common.start), k None
+# for the baseline.
+BASELINE = ('baseline', None)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -149,19 +152,19 @@ def levels(base):
 
 
 def large_groups(recs, base_recs=None, targets=None):
-    """{(dataset, label): Group} of the large library: labels 'baseline', 'k=K partial|full'. The
-    baseline from `base_recs` when given (the sensitivity study)."""
+    """{(dataset, setting): Group} of the large library, a setting (init, k). The baseline from
+    `base_recs` when given (the sensitivity study)."""
     raw = by_target(recs, lambda fp: fp['init'] != 'baseline',
-                    lambda fp: (fp['dataset'], 'k=%d %s' % (fp['k'], fp['init'])))
+                    lambda fp: (fp['dataset'], start(fp)))
     raw.update(by_target(base_recs or recs, lambda fp: fp['init'] == 'baseline',
-                         lambda fp: (fp['dataset'], 'baseline')))
+                         lambda fp: (fp['dataset'], start(fp))))
     groups = {}
     for d in 'AB':
-        ts = targets or sorted(raw[(d, 'baseline')])
-        lv = levels(raw[(d, 'baseline')])
-        for (dd, label), bt in raw.items():
+        ts = targets or sorted(raw[(d, BASELINE)])
+        lv = levels(raw[(d, BASELINE)])
+        for (dd, setting), bt in raw.items():
             if dd == d:
-                groups[(d, label)] = Group(bt, ts, lv)
+                groups[(d, setting)] = Group(bt, ts, lv)
     return groups
 
 
@@ -245,7 +248,7 @@ rng = np.random.default_rng(SEED)
 large_recs = pack('docs/results/paper/large/results.jsonl.gz')
 assert {fp['iterations'] for _, fp in large_recs} == {ITERATIONS}
 L = large_groups(large_recs)
-TARGETS = L[('A', 'baseline')].targets
+TARGETS = L[('A', BASELINE)].targets
 W = weights(len(TARGETS), rng)
 small = small_groups()
 SMALL_TARGETS = small[('A', 1, 'partial')].targets
@@ -262,7 +265,7 @@ for _sigma in (0.25, 2.0):
     assert all(fp['init'] == 'baseline' and fp.get('baseline_spread') == _sigma for _, fp in _recs)
     SIGMA_R[_sigma] = large_groups(large_recs, base_recs=_recs)
 
-TRANSFERS = ['k=%d %s' % (k, i) for k in LARGE_KS for i in INITS]
+TRANSFERS = [(i, k) for k in LARGE_KS for i in INITS]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -285,11 +288,11 @@ def claim_asymptote():
     parts, bad = [], []
     for d in 'AB':
         for s in TRANSFERS:
-            e = final_minus(L, d, s, 'baseline')
-            exempt = (d, s) == ('B', 'k=1 full')
+            e = final_minus(L, d, s, BASELINE)
+            exempt = (d, s) == ('B', ('full', 1))
             parts.append((exempt, above(e, 0), e))
             if not exempt and not above(e, 0):
-                bad.append('%s %s %s' % (d, s, fmt(e, signed=True)))
+                bad.append('%s %s %s' % (d, name(*s), fmt(e, signed=True)))
     ex = [e for x, _, e in parts if x][0]
     n_ok = sum(ok for x, ok, _ in parts if not x)
     fig = ('final − baseline final above 0 in %d of 11 settings; the exception, full k=1 on B: %s'
@@ -308,7 +311,7 @@ def claim_full_within_25():
     cells, n_ok, fails = [], 0, []
     for d in 'AB':
         for k in LARGE_KS:
-            g = L[(d, 'k=%d full' % k)]
+            g = L[(d, ('full', k))]
             c, r = est(g.curve_it95(W)), est(g.mean_it95(W))
             ok = c[2] <= WITHIN and r[2] <= WITHIN
             n_ok += ok
@@ -326,9 +329,9 @@ def claim_full_fastest():
     cells, n_ok = [], 0
     for d in 'AB':
         for k in LARGE_KS:
-            f = L[(d, 'k=%d full' % k)].curve_it95(W)
-            dp = est(f - L[(d, 'k=%d partial' % k)].curve_it95(W))
-            db = est(f - L[(d, 'baseline')].curve_it95(W))
+            f = L[(d, ('full', k))].curve_it95(W)
+            dp = est(f - L[(d, ('partial', k))].curve_it95(W))
+            db = est(f - L[(d, BASELINE)].curve_it95(W))
             n_ok += below(dp, 0) and below(db, 0)
             cells.append('%s k=%d: %s / %s' % (d, k, fmt(dp, 0, signed=True),
                                                 fmt(db, 0, signed=True)))
@@ -338,7 +341,7 @@ def claim_full_fastest():
 
 def claim_partial_beats_full_k1():
     """Partial outperforms full at k = 1: final(partial k=1) - final(full k=1) > 0."""
-    es = {d: final_minus(L, d, 'k=1 partial', 'k=1 full') for d in 'AB'}
+    es = {d: final_minus(L, d, ('partial', 1), ('full', 1)) for d in 'AB'}
     n = sum(above(e, 0) for e in es.values())
     return ('partial − full final: A %s; B %s' % (fmt(es['A'], signed=True), fmt(es['B'], signed=True)),
             verdict(n, 0, 2), 'above 0 on %d of 2 datasets' % n)
@@ -349,12 +352,12 @@ def claim_convergence_60():
     it95 of partial (each k) and of the baseline inside 40-80."""
     cells, n_ok, n_p, n_b = [], 0, 0, 0
     for d in 'AB':
-        b = est(L[(d, 'baseline')].curve_it95(W))
+        b = est(L[(d, BASELINE)].curve_it95(W))
         ok_b = inside(b, *ABOUT_60)
         n_b += ok_b
         ps = []
         for k in LARGE_KS:
-            p = est(L[(d, 'k=%d partial' % k)].curve_it95(W))
+            p = est(L[(d, ('partial', k))].curve_it95(W))
             n_p += inside(p, *ABOUT_60)
             n_ok += inside(p, *ABOUT_60) and ok_b
             ps.append('k=%d %s' % (k, fmt(p, 0)))
@@ -362,7 +365,7 @@ def claim_convergence_60():
     return ('it95 of the mean curve: ' + '; '.join(cells), verdict(n_ok, 0, 6),
             'partial in 40-80 in %d of 6, the baseline in %d of 2 (its mean curve is at 95 %% of '
             'its improvement by iteration %s)' % (n_p, n_b, ' and '.join(
-                str(L[(d, 'baseline')].curve_it95(W[:1])[0]) for d in 'AB')))
+                str(L[(d, BASELINE)].curve_it95(W[:1])[0]) for d in 'AB')))
 
 
 def claim_all_converge_60():
@@ -370,11 +373,11 @@ def claim_all_converge_60():
     settings of a dataset <= 80."""
     cells, n_ok = [], 0
     for d in 'AB':
-        its = {s: L[(d, s)].curve_it95(W) for s in ['baseline'] + TRANSFERS}
+        its = {s: L[(d, s)].curve_it95(W) for s in [BASELINE] + TRANSFERS}
         worst = max(its, key=lambda s: its[s][0])
         e = est(np.max(np.stack(list(its.values())), 0))
         n_ok += e[2] <= ABOUT_60[1]
-        cells.append('%s %s (%s)' % (d, fmt(e, 0), worst))
+        cells.append('%s %s (%s)' % (d, fmt(e, 0), name(*worst)))
     return ('largest it95 of the mean curve (its setting): ' + '; '.join(cells),
             verdict(n_ok, 0, 2), '%d of 2 datasets with every setting converged by 80' % n_ok)
 
@@ -385,7 +388,7 @@ def claim_same_start():
     cells, n_ok = [], 0
     for d in 'AB':
         for k in LARGE_KS:
-            e = start_minus(L, d, 'k=%d partial' % k, 'k=%d full' % k)
+            e = start_minus(L, d, ('partial', k), ('full', k))
             n_ok += inside(e, -TOL, TOL)
             cells.append('%s k=%d %s' % (d, k, num(e[0], 4)))
     return ('partial − full start: ' + '; '.join(cells), verdict(n_ok, 0, 6),
@@ -400,11 +403,11 @@ def claim_baseline_lowest_start():
     for d in 'AB':
         starts = {s: L[(d, s)].mean_start(W) for s in TRANSFERS}
         low = min(starts, key=lambda s: starts[s][0])
-        gap = np.min(np.stack(list(starts.values())), 0) - L[(d, 'baseline')].mean_start(W)
+        gap = np.min(np.stack(list(starts.values())), 0) - L[(d, BASELINE)].mean_start(W)
         e = est(gap)
         n_ok += above(e, 0)
         n_pt += e[0] > 0
-        cells.append('%s %s (%s)' % (d, fmt(e, signed=True), low))
+        cells.append('%s %s (%s)' % (d, fmt(e, signed=True), name(*low)))
     return ('lowest transfer start − baseline start (that transfer): ' + '; '.join(cells),
             undecided_verdict(n_ok, n_pt, 2),
             'the baseline lowest, with its interval, on %d of 2 datasets, by the point estimate '
@@ -419,11 +422,11 @@ def claim_baseline_most_varied():
     for d in 'AB':
         stds = {s: L[(d, s)].std_final(W) for s in TRANSFERS}
         top = max(stds, key=lambda s: stds[s][0])
-        e = est(L[(d, 'baseline')].std_final(W) - np.max(np.stack(list(stds.values())), 0))
+        e = est(L[(d, BASELINE)].std_final(W) - np.max(np.stack(list(stds.values())), 0))
         n_ok += above(e, 0)
         n_pt += e[0] > 0
         cells.append('%s baseline %s, largest transfer %s (%s), difference %s' % (
-            d, num(L[(d, 'baseline')].std_final(W)[0]), num(stds[top][0]), top,
+            d, num(L[(d, BASELINE)].std_final(W)[0]), num(stds[top][0]), name(*top),
             fmt(e, signed=True)))
     return ('std of the final reward over runs: ' + '; '.join(cells),
             undecided_verdict(n_ok, n_pt, 2),
@@ -437,7 +440,7 @@ def claim_full_equals_partial():
     cells, same, not_worse = [], 0, 0
     for d in 'AB':
         for k in (2, 9):
-            e = final_minus(L, d, 'k=%d full' % k, 'k=%d partial' % k)
+            e = final_minus(L, d, ('full', k), ('partial', k))
             same += inside(e, -TOL, TOL)
             not_worse += e[1] >= -TOL
             cells.append('%s k=%d %s' % (d, k, fmt(e, signed=True)))
@@ -452,8 +455,8 @@ def claim_partial_beats_baseline():
     cells, n_ok, n_f, n_s = [], 0, 0, 0
     for d in 'AB':
         for k in LARGE_KS:
-            f = final_minus(L, d, 'k=%d partial' % k, 'baseline')
-            s = start_minus(L, d, 'k=%d partial' % k, 'baseline')
+            f = final_minus(L, d, ('partial', k), BASELINE)
+            s = start_minus(L, d, ('partial', k), BASELINE)
             n_ok += above(f, 0) and above(s, 0)
             n_f += above(f, 0)
             n_s += above(s, 0)
@@ -471,14 +474,14 @@ def claim_k2_almost_perfect():
     with its interval. Holds when it happens on at least one target of each dataset."""
     cells, n_ok = [], 0
     for d in 'AB':
-        best = np.max(np.stack([L[(d, s)].final / L[(d, s)].n for s in ['baseline'] + TRANSFERS]), 0)
-        base = L[(d, 'baseline')]
+        best = np.max(np.stack([L[(d, s)].final / L[(d, s)].n for s in [BASELINE] + TRANSFERS]), 0)
+        base = L[(d, BASELINE)]
         b0 = base.start / base.n
-        way = {k: (L[(d, 'k=%d partial' % k)].start / L[(d, 'k=%d partial' % k)].n - b0)
+        way = {k: (L[(d, ('partial', k))].start / L[(d, ('partial', k))].n - b0)
                / (best - b0) for k in LARGE_KS}
         hits = {k: int((way[k] >= ALMOST_PERFECT).sum()) for k in LARGE_KS}
         # the share of the way over a resample's targets: pooled over its (weighted) targets
-        start2 = L[(d, 'k=2 partial')].start / L[(d, 'k=2 partial')].n
+        start2 = L[(d, ('partial', 2))].start / L[(d, ('partial', 2))].n
         pooled = est((W @ (start2 - b0)) / (W @ (best - b0)))
         n_ok += hits[2] >= 1
         cells.append('%s k=2 on %d of %d targets (k=1 %d, k=9 %d), share of the way %s' % (
@@ -495,9 +498,9 @@ def claim_k9_beats_k2():
     cells, n_ok = [], 0
     for d in 'AB':
         for i in INITS:
-            a, b = L[(d, 'k=9 %s' % i)], L[(d, 'k=2 %s' % i)]
+            a, b = L[(d, (i, 9))], L[(d, (i, 2))]
             per = a.final / a.n > b.final / b.n
-            diff = final_minus(L, d, 'k=9 %s' % i, 'k=2 %s' % i)
+            diff = final_minus(L, d, (i, 9), (i, 2))
             n_ok += per.sum() >= 3
             cells.append('%s %s %d of %d, %s' % (d, i, per.sum(), len(per), fmt(diff, signed=True)))
     return ('targets with k=9 final above k=2, and k=9 − k=2 final: ' + '; '.join(cells),
@@ -507,7 +510,7 @@ def claim_k9_beats_k2():
 def claim_full_k1_fails_b():
     """Full transfer with k = 1 does not always transfer well, especially on B (Discussion): the
     share of full k=1 runs ending below their target's baseline level, on B above A's."""
-    below_share = {d: L[(d, 'k=1 full')].below_share(W) for d in 'AB'}
+    below_share = {d: L[(d, ('full', 1))].below_share(W) for d in 'AB'}
     e = est(below_share['B'] - below_share['A'])
     ok = e[1] > 0
     return ('share of full k=1 runs ending below their target\'s baseline level: A %s, B %s; B − A %s'
@@ -589,7 +592,7 @@ def claim_small_partial_as_large():
     for d in 'AB':
         for n in (1, 2):
             e = est(small[(d, n, 'partial')].mean_final(W3)
-                    - L3[(d, 'k=%d partial' % n)].mean_final(W3))
+                    - L3[(d, ('partial', n))].mean_final(W3))
             n_ok += e[1] >= -TOL
             cells.append('%s k=%d %s' % (d, n, fmt(e, signed=True)))
     return ('small − large partial final: ' + '; '.join(cells), verdict(n_ok, 0, 4),
@@ -602,7 +605,7 @@ def claim_full_needs_large():
     cells, n_ok = [], 0
     for d in 'AB':
         for n in (1, 2):
-            e = est(L3[(d, 'k=%d full' % n)].mean_final(W3)
+            e = est(L3[(d, ('full', n))].mean_final(W3)
                     - small[(d, n, 'full')].mean_final(W3))
             n_ok += above(e, 0)
             cells.append('%s k=%d %s' % (d, n, fmt(e, signed=True)))
@@ -618,7 +621,7 @@ def claim_fig4_full_only_k9():
     for d in 'AB':
         for k in LARGE_KS:
             if k == 9:
-                e = est(L3[(d, 'k=9 full')].mean_final(W3) - L3[(d, 'k=9 partial')].mean_final(W3))
+                e = est(L3[(d, ('full', 9))].mean_final(W3) - L3[(d, ('partial', 9))].mean_final(W3))
                 pattern += e[1] >= -TOL
             else:
                 e = small_final_minus(d, k, 'full', 'partial')
@@ -636,16 +639,16 @@ def claim_fig4_full_only_k9():
 def saved_paper(g, d, s, w):
     """(a) the paper's reading, a ratio of convergence times: 1 - it95 of the setting's mean curve /
     it95 of the baseline's mean curve ('within 25 iterations' against 'about 60')."""
-    return 1 - g[(d, s)].curve_it95(w) / g[(d, 'baseline')].curve_it95(w)
+    return 1 - g[(d, s)].curve_it95(w) / g[(d, BASELINE)].curve_it95(w)
 
 
 def saved_mean_curve(g, d, s, w):
     """(b) the mean-curve reading: the first iteration at which the setting's mean curve reaches the
     baseline's mean final reward (over the resample's baseline runs), against the same for the
     baseline's own mean curve (the budget, 200, when never): 1 - setting / baseline."""
-    lvl = g[(d, 'baseline')].mean_final(w)
+    lvl = g[(d, BASELINE)].mean_final(w)
     at = first_at(g[(d, s)].mean_curve(w), lvl)
-    own = first_at(g[(d, 'baseline')].mean_curve(w), lvl)
+    own = first_at(g[(d, BASELINE)].mean_curve(w), lvl)
     return 1 - at / own, at, own
 
 
@@ -655,7 +658,7 @@ def saved_km(g, d, s, w):
     censored at 200; saved = 1 - the setting's median / the baseline runs' own median. A median
     beyond the budget (fewer than half reach) counts as 200 in the ratio: a bound, and printed as
     such."""
-    m, b = g[(d, s)].km_median(w), g[(d, 'baseline')].km_median(w)
+    m, b = g[(d, s)].km_median(w), g[(d, BASELINE)].km_median(w)
     return 1 - np.minimum(m, ITERATIONS) / np.minimum(b, ITERATIONS), m, b
 
 
@@ -667,10 +670,10 @@ def saved_table(g, w, headline_only=False):
             b, at, own = saved_mean_curve(g, d, s, w)
             c, m, bm = saved_km(g, d, s, w)
             share = est(g[(d, s)].reach_share(w))
-            row = [d, s]
+            row = [d, name(*s)]
             if not headline_only:
                 row += ['%s (%d vs %d)' % (fmt(a, pct=True), g[(d, s)].curve_it95(w)[0],
-                                           g[(d, 'baseline')].curve_it95(w)[0]),
+                                           g[(d, BASELINE)].curve_it95(w)[0]),
                         '%s (%d vs %d)' % (fmt(est(b), pct=True), at[0], own[0])]
             row += [fmt(est(c), pct=True), '%s vs %s' % (fmt(est(m), 1), num(bm[0], 1)),
                     fmt(share, pct=True)]
@@ -724,8 +727,8 @@ def claim_full_fewest_samples():
     cells, n_ok, n_bad = [], 0, 0
     for d in 'AB':
         for k in LARGE_KS:
-            f = L[(d, 'k=%d full' % k)].km_median(W)
-            p = L[(d, 'k=%d partial' % k)].km_median(W)
+            f = L[(d, ('full', k))].km_median(W)
+            p = L[(d, ('partial', k))].km_median(W)
             e = est(np.minimum(f, ITERATIONS) - np.minimum(p, ITERATIONS))
             n_ok += below(e, 0)
             n_bad += above(e, 0)
@@ -741,8 +744,8 @@ def claim_saved():
     cells, n_ok = [], 0
     for d in 'AB':
         for k in (2, 9):
-            e = est(saved_km(L, d, 'k=%d full' % k, W)[0])
-            a = saved_paper(L, d, 'k=%d full' % k, W[:1])[0]
+            e = est(saved_km(L, d, ('full', k), W)[0])
+            a = saved_paper(L, d, ('full', k), W[:1])[0]
             # about 60 % or more: the interval above 50 %, or covering 60 %
             n_ok += e[1] >= 0.5 or e[1] <= 0.6 <= e[2]
             cells.append('%s k=%d %s ((a): %s)' % (d, k, fmt(e, pct=True), num(100 * a, 1) + ' %'))
@@ -750,7 +753,7 @@ def claim_saved():
             'about 60 %% or more (interval above 50 %% or covering 60 %%) in %d of 4; the paper\'s own reading (a) '
             'finds little or no saving, the baseline\'s mean curve being at 95 %% of its '
             'improvement by iteration %s' % (n_ok, ' and '.join(
-                str(L[(d, 'baseline')].curve_it95(W[:1])[0]) for d in 'AB')))
+                str(L[(d, BASELINE)].curve_it95(W[:1])[0]) for d in 'AB')))
 
 
 def claim_more_than_60():
@@ -763,7 +766,7 @@ def claim_more_than_60():
         n_ok += es[top][1] > 0.6
         above_60 = sum(e[1] > 0.6 for e in es.values())
         cells.append('%s best %s %s; %d of 6 settings with the interval above 60 %%' % (
-            d, top, fmt(es[top], pct=True), above_60))
+            d, name(*top), fmt(es[top], pct=True), above_60))
     return ('reading (c): ' + '; '.join(cells), verdict(n_ok, 0, 2),
             'more than 60 %% for some transfer on %d of 2 datasets' % n_ok)
 
@@ -808,8 +811,7 @@ def shape_groups():
             nearest[(fp['dataset'], fp['target'])] = r['init_mean']
     out = {}
     for r, fp in large_recs:
-        key = (fp['dataset'], 'baseline' if fp['init'] == 'baseline'
-               else 'k=%d %s' % (fp['k'], fp['init']))
+        key = (fp['dataset'], start(fp))
         g = out.setdefault(key, {m: np.zeros(len(TARGETS)) for m in SHAPE_METRICS + ('n',)})
         t = TARGETS.index(fp['target'])
         g['n'][t] += 1
@@ -832,9 +834,10 @@ def shape_table():
     """Per dataset and setting, each metric's mean over the runs with its interval."""
     rows = []
     for d in 'AB':
-        for s in ['baseline'] + TRANSFERS:
-            rows.append([d, s] + [fmt(est(shape_mean(d, s, m)), 3 if m != 'failed_share' else 4)
-                                  for m in SHAPE_METRICS])
+        for s in [BASELINE] + TRANSFERS:
+            rows.append([d, name(*s)] + [
+                fmt(est(shape_mean(d, s, m)), 3 if m != 'failed_share' else 4)
+                for m in SHAPE_METRICS])
     return rows
 
 
@@ -844,9 +847,9 @@ def favours_full(m):
     out = []
     for d in 'AB':
         for k in LARGE_KS:
-            f = shape_mean(d, 'k=%d full' % k, m)
-            dp = est(f - shape_mean(d, 'k=%d partial' % k, m))
-            db = est(f - shape_mean(d, 'baseline', m))
+            f = shape_mean(d, ('full', k), m)
+            dp = est(f - shape_mean(d, ('partial', k), m))
+            db = est(f - shape_mean(d, BASELINE, m))
             out.append((d, k, dp, db, below(dp, 0) and below(db, 0)))
     return out
 
@@ -976,10 +979,10 @@ print()
 print('docs/results/sensitivity/sigma-1\'s 100 baseline cells with paper/large\'s 600 transfer '
       'cells; the level is each target\'s sigma_r = 1 baseline runs\' mean final reward. Baseline '
       'final: A %s, B %s (against %s and %s at 0.5).' % (
-          num(S1[('A', 'baseline')].mean_final(W[:1])[0]),
-          num(S1[('B', 'baseline')].mean_final(W[:1])[0]),
-          num(L[('A', 'baseline')].mean_final(W[:1])[0]),
-          num(L[('B', 'baseline')].mean_final(W[:1])[0])))
+          num(S1[('A', BASELINE)].mean_final(W[:1])[0]),
+          num(S1[('B', BASELINE)].mean_final(W[:1])[0]),
+          num(L[('A', BASELINE)].mean_final(W[:1])[0]),
+          num(L[('B', BASELINE)].mean_final(W[:1])[0])))
 print()
 print_table(['dataset', 'setting', '(a) paper: 1 − it95 ratio of the mean curves (setting vs '
              'baseline)', '(b) mean curves to the baseline\'s final mean (setting vs baseline, '
@@ -994,18 +997,18 @@ def sensitivity_rows():
     for d in 'AB':
         for sigma in sorted(SIGMA_R):
             g = SIGMA_R[sigma]
-            base = g[(d, 'baseline')]
-            n_above = sum(above(final_minus(g, d, s, 'baseline'), 0) for s in TRANSFERS)
+            base = g[(d, BASELINE)]
+            n_above = sum(above(final_minus(g, d, s, BASELINE), 0) for s in TRANSFERS)
             low = est(np.min(np.stack([g[(d, s)].mean_start(W) for s in TRANSFERS]), 0)
                       - base.mean_start(W))
             var = est(base.std_final(W)
                       - np.max(np.stack([g[(d, s)].std_final(W) for s in TRANSFERS]), 0))
-            p_final = sum(above(final_minus(g, d, 'k=%d partial' % k, 'baseline'), 0)
+            p_final = sum(above(final_minus(g, d, ('partial', k), BASELINE), 0)
                           for k in LARGE_KS)
-            p_start = sum(above(start_minus(g, d, 'k=%d partial' % k, 'baseline'), 0)
+            p_start = sum(above(start_minus(g, d, ('partial', k), BASELINE), 0)
                           for k in LARGE_KS)
             saved = [fmt(est(saved_km(g, d, s, W)[0]), pct=True)
-                     for s in ('k=2 full', 'k=9 full', 'k=9 partial')]
+                     for s in (('full', 2), ('full', 9), ('partial', 9))]
             rows.append([d, ('**%g** (protocol)' if sigma == 0.5 else '%g') % sigma,
                          num(base.mean_start(W[:1])[0]), fmt(est(base.mean_final(W))),
                          '%d of 6' % n_above, fmt(low, signed=True), fmt(var, signed=True),

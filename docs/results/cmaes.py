@@ -11,13 +11,15 @@
 import sys
 
 import numpy as np
-from common import num, pack, print_table, setting
+from common import name, num, pack, print_table, start
 
 RESAMPLES = 10_000
 SEED = 65799662
 ITERATIONS = 200
 REPEATS = (0, 1)
-SETTINGS = ['baseline'] + ['k=%d %s' % (k, i) for k in (1, 2, 9) for i in ('partial', 'full')]
+# A setting: its (init, k), as settings.csv types it (common.start), k None for the baseline.
+BASELINE = ('baseline', None)
+SETTINGS = [BASELINE] + [(i, k) for k in (1, 2, 9) for i in ('partial', 'full')]
 WITHIN = 25
 
 
@@ -28,7 +30,7 @@ def runs(path, repeats):
         rep = int(r['cell'].rsplit('-r', 1)[1])
         if rep not in repeats:
             continue
-        key = (s['dataset'], setting(s), s['target'])
+        key = (s['dataset'], start(s), s['target'])
         out.setdefault(key, []).append((np.array(r['reward_of_mean'], float), r['final_reward']))
     return out
 
@@ -41,8 +43,8 @@ def draws(targets):
 class Setting:
     """Per-target sums of one setting's runs: mean curves and final rewards over any resample."""
 
-    def __init__(self, data, dataset, name, targets):
-        by_t = [data[(dataset, name, t)] for t in targets]
+    def __init__(self, data, dataset, setting, targets):
+        by_t = [data[(dataset, setting, t)] for t in targets]
         self.n = np.array([len(x) for x in by_t], float)
         self.curve = np.array([sum(c for c, _ in x) for x in by_t])
         self.final = np.array([sum(f for _, f in x) for x in by_t])
@@ -92,52 +94,52 @@ def main():
     svg_dir = sys.argv[2] if len(sys.argv) > 2 and sys.argv[1] == '--svg' else None
     goal_rows, table_rows, claim_rows = [], [], []
     for ds in datasets:
-        s = {(lrn, name): Setting(d, ds, name, targets)
-             for lrn, d in (('cma', cma), ('reps', reps2), ('reps5', reps5)) for name in SETTINGS}
+        s = {(lrn, st): Setting(d, ds, st, targets)
+             for lrn, d in (('cma', cma), ('reps', reps2), ('reps5', reps5)) for st in SETTINGS}
         fin = {k: v.mean_final(weights) for k, v in s.items()}
         cur = {k: v.mean_curve(weights) for k, v in s.items()}
-        for name in SETTINGS:
-            d = fin[('cma', name)] - fin[('reps', name)]
-            table_rows.append([ds, name, ci(fin[('reps5', name)]), ci(fin[('reps', name)]),
-                               ci(fin[('cma', name)]), ci(d),
-                               '%d' % it95(cur[('reps', name)][0], fin[('reps', name)][0]),
-                               '%d' % it95(cur[('cma', name)][0], fin[('cma', name)][0])])
+        for st in SETTINGS:
+            d = fin[('cma', st)] - fin[('reps', st)]
+            table_rows.append([ds, name(*st), ci(fin[('reps5', st)]), ci(fin[('reps', st)]),
+                               ci(fin[('cma', st)]), ci(d),
+                               '%d' % it95(cur[('reps', st)][0], fin[('reps', st)][0]),
+                               '%d' % it95(cur[('cma', st)][0], fin[('cma', st)][0])])
         # goals: full + CMA-ES reaches REPS full's final mean reward in <= 40 % of its rollouts
         # (iterations, at the same samples per iteration), and ends at least as high; the baseline
         # with CMA-ES ends above REPS's
         for k in (1, 2, 9):
-            name = 'k=%d full' % k
-            at = first_at(cur[('cma', name)], fin[('reps', name)])
+            st = ('full', k)
+            at = first_at(cur[('cma', st)], fin[('reps', st)])
             share = at / ITERATIONS
-            d = fin[('cma', name)] - fin[('reps', name)]
-            goal_rows.append([ds, name + ': CMA-ES reaches REPS\'s final reward', '%d of 200 (%.0f %%) [%.0f, %.0f] %%'
+            d = fin[('cma', st)] - fin[('reps', st)]
+            goal_rows.append([ds, name(*st) + ': CMA-ES reaches REPS\'s final reward', '%d of 200 (%.0f %%) [%.0f, %.0f] %%'
                               % (at[0], 100 * share[0], *pct(100 * share, [2.5, 97.5])),
                               'holds' if pct(share, 97.5) <= 0.4 else
                               ('holds on the data, not over the interval' if share[0] <= 0.4 else 'does not hold')])
-            goal_rows.append([ds, name + ': CMA-ES ends at least as high', ci(d),
+            goal_rows.append([ds, name(*st) + ': CMA-ES ends at least as high', ci(d),
                               'holds' if pct(d, 2.5) >= 0 else
                               ('holds on the data, not over the interval' if d[0] >= 0 else 'does not hold')])
-        d = fin[('cma', 'baseline')] - fin[('reps', 'baseline')]
+        d = fin[('cma', BASELINE)] - fin[('reps', BASELINE)]
         goal_rows.append([ds, 'baseline: CMA-ES ends above REPS', ci(d),
                           'holds' if pct(d, 2.5) > 0 else
                           ('holds on the data, not over the interval' if d[0] > 0 else 'does not hold')])
         # the paper's claims, read with CMA-ES
-        base = fin[('cma', 'baseline')]
+        base = fin[('cma', BASELINE)]
         for k in (1, 2, 9):
             for init in ('partial', 'full'):
-                d = fin[('cma', 'k=%d %s' % (k, init))] - base
-                claim_rows.append([ds, 'k=%d %s ends above the baseline' % (k, init), ci(d),
+                d = fin[('cma', (init, k))] - base
+                claim_rows.append([ds, '%s ends above the baseline' % name(init, k), ci(d),
                                    'holds' if pct(d, 2.5) > 0 else
                                    ('does not hold' if pct(d, 97.5) < 0 else 'mixed')])
         for k in (1, 2, 9):
-            name = 'k=%d full' % k
-            t = it95(cur[('cma', name)], fin[('cma', name)])
+            st = ('full', k)
+            t = it95(cur[('cma', st)], fin[('cma', st)])
             claim_rows.append([ds, '%s reaches its maximum within %d iterations (it95, mean curve)'
-                               % (name, WITHIN), '%d [%.0f, %.0f]' % (t[0], *pct(t, [2.5, 97.5])),
+                               % (name(*st), WITHIN), '%d [%.0f, %.0f]' % (t[0], *pct(t, [2.5, 97.5])),
                                'holds' if pct(t, 97.5) <= WITHIN else
                                ('does not hold' if pct(t, 2.5) > WITHIN else 'mixed')])
         for k in (1, 2, 9):
-            d = fin[('cma', 'k=%d full' % k)] - fin[('cma', 'k=%d partial' % k)]
+            d = fin[('cma', ('full', k))] - fin[('cma', ('partial', k))]
             claim_rows.append([ds, 'k=%d: full ends above partial' % k, ci(d),
                                'holds' if pct(d, 2.5) > 0 else
                                ('does not hold' if pct(d, 97.5) < 0 else 'mixed')])
@@ -145,19 +147,19 @@ def main():
         # baseline's final mean reward, against the baseline's own it95
         for k in (2, 9):
             for init in ('partial', 'full'):
-                at = first_at(cur[('cma', 'k=%d %s' % (k, init))], base)
-                b = it95(cur[('cma', 'baseline')], base)
+                at = first_at(cur[('cma', (init, k))], base)
+                b = it95(cur[('cma', BASELINE)], base)
                 saved = 1 - at / np.maximum(b, 1)
-                claim_rows.append([ds, 'k=%d %s: iterations to the baseline\'s final reward, '
-                                   'against the baseline\'s it95 (saved)' % (k, init),
+                claim_rows.append([ds, '%s: iterations to the baseline\'s final reward, '
+                                   'against the baseline\'s it95 (saved)' % name(init, k),
                                    '%d vs %d: %s [%s, %s]' % (at[0], b[0], num(saved[0], 2),
                                                               num(pct(saved, 2.5), 2),
                                                               num(pct(saved, 97.5), 2)),
                                    'reported'])
         if svg_dir:
             write_svg('%s/cmaes-curves-%s.svg' % (svg_dir, ds), ds,
-                      [(lrn, name, cur[(lrn, name)][0]) for lrn in ('reps', 'cma')
-                       for name in ('baseline', 'k=2 partial', 'k=2 full', 'k=9 full')])
+                      [(lrn, st, cur[(lrn, st)][0]) for lrn in ('reps', 'cma')
+                       for st in (BASELINE, ('partial', 2), ('full', 2), ('full', 9))])
     print('Final reward (mean over targets and repeats) [95 % interval], REPS (the protocol\'s, 5 '
           'and the same 2 repeats) and CMA-ES (2 repeats); it95 on the mean curve:\n')
     print_table(['dataset', 'setting', 'REPS, 5 repeats', 'REPS, repeats 0-1', 'CMA-ES',
@@ -168,7 +170,8 @@ def main():
     print_table(['dataset', 'claim', 'figure [95 % interval]', 'verdict'], claim_rows)
 
 
-COLORS = {'baseline': '#555555', 'k=2 partial': '#1f77b4', 'k=2 full': '#d62728', 'k=9 full': '#2ca02c'}
+COLORS = {BASELINE: '#555555', ('partial', 2): '#1f77b4', ('full', 2): '#d62728',
+          ('full', 9): '#2ca02c'}
 
 
 def write_svg(path, ds, series):
@@ -190,16 +193,17 @@ def write_svg(path, ds, series):
         xi = x(min(i, ITERATIONS - 1))
         out.append('<text x="%.2f" y="%d" text-anchor="middle">%d</text>' % (xi, h - bottom + 18, i))
     out.append('<text x="%d" y="%d" text-anchor="middle">iteration</text>' % ((left + w - right) / 2, h - 10))
-    for n, (lrn, name, c) in enumerate(series):
+    for n, (lrn, st, c) in enumerate(series):
         pts = ' '.join('%.3f,%.3f' % (x(i), y(v)) for i, v in enumerate(c))
         dash = ' stroke-dasharray="6,4"' if lrn == 'reps' else ''
         out.append('<polyline fill="none" stroke="%s" stroke-width="1.8"%s points="%s"/>'
-                   % (COLORS[name], dash, pts))
+                   % (COLORS[st], dash, pts))
         ly = top + 20 + 22 * n
         out.append('<line x1="%d" x2="%d" y1="%d" y2="%d" stroke="%s" stroke-width="2"%s/>'
-                   % (w - right + 12, w - right + 42, ly, ly, COLORS[name], dash))
+                   % (w - right + 12, w - right + 42, ly, ly, COLORS[st], dash))
         out.append('<text x="%d" y="%d">%s, %s</text>' % (w - right + 48, ly + 4,
-                                                           'REPS' if lrn == 'reps' else 'CMA-ES', name))
+                                                           'REPS' if lrn == 'reps' else 'CMA-ES',
+                                                           name(*st)))
     out.append('</svg>')
     with open(path, 'w') as f:
         f.write('\n'.join(out) + '\n')

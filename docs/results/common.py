@@ -53,12 +53,6 @@ def pack(path):
         return list(records(f))
 
 
-def setting(setup):
-    """The setting of a run's setup as summary.csv names it (without the preset): `baseline`,
-    `k=2 full`, …."""
-    return 'baseline' if setup['init'] == 'baseline' else 'k=%d %s' % (setup['k'], setup['init'])
-
-
 def start(setup):
     """The setting of a run's setup as `settings.csv` types it: (init, k), k None for a baseline
     (a baseline's label names no k; its runs have as many sources as their library)."""
