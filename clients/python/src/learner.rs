@@ -11,16 +11,16 @@ use pyo3::types::{PyDict, PyList};
 use reprise_core::TransferInit;
 use reprise_learn::dispatch::MAX_DIMENSION;
 use reprise_learn::{
-    Algorithm, Config, IterationRecord, Learner as RustLearner, State, StopRule, Tell,
+    Algorithm, Ask, Config, IterationRecord, Learner as RustLearner, State, StopRule, Tell,
 };
 use std::path::{Path, PathBuf};
 
-/// A pending ask: iteration, samples (`S x D` row-major), is it the final evaluation (the mean is
-/// the learner's current one).
-struct Pending {
-    iteration: usize,
-    samples: Vec<f64>,
-    is_final: bool,
+/// A pending [`Ask`] without its shape (the mean is the learner's current one).
+enum Pending {
+    /// An iteration's: its samples, `S x D` row-major.
+    Iteration { iteration: usize, samples: Vec<f64> },
+    /// The final evaluation of the learned mean.
+    Final,
 }
 
 /// The learner of one weight count, without its const generic.
@@ -47,10 +47,14 @@ impl<const D: usize> Dynamic for Typed<D> {
             .0
             .ask()
             .map_err(|e| format!("{e:#}"))?
-            .map(|a| Pending {
-                iteration: a.iteration,
-                samples: a.samples.iter().flat_map(|s| s.iter().copied()).collect(),
-                is_final: a.is_final,
+            .map(|a| match a {
+                Ask::Iteration {
+                    iteration, samples, ..
+                } => Pending::Iteration {
+                    iteration,
+                    samples: samples.iter().flat_map(|s| s.iter().copied()).collect(),
+                },
+                Ask::Final { .. } => Pending::Final,
             }))
     }
     fn tell(&mut self, tell: &Tell) -> Result<(), String> {
@@ -380,11 +384,13 @@ impl Learner {
     /// Raises ``ValueError`` when the run is finished.
     fn ask<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let d = self.inner.dim();
-        let Some(p) = self.pending()? else {
-            return Err(value_error("ask: the run is finished (see `done`)"));
+        let samples = match self.pending()? {
+            Some(Pending::Iteration { samples, .. }) => samples,
+            Some(Pending::Final) => Vec::new(),
+            None => return Err(value_error("ask: the run is finished (see `done`)")),
         };
-        let n = p.samples.len() / d;
-        to_numpy(py, p.samples, &[n, d])
+        let n = samples.len() / d;
+        to_numpy(py, samples, &[n, d])
     }
 
     /// Tell the rewards of the pending ask: ``rewards`` of shape ``(samples,)`` in the ask's
@@ -400,7 +406,10 @@ impl Learner {
         let Some(p) = self.pending()? else {
             return Err(value_error("tell: the run is finished (see `done`)"));
         };
-        let n = p.samples.len() / self.inner.dim();
+        let n = match &p {
+            Pending::Iteration { samples, .. } => samples.len() / self.inner.dim(),
+            Pending::Final => 0,
+        };
         let r = floats(
             rewards,
             "rewards",
@@ -427,7 +436,7 @@ impl Learner {
                 return Err(value_error(format!(
                     "iteration {}: every evaluation failed (NaN) and no failed_reward is set: \
                      give Learner(failed_reward=...) the reward of a failed episode",
-                    p.iteration
+                    self.inner.state().records.len()
                 )));
             };
             for v in returns.iter_mut().filter(|v| v.is_nan()) {
@@ -437,20 +446,24 @@ impl Learner {
                 mean_return = fill;
             }
         }
-        self.inner
-            .tell(&Tell {
-                iteration: p.iteration,
+        let tell = match p {
+            Pending::Iteration { iteration, .. } => Tell::Iteration {
+                iteration,
                 returns,
                 mean_return,
                 failed,
-            })
-            .map_err(value_error)?;
+            },
+            // the learner records no failure of the final evaluation: a NaN reward of the mean is
+            // filled as an iteration's is, and told as its return
+            Pending::Final => Tell::Final { mean_return },
+        };
+        self.inner.tell(&tell).map_err(value_error)?;
         if let Some(path) = &self.checkpoint {
             self.inner
                 .save(path)
                 .map_err(pyo3::exceptions::PyOSError::new_err)?;
         }
-        if !p.is_final {
+        if let Tell::Iteration { .. } = tell {
             self.report(py)?;
         }
         Ok(())
@@ -485,7 +498,7 @@ impl Learner {
     /// The pending ask is the final evaluation of the learned mean.
     #[getter]
     fn is_final(&mut self) -> PyResult<bool> {
-        Ok(self.pending()?.is_some_and(|p| p.is_final))
+        Ok(matches!(self.pending()?, Some(Pending::Final)))
     }
 
     /// Every iteration and the final mean are told.

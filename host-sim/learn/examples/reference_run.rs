@@ -14,7 +14,7 @@
 use anyhow::{Context, Result};
 use nalgebra::{SMatrix, SVector};
 use reprise_core::{Basis, ProMp, Rng, TransferInit};
-use reprise_learn::{Algorithm, Config, Learner, Tell};
+use reprise_learn::{Algorithm, Ask, Config, Learner, Tell};
 
 /// Weights of the reference run.
 const D: usize = 5;
@@ -56,27 +56,38 @@ fn main() -> Result<()> {
     };
     let mut learner = Learner::new(&init, config, "python-reference")?;
     while let Some(ask) = learner.ask()? {
-        // a failed episode is told as the worst finite reward of its tell (samples and mean)
-        let mut returns: Vec<Option<f64>> = ask
-            .samples
-            .iter()
-            .enumerate()
-            .map(|(k, w)| (!fails(ask.iteration, k, config.samples)).then(|| reward(w)))
-            .collect();
-        let mean_return = reward(&ask.mean);
-        let failed = returns.iter().filter(|r| r.is_none()).count();
-        let worst = returns
-            .iter()
-            .flatten()
-            .copied()
-            .fold(mean_return, f64::min);
-        let filled: Vec<f64> = returns.drain(..).map(|r| r.unwrap_or(worst)).collect();
-        learner.tell(&Tell {
-            iteration: ask.iteration,
-            returns: filled,
-            mean_return,
-            failed,
-        })?;
+        let tell = match ask {
+            Ask::Iteration {
+                iteration,
+                samples,
+                mean,
+            } => {
+                // a failed episode is told as the worst finite reward of its tell (samples and mean)
+                let mut returns: Vec<Option<f64>> = samples
+                    .iter()
+                    .enumerate()
+                    .map(|(k, w)| (!fails(iteration, k, config.samples)).then(|| reward(w)))
+                    .collect();
+                let mean_return = reward(&mean);
+                let failed = returns.iter().filter(|r| r.is_none()).count();
+                let worst = returns
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .fold(mean_return, f64::min);
+                let filled: Vec<f64> = returns.drain(..).map(|r| r.unwrap_or(worst)).collect();
+                Tell::Iteration {
+                    iteration,
+                    returns: filled,
+                    mean_return,
+                    failed,
+                }
+            }
+            Ask::Final { mean } => Tell::Final {
+                mean_return: reward(&mean),
+            },
+        };
+        learner.tell(&tell)?;
         learner.save(&checkpoint)?;
     }
 

@@ -13,7 +13,7 @@
 
 pub use crate::checkpoint::{IterationRecord, State};
 pub use crate::learner::Config;
-use crate::learner::{Learner, Tell};
+use crate::learner::{Ask, Learner, Tell};
 use anyhow::{Result, bail, ensure};
 use nalgebra::SVector;
 use reprise_core::TransferInit;
@@ -55,8 +55,11 @@ pub fn run<const D: usize>(
         None => Learner::new(init, *config, fingerprint)?,
     };
     while let Some(ask) = learner.ask()? {
-        let mut batch = ask.samples;
-        batch.push(ask.mean);
+        // the samples (the final evaluation has none), then the mean
+        let batch: Vec<SVector<f64, D>> = match &ask {
+            Ask::Iteration { samples, mean, .. } => samples.iter().chain([mean]).copied().collect(),
+            Ask::Final { mean } => vec![*mean],
+        };
         let outcomes = objective.evaluate(&batch);
         ensure!(
             outcomes.len() == batch.len(),
@@ -67,16 +70,22 @@ pub fn run<const D: usize>(
         let Some((mean, samples)) = outcomes.split_last() else {
             bail!("objective returned no outcomes");
         };
-        learner.tell(&Tell {
-            iteration: ask.iteration,
-            returns: samples.iter().map(|o| -o.cost).collect(),
-            mean_return: -mean.cost,
-            failed: outcomes.iter().filter(|o| o.failed).count(),
-        })?;
+        let tell = match ask {
+            Ask::Iteration { iteration, .. } => Tell::Iteration {
+                iteration,
+                returns: samples.iter().map(|o| -o.cost).collect(),
+                mean_return: -mean.cost,
+                failed: outcomes.iter().filter(|o| o.failed).count(),
+            },
+            Ask::Final { .. } => Tell::Final {
+                mean_return: -mean.cost,
+            },
+        };
+        learner.tell(&tell)?;
         if let Some(path) = checkpoint {
             learner.save(path)?;
         }
-        if !ask.is_final {
+        if let Tell::Iteration { .. } = tell {
             progress(learner.state());
         }
     }

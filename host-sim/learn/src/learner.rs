@@ -1,13 +1,22 @@
 //! The ask/tell learner: episodic REPS (section III.B of the paper) with the evaluations done by the
 //! caller — a simulation in the same process, a robot, another program — one iteration at a time.
 //!
+//! A run is `I` iterations and then one final evaluation, each an [`Ask`] answered by the [`Tell`]
+//! of the same variant:
+//!
 //! ```text
-//! ask()  -> Ask { iteration i, S samples ~ N(mu_i, Sigma_i), the mean mu_i }
-//! tell(Tell { iteration i, S returns, the return of mu_i })  -> REPS update -> N(mu_i+1, Sigma_i+1)
-//! ...after `iterations` iterations, or earlier when the config's stop rule holds (crate::stop):
-//! ask()  -> Ask { iteration I, no samples, the learned mean mu_I, is_final }   (evaluate it once)
-//! tell(Tell { iteration I, no returns, the return of mu_I })  -> finished; ask() -> None
+//! ask()  -> Ask::Iteration { iteration: i, samples: S samples ~ N(mu_i, Sigma_i), mean: mu_i }
+//! tell(&Tell::Iteration { iteration: i, returns: S returns, mean_return: the return of mu_i, failed })
+//!        -> the update (REPS, or CMA-ES) -> N(mu_i+1, Sigma_i+1)
+//! ...for i = 0, 1, ..., I - 1: I is the config's `iterations`, or fewer when its stop rule
+//!    holds (crate::stop); then once:
+//! ask()  -> Ask::Final { mean: the learned mean mu_I }              (evaluate it once)
+//! tell(&Tell::Final { mean_return: the return of mu_I })  -> finished (State::final_reward)
+//! ask()  -> None
 //! ```
+//!
+//! A tell answers the pending ask: a tell of the other variant, of another iteration, or after the
+//! run is finished is refused and changes nothing.
 //!
 //! Iteration `i` draws its samples with the PRNG stream `(seed, i)`
 //! ([`reprise_core::Rng::with_stream`]) from the distribution it starts from, so asking again — after
@@ -17,12 +26,13 @@
 //!
 //! The learner knows nothing of files beyond its [`State`], which the caller saves when it likes
 //! ([`Learner::save`] after every tell keeps today's guarantee) and loads with [`Learner::open`].
+//! The pending ask is not part of the state: it is drawn again from it.
 //!
 //! # Example
 //! ```
 //! use nalgebra::{SMatrix, SVector};
 //! use reprise_core::TransferInit;
-//! use reprise_learn::{Algorithm, Config, Learner, Tell};
+//! use reprise_learn::{Algorithm, Ask, Config, Learner, Tell};
 //!
 //! // maximise -||w - (1, 2)||^2 from N(0, I)
 //! let f = |w: &SVector<f64, 2>| -(w - SVector::<f64, 2>::new(1.0, 2.0)).norm_squared();
@@ -38,12 +48,16 @@
 //! };
 //! let mut learner = Learner::new(&init, config, "doc example")?;
 //! while let Some(ask) = learner.ask()? {
-//!     learner.tell(&Tell {
-//!         iteration: ask.iteration,
-//!         returns: ask.samples.iter().map(f).collect(),
-//!         mean_return: f(&ask.mean),
-//!         failed: 0,
-//!     })?;
+//!     let tell = match ask {
+//!         Ask::Iteration { iteration, samples, mean } => Tell::Iteration {
+//!             iteration,
+//!             returns: samples.iter().map(f).collect(),
+//!             mean_return: f(&mean),
+//!             failed: 0,
+//!         },
+//!         Ask::Final { mean } => Tell::Final { mean_return: f(&mean) },
+//!     };
+//!     learner.tell(&tell)?;
 //! }
 //! let state = learner.state();
 //! assert!(state.final_reward.unwrap() > 10.0 * state.records[0].reward_of_mean);
@@ -184,31 +198,69 @@ impl std::fmt::Display for Config {
     }
 }
 
-/// What the learner wants evaluated next.
+/// What the learner wants evaluated next: an iteration's samples, or, once every iteration is
+/// told, the learned mean.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Ask<const D: usize> {
-    /// The iteration, 0-based; `config.iterations` for the final evaluation.
-    pub iteration: usize,
-    /// `S` samples of the search distribution (PRNG stream `(seed, iteration)`); empty when
-    /// [`Ask::is_final`].
-    pub samples: Vec<SVector<f64, D>>,
-    /// The search mean the samples were drawn from; for the final evaluation the learned mean.
-    pub mean: SVector<f64, D>,
-    /// All iterations are told: only the learned mean is to be evaluated, once.
-    pub is_final: bool,
+pub enum Ask<const D: usize> {
+    /// Iteration `iteration` (0-based): evaluate each sample and the mean they were drawn from,
+    /// and answer with [`Tell::Iteration`].
+    Iteration {
+        /// The iteration, 0-based: the number of iterations told before it.
+        iteration: usize,
+        /// `S` samples of the search distribution (PRNG stream `(seed, iteration)`).
+        samples: Vec<SVector<f64, D>>,
+        /// The search mean the samples were drawn from.
+        mean: SVector<f64, D>,
+    },
+    /// The final evaluation, after the last iteration (the config's `iterations`, or the one after
+    /// which its stop rule held): evaluate the learned mean once, and answer with
+    /// [`Tell::Final`].
+    Final {
+        /// The learned mean: the search mean the last update gave.
+        mean: SVector<f64, D>,
+    },
 }
 
-/// The evaluation of an [`Ask`].
+impl<const D: usize> Ask<D> {
+    /// The mean to evaluate: the iteration's search mean, or the learned one.
+    pub fn mean(&self) -> &SVector<f64, D> {
+        match self {
+            Self::Iteration { mean, .. } | Self::Final { mean } => mean,
+        }
+    }
+}
+
+/// The evaluation of an [`Ask`], of the same variant.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Tell {
-    /// The iteration of the ask this answers.
-    pub iteration: usize,
-    /// One return per sample, in the ask's order (none for the final evaluation).
-    pub returns: Vec<f64>,
-    /// The return of the ask's mean.
-    pub mean_return: f64,
-    /// Failed evaluations among the samples and the mean (recorded, not used by the update).
-    pub failed: usize,
+pub enum Tell {
+    /// The evaluation of [`Ask::Iteration`]: performs the update.
+    Iteration {
+        /// The iteration of the ask this answers.
+        iteration: usize,
+        /// One return per sample, in the ask's order.
+        returns: Vec<f64>,
+        /// The return of the ask's mean.
+        mean_return: f64,
+        /// Failed evaluations among the samples and the mean (recorded, not used by the update).
+        failed: usize,
+    },
+    /// The evaluation of [`Ask::Final`]: its one return, the run's final reward
+    /// ([`State::final_reward`]). The state records no failure of this evaluation, so it carries
+    /// no count of them.
+    Final {
+        /// The return of the learned mean.
+        mean_return: f64,
+    },
+}
+
+impl Tell {
+    /// What the tell gives, for a refusal.
+    fn what(&self) -> String {
+        match self {
+            Self::Iteration { iteration, .. } => format!("returns for iteration {iteration}"),
+            Self::Final { .. } => "the return of the learned mean (the final tell)".to_string(),
+        }
+    }
 }
 
 /// The ask/tell learner over `D` parameters (see the module docs).
@@ -429,46 +481,40 @@ impl<const D: usize> Learner<D> {
     }
 
     fn make_ask(&self) -> Result<Option<Ask<D>>> {
-        let it = self.state.records.len();
         if self.iterating() {
+            let it = self.state.records.len();
             let dist = MvNormal::new(self.mean, &self.cov)
                 .map_err(|e| anyhow::anyhow!("iteration {it}: search distribution: {e}"))?;
             let mut rng = Rng::with_stream(self.config.seed, it as u64);
             let samples = (0..self.config.samples)
                 .map(|_| dist.sample(&mut rng))
                 .collect();
-            Ok(Some(Ask {
+            Ok(Some(Ask::Iteration {
                 iteration: it,
                 samples,
                 mean: self.mean,
-                is_final: false,
             }))
         } else if self.state.final_reward.is_none() {
-            Ok(Some(Ask {
-                iteration: it,
-                samples: Vec::new(),
-                mean: self.mean,
-                is_final: true,
-            }))
+            Ok(Some(Ask::Final { mean: self.mean }))
         } else {
             Ok(None)
         }
     }
 
     /// Tell the evaluation of the pending ask (asking first is not required: the pending iteration's
-    /// samples are the same either way). An iteration's tell performs the REPS update; the final tell
+    /// samples are the same either way). An iteration's tell performs the update; the final tell
     /// records the reward of the learned mean.
     ///
     /// # Errors
-    /// Nothing changes on error: a finished run, a tell for another iteration than the pending one, a
-    /// wrong number of returns, a non-finite return (naming its index) or return of the mean, more
-    /// failures than evaluations, or a failing REPS update.
+    /// Nothing changes on error: a finished run, a tell of the other variant than the pending ask or
+    /// for another iteration than the pending one, a wrong number of returns, a non-finite return
+    /// (naming its index) or return of the mean, more failures than evaluations, or a failing
+    /// update.
     pub fn tell(&mut self, tell: &Tell) -> Result<()> {
         let Some(ask) = self.ask()? else {
             bail!(
-                "returns for iteration {}, but the run is finished ({} iterations{} and the final \
-                 mean are told)",
-                tell.iteration,
+                "{}, but the run is finished ({} iterations{} and the final mean are told)",
+                tell.what(),
                 self.state.records.len(),
                 if self.stopped_early() {
                     ", stopped by its rule,"
@@ -477,56 +523,83 @@ impl<const D: usize> Learner<D> {
                 }
             );
         };
-        let it = ask.iteration;
-        ensure!(
-            tell.iteration == it,
-            "returns for iteration {}, but iteration {it} is pending",
-            tell.iteration
-        );
-        ensure!(
-            tell.returns.len() == ask.samples.len(),
-            "iteration {it}: {} returns for {} samples{}",
-            tell.returns.len(),
-            ask.samples.len(),
-            if ask.is_final {
-                " (the final evaluation takes only the return of the mean)"
-            } else {
-                ""
+        match (ask, tell) {
+            (
+                Ask::Iteration {
+                    iteration, samples, ..
+                },
+                Tell::Iteration {
+                    iteration: told,
+                    returns,
+                    mean_return,
+                    failed,
+                },
+            ) => {
+                ensure!(
+                    *told == iteration,
+                    "returns for iteration {told}, but iteration {iteration} is pending"
+                );
+                self.update(iteration, &samples, returns, *mean_return, *failed)
             }
+            (Ask::Final { .. }, Tell::Final { mean_return }) => {
+                ensure!(
+                    mean_return.is_finite(),
+                    "the final evaluation: the return of the learned mean is {mean_return}"
+                );
+                self.state.final_reward = Some(*mean_return);
+                self.pending = None;
+                Ok(())
+            }
+            (Ask::Iteration { iteration, .. }, Tell::Final { .. }) => bail!(
+                "{}, but iteration {iteration} is pending (its samples are to be told first)",
+                tell.what()
+            ),
+            (Ask::Final { .. }, Tell::Iteration { .. }) => bail!(
+                "{}, but the run's {} iterations are told: the final evaluation of the learned \
+                 mean is pending",
+                tell.what(),
+                self.state.records.len()
+            ),
+        }
+    }
+
+    /// The update of iteration `it` from the returns of its `samples`, after checking them; nothing
+    /// changes on error.
+    fn update(
+        &mut self,
+        it: usize,
+        samples: &[SVector<f64, D>],
+        returns: &[f64],
+        mean_return: f64,
+        failed: usize,
+    ) -> Result<()> {
+        ensure!(
+            returns.len() == samples.len(),
+            "iteration {it}: {} returns for {} samples",
+            returns.len(),
+            samples.len()
         );
-        if let Some(i) = tell.returns.iter().position(|r| !r.is_finite()) {
-            bail!("iteration {it}: returns[{i}] is {}", tell.returns[i]);
+        if let Some(i) = returns.iter().position(|r| !r.is_finite()) {
+            bail!("iteration {it}: returns[{i}] is {}", returns[i]);
         }
         ensure!(
-            tell.mean_return.is_finite(),
-            "iteration {it}: the return of the mean is {}",
-            tell.mean_return
+            mean_return.is_finite(),
+            "iteration {it}: the return of the mean is {mean_return}"
         );
         ensure!(
-            tell.failed <= ask.samples.len() + 1,
-            "iteration {it}: {} failed evaluations of {}",
-            tell.failed,
-            ask.samples.len() + 1
+            failed <= samples.len() + 1,
+            "iteration {it}: {failed} failed evaluations of {}",
+            samples.len() + 1
         );
-        if ask.is_final {
-            self.state.final_reward = Some(tell.mean_return);
-            self.pending = None;
-            return Ok(());
-        }
         let (mean, cov, eta, kl) = match &mut self.cmaes {
             None => {
-                let step = reps::update(
-                    &ask.samples,
-                    &tell.returns,
-                    self.config.epsilon,
-                    self.config.floor,
-                )
-                .map_err(|e| anyhow::anyhow!("iteration {it}: REPS update: {e}"))?;
+                let step = reps::update(samples, returns, self.config.epsilon, self.config.floor)
+                    .map_err(|e| anyhow::anyhow!("iteration {it}: REPS update: {e}"))?;
                 (step.mean, step.cov, step.eta, step.kl)
             }
             Some((es, params)) => {
                 let mut next = es.clone();
-                next.update(&ask.samples, &tell.returns, params)
+                next.update(samples, returns, params)
                     .map_err(|e| anyhow::anyhow!("iteration {it}: CMA-ES update: {e}"))?;
                 // `update` succeeds only with sigma^2 C positive definite (`CmaEs::validate`)
                 let cov = next.search_covariance();
@@ -536,16 +609,15 @@ impl<const D: usize> Learner<D> {
                 (mean, cov, f64::INFINITY, weights_kl(params))
             }
         };
-        let returns = &tell.returns;
         let best = returns.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         self.state.records.push(IterationRecord {
             iteration: it,
             mean_reward: returns.iter().sum::<f64>() / returns.len() as f64,
-            reward_of_mean: tell.mean_return,
+            reward_of_mean: mean_return,
             best_sample: best,
             eta,
             kl,
-            failed: tell.failed,
+            failed,
         });
         self.state.mean = mean.iter().copied().collect();
         self.state.cov = to_rows(&cov);
@@ -662,11 +734,28 @@ mod tests {
     }
 
     fn answer(ask: &Ask<D>) -> Tell {
-        Tell {
-            iteration: ask.iteration,
-            returns: ask.samples.iter().map(reward).collect(),
-            mean_return: reward(&ask.mean),
-            failed: 0,
+        match ask {
+            Ask::Iteration {
+                iteration,
+                samples,
+                mean,
+            } => Tell::Iteration {
+                iteration: *iteration,
+                returns: samples.iter().map(reward).collect(),
+                mean_return: reward(mean),
+                failed: 0,
+            },
+            Ask::Final { mean } => Tell::Final {
+                mean_return: reward(mean),
+            },
+        }
+    }
+
+    /// The samples of an iteration's ask.
+    fn samples(ask: &Ask<D>) -> &[W] {
+        match ask {
+            Ask::Iteration { samples, .. } => samples,
+            Ask::Final { .. } => panic!("the final ask has no samples"),
         }
     }
 
@@ -682,7 +771,7 @@ mod tests {
         let a = l.ask().unwrap().unwrap();
         let b = l.ask().unwrap().unwrap();
         assert_eq!(a, b);
-        assert_eq!(a.samples.len(), 8);
+        assert_eq!(samples(&a).len(), 8);
         // and a learner made afresh from the same state draws them again
         let mut again = Learner::<D>::from_state(l.state().clone(), config(4)).unwrap();
         assert_eq!(again.ask().unwrap().unwrap(), a);
@@ -693,8 +782,10 @@ mod tests {
         let mut l = learner(10);
         let mut n = 0;
         while let Some(ask) = l.ask().unwrap() {
-            assert_eq!(ask.is_final, n == 10);
-            assert_eq!(ask.samples.is_empty(), ask.is_final);
+            match &ask {
+                Ask::Iteration { iteration, .. } => assert_eq!(*iteration, n),
+                Ask::Final { mean } => assert_eq!((n, mean), (10, l.mean())),
+            }
             l.tell(&answer(&ask)).unwrap();
             n += 1;
         }
@@ -731,25 +822,43 @@ mod tests {
         let before = l.state().clone();
         let good = answer(&ask);
         let err = |l: &mut Learner<D>, t: Tell| format!("{:#}", l.tell(&t).unwrap_err());
+        let returns = samples(&ask).iter().map(reward).collect::<Vec<_>>();
+        let mean_return = reward(ask.mean());
+        let tell = |iteration, returns: &[f64], mean_return, failed| Tell::Iteration {
+            iteration,
+            returns: returns.to_vec(),
+            mean_return,
+            failed,
+        };
+        assert_eq!(tell(0, &returns, mean_return, 0), good);
 
-        let mut t = good.clone();
-        t.returns.pop();
-        assert!(err(&mut l, t).contains("7 returns for 8 samples"));
-        let mut t = good.clone();
-        t.returns[5] = f64::NAN;
-        assert!(err(&mut l, t).contains("returns[5] is NaN"));
-        let mut t = good.clone();
-        t.returns[2] = f64::NEG_INFINITY;
-        assert!(err(&mut l, t).contains("returns[2] is -inf"));
-        let mut t = good.clone();
-        t.mean_return = f64::INFINITY;
-        assert!(err(&mut l, t).contains("return of the mean is inf"));
-        let mut t = good.clone();
-        t.iteration = 1;
-        assert!(err(&mut l, t).contains("returns for iteration 1, but iteration 0 is pending"));
-        let mut t = good.clone();
-        t.failed = 10;
-        assert!(err(&mut l, t).contains("10 failed evaluations of 9"));
+        assert!(
+            err(&mut l, tell(0, &returns[..7], mean_return, 0)).contains("7 returns for 8 samples")
+        );
+        let mut r = returns.clone();
+        r[5] = f64::NAN;
+        assert!(err(&mut l, tell(0, &r, mean_return, 0)).contains("returns[5] is NaN"));
+        let mut r = returns.clone();
+        r[2] = f64::NEG_INFINITY;
+        assert!(err(&mut l, tell(0, &r, mean_return, 0)).contains("returns[2] is -inf"));
+        assert!(
+            err(&mut l, tell(0, &returns, f64::INFINITY, 0)).contains("return of the mean is inf")
+        );
+        assert!(
+            err(&mut l, tell(1, &returns, mean_return, 0))
+                .contains("returns for iteration 1, but iteration 0 is pending")
+        );
+        assert!(
+            err(&mut l, tell(0, &returns, mean_return, 10)).contains("10 failed evaluations of 9")
+        );
+        // the final tell before the last iteration
+        let e = err(&mut l, Tell::Final { mean_return });
+        assert!(
+            e.contains(
+                "the return of the learned mean (the final tell), but iteration 0 is pending"
+            ),
+            "{e}"
+        );
 
         assert_eq!(l.state(), &before);
         assert_eq!(l.ask().unwrap().unwrap(), ask);
@@ -758,19 +867,55 @@ mod tests {
     }
 
     #[test]
-    fn the_final_tell_takes_no_sample_returns_and_nothing_after_it() {
+    fn the_final_ask_takes_the_final_tell_only_and_nothing_after_it() {
         let mut l = learner(1);
         let ask = l.ask().unwrap().unwrap();
         l.tell(&answer(&ask)).unwrap();
         let last = l.ask().unwrap().unwrap();
-        assert!(last.is_final);
-        let mut t = answer(&last);
-        t.returns = vec![0.0];
-        assert!(format!("{:#}", l.tell(&t).unwrap_err()).contains("only the return of the mean"));
+        assert_eq!(last, Ask::Final { mean: *l.mean() });
+        let before = l.state().clone();
+        let err = |l: &mut Learner<D>, t: Tell| format!("{:#}", l.tell(&t).unwrap_err());
+        // an iteration's returns, again or for the iteration after the last
+        for iteration in [0, 1] {
+            let e = err(
+                &mut l,
+                Tell::Iteration {
+                    iteration,
+                    returns: vec![0.0; 8],
+                    mean_return: 0.0,
+                    failed: 0,
+                },
+            );
+            assert!(
+                e.contains(&format!(
+                    "returns for iteration {iteration}, but the run's 1 iterations are told: the \
+                     final evaluation of the learned mean is pending"
+                )),
+                "{e}"
+            );
+        }
+        let e = err(
+            &mut l,
+            Tell::Final {
+                mean_return: f64::NAN,
+            },
+        );
+        assert!(
+            e.contains("the final evaluation: the return of the learned mean is NaN"),
+            "{e}"
+        );
+        assert_eq!(l.state(), &before);
+        assert_eq!(l.ask().unwrap().unwrap(), last);
         l.tell(&answer(&last)).unwrap();
+        assert_eq!(l.state().final_reward, Some(reward(l.mean())));
         assert!(l.ask().unwrap().is_none());
-        let e = l.tell(&answer(&last)).unwrap_err();
-        assert!(format!("{e:#}").contains("the run is finished"), "{e:#}");
+        for t in [answer(&last), answer(&ask)] {
+            let e = err(&mut l, t);
+            assert!(
+                e.contains("but the run is finished (1 iterations and the final mean are told)"),
+                "{e}"
+            );
+        }
     }
 
     #[test]
@@ -927,14 +1072,7 @@ mod tests {
         assert!(again.ask().unwrap().is_none());
         let e = format!(
             "{:#}",
-            again
-                .tell(&Tell {
-                    iteration: done,
-                    returns: vec![],
-                    mean_return: 0.0,
-                    failed: 0,
-                })
-                .unwrap_err()
+            again.tell(&Tell::Final { mean_return: 0.0 }).unwrap_err()
         );
         assert!(e.contains("stopped by its rule"), "{e}");
         // without the rule the same state is a shorter run, which goes on
@@ -1002,8 +1140,9 @@ mod tests {
         while let Some(ask) = l.ask().unwrap() {
             let tell = answer(&ask);
             l.tell(&tell).unwrap();
-            if !ask.is_final {
-                es.update(&ask.samples, &tell.returns, &params).unwrap();
+            if let (Ask::Iteration { samples, .. }, Tell::Iteration { returns, .. }) = (&ask, &tell)
+            {
+                es.update(samples, returns, &params).unwrap();
                 assert_eq!(l.mean(), &es.mean);
                 assert_eq!(l.cov(), &es.search_covariance());
                 assert_eq!(l.state().cmaes, Some(CmaCheckpoint::of(&es)));

@@ -4,8 +4,10 @@
 //! objective and any number of weights — the pusher of `reprise-sim` is one objective.
 //!
 //! - [`learner`]: the ask/tell [`Learner`]: [`Learner::ask`] hands out an iteration's samples and
-//!   their mean, [`Learner::tell`] takes their returns and performs the REPS update
-//!   ([`reprise_core::reps::update`]); the shape is a const generic `D`.
+//!   their mean ([`Ask::Iteration`]), [`Learner::tell`] takes their returns
+//!   ([`Tell::Iteration`]) and performs the REPS update ([`reprise_core::reps::update`]); after the
+//!   last iteration one [`Ask::Final`] asks for the learned mean's return ([`Tell::Final`]). The
+//!   shape is a const generic `D`.
 //! - [`stop`]: the optional [`StopRule`] (stop when the reward of the mean goes flat).
 //! - [`checkpoint`]: the learner's [`State`], which is its checkpoint (bit-identical resume).
 //! - [`episodic`]: the loop for an objective in the same process ([`episodic::Objective`],

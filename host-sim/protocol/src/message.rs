@@ -5,7 +5,6 @@
 
 use anyhow::Result;
 use reprise_files::io::skill_shapes::Shape;
-use reprise_learn::learner::Tell;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -90,10 +89,21 @@ pub(super) enum ClientMsg {
     Init(InitMsg),
     Ask,
     Tell {
-        tell: Tell,
+        tell: TellMsg,
         descriptor: Option<Vec<[f64; 2]>>,
     },
     Stop,
+}
+
+/// A `tell` as the wire has it: one shape for every ask, so the final tell too carries the
+/// iteration of its ask (the number of iterations told), `returns` (none) and `failed` (of its one
+/// evaluation). The session reads it as the learner's `Tell` of the pending ask's variant.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct TellMsg {
+    pub(super) iteration: usize,
+    pub(super) returns: Vec<f64>,
+    pub(super) mean_return: f64,
+    pub(super) failed: usize,
 }
 
 /// Vectors of an `ask`: numbers, or one base64 string.

@@ -3,11 +3,10 @@
 //!
 //! **May use:** [`super::message`], `serde_json`.
 
-use super::message::{ClientMsg, InitMsg};
+use super::message::{ClientMsg, InitMsg, TellMsg};
 use anyhow::{Context, Result, bail, ensure};
 use reprise_files::io::base64;
 use reprise_files::io::skill_shapes::Shape;
-use reprise_learn::learner::Tell;
 use serde_json::{Map, Value};
 
 /// Bare `NaN`, `Infinity` and `-Infinity` (which Python's `json` writes) outside strings become the
@@ -159,7 +158,7 @@ fn parse_tell(m: &Map<String, Value>) -> Result<ClientMsg> {
             .map(|(i, r)| number(r, &format!("returns[{i}]")))
             .collect::<Result<Vec<f64>>>()?,
     };
-    let tell = Tell {
+    let tell = TellMsg {
         iteration: count(field(m, "tell", "iteration")?, "iteration")?,
         returns,
         mean_return: number(field(m, "tell", "mean_return")?, "mean_return")?,

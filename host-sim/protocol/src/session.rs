@@ -3,7 +3,7 @@
 //!
 //! **May use:** [`super::message`], [`super::wire`], [`super::spec`], `reprise_learn`.
 
-use super::message::{ClientMsg, Outcome, ServerMsg};
+use super::message::{ClientMsg, Outcome, ServerMsg, TellMsg};
 use super::message::{Encoding, TimingMsg, Vectors};
 use super::parse::parse;
 use super::spec::{RunSpec, write_spec};
@@ -25,45 +25,109 @@ pub(super) enum Next {
     Finish(Outcome),
 }
 
-/// An ask with its shape erased: samples row by row.
+/// An [`Ask`] with its shape erased: samples row by row.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct FlatAsk {
-    iteration: usize,
-    is_final: bool,
-    samples: Vec<f64>,
-    mean: Vec<f64>,
+pub(super) enum FlatAsk {
+    Iteration {
+        iteration: usize,
+        samples: Vec<f64>,
+        mean: Vec<f64>,
+    },
+    /// The final evaluation, after `iterations` iterations told: the wire's `iteration` of it.
+    Final { iterations: usize, mean: Vec<f64> },
 }
 
-impl<const D: usize> From<Ask<D>> for FlatAsk {
-    fn from(a: Ask<D>) -> Self {
-        Self {
-            iteration: a.iteration,
-            is_final: a.is_final,
-            samples: a.samples.iter().flat_map(|s| s.iter().copied()).collect(),
-            mean: a.mean.iter().copied().collect(),
+impl FlatAsk {
+    /// The ask of a learner that has told `iterations` iterations.
+    fn of<const D: usize>(ask: Ask<D>, iterations: usize) -> Self {
+        let flat = |v: &nalgebra::SVector<f64, D>| v.iter().copied().collect();
+        match ask {
+            Ask::Iteration {
+                iteration,
+                samples,
+                mean,
+            } => Self::Iteration {
+                iteration,
+                samples: samples.iter().flat_map(|s| s.iter().copied()).collect(),
+                mean: flat(&mean),
+            },
+            Ask::Final { mean } => Self::Final {
+                iterations,
+                mean: flat(&mean),
+            },
         }
     }
 }
 
-/// The wire form of an ask.
+/// The wire form of an ask: the final one is `final`, at the iteration after the last, with no
+/// samples.
 fn ask_msg(ask: &FlatAsk, encoding: Encoding) -> ServerMsg<'_> {
-    let d = ask.mean.len().max(1);
+    let (iteration, is_final, samples, mean): (_, _, &[f64], _) = match ask {
+        FlatAsk::Iteration {
+            iteration,
+            samples,
+            mean,
+        } => (*iteration, false, samples, mean),
+        FlatAsk::Final { iterations, mean } => (*iterations, true, &[], mean),
+    };
+    let d = mean.len().max(1);
     let (samples, mean) = match encoding {
         Encoding::Numbers => (
-            Vectors::Numbers(ask.samples.chunks(d).collect()),
-            Vectors::One(&ask.mean),
+            Vectors::Numbers(samples.chunks(d).collect()),
+            Vectors::One(mean),
         ),
         Encoding::Base64 => (
-            Vectors::Base64(base64::encode_f64(ask.samples.iter().copied())),
-            Vectors::Base64(base64::encode_f64(ask.mean.iter().copied())),
+            Vectors::Base64(base64::encode_f64(samples.iter().copied())),
+            Vectors::Base64(base64::encode_f64(mean.iter().copied())),
         ),
     };
     ServerMsg::Ask {
-        iteration: ask.iteration,
-        is_final: ask.is_final,
+        iteration,
+        is_final,
         samples,
         mean,
     }
+}
+
+/// The learner's [`Tell`] of a wire `tell`, read against the `pending` ask. To the final ask it is
+/// [`Tell::Final`], provided it carries that ask's iteration, no returns, a finite return of the
+/// mean and at most one failure; each refusal is worded as an iteration's (`iteration I: ...`), as
+/// the wire numbers the final ask. To any other ask it is [`Tell::Iteration`], which the learner
+/// checks (the iteration, the returns, a finished run).
+fn learner_tell(tell: TellMsg, pending: Option<&FlatAsk>) -> Result<Tell> {
+    let TellMsg {
+        iteration,
+        returns,
+        mean_return,
+        failed,
+    } = tell;
+    let Some(&FlatAsk::Final { iterations: it, .. }) = pending else {
+        return Ok(Tell::Iteration {
+            iteration,
+            returns,
+            mean_return,
+            failed,
+        });
+    };
+    ensure!(
+        iteration == it,
+        "returns for iteration {iteration}, but iteration {it} is pending"
+    );
+    ensure!(
+        returns.is_empty(),
+        "iteration {it}: {} returns for 0 samples (the final evaluation takes only the return of \
+         the mean)",
+        returns.len()
+    );
+    ensure!(
+        mean_return.is_finite(),
+        "iteration {it}: the return of the mean is {mean_return}"
+    );
+    ensure!(
+        failed <= 1,
+        "iteration {it}: {failed} failed evaluations of 1"
+    );
+    Ok(Tell::Final { mean_return })
 }
 
 /// The learner of a served run with its shape `D` erased, so that the session is compiled once
@@ -80,7 +144,8 @@ pub(super) trait Engine {
 
 impl<const D: usize> Engine for Learner<D> {
     fn ask(&mut self) -> Result<Option<FlatAsk>> {
-        Ok(Learner::ask(self)?.map(FlatAsk::from))
+        let ask = Learner::ask(self)?;
+        Ok(ask.map(|a| FlatAsk::of(a, self.iterations_done())))
     }
     fn tell(&mut self, tell: &Tell) -> Result<()> {
         Learner::tell(self, tell)
@@ -255,21 +320,21 @@ impl Session {
                 );
                 self.reply_ask(wire)
             }
-            ClientMsg::Tell { tell, descriptor } => self.tell(&tell, descriptor, wire),
+            ClientMsg::Tell { tell, descriptor } => self.tell(tell, descriptor, wire),
         }
     }
 
     fn tell(
         &mut self,
-        tell: &Tell,
+        tell: TellMsg,
         descriptor: Option<Vec<[f64; 2]>>,
         wire: &mut Wire<'_>,
     ) -> Result<Next> {
         let mut next = self.learner.boxed();
-        let is_final = next.ask()?.is_some_and(|a| a.is_final);
+        let pending = next.ask()?;
         if let Some(d) = &descriptor {
             ensure!(
-                is_final && tell.iteration == next.iterations_done(),
+                matches!(pending, Some(FlatAsk::Final { iterations, .. }) if tell.iteration == iterations),
                 "a descriptor belongs to the final tell (the ask marked final, at iteration {} at \
                  the latest) only",
                 self.spec.config.iterations
@@ -285,7 +350,9 @@ impl Session {
                 check(d)?;
             }
         }
-        Timing::timed(&mut self.timing.learner, || next.tell(tell))?;
+        let evaluations = tell.returns.len() + 1;
+        let tell = learner_tell(tell, pending.as_ref())?;
+        Timing::timed(&mut self.timing.learner, || next.tell(&tell))?;
         let mut files = self.timing.files;
         Timing::timed(&mut files, || -> Result<()> {
             if next.is_finished() {
@@ -294,7 +361,7 @@ impl Session {
             next.save(&self.checkpoint())
         })?;
         self.timing.files = files;
-        self.timing.evaluations += tell.returns.len() + 1;
+        self.timing.evaluations += evaluations;
         self.learner = next;
         self.reply_ask(wire)
     }

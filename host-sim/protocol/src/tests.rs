@@ -1,6 +1,6 @@
 //! The protocol's unit tests: reading client lines (non-finite numbers, bit-exact tells, malformed messages).
 
-use super::message::ClientMsg;
+use super::message::{ClientMsg, TellMsg};
 use super::parse::{parse, quote_non_finite};
 
 #[test]
@@ -24,10 +24,14 @@ fn a_tell_parses_bit_exactly() {
     let ClientMsg::Tell { tell, descriptor } = parse(&line).unwrap() else {
         panic!("not a tell");
     };
-    assert_eq!(tell.returns, vec![x, -1e-300]);
     assert_eq!(
-        (tell.iteration, tell.mean_return, tell.failed),
-        (3, -2.0, 1)
+        tell,
+        TellMsg {
+            iteration: 3,
+            returns: vec![x, -1e-300],
+            mean_return: -2.0,
+            failed: 1
+        }
     );
     assert!(descriptor.is_none());
 }
