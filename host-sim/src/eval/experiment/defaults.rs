@@ -65,6 +65,26 @@ pub enum Init {
     Full,
 }
 
+impl Init {
+    /// Every initialisation, in the order of the enum.
+    pub const ALL: [Self; 3] = [Self::Baseline, Self::Partial, Self::Full];
+
+    /// Whether it transfers from the k nearest skills (every initialisation but the baseline).
+    pub fn transfers(self) -> bool {
+        self != Self::Baseline
+    }
+
+    /// The initialisations that transfer, as a message lists them: `partial or full`.
+    pub fn transfers_named() -> String {
+        let names: Vec<String> = Self::ALL
+            .iter()
+            .filter(|i| i.transfers())
+            .map(ToString::to_string)
+            .collect();
+        names.join(" or ")
+    }
+}
+
 impl std::fmt::Display for Init {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
@@ -72,6 +92,21 @@ impl std::fmt::Display for Init {
             Self::Partial => "partial",
             Self::Full => "full",
         })
+    }
+}
+
+/// The one parser of an initialisation's name, the inverse of its `Display` (a label, `--init`).
+impl std::str::FromStr for Init {
+    type Err = anyhow::Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|i| i.to_string() == s)
+            .with_context(|| {
+                let names: Vec<String> = Self::ALL.iter().map(ToString::to_string).collect();
+                format!("{s:?} is not an initialisation ({})", names.join(", "))
+            })
     }
 }
 

@@ -190,3 +190,16 @@ fn sources_are_named_as_the_library_names_them() {
     );
     assert!(sources(&setup, &[SourceId::File(2)]).is_err());
 }
+
+/// An initialisation's name parses back to it, for every one; no other name parses, and only
+/// the baseline does not transfer.
+#[test]
+fn every_initialisation_prints_and_parses_back() {
+    for init in Init::ALL {
+        assert_eq!(init.to_string().parse::<Init>().unwrap(), init);
+        assert_eq!(init.transfers(), init != Init::Baseline);
+    }
+    let err = "Full".parse::<Init>().unwrap_err().to_string();
+    assert!(err.contains("baseline, partial, full"), "{err}");
+    assert_eq!(Init::transfers_named(), "partial or full");
+}

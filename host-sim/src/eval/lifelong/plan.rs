@@ -172,11 +172,17 @@ impl Plan {
     }
 
     pub(super) fn init(&self) -> Result<Init> {
-        match self.init.as_str() {
-            "partial" => Ok(Init::Partial),
-            "full" => Ok(Init::Full),
-            other => bail!("--init {other:?}: lifelong learning transfers with partial or full"),
-        }
+        self.init
+            .parse::<Init>()
+            .ok()
+            .filter(|i| i.transfers())
+            .with_context(|| {
+                format!(
+                    "--init {:?}: lifelong learning transfers with {}",
+                    self.init,
+                    Init::transfers_named()
+                )
+            })
     }
 }
 

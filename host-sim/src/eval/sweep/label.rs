@@ -197,18 +197,24 @@ impl std::str::FromStr for Label {
         let setting = match rest {
             ["baseline"] if variant.is_none() => Setting::Baseline,
             [k, init] => {
-                let init = match *init {
-                    "partial" => Init::Partial,
-                    "full" => Init::Full,
-                    other => bail!("{}: {other:?} is neither partial nor full", bad()),
-                };
+                let init = init
+                    .parse::<Init>()
+                    .ok()
+                    .filter(|i| i.transfers())
+                    .with_context(|| {
+                        format!("{}: {init:?} is not {}", bad(), Init::transfers_named())
+                    })?;
                 Setting::Transfer {
                     k: number(k, "k=")?,
                     init,
                     variant,
                 }
             }
-            _ => bail!("{}: expected baseline or k=K partial|full", bad()),
+            _ => bail!(
+                "{}: expected baseline or k=K {}",
+                bad(),
+                Init::transfers_named().replace(" or ", "|")
+            ),
         };
         Ok(Self { library, setting })
     }
