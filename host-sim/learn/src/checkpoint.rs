@@ -132,13 +132,12 @@ struct Seal {
     checksum: Option<String>,
 }
 
+/// The checkpoint's seal: `fnv1a64:` and the 16 hex digits of the core's FNV-1a 64
+/// ([`reprise_core::Fnv1a64`], the one FNV of the project).
 fn fnv1a64(bytes: &[u8]) -> String {
-    let mut h = 0xcbf2_9ce4_8422_2325_u64;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("fnv1a64:{h:016x}")
+    let mut h = reprise_core::Fnv1a64::new();
+    h.write(bytes);
+    format!("fnv1a64:{:016x}", h.digest())
 }
 
 /// A matrix as rows.
@@ -346,6 +345,15 @@ fn matrix<const D: usize>(rows: &[Vec<f64>], what: &str) -> Result<SMatrix<f64, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The seal is FNV-1a 64 as published (the empty input is the offset basis; "a" and
+    /// "foobar" are the reference vectors of Fowler, Noll and Vo).
+    #[test]
+    fn the_seal_is_fnv1a64() {
+        assert_eq!(fnv1a64(b""), "fnv1a64:cbf29ce484222325");
+        assert_eq!(fnv1a64(b"a"), "fnv1a64:af63dc4c8601ec8c");
+        assert_eq!(fnv1a64(b"foobar"), "fnv1a64:85944171f73967e8");
+    }
 
     fn state() -> State {
         let init = TransferInit {
