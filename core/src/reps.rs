@@ -462,9 +462,9 @@ mod tests {
         (samples, returns)
     }
 
-    /// With `epsilon = 1e-16` the update used to report `kl = 0` while the KL of
-    /// its weights was 1.7e-16, above the bound. Bounds below `MIN_EPSILON` are refused; the minimum
-    /// itself works and keeps its bound.
+    /// At `epsilon = 1e-16` the update's weights would have a KL of 1.7e-16, above the bound,
+    /// while it reports `kl = 0`: bounds below `MIN_EPSILON` are refused; the minimum itself works
+    /// and keeps its bound.
     #[test]
     fn an_epsilon_below_the_minimum_is_refused() {
         let (samples, returns) = seed0();

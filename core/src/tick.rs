@@ -908,8 +908,9 @@ mod tests {
         true
     }
 
-    /// With a velocity limit of 0.2 rad/s the positions of this skill (peak speed
-    /// 0.58 rad/s) used to move at up to 0.58 rad/s (only the velocity feed-forward was clamped).
+    /// With a velocity limit of 0.2 rad/s the positions of this skill (peak speed 0.58 rad/s) move
+    /// at no more than 0.2 rad/s: the limit holds for the positions, not only for the velocity
+    /// feed-forward.
     #[test]
     fn position_setpoints_obey_the_velocity_limit() {
         let blob = pusher_blob(0.2, 0.2, TYPICAL);
@@ -976,8 +977,8 @@ mod tests {
         assert!(r.tick().is_none());
     }
 
-    /// A CRC-valid blob whose limits, tick, tick count or weights exceed the robot
-    /// profile used to be replayed as given (limits of +-3.4e38 commanded tens of thousands of rad).
+    /// A CRC-valid blob whose limits, tick, tick count or weights exceed the robot profile is
+    /// refused, not replayed as given (limits of +-3.4e38 would command tens of thousands of rad).
     #[test]
     fn checked_refuses_blobs_beyond_the_profile() {
         let p = &PLANAR_PUSHER_F32;
