@@ -6,11 +6,12 @@
 //! with everything it calls, is counted), and prints the collected instructions divided by the ticks
 //! run: `instructions_per_tick: N`. Installs valgrind from Debian's packages when missing.
 //!
-//! Then per shipped robot ([`per_robot`]): the Rust tick of its example blob and the C call
-//! `reprise_replay_tick` of the same blob, one line each, `instructions_per_tick_ROBOT: rust R, c C
-//! (…)`; and the sub-tick call at `reprise_robot::examples::SUBTICK_RATE` per tick,
-//! `instructions_per_sub_tick_ROBOT: rust R, c C (…)` (`SubTicks::next`,
-//! `reprise_subticks_next`).
+//! Then per shipped robot ([`per_robot`]: the pusher, the 7-joint arm, the single axis): the Rust
+//! tick of its example blob and the C call `reprise_replay_tick` of the same blob,
+//! `instructions_per_tick_ROBOT: rust R, c C (…)`; and the sub-tick call at
+//! `reprise_robot::examples::SUBTICK_RATE` per tick, `instructions_per_sub_tick_ROBOT: rust R, c C
+//! (…)` (`SubTicks::next`, `reprise_subticks_next`). Every row is printed before any goal is
+//! checked; then the task fails naming each goal that does not hold.
 
 use crate::qemu::{apt_install, firmware_dir, have};
 use crate::{cargo, root, run};
@@ -87,9 +88,10 @@ fn per_tick(program: &Path, args: &[&str], toggle: &str, out_file: &Path) -> Res
 
 /// Per shipped robot: the Rust tick (`host-sim/robot/examples/tick_icount.rs`) and the C call
 /// (`reprise_replay_tick` from `core/capi/tests/host_test.c`, the host library at opt-level 3),
-/// with the library as the C firmware links it (the examples' shapes) and with every shape; fails
-/// beyond the goals of the pusher and the 7-joint arm (300 and 800 instructions, the C call of
-/// the firmware's library at most 5 % over the Rust one).
+/// with the library as the C firmware links it (the examples' shapes) and with every shape; then
+/// the sub-tick call (`SubTicks::next`, `reprise_subticks_next`) at the examples' rate. Every row
+/// is measured and printed first; then it fails, naming each goal that does not hold
+/// ([`goal_misses`]).
 fn per_robot() -> Result<()> {
     run(cargo().current_dir(root()).args([
         "build",
@@ -107,73 +109,189 @@ fn per_robot() -> Result<()> {
     let examples = crate::cfirmware::examples()?;
     let shapes: Vec<&str> = examples.iter().map(|e| e.shape.as_str()).collect();
     let shapes = shapes.join(",");
+    let rate = reprise_robot::examples::SUBTICK_RATE;
+    let mut rows = Vec::new();
     for ex in &examples {
         let name = ex.robot.name.as_str();
-        let r = per_tick(
-            &rust,
-            &[&robots.to_string_lossy(), &pusher.to_string_lossy(), name],
-            "*one_tick*",
-            &dir.join(format!("rust-{name}.out")),
-        )?;
-        let c_call = |shapes: Option<&str>, tag: &str| -> Result<u64> {
-            let c_test = crate::cfirmware::build_host_test(ex, shapes, &dir.join(tag).join(name))?;
+        let rust_args = |extra: Option<&str>| {
+            let mut a = vec![
+                robots.to_string_lossy().into_owned(),
+                pusher.to_string_lossy().into_owned(),
+                name.to_string(),
+            ];
+            a.extend(extra.map(str::to_string));
+            a
+        };
+        let rust_count = |extra: Option<&str>, toggle: &str, tag: &str| -> Result<u64> {
+            let args = rust_args(extra);
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            per_tick(&rust, &args, toggle, &dir.join(format!("{tag}-{name}.out")))
+        };
+        let c_test = |shapes: Option<&str>, tag: &str| {
+            crate::cfirmware::build_host_test(ex, shapes, &dir.join(tag).join(name))
+        };
+        let firmware_test = c_test(Some(&shapes), "firmware-shapes")?;
+        let every_test = c_test(None, "all-shapes")?;
+        let c_count = |exe: &Path, mode: &str, toggle: &str, tag: &str| -> Result<u64> {
             per_tick(
-                &c_test,
-                &["--loop", "1"],
-                "reprise_replay_tick",
-                &dir.join(format!("c-{tag}-{name}.out")),
+                exe,
+                &[mode, "1"],
+                toggle,
+                &dir.join(format!("{tag}-{name}.out")),
             )
         };
-        let c = c_call(Some(&shapes), "firmware-shapes")?;
-        let c_all = c_call(None, "all-shapes")?;
-        // The sub-tick call at the examples' rate, from C and from Rust.
-        let rate = reprise_robot::examples::SUBTICK_RATE;
-        let c_sub = per_tick(
-            &dir.join("firmware-shapes").join(name).join("host_test"),
-            &["--subloop", "1"],
-            "reprise_subticks_next",
-            &dir.join(format!("c-sub-{name}.out")),
-        )?;
-        let r_sub = per_tick(
-            &rust,
-            &[
-                &robots.to_string_lossy(),
-                &pusher.to_string_lossy(),
-                name,
-                "subticks",
-            ],
-            "*one_sub_tick*",
-            &dir.join(format!("rust-sub-{name}.out")),
-        )?;
+        let row = Row {
+            name: name.to_string(),
+            shape: ex.shape.clone(),
+            rust_tick: rust_count(None, "*one_tick*", "rust")?,
+            c_tick: c_count(
+                &firmware_test,
+                "--loop",
+                "reprise_replay_tick",
+                "c-firmware-shapes",
+            )?,
+            c_tick_every_shape: c_count(
+                &every_test,
+                "--loop",
+                "reprise_replay_tick",
+                "c-all-shapes",
+            )?,
+            rust_sub_tick: rust_count(Some("subticks"), "*one_sub_tick*", "rust-sub")?,
+            c_sub_tick: c_count(
+                &firmware_test,
+                "--subloop",
+                "reprise_subticks_next",
+                "c-sub",
+            )?,
+        };
+        let pct = |x: u64, of: u64| 100.0 * (x as f64 / of as f64 - 1.0);
         println!(
-            "instructions_per_sub_tick_{name}: rust {r_sub}, c {c_sub} ({:+.1} %), at {rate} \
-             sub-ticks per tick",
-            100.0 * (c_sub as f64 / r_sub as f64 - 1.0)
-        );
-        let ratio = c as f64 / r as f64;
-        let pct = |x: u64| 100.0 * (x as f64 / r as f64 - 1.0);
-        println!(
-            "instructions_per_tick_{name}: rust {r}, c {c} ({:+.1} %; library of the shapes {shapes}), c {c_all} ({:+.1} %; every shape), {} joints x {} basis",
-            pct(c),
-            pct(c_all),
+            "instructions_per_tick_{name}: rust {}, c {} ({:+.1} %; library of the shapes \
+             {shapes}), c {} ({:+.1} %; every shape), {} joints x {} basis",
+            row.rust_tick,
+            row.c_tick,
+            pct(row.c_tick, row.rust_tick),
+            row.c_tick_every_shape,
+            pct(row.c_tick_every_shape, row.rust_tick),
             ex.robot.joints.len(),
             ex.robot.skill.basis_per_joint
         );
-        let goal = match ex.shape.as_str() {
-            "3x6" => Some(300),
-            "7x8" => Some(800),
-            _ => None,
+        println!(
+            "instructions_per_sub_tick_{name}: rust {}, c {} ({:+.1} %), at {rate} sub-ticks per \
+             tick",
+            row.rust_sub_tick,
+            row.c_sub_tick,
+            pct(row.c_sub_tick, row.rust_sub_tick),
+        );
+        rows.push(row);
+    }
+    let misses = goal_misses(&rows);
+    for m in &misses {
+        eprintln!("xtask: goal not met: {m}");
+    }
+    ensure!(
+        misses.is_empty(),
+        "{} goal(s) not met: {}",
+        misses.len(),
+        misses.join("; ")
+    );
+    Ok(())
+}
+
+/// One shipped robot's counts (instructions per tick or per sub-tick).
+#[derive(Debug, Clone, PartialEq)]
+struct Row {
+    name: String,
+    shape: String,
+    rust_tick: u64,
+    c_tick: u64,
+    c_tick_every_shape: u64,
+    rust_sub_tick: u64,
+    c_sub_tick: u64,
+}
+
+/// The C tick's largest cost over the Rust tick (percent).
+const C_OVER_RUST_PCT: u64 = 5;
+
+/// The Rust tick's goal of a shape, if it has one: 300 instructions for the pusher's 3 x 6, 800
+/// for the 7-joint arm's 7 x 8.
+fn tick_goal(shape: &str) -> Option<u64> {
+    match shape {
+        "3x6" => Some(300),
+        "7x8" => Some(800),
+        _ => None,
+    }
+}
+
+/// Each goal the rows miss, worded: the Rust tick of the pusher and of the 7-joint arm within its
+/// [`tick_goal`], and their C tick (the firmware's library) at most [`C_OVER_RUST_PCT`] percent over the Rust
+/// one. The single axis (a short tick, where the C call's fixed cost is more than 5 %) and the
+/// sub-tick calls are measured and printed, not held to a goal.
+fn goal_misses(rows: &[Row]) -> Vec<String> {
+    let mut out = Vec::new();
+    for r in rows {
+        let Some(goal) = tick_goal(&r.shape) else {
+            continue;
         };
-        // The goals are set for the pusher and the 7-joint arm; the C call's fixed cost (about
-        // 10 instructions: the state's marker, the shape's dispatch, the copy into the C
-        // setpoint) is printed for the single axis, where it is more than 5 % of a short tick.
-        if let Some(goal) = goal {
-            ensure!(r <= goal, "{name}: {r} instructions per tick, goal {goal}");
-            ensure!(
-                ratio <= 1.05,
-                "{name}: the C call costs {c} instructions per tick, more than 5 % over Rust's {r}"
-            );
+        if r.rust_tick > goal {
+            out.push(format!(
+                "{} ({}): the Rust tick costs {} instructions, goal {goal}",
+                r.name, r.shape, r.rust_tick
+            ));
+        }
+        if r.c_tick * 100 > r.rust_tick * (100 + C_OVER_RUST_PCT) {
+            out.push(format!(
+                "{} ({}): the C tick costs {} instructions, {:+.1} % over the Rust tick's {}, \
+                 goal at most +{C_OVER_RUST_PCT} %",
+                r.name,
+                r.shape,
+                r.c_tick,
+                100.0 * (r.c_tick as f64 / r.rust_tick as f64 - 1.0),
+                r.rust_tick,
+            ));
         }
     }
-    Ok(())
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(shape: &str, rust_tick: u64, c_tick: u64) -> Row {
+        Row {
+            name: format!("robot-{shape}"),
+            shape: shape.into(),
+            rust_tick,
+            c_tick,
+            c_tick_every_shape: c_tick,
+            rust_sub_tick: 100,
+            c_sub_tick: 200,
+        }
+    }
+
+    #[test]
+    fn every_missed_goal_is_named() {
+        let rows = [
+            row("3x6", 301, 400),
+            row("7x8", 801, 801),
+            row("1x10", 129, 1000),
+        ];
+        let misses = goal_misses(&rows);
+        assert_eq!(misses.len(), 3, "{misses:?}");
+        assert!(misses[0].contains("robot-3x6") && misses[0].contains("goal 300"));
+        assert!(misses[1].contains("+32.9 %"), "{}", misses[1]);
+        assert!(misses[2].contains("robot-7x8") && misses[2].contains("goal 800"));
+    }
+
+    #[test]
+    fn goals_that_hold_are_not_named() {
+        // 5 % over exactly is within the goal; the single axis and the sub-ticks have none.
+        let rows = [
+            row("3x6", 260, 273),
+            row("7x8", 614, 603),
+            row("1x10", 129, 200),
+        ];
+        assert!(goal_misses(&rows).is_empty());
+    }
 }
