@@ -631,6 +631,13 @@ impl<const J: usize, const B: usize> Replay<J, B> {
 
     /// The limited setpoint of the next tick, advancing the replay; `None` after the last tick
     /// (then command [`Replay::hold`]). See the module docs for the limiter.
+    ///
+    /// Always inlined: a program with two callers of one shape's tick (the C interface's
+    /// `reprise_replay_tick` and [`crate::SubTicks::next`]) otherwise gets it as a function of its
+    /// own, which LLVM inlines only into a single caller, and then every tick pays the call and the
+    /// setpoint's copy through memory: 24 instructions of the pusher's C tick (296 against 272,
+    /// `cargo xtask icount`); a plain `#[inline]` hint is not enough.
+    #[inline(always)]
     pub fn tick(&mut self) -> Option<Setpoint<J>> {
         let sp = self.tick_unclamped()?;
         Some(self.limit(&sp))
