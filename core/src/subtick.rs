@@ -266,7 +266,11 @@ impl<const J: usize, const B: usize> SubTicks<J, B> {
         out
     }
 
-    /// The current tick's step over the tick, clamped to the speed bound.
+    /// The current tick's step of joint `j < J` over the tick, clamped to the speed bound. Always
+    /// inlined into the loops over `0..J`, which bound `j`: as a function of its own (the C
+    /// library at opt-level "s" on the Cortex-M4F made it one) its indexing kept a bounds check,
+    /// a panic path.
+    #[inline(always)]
     fn velocity(&self, j: usize) -> f32 {
         let m = self.vmax[j];
         clamp((self.to.position[j] - self.from[j]) * self.inv_dt, -m, m)
