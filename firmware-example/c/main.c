@@ -1,17 +1,27 @@
 /*
  * Reprise C firmware example: replays a skill blob at its robot's control tick on a Cortex-M4F,
- * through the C interface of the core (core/capi/include/reprise.h).
+ * then again through an inner loop at an integer multiple of the tick, through the C interface of
+ * the core (core/capi/include/reprise.h).
  *
- * Runs on QEMU's mps2-an386 (Cortex-M4 with FPU); `cargo xtask qemu` builds it once per example
- * robot (planar pusher, 7-joint arm, single axis) and compares the digest it prints with the
- * host's replay of the same blob. The robot's profile and the blob come from robot_data.c, which
- * `cargo xtask qemu` writes from the robot file (host-sim/robots/) and the blob.
+ * Runs on QEMU's mps2-an386 (Cortex-M4 with FPU); `cargo xtask qemu-c` builds it once per example
+ * robot (planar pusher, 7-joint arm, single axis) and compares the digests it prints with the
+ * host's replay of the same blob. The robot's profile, the blob and the inner rate come from
+ * robot_data.c, which `cargo xtask qemu-c` writes from the robot file (host-sim/robots/) and the
+ * blob.
  *
  * 1. Check the blob against the compiled-in profile (reprise_replay_init). On refusal: hold the
  *    safe posture, print "blob refused: error code <c>" and exit with 10 + c.
  * 2. SysTick at the profile's tick; every tick: reprise_replay_tick, then command the setpoint (here:
- *    fold it into an FNV-1a digest, the same the host computes).
- * 3. After the movement: the hold until the joints are at rest, then "digest: <hex>" and exit 0.
+ *    fold it into an FNV-1a digest, the same the host computes). After the movement: the hold until
+ *    the joints are at rest, then "digest: <hex>".
+ * 3. The inner loop: reprise_subticks_init at robot_subtick_rate setpoints per tick, SysTick at
+ *    tick_us / rate, every inner period reprise_subticks_next (the same movement from its start,
+ *    within the profile at the inner rate), then the hold until rest; "sub-tick digest: <hex>",
+ *    the stack's high-water mark, exit 0.
+ *
+ * The tick replay and the sub-tick replay share one static buffer (a union): a sub-tick state
+ * holds a replay of its own, so a controller runs one of them at a time and keeps the larger,
+ * REPRISE_SUBTICKS_BYTES.
  */
 #include <stdint.h>
 #include <stddef.h>
@@ -30,6 +40,11 @@
 #define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
 #define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
 #define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
+#define SCB_ICSR (*(volatile uint32_t *)0xE000ED04u)
+#define ICSR_PENDSTCLR (1u << 25)
+
+/* The bytes of stack used so far (startup.c paints the stack before main). */
+uint32_t stack_peak_bytes(void);
 
 static volatile uint32_t ticks_raised;
 
@@ -51,24 +66,47 @@ static uint64_t fnv_setpoint(uint64_t h, const reprise_setpoint_t *sp) {
     return h;
 }
 
-static reprise_replay_t replay; /* caller-owned state: no malloc */
+/* Caller-owned state, no malloc: the tick replay, later the sub-tick replay, in the same bytes. */
+static union {
+    reprise_replay_t replay;
+    reprise_subticks_t inner;
+} state;
+
+static void refuse(int32_t rc) {
+    /* A real controller keeps every joint where it is, zero velocity, brakes engaged. */
+    sh_puts("safe posture: holding every joint at its current position, zero velocity\n");
+    sh_puts("blob refused: error code ");
+    sh_putu(rc);
+    sh_puts("\n");
+    sh_exit(EXIT_BLOB_REFUSED + rc);
+}
+
+/* SysTick every `period_us` / `divisor` microseconds (core clock, interrupt, enable). */
+static void start_timer(uint32_t period_us, uint32_t divisor) {
+    SYST_CSR = 0;
+    SCB_ICSR = ICSR_PENDSTCLR; /* no period of the previous loop left pending */
+    SYST_RVR = CORE_CLOCK_HZ / 1000000u * period_us / divisor - 1u;
+    SYST_CVR = 0;
+    ticks_raised = 0;
+    SYST_CSR = 0x7u;
+}
+
+/* Sleep until the timer has raised more than `seen` periods. */
+static void wait_for(uint32_t seen) {
+    while (ticks_raised <= seen) {
+        __asm volatile("wfi");
+    }
+}
 
 int main(void) {
     sh_puts("reprise C firmware: robot ");
     sh_puts(robot_name);
     sh_puts("\n");
-    int32_t rc = reprise_replay_init(&replay, sizeof replay, robot_blob, robot_blob_len,
-                                     &robot_profile);
-    if (rc != REPRISE_OK) {
-        /* A real controller keeps every joint where it is, zero velocity, brakes engaged. */
-        sh_puts("safe posture: holding every joint at its current position, zero velocity\n");
-        sh_puts("blob refused: error code ");
-        sh_putu(rc);
-        sh_puts("\n");
-        sh_exit(EXIT_BLOB_REFUSED + rc);
-    }
+    int32_t rc = reprise_replay_init(&state.replay, sizeof state.replay, robot_blob,
+                                     robot_blob_len, &robot_profile);
+    if (rc != REPRISE_OK) refuse(rc);
     reprise_info_t info;
-    reprise_replay_info(&replay, &info);
+    reprise_replay_info(&state.replay, &info);
     sh_puts("joints ");
     sh_putu(info.joints);
     sh_puts(", basis ");
@@ -79,26 +117,21 @@ int main(void) {
     sh_putu(info.tick_us);
     sh_puts(" us\n");
 
-    SYST_RVR = CORE_CLOCK_HZ / 1000000u * robot_profile.tick_us - 1u;
-    SYST_CVR = 0;
-    SYST_CSR = 0x7u; /* core clock, interrupt, enable */
-
+    /* The tick loop. */
+    start_timer(robot_profile.tick_us, 1);
     uint64_t digest = 0xcbf29ce484222325ull;
     uint32_t seen = 0, held = 0, moving = 1;
     reprise_setpoint_t sp;
     while (moving || held < HOLD_TICKS || !info.at_rest) {
-        while (ticks_raised <= seen) {
-            __asm volatile("wfi");
-        }
-        seen++;
-        reprise_replay_tick(&replay, &sp);
+        wait_for(seen++);
+        reprise_replay_tick(&state.replay, &sp);
         moving = sp.moving;
         if (moving) {
             digest = fnv_setpoint(digest, &sp);
         } else {
             held++;
         }
-        reprise_replay_info(&replay, &info);
+        reprise_replay_info(&state.replay, &info);
     }
     SYST_CSR = 0;
     sh_puts("ticks: ");
@@ -108,5 +141,42 @@ int main(void) {
     sh_puts("\ndigest: ");
     sh_puthex64(digest);
     sh_puts("\n");
+
+    /* The inner loop: `rate` setpoints per skill tick, the same movement once more. */
+    uint32_t rate = robot_subtick_rate, max = 0;
+    reprise_subticks_max_rate(&robot_profile, &max);
+    rc = reprise_subticks_init(&state.inner, sizeof state.inner, robot_blob, robot_blob_len,
+                               &robot_profile, rate);
+    if (rc != REPRISE_OK) refuse(rc);
+    start_timer(robot_profile.tick_us, rate);
+    uint64_t sub_digest = 0xcbf29ce484222325ull;
+    uint32_t sub_ticks = 0;
+    seen = 0, held = 0, moving = 1;
+    while (moving || held < HOLD_TICKS * rate || !info.at_rest) {
+        wait_for(seen++);
+        reprise_subticks_next(&state.inner, &sp);
+        moving = sp.moving;
+        if (moving) {
+            sub_digest = fnv_setpoint(sub_digest, &sp);
+            sub_ticks++;
+        } else {
+            held++;
+        }
+        reprise_subticks_info(&state.inner, &info);
+    }
+    SYST_CSR = 0;
+    sh_puts("sub-ticks: ");
+    sh_putu(sub_ticks);
+    sh_puts(" at ");
+    sh_putu(rate);
+    sh_puts(" per tick (largest ");
+    sh_putu(max);
+    sh_puts("), held ");
+    sh_putu(held);
+    sh_puts("\nsub-tick digest: ");
+    sh_puthex64(sub_digest);
+    sh_puts("\nstack: ");
+    sh_putu(stack_peak_bytes());
+    sh_puts(" bytes\n");
     sh_exit(0);
 }

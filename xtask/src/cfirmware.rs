@@ -5,13 +5,15 @@
 //!    `libnewlib-arm-none-eabi`).
 //! 2. Build the C interface for `thumbv7em-none-eabihf` with the examples' shapes only
 //!    (`REPRISE_SHAPES`), in its size-optimised `firmware` profile.
-//! 3. Per robot: write `robot_data.c` (its profile and blob), `make` the firmware (linked with
-//!    `--gc-sections`, so a reachable panic of the library fails the link), run it under QEMU and
-//!    compare its `digest:` with the host's replay of the same blob; then its flash and static RAM
-//!    against 32 KiB and 4 KiB.
+//! 3. Per robot: write `robot_data.c` (its profile, blob and inner rate), `make` the firmware
+//!    (linked with `--gc-sections`, so a reachable panic of the library fails the link), run it
+//!    under QEMU and compare its `digest:` with the host's replay of the same blob and its
+//!    `sub-tick digest:` (the inner loop at `reprise_robot::examples::SUBTICK_RATE` setpoints per
+//!    tick) with the host's `SubTicks`, both also with the pinned ones; then its flash and static
+//!    RAM against 32 KiB and 4 KiB, and print the stack it used (`c_stack_ROBOT`).
 //! 4. A blob with one flipped byte: the firmware must refuse it with the CRC's code (exit 14).
 
-use crate::qemu::{apt_install, ensure_qemu, have, last_digest, run_qemu};
+use crate::qemu::{apt_install, ensure_qemu, have, run_qemu};
 use crate::size::{footprint, sections};
 use crate::{THUMB, root, run, scratch_dir};
 use anyhow::{Context, Result, ensure};
@@ -73,6 +75,30 @@ pub fn pinned_digest(name: &str) -> Result<&'static str> {
         .get(i)
         .copied()
         .with_context(|| format!("no pinned digest for {name}"))
+}
+
+/// The pinned sub-tick digest of the shipped robot `name`
+/// (`reprise_robot::examples::PINNED_SUBTICK_DIGESTS`, in the order of [`examples`]).
+///
+/// # Errors
+/// A robot that is not one of the examples.
+pub fn pinned_subtick_digest(name: &str) -> Result<&'static str> {
+    let examples = examples()?;
+    let i = examples
+        .iter()
+        .position(|e| e.robot.name == name)
+        .with_context(|| format!("{name} is not a shipped example robot"))?;
+    reprise_robot::examples::PINNED_SUBTICK_DIGESTS
+        .get(i)
+        .copied()
+        .with_context(|| format!("no pinned sub-tick digest for {name}"))
+}
+
+/// What follows `prefix` on the last line of `text` that starts with it.
+pub fn line_value<'a>(text: &'a str, prefix: &str) -> Option<&'a str> {
+    text.lines()
+        .rev()
+        .find_map(|l| l.trim().strip_prefix(prefix))
 }
 
 /// Build the C firmware of every example robot (the library with the examples' shapes, in its
@@ -138,7 +164,7 @@ pub fn qemu_c() -> Result<()> {
             ex.robot.name,
             got.code
         );
-        let fw = last_digest(&got.stdout)
+        let fw = line_value(&got.stdout, "digest: ")
             .with_context(|| format!("{}: the C firmware printed no digest", ex.robot.name))?;
         let host = format!("{:016x}", ex.digest);
         ensure!(
@@ -154,17 +180,44 @@ pub fn qemu_c() -> Result<()> {
             "{}: C firmware digest {fw}, pinned (and the Rust firmware's) {pinned}",
             ex.robot.name
         );
+        // The inner loop's, against the host's `SubTicks` and the pinned one.
+        let rate = reprise_robot::examples::SUBTICK_RATE;
+        let fw_sub = line_value(&got.stdout, "sub-tick digest: ").with_context(|| {
+            format!(
+                "{}: the C firmware printed no sub-tick digest",
+                ex.robot.name
+            )
+        })?;
+        let host_sub = format!("{:016x}", ex.subtick_digest);
+        ensure!(
+            fw_sub == host_sub,
+            "{} ({}): C firmware sub-tick digest {fw_sub} at rate {rate}, host {host_sub}: the \
+             sub-tick setpoints differ",
+            ex.robot.name,
+            ex.shape
+        );
+        let pinned_sub = pinned_subtick_digest(&ex.robot.name)?;
+        ensure!(
+            fw_sub == pinned_sub,
+            "{}: C firmware sub-tick digest {fw_sub}, pinned {pinned_sub}",
+            ex.robot.name
+        );
+        let stack: u64 = line_value(&got.stdout, "stack: ")
+            .and_then(|v| v.strip_suffix(" bytes")?.parse().ok())
+            .with_context(|| format!("{}: the C firmware printed no stack", ex.robot.name))?;
         let bytes = std::fs::read(&elf).with_context(|| format!("reading {}", elf.display()))?;
         let (flash, ram) = footprint(&sections(&bytes)?);
         eprintln!(
-            "xtask: C firmware, {} ({}): digest {fw} == host {host}; flash {flash} bytes, static \
-             RAM {ram} bytes (QEMU {:.2} s)",
+            "xtask: C firmware, {} ({}): digest {fw} == host {host}, sub-tick digest {fw_sub} == \
+             host {host_sub} (rate {rate}); flash {flash} bytes, static RAM {ram} bytes, stack \
+             {stack} bytes (QEMU {:.2} s)",
             ex.robot.name,
             ex.shape,
             got.elapsed.as_secs_f64()
         );
         println!("c_flash_{}: {flash}", ex.robot.name);
         println!("c_static_ram_{}: {ram}", ex.robot.name);
+        println!("c_stack_{}: {stack}", ex.robot.name);
         ensure!(
             flash <= C_FLASH_GOAL,
             "{}: the C firmware's flash {flash} exceeds {C_FLASH_GOAL}",
@@ -190,7 +243,8 @@ pub fn qemu_c() -> Result<()> {
         got.code
     );
     ensure!(
-        last_digest(&got.stdout).is_none(),
+        line_value(&got.stdout, "digest: ").is_none()
+            && line_value(&got.stdout, "sub-tick digest: ").is_none(),
         "the C firmware replayed a corrupted blob"
     );
     eprintln!("xtask: C firmware refuses a corrupted blob with error code 4 (exit 14)");
@@ -234,4 +288,22 @@ pub fn build_host_test(
         .args(["-lm", "-Wl,--gc-sections", "-o"])
         .arg(&exe))?;
     Ok(exe)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_line_value_is_the_last_line_with_the_prefix() {
+        let out = "ticks: 3\ndigest: 01\nsub-ticks: 12\nsub-tick digest: 02\nstack: 9 bytes\n";
+        assert_eq!(line_value(out, "digest: "), Some("01"));
+        assert_eq!(line_value(out, "sub-tick digest: "), Some("02"));
+        assert_eq!(line_value(out, "stack: "), Some("9 bytes"));
+        assert_eq!(
+            line_value("digest: 01\ndigest: 03\n", "digest: "),
+            Some("03")
+        );
+        assert_eq!(line_value("blob refused: error code 4\n", "digest: "), None);
+    }
 }

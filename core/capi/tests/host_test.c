@@ -22,8 +22,9 @@
 #include "reprise.h"
 #include "robot_data.h"
 
-/* The inner rate of the sub-tick checks: reprise_robot::examples::SUBTICK_RATE. */
-#define SUBTICK_RATE 4u
+/* The inner rate of the sub-tick checks: reprise_robot::examples::SUBTICK_RATE, from
+ * robot_data.c. */
+#define SUBTICK_RATE robot_subtick_rate
 
 static int passed, failed;
 

@@ -21,6 +21,12 @@ use std::path::Path;
 /// qemu-c` check their firmware against these; a test checks the host's).
 pub const PINNED_DIGESTS: [&str; 3] = ["281900f54d02d97b", "3e2f0e12963fcf9c", "e99761b5f5f4dec5"];
 
+/// The sub-tick digests of [`examples`] in their order ([`Example::subtick_digest`], at
+/// [`SUBTICK_RATE`]): what the host's `SubTicks` and the C firmware's inner loop print for them
+/// (`cargo xtask qemu-c` checks its firmware against these; a test checks the host's).
+pub const PINNED_SUBTICK_DIGESTS: [&str; 3] =
+    ["5e23513e48f33c20", "8163121eb03a5bf7", "15ddfaf6b50a7a38"];
+
 /// One robot and a blob for it.
 #[derive(Debug, Clone)]
 pub struct Example {
@@ -42,15 +48,16 @@ pub struct Example {
 pub const SUBTICK_RATE: u16 = 4;
 
 impl Example {
-    /// The C source of this example: the robot's name and profile and the blob, as
-    /// `firmware-example/c/robot_data.h` declares them.
+    /// The C source of this example: the robot's name and profile, the blob and the inner rate
+    /// ([`SUBTICK_RATE`]), as `firmware-example/c/robot_data.h` declares them.
     pub fn c_source(&self) -> String {
         let mut s = format!(
-            "/* Written by `cargo xtask qemu` from host-sim/robots/{}.toml: do not edit. */\n\
+            "/* Written by `cargo xtask qemu-c` from host-sim/robots/{}.toml: do not edit. */\n\
              #include \"robot_data.h\"\n\n\
              const char robot_name[] = \"{}\";\n\n\
              const reprise_profile_t robot_profile = {};\n\n\
              const size_t robot_blob_len = {};\n\n\
+             const uint32_t robot_subtick_rate = {SUBTICK_RATE};\n\n\
              const uint8_t robot_blob[] = {{",
             self.robot.name,
             self.robot.name,

@@ -36,6 +36,7 @@ fn every_shipped_robot_reads_and_its_example_passes_its_profile() {
     for e in &ex {
         let c = e.c_source();
         assert!(c.contains(&format!("robot_blob_len = {}", e.blob.len())));
+        assert!(c.contains(&format!("robot_subtick_rate = {}", examples::SUBTICK_RATE)));
         assert_eq!(c.matches("0x").count(), e.blob.len());
     }
 }
@@ -87,7 +88,8 @@ fn the_pusher_rust_profile_is_the_core_f32_profile() {
 }
 
 /// The digests of the shipped examples, which the host replay, the Rust firmware (`cargo xtask
-/// qemu`) and the C firmware (`cargo xtask qemu-c`) must all print. A change of the core's
+/// qemu`) and the C firmware (`cargo xtask qemu-c`) must all print, and of their sub-ticks at
+/// `SUBTICK_RATE`, which the host's `SubTicks` and the C firmware's inner loop must print. A change of the core's
 /// arithmetic, of a robot file or of the bring-up movement changes them: if that is intended,
 /// set the new values here and in docs/firmware.md.
 #[test]
@@ -99,4 +101,9 @@ fn the_example_digests_are_pinned() {
     let ex = examples::examples(&robots(), &blob).unwrap();
     let got: Vec<String> = ex.iter().map(|e| format!("{:016x}", e.digest)).collect();
     assert_eq!(got, examples::PINNED_DIGESTS);
+    let got: Vec<String> = ex
+        .iter()
+        .map(|e| format!("{:016x}", e.subtick_digest))
+        .collect();
+    assert_eq!(got, examples::PINNED_SUBTICK_DIGESTS);
 }
