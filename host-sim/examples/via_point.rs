@@ -22,7 +22,7 @@
 use anyhow::{Context, Result};
 use nalgebra::SVector;
 use reprise_core::{Basis, CovarianceEstimator, Library, ProMp, Rng, Skill, promp, transfer};
-use reprise_sim::learn::{Ask, Config, Learner, Tell};
+use reprise_sim::learn::{Config, Learner};
 
 const J: usize = 7;
 const B: usize = 5;
@@ -158,21 +158,7 @@ fn learn() -> Result<Outcome> {
     let b = basis()?;
     let mut learner = Learner::<D>::new(&init, config, "via-point example")?;
     while let Some(ask) = learner.ask()? {
-        learner.tell(&match ask {
-            Ask::Iteration {
-                iteration,
-                samples,
-                mean,
-            } => Tell::Iteration {
-                iteration,
-                returns: samples.iter().map(|w| reward(&b, &target, w)).collect(),
-                mean_return: reward(&b, &target, &mean),
-                failed: 0,
-            },
-            Ask::Final { mean } => Tell::Final {
-                mean_return: reward(&b, &target, &mean),
-            },
-        })?;
+        learner.tell(&ask.evaluate(|w| reward(&b, &target, w)))?;
     }
     let state = learner.state();
     Ok(Outcome {

@@ -228,6 +228,27 @@ impl<const D: usize> Ask<D> {
             Self::Iteration { mean, .. } | Self::Final { mean } => mean,
         }
     }
+
+    /// The tell of a return function that cannot fail, evaluated in this process: `f` of each
+    /// sample and of the mean, no failures. (A rollout that can fail is an
+    /// [`Objective`](crate::episodic::Objective) of [`episodic::run`](crate::episodic::run).)
+    pub fn evaluate(&self, mut f: impl FnMut(&SVector<f64, D>) -> f64) -> Tell {
+        match self {
+            Self::Iteration {
+                iteration,
+                samples,
+                mean,
+            } => Tell::Iteration {
+                iteration: *iteration,
+                returns: samples.iter().map(&mut f).collect(),
+                mean_return: f(mean),
+                failed: 0,
+            },
+            Self::Final { mean } => Tell::Final {
+                mean_return: f(mean),
+            },
+        }
+    }
 }
 
 /// The evaluation of an [`Ask`], of the same variant.
@@ -749,6 +770,21 @@ mod tests {
                 mean_return: reward(mean),
             },
         }
+    }
+
+    /// `Ask::evaluate` tells what the hand-written answer tells, for every ask of a run and
+    /// its final one.
+    #[test]
+    fn evaluate_tells_each_sample_and_the_mean() {
+        let mut l = learner(3);
+        let mut finals = 0;
+        while let Some(ask) = l.ask().unwrap() {
+            let tell = ask.evaluate(reward);
+            assert_eq!(tell, answer(&ask));
+            finals += usize::from(matches!(tell, Tell::Final { .. }));
+            l.tell(&tell).unwrap();
+        }
+        assert_eq!(finals, 1);
     }
 
     /// The samples of an iteration's ask.

@@ -17,7 +17,7 @@
 //! under `datasets`.
 
 use crate::HostWeights;
-use crate::learn::{Ask, Config, Learner, Tell};
+use crate::learn::{Config, Learner};
 use crate::sim::dataset::{self, Dataset};
 use crate::sim::rollout::{Fnv, Scene};
 use anyhow::{Context, Result, bail};
@@ -116,21 +116,7 @@ fn learner_loop(args: &LearnerArgs, checkpoint: Option<&std::path::Path>) -> Res
     let t0 = Instant::now();
     let mut learner = Learner::new(&init, config, "bench")?;
     while let Some(ask) = learner.ask()? {
-        learner.tell(&match ask {
-            Ask::Iteration {
-                iteration,
-                samples,
-                mean,
-            } => Tell::Iteration {
-                iteration,
-                returns: samples.iter().map(f).collect(),
-                mean_return: f(&mean),
-                failed: 0,
-            },
-            Ask::Final { mean } => Tell::Final {
-                mean_return: f(&mean),
-            },
-        })?;
+        learner.tell(&ask.evaluate(f))?;
         if let Some(p) = checkpoint {
             learner.save(p)?;
         }
