@@ -1,5 +1,13 @@
 //! CRC-32 (IEEE 802.3, as in zlib, PNG and Ethernet), written out so that the core needs no crate for it.
 //!
+//! Why not the `crc` crate (3.x): its implementations are a 256-entry table (`Table<1>`, its
+//! default: 1,024 bytes of flash for a 32-bit CRC), 16 x 256 entries (`Table<16>`, 16 KiB) or no
+//! table (`NoTable`: eight shift-and-XOR steps per byte). The nibble table here is 64 bytes and
+//! takes two look-ups per byte, which fits a firmware that checks one 128-byte blob at start-up.
+//! (Sizes from the crate's documentation, not measured in this firmware.) The project's one hash
+//! besides it is FNV-1a 64, [`crate::Fnv1a64`], also the core's own: ten lines whose bit order is
+//! part of the replay digest's definition.
+//!
 //! Parameters: polynomial `0x04C11DB7` used reflected (`0xEDB88320`), initial value `0xFFFFFFFF`,
 //! input and output reflected, final XOR `0xFFFFFFFF`. The check value of the ASCII string
 //! `123456789` is `0xCBF43926`. The update works a nibble at a time through a 16-entry table
