@@ -2,9 +2,9 @@
 //!
 //! `docs/results/lifelong` holds the 96 learning runs of [`COMMAND`] (docs/lifelong.md). The
 //! debug-build test `docs_results` reruns six of them; this task reruns all of them with the
-//! release binary (about 90 s on two cores) into a scratch folder and compares every committed file
-//! with the one the command writes, byte for byte, so that no committed row or figure can drift
-//! from the code.
+//! binary of [`build_reprise`] (about 5 minutes on two cores) into a scratch folder and
+//! compares every committed file with the one the command writes, byte for byte, so that no
+//! committed row or figure can drift from the code.
 
 use crate::{root, run, scratch_dir, slurm::build_reprise};
 use anyhow::{Context, Result, ensure};

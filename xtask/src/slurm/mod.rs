@@ -1,7 +1,8 @@
 //! `cargo xtask slurm`: the Slurm job array of `docs/sweep.md`, submitted to a real Slurm.
 //!
 //! 1. Installs `slurm-wlm` and `munge` (Debian's packages) when a program is missing, and builds the
-//!    `reprise` release binary; a copy in the cluster folder's `bin/` is what the jobs find on `PATH`.
+//!    `reprise` binary ([`build_reprise`]); a copy in the cluster folder's `bin/` is
+//!    what the jobs find on `PATH`.
 //! 2. Starts a private one-node cluster from a fresh folder in the temporary directory ([`Cluster`]):
 //!    `munged` as the munge user with its own key and socket, then `slurmctld` and `slurmd` in the
 //!    foreground as children of this process, configured by [`cluster::slurm_conf`] (state, spool, pid and log
@@ -97,13 +98,16 @@ pub fn slurm() -> Result<()> {
     Ok(())
 }
 
-/// Build `reprise` (release) and return the path cargo reports for it.
+/// Build `reprise` and return the path cargo reports for it. The dev profile: its dependencies
+/// and the crates of the hot loops are optimised (the workspace's `Cargo.toml`), and `cargo test`
+/// has built it already, so CI does not build the whole tree again with release's LTO; the bits
+/// are release's (no fast-math or FMA contraction at any setting), which `cargo xtask lifelong`
+/// checks byte for byte against the committed outputs.
 pub fn build_reprise() -> Result<PathBuf> {
     let mut cmd = cargo();
     cmd.current_dir(root())
         .args([
             "build",
-            "--release",
             "-p",
             "reprise-sim",
             "--bin",
