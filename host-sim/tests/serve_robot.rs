@@ -39,12 +39,17 @@ struct Driver {
 
 impl Driver {
     fn start(args: &[&str]) -> Self {
+        Self::spawn(args, Stdio::null())
+    }
+
+    /// [`Driver::start`] with the server's stderr going to `stderr`.
+    fn spawn(args: &[&str], stderr: Stdio) -> Self {
         let mut child = reprise()
             .arg("serve")
             .args(args)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::null())
+            .stderr(stderr)
             .spawn()
             .unwrap();
         let stdin = child.stdin.take().unwrap();
@@ -208,23 +213,7 @@ fn a_learned_skill_beyond_the_robots_limits_fails_the_run_and_is_kept() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
     let axis = robot("single-axis");
-    let mut child = reprise()
-        .arg("serve")
-        .args(args(&out, &axis, &["--client-init"]))
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stdin = child.stdin.take().unwrap();
-    let stdout = BufReader::new(child.stdout.take().unwrap());
-    let mut d = Driver {
-        child,
-        stdin,
-        stdout,
-        hello: Value::Null,
-    };
-    assert_eq!(read(&mut d.stdout)["type"], "hello");
+    let mut d = Driver::spawn(&args(&out, &axis, &["--client-init"]), Stdio::piped());
     let mut start: Value = serde_json::from_str(&init(1, 10, 0.125, 2.0)).unwrap();
     start["mean"] = json!(vec![5.0; 10]);
     let ask = d.send(&start.to_string());
