@@ -74,14 +74,15 @@ impl Init {
         self != Self::Baseline
     }
 
-    /// The initialisations that transfer, as a message lists them: `partial or full`.
-    pub fn transfers_named() -> String {
+    /// The names of the initialisations that transfer, joined by `sep`: `partial or full` for
+    /// `" or "`.
+    pub fn transfers_named(sep: &str) -> String {
         let names: Vec<String> = Self::ALL
             .iter()
             .filter(|i| i.transfers())
             .map(ToString::to_string)
             .collect();
-        names.join(" or ")
+        names.join(sep)
     }
 }
 

@@ -201,5 +201,6 @@ fn every_initialisation_prints_and_parses_back() {
     }
     let err = "Full".parse::<Init>().unwrap_err().to_string();
     assert!(err.contains("baseline, partial, full"), "{err}");
-    assert_eq!(Init::transfers_named(), "partial or full");
+    assert_eq!(Init::transfers_named(" or "), "partial or full");
+    assert_eq!(Init::transfers_named("|"), "partial|full");
 }

@@ -180,7 +180,7 @@ impl Plan {
                 format!(
                     "--init {:?}: lifelong learning transfers with {}",
                     self.init,
-                    Init::transfers_named()
+                    Init::transfers_named(" or ")
                 )
             })
     }

@@ -202,7 +202,11 @@ impl std::str::FromStr for Label {
                     .ok()
                     .filter(|i| i.transfers())
                     .with_context(|| {
-                        format!("{}: {init:?} is not {}", bad(), Init::transfers_named())
+                        format!(
+                            "{}: {init:?} is not {}",
+                            bad(),
+                            Init::transfers_named(" or ")
+                        )
                     })?;
                 Setting::Transfer {
                     k: number(k, "k=")?,
@@ -213,7 +217,7 @@ impl std::str::FromStr for Label {
             _ => bail!(
                 "{}: expected baseline or k=K {}",
                 bad(),
-                Init::transfers_named().replace(" or ", "|")
+                Init::transfers_named("|")
             ),
         };
         Ok(Self { library, setting })
