@@ -44,8 +44,8 @@ fn main() -> Result<(), String> {
             .collect(),
     };
     let mut src = String::from("shapes! {\n");
-    for (j, b) in &shapes {
-        let _ = writeln!(src, "    J{j}B{b} = ({j}, {b}),");
+    for (i, (j, b)) in shapes.iter().enumerate() {
+        let _ = writeln!(src, "    J{j}B{b} = ({j}, {b}, {i}),");
     }
     src.push_str("}\n");
     let out = PathBuf::from(env::var("OUT_DIR").map_err(|e| e.to_string())?);

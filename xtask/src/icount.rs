@@ -224,16 +224,14 @@ fn tick_goal(shape: &str) -> Option<u64> {
 }
 
 /// Each goal the rows miss, worded: the Rust tick of the pusher and of the 7-joint arm within its
-/// [`tick_goal`], and their C tick (the firmware's library) at most [`C_OVER_RUST_PCT`] percent over the Rust
-/// one. The single axis (a short tick, where the C call's fixed cost is more than 5 %) and the
-/// sub-tick calls are measured and printed, not held to a goal.
+/// [`tick_goal`], and every robot's C tick (the firmware's library) at most [`C_OVER_RUST_PCT`]
+/// percent over its Rust tick. The sub-tick calls are measured and printed, not held to a goal.
 fn goal_misses(rows: &[Row]) -> Vec<String> {
     let mut out = Vec::new();
     for r in rows {
-        let Some(goal) = tick_goal(&r.shape) else {
-            continue;
-        };
-        if r.rust_tick > goal {
+        if let Some(goal) = tick_goal(&r.shape)
+            && r.rust_tick > goal
+        {
             out.push(format!(
                 "{} ({}): the Rust tick costs {} instructions, goal {goal}",
                 r.name, r.shape, r.rust_tick
@@ -275,22 +273,24 @@ mod tests {
         let rows = [
             row("3x6", 301, 400),
             row("7x8", 801, 801),
-            row("1x10", 129, 1000),
+            row("1x10", 129, 136),
         ];
         let misses = goal_misses(&rows);
-        assert_eq!(misses.len(), 3, "{misses:?}");
+        assert_eq!(misses.len(), 4, "{misses:?}");
         assert!(misses[0].contains("robot-3x6") && misses[0].contains("goal 300"));
         assert!(misses[1].contains("+32.9 %"), "{}", misses[1]);
         assert!(misses[2].contains("robot-7x8") && misses[2].contains("goal 800"));
+        // 136 over 129 is +5.4 %: a shape without a tick goal still has the C goal.
+        assert!(misses[3].contains("robot-1x10") && misses[3].contains("+5.4 %"));
     }
 
     #[test]
     fn goals_that_hold_are_not_named() {
-        // 5 % over exactly is within the goal; the single axis and the sub-ticks have none.
+        // 5 % over exactly is within the goal; the sub-ticks have none.
         let rows = [
             row("3x6", 260, 273),
             row("7x8", 614, 603),
-            row("1x10", 129, 200),
+            row("1x10", 129, 135),
         ];
         assert!(goal_misses(&rows).is_empty());
     }

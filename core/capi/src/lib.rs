@@ -19,7 +19,7 @@
 //! - **Sub-ticks**: for a position loop at an integer multiple `m` of the control tick,
 //!   [`reprise_subticks_init`] writes a [`RepriseSubTicks`] ([`REPRISE_SUBTICKS_BYTES`]) and
 //!   [`reprise_subticks_next`] gives one setpoint per inner period ([`SubTicks`]: within the
-//!   profile at the inner rate; at `m` = 1 the tick's, bit for bit). Its state has its own marker:
+//!   profile at the inner rate; at `m` = 1 the tick's, bit for bit). Its state has its own tags:
 //!   a replay's state is not a sub-tick state, nor the other way round.
 //! - **Codes**: `0` is success; 1-9 are [`reprise_core::BlobError::code`], 11-16
 //!   [`reprise_core::ProfileError::code`] (the same numbers as the Rust firmware's exit statuses
@@ -321,18 +321,25 @@ pub struct RepriseSubTicks {
     pub opaque: [u64; REPRISE_SUBTICKS_WORDS],
 }
 
-/// Marks a state written by a successful [`reprise_replay_init`].
+/// The first tag of a state written by a successful [`reprise_replay_init`]: the state starts
+/// with `MAGIC + i` for the `i`-th shape built (the discriminant of [`AnyReplay`]), so that one
+/// compare chain both refuses a state not initialised and finds the shape.
 const MAGIC: u32 = 0x5250_5253; // "RPRS"
-/// Marks a state written by a successful [`reprise_subticks_init`] (another marker: a replay
-/// state handed to a sub-tick call, or the other way round, is not initialised for it).
+/// The first tag of a state written by a successful [`reprise_subticks_init`] (other tags: a
+/// replay state handed to a sub-tick call, or the other way round, is not initialised for it).
 const MAGIC_SUB: u32 = 0x5250_5355; // "RPSU"
 
 macro_rules! shapes {
-    ($($name:ident = ($j:literal, $b:literal)),* $(,)?) => {
-        /// The replay of one blob, of any shape this build holds.
+    ($($name:ident = ($j:literal, $b:literal, $i:literal)),* $(,)?) => {
+        /// How many shapes this build holds.
+        const SHAPES: u32 = [$($i),*].len() as u32;
+
+        /// The replay of one blob, of any shape this build holds; its discriminant, the first
+        /// four bytes of the caller's state, is the state's tag (`MAGIC + i`).
         #[allow(clippy::large_enum_variant)] // one value, in the caller's fixed-size buffer
+        #[repr(u32)]
         enum AnyReplay {
-            $($name(Replay<$j, $b>),)*
+            $($name(Replay<$j, $b>) = MAGIC + $i,)*
         }
 
         /// Whether this build holds the shape `joints` x `basis`.
@@ -354,38 +361,14 @@ macro_rules! shapes {
                 })*
                 Err(REPRISE_ERR_UNSUPPORTED_SHAPE)
             }
-
-            fn tick(&mut self, out: Out<RepriseSetpoint>) {
-                match self {
-                    $(Self::$name(r) => tick_shape(r, out),)*
-                }
-            }
-
-            fn hold(&mut self, out: Out<RepriseSetpoint>) {
-                match self {
-                    $(Self::$name(r) => hold_shape(r, out),)*
-                }
-            }
-
-            fn info(&self) -> RepriseInfo {
-                match self {
-                    $(Self::$name(r) => RepriseInfo {
-                        joints: $j,
-                        basis: $b,
-                        tick_us: 0,
-                        ticks: u32::from(r.ticks()),
-                        next_tick: u32::from(r.next_tick()),
-                        at_rest: u32::from(r.at_rest()),
-                        rate: 1,
-                    },)*
-                }
-            }
         }
 
-        /// The sub-tick replay of one blob, of any shape this build holds.
+        /// The sub-tick replay of one blob, of any shape this build holds; its discriminant
+        /// is the state's tag (`MAGIC_SUB + i`).
         #[allow(clippy::large_enum_variant)] // one value, in the caller's fixed-size buffer
+        #[repr(u32)]
         enum AnySubTicks {
-            $($name(SubTicks<$j, $b>),)*
+            $($name(SubTicks<$j, $b>) = MAGIC_SUB + $i,)*
         }
 
         impl AnySubTicks {
@@ -403,32 +386,45 @@ macro_rules! shapes {
                 })*
                 Err(REPRISE_ERR_UNSUPPORTED_SHAPE)
             }
+        }
 
-            fn next(&mut self, out: Out<RepriseSetpoint>) {
-                match self {
-                    $(Self::$name(s) => next_shape(s, out),)*
+        /// `$body` on the state behind `$buf` (a `*mut RepriseReplay` or `*mut
+        /// RepriseSubTicks`, which the C call's caller promised is null or valid), with `$r`
+        /// the replay of the shape its tag names (`$first + i`, the discriminant of `$held`)
+        /// and `$tick_us` the tick; [`REPRISE_ERR_NULL`] for a null `$buf` and
+        /// [`REPRISE_ERR_NOT_INITIALISED`] for a tag of no shape. One compare chain on the tag
+        /// both refuses a state not initialised and finds the shape: a range check of the tag
+        /// before the match on the variant cost 1 to 3 more instructions per tick (`cargo xtask
+        /// icount`).
+        macro_rules! on_shape {
+            ($buf:expr, $held:ident, $first:expr, |$r:ident, $tick_us:pat_param| $body:expr) => {
+                match state::<_, $held>($buf) {
+                    Err(code) => code,
+                    Ok(buf) => {
+                        // SAFETY: `buf` is non-null and points to the caller's buffer, whose
+                        // first four bytes are initialised memory aligned for `u32`.
+                        let tag = unsafe { buf.cast::<u32>().read() };
+                        match tag {
+                            $(t if t == $first + $i => {
+                                // SAFETY: a tag is written only by its buffer's init call, as
+                                // the discriminant of a valid `State<$held>` (size and
+                                // alignment checked at compile time), and cleared first by
+                                // every later init call.
+                                let state = unsafe { &mut *buf };
+                                let $tick_us = state.tick_us;
+                                // The variant the tag names: the compiler folds this match
+                                // into the one on the tag.
+                                #[allow(unreachable_patterns)]
+                                match &mut state.replay {
+                                    $held::$name($r) => $body,
+                                    _ => REPRISE_ERR_NOT_INITIALISED,
+                                }
+                            })*
+                            _ => REPRISE_ERR_NOT_INITIALISED,
+                        }
+                    }
                 }
-            }
-
-            fn hold(&mut self, out: Out<RepriseSetpoint>) {
-                match self {
-                    $(Self::$name(s) => sub_hold_shape(s, out),)*
-                }
-            }
-
-            fn info(&self) -> RepriseInfo {
-                match self {
-                    $(Self::$name(s) => RepriseInfo {
-                        joints: $j,
-                        basis: $b,
-                        tick_us: 0,
-                        ticks: u32::from(s.ticks()),
-                        next_tick: u32::from(s.next_tick()),
-                        at_rest: u32::from(s.at_rest()),
-                        rate: u32::from(s.rate()),
-                    },)*
-                }
-            }
+            };
         }
     };
 }
@@ -436,6 +432,8 @@ macro_rules! shapes {
 include!(concat!(env!("OUT_DIR"), "/shapes.rs"));
 
 const _: () = {
+    // The tags of replays and of sub-ticks are disjoint, and 0 (a cleared state) is none of them.
+    assert!(MAGIC > 0 && MAGIC + SHAPES <= MAGIC_SUB && MAGIC_SUB.checked_add(SHAPES).is_some());
     assert!(
         size_of::<State<AnyReplay>>() <= size_of::<RepriseReplay>(),
         "REPRISE_REPLAY_BYTES is too small for a shape built"
@@ -500,8 +498,7 @@ pub unsafe extern "C" fn reprise_replay_tick(
     replay: *mut RepriseReplay,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    // SAFETY: the caller's promises, passed on.
-    unsafe { with_state(replay, out, |s, out| s.replay.tick(out)) }
+    on_shape!(replay, AnyReplay, MAGIC, |r, _| tick_shape(r, out))
 }
 
 /// Write the hold into `out` (`moving` = 0): before the first tick the start posture, after a
@@ -517,8 +514,7 @@ pub unsafe extern "C" fn reprise_replay_hold(
     replay: *mut RepriseReplay,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    // SAFETY: the caller's promises, passed on.
-    unsafe { with_state(replay, out, |s, out| s.replay.hold(out)) }
+    on_shape!(replay, AnyReplay, MAGIC, |r, _| hold_shape(r, out))
 }
 
 /// Write what the loaded replay is into `out`: shape, tick, ticks, progress.
@@ -532,16 +528,9 @@ pub unsafe extern "C" fn reprise_replay_info(
     replay: *mut RepriseReplay,
     out: *mut RepriseInfo,
 ) -> i32 {
-    let write = |s: &mut State<AnyReplay>, out: Out<RepriseInfo>| {
-        let info = RepriseInfo {
-            tick_us: s.tick_us,
-            ..s.replay.info()
-        };
-        // SAFETY: `Out` is non-null and valid for writes.
-        unsafe { out.0.write(info) };
-    };
-    // SAFETY: the caller's promises, passed on.
-    unsafe { with_state(replay, out, write) }
+    on_shape!(replay, AnyReplay, MAGIC, |r, tick_us| {
+        write_info(replay_info(r, tick_us), out)
+    })
 }
 
 /// Decode `blob` (`blob_len` bytes), check it against `profile` and write into `subticks`
@@ -588,8 +577,7 @@ pub unsafe extern "C" fn reprise_subticks_next(
     subticks: *mut RepriseSubTicks,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    // SAFETY: the caller's promises, passed on.
-    unsafe { with_state(subticks, out, |s, out| s.replay.next(out)) }
+    on_shape!(subticks, AnySubTicks, MAGIC_SUB, |s, _| next_shape(s, out))
 }
 
 /// Write the hold's sub-tick into `out` (`moving` = 0): the control tick under way is finished,
@@ -605,8 +593,9 @@ pub unsafe extern "C" fn reprise_subticks_hold(
     subticks: *mut RepriseSubTicks,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    // SAFETY: the caller's promises, passed on.
-    unsafe { with_state(subticks, out, |s, out| s.replay.hold(out)) }
+    on_shape!(subticks, AnySubTicks, MAGIC_SUB, |s, _| sub_hold_shape(
+        s, out
+    ))
 }
 
 /// Write what the loaded sub-tick replay is into `out`: shape, control tick, ticks (control
@@ -621,16 +610,9 @@ pub unsafe extern "C" fn reprise_subticks_info(
     subticks: *mut RepriseSubTicks,
     out: *mut RepriseInfo,
 ) -> i32 {
-    let write = |s: &mut State<AnySubTicks>, out: Out<RepriseInfo>| {
-        let info = RepriseInfo {
-            tick_us: s.tick_us,
-            ..s.replay.info()
-        };
-        // SAFETY: `Out` is non-null and valid for writes.
-        unsafe { out.0.write(info) };
-    };
-    // SAFETY: the caller's promises, passed on.
-    unsafe { with_state(subticks, out, write) }
+    on_shape!(subticks, AnySubTicks, MAGIC_SUB, |s, tick_us| {
+        write_info(subticks_info(s, tick_us), out)
+    })
 }
 
 /// Write into `rate` the largest sub-tick rate `profile` allows ([`SubTicks::max_rate`]: the

@@ -41,26 +41,33 @@ pub(crate) fn load_sub<const J: usize, const B: usize>(
     SubTicks::new(&skill, &profile, rate).map_err(|e| i32::from(e.code()))
 }
 
-/// One sub-tick of one shape (not inlined, as [`tick_shape`]).
+/// One sub-tick of one shape into the caller's `out` (not inlined, as [`tick_shape`]):
+/// [`REPRISE_OK`], or [`REPRISE_ERR_NULL`] for a null `out`.
 #[inline(never)]
 pub(crate) fn next_shape<const J: usize, const B: usize>(
     s: &mut SubTicks<J, B>,
-    out: Out<RepriseSetpoint>,
-) {
+    out: *mut RepriseSetpoint,
+) -> i32 {
+    let Ok(out) = Out::new(out) else {
+        return REPRISE_ERR_NULL;
+    };
     match s.next() {
         Some(sp) => write_setpoint(&sp, 1, out),
-        None => sub_hold_shape(s, out),
+        None => sub_hold_shape(s, out.0),
     }
 }
 
-/// The sub-tick hold of one shape.
+/// The sub-tick hold of one shape, as [`next_shape`].
 #[cold]
 #[inline(never)]
 pub(crate) fn sub_hold_shape<const J: usize, const B: usize>(
     s: &mut SubTicks<J, B>,
-    out: Out<RepriseSetpoint>,
-) {
-    write_setpoint(&s.hold(), 0, out);
+    out: *mut RepriseSetpoint,
+) -> i32 {
+    match Out::new(out) {
+        Ok(out) => write_setpoint(&s.hold(), 0, out),
+        Err(code) => code,
+    }
 }
 
 pub(crate) fn load<const J: usize, const B: usize>(
@@ -72,38 +79,47 @@ pub(crate) fn load<const J: usize, const B: usize>(
     Replay::new(&skill, &profile).map_err(|e| i32::from(e.code()))
 }
 
-/// One tick of one shape. Not inlined: each shape's tick is then compiled as it would be alone
-/// (inlined into the dispatch over every shape it cost 27 more instructions per tick of the
-/// pusher, `cargo xtask icount`).
+/// One tick of one shape into the caller's `out`: [`REPRISE_OK`], or [`REPRISE_ERR_NULL`] for a
+/// null `out`. Not inlined: each shape's tick is then compiled as it would be alone (inlined into
+/// the dispatch over every shape it cost 27 more instructions per tick of the pusher, `cargo
+/// xtask icount`). It checks `out` itself so that its return code is not a constant: the C call
+/// then ends in a jump to it (a tail call) instead of a call, a constant and a return.
 #[inline(never)]
 pub(crate) fn tick_shape<const J: usize, const B: usize>(
     r: &mut Replay<J, B>,
-    out: Out<RepriseSetpoint>,
-) {
+    out: *mut RepriseSetpoint,
+) -> i32 {
+    let Ok(out) = Out::new(out) else {
+        return REPRISE_ERR_NULL;
+    };
     match r.tick() {
         Some(sp) => write_setpoint(&sp, 1, out),
-        None => hold_shape(r, out),
+        None => hold_shape(r, out.0),
     }
 }
 
-/// The hold of one shape: once per tick after the movement, kept out of the tick's code.
+/// The hold of one shape, as [`tick_shape`]: once per tick after the movement, kept out of the
+/// tick's code.
 #[cold]
 #[inline(never)]
 pub(crate) fn hold_shape<const J: usize, const B: usize>(
     r: &mut Replay<J, B>,
-    out: Out<RepriseSetpoint>,
-) {
-    write_setpoint(&r.hold(), 0, out);
+    out: *mut RepriseSetpoint,
+) -> i32 {
+    match Out::new(out) {
+        Ok(out) => write_setpoint(&r.hold(), 0, out),
+        Err(code) => code,
+    }
 }
 
 /// Copy the `J` joints of `sp` into `out` (the entries beyond them are not written: a controller
-/// reads `joints` of them).
+/// reads `joints` of them); [`REPRISE_OK`].
 #[inline(always)]
 pub(crate) fn write_setpoint<const J: usize>(
     sp: &Setpoint<J>,
     moving: u32,
     out: Out<RepriseSetpoint>,
-) {
+) -> i32 {
     const { assert!(J <= REPRISE_MAX_JOINTS) };
     let p = out.0;
     // SAFETY: `Out` is non-null and valid for writes of a `RepriseSetpoint`; every write is
@@ -119,6 +135,49 @@ pub(crate) fn write_setpoint<const J: usize>(
         (&raw mut (*p).joints).write(J as u32);
         (&raw mut (*p).moving).write(moving);
     }
+    REPRISE_OK
+}
+
+/// What the replay `r` of one shape is, with the tick `tick_us` of its state.
+pub(crate) fn replay_info<const J: usize, const B: usize>(
+    r: &Replay<J, B>,
+    tick_us: u32,
+) -> RepriseInfo {
+    RepriseInfo {
+        joints: J as u32,
+        basis: B as u32,
+        tick_us,
+        ticks: u32::from(r.ticks()),
+        next_tick: u32::from(r.next_tick()),
+        at_rest: u32::from(r.at_rest()),
+        rate: 1,
+    }
+}
+
+/// What the sub-tick replay `s` of one shape is, with the tick `tick_us` of its state.
+pub(crate) fn subticks_info<const J: usize, const B: usize>(
+    s: &SubTicks<J, B>,
+    tick_us: u32,
+) -> RepriseInfo {
+    RepriseInfo {
+        joints: J as u32,
+        basis: B as u32,
+        tick_us,
+        ticks: u32::from(s.ticks()),
+        next_tick: u32::from(s.next_tick()),
+        at_rest: u32::from(s.at_rest()),
+        rate: u32::from(s.rate()),
+    }
+}
+
+/// Write `info` into the caller's `out`: [`REPRISE_OK`], or [`REPRISE_ERR_NULL`] for a null `out`.
+pub(crate) fn write_info(info: RepriseInfo, out: *mut RepriseInfo) -> i32 {
+    let Ok(out) = Out::new(out) else {
+        return REPRISE_ERR_NULL;
+    };
+    // SAFETY: `Out` is non-null and valid for writes of a `RepriseInfo`.
+    unsafe { out.0.write(info) };
+    REPRISE_OK
 }
 
 /// The error of a blob that no shape of this build decodes: the core's own (a short header, the

@@ -167,6 +167,22 @@ static void refusals(void) {
     /* A state never initialised, and one whose last init failed. */
     static reprise_replay_t fresh;
     CHECK(reprise_replay_tick(&fresh, &sp) == REPRISE_ERR_NOT_INITIALISED, "fresh state");
+    /* The state is checked before the setpoint pointer (each shape's code checks that one). */
+    CHECK(reprise_replay_tick(&fresh, NULL) == REPRISE_ERR_NOT_INITIALISED, "fresh state, null setpoint");
+    CHECK(reprise_replay_hold(&fresh, NULL) == REPRISE_ERR_NOT_INITIALISED, "hold, fresh state, null setpoint");
+    /* The state's first four bytes are its tag, 0x52505253 + i for the i-th shape built (lib.rs):
+     * a tag below the first and one past the 104 shapes of the every-shape build name no shape. */
+    {
+        static reprise_replay_t bad;
+        const uint32_t tags[] = {0x52505253u - 1u, 0x52505253u + 104u, 0u, 0xffffffffu};
+        for (size_t i = 0; i < sizeof tags / sizeof tags[0]; i++) {
+            CHECK(init_with(robot_blob, robot_blob_len, p) == REPRISE_OK, "init");
+            memcpy(&bad, &replay, sizeof bad);
+            memcpy(&bad, &tags[i], sizeof tags[i]);
+            CHECK(reprise_replay_tick(&bad, &sp) == REPRISE_ERR_NOT_INITIALISED, "tag %08x", (unsigned)tags[i]);
+            CHECK(reprise_replay_info(&bad, &info) == REPRISE_ERR_NOT_INITIALISED, "info, tag %08x", (unsigned)tags[i]);
+        }
+    }
     CHECK(init_with(robot_blob, robot_blob_len, p) == REPRISE_OK, "init");
     CHECK(init_with(robot_blob, robot_blob_len - 1, p) == REPRISE_ERR_TRUNCATED, "truncated");
     CHECK(reprise_replay_tick(&replay, &sp) == REPRISE_ERR_NOT_INITIALISED, "after a failed init");
@@ -354,7 +370,7 @@ static void subtick_refusals(void) {
     CHECK(reprise_subticks_info(&subticks, NULL) == REPRISE_ERR_NULL, "info null");
     static reprise_subticks_t fresh;
     CHECK(reprise_subticks_next(&fresh, &sp) == REPRISE_ERR_NOT_INITIALISED, "fresh state");
-    /* A replay's state is not a sub-tick state, and the other way round (distinct markers). */
+    /* A replay's state is not a sub-tick state, and the other way round (distinct tags). */
     CHECK(init_with(robot_blob, robot_blob_len, p) == REPRISE_OK, "replay init");
     static reprise_subticks_t as_sub;
     memcpy(&as_sub, &replay, sizeof replay);
