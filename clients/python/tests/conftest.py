@@ -1,11 +1,31 @@
 """Shared helpers of the tests of the `reprise` module (run: `pytest clients/python/tests`)."""
 
+import json
 import pathlib
+import subprocess
 
 import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
+
+
+def rust_example(name, *args):
+    """Build the workspace's example `name` and run it with `args`: its completed process.
+
+    Built with `--workspace`, the features of the whole workspace, as `cargo test --workspace`
+    builds it: after that build nothing compiles again (with `-p` alone, the package's own
+    features differ and about two minutes of compiling follow)."""
+    build = subprocess.run(
+        ["cargo", "build", "-q", "--workspace", "--example", name, "--message-format=json"],
+        cwd=ROOT, capture_output=True, text=True, check=False,
+    )
+    assert build.returncode == 0, build.stderr
+    exes = [m["executable"] for m in map(json.loads, build.stdout.splitlines())
+            if m.get("reason") == "compiler-artifact" and m["target"]["name"] == name
+            and m.get("executable")]
+    assert len(exes) == 1, f"cargo built no single executable of the example {name}: {exes}"
+    return subprocess.run([exes[0], *args], cwd=ROOT, capture_output=True, text=True, check=False)
 
 
 @pytest.fixture

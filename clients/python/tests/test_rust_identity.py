@@ -5,7 +5,6 @@ cargo)."""
 
 import json
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -26,15 +25,12 @@ def reward(w):
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory, root=None):
-    from conftest import ROOT
+    from conftest import rust_example
 
     if shutil.which("cargo") is None:
         pytest.skip("cargo is not installed: the Rust reference cannot be built")
     out = tmp_path_factory.mktemp("rust")
-    done = subprocess.run(
-        ["cargo", "run", "-q", "-p", "reprise-learn", "--example", "reference_run", "--", str(out)],
-        cwd=ROOT, capture_output=True, text=True, check=False,
-    )
+    done = rust_example("reference_run", str(out))
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout)
 

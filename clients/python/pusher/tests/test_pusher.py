@@ -24,10 +24,20 @@ def bits(xs):
 def reference():
     if shutil.which("cargo") is None:
         pytest.skip("cargo is not installed: the Rust reference cannot be built")
-    done = subprocess.run(
-        ["cargo", "run", "-q", "-p", "reprise-sim", "--example", "pusher_reference"],
+    # Built with the features of the whole workspace, as `cargo test --workspace` builds it, so
+    # that after that build nothing compiles again (with `-p reprise-sim` alone the features
+    # differ and about two minutes of compiling follow).
+    build = subprocess.run(
+        ["cargo", "build", "-q", "--workspace", "--example", "pusher_reference",
+         "--message-format=json"],
         cwd=ROOT, capture_output=True, text=True, check=False,
     )
+    assert build.returncode == 0, build.stderr
+    exes = [m["executable"] for m in map(json.loads, build.stdout.splitlines())
+            if m.get("reason") == "compiler-artifact"
+            and m["target"]["name"] == "pusher_reference" and m.get("executable")]
+    assert len(exes) == 1, exes
+    done = subprocess.run(exes, cwd=ROOT, capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout)
 
