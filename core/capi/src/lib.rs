@@ -349,6 +349,9 @@ macro_rules! shapes {
         }
 
         impl AnyReplay {
+            /// The tag of the first shape (the discriminants above).
+            const FIRST_TAG: u32 = MAGIC;
+
             /// Decode `bytes` as a blob of `joints` x `basis` and check it against `profile`.
             fn load(
                 bytes: &[u8],
@@ -372,6 +375,9 @@ macro_rules! shapes {
         }
 
         impl AnySubTicks {
+            /// The tag of the first shape (the discriminants above).
+            const FIRST_TAG: u32 = MAGIC_SUB;
+
             /// Decode `bytes` as a blob of `joints` x `basis`, check it against `profile` and
             /// set it up at `rate` setpoints per tick.
             fn load(
@@ -390,14 +396,15 @@ macro_rules! shapes {
 
         /// `$body` on the state behind `$buf` (a `*mut RepriseReplay` or `*mut
         /// RepriseSubTicks`, which the C call's caller promised is null or valid), with `$r`
-        /// the replay of the shape its tag names (`$first + i`, the discriminant of `$held`)
+        /// the replay of the shape its tag names (`$held::FIRST_TAG + i`, the discriminant of
+        /// `$held`)
         /// and `$tick_us` the tick; [`REPRISE_ERR_NULL`] for a null `$buf` and
         /// [`REPRISE_ERR_NOT_INITIALISED`] for a tag of no shape. One compare chain on the tag
         /// both refuses a state not initialised and finds the shape: a range check of the tag
         /// before the match on the variant cost 1 to 3 more instructions per tick (`cargo xtask
         /// icount`).
         macro_rules! on_shape {
-            ($buf:expr, $held:ident, $first:expr, |$r:ident, $tick_us:pat_param| $body:expr) => {
+            ($buf:expr, $held:ident, |$r:ident, $tick_us:pat_param| $body:expr) => {
                 match state::<_, $held>($buf) {
                     Err(code) => code,
                     Ok(buf) => {
@@ -405,7 +412,7 @@ macro_rules! shapes {
                         // first four bytes are initialised memory aligned for `u32`.
                         let tag = unsafe { buf.cast::<u32>().read() };
                         match tag {
-                            $(t if t == $first + $i => {
+                            $(t if t == $held::FIRST_TAG + $i => {
                                 // SAFETY: a tag is written only by its buffer's init call, as
                                 // the discriminant of a valid `State<$held>` (size and
                                 // alignment checked at compile time), and cleared first by
@@ -498,7 +505,7 @@ pub unsafe extern "C" fn reprise_replay_tick(
     replay: *mut RepriseReplay,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    on_shape!(replay, AnyReplay, MAGIC, |r, _| tick_shape(r, out))
+    on_shape!(replay, AnyReplay, |r, _| tick_shape(r, out))
 }
 
 /// Write the hold into `out` (`moving` = 0): before the first tick the start posture, after a
@@ -514,7 +521,7 @@ pub unsafe extern "C" fn reprise_replay_hold(
     replay: *mut RepriseReplay,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    on_shape!(replay, AnyReplay, MAGIC, |r, _| hold_shape(r, out))
+    on_shape!(replay, AnyReplay, |r, _| hold_shape(r, out))
 }
 
 /// Write what the loaded replay is into `out`: shape, tick, ticks, progress.
@@ -528,7 +535,7 @@ pub unsafe extern "C" fn reprise_replay_info(
     replay: *mut RepriseReplay,
     out: *mut RepriseInfo,
 ) -> i32 {
-    on_shape!(replay, AnyReplay, MAGIC, |r, tick_us| {
+    on_shape!(replay, AnyReplay, |r, tick_us| {
         write_info(replay_info(r, tick_us), out)
     })
 }
@@ -577,7 +584,7 @@ pub unsafe extern "C" fn reprise_subticks_next(
     subticks: *mut RepriseSubTicks,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    on_shape!(subticks, AnySubTicks, MAGIC_SUB, |s, _| next_shape(s, out))
+    on_shape!(subticks, AnySubTicks, |s, _| next_shape(s, out))
 }
 
 /// Write the hold's sub-tick into `out` (`moving` = 0): the control tick under way is finished,
@@ -593,9 +600,7 @@ pub unsafe extern "C" fn reprise_subticks_hold(
     subticks: *mut RepriseSubTicks,
     out: *mut RepriseSetpoint,
 ) -> i32 {
-    on_shape!(subticks, AnySubTicks, MAGIC_SUB, |s, _| sub_hold_shape(
-        s, out
-    ))
+    on_shape!(subticks, AnySubTicks, |s, _| sub_hold_shape(s, out))
 }
 
 /// Write what the loaded sub-tick replay is into `out`: shape, control tick, ticks (control
@@ -610,7 +615,7 @@ pub unsafe extern "C" fn reprise_subticks_info(
     subticks: *mut RepriseSubTicks,
     out: *mut RepriseInfo,
 ) -> i32 {
-    on_shape!(subticks, AnySubTicks, MAGIC_SUB, |s, tick_us| {
+    on_shape!(subticks, AnySubTicks, |s, tick_us| {
         write_info(subticks_info(s, tick_us), out)
     })
 }
