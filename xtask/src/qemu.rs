@@ -29,6 +29,7 @@
 //!    (`reprise_robot::examples::PINNED_DIGESTS`) that `cargo xtask qemu-c` checks the C firmware
 //!    against: host = Rust firmware = C firmware.
 
+use crate::slurm::build_reprise;
 use crate::{cargo, ensure_thumb_target, root, run, scratch_dir, target_dir};
 use anyhow::{Context, Result, anyhow, bail, ensure};
 use reprise_core::blob::{SkillBlob, decode, encoded_len};
@@ -347,20 +348,11 @@ fn host_replay(blob: &Path) -> Result<(bool, String, String)> {
 
 /// `reprise replay [--robot ROBOT] --blob BLOB --digest` on the host: (exit success, stdout,
 /// stderr).
+/// The binary is [`build_reprise`]'s (the tests' build of it).
 fn host_replay_robot(robot: Option<&Path>, blob: &Path) -> Result<(bool, String, String)> {
-    let mut cmd = cargo();
-    cmd.current_dir(root()).args([
-        "run",
-        "--quiet",
-        "-p",
-        "reprise-sim",
-        "--bin",
-        "reprise",
-        "--",
-        "replay",
-        "--digest",
-        "--blob",
-    ]);
+    let mut cmd = Command::new(build_reprise()?);
+    cmd.current_dir(root())
+        .args(["replay", "--digest", "--blob"]);
     cmd.arg(blob);
     if let Some(r) = robot {
         cmd.arg("--robot").arg(r);

@@ -99,19 +99,25 @@ pub fn slurm() -> Result<()> {
 }
 
 /// Build `reprise` and return the path cargo reports for it. The dev profile: its dependencies
-/// and the crates of the hot loops are optimised (the workspace's `Cargo.toml`), and `cargo test`
-/// has built it already, so CI does not build the whole tree again with release's LTO; the bits
-/// are release's (no fast-math or FMA contraction at any setting), which `cargo xtask lifelong`
-/// checks byte for byte against the committed outputs.
+/// and the crates of the hot loops are optimised (the workspace's `Cargo.toml`), and `cargo test
+/// --workspace` has built it already, so CI does not build the whole tree again with release's
+/// LTO; the bits are release's (no fast-math or FMA contraction at any setting), which `cargo
+/// xtask lifelong` checks byte for byte against the committed outputs.
+///
+/// Built with the features that build has: `--workspace`, and with an example, which needs the
+/// dev-dependencies, so that their features count too (serde's `alloc`, getrandom's `std`, …).
+/// With `-p reprise-sim`, or without the example, the features differ and CI compiled
+/// `reprise-sim` and a part of its dependencies again (about two minutes).
 pub fn build_reprise() -> Result<PathBuf> {
     let mut cmd = cargo();
     cmd.current_dir(root())
         .args([
             "build",
-            "-p",
-            "reprise-sim",
+            "--workspace",
             "--bin",
             "reprise",
+            "--example",
+            "pusher_reference",
             "--message-format=json-render-diagnostics",
         ])
         .stdout(Stdio::piped())
