@@ -143,15 +143,7 @@ pub(crate) fn replay_info<const J: usize, const B: usize>(
     r: &Replay<J, B>,
     tick_us: u32,
 ) -> RepriseInfo {
-    RepriseInfo {
-        joints: J as u32,
-        basis: B as u32,
-        tick_us,
-        ticks: u32::from(r.ticks()),
-        next_tick: u32::from(r.next_tick()),
-        at_rest: u32::from(r.at_rest()),
-        rate: 1,
-    }
+    info::<J, B>(tick_us, [r.ticks(), r.next_tick(), 1], r.at_rest())
 }
 
 /// What the sub-tick replay `s` of one shape is, with the tick `tick_us` of its state.
@@ -159,14 +151,23 @@ pub(crate) fn subticks_info<const J: usize, const B: usize>(
     s: &SubTicks<J, B>,
     tick_us: u32,
 ) -> RepriseInfo {
+    info::<J, B>(tick_us, [s.ticks(), s.next_tick(), s.rate()], s.at_rest())
+}
+
+/// The info of a replay of `J` x `B` with its ticks, next tick and rate.
+fn info<const J: usize, const B: usize>(
+    tick_us: u32,
+    [ticks, next_tick, rate]: [u16; 3],
+    at_rest: bool,
+) -> RepriseInfo {
     RepriseInfo {
         joints: J as u32,
         basis: B as u32,
         tick_us,
-        ticks: u32::from(s.ticks()),
-        next_tick: u32::from(s.next_tick()),
-        at_rest: u32::from(s.at_rest()),
-        rate: u32::from(s.rate()),
+        ticks: u32::from(ticks),
+        next_tick: u32::from(next_tick),
+        at_rest: u32::from(at_rest),
+        rate: u32::from(rate),
     }
 }
 
