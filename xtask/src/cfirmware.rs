@@ -66,15 +66,7 @@ pub fn examples() -> Result<Vec<reprise_robot::examples::Example>> {
 /// # Errors
 /// A robot that is not one of the examples.
 pub fn pinned_digest(name: &str) -> Result<&'static str> {
-    let examples = examples()?;
-    let i = examples
-        .iter()
-        .position(|e| e.robot.name == name)
-        .with_context(|| format!("{name} is not a shipped example robot"))?;
-    reprise_robot::examples::PINNED_DIGESTS
-        .get(i)
-        .copied()
-        .with_context(|| format!("no pinned digest for {name}"))
+    pinned(name, &reprise_robot::examples::PINNED_DIGESTS, "digest")
 }
 
 /// The pinned sub-tick digest of the shipped robot `name`
@@ -83,15 +75,24 @@ pub fn pinned_digest(name: &str) -> Result<&'static str> {
 /// # Errors
 /// A robot that is not one of the examples.
 pub fn pinned_subtick_digest(name: &str) -> Result<&'static str> {
+    pinned(
+        name,
+        &reprise_robot::examples::PINNED_SUBTICK_DIGESTS,
+        "sub-tick digest",
+    )
+}
+
+/// The entry of `table` (in the order of [`examples`]) of the shipped robot `name`.
+fn pinned(name: &str, table: &[&'static str], what: &str) -> Result<&'static str> {
     let examples = examples()?;
     let i = examples
         .iter()
         .position(|e| e.robot.name == name)
         .with_context(|| format!("{name} is not a shipped example robot"))?;
-    reprise_robot::examples::PINNED_SUBTICK_DIGESTS
+    table
         .get(i)
         .copied()
-        .with_context(|| format!("no pinned sub-tick digest for {name}"))
+        .with_context(|| format!("no pinned {what} for {name}"))
 }
 
 /// What follows `prefix` on the last line of `text` that starts with it.
