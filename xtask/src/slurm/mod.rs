@@ -109,6 +109,18 @@ pub fn slurm() -> Result<()> {
 /// With `-p reprise-sim`, or without the example, the features differ and CI compiled
 /// `reprise-sim` and a part of its dependencies again (about two minutes).
 pub fn build_reprise() -> Result<PathBuf> {
+    // Built once per xtask process: `cargo xtask qemu` replays a dozen blobs, and `ci` runs
+    // qemu, lifelong and slurm.
+    static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    if let Some(path) = BUILT.get() {
+        return Ok(path.clone());
+    }
+    let path = cargo_build_reprise()?;
+    Ok(BUILT.get_or_init(|| path).clone())
+}
+
+/// [`build_reprise`]'s build.
+fn cargo_build_reprise() -> Result<PathBuf> {
     let mut cmd = cargo();
     cmd.current_dir(root())
         .args([
