@@ -143,7 +143,7 @@ pub(crate) fn replay_info<const J: usize, const B: usize>(
     r: &Replay<J, B>,
     tick_us: u32,
 ) -> RepriseInfo {
-    info::<J, B>(tick_us, [r.ticks(), r.next_tick(), 1], r.at_rest())
+    info::<J, B>(tick_us, r.ticks(), r.next_tick(), r.at_rest(), 1)
 }
 
 /// What the sub-tick replay `s` of one shape is, with the tick `tick_us` of its state.
@@ -151,14 +151,16 @@ pub(crate) fn subticks_info<const J: usize, const B: usize>(
     s: &SubTicks<J, B>,
     tick_us: u32,
 ) -> RepriseInfo {
-    info::<J, B>(tick_us, [s.ticks(), s.next_tick(), s.rate()], s.at_rest())
+    info::<J, B>(tick_us, s.ticks(), s.next_tick(), s.at_rest(), s.rate())
 }
 
-/// The info of a replay of `J` x `B` with its ticks, next tick and rate.
+/// The info of a replay of `J` x `B` (a tick replay's `rate` is 1).
 fn info<const J: usize, const B: usize>(
     tick_us: u32,
-    [ticks, next_tick, rate]: [u16; 3],
+    ticks: u16,
+    next_tick: u16,
     at_rest: bool,
+    rate: u16,
 ) -> RepriseInfo {
     RepriseInfo {
         joints: J as u32,
