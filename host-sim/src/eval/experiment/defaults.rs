@@ -74,6 +74,12 @@ impl Init {
         self != Self::Baseline
     }
 
+    /// The initialisation named `name` if it transfers ([`Init::transfers`]): `None` for
+    /// `baseline` and for a name that is no initialisation's.
+    pub fn transfer_named(name: &str) -> Option<Self> {
+        name.parse::<Self>().ok().filter(|i| i.transfers())
+    }
+
     /// The names of the initialisations that transfer, joined by `sep`: `partial or full` for
     /// `" or "`.
     pub fn transfers_named(sep: &str) -> String {

@@ -203,4 +203,8 @@ fn every_initialisation_prints_and_parses_back() {
     assert!(err.contains("baseline, partial, full"), "{err}");
     assert_eq!(Init::transfers_named(" or "), "partial or full");
     assert_eq!(Init::transfers_named("|"), "partial|full");
+    assert_eq!(Init::transfer_named("full"), Some(Init::Full));
+    assert_eq!(Init::transfer_named("partial"), Some(Init::Partial));
+    assert_eq!(Init::transfer_named("baseline"), None);
+    assert_eq!(Init::transfer_named("Full"), None);
 }

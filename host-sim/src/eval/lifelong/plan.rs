@@ -172,17 +172,13 @@ impl Plan {
     }
 
     pub(super) fn init(&self) -> Result<Init> {
-        self.init
-            .parse::<Init>()
-            .ok()
-            .filter(|i| i.transfers())
-            .with_context(|| {
-                format!(
-                    "--init {:?}: lifelong learning transfers with {}",
-                    self.init,
-                    Init::transfers_named(" or ")
-                )
-            })
+        Init::transfer_named(&self.init).with_context(|| {
+            format!(
+                "--init {:?}: lifelong learning transfers with {}",
+                self.init,
+                Init::transfers_named(" or ")
+            )
+        })
     }
 }
 

@@ -197,17 +197,13 @@ impl std::str::FromStr for Label {
         let setting = match rest {
             ["baseline"] if variant.is_none() => Setting::Baseline,
             [k, init] => {
-                let init = init
-                    .parse::<Init>()
-                    .ok()
-                    .filter(|i| i.transfers())
-                    .with_context(|| {
-                        format!(
-                            "{}: {init:?} is not {}",
-                            bad(),
-                            Init::transfers_named(" or ")
-                        )
-                    })?;
+                let init = Init::transfer_named(init).with_context(|| {
+                    format!(
+                        "{}: {init:?} is not {}",
+                        bad(),
+                        Init::transfers_named(" or ")
+                    )
+                })?;
                 Setting::Transfer {
                     k: number(k, "k=")?,
                     init,
