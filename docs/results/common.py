@@ -106,6 +106,16 @@ def find(rows, **want):
     return found[0]
 
 
+def check_summary(p, s, where, saved=True):
+    """Assert that the figures `p` recomputed from a sweep's runs (`final`, `it95`, `curve_it95`
+    and, with `saved`, `saved`) equal its summary row `s`, naming `where` on a difference."""
+    assert abs(p['final'] - float(s['final_mean'])) < 1e-6, where
+    assert abs(p['it95'] - float(s['it95_mean'])) < 1e-3, where
+    assert p['curve_it95'] == int(s['curve_it95']), where
+    if saved:
+        assert abs(p['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, where
+
+
 def estimator_tag(setup):
     """The short name of a run's library estimator, as runs.csv and settings.csv give it: `ml`,
     `iw`."""

@@ -12,7 +12,7 @@
 # not independent: they share the target, the source skills and the start). Seeded: the same
 # output on every run.
 import numpy as np
-from common import find, name, pack, read_summary, start
+from common import check_summary, find, name, pack, read_summary, start
 
 RESAMPLES = 10_000
 SEED = 8
@@ -83,11 +83,7 @@ for d in 'AB':
     for setting in settings:
         p = figures(d, setting, targets)
         s = find(summary, dataset=d, library='large', init=setting[0], k=setting[1])
-        assert abs(p['final'] - float(s['final_mean'])) < 1e-6, (d, setting)
-        assert abs(p['it95'] - float(s['it95_mean'])) < 1e-3, (d, setting)
-        assert p['curve_it95'] == int(s['curve_it95']), (d, setting)
-        if setting != BASELINE:
-            assert abs(p['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, setting)
+        check_summary(p, s, (d, setting), saved=setting != BASELINE)
         point[(d, setting)] = p
         boot[(d, setting)] = [figures(d, setting, t) for t in draws]
 

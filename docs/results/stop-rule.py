@@ -30,8 +30,8 @@
 # there is chosen by it.
 import glob, gzip, random, statistics as st
 from collections import namedtuple
-from common import (estimator_tag, find, it95, name, num, pack, print_table, read_summary, start,
-                    to_level)
+from common import (check_summary, estimator_tag, find, it95, name, num, pack, print_table,
+                    read_summary, start, to_level)
 
 WINDOWS = [10, 20, 30]
 TOLS = [0.001, 0.002, 0.005, 0.01]
@@ -174,10 +174,7 @@ for d in 'AB':
     for setting in LARGE:
         b, a = before[setting], after[setting]
         s = find(summary, dataset=d, library='large', init=setting[0], k=setting[1])
-        assert abs(b['final'] - float(s['final_mean'])) < 1e-6, (d, setting)
-        assert abs(b['it95'] - float(s['it95_mean'])) < 1e-3, (d, setting)
-        assert b['curve_it95'] == int(s['curve_it95']), (d, setting)
-        assert abs(b['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, setting)
+        check_summary(b, s, (d, setting))
         rows.append([d, name(*setting), '%s → %s' % (num(b['final']), num(a['final'])),
                      '%.1f → %.1f' % (b['it95'], a['it95']),
                      '%d → %d' % (b['curve_it95'], a['curve_it95']),
@@ -222,11 +219,7 @@ for d in 'AB':
     for setting in LARGE:
         a = after[setting]
         s = find(swept, dataset=d, library='large', init=setting[0], k=setting[1])
-        assert abs(a['final'] - float(s['final_mean'])) < 1e-6, (d, setting)
-        assert abs(a['it95'] - float(s['it95_mean'])) < 1e-3, (d, setting)
-        assert a['curve_it95'] == int(s['curve_it95']), (d, setting)
-        if setting != BASELINE:
-            assert abs(a['saved'] - float(s['samples_saved_vs_baseline'])) < 1e-4, (d, setting)
+        check_summary(a, s, (d, setting), saved=setting != BASELINE)
         assert abs(a['iterations'] - st.fmean(made[(d, setting)])) < 1e-9, (d, setting)
 print()
 print('The sweep with the rule (%s, %d runs): final, it95 per run and of the mean curve, saved and'
